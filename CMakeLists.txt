@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.22)
+# C is needed for Cyclone DDS's idlc output (C99); see idl/CMakeLists.txt.
+project(swarmtrack VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(SWARMTRACK_WERROR "Treat compiler warnings as errors" OFF)
+option(SWARMTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SWARMTRACK_BUILD_TESTS "Build the tests" ON)
+option(SWARMTRACK_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(SWARMTRACK_WITH_DDS "Build the DDS transports and services (Fast DDS, Cyclone DDS)" ON)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(SwarmtrackHelpers)
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+if(SWARMTRACK_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+
+add_subdirectory(common)
+if(SWARMTRACK_WITH_DDS)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/idl/CMakeLists.txt)
+    add_subdirectory(idl)
+  endif()
+endif()
+add_subdirectory(services)
+if(SWARMTRACK_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(SWARMTRACK_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# find_package(swarmtrack) support
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/swarmtrackConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/swarmtrackConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/swarmtrack)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/swarmtrackConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(EXPORT swarmtrackTargets NAMESPACE swarmtrack::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/swarmtrack)
+install(FILES ${PROJECT_BINARY_DIR}/swarmtrackConfig.cmake
+  ${PROJECT_BINARY_DIR}/swarmtrackConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/swarmtrack)
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/swarmtrack/scenarios)

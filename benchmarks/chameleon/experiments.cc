@@ -1,0 +1,254 @@
+// Reproduces §5 Experiments 1 and 2 of the flying-chameleons paper: four moving targets, 200
+// steps of T_m = 0.5 s, strategies NaiveUniform, NaiveConvexHull, OptUniform, OptMinMax (plus
+// the analytic approximation). Writes per-step metrics (CSV), the six panels of Figs. 13 / 15
+// (SVG via gnuplot, if installed) and a table of time-averaged values.
+//
+//   chameleon_experiments OUT_DIR [SCENARIO_DIR]
+//
+// The paper shows Figs. 13 and 15 only as plots, so there are no printed numbers to put beside
+// ours; the table states the paper's qualitative findings and whether ours agree.
+
+#include <toml++/toml.h>
+
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "swarmtrack/chameleon/positioning.h"
+
+namespace ch = swarmtrack::chameleon;
+namespace fs = std::filesystem;
+using swarmtrack::kPi;
+using swarmtrack::Vec2;
+using swarmtrack::Vec3;
+
+namespace {
+
+struct Trajectory {
+  bool line = false;
+  Vec2 center = Vec2::Zero(), semi = Vec2::Ones(), from = Vec2::Zero(), to = Vec2::Zero();
+  double rotation = 0, phase = 0, omega = 0, speed = 0;
+  double focal_m = 0.05;
+
+  Vec3 At(double t) const {
+    if (line) {
+      // Triangle wave between from and to at constant speed.
+      const double len = (to - from).norm();
+      double s = std::fmod(speed * t, 2 * len);
+      if (s > len) s = 2 * len - s;
+      const Vec2 p = from + (to - from) * (s / len);
+      return Vec3(p.x(), p.y(), 0);
+    }
+    const double th = phase + omega * t;
+    const Vec2 local(semi.x() * std::cos(th), semi.y() * std::sin(th));
+    const double c = std::cos(rotation), s = std::sin(rotation);
+    const Vec2 p = center + Vec2(c * local.x() - s * local.y(), s * local.x() + c * local.y());
+    return Vec3(p.x(), p.y(), 0);
+  }
+};
+
+// Ramanujan's second approximation; relative error < 1e-9 for these eccentricities.
+double EllipsePerimeter(double a, double b) {
+  const double h = std::pow(a - b, 2) / std::pow(a + b, 2);
+  return kPi * (a + b) * (1 + 3 * h / (10 + std::sqrt(4 - 3 * h)));
+}
+
+struct Scenario {
+  std::string name;
+  int steps = 200;
+  double dt = 0.5;
+  ch::PositioningProblem base;
+  std::vector<Trajectory> targets;
+};
+
+Vec2 ReadVec2(const toml::node_view<const toml::node>& n, const std::string& what) {
+  const auto* arr = n.as_array();
+  if (arr == nullptr || arr->size() != 2) throw std::runtime_error(what + " must be [x, y]");
+  return Vec2(arr->get(0)->value<double>().value_or(NAN), arr->get(1)->value<double>().value_or(NAN));
+}
+
+Scenario Load(const fs::path& file) {
+  const toml::table tbl = toml::parse_file(file.string());
+  Scenario s;
+  s.name = tbl["name"].value_or(file.stem().string());
+  s.steps = tbl["steps"].value_or(200);
+  s.dt = tbl["dt_s"].value_or(0.5);
+  s.base.h_min = tbl["h_min"].value_or(10.0);
+  s.base.h_max = tbl["h_max"].value_or(100.0);
+  s.base.gamma_lim_rad = swarmtrack::DegToRad(tbl["gamma_lim_deg"].value_or(70.0));
+  s.base.r_lim = tbl["r_lim"].value_or(swarmtrack::kNaN);
+  const auto* arr = tbl["targets"].as_array();
+  if (arr == nullptr) throw std::runtime_error("no [[targets]]");
+  for (const auto& node : *arr) {
+    const auto& t = *node.as_table();
+    Trajectory tr;
+    const std::string kind = t["kind"].value_or(std::string("ellipse"));
+    tr.focal_m = t["focal_mm"].value_or(50.0) * 1e-3;
+    if (kind == "line") {
+      tr.line = true;
+      tr.from = ReadVec2(t["from"], "from");
+      tr.to = ReadVec2(t["to"], "to");
+      tr.speed = t["speed"].value_or(1.0);
+    } else {
+      tr.center = ReadVec2(t["center"], "center");
+      tr.semi = ReadVec2(t["semi_axes"], "semi_axes");
+      tr.rotation = swarmtrack::DegToRad(t["rotation_deg"].value_or(0.0));
+      tr.phase = swarmtrack::DegToRad(t["phase_deg"].value_or(0.0));
+      tr.speed = t["mean_speed"].value_or(1.0);
+      tr.omega = 2 * kPi * tr.speed / EllipsePerimeter(tr.semi.x(), tr.semi.y());
+    }
+    s.targets.push_back(tr);
+    s.base.focal_m.push_back(tr.focal_m);
+  }
+  return s;
+}
+
+constexpr std::array<ch::Strategy, 5> kStrategies{ch::Strategy::kNaiveUniform, ch::Strategy::kNaiveConvexHull,
+                                                  ch::Strategy::kOptUniform, ch::Strategy::kOptMinMax,
+                                                  ch::Strategy::kAnalytic};
+constexpr std::array<const char*, 5> kPaperNames{"NaiveUniform", "NaiveConvexHull", "OptUniform", "OptMinMax",
+                                                 "Analytic(approx)"};
+constexpr std::array<const char*, 6> kPanels{"mean d/f", "max d/f", "mean gamma [deg]", "max gamma [deg]",
+                                             "mean J_i", "max J_i"};
+
+using Row = std::array<double, 6>;
+
+int Run(const Scenario& sc, const fs::path& out, std::ostream& report) {
+  std::vector<std::vector<Row>> series(kStrategies.size());
+  std::vector<Vec3> prev(kStrategies.size(), Vec3::Constant(swarmtrack::kNaN));
+  std::ofstream csv(out / (sc.name + "_metrics.csv"));
+  csv << "step,t_s,strategy,x,y,z,mean_optical_range,max_optical_range,mean_gamma_deg,max_gamma_deg,mean_j,max_j\n";
+  std::ofstream traj(out / (sc.name + "_targets.csv"));
+  traj << "step,t_s,target,x,y\n";
+  int failures = 0;
+  for (int k = 0; k < sc.steps; ++k) {
+    const double t = k * sc.dt;
+    ch::PositioningProblem pb = sc.base;
+    pb.targets.clear();
+    for (std::size_t i = 0; i < sc.targets.size(); ++i) {
+      pb.targets.push_back(sc.targets[i].At(t));
+      traj << k << "," << t << "," << i + 1 << "," << pb.targets.back().x() << "," << pb.targets.back().y() << "\n";
+    }
+    for (std::size_t s = 0; s < kStrategies.size(); ++s) {
+      ch::SolveOptions o;
+      if (prev[s].allFinite()) o.initial_guess = prev[s];  // the previous reference, as on board
+      const auto r = ch::SolvePositioning(pb, kStrategies[s], o);
+      if (r.status != ch::Status::kOk) {
+        ++failures;
+        std::cerr << sc.name << " step " << k << " " << ch::StrategyName(kStrategies[s]) << ": "
+                  << ch::StatusName(r.status) << " " << r.message << "\n";
+      }
+      prev[s] = r.position;
+      const auto m = ch::Summarise(ch::EvaluateTargets(pb, r.position));
+      const Row row{m.mean_optical_range, m.max_optical_range, swarmtrack::RadToDeg(m.mean_verticality_rad),
+                    swarmtrack::RadToDeg(m.max_verticality_rad), m.mean_j, m.max_j};
+      series[s].push_back(row);
+      csv << k << "," << t << "," << ch::StrategyName(kStrategies[s]) << "," << r.position.x() << ","
+          << r.position.y() << "," << r.position.z();
+      for (double v : row) csv << "," << v;
+      csv << "\n";
+    }
+  }
+  // Per-strategy data files for gnuplot.
+  for (std::size_t s = 0; s < kStrategies.size(); ++s) {
+    std::ofstream d(out / (sc.name + "_" + std::string(ch::StrategyName(kStrategies[s])) + ".dat"));
+    for (int k = 0; k < sc.steps; ++k) {
+      d << k * sc.dt;
+      for (double v : series[s][static_cast<std::size_t>(k)]) d << " " << v;
+      d << "\n";
+    }
+  }
+  // Time averages.
+  std::vector<Row> avg(kStrategies.size(), Row{});
+  for (std::size_t s = 0; s < kStrategies.size(); ++s) {
+    for (const auto& r : series[s])
+      for (std::size_t c = 0; c < 6; ++c) avg[s][c] += r[c] / sc.steps;
+  }
+  report << std::defaultfloat << "\n## " << sc.name << " (time averages over " << sc.steps << " steps of " << sc.dt << " s)\n\n";
+  report << "| strategy |";
+  for (const char* p : kPanels) report << " " << p << " |";
+  report << "\n|---|---|---|---|---|---|---|\n";
+  for (std::size_t s = 0; s < kStrategies.size(); ++s) {
+    report << "| " << kPaperNames[s] << " |" << std::fixed;
+    for (std::size_t c = 0; c < 6; ++c)
+      report << " " << std::setprecision(c < 2 ? 0 : (c < 4 ? 2 : 4)) << avg[s][c] << " |";
+    report << "\n";
+  }
+  report << "| paper (Fig. " << (sc.name == "experiment2" ? "15" : "13")
+         << ") | plot only | plot only | plot only | plot only | plot only | plot only |\n\n";
+  // The paper's qualitative findings, checked on our run.
+  const bool uni_best_mean = avg[2][4] <= std::min({avg[0][4], avg[1][4], avg[3][4]}) * (1 + 1e-9);
+  const bool mm_best_max = avg[3][5] <= std::min({avg[0][5], avg[1][5], avg[2][5]}) * (1 + 1e-9);
+  const double naive_gap = std::abs(avg[0][4] - avg[1][4]) / avg[0][4];
+  report << "- OptUniform has the lowest time-averaged mean J_i: " << (uni_best_mean ? "yes" : "NO") << "\n";
+  report << "- OptMinMax has the lowest time-averaged max J_i: " << (mm_best_max ? "yes" : "NO") << "\n";
+  report << "- NaiveUniform vs NaiveConvexHull, relative difference in mean J_i: " << std::setprecision(3)
+         << naive_gap << " (paper Exp. 1: \"very close to each other\")\n";
+  report << "- solver failures: " << failures << "\n";
+
+  // gnuplot script: the six panels as in the paper's figure.
+  const fs::path gp = out / (sc.name + ".gp");
+  {
+    std::ofstream g(gp);
+    g << "set terminal svg size 1200,1100 dynamic font 'Helvetica,11'\n";
+    g << "set output '" << (out / (sc.name + "_panels.svg")).string() << "'\n";
+    g << "set multiplot layout 3,2 title '" << sc.name << ": instantaneous mean and max over targets'\n";
+    g << "set key top right font ',9'\nset grid\nset xlabel 't [s]'\n";
+    for (std::size_t c = 0; c < 6; ++c) {
+      g << "set title '" << "abcdef"[c] << ") " << kPanels[c] << "'\n";
+      if (c >= 4) g << "set logscale y\n"; else g << "unset logscale y\n";
+      g << "plot ";
+      for (std::size_t s = 0; s < 4; ++s) {
+        g << (s ? ", " : "") << "'" << (out / (sc.name + "_" + std::string(ch::StrategyName(kStrategies[s])) + ".dat")).string()
+          << "' using 1:" << c + 2 << " with lines lw 1.5 title '" << kPaperNames[s] << "'";
+      }
+      g << "\n";
+    }
+    g << "unset multiplot\n";
+    // Trajectories (Fig. 12).
+    g << "set terminal svg size 700,600\nset output '" << (out / (sc.name + "_trajectories.svg")).string() << "'\n";
+    g << "unset logscale y\nset size ratio -1\nset title '" << sc.name << " target trajectories'\nset xlabel 'x [m]'\nset ylabel 'y [m]'\n";
+    g << "set datafile separator ','\nplot ";
+    for (std::size_t i = 0; i < sc.targets.size(); ++i)
+      g << (i ? ", " : "") << "'" << (out / (sc.name + "_targets.csv")).string() << "' using ($3==" << i + 1
+        << "?$4:1/0):5 with lines lw 2 title 'target " << i + 1 << "'";
+    g << "\n";
+  }
+  const std::string cmd = "gnuplot '" + gp.string() + "' 2>/dev/null";
+  if (std::system(cmd.c_str()) != 0) report << "- (gnuplot not available: plots not rendered; script in " << gp << ")\n";
+  return failures;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::cerr << "usage: chameleon_experiments OUT_DIR [SCENARIO_DIR]\n";
+    return 2;
+  }
+  const fs::path out = argv[1];
+  const fs::path dir = argc > 2 ? fs::path(argv[2]) : fs::path(SWARMTRACK_CHAMELEON_SCENARIOS);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  std::ostringstream report;
+  report << "# Flying chameleons, §5 experiments\n";
+  int failures = 0;
+  for (const char* name : {"experiment1.toml", "experiment2.toml"}) {
+    try {
+      failures += Run(Load(dir / name), out, report);
+    } catch (const std::exception& e) {
+      std::cerr << "chameleon_experiments: " << (dir / name).string() << ": " << e.what() << "\n";
+      return 2;
+    }
+  }
+  std::ofstream(out / "table.md") << report.str();
+  std::cout << report.str();
+  return failures == 0 ? 0 : 1;
+}

@@ -1,0 +1,19 @@
+# Multi-camera UAV geometry and optimal positioning ("flying chameleons", Vargas et al. 2022).
+# GLOBAL so that every consumer directory (tests, benchmarks, services) resolves the imported
+# targets that travel in this library's link interface.
+find_package(Ceres 2.1 REQUIRED GLOBAL)
+find_package(NLopt 2.7 REQUIRED GLOBAL)
+
+swarmtrack_add_library(NAME chameleon
+  SOURCES
+    src/status.cc
+    src/camera.cc
+    src/gimbal.cc
+    src/geolocation.cc
+    src/assignment.cc
+    src/positioning.cc
+    src/opt_uniform.cc
+    src/opt_minmax.cc
+    src/brute_force.cc
+    src/parse.cc
+  DEPS Eigen3::Eigen Ceres::ceres NLopt::nlopt swarmtrack::core)

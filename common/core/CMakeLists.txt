@@ -1,0 +1,3 @@
+swarmtrack_add_library(NAME core
+  SOURCES src/random.cc
+  DEPS Eigen3::Eigen)

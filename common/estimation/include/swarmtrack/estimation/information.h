@@ -1,0 +1,90 @@
+#pragma once
+/// Information-form helpers: packing symmetric matrices into consensus payloads and back.
+
+#include <optional>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+namespace swarmtrack::estimation {
+
+/// Number of unique entries of a symmetric n x n matrix.
+constexpr int VechSize(int n) { return n * (n + 1) / 2; }
+
+/// Upper triangle, row by row.
+Eigen::VectorXd Vech(const Eigen::MatrixXd& symmetric);
+Eigen::MatrixXd Unvech(const Eigen::Ref<const Eigen::VectorXd>& v, int n);
+
+/// Information pair (Y, y) of a Gaussian with mean x and covariance P: Y = P^-1, y = Y x.
+struct Information {
+  Eigen::MatrixXd matrix;
+  Eigen::VectorXd vector;
+  static Information Zero(int n);
+  /// Packs as [vech(Y); y].
+  Eigen::VectorXd Pack() const;
+  static Information Unpack(const Eigen::Ref<const Eigen::VectorXd>& packed, int n);
+};
+
+/// Mean and covariance of an information pair, or nullopt when Y is not positive definite
+/// (relative eigenvalue floor `min_eigen_ratio` against the largest one, and an absolute floor).
+struct Moments {
+  Eigen::VectorXd mean;
+  Eigen::MatrixXd covariance;
+};
+std::optional<Moments> ToMoments(const Information& info, double absolute_floor = 1e-12);
+
+/// Fixed-size versions for the hot path (2-D measurements, 4-state filter): no allocation.
+template <int N>
+struct FixedInformation {
+  Eigen::Matrix<double, N, N> matrix = Eigen::Matrix<double, N, N>::Zero();
+  Eigen::Matrix<double, N, 1> vector = Eigen::Matrix<double, N, 1>::Zero();
+
+  template <typename Derived>
+  static FixedInformation Unpack(const Eigen::DenseBase<Derived>& packed) {
+    FixedInformation out;
+    int k = 0;
+    for (int r = 0; r < N; ++r) {
+      for (int c = r; c < N; ++c) {
+        out.matrix(r, c) = packed[k];
+        out.matrix(c, r) = packed[k];
+        ++k;
+      }
+    }
+    for (int i = 0; i < N; ++i) out.vector[i] = packed[k + i];
+    return out;
+  }
+  template <typename Derived>
+  void PackInto(Eigen::DenseBase<Derived>& packed) const {
+    int k = 0;
+    for (int r = 0; r < N; ++r) {
+      for (int c = r; c < N; ++c) packed[k++] = 0.5 * (matrix(r, c) + matrix(c, r));
+    }
+    for (int i = 0; i < N; ++i) packed[k + i] = vector[i];
+  }
+};
+
+template <int N>
+struct FixedMoments {
+  Eigen::Matrix<double, N, 1> mean;
+  Eigen::Matrix<double, N, N> covariance;
+};
+
+template <int N>
+std::optional<FixedMoments<N>> ToMoments(const FixedInformation<N>& info, double absolute_floor = 1e-12) {
+  if (!info.matrix.allFinite() || !info.vector.allFinite()) return std::nullopt;
+  // LDL' pivots bound the eigenvalues well enough to reject numerically singular matrices
+  // (information in one direction only) at a fraction of an eigen-decomposition's cost.
+  Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(info.matrix);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return std::nullopt;
+  const auto d = ldlt.vectorD();
+  const double largest = d.maxCoeff();
+  const double smallest = d.minCoeff();
+  if (!(smallest > absolute_floor) || smallest < 1e-12 * largest) return std::nullopt;
+  FixedMoments<N> m;
+  m.covariance = ldlt.solve(Eigen::Matrix<double, N, N>::Identity());
+  m.covariance = (0.5 * (m.covariance + m.covariance.transpose())).eval();
+  m.mean = ldlt.solve(info.vector);
+  return m;
+}
+
+}  // namespace swarmtrack::estimation

@@ -1,0 +1,108 @@
+#include <cmath>
+#include <sstream>
+
+#include "swarmtrack/protocol/packets.h"
+
+namespace swarmtrack::protocol {
+namespace {
+
+// Positions beyond this are not from any scenario we can run (and would overflow later sums).
+constexpr double kMaxAbsCoordinateM = 1.0e6;
+constexpr double kMaxSpeedMps = 1.0e3;
+
+bool Fail(std::string* why, const std::string& message) {
+  if (why != nullptr) *why = message;
+  return false;
+}
+
+bool CheckHeader(const Header& h, std::string* why) {
+  if (h.sender == kInvalidVehicle) return Fail(why, "header.sender is the invalid id");
+  if (h.sequence == 0) return Fail(why, "header.sequence is 0 (sequences start at 1)");
+  if (h.stamp_ns < 0) return Fail(why, "header.stamp_ns is negative");
+  return true;
+}
+
+template <typename Derived>
+bool CheckVector(const Eigen::MatrixBase<Derived>& v, double limit, const char* field, std::string* why) {
+  if (!v.allFinite()) return Fail(why, std::string(field) + " is not finite");
+  if (v.cwiseAbs().maxCoeff() > limit) {
+    std::ostringstream s;
+    s << field << " is out of range (|x| > " << limit << ")";
+    return Fail(why, s.str());
+  }
+  return true;
+}
+
+bool CheckMode(FlightMode m, const char* field, std::string* why) {
+  switch (m) {
+    case FlightMode::kPatrol:
+    case FlightMode::kApproach:
+    case FlightMode::kTrack:
+      return true;
+  }
+  return Fail(why, std::string(field) + " is not a known flight mode");
+}
+
+}  // namespace
+
+bool IsValid(const ConsensusPacket& p, std::string* why) {
+  if (!CheckHeader(p.header, why)) return false;
+  switch (p.exchange) {
+    case Exchange::kMeasurementWls:
+    case Exchange::kFilter:
+    case Exchange::kEstimateWls:
+      break;
+    default:
+      return Fail(why, "exchange is not a known exchange");
+  }
+  if (!CheckVector(p.sender_position, kMaxAbsCoordinateM, "sender_position", why)) return false;
+  if (p.mass_size == 0 || p.mass_size > kMaxConsensusMass) {
+    return Fail(why, "mass_size " + std::to_string(p.mass_size) + " is outside [1, " +
+                         std::to_string(kMaxConsensusMass) + "]");
+  }
+  for (std::size_t i = 0; i < p.mass_size; ++i) {
+    if (!std::isfinite(p.mass[i])) return Fail(why, "mass[" + std::to_string(i) + "] is not finite");
+  }
+  return true;
+}
+
+bool IsValid(const VehicleStatePacket& p, std::string* why) {
+  if (!CheckHeader(p.header, why)) return false;
+  if (!CheckVector(p.position, kMaxAbsCoordinateM, "position", why)) return false;
+  if (!CheckVector(p.velocity, kMaxSpeedMps, "velocity", why)) return false;
+  if (!std::isfinite(p.yaw_rad) || std::abs(p.yaw_rad) > kPi + 1e-9) {
+    return Fail(why, "yaw_rad is not a finite angle in [-pi, pi]");
+  }
+  if (!CheckMode(p.mode, "mode", why)) return false;
+  if (p.has_centre && !CheckVector(p.orbit_centre, kMaxAbsCoordinateM, "orbit_centre", why)) return false;
+  return true;
+}
+
+bool IsValid(const ObservationPacket& p, std::string* why) {
+  if (!CheckHeader(p.header, why)) return false;
+  if (!CheckVector(p.gps_position, kMaxAbsCoordinateM, "gps_position", why)) return false;
+  if (!std::isfinite(p.yaw_rad) || std::abs(p.yaw_rad) > kPi + 1e-9) {
+    return Fail(why, "yaw_rad is not a finite angle in [-pi, pi]");
+  }
+  if (p.target_visible && (!std::isfinite(p.bearing_rad) || std::abs(p.bearing_rad) > kPi / 2.0)) {
+    return Fail(why, "bearing_rad is not a finite angle in [-pi/2, pi/2] although the target is visible");
+  }
+  return true;
+}
+
+bool IsValid(const TargetEstimatePacket& p, std::string* why) {
+  if (!CheckHeader(p.header, why)) return false;
+  if (!CheckMode(p.stage, "stage", why)) return false;
+  if (!p.valid) return true;
+  if (!CheckVector(p.position, kMaxAbsCoordinateM, "position", why)) return false;
+  if (!CheckVector(p.velocity, kMaxSpeedMps, "velocity", why)) return false;
+  if (!p.covariance.allFinite()) return Fail(why, "covariance is not finite");
+  if ((p.covariance - p.covariance.transpose()).cwiseAbs().maxCoeff() >
+      1e-6 * (1.0 + p.covariance.cwiseAbs().maxCoeff())) {
+    return Fail(why, "covariance is not symmetric");
+  }
+  if ((p.covariance.diagonal().array() < 0.0).any()) return Fail(why, "covariance has a negative variance");
+  return true;
+}
+
+}  // namespace swarmtrack::protocol

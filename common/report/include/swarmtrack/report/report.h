@@ -1,0 +1,24 @@
+#pragma once
+/// Tables and JSON of a batch report (the same keys for `swarmtrack simulate` and `launch`).
+
+#include <ostream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "swarmtrack/sim/metrics.h"
+
+namespace swarmtrack::report {
+
+/// One JSON object: scenario, runs, seed, vehicles, estimator, rmse_m, converged_fraction,
+/// convergence_time_s, speed_x_realtime, and more (NaN becomes null).
+nlohmann::json ToJson(const sim::BatchReport& r);
+void PrintTable(std::ostream& out, const sim::BatchReport& r);
+
+/// Writes `j` to `path`; false with a reason on I/O failure.
+bool WriteJsonFile(const std::string& path, const nlohmann::json& j, std::string* why);
+
+/// NaN/inf -> null, for JSON.
+nlohmann::json Number(double v);
+
+}  // namespace swarmtrack::report

@@ -1,0 +1,78 @@
+#include "swarmtrack/report/report.h"
+
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+
+namespace swarmtrack::report {
+
+nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json ToJson(const sim::BatchReport& r) {
+  nlohmann::json j;
+  j["scenario"] = r.scenario;
+  j["runs"] = r.runs;
+  j["seed"] = r.seed;
+  j["vehicles"] = r.vehicles;
+  j["estimator"] = r.estimator;
+  j["rmse_m"] = Number(r.rmse_m);
+  j["rmse_std_m"] = Number(r.rmse_std_m);
+  j["converged_fraction"] = r.converged_fraction;
+  j["convergence_time_s"] = Number(r.convergence_time_s);
+  j["steady_state_time_s"] = Number(r.steady_state_time_s);
+  j["speed_x_realtime"] = Number(r.speed_x_realtime);
+  j["wall_s"] = Number(r.wall_s);
+  j["radio"] = {{"delivered", r.radio.delivered},
+                {"dropped_range", r.radio.dropped_range},
+                {"dropped_loss", r.radio.dropped_loss}};
+  j["unused_consensus_packets"] = r.unused_packets;
+  nlohmann::json runs = nlohmann::json::array();
+  for (const auto& m : r.per_run) {
+    runs.push_back({{"rmse_m", Number(m.rmse_m)},
+                    {"converged", m.converged},
+                    {"convergence_time_s", Number(m.convergence_time_s)},
+                    {"steady_state_time_s", Number(m.steady_state_time_s)}});
+  }
+  j["per_run"] = runs;
+  return j;
+}
+
+void PrintTable(std::ostream& out, const sim::BatchReport& r) {
+  auto num = [](double v, int prec) {
+    std::ostringstream s;
+    if (std::isfinite(v)) {
+      s << std::fixed << std::setprecision(prec) << v;
+    } else {
+      s << "-";
+    }
+    return s.str();
+  };
+  out << std::left;
+  out << "scenario            " << r.scenario << "\n";
+  out << "estimator           " << r.estimator << "\n";
+  out << "vehicles            " << r.vehicles << "\n";
+  out << "runs (seed)         " << r.runs << " (" << r.seed << ")\n";
+  out << "RMSE [m]            " << num(r.rmse_m, 3) << " +- " << num(r.rmse_std_m, 3) << "\n";
+  out << "converged           " << num(100.0 * r.converged_fraction, 1) << " %\n";
+  out << "convergence [s]     " << num(r.convergence_time_s, 2) << " (median)\n";
+  out << "steady state [s]    " << num(r.steady_state_time_s, 2) << " (median)\n";
+  out << "speed               " << num(r.speed_x_realtime, 0) << " x real time\n";
+  out << "radio               " << r.radio.delivered << " delivered, " << r.radio.dropped_range
+      << " beyond range, " << r.radio.dropped_loss << " lost\n";
+}
+
+bool WriteJsonFile(const std::string& path, const nlohmann::json& j, std::string* why) {
+  std::ofstream f(path);
+  if (!f) {
+    if (why != nullptr) *why = "cannot write " + path;
+    return false;
+  }
+  f << j.dump(2) << "\n";
+  if (!f) {
+    if (why != nullptr) *why = "write to " + path + " failed";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace swarmtrack::report

@@ -1,0 +1,89 @@
+#pragma once
+/// A scenario: everything one experiment needs, read from a human-editable TOML file (with
+/// comments) and validated field by field. `--set key=value` overrides any field.
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "swarmtrack/control/multirotor.h"
+#include "swarmtrack/control/orbit_controller.h"
+#include "swarmtrack/control/patrol.h"
+#include "swarmtrack/estimation/vehicle_estimator.h"
+#include "swarmtrack/sensing/bearing_camera.h"
+#include "swarmtrack/target/target_motion.h"
+
+namespace swarmtrack::scenario {
+
+/// How the vehicles start.
+enum class StartMode {
+  kCircle,  ///< §6.1: randomly on a circle whose centre is `centre_offset_m` from the target
+  kRandom,  ///< §6.2: uniformly in the patrol area, no knowledge of the target
+};
+
+struct StartParams {
+  StartMode mode = StartMode::kCircle;
+  double centre_offset_m = 18.0;  ///< distance from the target to the initial centre, m
+  double radius_m = 0.0;          ///< initial circle radius, m (0: the orbit radius)
+};
+
+struct RadioParams {
+  double range_m = 60.0;        ///< communication range C_r, m
+  double loss = 0.0;            ///< independent loss probability per packet and link
+  double neighbour_timeout_s = 1.0;  ///< a vehicle not heard for longer leaves the neighbour table
+};
+
+/// What "converged" means for the report.
+struct MetricsParams {
+  double steady_after_s = 20.0;      ///< RMSE over t > steady_after_s (§6.1.2)
+  double tolerance_m = 1.0;          ///< tracking: team error below this from then on
+  double circle_tolerance_m = 2.0;   ///< rendezvous: every UAV within this of the target's circle
+};
+
+struct Scenario {
+  std::string name = "unnamed";
+  std::string description;
+  int vehicles = 5;
+  double duration_s = 60.0;
+  double dt_s = 0.05;
+  std::uint64_t seed = 1;
+  int runs = 1;
+  target::MotionParams target;
+  sensing::CameraParams camera;
+  sensing::NavigationParams navigation;
+  RadioParams radio;
+  estimation::EstimatorParams estimator;  ///< kind, consensus, measurement, dkf
+  control::OrbitParams orbit;
+  control::MultirotorParams vehicle;
+  control::PatrolParams patrol;
+  StartParams start;
+  MetricsParams metrics;
+
+  bool rendezvous() const { return start.mode == StartMode::kRandom; }
+  std::uint64_t steps() const;
+  /// Cross-field checks (each part's own IsValid plus consistency).
+  bool IsValid(std::string* why) const;
+};
+
+/// A `--set key=value` override.
+struct Override {
+  std::string key;
+  std::string value;
+};
+/// Splits "key=value"; false with a reason when malformed.
+bool ParseOverride(const std::string& text, Override* out, std::string* why);
+
+/// Loads and validates a scenario file with overrides applied. On failure returns false and
+/// `errors` lists every problem as "FILE:LINE:COL: field 'a.b': reason" (or "--set a.b=...: ...").
+bool LoadScenario(const std::string& path, const std::vector<Override>& overrides, Scenario* out,
+                  std::vector<std::string>* errors);
+
+/// Same from TOML text (tests); `source_name` appears in the messages.
+bool ParseScenario(const std::string& toml_text, const std::string& source_name,
+                   const std::vector<Override>& overrides, Scenario* out, std::vector<std::string>* errors);
+
+/// The scenario as TOML (every field, resolved), for reports and reproducibility.
+std::string ToToml(const Scenario& s);
+
+}  // namespace swarmtrack::scenario

@@ -1,0 +1,49 @@
+#pragma once
+// Reads typed, range-checked fields out of a TOML table and reports every problem with its
+// location; remembers which keys it read so that unknown (misspelt) keys become errors too.
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "swarmtrack/core/types.h"
+
+namespace swarmtrack::scenario::internal {
+
+class FieldReader {
+ public:
+  FieldReader(const toml::table& root, std::string source, std::set<std::string> overridden);
+
+  void Real(const std::string& path, double* out, double lo, double hi);
+  /// Reads degrees, stores radians.
+  void Degrees(const std::string& path, double* out_rad, double lo_deg, double hi_deg);
+  void Int(const std::string& path, int* out, long long lo, long long hi);
+  void U64(const std::string& path, std::uint64_t* out);
+  void Bool(const std::string& path, bool* out);
+  void String(const std::string& path, std::string* out);
+  /// A string that must be one of `allowed`; returns the index read or -1 when absent/invalid.
+  int Choice(const std::string& path, const std::vector<std::string>& allowed);
+  void Vector2(const std::string& path, Vec2* out, double limit);
+
+  /// Adds an error for every key present in the table that no Read call asked for.
+  void ReportUnknownKeys();
+  /// Adds a cross-field error (located at the field when it is present).
+  void Error(const std::string& path, const std::string& reason);
+
+  std::vector<std::string>& errors() { return errors_; }
+
+ private:
+  const toml::node* Find(const std::string& path);
+  std::string Where(const std::string& path, const toml::node* node) const;
+  void Walk(const toml::table& table, const std::string& prefix);
+
+  const toml::table& root_;
+  std::string source_;
+  std::set<std::string> overridden_;
+  std::set<std::string> known_;
+  std::vector<std::string> errors_;
+};
+
+}  // namespace swarmtrack::scenario::internal

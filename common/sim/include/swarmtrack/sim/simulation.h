@@ -1,0 +1,106 @@
+#pragma once
+/// The in-process simulator: N vehicles, each with its own estimator and controller objects,
+/// exchanging packets through a simulated radio, and a simulated world (target, multirotor
+/// plants, sensors). One Step() is one time step of the paper's loop; it is deterministic for a
+/// seed.
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "swarmtrack/control/multirotor.h"
+#include "swarmtrack/control/vehicle_controller.h"
+#include "swarmtrack/estimation/vehicle_estimator.h"
+#include "swarmtrack/protocol/neighbour_table.h"
+#include "swarmtrack/scenario/scenario.h"
+#include "swarmtrack/sensing/bearing_camera.h"
+#include "swarmtrack/sim/radio.h"
+#include "swarmtrack/target/target_motion.h"
+
+namespace swarmtrack::sim {
+
+/// Time series of one run, for plots and equivalence checks.
+struct Trace {
+  std::vector<double> time_s;
+  std::vector<Vec2> target;
+  /// [step][vehicle]
+  std::vector<std::vector<Vec2>> vehicle_position;
+  std::vector<std::vector<Vec2>> estimate;  ///< NaN when the vehicle has no estimate
+  std::vector<std::vector<std::uint8_t>> mode;
+};
+
+/// Error series of one run (always recorded: they are small).
+struct ErrorSeries {
+  std::vector<double> time_s;
+  std::vector<double> team_error_m;       ///< RMS over vehicles with an estimate of |p_hat_i - p|; NaN if none
+  std::vector<double> max_circle_distance_m;  ///< max over vehicles of | |xi_i - p| - r |
+  std::vector<double> squared_error_sum;  ///< sum over vehicles of |p_hat_i - p|^2
+  std::vector<int> estimating;            ///< vehicles with an estimate
+};
+
+struct InitialVehicle {
+  Vec3 position = Vec3::Zero();
+  double camera_yaw_rad = 0.0;
+  bool has_centre = false;
+  Vec2 centre = Vec2::Zero();
+};
+
+/// Initial vehicle placement of the scenario for a run seed (shared with the launcher).
+std::vector<InitialVehicle> InitialPlacement(const scenario::Scenario& s, std::uint64_t run_seed);
+
+/// Run seed of Monte-Carlo run `index`.
+std::uint64_t RunSeed(std::uint64_t scenario_seed, int index);
+
+class Simulation {
+ public:
+  Simulation(const scenario::Scenario& scenario, std::uint64_t run_seed, bool record_trace);
+
+  /// Advances one time step. Returns false when the scenario's duration is reached.
+  bool Step();
+  void RunToEnd();
+
+  std::uint64_t step() const { return step_; }
+  const Trace& trace() const { return trace_; }
+  const ErrorSeries& errors() const { return errors_; }
+  const Radio& radio() const { return radio_; }
+  const scenario::Scenario& scenario() const { return scenario_; }
+  const estimation::VehicleEstimator& estimator(std::size_t i) const { return vehicles_[i].estimator; }
+  const target::TargetState& target() const { return target_; }
+  /// Consensus packets that the estimators did not use (other epoch, stale, malformed), summed.
+  std::uint64_t unused_packets() const;
+
+ private:
+  struct Vehicle {
+    VehicleId id;
+    control::MultirotorState plant;
+    sensing::SensorNoiseStreams noise;
+    estimation::VehicleEstimator estimator;
+    control::VehicleController controller;
+    protocol::NeighbourTable neighbours;
+    std::uint64_t state_sequence = 0;
+    sensing::SensorReading reading;
+    Vec3 true_position = Vec3::Zero();  ///< at the current step, before the plant moves
+  };
+  void Record();
+
+  scenario::Scenario scenario_;
+  std::uint64_t run_seed_;
+  bool record_trace_;
+  std::uint64_t step_ = 0;
+  std::uint64_t total_steps_;
+  std::uint64_t timeout_steps_;
+  target::TargetState target_;
+  Rng target_rng_;
+  Radio radio_;
+  std::vector<Vehicle> vehicles_;
+  Trace trace_;
+  ErrorSeries errors_;
+  // Scratch reused every step (the step loop allocates nothing in steady state).
+  std::vector<protocol::VehicleStatePacket> states_;
+  std::vector<protocol::ConsensusPacket> outbox_;
+  std::vector<protocol::ConsensusPacket> next_;
+  std::vector<protocol::ConsensusPacket> inbox_;
+  std::vector<control::Neighbour> neighbour_scratch_;
+};
+
+}  // namespace swarmtrack::sim

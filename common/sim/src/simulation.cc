@@ -1,0 +1,206 @@
+#include "swarmtrack/sim/simulation.h"
+
+#include <cmath>
+
+namespace swarmtrack::sim {
+
+std::uint64_t RunSeed(std::uint64_t scenario_seed, int index) {
+  return DeriveSeed(scenario_seed, {static_cast<std::uint64_t>(StreamPurpose::kRunSeed), static_cast<std::uint64_t>(index)});
+}
+
+std::vector<InitialVehicle> InitialPlacement(const scenario::Scenario& s, std::uint64_t run_seed) {
+  Rng rng = Rng::Stream(run_seed, StreamPurpose::kPlacement);
+  std::vector<InitialVehicle> out(static_cast<std::size_t>(s.vehicles));
+  const Vec2 target0 = target::Initial(s.target).position;
+  if (s.start.mode == scenario::StartMode::kCircle) {
+    const double direction = rng.Uniform(-kPi, kPi);
+    const Vec2 centre = target0 + s.start.centre_offset_m * Vec2(std::cos(direction), std::sin(direction));
+    const double radius = s.start.radius_m > 0.0 ? s.start.radius_m : s.orbit.radius_m;
+    for (auto& v : out) {
+      const double phase = rng.Uniform(-kPi, kPi);
+      const Vec2 p = centre + radius * Vec2(std::cos(phase), std::sin(phase));
+      v.position << p, s.orbit.altitude_m;
+      v.camera_yaw_rad = std::atan2(centre.y() - p.y(), centre.x() - p.x());
+      v.has_centre = true;
+      v.centre = centre;
+    }
+  } else {
+    for (auto& v : out) {
+      v.position << rng.Uniform(s.patrol.area_min.x(), s.patrol.area_max.x()),
+          rng.Uniform(s.patrol.area_min.y(), s.patrol.area_max.y()), s.orbit.altitude_m;
+      v.camera_yaw_rad = rng.Uniform(-kPi, kPi);
+    }
+  }
+  return out;
+}
+
+Simulation::Simulation(const scenario::Scenario& scenario, std::uint64_t run_seed, bool record_trace)
+    : scenario_(scenario),
+      run_seed_(run_seed),
+      record_trace_(record_trace),
+      total_steps_(scenario.steps()),
+      timeout_steps_(static_cast<std::uint64_t>(std::llround(scenario.radio.neighbour_timeout_s / scenario.dt_s))),
+      target_(target::Initial(scenario.target)),
+      target_rng_(Rng::Stream(run_seed, StreamPurpose::kTargetMotion)),
+      radio_(RadioParams{scenario.radio.range_m, scenario.radio.loss}, run_seed,
+             static_cast<std::size_t>(scenario.vehicles)) {
+  const auto placement = InitialPlacement(scenario_, run_seed);
+  vehicles_.reserve(placement.size());
+  for (std::size_t i = 0; i < placement.size(); ++i) {
+    const auto id = static_cast<VehicleId>(i);
+    Vehicle v{id,
+              control::MultirotorState{placement[i].position, Vec3::Zero(), placement[i].camera_yaw_rad},
+              sensing::SensorNoiseStreams::ForVehicle(run_seed, id),
+              estimation::VehicleEstimator(id, scenario_.estimator),
+              control::VehicleController(id, run_seed, scenario_.orbit, scenario_.patrol),
+              protocol::NeighbourTable(id, scenario_.radio.range_m, timeout_steps_),
+              0,
+              {},
+              placement[i].position};
+    if (placement[i].has_centre) v.estimator.SetInitialCentre(placement[i].centre);
+    vehicles_.push_back(std::move(v));
+  }
+}
+
+bool Simulation::Step() {
+  if (step_ >= total_steps_) return false;
+  const double dt = scenario_.dt_s;
+  const std::size_t n = vehicles_.size();
+
+  // 1. Sensing from the true world.
+  for (auto& v : vehicles_) {
+    v.true_position = v.plant.position;
+    v.reading = sensing::Sense(scenario_.camera, scenario_.navigation, v.plant.position, v.plant.camera_yaw_rad,
+                               target_.position, v.noise);
+  }
+
+  // 2. State broadcasts -> neighbour tables.
+  std::vector<protocol::VehicleStatePacket>& states = states_;
+  states.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    auto& v = vehicles_[i];
+    auto& s = states[i];
+    s.header.sender = v.id;
+    s.header.sequence = ++v.state_sequence;
+    s.step = step_;
+    s.position = v.reading.gps_position;
+    s.velocity = v.plant.velocity;
+    s.yaw_rad = v.reading.yaw_rad;
+    const auto& est = v.estimator.estimate();
+    s.mode = est.valid ? est.stage : protocol::FlightMode::kPatrol;
+    s.has_centre = est.valid;
+    if (est.valid) s.orbit_centre = est.position;
+  }
+  for (std::size_t r = 0; r < n; ++r) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i == r) continue;
+      if (radio_.Deliver(Channel::kState, states[i].header.sender, states[i].position, vehicles_[r].id,
+                         vehicles_[r].reading.gps_position, states[i].header.sequence)) {
+        vehicles_[r].neighbours.Update(states[i], step_);
+      }
+    }
+  }
+
+  // 3. Estimation: rounds of consensus through the radio.
+  std::vector<protocol::ConsensusPacket>& outbox = outbox_;
+  outbox.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    auto& v = vehicles_[i];
+    outbox[i] = v.estimator.BeginStep(step_, v.reading, v.neighbours.Degree(v.reading.gps_position, step_));
+  }
+  const int rounds = vehicles_.front().estimator.rounds_per_step();
+  std::vector<protocol::ConsensusPacket>& inbox = inbox_;
+  std::vector<protocol::ConsensusPacket>& next = next_;
+  next.resize(n);
+  for (int round = 0; round < rounds; ++round) {
+    for (std::size_t r = 0; r < n; ++r) {
+      inbox.clear();
+      for (std::size_t i = 0; i < n; ++i) {
+        if (i == r) continue;
+        if (radio_.Deliver(Channel::kConsensus, outbox[i].header.sender, outbox[i].sender_position, vehicles_[r].id,
+                           vehicles_[r].reading.gps_position, outbox[i].header.sequence)) {
+          inbox.push_back(outbox[i]);
+        }
+      }
+      auto packet = vehicles_[r].estimator.Advance(inbox);
+      if (packet) next[r] = *packet;
+    }
+    outbox.swap(next);
+  }
+
+  // 4. Guidance and 5. plants.
+  for (auto& v : vehicles_) {
+    const auto& est = v.estimator.estimate();
+    control::GuidanceInput in;
+    in.position = v.reading.gps_position.head<2>();
+    in.has_estimate = est.valid;
+    if (est.valid) {
+      in.centre = est.position;
+      in.centre_velocity = est.velocity;
+    }
+    std::vector<control::Neighbour>& neighbours = neighbour_scratch_;
+    neighbours.clear();
+    for (const auto* s : v.neighbours.Current(v.reading.gps_position, step_)) {
+      neighbours.push_back({s->header.sender, s->position.head<2>()});
+    }
+    const control::Setpoint sp = v.controller.Compute(in, neighbours, dt);
+    v.plant = control::StepMultirotor(scenario_.vehicle, v.plant, sp, dt);
+  }
+
+  Record();
+  target_ = target::Advance(scenario_.target, target_, dt, target_rng_);
+  ++step_;
+  return step_ < total_steps_;
+}
+
+void Simulation::Record() {
+  const double t = static_cast<double>(step_) * scenario_.dt_s;
+  double sum = 0.0;
+  int count = 0;
+  double max_circle = 0.0;
+  for (const auto& v : vehicles_) {
+    const auto& est = v.estimator.estimate();
+    if (est.valid) {
+      sum += (est.position - target_.position).squaredNorm();
+      ++count;
+    }
+    const double d = std::abs((v.true_position.head<2>() - target_.position).norm() - scenario_.orbit.radius_m);
+    max_circle = std::max(max_circle, d);
+  }
+  errors_.time_s.push_back(t);
+  errors_.team_error_m.push_back(count > 0 ? std::sqrt(sum / count) : kNaN);
+  errors_.squared_error_sum.push_back(sum);
+  errors_.estimating.push_back(count);
+  errors_.max_circle_distance_m.push_back(max_circle);
+  if (!record_trace_) return;
+  trace_.time_s.push_back(t);
+  trace_.target.push_back(target_.position);
+  std::vector<Vec2> pos;
+  std::vector<Vec2> est;
+  std::vector<std::uint8_t> mode;
+  for (const auto& v : vehicles_) {
+    pos.push_back(v.true_position.head<2>());
+    const auto& e = v.estimator.estimate();
+    est.push_back(e.valid ? e.position : Vec2::Constant(kNaN));
+    mode.push_back(static_cast<std::uint8_t>(e.valid ? e.stage : protocol::FlightMode::kPatrol));
+  }
+  trace_.vehicle_position.push_back(std::move(pos));
+  trace_.estimate.push_back(std::move(est));
+  trace_.mode.push_back(std::move(mode));
+}
+
+void Simulation::RunToEnd() {
+  while (Step()) {
+  }
+}
+
+std::uint64_t Simulation::unused_packets() const {
+  std::uint64_t total = 0;
+  for (const auto& v : vehicles_) {
+    const auto& c = v.estimator.counters();
+    total += c.other_epoch + c.stale_round + c.malformed;
+  }
+  return total;
+}
+
+}  // namespace swarmtrack::sim

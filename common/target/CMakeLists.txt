@@ -1,0 +1,3 @@
+swarmtrack_add_library(NAME target
+  SOURCES src/target_motion.cc
+  DEPS swarmtrack::core)

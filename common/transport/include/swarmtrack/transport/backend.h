@@ -1,0 +1,67 @@
+#pragma once
+/// Implementation interface of the vendor backends (Fast DDS, Cyclone DDS, in-process). Users use
+/// transport.h; this header is public only because the typed Reader/Writer templates need it. It
+/// has no vendor types: conversion between the neutral structs and the generated IDL types lives
+/// in each backend's source.
+
+#include <chrono>
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "swarmtrack/core/types.h"
+#include "swarmtrack/transport/result.h"
+#include "swarmtrack/transport/topics.h"
+
+namespace swarmtrack::transport::detail {
+
+/// A sample that arrived but could not be converted (truncated, oversized, out of range).
+struct Rejection {
+  VehicleId sender = kInvalidVehicle;  ///< header.sender as received (may itself be bogus)
+  std::string reason;
+};
+
+struct EndpointSpec {
+  std::string topic;  ///< full topic name (prefix applied)
+  Qos qos;
+};
+
+class EndpointBackend {
+ public:
+  virtual ~EndpointBackend() = default;
+  /// Number of matched remote endpoints (readers for a writer, writers for a reader).
+  virtual Result<std::size_t> Matched() = 0;
+  /// Blocks until Matched() >= count or the timeout; true if reached.
+  virtual Result<bool> WaitForMatched(std::size_t count, std::chrono::nanoseconds timeout) = 0;
+};
+
+template <typename T>
+class WriterBackend : public EndpointBackend {
+ public:
+  virtual Status Write(const T& sample) = 0;
+};
+
+template <typename T>
+class ReaderBackend : public EndpointBackend {
+ public:
+  /// Non-blocking: appends every sample not taken yet to `out` (converted), and every sample that
+  /// failed conversion to `rejected`.
+  virtual Status Take(std::vector<T>& out, std::vector<Rejection>& rejected) = 0;
+  /// Blocks until at least one sample is available or the timeout; true if data is available.
+  virtual Result<bool> Wait(std::chrono::nanoseconds timeout) = 0;
+};
+
+/// One participant of one vendor.
+class ParticipantBackend {
+ public:
+  virtual ~ParticipantBackend() = default;
+  virtual Vendor vendor() const = 0;
+  /// Returns a WriterBackend<T> / ReaderBackend<T> for the T that `kind` names.
+  virtual Result<std::unique_ptr<EndpointBackend>> CreateWriter(MessageKind kind,
+                                                                const EndpointSpec& spec) = 0;
+  virtual Result<std::unique_ptr<EndpointBackend>> CreateReader(MessageKind kind,
+                                                                const EndpointSpec& spec) = 0;
+};
+
+}  // namespace swarmtrack::transport::detail

@@ -1,0 +1,330 @@
+// Cyclone DDS 0.10 backend (C API; Debian has no Cyclone C++ binding). Every dds_return_t < 0
+// becomes a TransportError here; conversion to and from the idlc types is in convert.cc.
+//
+// The domain is created explicitly with a generated XML configuration (CycloneConfigXml), so 50+
+// participants per host discover each other without any user configuration (CYCLONEDDS_URI is
+// not consulted for domains created this way).
+
+#include <dds/dds.h>
+
+#include <map>
+#include <mutex>
+
+#include "../backends.h"
+#include "convert.h"
+
+namespace swarmtrack::transport::detail {
+namespace {
+
+TransportError CddsError(std::string op, dds_return_t rc) {
+  return MakeError(Vendor::kCycloneDds, std::move(op), rc, dds_strretcode(rc));
+}
+
+/// Explicitly created domains, shared by every participant of this process in that domain.
+struct DomainRegistry {
+  std::mutex mu;
+  std::map<std::uint32_t, std::pair<dds_entity_t, int>> domains;  // id -> (handle, refs)
+};
+DomainRegistry& Domains() {
+  static DomainRegistry* r = new DomainRegistry();  // never destroyed: used from static dtors
+  return *r;
+}
+
+Result<dds_entity_t> AcquireDomain(const TransportOptions& options) {
+  auto& reg = Domains();
+  std::lock_guard lock(reg.mu);
+  auto it = reg.domains.find(options.domain_id);
+  if (it != reg.domains.end()) {
+    ++it->second.second;
+    return it->second.first;
+  }
+  const std::string xml = CycloneConfigXml(options);
+  const dds_entity_t d = dds_create_domain(options.domain_id, xml.c_str());
+  if (d < 0) return CddsError("create_domain " + std::to_string(options.domain_id), d);
+  reg.domains.emplace(options.domain_id, std::make_pair(d, 1));
+  return d;
+}
+
+void ReleaseDomain(std::uint32_t domain_id) {
+  auto& reg = Domains();
+  std::lock_guard lock(reg.mu);
+  auto it = reg.domains.find(domain_id);
+  if (it == reg.domains.end()) return;
+  if (--it->second.second == 0) {
+    dds_delete(it->second.first);
+    reg.domains.erase(it);
+  }
+}
+
+struct QosDeleter {
+  void operator()(dds_qos_t* q) const { dds_delete_qos(q); }
+};
+using QosPtr = std::unique_ptr<dds_qos_t, QosDeleter>;
+
+QosPtr MakeQos(const Qos& qos) {
+  QosPtr q(dds_create_qos());
+  dds_qset_reliability(q.get(),
+                       qos.reliability == Reliability::kReliable ? DDS_RELIABILITY_RELIABLE
+                                                                 : DDS_RELIABILITY_BEST_EFFORT,
+                       DDS_MSECS(100));
+  dds_qset_durability(q.get(), qos.durability == Durability::kTransientLocal
+                                   ? DDS_DURABILITY_TRANSIENT_LOCAL
+                                   : DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q.get(), qos.history == History::kKeepAll ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
+                   qos.depth > 0 ? qos.depth : 1);
+  return q;
+}
+
+/// Owns the participant (and a reference to its domain); shared by every endpoint.
+struct Core {
+  std::uint32_t domain_id = 0;
+  bool has_domain = false;
+  dds_entity_t participant = 0;
+  dds_entity_t publisher = 0;
+  dds_entity_t subscriber = 0;
+  Core() = default;
+  Core(const Core&) = delete;
+  Core& operator=(const Core&) = delete;
+  ~Core() {
+    if (participant > 0) dds_delete(participant);
+    if (has_domain) ReleaseDomain(domain_id);
+  }
+};
+
+/// Waits on an entity's status condition until `count_fn() >= count`.
+template <typename CountFn>
+Result<bool> WaitStatus(dds_entity_t waitset, std::size_t count, std::chrono::nanoseconds timeout,
+                        CountFn&& count_fn, const std::string& op) {
+  const auto deadline = std::chrono::steady_clock::now() + ClampTimeout(timeout);
+  for (;;) {
+    Result<std::size_t> n = count_fn();
+    if (!n.ok()) return n.error();
+    if (n.value() >= count) return true;
+    const auto left = deadline - std::chrono::steady_clock::now();
+    if (left <= std::chrono::nanoseconds::zero()) return false;
+    const dds_return_t rc = dds_waitset_wait(
+        waitset, nullptr, 0,
+        static_cast<dds_duration_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(left).count()));
+    if (rc < 0) return CddsError(op, rc);
+  }
+}
+
+template <typename T>
+class CddsWriter final : public WriterBackend<T> {
+ public:
+  CddsWriter(std::shared_ptr<Core> core, std::string topic)
+      : core_(std::move(core)), topic_(std::move(topic)) {}
+  ~CddsWriter() override {
+    if (waitset_ > 0) dds_delete(waitset_);
+    if (writer_ > 0) dds_delete(writer_);
+  }
+  CddsWriter(const CddsWriter&) = delete;
+  CddsWriter& operator=(const CddsWriter&) = delete;
+
+  Status Init(dds_entity_t topic, const Qos& qos) {
+    QosPtr q = MakeQos(qos);
+    writer_ = dds_create_writer(core_->publisher, topic, q.get(), nullptr);
+    if (writer_ < 0) return CddsError("create_writer " + topic_, writer_);
+    dds_return_t rc = dds_set_status_mask(writer_, DDS_PUBLICATION_MATCHED_STATUS);
+    if (rc < 0) return CddsError("set_status_mask " + topic_, rc);
+    waitset_ = dds_create_waitset(core_->participant);
+    if (waitset_ < 0) return CddsError("create_waitset " + topic_, waitset_);
+    rc = dds_waitset_attach(waitset_, writer_, writer_);
+    if (rc < 0) return CddsError("waitset_attach " + topic_, rc);
+    return {};
+  }
+
+  Status Write(const T& sample) override {
+    typename cyclone::Wire<T>::Type wire{};
+    std::string why;
+    if (!cyclone::ToWire(sample, wire, &why)) {
+      return MakeError(Vendor::kCycloneDds, "write " + topic_, -1, why);
+    }
+    const dds_return_t rc = dds_write(writer_, &wire);
+    if (rc < 0) return CddsError("write " + topic_, rc);
+    return {};
+  }
+  Result<std::size_t> Matched() override {
+    dds_publication_matched_status_t st{};
+    const dds_return_t rc = dds_get_publication_matched_status(writer_, &st);
+    if (rc < 0) return CddsError("get_publication_matched_status " + topic_, rc);
+    return static_cast<std::size_t>(st.current_count);
+  }
+  Result<bool> WaitForMatched(std::size_t count, std::chrono::nanoseconds timeout) override {
+    return WaitStatus(waitset_, count, timeout, [&] { return Matched(); }, "wait matched " + topic_);
+  }
+
+ private:
+  std::shared_ptr<Core> core_;
+  std::string topic_;
+  dds_entity_t writer_ = 0;
+  dds_entity_t waitset_ = 0;
+};
+
+template <typename T>
+class CddsReader final : public ReaderBackend<T> {
+ public:
+  CddsReader(std::shared_ptr<Core> core, std::string topic)
+      : core_(std::move(core)), topic_(std::move(topic)) {}
+  ~CddsReader() override {
+    if (data_ws_ > 0) dds_delete(data_ws_);
+    if (match_ws_ > 0) dds_delete(match_ws_);
+    if (reader_ > 0) dds_delete(reader_);  // also deletes the read condition
+  }
+  CddsReader(const CddsReader&) = delete;
+  CddsReader& operator=(const CddsReader&) = delete;
+
+  Status Init(dds_entity_t topic, const Qos& qos) {
+    QosPtr q = MakeQos(qos);
+    reader_ = dds_create_reader(core_->subscriber, topic, q.get(), nullptr);
+    if (reader_ < 0) return CddsError("create_reader " + topic_, reader_);
+    dds_return_t rc = dds_set_status_mask(reader_, DDS_SUBSCRIPTION_MATCHED_STATUS);
+    if (rc < 0) return CddsError("set_status_mask " + topic_, rc);
+    const dds_entity_t cond = dds_create_readcondition(reader_, DDS_ANY_STATE);
+    if (cond < 0) return CddsError("create_readcondition " + topic_, cond);
+    data_ws_ = dds_create_waitset(core_->participant);
+    if (data_ws_ < 0) return CddsError("create_waitset " + topic_, data_ws_);
+    rc = dds_waitset_attach(data_ws_, cond, cond);
+    if (rc < 0) return CddsError("waitset_attach " + topic_, rc);
+    match_ws_ = dds_create_waitset(core_->participant);
+    if (match_ws_ < 0) return CddsError("create_waitset " + topic_, match_ws_);
+    rc = dds_waitset_attach(match_ws_, reader_, reader_);
+    if (rc < 0) return CddsError("waitset_attach " + topic_, rc);
+    return {};
+  }
+
+  Status Take(std::vector<T>& out, std::vector<Rejection>& rejected) override {
+    constexpr std::size_t kBatch = 64;
+    for (;;) {
+      void* buf[kBatch] = {};
+      dds_sample_info_t info[kBatch];
+      const dds_return_t n = dds_take(reader_, buf, info, kBatch, static_cast<std::uint32_t>(kBatch));
+      if (n < 0) return CddsError("take " + topic_, n);
+      for (dds_return_t i = 0; i < n; ++i) {
+        const auto idx = static_cast<std::size_t>(i);
+        if (!info[idx].valid_data) continue;
+        const auto* wire = static_cast<const typename cyclone::Wire<T>::Type*>(buf[idx]);
+        T neutral;
+        std::string why;
+        if (cyclone::FromWire(*wire, neutral, &why)) {
+          out.push_back(std::move(neutral));
+        } else {
+          rejected.push_back({wire->header.sender, why});
+        }
+      }
+      if (n > 0) dds_return_loan(reader_, buf, n);
+      if (static_cast<std::size_t>(n) < kBatch) break;
+    }
+    return {};
+  }
+  Result<bool> Wait(std::chrono::nanoseconds timeout) override {
+    const dds_return_t rc = dds_waitset_wait(
+        data_ws_, nullptr, 0, static_cast<dds_duration_t>(ClampTimeout(timeout).count()));
+    if (rc < 0) return CddsError("waitset_wait " + topic_, rc);
+    return rc > 0;
+  }
+  Result<std::size_t> Matched() override {
+    dds_subscription_matched_status_t st{};
+    const dds_return_t rc = dds_get_subscription_matched_status(reader_, &st);
+    if (rc < 0) return CddsError("get_subscription_matched_status " + topic_, rc);
+    return static_cast<std::size_t>(st.current_count);
+  }
+  Result<bool> WaitForMatched(std::size_t count, std::chrono::nanoseconds timeout) override {
+    return WaitStatus(match_ws_, count, timeout, [&] { return Matched(); }, "wait matched " + topic_);
+  }
+
+ private:
+  std::shared_ptr<Core> core_;
+  std::string topic_;
+  dds_entity_t reader_ = 0;
+  dds_entity_t data_ws_ = 0;
+  dds_entity_t match_ws_ = 0;
+};
+
+class CddsParticipant final : public ParticipantBackend {
+ public:
+  explicit CddsParticipant(TransportOptions options)
+      : options_(std::move(options)), core_(std::make_shared<Core>()) {}
+
+  Vendor vendor() const override { return Vendor::kCycloneDds; }
+
+  Status Init() {
+    auto domain = AcquireDomain(options_);
+    if (!domain.ok()) return domain.error();
+    core_->domain_id = options_.domain_id;
+    core_->has_domain = true;
+    core_->participant = dds_create_participant(options_.domain_id, nullptr, nullptr);
+    if (core_->participant < 0) {
+      const dds_return_t rc = core_->participant;
+      core_->participant = 0;
+      return CddsError("create_participant", rc);
+    }
+    QosPtr q(dds_create_qos());
+    if (!options_.partition.empty()) dds_qset_partition1(q.get(), options_.partition.c_str());
+    core_->publisher = dds_create_publisher(core_->participant, q.get(), nullptr);
+    if (core_->publisher < 0) return CddsError("create_publisher", core_->publisher);
+    core_->subscriber = dds_create_subscriber(core_->participant, q.get(), nullptr);
+    if (core_->subscriber < 0) return CddsError("create_subscriber", core_->subscriber);
+    return {};
+  }
+
+  Result<std::unique_ptr<EndpointBackend>> CreateWriter(MessageKind kind,
+                                                        const EndpointSpec& spec) override {
+    return VisitKind(kind, [&](auto tag) -> Result<std::unique_ptr<EndpointBackend>> {
+      using T = typename decltype(tag)::type;
+      auto topic = GetTopic<T>(spec.topic);
+      if (!topic.ok()) return topic.error();
+      auto w = std::make_unique<CddsWriter<T>>(core_, spec.topic);
+      Status st = w->Init(topic.value(), spec.qos);
+      if (!st.ok()) return st.error();
+      return std::unique_ptr<EndpointBackend>(std::move(w));
+    });
+  }
+  Result<std::unique_ptr<EndpointBackend>> CreateReader(MessageKind kind,
+                                                        const EndpointSpec& spec) override {
+    return VisitKind(kind, [&](auto tag) -> Result<std::unique_ptr<EndpointBackend>> {
+      using T = typename decltype(tag)::type;
+      auto topic = GetTopic<T>(spec.topic);
+      if (!topic.ok()) return topic.error();
+      auto r = std::make_unique<CddsReader<T>>(core_, spec.topic);
+      Status st = r->Init(topic.value(), spec.qos);
+      if (!st.ok()) return st.error();
+      return std::unique_ptr<EndpointBackend>(std::move(r));
+    });
+  }
+
+ private:
+  template <typename T>
+  Result<dds_entity_t> GetTopic(const std::string& name) {
+    std::lock_guard lock(mu_);
+    const dds_topic_descriptor_t* desc = cyclone::Wire<T>::Descriptor();
+    auto it = topics_.find(name);
+    if (it != topics_.end()) {
+      if (it->second.second != desc) {
+        return MakeError(Vendor::kCycloneDds, "create_topic " + name, -1,
+                         std::string("topic exists with type ") + it->second.second->m_typename);
+      }
+      return it->second.first;
+    }
+    const dds_entity_t t = dds_create_topic(core_->participant, desc, name.c_str(), nullptr, nullptr);
+    if (t < 0) return CddsError("create_topic " + name, t);
+    topics_.emplace(name, std::make_pair(t, desc));
+    return t;
+  }
+
+  TransportOptions options_;
+  std::shared_ptr<Core> core_;
+  std::mutex mu_;
+  std::map<std::string, std::pair<dds_entity_t, const dds_topic_descriptor_t*>> topics_;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<ParticipantBackend>> MakeCycloneBackend(const TransportOptions& options) {
+  auto p = std::make_unique<CddsParticipant>(options);
+  Status st = p->Init();
+  if (!st.ok()) return st.error();
+  return std::unique_ptr<ParticipantBackend>(std::move(p));
+}
+
+}  // namespace swarmtrack::transport::detail

@@ -1,0 +1,361 @@
+// Fast DDS 2.9 backend (C++ API). Vendor errors become TransportError here; conversion to and from
+// the fastddsgen types is in convert.cc.
+
+#include <condition_variable>
+#include <exception>
+#include <map>
+#include <set>
+#include <mutex>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include "../backends.h"
+#include "convert.h"
+
+namespace swarmtrack::transport::detail {
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+TransportError FdsError(std::string op, std::int32_t code, std::string msg) {
+  return MakeError(Vendor::kFastDds, std::move(op), code, std::move(msg));
+}
+std::int32_t Code(const ReturnCode_t& rc) { return static_cast<std::int32_t>(rc()); }
+
+template <typename QosT>
+void ApplyQos(QosT& q, const Qos& qos, bool shared_memory) {
+  q.reliability().kind = qos.reliability == Reliability::kReliable ? dds::RELIABLE_RELIABILITY_QOS
+                                                                   : dds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind = qos.durability == Durability::kTransientLocal
+                            ? dds::TRANSIENT_LOCAL_DURABILITY_QOS
+                            : dds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = qos.history == History::kKeepAll ? dds::KEEP_ALL_HISTORY_QOS
+                                                      : dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = qos.depth > 0 ? qos.depth : 1;
+  if (shared_memory) {
+    q.data_sharing().automatic();
+  } else {
+    q.data_sharing().off();  // data sharing would bypass the network path like SHM does
+  }
+}
+
+/// Matched count and data-available flag, updated by the Fast DDS listener threads. The listener
+/// only touches our own mutex (never calls back into Fast DDS), so no lock inversion.
+struct Signals {
+  std::mutex mu;
+  std::condition_variable cv;
+  std::size_t matched = 0;
+  bool data = false;
+
+  void SetMatched(std::int32_t count) {
+    {
+      std::lock_guard lock(mu);
+      matched = count > 0 ? static_cast<std::size_t>(count) : 0U;
+    }
+    cv.notify_all();
+  }
+  void SetData() {
+    {
+      std::lock_guard lock(mu);
+      data = true;
+    }
+    cv.notify_all();
+  }
+  bool WaitMatched(std::size_t count, std::chrono::nanoseconds timeout) {
+    std::unique_lock lock(mu);
+    return cv.wait_for(lock, ClampTimeout(timeout), [&] { return matched >= count; });
+  }
+};
+
+class WriterListener final : public dds::DataWriterListener {
+ public:
+  explicit WriterListener(Signals* s) : s_(s) {}
+  void on_publication_matched(dds::DataWriter* /*w*/,
+                              const dds::PublicationMatchedStatus& info) override {
+    s_->SetMatched(info.current_count);
+  }
+
+ private:
+  Signals* s_;
+};
+
+class ReaderListener final : public dds::DataReaderListener {
+ public:
+  explicit ReaderListener(Signals* s) : s_(s) {}
+  void on_subscription_matched(dds::DataReader* /*r*/,
+                               const dds::SubscriptionMatchedStatus& info) override {
+    s_->SetMatched(info.current_count);
+  }
+  void on_data_available(dds::DataReader* /*r*/) override { s_->SetData(); }
+
+ private:
+  Signals* s_;
+};
+
+/// Owns the DomainParticipant; shared by the participant backend and every endpoint, so an
+/// endpoint that outlives its Transport stays valid.
+struct Core {
+  dds::DomainParticipant* participant = nullptr;
+  dds::Publisher* publisher = nullptr;
+  dds::Subscriber* subscriber = nullptr;
+  Core() = default;
+  Core(const Core&) = delete;
+  Core& operator=(const Core&) = delete;
+  ~Core() {
+    if (participant != nullptr) {
+      participant->delete_contained_entities();
+      dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+    }
+  }
+};
+
+template <typename T>
+class FdsWriter final : public WriterBackend<T> {
+ public:
+  FdsWriter(std::shared_ptr<Core> core, std::string topic)
+      : core_(std::move(core)), topic_(std::move(topic)) {}
+  ~FdsWriter() override {
+    if (writer_ != nullptr) core_->publisher->delete_datawriter(writer_);
+  }
+  FdsWriter(const FdsWriter&) = delete;
+  FdsWriter& operator=(const FdsWriter&) = delete;
+
+  Status Init(dds::Topic* topic, const Qos& qos, bool shared_memory) {
+    dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+    ApplyQos(q, qos, shared_memory);
+    q.reliable_writer_qos().times.heartbeatPeriod.seconds = 0;
+    q.reliable_writer_qos().times.heartbeatPeriod.nanosec = 100'000'000;  // 0.1 s (default 3 s)
+    writer_ = core_->publisher->create_datawriter(topic, q, &listener_, dds::StatusMask::publication_matched());
+    if (writer_ == nullptr) return FdsError("create_datawriter " + topic_, -1, "returned null");
+    return {};
+  }
+
+  Status Write(const T& sample) override {
+    typename fastdds::Wire<T>::Type wire;
+    std::string why;
+    if (!fastdds::ToWire(sample, wire, &why)) return FdsError("write " + topic_, -1, why);
+    if (!writer_->write(&wire)) return FdsError("write " + topic_, -1, "DataWriter::write failed");
+    return {};
+  }
+  Result<std::size_t> Matched() override {
+    std::lock_guard lock(signals_.mu);
+    return signals_.matched;
+  }
+  Result<bool> WaitForMatched(std::size_t count, std::chrono::nanoseconds timeout) override {
+    return signals_.WaitMatched(count, timeout);
+  }
+
+ private:
+  std::shared_ptr<Core> core_;
+  std::string topic_;
+  Signals signals_;
+  WriterListener listener_{&signals_};
+  dds::DataWriter* writer_ = nullptr;
+};
+
+template <typename T>
+class FdsReader final : public ReaderBackend<T> {
+ public:
+  FdsReader(std::shared_ptr<Core> core, std::string topic)
+      : core_(std::move(core)), topic_(std::move(topic)) {}
+  ~FdsReader() override {
+    if (reader_ != nullptr) core_->subscriber->delete_datareader(reader_);
+  }
+  FdsReader(const FdsReader&) = delete;
+  FdsReader& operator=(const FdsReader&) = delete;
+
+  Status Init(dds::Topic* topic, const Qos& qos, bool shared_memory) {
+    dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+    ApplyQos(q, qos, shared_memory);
+    reader_ = core_->subscriber->create_datareader(
+        topic, q, &listener_,
+        dds::StatusMask::subscription_matched() << dds::StatusMask::data_available());
+    if (reader_ == nullptr) return FdsError("create_datareader " + topic_, -1, "returned null");
+    return {};
+  }
+
+  Status Take(std::vector<T>& out, std::vector<Rejection>& rejected) override {
+    {
+      std::lock_guard lock(signals_.mu);
+      signals_.data = false;
+    }
+    typename fastdds::Wire<T>::Type wire;
+    dds::SampleInfo info;
+    for (;;) {
+      const ReturnCode_t rc = reader_->take_next_sample(&wire, &info);
+      if (rc == ReturnCode_t::RETCODE_NO_DATA) break;
+      if (rc != ReturnCode_t::RETCODE_OK) return FdsError("take " + topic_, Code(rc), "take_next_sample");
+      if (!info.valid_data) continue;  // instance state change (dispose / no writers)
+      T neutral;
+      std::string why;
+      if (fastdds::FromWire(wire, neutral, &why)) {
+        out.push_back(std::move(neutral));
+      } else {
+        rejected.push_back({wire.header().sender(), why});
+      }
+    }
+    return {};
+  }
+  Result<bool> Wait(std::chrono::nanoseconds timeout) override {
+    if (reader_->get_unread_count() > 0) return true;
+    std::unique_lock lock(signals_.mu);
+    return signals_.cv.wait_for(lock, ClampTimeout(timeout), [&] { return signals_.data; });
+  }
+  Result<std::size_t> Matched() override {
+    std::lock_guard lock(signals_.mu);
+    return signals_.matched;
+  }
+  Result<bool> WaitForMatched(std::size_t count, std::chrono::nanoseconds timeout) override {
+    return signals_.WaitMatched(count, timeout);
+  }
+
+ private:
+  std::shared_ptr<Core> core_;
+  std::string topic_;
+  Signals signals_;
+  ReaderListener listener_{&signals_};
+  dds::DataReader* reader_ = nullptr;
+};
+
+class FdsParticipant final : public ParticipantBackend {
+ public:
+  explicit FdsParticipant(TransportOptions options)
+      : options_(std::move(options)), core_(std::make_shared<Core>()) {}
+
+  Vendor vendor() const override { return Vendor::kFastDds; }
+
+  Status Init() {
+    dds::DomainParticipantQos pq = dds::PARTICIPANT_QOS_DEFAULT;
+    pq.name(options_.name);
+    const auto range = options_.max_participants_per_host;
+    if (!options_.shared_memory) {
+      // Builtin transports (UDPv4 + SHM) off; UDPv4 only, so data takes the network path.
+      pq.transport().use_builtin_transports = false;
+    } else {
+      pq.transport().use_builtin_transports = false;
+      pq.transport().user_transports.push_back(
+          std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+    }
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    // An initial peer with port 0 expands to the well-known ports of participant ids
+    // 0..maxInitialPeersRange-1 (default 4: only 4 peers found on loopback without multicast).
+    udp->maxInitialPeersRange = range;
+    pq.transport().user_transports.push_back(udp);
+    for (const auto& peer : options_.peers) {
+      eprosima::fastrtps::rtps::Locator_t loc;
+      if (!eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, peer)) {
+        return FdsError("create_participant", -1, "bad peer address " + peer);
+      }
+      loc.port = 0;
+      pq.wire_protocol().builtin.initialPeersList.push_back(loc);
+    }
+    try {
+      core_->participant = dds::DomainParticipantFactory::get_instance()->create_participant(
+          static_cast<dds::DomainId_t>(options_.domain_id), pq, nullptr, dds::StatusMask::none());
+    } catch (const std::exception& e) {
+      return FdsError("create_participant", -1, e.what());
+    }
+    dds::DomainParticipant* participant = core_->participant;
+    if (participant == nullptr) {
+      return FdsError("create_participant", -1,
+                      "returned null (domain " + std::to_string(options_.domain_id) + ")");
+    }
+    dds::PublisherQos pubq = dds::PUBLISHER_QOS_DEFAULT;
+    dds::SubscriberQos subq = dds::SUBSCRIBER_QOS_DEFAULT;
+    if (!options_.partition.empty()) {
+      pubq.partition().push_back(options_.partition.c_str());
+      subq.partition().push_back(options_.partition.c_str());
+    }
+    core_->publisher = participant->create_publisher(pubq);
+    if (core_->publisher == nullptr) return FdsError("create_publisher", -1, "returned null");
+    core_->subscriber = participant->create_subscriber(subq);
+    if (core_->subscriber == nullptr) return FdsError("create_subscriber", -1, "returned null");
+    return {};
+  }
+
+  Result<std::unique_ptr<EndpointBackend>> CreateWriter(MessageKind kind,
+                                                        const EndpointSpec& spec) override {
+    return VisitKind(kind, [&](auto tag) -> Result<std::unique_ptr<EndpointBackend>> {
+      using T = typename decltype(tag)::type;
+      std::lock_guard lock(mu_);
+      auto topic = GetTopic<T>(spec.topic);
+      if (!topic.ok()) return topic.error();
+      auto w = std::make_unique<FdsWriter<T>>(core_, spec.topic);
+      Status st = w->Init(topic.value(), spec.qos, options_.shared_memory);
+      if (!st.ok()) return st.error();
+      return std::unique_ptr<EndpointBackend>(std::move(w));
+    });
+  }
+  Result<std::unique_ptr<EndpointBackend>> CreateReader(MessageKind kind,
+                                                        const EndpointSpec& spec) override {
+    return VisitKind(kind, [&](auto tag) -> Result<std::unique_ptr<EndpointBackend>> {
+      using T = typename decltype(tag)::type;
+      std::lock_guard lock(mu_);
+      auto topic = GetTopic<T>(spec.topic);
+      if (!topic.ok()) return topic.error();
+      auto r = std::make_unique<FdsReader<T>>(core_, spec.topic);
+      Status st = r->Init(topic.value(), spec.qos, options_.shared_memory);
+      if (!st.ok()) return st.error();
+      return std::unique_ptr<EndpointBackend>(std::move(r));
+    });
+  }
+
+ private:
+  template <typename T>
+  Result<dds::Topic*> GetTopic(const std::string& name) {
+    dds::TypeSupport type(new typename fastdds::Wire<T>::PubSub());
+    const std::string type_name = type.get_type_name();
+    if (registered_.insert(type_name).second) {
+      const ReturnCode_t rc = type.register_type(core_->participant);
+      if (rc != ReturnCode_t::RETCODE_OK) return FdsError("register_type " + type_name, Code(rc), "");
+    }
+    auto it = topics_.find(name);
+    if (it != topics_.end()) {
+      if (it->second->get_type_name() != type_name) {
+        return FdsError("create_topic " + name, -1, "topic exists with type " +
+                                                        it->second->get_type_name());
+      }
+      return it->second;
+    }
+    dds::Topic* t = core_->participant->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr) return FdsError("create_topic " + name, -1, "returned null");
+    topics_.emplace(name, t);
+    return t;
+  }
+
+  TransportOptions options_;
+  std::mutex mu_;
+  std::shared_ptr<Core> core_;
+  std::set<std::string> registered_;
+  std::map<std::string, dds::Topic*> topics_;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<ParticipantBackend>> MakeFastDdsBackend(const TransportOptions& options) {
+  auto p = std::make_unique<FdsParticipant>(options);
+  Status st = p->Init();
+  if (!st.ok()) return st.error();
+  return std::unique_ptr<ParticipantBackend>(std::move(p));
+}
+
+}  // namespace swarmtrack::transport::detail

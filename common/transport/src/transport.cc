@@ -1,0 +1,144 @@
+#include "swarmtrack/transport/transport.h"
+
+#include <sstream>
+
+#include "backends.h"
+
+namespace swarmtrack::transport {
+
+const char* ToString(Vendor vendor) {
+  switch (vendor) {
+    case Vendor::kInProcess: return "inprocess";
+    case Vendor::kFastDds: return "fastdds";
+    case Vendor::kCycloneDds: return "cyclonedds";
+  }
+  return "unknown";
+}
+
+bool ParseVendor(const std::string& text, Vendor* vendor) {
+  if (text == "fastdds" || text == "fast-dds" || text == "fastrtps") {
+    *vendor = Vendor::kFastDds;
+  } else if (text == "cyclonedds" || text == "cyclone" || text == "cyclone-dds") {
+    *vendor = Vendor::kCycloneDds;
+  } else if (text == "inprocess" || text == "in-process") {
+    *vendor = Vendor::kInProcess;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::string TransportError::ToString() const {
+  std::ostringstream s;
+  s << transport::ToString(vendor) << ": " << operation << " failed (code " << code << ")";
+  if (!message.empty()) s << ": " << message;
+  return s.str();
+}
+
+const char* ToString(MessageKind kind) {
+  switch (kind) {
+    case MessageKind::kVehicleState: return "VehicleState";
+    case MessageKind::kGroundTruth: return "GroundTruth";
+    case MessageKind::kObservation: return "Observation";
+    case MessageKind::kConsensus: return "Consensus";
+    case MessageKind::kTargetEstimate: return "TargetEstimate";
+    case MessageKind::kSetpoint: return "Setpoint";
+    case MessageKind::kHeartbeat: return "Heartbeat";
+    case MessageKind::kClockTick: return "ClockTick";
+    case MessageKind::kStepDone: return "StepDone";
+  }
+  return "unknown";
+}
+
+Qos QosFor(QosClass qos_class) {
+  switch (qos_class) {
+    case QosClass::kState:
+      return {Reliability::kBestEffort, Durability::kVolatile, History::kKeepLast, 1};
+    case QosClass::kExchange:
+      return {Reliability::kReliable, Durability::kVolatile, History::kKeepLast, 32};
+    case QosClass::kCommand:
+      return {Reliability::kReliable, Durability::kTransientLocal, History::kKeepLast, 1};
+    case QosClass::kClock:
+      return {Reliability::kReliable, Durability::kTransientLocal, History::kKeepLast, 4};
+  }
+  return {};
+}
+
+namespace {
+std::uint64_t KeyOf(VehicleId v, ProcessKind p = ProcessKind::kWorld) {
+  return (std::uint64_t{v} << 8U) | static_cast<std::uint64_t>(p);
+}
+}  // namespace
+
+std::uint64_t InstanceKey(const VehicleStatePacket& m) { return KeyOf(m.header.sender); }
+std::uint64_t InstanceKey(const GroundTruthPacket& /*m*/) { return 0; }
+std::uint64_t InstanceKey(const ObservationPacket& m) { return KeyOf(m.header.sender); }
+std::uint64_t InstanceKey(const ConsensusPacket& m) { return KeyOf(m.header.sender); }
+std::uint64_t InstanceKey(const TargetEstimatePacket& m) { return KeyOf(m.header.sender); }
+std::uint64_t InstanceKey(const SetpointPacket& m) { return KeyOf(m.vehicle); }
+std::uint64_t InstanceKey(const HeartbeatPacket& m) { return KeyOf(m.vehicle, m.process); }
+std::uint64_t InstanceKey(const ClockTickPacket& /*m*/) { return 0; }
+std::uint64_t InstanceKey(const StepDonePacket& m) { return KeyOf(m.vehicle, m.process); }
+
+bool VendorAvailable(Vendor vendor) {
+  switch (vendor) {
+    case Vendor::kInProcess: return true;
+    case Vendor::kFastDds:
+#ifdef SWARMTRACK_TRANSPORT_HAS_FASTDDS
+      return true;
+#else
+      return false;
+#endif
+    case Vendor::kCycloneDds:
+#ifdef SWARMTRACK_TRANSPORT_HAS_CYCLONEDDS
+      return true;
+#else
+      return false;
+#endif
+  }
+  return false;
+}
+
+std::string CycloneConfigXml(const TransportOptions& options) {
+  // ParticipantIndex auto + a raised MaxAutoParticipantIndex: with loopback not multicast capable,
+  // Cyclone discovers by unicast on well-known ports and by default allows only 10 participants per
+  // domain per host. iceoryx SHM stays off (it blocks without a running iox-roudi).
+  std::ostringstream x;
+  x << "<CycloneDDS><Domain id=\"any\">"
+    << "<SharedMemory><Enable>false</Enable></SharedMemory>"
+    << "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
+    << "<MaxAutoParticipantIndex>" << options.max_participants_per_host
+    << "</MaxAutoParticipantIndex>";
+  if (!options.peers.empty()) {
+    x << "<Peers>";
+    for (const auto& p : options.peers) x << "<Peer Address=\"" << p << "\"/>";
+    x << "</Peers>";
+  }
+  x << "</Discovery></Domain></CycloneDDS>";
+  return x.str();
+}
+
+Result<std::unique_ptr<Transport>> MakeTransport(Vendor vendor, const TransportOptions& options) {
+  if (options.domain_id > 232) {
+    return MakeError(vendor, "MakeTransport", -1, "domain_id must be 0..232");
+  }
+  Result<std::unique_ptr<detail::ParticipantBackend>> backend =
+      MakeError(vendor, "MakeTransport", -1, "vendor not available in this build");
+  switch (vendor) {
+    case Vendor::kInProcess: backend = detail::MakeInProcessBackend(options); break;
+    case Vendor::kFastDds:
+#ifdef SWARMTRACK_TRANSPORT_HAS_FASTDDS
+      backend = detail::MakeFastDdsBackend(options);
+#endif
+      break;
+    case Vendor::kCycloneDds:
+#ifdef SWARMTRACK_TRANSPORT_HAS_CYCLONEDDS
+      backend = detail::MakeCycloneBackend(options);
+#endif
+      break;
+  }
+  if (!backend.ok()) return backend.error();
+  return std::make_unique<Transport>(std::move(backend).value(), options);
+}
+
+}  // namespace swarmtrack::transport

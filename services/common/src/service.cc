@@ -1,0 +1,245 @@
+#include "swarmtrack/service/service.h"
+
+#include <cmath>
+#include <csignal>
+#include <fstream>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+namespace swarmtrack::service {
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void OnStopSignal(int /*sig*/) { g_stop.store(true); }
+}  // namespace
+
+int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle, ServiceArgs* out,
+              const std::function<void(void* cli_app)>& extra) {
+  CLI::App app{name + ": swarmtrack service", name};
+  std::string dds = "fastdds";
+  int domain = 0;
+  if (needs_vehicle) app.add_option("--vehicle", out->vehicle, "vehicle index (0-based)")->required();
+  app.add_option("--scenario", out->scenario_path, "scenario file (TOML)")->required();
+  app.add_option("--set", out->sets, "override a scenario field, key=value");
+  app.add_option("--dds", dds, "fastdds | cyclonedds");
+  app.add_option("--domain", domain, "DDS domain id (0..232)");
+  app.add_option("--prefix", out->prefix, "topic prefix of this run");
+  app.add_flag("--realtime", out->realtime, "wall-clock mode (default: lockstep)");
+  app.add_option("--run-dir", out->run_dir, "directory for diagnostics files");
+  app.add_option("--lease", out->lease_s, "seconds after which a silent peer is dropped");
+  app.add_option("--discovery-timeout", out->discovery_timeout_s, "seconds to wait for every peer at start");
+  app.add_option("--loss", out->loss, "emulated loss probability on every received link (default: scenario's)");
+  if (extra) extra(&app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (!transport::ParseVendor(dds, &out->vendor) || out->vendor == transport::Vendor::kInProcess) {
+    std::cerr << name << ": --dds: expected fastdds or cyclonedds, got '" << dds << "'\n";
+    return 2;
+  }
+  if (domain < 0 || domain > 232) {
+    std::cerr << name << ": --domain: expected 0..232, got " << domain << "\n";
+    return 2;
+  }
+  out->domain = static_cast<std::uint32_t>(domain);
+  if (!(out->lease_s > 0.0 && out->lease_s < 600.0)) {
+    std::cerr << name << ": --lease: expected (0, 600) s\n";
+    return 2;
+  }
+  if (!(out->discovery_timeout_s > 0.0 && out->discovery_timeout_s < 3600.0)) {
+    std::cerr << name << ": --discovery-timeout: expected (0, 3600) s\n";
+    return 2;
+  }
+  if (out->loss > 1.0) {
+    std::cerr << name << ": --loss: expected a probability in [0, 1]\n";
+    return 2;
+  }
+  return -1;
+}
+
+bool LoadScenario(const std::string& name, const ServiceArgs& args, scenario::Scenario* sc) {
+  std::vector<scenario::Override> overrides;
+  for (const auto& s : args.sets) {
+    scenario::Override o;
+    std::string why;
+    if (!scenario::ParseOverride(s, &o, &why)) {
+      std::cerr << name << ": " << why << "\n";
+      return false;
+    }
+    overrides.push_back(o);
+  }
+  std::vector<std::string> errors;
+  if (!scenario::LoadScenario(args.scenario_path, overrides, sc, &errors)) {
+    for (const auto& e : errors) std::cerr << name << ": error: " << e << "\n";
+    return false;
+  }
+  if (args.vehicle >= sc->vehicles) {
+    std::cerr << name << ": --vehicle " << args.vehicle << ": the scenario has " << sc->vehicles << " vehicles\n";
+    return false;
+  }
+  if (sc->vehicles > static_cast<int>(transport::kMaxTruthVehicles)) {
+    std::cerr << name << ": at most " << transport::kMaxTruthVehicles << " vehicles\n";
+    return false;
+  }
+  return true;
+}
+
+std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, const ServiceArgs& args) {
+  transport::TransportOptions o;
+  o.domain_id = args.domain;
+  o.topic_prefix = args.prefix;
+  o.name = name;
+  auto t = transport::MakeTransport(args.vendor, o);
+  if (!t) {
+    std::cerr << name << ": " << t.error().ToString() << "\n";
+    return nullptr;
+  }
+  return std::move(t).value();
+}
+
+void InstallStopHandler() {
+  struct sigaction sa {};
+  sa.sa_handler = OnStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+bool StopRequested() { return g_stop.load(); }
+
+transport::Qos LockstepDataQos() { return transport::QosFor(transport::QosClass::kExchange); }
+
+std::chrono::nanoseconds Remaining(Clock::time_point deadline) {
+  const auto left = deadline - Clock::now();
+  return left.count() > 0 ? std::chrono::duration_cast<std::chrono::nanoseconds>(left) : std::chrono::nanoseconds(0);
+}
+
+bool WaitUntil(Clock::time_point deadline, const std::function<void(std::chrono::nanoseconds)>& poll,
+               const std::function<bool()>& done) {
+  constexpr std::chrono::nanoseconds kSlice = std::chrono::milliseconds(100);
+  poll(std::chrono::nanoseconds(0));
+  while (!done()) {
+    if (StopRequested()) return false;
+    const auto left = Remaining(deadline);
+    if (left.count() == 0) return false;
+    poll(std::min(left, kSlice));
+  }
+  return true;
+}
+
+std::string ToString(const ProcessId& p) {
+  static const char* const kNames[] = {"world", "sensing", "estimator", "control", "launcher", "tool"};
+  const auto k = static_cast<std::size_t>(p.kind);
+  std::string s = k <= transport::kMaxProcessKind ? kNames[k] : "?";
+  if (p.vehicle != protocol::kWorldSender) s += "-" + std::to_string(p.vehicle);
+  return s;
+}
+
+Participant::Participant(transport::Transport& t, ProcessId id) : id_(id) {
+  auto r = t.CreateReader<transport::ClockTickPacket>();
+  auto w = t.CreateWriter<transport::StepDonePacket>();
+  if (!r || !w) {
+    error_ = !r ? r.error().ToString() : w.error().ToString();
+    return;
+  }
+  ticks_ = std::move(r).value();
+  done_ = std::move(w).value();
+  ok_ = true;
+}
+
+void Participant::Ready() { Done(kReadyStep, -1); }
+
+std::optional<transport::ClockTickPacket> Participant::NextTick() {
+  while (!stopped_ && !StopRequested()) {
+    auto got = ticks_->WaitTake(std::chrono::milliseconds(100));
+    if (!got.ok()) continue;
+    std::optional<transport::ClockTickPacket> best;
+    for (auto& t : got.value()) {
+      if (t.header.sender != protocol::kWorldSender || t.step_period_ns <= 0) continue;  // not from the world
+      if (t.stop) {
+        stopped_ = true;
+        return std::nullopt;
+      }
+      if (have_last_ && t.step <= last_step_) continue;
+      if (!best || t.step > best->step) best = t;
+    }
+    if (best) {
+      have_last_ = true;
+      last_step_ = best->step;
+      return best;
+    }
+  }
+  return std::nullopt;
+}
+
+void Participant::Done(std::uint64_t step, std::int64_t compute_ns) {
+  transport::StepDonePacket d;
+  d.header.sender = id_.vehicle;
+  d.header.sequence = ++done_sequence_;
+  d.vehicle = id_.vehicle;
+  d.process = id_.kind;
+  d.step = step;
+  d.compute_ns = compute_ns;
+  (void)done_->Write(d);
+}
+
+bool WaitMatched(const std::string& name, const std::vector<MatchCheck>& checks, Clock::time_point deadline) {
+  for (const auto& c : checks) {
+    for (;;) {
+      if (StopRequested()) return false;
+      const auto left = Remaining(deadline);
+      if (c.wait(std::min<std::chrono::nanoseconds>(left, std::chrono::milliseconds(200)))) break;
+      if (Clock::now() >= deadline) {
+        std::cerr << name << ": discovery timeout: " << c.what << " matched " << c.matched() << " of " << c.wanted
+                  << "\n";
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+nlohmann::json CountersJson(const std::map<VehicleId, transport::LinkCounters>& c) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [sender, k] : c) {
+    j[std::to_string(sender)] = {{"received", k.received},
+                                 {"accepted", k.accepted},
+                                 {"dropped_range", k.dropped_range},
+                                 {"dropped_loss", k.dropped_loss},
+                                 {"rejected", k.rejected}};
+  }
+  return j;
+}
+
+transport::SetpointPacket EncodeSetpoint(const control::Setpoint& sp) {
+  transport::SetpointPacket p;
+  p.position = sp.position;
+  p.velocity = sp.velocity;
+  p.yaw_rad = sp.look_at.x();
+  p.yaw_rate_rad_s = sp.look_at.y();
+  return p;
+}
+
+bool DecodeSetpoint(const transport::SetpointPacket& p, control::Setpoint* sp) {
+  if (!p.position.allFinite() || !p.velocity.allFinite() || !std::isfinite(p.yaw_rad) ||
+      !std::isfinite(p.yaw_rate_rad_s)) {
+    return false;
+  }
+  if (p.position.cwiseAbs().maxCoeff() > 1e7 || p.velocity.norm() > 1e3 || std::abs(p.yaw_rad) > 1e7 ||
+      std::abs(p.yaw_rate_rad_s) > 1e7) {
+    return false;
+  }
+  sp->position = p.position;
+  sp->velocity = p.velocity;
+  sp->look_at = Vec2(p.yaw_rad, p.yaw_rate_rad_s);
+  return true;
+}
+
+void WriteRunFile(const ServiceArgs& args, const std::string& file, const std::string& text) {
+  if (args.run_dir.empty()) return;
+  std::ofstream out(args.run_dir + "/" + file);
+  out << text;
+}
+
+}  // namespace swarmtrack::service

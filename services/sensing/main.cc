@@ -1,0 +1,171 @@
+// swarmtrack-sensing --vehicle N --scenario FILE: one vehicle's camera, magnetometer and GPS.
+// Per step: ground truth (from the world) -> sensing::Sense -> ObservationPacket (to its own
+// estimator) and VehicleStatePacket (broadcast; mode and centre from its estimator's last estimate).
+
+#include <iostream>
+
+#include "swarmtrack/sensing/bearing_camera.h"
+#include "swarmtrack/service/service.h"
+#include "swarmtrack/sim/simulation.h"
+
+using namespace swarmtrack;            // NOLINT
+using namespace swarmtrack::service;   // NOLINT
+using transport::GroundTruthPacket;
+using protocol::ObservationPacket;
+using protocol::TargetEstimatePacket;
+using protocol::VehicleStatePacket;
+
+namespace {
+
+class SensingService {
+ public:
+  SensingService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t)
+      : args_(args), sc_(sc), id_(static_cast<VehicleId>(args.vehicle)),
+        noise_(sensing::SensorNoiseStreams::ForVehicle(sim::RunSeed(sc.seed, 0), id_)),
+        lockstep_(t, {id_, transport::ProcessKind::kSensing}) {
+    transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
+    auto tr = t.CreateReader<GroundTruthPacket>();
+    auto er = t.CreateReader<TargetEstimatePacket>();
+    auto ow = t.CreateWriter<ObservationPacket>();
+    auto sw = t.CreateWriter<VehicleStatePacket>(data);
+    if (!tr || !er || !ow || !sw || !lockstep_.ok()) {
+      error_ = "endpoint creation failed";
+      return;
+    }
+    truth_ = std::move(tr).value();
+    estimates_ = std::move(er).value();
+    obs_ = std::move(ow).value();
+    state_ = std::move(sw).value();
+    estimates_->SetValidator([](const TargetEstimatePacket& p, std::string* why) { return protocol::IsValid(p, why); });
+    truth_->SetValidator([](const GroundTruthPacket& p, std::string* why) {
+      if (p.header.sender != protocol::kWorldSender) return (*why = "not from the world", false);
+      if (p.target_count < 1 || p.target_count > transport::kMaxTruthTargets ||
+          p.vehicle_count > transport::kMaxTruthVehicles)
+        return (*why = "bad counts", false);
+      return true;
+    });
+  }
+  const std::string& error() const { return error_; }
+
+  int Run() {
+    const auto n = static_cast<std::size_t>(sc_.vehicles);
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(args_.discovery_timeout_s));
+    if (!WaitMatched("swarmtrack-sensing", {Readers("observation", *obs_, 1), Readers("vehicle_state", *state_, 2 * n),
+                                            Writers("ground_truth", *truth_, 1), Writers("target_estimate", *estimates_, 1)},
+                     deadline)) {
+      return StopRequested() ? 0 : 1;
+    }
+    lockstep_.Ready();
+    while (auto tick = lockstep_.NextTick()) {
+      const auto t0 = Clock::now();
+      StepOnce(*tick);
+      lockstep_.Done(tick->step, std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
+    }
+    return 0;
+  }
+
+ private:
+  void StepOnce(const transport::ClockTickPacket& tick) {
+    const std::uint64_t k = tick.step;
+    const auto lease = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+        args_.realtime ? sc_.dt_s : args_.lease_s));
+    const auto deadline = Clock::now() + lease;
+    std::optional<GroundTruthPacket> truth;
+    WaitUntil(
+        deadline,
+        [&](std::chrono::nanoseconds t) {
+          auto got = truth_->WaitTake(t);
+          if (!got.ok()) return;
+          for (auto& g : got.value()) {
+            if (g.step == k) truth = g;
+          }
+        },
+        [&] { return truth.has_value(); });
+    if (!truth || id_ >= truth->vehicle_count || truth->vehicles[id_].vehicle != id_) {
+      std::cerr << "swarmtrack-sensing: no ground truth for step " << k << "\n";
+      return;
+    }
+    // The state broadcast carries the estimate of the previous step (as in sim::Simulation).
+    if (k > 0 && estimator_alive_) {
+      const bool got = WaitUntil(
+          deadline,
+          [&](std::chrono::nanoseconds t) { TakeEstimates(t); },
+          [&] { return last_estimate_ && last_estimate_->step + 1 >= k; });
+      if (!got) estimator_alive_ = false;
+    } else {
+      TakeEstimates(std::chrono::nanoseconds(0));
+    }
+    const auto& v = truth->vehicles[id_];
+    const sensing::SensorReading r =
+        sensing::Sense(sc_.camera, sc_.navigation, v.position, v.yaw_rad, truth->targets[0].position, noise_);
+    ObservationPacket o;
+    o.header.sender = id_;
+    o.header.sequence = ++obs_sequence_;
+    o.header.stamp_ns = tick.sim_time_ns;
+    o.step = k;
+    o.target_visible = r.target_visible;
+    o.bearing_rad = r.bearing_rad;
+    o.yaw_rad = r.yaw_rad;
+    o.gps_position = r.gps_position;
+    (void)obs_->Write(o);
+
+    VehicleStatePacket s;
+    s.header.sender = id_;
+    s.header.sequence = ++state_sequence_;
+    s.header.stamp_ns = tick.sim_time_ns;
+    s.step = k;
+    s.position = r.gps_position;
+    s.velocity = v.velocity;
+    s.yaw_rad = r.yaw_rad;
+    const bool valid = last_estimate_ && last_estimate_->valid && last_estimate_->step + 1 == k;
+    s.mode = valid ? last_estimate_->stage : protocol::FlightMode::kPatrol;
+    s.has_centre = valid;
+    if (valid) s.orbit_centre = last_estimate_->position;
+    (void)state_->Write(s);
+  }
+
+  void TakeEstimates(std::chrono::nanoseconds t) {
+    auto got = estimates_->WaitTake(t);
+    if (!got.ok()) return;
+    for (auto& e : got.value()) {
+      if (e.header.sender != id_) continue;
+      if (last_estimate_ && e.step < last_estimate_->step) continue;
+      last_estimate_ = e;
+      estimator_alive_ = true;
+    }
+  }
+
+  ServiceArgs args_;
+  scenario::Scenario sc_;
+  VehicleId id_;
+  sensing::SensorNoiseStreams noise_;
+  Participant lockstep_;
+  std::unique_ptr<transport::Reader<GroundTruthPacket>> truth_;
+  std::unique_ptr<transport::Reader<TargetEstimatePacket>> estimates_;
+  std::unique_ptr<transport::Writer<ObservationPacket>> obs_;
+  std::unique_ptr<transport::Writer<VehicleStatePacket>> state_;
+  std::optional<TargetEstimatePacket> last_estimate_;
+  bool estimator_alive_ = true;
+  std::uint64_t obs_sequence_ = 0;
+  std::uint64_t state_sequence_ = 0;
+  std::string error_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ServiceArgs args;
+  if (const int rc = ParseArgs(argc, argv, "swarmtrack-sensing", true, &args); rc >= 0) return rc;
+  scenario::Scenario sc;
+  if (!LoadScenario("swarmtrack-sensing", args, &sc)) return 2;
+  InstallStopHandler();
+  auto t = MakeTransport("swarmtrack-sensing", args);
+  if (!t) return 1;
+  SensingService s(args, sc, *t);
+  if (!s.error().empty()) {
+    std::cerr << "swarmtrack-sensing: " << s.error() << "\n";
+    return 1;
+  }
+  return s.Run();
+}

@@ -1,0 +1,29 @@
+// swarmtrack: command-line entry point. Sub-commands live in *_command.cc.
+
+#include <cstring>
+#include <iostream>
+
+#include "commands.h"
+
+namespace {
+void Usage(std::ostream& out) {
+  out << "usage: swarmtrack <command> [options]\n\n"
+         "commands:\n"
+         "  simulate SCENARIO   run a scenario in one process (in-process radio), Monte-Carlo runs\n"
+         "  position            solve one multi-camera positioning instance (flying chameleons)\n\n"
+         "Run 'swarmtrack <command> --help' for a command's options.\n";
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
+    Usage(argc < 2 ? std::cerr : std::cout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string command = argv[1];
+  if (command == "simulate") return swarmtrack::cli::RunSimulate(argc - 1, argv + 1);
+  if (command == "position") return swarmtrack::cli::RunPosition(argc - 1, argv + 1);
+  std::cerr << "swarmtrack: unknown command '" << command << "'\n";
+  Usage(std::cerr);
+  return 2;
+}

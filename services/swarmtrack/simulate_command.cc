@@ -1,0 +1,93 @@
+// swarmtrack simulate SCENARIO [--runs N] [--seed S] [--set key=value]... [--json FILE] [--plot DIR]
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "commands.h"
+#include "swarmtrack/report/plots.h"
+#include "swarmtrack/report/progress.h"
+#include "swarmtrack/report/report.h"
+#include "swarmtrack/scenario/scenario.h"
+#include "swarmtrack/sim/monte_carlo.h"
+
+namespace swarmtrack::cli {
+
+int RunSimulate(int argc, char** argv) {
+  CLI::App app{"Run a scenario in one process: every vehicle has its own estimator and controller objects and "
+               "they talk only through a simulated radio.",
+               "swarmtrack simulate"};
+  std::string scenario_path;
+  int runs = 0;
+  std::uint64_t seed = 0;
+  bool seed_given = false;
+  std::vector<std::string> sets;
+  std::string json_path;
+  std::string plot_dir;
+  bool quiet = false;
+  app.add_option("scenario", scenario_path, "scenario file (TOML)")->required();
+  app.add_option("--runs", runs, "Monte-Carlo runs (default: the scenario's)")->check(CLI::Range(1, 100000));
+  app.add_option("--seed", seed, "root seed (default: the scenario's)")->each([&](const std::string&) { seed_given = true; });
+  app.add_option("--set", sets, "override a scenario field, e.g. --set vehicles=12 --set target.speed=8");
+  app.add_option("--json", json_path, "write the report as one JSON object to FILE");
+  app.add_option("--plot", plot_dir, "draw the figures of run 0 into DIR (gnuplot, PNG)");
+  int first_run = 0;
+  app.add_option("--first-run", first_run, "index of the first run (replays run K of a batch alone)")
+      ->check(CLI::Range(0, 1000000));
+  app.add_flag("--quiet", quiet, "no progress bar");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  std::vector<scenario::Override> overrides;
+  for (const auto& s : sets) {
+    scenario::Override o;
+    std::string why;
+    if (!scenario::ParseOverride(s, &o, &why)) {
+      std::cerr << "swarmtrack simulate: " << why << "\n";
+      return 2;
+    }
+    overrides.push_back(o);
+  }
+  scenario::Scenario sc;
+  std::vector<std::string> errors;
+  if (!scenario::LoadScenario(scenario_path, overrides, &sc, &errors)) {
+    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+    return 2;
+  }
+  sim::BatchOptions options;
+  options.runs = runs > 0 ? runs : sc.runs;
+  options.seed = seed_given ? seed : sc.seed;
+  options.first_run = first_run;
+  report::ProgressBar bar("simulate " + sc.name, options.runs, !quiet);
+  options.progress = [&bar](int done, int) { bar.Update(done); };
+  sim::Trace trace;
+  sim::ErrorSeries series;
+  const bool want_plots = !plot_dir.empty();
+  const sim::BatchReport r = sim::RunBatch(sc, options, want_plots ? &trace : nullptr, want_plots ? &series : nullptr);
+  bar.Finish();
+  report::PrintTable(std::cout, r);
+  if (!json_path.empty()) {
+    std::string why;
+    nlohmann::json j = report::ToJson(r);
+    j["source"] = scenario_path;
+    j["mode"] = "simulate";
+    if (!report::WriteJsonFile(json_path, j, &why)) {
+      std::cerr << "swarmtrack simulate: " << why << "\n";
+      return 1;
+    }
+  }
+  if (want_plots) {
+    std::string why;
+    std::vector<std::string> pngs;
+    if (!report::WriteRunPlots(plot_dir, sc, trace, series, &pngs, &why)) {
+      std::cerr << "swarmtrack simulate: plots: " << why << "\n";
+      return 1;
+    }
+    for (const auto& p : pngs) std::cout << "plot                " << p << "\n";
+  }
+  return 0;
+}
+
+}  // namespace swarmtrack::cli

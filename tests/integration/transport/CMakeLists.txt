@@ -1,0 +1,18 @@
+if(NOT (SWARMTRACK_WITH_DDS AND EXISTS ${PROJECT_SOURCE_DIR}/idl/CMakeLists.txt))
+  return()
+endif()
+
+# Helper process (echo / discover), also used by benchmarks/dds.
+add_executable(swarmtrack_transport_probe probe.cc)
+target_link_libraries(swarmtrack_transport_probe PRIVATE swarmtrack::transport Threads::Threads)
+swarmtrack_target_defaults(swarmtrack_transport_probe)
+
+foreach(t interop discovery)
+  swarmtrack_add_test(NAME transport_${t}_test
+    SOURCES ${t}_test.cc
+    DEPS swarmtrack::transport
+    LABELS integration TIMEOUT 180)
+  target_compile_definitions(transport_${t}_test PRIVATE
+    SWARMTRACK_PROBE_PATH="$<TARGET_FILE:swarmtrack_transport_probe>")
+  add_dependencies(transport_${t}_test swarmtrack_transport_probe)
+endforeach()
