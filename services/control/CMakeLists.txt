@@ -3,4 +3,4 @@ if(NOT TARGET swarmtrack::service)
 endif()
 swarmtrack_add_executable(NAME swarmtrack-control
   SOURCES main.cc
-  DEPS swarmtrack::service swarmtrack::control)
+  DEPS swarmtrack::service swarmtrack::control swarmtrack::sim)

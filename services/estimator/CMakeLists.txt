@@ -3,4 +3,4 @@ if(NOT TARGET swarmtrack::service)
 endif()
 swarmtrack_add_executable(NAME swarmtrack-estimator
   SOURCES main.cc
-  DEPS swarmtrack::service swarmtrack::estimation)
+  DEPS swarmtrack::service swarmtrack::estimation swarmtrack::sim)

@@ -3,4 +3,4 @@ if(NOT TARGET swarmtrack::service)
 endif()
 swarmtrack_add_executable(NAME swarmtrack-sensing
   SOURCES main.cc
-  DEPS swarmtrack::service swarmtrack::sensing)
+  DEPS swarmtrack::service swarmtrack::sensing swarmtrack::sim)

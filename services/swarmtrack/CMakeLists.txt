@@ -2,6 +2,13 @@ set(swarmtrack_cli_deps swarmtrack::sim swarmtrack::report swarmtrack::scenario 
 if(TARGET swarmtrack_chameleon)
   list(APPEND swarmtrack_cli_deps swarmtrack::chameleon)
 endif()
+set(swarmtrack_cli_sources main.cc simulate_command.cc position_command.cc)
+if(SWARMTRACK_WITH_DDS)
+  list(APPEND swarmtrack_cli_sources launch_command.cc)
+endif()
 swarmtrack_add_executable(NAME swarmtrack
-  SOURCES main.cc simulate_command.cc position_command.cc
+  SOURCES ${swarmtrack_cli_sources}
   DEPS ${swarmtrack_cli_deps})
+if(SWARMTRACK_WITH_DDS)
+  target_compile_definitions(swarmtrack PRIVATE SWARMTRACK_HAVE_LAUNCH)
+endif()

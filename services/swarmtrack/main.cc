@@ -10,7 +10,8 @@ void Usage(std::ostream& out) {
   out << "usage: swarmtrack <command> [options]\n\n"
          "commands:\n"
          "  simulate SCENARIO   run a scenario in one process (in-process radio), Monte-Carlo runs\n"
-         "  position            solve one multi-camera positioning instance (flying chameleons)\n\n"
+         "  position            solve one multi-camera positioning instance (flying chameleons)\n"
+         "  launch SCENARIO     run a scenario as DDS processes on localhost (needs a DDS build)\n\n"
          "Run 'swarmtrack <command> --help' for a command's options.\n";
 }
 }  // namespace
@@ -23,6 +24,9 @@ int main(int argc, char** argv) {
   const std::string command = argv[1];
   if (command == "simulate") return swarmtrack::cli::RunSimulate(argc - 1, argv + 1);
   if (command == "position") return swarmtrack::cli::RunPosition(argc - 1, argv + 1);
+#ifdef SWARMTRACK_HAVE_LAUNCH
+  if (command == "launch") return swarmtrack::cli::RunLaunch(argc - 1, argv + 1);
+#endif
   std::cerr << "swarmtrack: unknown command '" << command << "'\n";
   Usage(std::cerr);
   return 2;

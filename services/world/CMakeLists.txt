@@ -3,4 +3,4 @@ if(NOT TARGET swarmtrack::service)
 endif()
 swarmtrack_add_executable(NAME swarmtrack-world
   SOURCES main.cc
-  DEPS swarmtrack::service swarmtrack::sim swarmtrack::target swarmtrack::control)
+  DEPS swarmtrack::service swarmtrack::sim swarmtrack::target swarmtrack::control CLI11::CLI11)

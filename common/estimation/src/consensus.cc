@@ -70,6 +70,7 @@ ConsensusNode::PeerRecord& ConsensusNode::Peer(VehicleId id) {
 }
 
 void ConsensusNode::Emit(protocol::ConsensusPacket* packet) {
+  SWARMTRACK_CHECK(round_ < 256, "more than 256 rounds in one epoch do not fit the packet's round field");
   packet->step = step_;
   packet->exchange = exchange_;
   packet->round = static_cast<std::uint8_t>(round_);

@@ -35,6 +35,7 @@ bool EstimatorParams::IsValid(std::string* why) const {
   if (!kalman.IsValid(why)) return false;
   if (approach_steps < 0 || approach_steps > 100000) return fail("dkf.approach_steps must be in [0, 100000]");
   if (coast_steps < 0 || coast_steps > 100000) return fail("dkf.coast_steps must be in [0, 100000]");
+  if (forget_after_steps < 0) return fail("measurement.forget_after_steps must be >= 0");
   if (!(dt_s > 0.0) || dt_s > 10.0) return fail("dt_s must be in (0, 10]");
   if (!(orbit_radius_m > 0.0)) return fail("orbit.radius_m must be > 0");
   if (!(los_sigma_rad > 0.0) || los_sigma_rad > 1.0) return fail("line-of-sight std must be in (0, 1] rad");
@@ -207,6 +208,12 @@ void VehicleEstimator::FinishStep() {
       stage_ = FlightMode::kApproach;
       approach_readings_ = 0;
     }
+  }
+  steps_unseen_ = fused_measurement_.has_value() ? 0 : steps_unseen_ + 1;
+  if (params_.forget_after_steps > 0 && steps_unseen_ > params_.forget_after_steps && stage_ != FlightMode::kTrack) {
+    has_centre_ = false;
+    stage_ = FlightMode::kPatrol;
+    approach_readings_ = 0;
   }
   if (stage_ != FlightMode::kTrack) {
     // Static WLS stage, eq. (4): p_hat_i(t+1) = m_i,ML(t).

@@ -13,6 +13,7 @@ const toml::node* FieldReader::Find(const std::string& path) {
   // Mark parent tables as known so they are not reported as unknown.
   for (std::size_t dot = path.find('.'); dot != std::string::npos; dot = path.find('.', dot + 1)) {
     known_.insert(path.substr(0, dot));
+    known_tables_.insert(path.substr(0, dot));
   }
   const toml::node_view<const toml::node> view = root_.at_path(path);
   return view.node();
@@ -183,6 +184,10 @@ void FieldReader::Walk(const toml::table& table, const std::string& prefix) {
     const std::string path = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
     if (known_.count(path) == 0) {
       errors_.push_back(Where(path, &node) + ": unknown field (misspelt, or not a scenario setting)");
+      continue;
+    }
+    if (known_tables_.count(path) != 0 && !node.is_table()) {
+      errors_.push_back(Where(path, &node) + ": is a section, write it as [" + path + "]");
       continue;
     }
     if (const toml::table* sub = node.as_table(); sub != nullptr) Walk(*sub, path);

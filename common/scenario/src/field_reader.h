@@ -43,6 +43,7 @@ class FieldReader {
   std::string source_;
   std::set<std::string> overridden_;
   std::set<std::string> known_;
+  std::set<std::string> known_tables_;
   std::vector<std::string> errors_;
 };
 

@@ -159,6 +159,7 @@ std::optional<transport::ClockTickPacket> Participant::NextTick() {
       if (t.header.sender != protocol::kWorldSender || t.step_period_ns <= 0) continue;  // not from the world
       if (t.stop) {
         stopped_ = true;
+        Done(kStopAckStep, -1);
         return std::nullopt;
       }
       if (have_last_ && t.step <= last_step_) continue;

@@ -44,6 +44,10 @@ struct EstimatorParams {
   /// stage: a filter coasting on its velocity estimate would carry the orbit away from a target it
   /// no longer sees, while a fixed centre lets the rotation sweep the FOV over it (Corollary 1).
   int coast_steps = 20;
+  /// Steps without any fused measurement after which a vehicle forgets its centre and resumes the
+  /// patrol (0 = never): a team orbiting a wrong centre, or a target that left, would otherwise
+  /// hold the circle for ever (rendezvous).
+  int forget_after_steps = 0;
   double dt_s = 0.05;
   /// Orbit radius r, m: first centre guess on the line of sight of a vehicle that has none.
   double orbit_radius_m = 15.0;
@@ -116,6 +120,7 @@ class VehicleEstimator {
   Vec2 centre_ = Vec2::Zero();
   int approach_readings_ = 0;
   int steps_without_measurement_ = 0;
+  int steps_unseen_ = 0;
   protocol::FlightMode stage_ = protocol::FlightMode::kPatrol;
   TargetEstimate estimate_;
   std::uint64_t sequence_ = 0;

@@ -71,7 +71,8 @@ struct ProcessId {
 };
 std::string ToString(const ProcessId& p);
 
-inline constexpr std::uint64_t kReadyStep = ~std::uint64_t{0};
+inline constexpr std::uint64_t kReadyStep = ~std::uint64_t{0};     ///< StepDone: endpoints matched
+inline constexpr std::uint64_t kStopAckStep = ~std::uint64_t{0} - 1;  ///< StepDone: stop tick seen
 
 /// Lockstep participant (sensing, estimator, control): waits for ticks, acknowledges steps.
 class Participant {

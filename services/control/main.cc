@@ -1,0 +1,180 @@
+// swarmtrack-control --vehicle N --scenario FILE: one vehicle's guidance.
+// Per step k: own TargetEstimatePacket(k), VehicleStatePacket(k) of every vehicle (own = GPS;
+// the others through the radio -> NeighbourTable) -> control::VehicleController::Compute ->
+// SetpointPacket(k) to the plant (in swarmtrack-world).
+
+#include <iostream>
+#include <set>
+
+#include "swarmtrack/control/vehicle_controller.h"
+#include "swarmtrack/protocol/neighbour_table.h"
+#include "swarmtrack/service/service.h"
+#include "swarmtrack/sim/simulation.h"
+
+using namespace swarmtrack;            // NOLINT
+using namespace swarmtrack::service;   // NOLINT
+using protocol::TargetEstimatePacket;
+using protocol::VehicleStatePacket;
+using transport::SetpointPacket;
+
+namespace {
+
+class ControlService {
+ public:
+  ControlService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t)
+      : args_(args), sc_(sc), id_(static_cast<VehicleId>(args.vehicle)), n_(static_cast<std::size_t>(sc.vehicles)),
+        controller_(id_, sim::RunSeed(sc.seed, 0), sc.orbit, sc.patrol),
+        table_(id_, sc.radio.range_m,
+               static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
+        range_(sc.radio.range_m),
+        lockstep_(t, {id_, transport::ProcessKind::kControl}) {
+    transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
+    auto er = t.CreateReader<TargetEstimatePacket>();
+    auto sr = t.CreateReader<VehicleStatePacket>(data);
+    auto sw = t.CreateWriter<SetpointPacket>();
+    if (!er || !sr || !sw || !lockstep_.ok()) {
+      error_ = "endpoint creation failed";
+      return;
+    }
+    estimates_ = std::move(er).value();
+    states_ = std::move(sr).value();
+    setpoints_ = std::move(sw).value();
+    for (std::size_t j = 0; j < n_; ++j) alive_.insert(static_cast<VehicleId>(j));
+    estimates_->SetValidator([](const TargetEstimatePacket& p, std::string* why) { return protocol::IsValid(p, why); });
+    states_->SetValidator([this](const VehicleStatePacket& p, std::string* why) {
+      if (!protocol::IsValid(p, why)) return false;
+      if (p.header.sender >= n_) return (*why = "unknown sender", false);
+      return true;
+    });
+  }
+  const std::string& error() const { return error_; }
+
+  int Run() {
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(args_.discovery_timeout_s));
+    if (!WaitMatched("swarmtrack-control", {Writers("target_estimate", *estimates_, n_),
+                                            Writers("vehicle_state", *states_, n_), Readers("setpoint", *setpoints_, 1)},
+                     deadline)) {
+      return StopRequested() ? 0 : 1;
+    }
+    lockstep_.Ready();
+    while (auto tick = lockstep_.NextTick()) {
+      const auto t0 = Clock::now();
+      StepOnce(*tick);
+      lockstep_.Done(tick->step, std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
+    }
+    return 0;
+  }
+
+ private:
+  Clock::time_point Deadline() const {
+    return Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                              std::chrono::duration<double>(args_.realtime ? sc_.dt_s / 2 : args_.lease_s));
+  }
+
+  void StepOnce(const transport::ClockTickPacket& tick) {
+    const std::uint64_t k = tick.step;
+    std::map<VehicleId, VehicleStatePacket> states;
+    std::optional<TargetEstimatePacket> estimate;
+    const bool all = WaitUntil(
+        Deadline(),
+        [&](std::chrono::nanoseconds t) {
+          if (auto got = states_->Take(); got.ok()) {
+            for (auto& s : got.value()) {
+              if (s.step == k) states[s.header.sender] = s;
+            }
+          }
+          if (auto e = estimates_->Take(); e.ok()) {
+            for (auto& p : e.value()) {
+              if (p.header.sender == id_ && p.step == k) estimate = p;
+            }
+          }
+          if (t.count() == 0) return;
+          if (estimator_alive_ && !estimate) {
+            (void)estimates_->Wait(t);
+          } else {
+            (void)states_->Wait(t);
+          }
+        },
+        [&] {
+          if (estimator_alive_ && !estimate) return false;
+          for (VehicleId j : alive_) {
+            if (!states.count(j)) return false;
+          }
+          return true;
+        });
+    if (!all) {
+      if (!estimate) estimator_alive_ = false;
+      for (auto it = alive_.begin(); it != alive_.end();) {
+        if (!states.count(*it)) {
+          it = alive_.erase(it);
+        } else {
+          ++it;
+        }
+      }
+    }
+    if (estimate) estimator_alive_ = true;
+    for (const auto& [j, s] : states) alive_.insert(j);
+    auto own = states.find(id_);
+    if (own == states.end()) {
+      std::cerr << "swarmtrack-control: no own state for step " << k << "\n";
+      return;
+    }
+    const Vec3 gps = own->second.position;
+    range_.SetOwnPosition(gps);
+    for (const auto& [j, s] : states) {
+      if (j != id_ && range_.InRange(s.position)) table_.Update(s, k);
+    }
+    control::GuidanceInput in;
+    in.position = gps.head<2>();
+    in.has_estimate = estimate && estimate->valid;
+    if (in.has_estimate) {
+      in.centre = estimate->position;
+      in.centre_velocity = estimate->velocity;
+    }
+    std::vector<control::Neighbour> neighbours;
+    for (const auto* s : table_.Current(gps, k)) neighbours.push_back({s->header.sender, s->position.head<2>()});
+    const control::Setpoint sp = controller_.Compute(in, neighbours, sc_.dt_s);
+    SetpointPacket p = EncodeSetpoint(sp);
+    p.header.sender = id_;
+    p.header.sequence = ++sequence_;
+    p.header.stamp_ns = tick.sim_time_ns;
+    p.vehicle = id_;
+    p.step = k;
+    (void)setpoints_->Write(p);
+  }
+
+  ServiceArgs args_;
+  scenario::Scenario sc_;
+  VehicleId id_;
+  std::size_t n_;
+  control::VehicleController controller_;
+  protocol::NeighbourTable table_;
+  transport::RadioRange range_;
+  Participant lockstep_;
+  std::unique_ptr<transport::Reader<TargetEstimatePacket>> estimates_;
+  std::unique_ptr<transport::Reader<VehicleStatePacket>> states_;
+  std::unique_ptr<transport::Writer<SetpointPacket>> setpoints_;
+  std::set<VehicleId> alive_;
+  bool estimator_alive_ = true;
+  std::uint64_t sequence_ = 0;
+  std::string error_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ServiceArgs args;
+  if (const int rc = ParseArgs(argc, argv, "swarmtrack-control", true, &args); rc >= 0) return rc;
+  scenario::Scenario sc;
+  if (!LoadScenario("swarmtrack-control", args, &sc)) return 2;
+  InstallStopHandler();
+  auto t = MakeTransport("swarmtrack-control", args);
+  if (!t) return 1;
+  ControlService s(args, sc, *t);
+  if (!s.error().empty()) {
+    std::cerr << "swarmtrack-control: " << s.error() << "\n";
+    return 1;
+  }
+  return s.Run();
+}

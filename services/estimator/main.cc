@@ -1,0 +1,287 @@
+// swarmtrack-estimator --vehicle N --scenario FILE: one vehicle's consensus estimator.
+// Per step k: own ObservationPacket(k); the others' VehicleStatePacket(k) through the radio ->
+// NeighbourTable; BeginStep; rounds_per_step() rounds of ConsensusPacket exchange (each round:
+// publish, wait until the packets of every expected neighbour arrived or the lease, Advance);
+// publishes TargetEstimatePacket(k). The algorithm is estimation::VehicleEstimator, unchanged.
+
+#include <fstream>
+#include <iostream>
+#include <set>
+#include <tuple>
+
+#include "swarmtrack/estimation/vehicle_estimator.h"
+#include "swarmtrack/protocol/neighbour_table.h"
+#include "swarmtrack/service/service.h"
+#include "swarmtrack/sim/simulation.h"
+
+using namespace swarmtrack;            // NOLINT
+using namespace swarmtrack::service;   // NOLINT
+using protocol::ConsensusPacket;
+using protocol::ObservationPacket;
+using protocol::TargetEstimatePacket;
+using protocol::VehicleStatePacket;
+
+namespace {
+
+using RoundKey = std::tuple<std::uint64_t, std::uint8_t, std::uint8_t>;  // step, exchange, round
+RoundKey KeyOf(const ConsensusPacket& p) { return {p.step, static_cast<std::uint8_t>(p.exchange), p.round}; }
+
+class EstimatorService {
+ public:
+  EstimatorService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t)
+      : args_(args), sc_(sc), id_(static_cast<VehicleId>(args.vehicle)), n_(static_cast<std::size_t>(sc.vehicles)),
+        estimator_(id_, sc.estimator),
+        table_(id_, sc.radio.range_m,
+               static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
+        range_(std::make_shared<transport::RadioRange>(sc.radio.range_m)),
+        lockstep_(t, {id_, transport::ProcessKind::kEstimator}) {
+    const auto placement = sim::InitialPlacement(sc, sim::RunSeed(sc.seed, 0));
+    if (placement[id_].has_centre) estimator_.SetInitialCentre(placement[id_].centre);
+    transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
+    auto orr = t.CreateReader<ObservationPacket>();
+    auto sr = t.CreateReader<VehicleStatePacket>(data);
+    auto cr = t.CreateReader<ConsensusPacket>();
+    auto cw = t.CreateWriter<ConsensusPacket>();
+    auto ew = t.CreateWriter<TargetEstimatePacket>();
+    if (!orr || !sr || !cr || !cw || !ew || !lockstep_.ok()) {
+      error_ = "endpoint creation failed";
+      return;
+    }
+    obs_ = std::move(orr).value();
+    states_ = std::move(sr).value();
+    consensus_ = std::move(cr).value();
+    out_ = std::move(cw).value();
+    est_ = std::move(ew).value();
+    for (std::size_t j = 0; j < n_; ++j) {
+      if (j != id_) alive_.insert(static_cast<VehicleId>(j));
+    }
+    obs_->SetValidator([](const ObservationPacket& p, std::string* why) { return protocol::IsValid(p, why); });
+    states_->SetValidator([this](const VehicleStatePacket& p, std::string* why) {
+      if (!protocol::IsValid(p, why)) return false;
+      if (p.header.sender >= n_) return (*why = "unknown sender", false);
+      return true;
+    });
+    // Range filter on states done here (not SetRadioRange) so that an out-of-range state still
+    // tells us the sender is alive; the transport counts the false as dropped_range.
+    states_->SetFilter([this](const VehicleStatePacket& p) {
+      if (p.header.sender == id_) return false;
+      state_seen_[p.header.sender] = std::max(state_seen_[p.header.sender], p.step + 1);
+      return range_->InRange(p.position);
+    });
+    consensus_->SetValidator([this](const ConsensusPacket& p, std::string* why) {
+      if (!protocol::IsValid(p, why)) return false;
+      if (p.header.sender >= n_ || p.header.sender == id_) return (*why = "unknown or own sender", false);
+      // Per sender the (step, exchange, round) only grows: a replay or a duplicate does not (a
+      // restarted sender starts at a later step, so it is accepted).
+      const RoundKey key = KeyOf(p);
+      auto it = last_key_.find(p.header.sender);
+      if (it != last_key_.end() && key <= it->second) return (*why = "replayed or duplicate round", false);
+      last_key_[p.header.sender] = key;
+      return true;
+    });
+    consensus_->SetRadioRange(range_);
+    consensus_->SetFilter([this](const ConsensusPacket& p) {  // in range: arrived (loss may still drop it)
+      seen_.insert({p.header.sender, KeyOf(p)});
+      alive_.insert(p.header.sender);
+      return true;
+    });
+    const double loss = args.loss >= 0.0 ? args.loss : sc.radio.loss;
+    if (loss > 0.0) {
+      const std::uint64_t seed = sim::RunSeed(sc.seed, 0);
+      consensus_->SetLoss(transport::LossModel<ConsensusPacket>{seed, id_, loss, {}});
+      states_->SetLoss(transport::LossModel<VehicleStatePacket>{seed ^ 0x5157ULL, id_, loss, {}});
+    }
+  }
+  const std::string& error() const { return error_; }
+
+  int Run() {
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(args_.discovery_timeout_s));
+    if (!WaitMatched("swarmtrack-estimator",
+                     {Writers("observation", *obs_, 1), Writers("vehicle_state", *states_, n_),
+                      Readers("consensus", *out_, n_), Writers("consensus", *consensus_, n_),
+                      Readers("target_estimate", *est_, 2 * n_ + 1)},
+                     deadline)) {
+      return StopRequested() ? 0 : 1;
+    }
+    lockstep_.Ready();
+    if (!args_.run_dir.empty()) dump_.open(args_.run_dir + "/estimates-v" + std::to_string(id_) + ".csv");
+    while (auto tick = lockstep_.NextTick()) {
+      const auto t0 = Clock::now();
+      StepOnce(*tick);
+      lockstep_.Done(tick->step, std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
+    }
+    nlohmann::json j;
+    j["vehicle"] = id_;
+    j["consensus"] = CountersJson(consensus_->Counters());
+    j["vehicle_state"] = CountersJson(states_->Counters());
+    j["observation"] = CountersJson(obs_->Counters());
+    j["nan_estimates"] = nan_estimates_;
+    j["round_timeouts"] = round_timeouts_;
+    j["estimator_counters"] = {{"other_epoch", estimator_.counters().other_epoch},
+                               {"stale_round", estimator_.counters().stale_round},
+                               {"malformed", estimator_.counters().malformed}};
+    WriteRunFile(args_, "counters-v" + std::to_string(id_) + ".json", j.dump(2));
+    return 0;
+  }
+
+ private:
+  Clock::time_point Deadline() const {
+    return Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                              std::chrono::duration<double>(args_.realtime ? sc_.dt_s / 4 : args_.lease_s));
+  }
+
+  void StepOnce(const transport::ClockTickPacket& tick) {
+    const std::uint64_t k = tick.step;
+    std::optional<ObservationPacket> obs;
+    WaitUntil(
+        Deadline(),
+        [&](std::chrono::nanoseconds t) {
+          auto got = obs_->WaitTake(t);
+          if (!got.ok()) return;
+          for (auto& o : got.value()) {
+            if (o.header.sender == id_ && o.step == k) obs = o;
+          }
+        },
+        [&] { return obs.has_value(); });
+    if (!obs) {
+      std::cerr << "swarmtrack-estimator: no observation for step " << k << "\n";
+      return;
+    }
+    range_->SetOwnPosition(obs->gps_position);
+    // States of step k from every other live vehicle (in range or not).
+    std::set<VehicleId> fresh;
+    const bool all = WaitUntil(
+        Deadline(),
+        [&](std::chrono::nanoseconds t) {
+          auto got = states_->WaitTake(t);
+          if (!got.ok()) return;
+          for (auto& s : got.value()) {
+            if (s.step != k) continue;
+            table_.Update(s, k);
+            fresh.insert(s.header.sender);
+          }
+        },
+        [&] {
+          for (VehicleId j : alive_) {
+            if (state_seen_[j] < k + 1) return false;
+          }
+          return true;
+        });
+    if (!all) {
+      for (auto it = alive_.begin(); it != alive_.end();) {
+        if (state_seen_[*it] < k + 1) {
+          it = alive_.erase(it);
+        } else {
+          ++it;
+        }
+      }
+    }
+    sensing::SensorReading reading;
+    reading.target_visible = obs->target_visible;
+    reading.bearing_rad = obs->bearing_rad;
+    reading.yaw_rad = obs->yaw_rad;
+    reading.gps_position = obs->gps_position;
+    ConsensusPacket packet = estimator_.BeginStep(k, reading, table_.Degree(reading.gps_position, k));
+    const int rounds = estimator_.rounds_per_step();
+    std::vector<ConsensusPacket> inbox;
+    for (int round = 0; round < rounds; ++round) {
+      (void)out_->Write(packet);
+      const RoundKey key = KeyOf(packet);
+      inbox.clear();
+      auto poll = [&](std::chrono::nanoseconds t) {
+        auto got = consensus_->WaitTake(t);
+        if (!got.ok()) return;
+        for (auto& p : got.value()) buffer_.push_back(p);
+      };
+      auto expected_done = [&] {
+        for (VehicleId j : fresh) {
+          if (alive_.count(j) && !seen_.count({j, key})) return false;
+        }
+        return true;
+      };
+      if (!WaitUntil(Deadline(), poll, expected_done)) {
+        ++round_timeouts_;
+        for (VehicleId j : fresh) {
+          if (!seen_.count({j, key})) alive_.erase(j);
+        }
+      }
+      std::vector<ConsensusPacket> keep;
+      for (auto& p : buffer_) {
+        const RoundKey pk = KeyOf(p);
+        if (pk == key) {
+          inbox.push_back(p);
+        } else if (std::get<0>(pk) >= k) {
+          keep.push_back(p);
+        }
+      }
+      buffer_.swap(keep);
+      auto next = estimator_.Advance(inbox);
+      if (next) packet = *next;
+    }
+    for (auto it = seen_.begin(); it != seen_.end();) {
+      if (std::get<0>(it->second) < k) {
+        it = seen_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    const auto& e = estimator_.estimate();
+    TargetEstimatePacket out;
+    out.header.sender = id_;
+    out.header.sequence = ++est_sequence_;
+    out.header.stamp_ns = tick.sim_time_ns;
+    out.step = k;
+    out.valid = e.valid;
+    out.stage = e.stage;
+    if (e.valid) {
+      out.position = e.position;
+      out.velocity = e.velocity;
+      out.covariance = e.covariance;
+      if (!e.position.allFinite()) ++nan_estimates_;
+    }
+    (void)est_->Write(out);
+  }
+
+  ServiceArgs args_;
+  scenario::Scenario sc_;
+  VehicleId id_;
+  std::size_t n_;
+  estimation::VehicleEstimator estimator_;
+  protocol::NeighbourTable table_;
+  std::shared_ptr<transport::RadioRange> range_;
+  Participant lockstep_;
+  std::unique_ptr<transport::Reader<ObservationPacket>> obs_;
+  std::unique_ptr<transport::Reader<VehicleStatePacket>> states_;
+  std::unique_ptr<transport::Reader<ConsensusPacket>> consensus_;
+  std::unique_ptr<transport::Writer<ConsensusPacket>> out_;
+  std::unique_ptr<transport::Writer<TargetEstimatePacket>> est_;
+  std::set<VehicleId> alive_;                 // estimators believed alive
+  std::map<VehicleId, std::uint64_t> state_seen_;  // 1 + newest step of a state that arrived
+  std::set<std::pair<VehicleId, RoundKey>> seen_;  // consensus packets that arrived in range
+  std::map<VehicleId, RoundKey> last_key_;
+  std::vector<ConsensusPacket> buffer_;
+  std::uint64_t est_sequence_ = 0;
+  std::uint64_t nan_estimates_ = 0;
+  std::uint64_t round_timeouts_ = 0;
+  std::ofstream dump_;
+  std::string error_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ServiceArgs args;
+  if (const int rc = ParseArgs(argc, argv, "swarmtrack-estimator", true, &args); rc >= 0) return rc;
+  scenario::Scenario sc;
+  if (!LoadScenario("swarmtrack-estimator", args, &sc)) return 2;
+  InstallStopHandler();
+  auto t = MakeTransport("swarmtrack-estimator", args);
+  if (!t) return 1;
+  EstimatorService s(args, sc, *t);
+  if (!s.error().empty()) {
+    std::cerr << "swarmtrack-estimator: " << s.error() << "\n";
+    return 1;
+  }
+  return s.Run();
+}

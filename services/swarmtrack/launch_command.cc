@@ -1,0 +1,365 @@
+// swarmtrack launch SCENARIO [--dds fastdds|cyclonedds|mixed] [--realtime] [--set key=value]...
+//                            [--json FILE] [--run-dir DIR] [--domain D]
+// Starts swarmtrack-world and sensing/estimator/control per vehicle on localhost, each with its
+// stdout/stderr in DIR/<process>.log; shows progress; forwards SIGINT/SIGTERM; reports processes
+// that die; prints the same report as `swarmtrack simulate` plus per-link radio counters.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <csignal>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "commands.h"
+#include "swarmtrack/report/progress.h"
+#include "swarmtrack/report/report.h"
+#include "swarmtrack/scenario/scenario.h"
+#include "swarmtrack/sim/metrics.h"
+
+namespace swarmtrack::cli {
+namespace {
+
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void OnLaunchSignal(int sig) { g_signal = sig; }
+
+struct ChildProc {
+  std::string name;
+  pid_t pid = -1;
+  std::string log;
+  bool running = false;
+  int status = 0;
+};
+
+std::string LastLines(const std::string& path, std::size_t n) {
+  std::ifstream in(path);
+  std::deque<std::string> lines;
+  std::string line;
+  while (std::getline(in, line)) {
+    lines.push_back(line);
+    if (lines.size() > n) lines.pop_front();
+  }
+  std::string out;
+  for (const auto& l : lines) out += "    | " + l + "\n";
+  return out;
+}
+
+std::string Describe(int status) {
+  if (WIFEXITED(status)) return "exit status " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
+  return "stopped";
+}
+
+bool Spawn(ChildProc* c, const std::vector<std::string>& argv) {
+  const pid_t pid = fork();
+  if (pid < 0) return false;
+  if (pid == 0) {
+    const int fd = open(c->log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+      close(fd);
+    }
+    setpgid(0, 0);  // Ctrl-C on the terminal goes to the launcher only; it forwards
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));  // NOLINT
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  c->pid = pid;
+  c->running = true;
+  return true;
+}
+
+std::string SelfDir() {
+  std::error_code ec;
+  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(".") : p.parent_path().string();
+}
+
+}  // namespace
+
+int RunLaunch(int argc, char** argv) {
+  CLI::App app{"Run a scenario distributed: the world plus sensing, estimator and control processes per vehicle, "
+               "talking over DDS on localhost.",
+               "swarmtrack launch"};
+  std::string scenario_path;
+  std::string dds = "fastdds";
+  bool realtime = false;
+  std::vector<std::string> sets;
+  std::string json_path;
+  std::string run_dir;
+  int domain = -1;
+  double lease_s = 2.0;
+  bool quiet = false;
+  std::string bin_dir = SelfDir();
+  app.add_option("scenario", scenario_path, "scenario file (TOML)")->required();
+  app.add_option("--dds", dds, "fastdds | cyclonedds | mixed (odd vehicles Fast DDS, even Cyclone DDS)");
+  app.add_flag("--realtime", realtime, "wall clock at dt instead of lockstep");
+  app.add_option("--set", sets, "override a scenario field, e.g. --set vehicles=12");
+  app.add_option("--json", json_path, "write the report as one JSON object to FILE");
+  app.add_option("--run-dir", run_dir, "directory for logs and result files (default: a fresh one in /tmp)");
+  app.add_option("--domain", domain, "DDS domain id (default: derived from the process id)")->check(CLI::Range(0, 232));
+  app.add_option("--lease", lease_s, "seconds after which a silent process is dropped")->check(CLI::Range(0.1, 60.0));
+  app.add_option("--bin-dir", bin_dir, "where the swarmtrack-* service binaries are");
+  app.add_flag("--quiet", quiet, "no progress bar");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (dds != "fastdds" && dds != "cyclonedds" && dds != "mixed") {
+    std::cerr << "swarmtrack launch: --dds: expected fastdds, cyclonedds or mixed, got '" << dds << "'\n";
+    return 2;
+  }
+  std::vector<scenario::Override> overrides;
+  for (const auto& s : sets) {
+    scenario::Override o;
+    std::string why;
+    if (!scenario::ParseOverride(s, &o, &why)) {
+      std::cerr << "swarmtrack launch: " << why << "\n";
+      return 2;
+    }
+    overrides.push_back(o);
+  }
+  scenario::Scenario sc;
+  std::vector<std::string> errors;
+  if (!scenario::LoadScenario(scenario_path, overrides, &sc, &errors)) {
+    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+    return 2;
+  }
+  for (const char* b : {"swarmtrack-world", "swarmtrack-sensing", "swarmtrack-estimator", "swarmtrack-control"}) {
+    if (access((bin_dir + "/" + b).c_str(), X_OK) != 0) {
+      std::cerr << "swarmtrack launch: " << bin_dir << "/" << b << " not found (use --bin-dir)\n";
+      return 2;
+    }
+  }
+  if (domain < 0) domain = static_cast<int>(100 + getpid() % 120);
+  if (run_dir.empty()) {
+    char tmpl[] = "/tmp/swarmtrack-launch-XXXXXX";
+    if (mkdtemp(tmpl) == nullptr) {
+      std::cerr << "swarmtrack launch: cannot create a run directory\n";
+      return 1;
+    }
+    run_dir = tmpl;
+  } else {
+    std::error_code ec;
+    std::filesystem::create_directories(run_dir, ec);
+    if (ec) {
+      std::cerr << "swarmtrack launch: --run-dir " << run_dir << ": " << ec.message() << "\n";
+      return 2;
+    }
+  }
+  const std::string prefix = "run" + std::to_string(getpid()) + "/";
+  std::cerr << "swarmtrack launch: run directory " << run_dir << ", domain " << domain << "\n";
+
+  struct sigaction sa {};
+  sa.sa_handler = OnLaunchSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  auto common = [&](const std::string& vendor) {
+    std::vector<std::string> a{"--scenario", scenario_path, "--dds", vendor, "--domain", std::to_string(domain),
+                               "--prefix", prefix, "--run-dir", run_dir, "--lease", std::to_string(lease_s)};
+    for (const auto& s : sets) {
+      a.push_back("--set");
+      a.push_back(s);
+    }
+    if (realtime) a.push_back("--realtime");
+    return a;
+  };
+  std::vector<ChildProc> children;
+  const std::string result_path = run_dir + "/result.json";
+  std::filesystem::remove(result_path);
+  std::filesystem::remove(run_dir + "/progress");
+  {
+    ChildProc w{"world", -1, run_dir + "/world.log"};
+    std::vector<std::string> a{bin_dir + "/swarmtrack-world"};
+    for (auto& s : common(dds == "cyclonedds" ? "cyclonedds" : "fastdds")) a.push_back(s);
+    a.push_back("--result");
+    a.push_back(result_path);
+    children.push_back(w);
+    if (!Spawn(&children.back(), a)) {
+      std::cerr << "swarmtrack launch: fork failed\n";
+      return 1;
+    }
+  }
+  for (int i = 0; i < sc.vehicles; ++i) {
+    // Vehicles are numbered from 1 for "odd/even": vehicle index 0 is vehicle 1 (odd: Fast DDS).
+    const std::string vendor = dds == "mixed" ? ((i % 2 == 0) ? "fastdds" : "cyclonedds") : dds;
+    for (const char* kind : {"sensing", "estimator", "control"}) {
+      ChildProc c{std::string(kind) + "-" + std::to_string(i), -1, run_dir + "/" + kind + "-" + std::to_string(i) + ".log"};
+      std::vector<std::string> a{bin_dir + "/swarmtrack-" + kind, "--vehicle", std::to_string(i)};
+      for (auto& s : common(vendor)) a.push_back(s);
+      children.push_back(c);
+      if (!Spawn(&children.back(), a)) {
+        std::cerr << "swarmtrack launch: fork failed\n";
+        g_signal = SIGTERM;
+        break;
+      }
+    }
+  }
+
+  report::ProgressBar bar("launch " + sc.name, static_cast<int>(sc.steps()), !quiet);
+  bool world_done = false;
+  int world_status = 0;
+  bool forwarded = false;
+  int failures = 0;
+  auto stop_at = std::chrono::steady_clock::time_point::max();
+  for (;;) {
+    // Reap whatever exited.
+    for (;;) {
+      int status = 0;
+      const pid_t pid = waitpid(-1, &status, WNOHANG);
+      if (pid <= 0) break;
+      for (auto& c : children) {
+        if (c.pid != pid) continue;
+        c.running = false;
+        c.status = status;
+        const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+        if (c.name == "world") {
+          world_done = true;
+          world_status = status;
+        }
+        if (!clean && !(forwarded && WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM)) {
+          ++failures;
+          std::cerr << "\nswarmtrack launch: " << c.name << " (pid " << pid << ") died: " << Describe(status)
+                    << "; last lines of " << c.log << ":\n"
+                    << LastLines(c.log, 8);
+        }
+      }
+    }
+    bool any = false;
+    for (const auto& c : children) any = any || c.running;
+    if (!any) break;
+    if ((g_signal != 0 || world_done) && !forwarded) {
+      // Ctrl-C / SIGTERM or the end of the run: every process gets SIGTERM (a clean stop).
+      forwarded = true;
+      for (const auto& c : children) {
+        if (c.running) kill(c.pid, SIGTERM);
+      }
+      stop_at = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    }
+    if (forwarded && std::chrono::steady_clock::now() > stop_at) {
+      for (const auto& c : children) {
+        if (c.running) {
+          std::cerr << "swarmtrack launch: " << c.name << " did not stop: SIGKILL\n";
+          kill(c.pid, SIGKILL);
+        }
+      }
+      stop_at = std::chrono::steady_clock::time_point::max();
+    }
+    {
+      std::ifstream p(run_dir + "/progress");
+      int done = 0;
+      if (p >> done) bar.Update(done);
+    }
+    // Display refresh and reaping cadence only (children's exits are checked every pass).
+    std::this_thread::sleep_for(std::chrono::milliseconds(world_done ? 20 : 100));
+  }
+  bar.Finish();
+  if (g_signal != 0 && !world_done) {
+    std::cerr << "swarmtrack launch: interrupted; logs in " << run_dir << "\n";
+    return 130;
+  }
+  std::ifstream in(result_path);
+  nlohmann::json result;
+  try {
+    in >> result;
+  } catch (const std::exception&) {
+    std::cerr << "swarmtrack launch: no result from the world (" << Describe(world_status) << "); logs in " << run_dir
+              << "\n"
+              << LastLines(run_dir + "/world.log", 8);
+    return 1;
+  }
+  auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : kNaN; };
+  sim::BatchReport r;
+  r.scenario = sc.name;
+  r.runs = 1;
+  r.seed = sc.seed;
+  r.vehicles = sc.vehicles;
+  r.estimator = estimation::ToString(sc.estimator.kind);
+  sim::RunMetrics m;
+  m.rmse_m = num(result["rmse_m"]);
+  m.converged = result.value("converged", false);
+  m.convergence_time_s = num(result["convergence_time_s"]);
+  m.steady_state_time_s = num(result["steady_state_time_s"]);
+  m.simulated_s = num(result["simulated_s"]);
+  r.per_run.push_back(m);
+  r.rmse_m = m.rmse_m;
+  r.rmse_std_m = 0.0;
+  r.converged_fraction = m.converged ? 1.0 : 0.0;
+  r.convergence_time_s = m.convergence_time_s;
+  r.steady_state_time_s = m.steady_state_time_s;
+  r.wall_s = num(result["wall_s"]);
+  r.speed_x_realtime = r.wall_s > 0 ? m.simulated_s / r.wall_s : 0.0;
+  nlohmann::json links = nlohmann::json::array();
+  for (int i = 0; i < sc.vehicles; ++i) {
+    std::ifstream cf(run_dir + "/counters-v" + std::to_string(i) + ".json");
+    nlohmann::json c;
+    try {
+      cf >> c;
+    } catch (const std::exception&) {
+      continue;
+    }
+    for (auto& [sender, k] : c["consensus"].items()) {
+      r.radio.delivered += k.value("accepted", std::uint64_t{0});
+      r.radio.dropped_range += k.value("dropped_range", std::uint64_t{0});
+      r.radio.dropped_loss += k.value("dropped_loss", std::uint64_t{0});
+      nlohmann::json l = k;
+      l["sender"] = std::stoul(sender);
+      l["receiver"] = i;
+      l["topic"] = "consensus";
+      links.push_back(l);
+    }
+    for (auto& [sender, k] : c["vehicle_state"].items()) {
+      nlohmann::json l = k;
+      l["sender"] = std::stoul(sender);
+      l["receiver"] = i;
+      l["topic"] = "vehicle_state";
+      links.push_back(l);
+    }
+  }
+  report::PrintTable(std::cout, r);
+  std::cout << "dds                 " << dds << (realtime ? " (real time)" : " (lockstep)") << "\n"
+            << "steps               " << result.value("steps", 0) << " of " << result.value("total_steps", 0) << "\n"
+            << "dropped processes   " << result["dropped"].size() << "\n"
+            << "run directory       " << run_dir << "\n";
+  std::cout << "radio links (consensus, receiver <- sender: accepted / range / loss / rejected)\n";
+  for (const auto& l : links) {
+    if (l["topic"] != "consensus") continue;
+    std::cout << "  " << l["receiver"] << " <- " << l["sender"] << ": " << l["accepted"] << " / " << l["dropped_range"]
+              << " / " << l["dropped_loss"] << " / " << l["rejected"] << "\n";
+  }
+  if (!json_path.empty()) {
+    nlohmann::json j = report::ToJson(r);
+    j["source"] = scenario_path;
+    j["mode"] = realtime ? "launch-realtime" : "launch";
+    j["dds"] = dds;
+    j["run_dir"] = run_dir;
+    j["links"] = links;
+    j["dropped"] = result["dropped"];
+    j["rejoined"] = result["rejoined"];
+    j["process_failures"] = failures;
+    j["steps"] = result["steps"];
+    std::string why;
+    if (!report::WriteJsonFile(json_path, j, &why)) {
+      std::cerr << "swarmtrack launch: " << why << "\n";
+      return 1;
+    }
+  }
+  const bool world_ok = WIFEXITED(world_status) && WEXITSTATUS(world_status) == 0;
+  return world_ok ? 0 : 1;
+}
+
+}  // namespace swarmtrack::cli

@@ -1,0 +1,383 @@
+// swarmtrack-world --scenario FILE: the simulated world and the lockstep clock.
+#include <CLI/CLI.hpp>
+//
+// Owns the target and the vehicle plants (documented choice: the plant is physics, not vehicle
+// software, so it lives with the rest of the simulated physics and ground truth; a control process
+// that dies leaves its vehicle holding its last setpoint, as a real autopilot would). Per step k:
+// publishes GroundTruthPacket(k) and ClockTick(k); waits until every live process acknowledged k
+// (StepDone) and the setpoints and estimates of k arrived, dropping after the lease anything that
+// does not answer; records the errors exactly like sim::Simulation; steps the plants with the
+// setpoints and advances the target. At the end: a stop tick and the run's result file.
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <set>
+
+#include "swarmtrack/control/multirotor.h"
+#include "swarmtrack/service/service.h"
+#include "swarmtrack/sim/metrics.h"
+#include "swarmtrack/sim/simulation.h"
+#include "swarmtrack/target/target_motion.h"
+
+using namespace swarmtrack;            // NOLINT
+using namespace swarmtrack::service;   // NOLINT
+using protocol::TargetEstimatePacket;
+using transport::ClockTickPacket;
+using transport::GroundTruthPacket;
+using transport::ProcessKind;
+using transport::SetpointPacket;
+using transport::StepDonePacket;
+
+namespace {
+
+class WorldService {
+ public:
+  WorldService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t, std::string result)
+      : args_(args), sc_(sc), n_(static_cast<std::size_t>(sc.vehicles)), result_path_(std::move(result)),
+        run_seed_(sim::RunSeed(sc.seed, 0)), target_(target::Initial(sc.target)),
+        target_rng_(Rng::Stream(run_seed_, StreamPurpose::kTargetMotion)) {
+    for (const auto& p : sim::InitialPlacement(sc, run_seed_)) {
+      plants_.push_back(control::MultirotorState{p.position, Vec3::Zero(), p.camera_yaw_rad});
+    }
+    setpoints_.resize(n_);
+    have_setpoint_.assign(n_, false);
+    auto tw = t.CreateWriter<GroundTruthPacket>();
+    auto cw = t.CreateWriter<ClockTickPacket>();
+    auto dr = t.CreateReader<StepDonePacket>();
+    auto sr = t.CreateReader<SetpointPacket>();
+    auto er = t.CreateReader<TargetEstimatePacket>();
+    if (!tw || !cw || !dr || !sr || !er) {
+      error_ = "endpoint creation failed";
+      return;
+    }
+    truth_ = std::move(tw).value();
+    clock_ = std::move(cw).value();
+    done_ = std::move(dr).value();
+    sp_ = std::move(sr).value();
+    est_ = std::move(er).value();
+    est_->SetValidator([this](const TargetEstimatePacket& p, std::string* why) {
+      if (!protocol::IsValid(p, why)) return false;
+      if (p.header.sender >= n_) return (*why = "unknown sender", false);
+      return true;
+    });
+    sp_->SetValidator([this](const SetpointPacket& p, std::string* why) {
+      control::Setpoint s;
+      if (p.vehicle >= n_ || p.header.sender != p.vehicle) return (*why = "wrong vehicle or sender", false);
+      if (!DecodeSetpoint(p, &s)) return (*why = "non-finite or out-of-range setpoint", false);
+      return true;
+    });
+    done_->SetValidator([this](const StepDonePacket& p, std::string* why) {
+      if (p.vehicle >= n_ || p.header.sender != p.vehicle) return (*why = "wrong vehicle or sender", false);
+      if (p.process != ProcessKind::kSensing && p.process != ProcessKind::kEstimator &&
+          p.process != ProcessKind::kControl)
+        return (*why = "not a vehicle process", false);
+      return true;
+    });
+    for (std::size_t i = 0; i < n_; ++i) {
+      for (auto k : {ProcessKind::kSensing, ProcessKind::kEstimator, ProcessKind::kControl}) {
+        all_.insert({static_cast<VehicleId>(i), k});
+      }
+    }
+  }
+  const std::string& error() const { return error_; }
+
+  int Run() {
+    const auto start_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                   std::chrono::duration<double>(args_.discovery_timeout_s));
+    // Every process announces itself once all its endpoints matched.
+    std::set<ProcessId> ready;
+    WaitUntil(
+        start_deadline, [&](std::chrono::nanoseconds t) { TakeDone(t, &ready, nullptr, 0); },
+        [&] { return ready.size() >= all_.size(); });
+    if (StopRequested()) return 0;
+    if (ready.size() < all_.size()) {
+      for (const auto& p : all_) {
+        if (!ready.count(p)) std::cerr << "swarmtrack-world: " << ToString(p) << " never became ready\n";
+      }
+      if (ready.empty()) return 1;
+    }
+    live_ = ready;
+    std::cerr << "swarmtrack-world: " << ready.size() << " processes ready, starting\n";
+    std::ofstream dump;
+    if (!args_.run_dir.empty()) {
+      dump.open(args_.run_dir + "/estimates.csv");
+      dump << "step,vehicle,valid,x,y\n";
+      dump.precision(17);
+    }
+    const auto wall0 = Clock::now();
+    const std::uint64_t total = sc_.steps();
+    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(sc_.dt_s));
+    std::vector<std::optional<TargetEstimatePacket>> estimates(n_);
+    for (std::uint64_t k = 0; k < total && !StopRequested(); ++k) {
+      const auto tick_time = wall0 + period * static_cast<long>(k);
+      PublishTruth(k);
+      ClockTickPacket tick;
+      tick.header.sender = protocol::kWorldSender;
+      tick.header.sequence = ++tick_sequence_;
+      tick.header.stamp_ns = SimNs(k);
+      tick.step = k;
+      tick.sim_time_ns = SimNs(k);
+      tick.step_period_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(period).count();
+      tick.realtime = args_.realtime;
+      (void)clock_->Write(tick);
+
+      for (auto& e : estimates) e.reset();
+      std::set<ProcessId> done;
+      std::vector<bool> sp_now(n_, false);
+      const auto deadline =
+          args_.realtime ? tick_time + period
+                         : Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                              std::chrono::duration<double>(args_.lease_s));
+      auto complete = [&] {
+        for (const auto& p : live_) {
+          if (!done.count(p)) return false;
+          if (p.kind == ProcessKind::kControl && !sp_now[p.vehicle]) return false;
+          if (p.kind == ProcessKind::kEstimator && !estimates[p.vehicle]) return false;
+        }
+        return true;
+      };
+      WaitUntil(
+          deadline,
+          [&](std::chrono::nanoseconds t) {
+            TakeDone(std::chrono::nanoseconds(0), &done, &live_, k);
+            if (auto s = sp_->Take(); s.ok()) {
+              for (auto& p : s.value()) {
+                if (p.step != k) continue;
+                control::Setpoint sp;
+                if (DecodeSetpoint(p, &sp)) {
+                  setpoints_[p.vehicle] = sp;
+                  have_setpoint_[p.vehicle] = true;
+                  sp_now[p.vehicle] = true;
+                }
+              }
+            }
+            if (auto e = est_->Take(); e.ok()) {
+              for (auto& p : e.value()) {
+                if (p.step == k) estimates[p.header.sender] = p;
+              }
+            }
+            if (t.count() > 0 && !complete()) (void)done_->Wait(t);
+          },
+          complete);
+      if (!args_.realtime) {
+        for (auto it = live_.begin(); it != live_.end();) {
+          const bool ok = done.count(*it) && (it->kind != ProcessKind::kControl || sp_now[it->vehicle]) &&
+                          (it->kind != ProcessKind::kEstimator || estimates[it->vehicle]);
+          if (!ok) {
+            std::cerr << "swarmtrack-world: step " << k << ": " << ToString(*it) << " did not answer within the lease: dropped\n";
+            dropped_.push_back({k, ToString(*it)});
+            it = live_.erase(it);
+          } else {
+            ++it;
+          }
+        }
+      }
+      Record(k, estimates, dump);
+      for (std::size_t i = 0; i < n_; ++i) {
+        if (!have_setpoint_[i]) {  // never commanded: hold position
+          setpoints_[i].position = plants_[i].position;
+          setpoints_[i].velocity = Vec3::Zero();
+          setpoints_[i].look_at = target_.position;
+          have_setpoint_[i] = true;
+        }
+        plants_[i] = control::StepMultirotor(sc_.vehicle, plants_[i], setpoints_[i], sc_.dt_s);
+      }
+      target_ = target::Advance(sc_.target, target_, sc_.dt_s, target_rng_);
+      steps_done_ = k + 1;
+      if (!args_.run_dir.empty() && (k % 20 == 0 || k + 1 == total)) {
+        WriteRunFile(args_, "progress.tmp", std::to_string(k + 1) + " " + std::to_string(total) + "\n");
+        std::rename((args_.run_dir + "/progress.tmp").c_str(), (args_.run_dir + "/progress").c_str());
+      }
+      if (args_.realtime) {
+        const auto left = Remaining(tick_time + period);
+        if (left.count() > 0) (void)done_->Wait(left);  // pacing to the wall clock, not synchronisation
+      }
+    }
+    const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+    ClockTickPacket stop;
+    stop.header.sender = protocol::kWorldSender;
+    stop.header.sequence = ++tick_sequence_;
+    stop.step = steps_done_;
+    stop.step_period_ns = 1;
+    stop.stop = true;
+    (void)clock_->Write(stop);
+    WriteResult(wall_s);
+    // Every live process acknowledges the stop tick (then writes its files and exits).
+    std::set<ProcessId> acked;
+    WaitUntil(
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(args_.lease_s)),
+        [&](std::chrono::nanoseconds t) {
+          auto got = done_->WaitTake(t);
+          if (!got.ok()) return;
+          for (auto& d : got.value()) {
+            if (d.step == kStopAckStep) acked.insert({d.vehicle, d.process});
+          }
+        },
+        [&] {
+          for (const auto& p : live_) {
+            if (!acked.count(p)) return false;
+          }
+          return true;
+        });
+    return 0;
+  }
+
+ private:
+  std::int64_t SimNs(std::uint64_t k) const {
+    return static_cast<std::int64_t>(std::llround(static_cast<double>(k) * sc_.dt_s * 1e9));
+  }
+
+  void TakeDone(std::chrono::nanoseconds t, std::set<ProcessId>* done, std::set<ProcessId>* live, std::uint64_t k) {
+    auto got = done_->WaitTake(t);
+    if (!got.ok()) return;
+    for (auto& d : got.value()) {
+      const ProcessId id{d.vehicle, d.process};
+      if (live == nullptr) {  // start-up: anything means ready
+        done->insert(id);
+        continue;
+      }
+      if (d.step == k) done->insert(id);
+      if (!live->count(id) && all_.count(id)) {
+        std::cerr << "swarmtrack-world: step " << k << ": " << ToString(id) << " is back\n";
+        rejoined_.push_back({k, ToString(id)});
+        live->insert(id);
+      }
+    }
+  }
+
+  void PublishTruth(std::uint64_t k) {
+    GroundTruthPacket g;
+    g.header.sender = protocol::kWorldSender;
+    g.header.sequence = ++truth_sequence_;
+    g.header.stamp_ns = SimNs(k);
+    g.step = k;
+    g.sim_time_s = static_cast<double>(k) * sc_.dt_s;
+    g.target_count = 1;
+    g.targets[0].id = 0;
+    g.targets[0].position = target_.position;
+    g.targets[0].velocity = target_.velocity;
+    g.vehicle_count = static_cast<std::uint8_t>(n_);
+    for (std::size_t i = 0; i < n_; ++i) {
+      g.vehicles[i].vehicle = static_cast<VehicleId>(i);
+      g.vehicles[i].position = plants_[i].position;
+      g.vehicles[i].velocity = plants_[i].velocity;
+      g.vehicles[i].yaw_rad = plants_[i].camera_yaw_rad;
+    }
+    (void)truth_->Write(g);
+  }
+
+  void Record(std::uint64_t k, const std::vector<std::optional<TargetEstimatePacket>>& estimates, std::ofstream& dump) {
+    const double t = static_cast<double>(k) * sc_.dt_s;
+    double sum = 0.0;
+    int count = 0;
+    double max_circle = 0.0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      const auto& e = estimates[i];
+      const bool valid = e && e->valid;
+      if (valid) {
+        if (!e->position.allFinite()) ++nan_estimates_;
+        sum += (e->position - target_.position).squaredNorm();
+        ++count;
+      }
+      const double d = std::abs((plants_[i].position.head<2>() - target_.position).norm() - sc_.orbit.radius_m);
+      max_circle = std::max(max_circle, d);
+      if (dump.is_open()) {
+        dump << k << "," << i << "," << (valid ? 1 : 0) << "," << (valid ? e->position.x() : kNaN) << ","
+             << (valid ? e->position.y() : kNaN) << "\n";
+      }
+    }
+    errors_.time_s.push_back(t);
+    errors_.team_error_m.push_back(count > 0 ? std::sqrt(sum / count) : kNaN);
+    errors_.squared_error_sum.push_back(sum);
+    errors_.estimating.push_back(count);
+    errors_.max_circle_distance_m.push_back(max_circle);
+  }
+
+  void WriteResult(double wall_s) {
+    const sim::RunMetrics m = sim::ComputeRunMetrics(sc_, errors_);
+    auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    nlohmann::json j;
+    j["scenario"] = sc_.name;
+    j["seed"] = sc_.seed;
+    j["vehicles"] = sc_.vehicles;
+    j["estimator"] = estimation::ToString(sc_.estimator.kind);
+    j["steps"] = steps_done_;
+    j["total_steps"] = sc_.steps();
+    j["rmse_m"] = num(m.rmse_m);
+    j["converged"] = m.converged;
+    j["convergence_time_s"] = num(m.convergence_time_s);
+    j["steady_state_time_s"] = num(m.steady_state_time_s);
+    j["simulated_s"] = m.simulated_s;
+    j["wall_s"] = wall_s;
+    j["nan_estimates"] = nan_estimates_;
+    j["estimates_rejected"] = est_->Total().rejected;
+    j["setpoints_rejected"] = sp_->Total().rejected;
+    j["step_done_rejected"] = done_->Total().rejected;
+    nlohmann::json drops = nlohmann::json::array();
+    for (const auto& [k, who] : dropped_) drops.push_back({{"step", k}, {"process", who}});
+    j["dropped"] = drops;
+    nlohmann::json back = nlohmann::json::array();
+    for (const auto& [k, who] : rejoined_) back.push_back({{"step", k}, {"process", who}});
+    j["rejoined"] = back;
+    nlohmann::json err = nlohmann::json::array();
+    for (double e : errors_.team_error_m) err.push_back(num(e));
+    j["team_error_m"] = err;
+    const std::string text = j.dump(2);
+    if (!result_path_.empty()) {
+      std::ofstream out(result_path_);
+      out << text;
+    }
+  }
+
+  ServiceArgs args_;
+  scenario::Scenario sc_;
+  std::size_t n_;
+  std::string result_path_;
+  std::uint64_t run_seed_;
+  target::TargetState target_;
+  Rng target_rng_;
+  std::vector<control::MultirotorState> plants_;
+  std::vector<control::Setpoint> setpoints_;
+  std::vector<bool> have_setpoint_;
+  std::unique_ptr<transport::Writer<GroundTruthPacket>> truth_;
+  std::unique_ptr<transport::Writer<ClockTickPacket>> clock_;
+  std::unique_ptr<transport::Reader<StepDonePacket>> done_;
+  std::unique_ptr<transport::Reader<SetpointPacket>> sp_;
+  std::unique_ptr<transport::Reader<TargetEstimatePacket>> est_;
+  std::set<ProcessId> all_;
+  std::set<ProcessId> live_;
+  std::vector<std::pair<std::uint64_t, std::string>> dropped_;
+  std::vector<std::pair<std::uint64_t, std::string>> rejoined_;
+  sim::ErrorSeries errors_;
+  std::uint64_t steps_done_ = 0;
+  std::uint64_t nan_estimates_ = 0;
+  std::uint64_t tick_sequence_ = 0;
+  std::uint64_t truth_sequence_ = 0;
+  std::string error_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ServiceArgs args;
+  std::string result;
+  if (const int rc = ParseArgs(argc, argv, "swarmtrack-world", false, &args,
+                               [&](void* app) {
+                                 static_cast<CLI::App*>(app)->add_option("--result", result, "write the run's result JSON here");
+                               });
+      rc >= 0) {
+    return rc;
+  }
+  scenario::Scenario sc;
+  if (!LoadScenario("swarmtrack-world", args, &sc)) return 2;
+  InstallStopHandler();
+  auto t = MakeTransport("swarmtrack-world", args);
+  if (!t) return 1;
+  WorldService w(args, sc, *t, result);
+  if (!w.error().empty()) {
+    std::cerr << "swarmtrack-world: " << w.error() << "\n";
+    return 1;
+  }
+  return w.Run();
+}

@@ -1,0 +1,117 @@
+// End-to-end checks of the in-process simulator on the paper's scenarios (short runs).
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "swarmtrack/scenario/scenario.h"
+#include "swarmtrack/sim/metrics.h"
+#include "swarmtrack/sim/monte_carlo.h"
+#include "swarmtrack/sim/simulation.h"
+
+namespace swarmtrack::sim {
+namespace {
+
+scenario::Scenario Load(const std::string& name, const std::vector<scenario::Override>& overrides = {}) {
+  const char* root = std::getenv("SWARMTRACK_SOURCE_DIR");
+  EXPECT_NE(root, nullptr);
+  scenario::Scenario s;
+  std::vector<std::string> errors;
+  const auto path = std::filesystem::path(root ? root : ".") / "scenarios" / "paper" / (name + ".toml");
+  EXPECT_TRUE(scenario::LoadScenario(path.string(), overrides, &s, &errors)) << (errors.empty() ? "" : errors[0]);
+  return s;
+}
+
+TEST(Simulation, DeterministicForASeedAndDifferentAcrossSeeds) {
+  const auto s = Load("tracking-eight", {{"duration_s", "5"}, {"metrics.steady_after_s", "2"}});
+  Simulation a(s, 99, true);
+  Simulation b(s, 99, true);
+  Simulation c(s, 100, true);
+  a.RunToEnd();
+  b.RunToEnd();
+  c.RunToEnd();
+  ASSERT_EQ(a.trace().estimate.size(), b.trace().estimate.size());
+  for (std::size_t k = 0; k < a.trace().estimate.size(); ++k) {
+    for (std::size_t v = 0; v < a.trace().estimate[k].size(); ++v) {
+      ASSERT_EQ(a.trace().estimate[k][v], b.trace().estimate[k][v]) << "step " << k << " vehicle " << v;
+    }
+  }
+  EXPECT_NE(a.trace().estimate.back()[0], c.trace().estimate.back()[0]);
+}
+
+TEST(Simulation, DynamicTracksTheFigureEightBetterThanStatic) {
+  BatchOptions opt;
+  opt.runs = 3;
+  opt.seed = 5;
+  const auto dyn = RunBatch(Load("tracking-eight", {{"duration_s", "30"}}), opt);
+  const auto sta = RunBatch(Load("tracking-eight", {{"duration_s", "30"}, {"estimator", "static"}}), opt);
+  EXPECT_EQ(dyn.converged_fraction, 1.0) << "seed 5";
+  EXPECT_EQ(sta.converged_fraction, 1.0) << "seed 5";
+  EXPECT_LT(dyn.rmse_m, 0.5);
+  EXPECT_LT(dyn.rmse_m, sta.rmse_m);
+}
+
+TEST(Simulation, TwentyPercentLossStillConverges) {
+  BatchOptions opt;
+  opt.runs = 3;
+  opt.seed = 8;
+  const auto r = RunBatch(Load("tracking-eight", {{"duration_s", "30"}, {"radio.loss", "0.2"}}), opt);
+  EXPECT_EQ(r.converged_fraction, 1.0) << "seed 8";
+  EXPECT_GT(r.radio.dropped_loss, 0U);
+  const double lost = static_cast<double>(r.radio.dropped_loss) /
+                      static_cast<double>(r.radio.dropped_loss + r.radio.delivered);
+  EXPECT_NEAR(lost, 0.2, 0.01);
+}
+
+TEST(Simulation, RendezvousOnStaticTargetReachesTheCircle) {
+  BatchOptions opt;
+  opt.runs = 4;
+  opt.seed = 3;
+  const auto s = Load("rendezvous-static", {{"duration_s", "400"}, {"metrics.steady_after_s", "300"}});
+  const auto r = RunBatch(s, opt);
+  EXPECT_EQ(r.converged_fraction, 1.0) << "seed 3";
+  EXPECT_GT(r.radio.dropped_range, 0U) << "C_r = 30 m in a 200 m area must cut links";
+}
+
+TEST(Radio, NeverDeliversBeyondRangeAndCountsPerLink) {
+  Radio radio(RadioParams{30.0, 0.0}, 1, 3);
+  EXPECT_TRUE(radio.Deliver(Channel::kState, 0, Vec3(0, 0, 10), 1, Vec3(29.9, 0, 10), 1));
+  EXPECT_FALSE(radio.Deliver(Channel::kState, 0, Vec3(0, 0, 10), 2, Vec3(30.1, 0, 10), 1));
+  const auto links = radio.links();
+  EXPECT_EQ(links.at({0, 1}).delivered, 1U);
+  EXPECT_EQ(links.at({0, 2}).dropped_range, 1U);
+}
+
+TEST(Radio, LossIsSeededAndIndependentOfOrder) {
+  int dropped = 0;
+  for (std::uint64_t seq = 1; seq <= 10000; ++seq) {
+    const bool a = LossDrops(5, Channel::kConsensus, 1, 2, seq, 0.3);
+    EXPECT_EQ(a, LossDrops(5, Channel::kConsensus, 1, 2, seq, 0.3));
+    dropped += a ? 1 : 0;
+  }
+  EXPECT_NEAR(dropped / 10000.0, 0.3, 0.02);
+}
+
+TEST(Metrics, ConvergenceNeedsTheErrorToStayLow) {
+  scenario::Scenario s;
+  s.dt_s = 1.0;
+  s.duration_s = 10.0;
+  s.metrics.steady_after_s = 2.0;
+  s.metrics.tolerance_m = 1.0;
+  ErrorSeries e;
+  const double errs[] = {5, 4, 0.5, 3, 0.5, 0.5, 0.4, 0.3, 0.2, 0.1};
+  for (int k = 0; k < 10; ++k) {
+    e.time_s.push_back(k);
+    e.team_error_m.push_back(errs[k]);
+    e.squared_error_sum.push_back(errs[k] * errs[k]);
+    e.estimating.push_back(1);
+    e.max_circle_distance_m.push_back(0.0);
+  }
+  const auto m = ComputeRunMetrics(s, e);
+  EXPECT_TRUE(m.converged);
+  EXPECT_DOUBLE_EQ(m.convergence_time_s, 4.0);
+}
+
+}  // namespace
+}  // namespace swarmtrack::sim
