@@ -52,8 +52,8 @@ class ControlService {
   int Run() {
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(args_.discovery_timeout_s));
-    if (!WaitMatched("swarmtrack-control", {Writers("target_estimate", *estimates_, n_),
-                                            Writers("vehicle_state", *states_, n_), Readers("setpoint", *setpoints_, 1)},
+    if (!WaitMatched("swarmtrack-control", Concat(lockstep_.Checks(), {Writers("target_estimate", *estimates_, n_),
+                                            Writers("vehicle_state", *states_, n_), Readers("setpoint", *setpoints_, 1)}),
                      deadline)) {
       return StopRequested() ? 0 : 1;
     }

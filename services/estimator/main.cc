@@ -98,9 +98,9 @@ class EstimatorService {
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(args_.discovery_timeout_s));
     if (!WaitMatched("swarmtrack-estimator",
-                     {Writers("observation", *obs_, 1), Writers("vehicle_state", *states_, n_),
+                     Concat(lockstep_.Checks(), {Writers("observation", *obs_, 1), Writers("vehicle_state", *states_, n_),
                       Readers("consensus", *out_, n_), Writers("consensus", *consensus_, n_),
-                      Readers("target_estimate", *est_, 2 * n_ + 1)},
+                      Readers("target_estimate", *est_, 2 * n_ + 1)}),
                      deadline)) {
       return StopRequested() ? 0 : 1;
     }

@@ -14,6 +14,10 @@ bool CentreMeasurementParams::IsValid(std::string* why) const {
     if (why != nullptr) *why = "measurement.saturation (Lambda) must be in (0, 2)";
     return false;
   }
+  if (dynamic_saturation != 0.0 && (!(dynamic_saturation > 0.0) || !(dynamic_saturation < 2.0))) {
+    if (why != nullptr) *why = "measurement.dynamic_saturation must be 0 (same as saturation) or in (0, 2)";
+    return false;
+  }
   if (!(along_los_ratio >= 1.0) || along_los_ratio > 1e6) {
     if (why != nullptr) *why = "measurement.along_los_ratio must be in [1, 1e6]";
     return false;

@@ -110,10 +110,11 @@ protocol::ConsensusPacket VehicleEstimator::BeginStep(std::uint64_t step, const 
     const Vec2 vehicle = reading.gps_position.head<2>();
     const std::optional<Vec2> centre = Centre();
     if (centre.has_value()) {
-      const CentreMeasurement m =
-          ComputeCentreMeasurement(params_.measurement, *centre, vehicle, reading.yaw_rad, reading.bearing_rad);
+      CentreMeasurementParams mp = params_.measurement;
+      if (params_.kind == EstimatorKind::kDynamic && mp.dynamic_saturation > 0.0) mp.saturation = mp.dynamic_saturation;
+      const CentreMeasurement m = ComputeCentreMeasurement(mp, *centre, vehicle, reading.yaw_rad, reading.bearing_rad);
       const double lever = (*centre - vehicle).norm();
-      const double sigma = std::max(std::min(params_.measurement.kappa, params_.measurement.saturation) * lever *
+      const double sigma = std::max(std::min(mp.kappa, mp.saturation) * lever *
                                         params_.los_sigma_rad,
                                     params_.min_measure_sigma_m);
       payload = MeasurementPayload(m.measure, sigma, params_.measurement.along_los_ratio * sigma, m.line_of_sight);
@@ -220,6 +221,10 @@ void VehicleEstimator::FinishStep() {
     if (fused_measurement_.has_value()) {
       centre_ = *fused_measurement_;
       has_centre_ = true;
+      if (approach_readings_ == 0) {
+        approach_start_centre_ = centre_;
+        approach_start_step_ = step_;
+      }
       ++approach_readings_;
     }
     if (has_centre_) {
@@ -229,8 +234,14 @@ void VehicleEstimator::FinishStep() {
         Mat4 p0 = Mat4::Zero();
         p0.topLeftCorner<2, 2>() = std::pow(params_.kalman.initial_position_sigma_m, 2) * Mat2::Identity();
         p0.bottomRightCorner<2, 2>() = std::pow(params_.kalman.initial_velocity_sigma_mps, 2) * Mat2::Identity();
+        // The static stage lags a moving target by a constant offset, so the drift of its centre
+        // over the stage is a fair first velocity (zero would start the filter with a transient).
+        Vec2 v0 = Vec2::Zero();
+        if (step_ > approach_start_step_) {
+          v0 = (centre_ - approach_start_centre_) / (static_cast<double>(step_ - approach_start_step_) * params_.dt_s);
+        }
         Vec4 x0;
-        x0 << centre_, 0.0, 0.0;
+        x0 << centre_, v0;
         filter_.Initialize(x0, p0);
         stage_ = FlightMode::kTrack;
         steps_without_measurement_ = 0;

@@ -118,6 +118,7 @@ void Read(FieldReader& r, Scenario& s) {
 
   r.Real("measurement.kappa", &s.estimator.measurement.kappa, 1e-6, 1e3);
   r.Real("measurement.saturation", &s.estimator.measurement.saturation, 1e-6, 1.999999);
+  r.Real("measurement.dynamic_saturation", &s.estimator.measurement.dynamic_saturation, 0.0, 1.999999);
   r.Real("measurement.along_los_ratio", &s.estimator.measurement.along_los_ratio, 1.0, 1e6);
   r.Int("measurement.forget_after_steps", &s.estimator.forget_after_steps, 0, 10000000);
   if (int k = r.Choice("consensus.scheme", {"ratio", "metropolis"}); k >= 0) {
@@ -244,6 +245,7 @@ std::string ToToml(const Scenario& s) {
                             {"neighbour_timeout_s", s.radio.neighbour_timeout_s}}},
       {"measurement", toml::table{{"kappa", s.estimator.measurement.kappa},
                                   {"saturation", s.estimator.measurement.saturation},
+                                  {"dynamic_saturation", s.estimator.measurement.dynamic_saturation},
                                   {"along_los_ratio", s.estimator.measurement.along_los_ratio},
                                   {"forget_after_steps", s.estimator.forget_after_steps}}},
       {"consensus", toml::table{{"scheme", estimation::ToString(s.estimator.scheme)},

@@ -72,9 +72,17 @@ RunMetrics ComputeRunMetrics(const scenario::Scenario& scenario, const ErrorSeri
       }
       if (valid > 0) moving[k] = std::sqrt(std::max(acc, 0.0) / static_cast<double>(valid));
     }
+    // Steady state: the first time the moving RMS enters the steady band, provided it never
+    // relapses into the transient afterwards (a wider band: noise bursts are not transients).
     const double band = 1.5 * m.rmse_m + 0.05;
-    const std::size_t s = HoldsFrom(n, [&](std::size_t k) { return std::isfinite(moving[k]) && moving[k] <= band; });
-    if (s < n) m.steady_state_time_s = std::max(0.0, e.time_s[s] - 0.5 * static_cast<double>(window) * scenario.dt_s);
+    const double relapse = 3.0 * m.rmse_m + 0.1;
+    const std::size_t calm = HoldsFrom(n, [&](std::size_t k) { return std::isfinite(moving[k]) && moving[k] <= relapse; });
+    for (std::size_t k = calm; k < n; ++k) {
+      if (moving[k] <= band) {
+        m.steady_state_time_s = std::max(0.0, e.time_s[k] - 0.5 * static_cast<double>(window) * scenario.dt_s);
+        break;
+      }
+    }
   }
   return m;
 }

@@ -150,6 +150,8 @@ Participant::Participant(transport::Transport& t, ProcessId id) : id_(id) {
 
 void Participant::Ready() { Done(kReadyStep, -1); }
 
+std::vector<MatchCheck> Participant::Checks() { return {Writers("clock", *ticks_, 1), Readers("step_done", *done_, 1)}; }
+
 std::optional<transport::ClockTickPacket> Participant::NextTick() {
   while (!stopped_ && !StopRequested()) {
     auto got = ticks_->WaitTake(std::chrono::milliseconds(100));
@@ -186,6 +188,7 @@ void Participant::Done(std::uint64_t step, std::int64_t compute_ns) {
 }
 
 bool WaitMatched(const std::string& name, const std::vector<MatchCheck>& checks, Clock::time_point deadline) {
+  const auto t0 = Clock::now();
   for (const auto& c : checks) {
     for (;;) {
       if (StopRequested()) return false;
@@ -197,6 +200,8 @@ bool WaitMatched(const std::string& name, const std::vector<MatchCheck>& checks,
         return false;
       }
     }
+    std::cerr << name << ": " << c.what << " matched " << c.matched() << " after "
+              << std::chrono::duration<double>(Clock::now() - t0).count() << " s\n";
   }
   return true;
 }

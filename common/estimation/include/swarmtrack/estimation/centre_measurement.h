@@ -13,6 +13,10 @@ struct CentreMeasurementParams {
   /// Saturation Lambda of eq. (3), 0 < Lambda < 2. The saturation is active whenever kappa > Lambda,
   /// the step is then Lambda * r |sin eta| towards the line of sight; Lambda = 1 lands on it.
   double saturation = 1.0;
+  /// Lambda of the dynamic algorithm, both stages (0: the same as `saturation`). Its filter
+  /// smooths, so the measure can go all the way to the line of sight (Lambda = 1) and the rough
+  /// approaching stage is short, while in the static algorithm Lambda < 1 is the only smoothing.
+  double dynamic_saturation = 0.0;
   /// WLS weight of m_i: std across the line of sight is Lambda * rho * sigma_los (rho = distance to
   /// the centre); along it m_i carries only the old centre, so its std is this many times larger
   /// (1 = isotropic weights; larger makes the WLS a least-squares intersection of the lines).

@@ -119,6 +119,9 @@ class VehicleEstimator {
   bool has_centre_ = false;
   Vec2 centre_ = Vec2::Zero();
   int approach_readings_ = 0;
+  /// Centre and step when the current run of approach readings started (filter's initial velocity).
+  Vec2 approach_start_centre_ = Vec2::Zero();
+  std::uint64_t approach_start_step_ = 0;
   int steps_without_measurement_ = 0;
   int steps_unseen_ = 0;
   protocol::FlightMode stage_ = protocol::FlightMode::kPatrol;

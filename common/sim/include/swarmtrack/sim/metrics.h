@@ -18,8 +18,8 @@ struct RunMetrics {
   /// Rendezvous: every UAV stays within metrics.circle_tolerance_m of the target's circle.
   bool converged = false;
   double convergence_time_s = kNaN;
-  /// First time after which the 1 s moving RMS of the team error stays within 1.5 x rmse_m + 5 cm
-  /// (our reading of "the RMSE reaches the steady state"), s.
+  /// Our reading of "the RMSE reaches the steady state": the first time the 1 s moving RMS of the
+  /// team error is within 1.5 x rmse_m + 5 cm, with no later relapse above 3 x rmse_m + 10 cm, s.
   double steady_state_time_s = kNaN;
   double simulated_s = 0.0;
 };

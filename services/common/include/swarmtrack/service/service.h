@@ -74,33 +74,6 @@ std::string ToString(const ProcessId& p);
 inline constexpr std::uint64_t kReadyStep = ~std::uint64_t{0};     ///< StepDone: endpoints matched
 inline constexpr std::uint64_t kStopAckStep = ~std::uint64_t{0} - 1;  ///< StepDone: stop tick seen
 
-/// Lockstep participant (sensing, estimator, control): waits for ticks, acknowledges steps.
-class Participant {
- public:
-  Participant(transport::Transport& t, ProcessId id);
-  bool ok() const { return ok_; }
-  const std::string& error() const { return error_; }
-  /// Announces "ready" (StepDone with kReadyStep) once all endpoints matched.
-  void Ready();
-  /// Next tick with a step newer than the last one handled, or nullopt on stop request / stop tick.
-  std::optional<transport::ClockTickPacket> NextTick();
-  void Done(std::uint64_t step, std::int64_t compute_ns);
-  std::uint64_t sequence() { return ++sequence_; }
-
- private:
-  ProcessId id_;
-  std::unique_ptr<transport::Reader<transport::ClockTickPacket>> ticks_;
-  std::unique_ptr<transport::Writer<transport::StepDonePacket>> done_;
-  std::vector<transport::ClockTickPacket> pending_;
-  bool have_last_ = false;
-  std::uint64_t last_step_ = 0;
-  bool stopped_ = false;
-  std::uint64_t sequence_ = 0;
-  std::uint64_t done_sequence_ = 0;
-  bool ok_ = false;
-  std::string error_;
-};
-
 /// One endpoint that must match `wanted` peers before the process is ready.
 struct MatchCheck {
   std::string what;
@@ -132,8 +105,41 @@ MatchCheck Writers(const std::string& what, transport::Reader<T>& rd, std::size_
             return r.ok() ? r.value() : std::size_t{0};
           }};
 }
+inline std::vector<MatchCheck> Concat(std::vector<MatchCheck> a, std::vector<MatchCheck> b) {
+  for (auto& c : b) a.push_back(std::move(c));
+  return a;
+}
 /// Waits (blocking, bounded by the deadline) until every check holds; prints what is missing.
 bool WaitMatched(const std::string& name, const std::vector<MatchCheck>& checks, Clock::time_point deadline);
+
+/// Lockstep participant (sensing, estimator, control): waits for ticks, acknowledges steps.
+class Participant {
+ public:
+  Participant(transport::Transport& t, ProcessId id);
+  bool ok() const { return ok_; }
+  const std::string& error() const { return error_; }
+  /// Announces "ready" (StepDone with kReadyStep) once all endpoints matched.
+  void Ready();
+  /// Its endpoints as discovery checks (the world's clock writer and step-done reader).
+  std::vector<MatchCheck> Checks();
+  /// Next tick with a step newer than the last one handled, or nullopt on stop request / stop tick.
+  std::optional<transport::ClockTickPacket> NextTick();
+  void Done(std::uint64_t step, std::int64_t compute_ns);
+  std::uint64_t sequence() { return ++sequence_; }
+
+ private:
+  ProcessId id_;
+  std::unique_ptr<transport::Reader<transport::ClockTickPacket>> ticks_;
+  std::unique_ptr<transport::Writer<transport::StepDonePacket>> done_;
+  std::vector<transport::ClockTickPacket> pending_;
+  bool have_last_ = false;
+  std::uint64_t last_step_ = 0;
+  bool stopped_ = false;
+  std::uint64_t sequence_ = 0;
+  std::uint64_t done_sequence_ = 0;
+  bool ok_ = false;
+  std::string error_;
+};
 
 /// Per-link counters as JSON {"sender": {...}}.
 nlohmann::json CountersJson(const std::map<VehicleId, transport::LinkCounters>& c);
