@@ -308,7 +308,7 @@ class WorldService {
     j["converged"] = m.converged;
     j["convergence_time_s"] = num(m.convergence_time_s);
     j["steady_state_time_s"] = num(m.steady_state_time_s);
-    j["simulated_s"] = m.simulated_s;
+    j["simulated_s"] = static_cast<double>(steps_done_) * sc_.dt_s;
     j["wall_s"] = wall_s;
     j["nan_estimates"] = nan_estimates_;
     j["estimates_rejected"] = est_->Total().rejected;

@@ -25,7 +25,7 @@ std::string ToString(ConsensusScheme scheme) {
 
 ConsensusNode::ConsensusNode(VehicleId self, ConsensusScheme scheme) : self_(self), scheme_(scheme) {}
 
-void ConsensusNode::Start(std::uint64_t step, protocol::Exchange exchange, const Eigen::VectorXd& value,
+void ConsensusNode::Start(std::uint64_t step, protocol::Exchange exchange, const ConsensusVector& value,
                           std::uint16_t degree) {
   const int mass = static_cast<int>(value.size()) + (scheme_ == ConsensusScheme::kRatio ? 1 : 0);
   SWARMTRACK_CHECK(value.size() > 0 && mass <= static_cast<int>(protocol::kMaxConsensusMass),
@@ -36,15 +36,12 @@ void ConsensusNode::Start(std::uint64_t step, protocol::Exchange exchange, const
   value_size_ = static_cast<int>(value.size());
   degree_ = degree;
   emitted_ = false;
-  for (const auto& p : peers_) {
-    if (p.id < peer_slot_.size()) peer_slot_[p.id] = -1;
-  }
-  peers_.clear();
+  ++epoch_;
   if (scheme_ == ConsensusScheme::kRatio) {
     state_.resize(mass);
     state_.head(value_size_) = value;
     state_[value_size_] = 1.0;
-    running_sum_ = Eigen::VectorXd::Zero(mass);
+    running_sum_ = ConsensusVector::Zero(mass);
   } else {
     state_ = value;
   }
@@ -52,21 +49,37 @@ void ConsensusNode::Start(std::uint64_t step, protocol::Exchange exchange, const
 
 ConsensusNode::PeerRecord& ConsensusNode::Peer(VehicleId id) {
   // Vehicle ids are small and dense: index them directly; others (hostile or exotic) search.
+  // Records persist across epochs and are reset lazily, so a step allocates nothing.
   constexpr VehicleId kDirect = 1024;
+  PeerRecord* record = nullptr;
   if (id < kDirect) {
     if (peer_slot_.size() <= id) peer_slot_.resize(id + 1, -1);
     int& slot = peer_slot_[id];
     if (slot < 0) {
       slot = static_cast<int>(peers_.size());
-      peers_.push_back(PeerRecord{id, -1, {}});
+      peers_.push_back(PeerRecord{id, epoch_, -1, {}});
     }
-    return peers_[static_cast<std::size_t>(slot)];
+    record = &peers_[static_cast<std::size_t>(slot)];
+  } else {
+    for (auto& p : peers_) {
+      if (p.id == id) record = &p;
+    }
+    if (record == nullptr) {
+      // Bound what a hostile sender spraying ids can make us keep.
+      if (peers_.size() >= 4096) {
+        peers_.clear();
+        peer_slot_.clear();
+      }
+      peers_.push_back(PeerRecord{id, epoch_, -1, {}});
+      record = &peers_.back();
+    }
   }
-  for (auto& p : peers_) {
-    if (p.id == id) return p;
+  if (record->epoch != epoch_) {
+    record->epoch = epoch_;
+    record->last_round = -1;
+    std::fill(record->running_sum.begin(), record->running_sum.end(), 0.0);
   }
-  peers_.push_back(PeerRecord{id, -1, {}});
-  return peers_.back();
+  return *record;
 }
 
 void ConsensusNode::Emit(protocol::ConsensusPacket* packet) {
@@ -90,11 +103,18 @@ void ConsensusNode::Emit(protocol::ConsensusPacket* packet) {
 }
 
 void ConsensusNode::Absorb(std::span<const protocol::ConsensusPacket> inbox) {
+  pointers_.clear();
+  for (const auto& p : inbox) pointers_.push_back(&p);
+  Absorb(std::span<const protocol::ConsensusPacket* const>(pointers_));
+}
+
+void ConsensusNode::Absorb(std::span<const protocol::ConsensusPacket* const> inbox) {
   // Absorbing without emitting would lose this node's share: a caller bug, not a network event.
   SWARMTRACK_CHECK(emitted_, "Absorb called before Emit in this round");
   std::vector<const protocol::ConsensusPacket*>& usable = usable_;
   usable.clear();
-  for (const auto& p : inbox) {
+  for (const protocol::ConsensusPacket* pp : inbox) {
+    const protocol::ConsensusPacket& p = *pp;
     if (p.header.sender == self_) {
       ++counters_.own;
       continue;
@@ -116,7 +136,7 @@ void ConsensusNode::Absorb(std::span<const protocol::ConsensusPacket> inbox) {
   });
   const Eigen::Index n = state_.size();
   if (scheme_ == ConsensusScheme::kRatio) {
-    Eigen::VectorXd& next = scratch_;
+    ConsensusVector& next = scratch_;
     next = kept_;
     for (const auto* p : usable) {
       if (p->round > round_) {
@@ -138,7 +158,7 @@ void ConsensusNode::Absorb(std::span<const protocol::ConsensusPacket> inbox) {
     }
     state_.swap(next);
   } else {
-    Eigen::VectorXd delta = Eigen::VectorXd::Zero(n);
+    ConsensusVector delta = ConsensusVector::Zero(n);
     for (const auto* p : usable) {
       PeerRecord& peer = Peer(p->header.sender);
       if (static_cast<int>(p->round) != round_ || p->round == peer.last_round) {
@@ -156,10 +176,10 @@ void ConsensusNode::Absorb(std::span<const protocol::ConsensusPacket> inbox) {
   emitted_ = false;
 }
 
-Eigen::VectorXd ConsensusNode::Average() const {
+ConsensusVector ConsensusNode::Average() const {
   if (scheme_ == ConsensusScheme::kMetropolis) return state_;
   const double w = state_[value_size_];
-  if (!(w > 0.0)) return Eigen::VectorXd::Zero(value_size_);
+  if (!(w > 0.0)) return ConsensusVector::Zero(value_size_);
   return state_.head(value_size_) / w;
 }
 

@@ -55,8 +55,8 @@ void ConsensusKalmanFilter::Predict(double dt_s) {
   if (std::sqrt(0.5 * covariance_.topLeftCorner<2, 2>().trace()) > params_.lost_position_sigma_m) initialized_ = false;
 }
 
-Eigen::VectorXd ConsensusKalmanFilter::FilterPayload(const std::optional<Vec2>& z, const Mat2& R) const {
-  Eigen::VectorXd out = Eigen::VectorXd::Zero(kFilterPayloadSize);
+ConsensusVector ConsensusKalmanFilter::FilterPayload(const std::optional<Vec2>& z, const Mat2& R) const {
+  ConsensusVector out = ConsensusVector::Zero(kFilterPayloadSize);
   if (initialized_) {
     FixedInformation<4> prior;
     prior.matrix = covariance_.inverse();
@@ -87,7 +87,7 @@ bool ConsensusKalmanFilter::Adopt(const FixedInformation<4>& info) {
   return true;
 }
 
-bool ConsensusKalmanFilter::ApplyFilterAverage(const Eigen::VectorXd& average) {
+bool ConsensusKalmanFilter::ApplyFilterAverage(const ConsensusVector& average) {
   auto prior = FixedInformation<4>::Unpack(average.head(kEstimatePayloadSize));
   const auto innovation = FixedInformation<4>::Unpack(average.tail(kEstimatePayloadSize));
   prior.matrix += params_.innovation_weight * innovation.matrix;
@@ -95,8 +95,8 @@ bool ConsensusKalmanFilter::ApplyFilterAverage(const Eigen::VectorXd& average) {
   return Adopt(prior);
 }
 
-Eigen::VectorXd ConsensusKalmanFilter::EstimatePayload() const {
-  Eigen::VectorXd out = Eigen::VectorXd::Zero(kEstimatePayloadSize);
+ConsensusVector ConsensusKalmanFilter::EstimatePayload() const {
+  ConsensusVector out = ConsensusVector::Zero(kEstimatePayloadSize);
   if (!initialized_) return out;
   FixedInformation<4> info;
   info.matrix = covariance_.inverse();
@@ -105,7 +105,7 @@ Eigen::VectorXd ConsensusKalmanFilter::EstimatePayload() const {
   return out;
 }
 
-bool ConsensusKalmanFilter::ApplyEstimateAverage(const Eigen::VectorXd& average) {
+bool ConsensusKalmanFilter::ApplyEstimateAverage(const ConsensusVector& average) {
   return Adopt(FixedInformation<4>::Unpack(average));
 }
 

@@ -47,13 +47,13 @@ bool EstimatorParams::IsValid(std::string* why) const {
 namespace {
 constexpr int kWlsPayloadSize = 5;  // [vech(I) (3); I m (2)]
 
-Eigen::VectorXd MeasurementPayload(const Vec2& m, double sigma_across, double sigma_along, const Vec2& los) {
+ConsensusVector MeasurementPayload(const Vec2& m, double sigma_across, double sigma_along, const Vec2& los) {
   const Vec2 across(-los.y(), los.x());
   FixedInformation<2> info;
   info.matrix = across * across.transpose() / (sigma_across * sigma_across) +
                 los * los.transpose() / (sigma_along * sigma_along);
   info.vector = info.matrix * m;
-  Eigen::VectorXd out(kWlsPayloadSize);
+  ConsensusVector out(kWlsPayloadSize);
   info.PackInto(out);
   return out;
 }
@@ -105,7 +105,7 @@ protocol::ConsensusPacket VehicleEstimator::BeginStep(std::uint64_t step, const 
     }
   }
 
-  Eigen::VectorXd payload = Eigen::VectorXd::Zero(kWlsPayloadSize);
+  ConsensusVector payload = ConsensusVector::Zero(kWlsPayloadSize);
   if (reading.target_visible) {
     const Vec2 vehicle = reading.gps_position.head<2>();
     const std::optional<Vec2> centre = Centre();
@@ -130,7 +130,7 @@ protocol::ConsensusPacket VehicleEstimator::BeginStep(std::uint64_t step, const 
   return EmitPacket();
 }
 
-void VehicleEstimator::StartExchange(Exchange exchange, const Eigen::VectorXd& value) {
+void VehicleEstimator::StartExchange(Exchange exchange, const ConsensusVector& value) {
   round_in_exchange_ = 0;
   rounds_this_exchange_ = params_.kind == EstimatorKind::kStatic ? params_.wls_rounds : params_.rounds_per_exchange;
   consensus_.Start(step_, exchange, value, degree_);
@@ -149,6 +149,17 @@ protocol::ConsensusPacket VehicleEstimator::EmitPacket() {
 std::optional<protocol::ConsensusPacket> VehicleEstimator::Advance(std::span<const protocol::ConsensusPacket> inbox) {
   SWARMTRACK_CHECK(in_step_, "Advance called outside a step");
   consensus_.Absorb(inbox);
+  return AfterAbsorb();
+}
+
+std::optional<protocol::ConsensusPacket> VehicleEstimator::Advance(
+    std::span<const protocol::ConsensusPacket* const> inbox) {
+  SWARMTRACK_CHECK(in_step_, "Advance called outside a step");
+  consensus_.Absorb(inbox);
+  return AfterAbsorb();
+}
+
+std::optional<protocol::ConsensusPacket> VehicleEstimator::AfterAbsorb() {
   ++round_in_exchange_;
   if (round_in_exchange_ < rounds_this_exchange_) return EmitPacket();
   if (FinishExchange()) {
@@ -159,7 +170,7 @@ std::optional<protocol::ConsensusPacket> VehicleEstimator::Advance(std::span<con
 }
 
 bool VehicleEstimator::FinishExchange() {
-  const Eigen::VectorXd average = consensus_.Average();
+  const ConsensusVector average = consensus_.Average();
   switch (consensus_.exchange()) {
     case Exchange::kMeasurementWls: {
       const auto moments = ToMoments<2>(FixedInformation<2>::Unpack(average), 1e-12);

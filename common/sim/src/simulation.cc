@@ -109,7 +109,7 @@ bool Simulation::Step() {
     outbox[i] = v.estimator.BeginStep(step_, v.reading, v.neighbours.Degree(v.reading.gps_position, step_));
   }
   const int rounds = vehicles_.front().estimator.rounds_per_step();
-  std::vector<protocol::ConsensusPacket>& inbox = inbox_;
+  std::vector<const protocol::ConsensusPacket*>& inbox = inbox_;
   std::vector<protocol::ConsensusPacket>& next = next_;
   next.resize(n);
   for (int round = 0; round < rounds; ++round) {
@@ -119,10 +119,10 @@ bool Simulation::Step() {
         if (i == r) continue;
         if (radio_.Deliver(Channel::kConsensus, outbox[i].header.sender, outbox[i].sender_position, vehicles_[r].id,
                            vehicles_[r].reading.gps_position, outbox[i].header.sequence)) {
-          inbox.push_back(outbox[i]);
+          inbox.push_back(&outbox[i]);
         }
       }
-      auto packet = vehicles_[r].estimator.Advance(inbox);
+      auto packet = vehicles_[r].estimator.Advance(std::span<const protocol::ConsensusPacket* const>(inbox));
       if (packet) next[r] = *packet;
     }
     outbox.swap(next);

@@ -155,6 +155,9 @@ std::vector<MatchCheck> Participant::Checks() { return {Writers("clock", *ticks_
 std::optional<transport::ClockTickPacket> Participant::NextTick() {
   while (!stopped_ && !StopRequested()) {
     auto got = ticks_->WaitTake(std::chrono::milliseconds(100));
+    // Until the first tick, repeat "ready": the world may have missed it (it starts when it has
+    // heard every process, not after a fixed time).
+    if (!have_last_ && (!got.ok() || got.value().empty())) Ready();
     if (!got.ok()) continue;
     std::optional<transport::ClockTickPacket> best;
     for (auto& t : got.value()) {

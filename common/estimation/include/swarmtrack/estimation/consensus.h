@@ -27,6 +27,9 @@
 
 namespace swarmtrack::estimation {
 
+/// A consensus value: dynamic size up to a packet's payload, stored inline (no heap on the hot path).
+using ConsensusVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, static_cast<int>(protocol::kMaxConsensusMass), 1>;
+
 enum class ConsensusScheme { kRatio, kMetropolis };
 bool ParseConsensusScheme(const std::string& name, ConsensusScheme* scheme);
 std::string ToString(ConsensusScheme scheme);
@@ -46,7 +49,7 @@ class ConsensusNode {
 
   /// Starts an epoch with this node's value. `degree` is the number of neighbours the node believes
   /// hear it this epoch (used to split mass in kRatio and for Metropolis weights).
-  void Start(std::uint64_t step, protocol::Exchange exchange, const Eigen::VectorXd& value, std::uint16_t degree);
+  void Start(std::uint64_t step, protocol::Exchange exchange, const ConsensusVector& value, std::uint16_t degree);
 
   /// The packet for the current round (fills step, exchange, round, degree, mass). The header and
   /// sender position are the caller's. Call once per round, before Absorb().
@@ -56,9 +59,11 @@ class ConsensusNode {
   /// other epochs, duplicates and malformed ones are ignored and counted. Summation is in sender-id
   /// order, so the result does not depend on arrival order.
   void Absorb(std::span<const protocol::ConsensusPacket> inbox);
+  /// The same without copying packets (the simulator hands out pointers into its outbox).
+  void Absorb(std::span<const protocol::ConsensusPacket* const> inbox);
 
   /// Current estimate of the network average of the values started with.
-  Eigen::VectorXd Average() const;
+  ConsensusVector Average() const;
   /// Sum of weights mass (kRatio), 1 for kMetropolis; near 0 means the node gave its mass away
   /// and heard nothing back.
   double Weight() const;
@@ -72,6 +77,7 @@ class ConsensusNode {
  private:
   struct PeerRecord {
     VehicleId id = kInvalidVehicle;
+    std::uint64_t epoch = 0;  ///< records of an older epoch are reset on first use
     int last_round = -1;
     std::array<double, protocol::kMaxConsensusMass> running_sum{};
   };
@@ -84,13 +90,15 @@ class ConsensusNode {
   int value_size_ = 0;
   std::uint16_t degree_ = 0;
   bool emitted_ = false;
-  Eigen::VectorXd state_;        ///< kRatio: [numerator; weight]; kMetropolis: value
-  Eigen::VectorXd kept_;         ///< kRatio: share kept this round
-  Eigen::VectorXd running_sum_;  ///< kRatio: total given away this epoch
-  Eigen::VectorXd scratch_;
+  ConsensusVector state_;        ///< kRatio: [numerator; weight]; kMetropolis: value
+  ConsensusVector kept_;         ///< kRatio: share kept this round
+  ConsensusVector running_sum_;  ///< kRatio: total given away this epoch
+  ConsensusVector scratch_;
   std::vector<PeerRecord> peers_;
-  std::vector<int> peer_slot_;  ///< index into peers_ by vehicle id, -1 if none  ///< this epoch's senders; few, so a flat vector beats a map
+  std::vector<int> peer_slot_;  ///< index into peers_ by vehicle id, -1 if none
+  std::uint64_t epoch_ = 0;     ///< counts Start() calls  ///< this epoch's senders; few, so a flat vector beats a map
   std::vector<const protocol::ConsensusPacket*> usable_;  ///< scratch, reused across rounds
+  std::vector<const protocol::ConsensusPacket*> pointers_;
   ConsensusCounters counters_;
 };
 

@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "swarmtrack/core/types.h"
+#include "swarmtrack/estimation/consensus.h"
 #include "swarmtrack/estimation/information.h"
 
 namespace swarmtrack::estimation {
@@ -52,13 +53,13 @@ class ConsensusKalmanFilter {
 
   /// Filter payload for a position measurement z with covariance R (nullopt: no measurement).
   /// An uninitialized node contributes zero prior information.
-  Eigen::VectorXd FilterPayload(const std::optional<Vec2>& z, const Mat2& R) const;
+  ConsensusVector FilterPayload(const std::optional<Vec2>& z, const Mat2& R) const;
   /// Applies the network average of filter payloads. Returns false (and stays or becomes
   /// uninitialized) when the fused information is not positive definite.
-  bool ApplyFilterAverage(const Eigen::VectorXd& average);
+  bool ApplyFilterAverage(const ConsensusVector& average);
 
-  Eigen::VectorXd EstimatePayload() const;
-  bool ApplyEstimateAverage(const Eigen::VectorXd& average);
+  ConsensusVector EstimatePayload() const;
+  bool ApplyEstimateAverage(const ConsensusVector& average);
 
   const Vec4& mean() const { return mean_; }
   const Mat4& covariance() const { return covariance_; }

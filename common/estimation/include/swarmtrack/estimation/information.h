@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 namespace swarmtrack::estimation {
 
@@ -72,18 +73,18 @@ struct FixedMoments {
 template <int N>
 std::optional<FixedMoments<N>> ToMoments(const FixedInformation<N>& info, double absolute_floor = 1e-12) {
   if (!info.matrix.allFinite() || !info.vector.allFinite()) return std::nullopt;
-  // LDL' pivots bound the eigenvalues well enough to reject numerically singular matrices
-  // (information in one direction only) at a fraction of an eigen-decomposition's cost.
-  Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(info.matrix);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return std::nullopt;
-  const auto d = ldlt.vectorD();
-  const double largest = d.maxCoeff();
-  const double smallest = d.minCoeff();
+  // The Cholesky pivots bound the eigenvalues well enough to reject numerically singular
+  // matrices (information in one direction only); for N <= 4 Eigen inverts in closed form.
+  Eigen::LLT<Eigen::Matrix<double, N, N>> llt(info.matrix);
+  if (llt.info() != Eigen::Success) return std::nullopt;
+  const Eigen::Matrix<double, N, 1> pivots = llt.matrixLLT().diagonal().cwiseAbs2();
+  const double largest = pivots.maxCoeff();
+  const double smallest = pivots.minCoeff();
   if (!(smallest > absolute_floor) || smallest < 1e-12 * largest) return std::nullopt;
   FixedMoments<N> m;
-  m.covariance = ldlt.solve(Eigen::Matrix<double, N, N>::Identity());
+  m.covariance = info.matrix.inverse();
   m.covariance = (0.5 * (m.covariance + m.covariance.transpose())).eval();
-  m.mean = ldlt.solve(info.vector);
+  m.mean = m.covariance * info.vector;
   return m;
 }
 

@@ -92,6 +92,7 @@ class VehicleEstimator {
   /// Consumes the packets heard this round. Returns the next packet, or nullopt when the step is
   /// complete (estimate() then holds the step's result).
   std::optional<protocol::ConsensusPacket> Advance(std::span<const protocol::ConsensusPacket> inbox);
+  std::optional<protocol::ConsensusPacket> Advance(std::span<const protocol::ConsensusPacket* const> inbox);
 
   /// Packets per step (the same for every vehicle of a scenario).
   int rounds_per_step() const;
@@ -105,7 +106,8 @@ class VehicleEstimator {
 
  private:
   protocol::ConsensusPacket EmitPacket();
-  void StartExchange(protocol::Exchange exchange, const Eigen::VectorXd& value);
+  std::optional<protocol::ConsensusPacket> AfterAbsorb();
+  void StartExchange(protocol::Exchange exchange, const ConsensusVector& value);
   bool FinishExchange();  // returns true when the step is complete
   void FinishStep();
   std::optional<Vec2> Centre() const;

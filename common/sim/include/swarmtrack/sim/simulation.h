@@ -99,7 +99,7 @@ class Simulation {
   std::vector<protocol::VehicleStatePacket> states_;
   std::vector<protocol::ConsensusPacket> outbox_;
   std::vector<protocol::ConsensusPacket> next_;
-  std::vector<protocol::ConsensusPacket> inbox_;
+  std::vector<const protocol::ConsensusPacket*> inbox_;
   std::vector<control::Neighbour> neighbour_scratch_;
 };
 
