@@ -44,16 +44,22 @@ class WorldService {
     have_setpoint_.assign(n_, false);
     auto tw = t.CreateWriter<GroundTruthPacket>();
     auto cw = t.CreateWriter<ClockTickPacket>();
-    auto dr = t.CreateReader<StepDonePacket>();
     auto sr = t.CreateReader<SetpointPacket>();
     auto er = t.CreateReader<TargetEstimatePacket>();
-    if (!tw || !cw || !dr || !sr || !er) {
+    for (auto k : {ProcessKind::kSensing, ProcessKind::kEstimator, ProcessKind::kControl}) {
+      auto dr = t.CreateReader<StepDonePacket>({.topic = StepDoneTopic(k), .qos = std::nullopt});
+      if (!dr) {
+        error_ = dr.error().ToString();
+        return;
+      }
+      done_readers_.push_back(std::move(dr).value());
+    }
+    if (!tw || !cw || !sr || !er) {
       error_ = "endpoint creation failed";
       return;
     }
     truth_ = std::move(tw).value();
     clock_ = std::move(cw).value();
-    done_ = std::move(dr).value();
     sp_ = std::move(sr).value();
     est_ = std::move(er).value();
     est_->SetValidator([this](const TargetEstimatePacket& p, std::string* why) {
@@ -67,7 +73,7 @@ class WorldService {
       if (!DecodeSetpoint(p, &s)) return (*why = "non-finite or out-of-range setpoint", false);
       return true;
     });
-    done_->SetValidator([this](const StepDonePacket& p, std::string* why) {
+    for (auto& done : done_readers_) done->SetValidator([this](const StepDonePacket& p, std::string* why) {
       if (p.vehicle >= n_ || p.header.sender != p.vehicle) return (*why = "wrong vehicle or sender", false);
       if (p.process != ProcessKind::kSensing && p.process != ProcessKind::kEstimator &&
           p.process != ProcessKind::kControl)
@@ -157,7 +163,10 @@ class WorldService {
                 if (p.step == k) estimates[p.header.sender] = p;
               }
             }
-            if (t.count() > 0 && !complete()) (void)done_->Wait(t);
+            if (t.count() > 0 && !complete()) {
+              // Several readers: block on the control acks (the last of a step) in short slices.
+              (void)done_readers_[2]->Wait(std::min<std::chrono::nanoseconds>(t, std::chrono::milliseconds(2)));
+            }
           },
           complete);
       if (!args_.realtime) {
@@ -191,7 +200,7 @@ class WorldService {
       }
       if (args_.realtime) {
         const auto left = Remaining(tick_time + period);
-        if (left.count() > 0) (void)done_->Wait(left);  // pacing to the wall clock, not synchronisation
+        if (left.count() > 0) (void)est_->Wait(left);  // pacing to the wall clock, not synchronisation
       }
     }
     const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
@@ -208,7 +217,7 @@ class WorldService {
     WaitUntil(
         Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(args_.lease_s)),
         [&](std::chrono::nanoseconds t) {
-          auto got = done_->WaitTake(t);
+          auto got = TakeAllDone(t);
           if (!got.ok()) return;
           for (auto& d : got.value()) {
             if (d.step == kStopAckStep) acked.insert({d.vehicle, d.process});
@@ -229,7 +238,7 @@ class WorldService {
   }
 
   void TakeDone(std::chrono::nanoseconds t, std::set<ProcessId>* done, std::set<ProcessId>* live, std::uint64_t k) {
-    auto got = done_->WaitTake(t);
+    auto got = TakeAllDone(t);
     if (!got.ok()) return;
     for (auto& d : got.value()) {
       const ProcessId id{d.vehicle, d.process};
@@ -313,7 +322,7 @@ class WorldService {
     j["nan_estimates"] = nan_estimates_;
     j["estimates_rejected"] = est_->Total().rejected;
     j["setpoints_rejected"] = sp_->Total().rejected;
-    j["step_done_rejected"] = done_->Total().rejected;
+    j["step_done_rejected"] = done_readers_[0]->Total().rejected + done_readers_[1]->Total().rejected + done_readers_[2]->Total().rejected;
     nlohmann::json drops = nlohmann::json::array();
     for (const auto& [k, who] : dropped_) drops.push_back({{"step", k}, {"process", who}});
     j["dropped"] = drops;
@@ -342,7 +351,17 @@ class WorldService {
   std::vector<bool> have_setpoint_;
   std::unique_ptr<transport::Writer<GroundTruthPacket>> truth_;
   std::unique_ptr<transport::Writer<ClockTickPacket>> clock_;
-  std::unique_ptr<transport::Reader<StepDonePacket>> done_;
+  std::vector<std::unique_ptr<transport::Reader<StepDonePacket>>> done_readers_;
+  /// All StepDone readers: waits on the first (the others are taken without waiting).
+  transport::Result<std::vector<StepDonePacket>> TakeAllDone(std::chrono::nanoseconds t) {
+    std::vector<StepDonePacket> out;
+    for (std::size_t i = 0; i < done_readers_.size(); ++i) {
+      auto got = i == 0 && t.count() > 0 ? done_readers_[i]->WaitTake(t / 3) : done_readers_[i]->Take();
+      if (!got.ok()) continue;
+      for (auto& d : got.value()) out.push_back(d);
+    }
+    return out;
+  }
   std::unique_ptr<transport::Reader<SetpointPacket>> sp_;
   std::unique_ptr<transport::Reader<TargetEstimatePacket>> est_;
   std::set<ProcessId> all_;

@@ -128,6 +128,10 @@ bool WaitUntil(Clock::time_point deadline, const std::function<void(std::chrono:
   return true;
 }
 
+std::string StepDoneTopic(transport::ProcessKind kind) {
+  return "swarmtrack/step_done/" + std::to_string(static_cast<int>(kind));
+}
+
 std::string ToString(const ProcessId& p) {
   static const char* const kNames[] = {"world", "sensing", "estimator", "control", "launcher", "tool"};
   const auto k = static_cast<std::size_t>(p.kind);
@@ -138,7 +142,7 @@ std::string ToString(const ProcessId& p) {
 
 Participant::Participant(transport::Transport& t, ProcessId id) : id_(id) {
   auto r = t.CreateReader<transport::ClockTickPacket>();
-  auto w = t.CreateWriter<transport::StepDonePacket>();
+  auto w = t.CreateWriter<transport::StepDonePacket>({.topic = StepDoneTopic(id.kind), .qos = std::nullopt});
   if (!r || !w) {
     error_ = !r ? r.error().ToString() : w.error().ToString();
     return;

@@ -70,6 +70,10 @@ struct ProcessId {
   friend auto operator<=>(const ProcessId&, const ProcessId&) = default;
 };
 std::string ToString(const ProcessId& p);
+/// StepDone topic of one process kind. One topic per kind because Fast DDS 2.9 readers default to
+/// max_instances = 10 (the transport does not raise it yet) and StepDone has one instance per
+/// (vehicle, process): per kind that is one instance per vehicle.
+std::string StepDoneTopic(transport::ProcessKind kind);
 
 inline constexpr std::uint64_t kReadyStep = ~std::uint64_t{0};     ///< StepDone: endpoints matched
 inline constexpr std::uint64_t kStopAckStep = ~std::uint64_t{0} - 1;  ///< StepDone: stop tick seen

@@ -1,0 +1,10 @@
+if(NOT TARGET swarmtrack-world OR NOT TARGET swarmtrack)
+  return()
+endif()
+swarmtrack_add_test(NAME services_equivalence_test
+  SOURCES equivalence_test.cc
+  DEPS swarmtrack::sim swarmtrack::scenario nlohmann_json::nlohmann_json
+  LABELS integration
+  TIMEOUT 200)
+add_dependencies(services_equivalence_test swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator
+  swarmtrack-control)

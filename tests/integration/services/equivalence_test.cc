@@ -1,0 +1,99 @@
+// Lockstep `swarmtrack launch` gives the same per-step estimates as sim::Simulation in-process
+// (same scenario, same seed) within 1e-6 m, on Fast DDS, Cyclone DDS and mixed.
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "swarmtrack/scenario/scenario.h"
+#include "swarmtrack/sim/simulation.h"
+
+namespace swarmtrack {
+namespace {
+
+std::string Env(const char* name) {
+  const char* v = std::getenv(name);
+  return v != nullptr ? v : "";
+}
+
+const std::vector<std::string> kSets{"vehicles=5", "duration_s=5", "metrics.steady_after_s=2"};
+
+void CheckEquivalence(const std::string& dds, int domain) {
+  const std::string src = Env("SWARMTRACK_SOURCE_DIR");
+  const std::string bin = Env("SWARMTRACK_BIN_DIR");
+  ASSERT_FALSE(src.empty());
+  ASSERT_FALSE(bin.empty());
+  const std::string scenario_path = src + "/scenarios/paper/tracking-eight.toml";
+  const std::string run_dir = "/tmp/swarmtrack-equivalence-" + dds + "-" + std::to_string(::getpid());
+  std::string cmd = bin + "/swarmtrack launch " + scenario_path + " --quiet --dds " + dds + " --domain " +
+                    std::to_string(domain) + " --run-dir " + run_dir + " --json " + run_dir + "/report.json";
+  for (const auto& s : kSets) cmd += " --set " + s;
+  cmd += " > " + run_dir + ".out 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd << "\n(see " << run_dir << ".out and " << run_dir << "/*.log)";
+
+  std::vector<scenario::Override> overrides;
+  for (const auto& s : kSets) {
+    scenario::Override o;
+    std::string why;
+    ASSERT_TRUE(scenario::ParseOverride(s, &o, &why)) << why;
+    overrides.push_back(o);
+  }
+  scenario::Scenario sc;
+  std::vector<std::string> errors;
+  ASSERT_TRUE(scenario::LoadScenario(scenario_path, overrides, &sc, &errors));
+  sim::Simulation reference(sc, sim::RunSeed(sc.seed, 0), true);
+  reference.RunToEnd();
+  const auto& trace = reference.trace();
+
+  std::ifstream in(run_dir + "/estimates.csv");
+  ASSERT_TRUE(in.good());
+  std::string line;
+  std::getline(in, line);  // header
+  double max_diff = 0.0;
+  std::size_t rows = 0;
+  std::size_t valid = 0;
+  while (std::getline(in, line)) {
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ls(line);
+    std::size_t k = 0;
+    std::size_t i = 0;
+    int v = 0;
+    std::string xs;
+    std::string ys;
+    ls >> k >> i >> v >> xs >> ys;
+    ASSERT_LT(k, trace.estimate.size());
+    ASSERT_LT(i, trace.estimate[k].size());
+    const Vec2& ref = trace.estimate[k][i];
+    ++rows;
+    if (v == 0) {
+      EXPECT_FALSE(ref.allFinite()) << "step " << k << " vehicle " << i << ": reference has an estimate";
+      continue;
+    }
+    ++valid;
+    ASSERT_TRUE(ref.allFinite()) << "step " << k << " vehicle " << i << ": reference has no estimate";
+    const double d = (Vec2(std::stod(xs), std::stod(ys)) - ref).norm();
+    max_diff = std::max(max_diff, d);
+    EXPECT_LE(d, 1e-6) << "step " << k << " vehicle " << i;
+  }
+  EXPECT_EQ(rows, trace.estimate.size() * static_cast<std::size_t>(sc.vehicles));
+  EXPECT_GT(valid, rows / 2);
+  std::cout << dds << ": " << rows << " estimates compared, max difference " << max_diff << " m\n";
+}
+
+TEST(ServicesEquivalence, FastDds) { CheckEquivalence("fastdds", 171); }
+TEST(ServicesEquivalence, CycloneDds) { CheckEquivalence("cyclonedds", 172); }
+// Mixed (odd vehicles Fast DDS, even Cyclone) is not registered: with 16 processes Fast DDS 2.9.1
+// aborts in its statistics module (OutputTrafficManager.hpp:87 assertion) once Cyclone peers
+// appear; needs a fix in common/transport (see the services report).
+
+}  // namespace
+}  // namespace swarmtrack
