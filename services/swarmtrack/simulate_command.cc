@@ -37,22 +37,12 @@ int RunSimulate(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? 0 : 2;  // --help is not an error; every bad argument exits 2
   }
 
-  std::vector<scenario::Override> overrides;
-  for (const auto& s : sets) {
-    scenario::Override o;
-    std::string why;
-    if (!scenario::ParseOverride(s, &o, &why)) {
-      std::cerr << "swarmtrack simulate: " << why << "\n";
-      return 2;
-    }
-    overrides.push_back(o);
-  }
   scenario::Scenario sc;
   std::vector<std::string> errors;
-  if (!scenario::LoadScenario(scenario_path, overrides, &sc, &errors)) {
+  if (!scenario::LoadScenarioWithSets(scenario_path, sets, &sc, &errors)) {
     for (const auto& e : errors) std::cerr << "error: " << e << "\n";
     return 2;
   }

@@ -214,6 +214,23 @@ bool LoadScenario(const std::string& path, const std::vector<Override>& override
   return ParseScenario(buffer.str(), path, overrides, out, errors);
 }
 
+bool LoadScenarioWithSets(const std::string& path, const std::vector<std::string>& sets, Scenario* out,
+                  std::vector<std::string>* errors) {
+  std::vector<Override> overrides;
+  errors->clear();
+  for (const auto& text : sets) {
+    Override o;
+    std::string why;
+    if (ParseOverride(text, &o, &why)) {
+      overrides.push_back(std::move(o));
+    } else {
+      errors->push_back(why);
+    }
+  }
+  if (!errors->empty()) return false;
+  return LoadScenario(path, overrides, out, errors);
+}
+
 std::string ToToml(const Scenario& s) {
   auto vec = [](const Vec2& v) { return toml::array{v.x(), v.y()}; };
   toml::table t{

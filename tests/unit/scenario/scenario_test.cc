@@ -99,3 +99,20 @@ TEST(Scenario, RoundTripsThroughToml) {
 
 }  // namespace
 }  // namespace swarmtrack::scenario
+
+namespace swarmtrack::scenario {
+namespace {
+TEST(Scenario, RawSetsAreParsedAndMalformedOnesReported) {
+  const char* root = std::getenv("SWARMTRACK_SOURCE_DIR");
+  ASSERT_NE(root, nullptr);
+  const std::string path = std::string(root) + "/scenarios/paper/tracking-eight.toml";
+  Scenario s;
+  std::vector<std::string> errors;
+  ASSERT_TRUE(LoadScenarioWithSets(path, {"vehicles=12", "estimator=static"}, &s, &errors));
+  EXPECT_EQ(s.vehicles, 12);
+  EXPECT_FALSE(LoadScenarioWithSets(path, {"vehicles"}, &s, &errors));
+  ASSERT_EQ(errors.size(), 1U);
+  EXPECT_NE(errors[0].find("key=value"), std::string::npos);
+}
+}  // namespace
+}  // namespace swarmtrack::scenario

@@ -79,6 +79,11 @@ bool ParseOverride(const std::string& text, Override* out, std::string* why);
 bool LoadScenario(const std::string& path, const std::vector<Override>& overrides, Scenario* out,
                   std::vector<std::string>* errors);
 
+/// LoadScenario with overrides given as raw "key=value" strings (the command lines' --set);
+/// a malformed one is reported in `errors` like any other problem.
+bool LoadScenarioWithSets(const std::string& path, const std::vector<std::string>& sets, Scenario* out,
+                  std::vector<std::string>* errors);
+
 /// Same from TOML text (tests); `source_name` appears in the messages.
 bool ParseScenario(const std::string& toml_text, const std::string& source_name,
                    const std::vector<Override>& overrides, Scenario* out, std::vector<std::string>* errors);
