@@ -107,11 +107,22 @@ nlohmann::json BenchmarkA(Context& c, nlohmann::json& targets) {
     std::ofstream g(c.out / "rmse_vs_n.gp");
     g << "set terminal pngcairo size 900,600 enhanced font 'sans,11'\nset output 'rmse_vs_n.png'\nset grid\n"
          "set title 'RMSE of the tracking error against the number of UAVs (cf. Fig. 4)'\n"
-         "set xlabel 'number of UAVs'\nset ylabel 'RMSE [m]'\nset xrange [0.5:12.5]\n"
+         "set xlabel 'number of UAVs'\nset ylabel 'RMSE [m]'\nset xrange [0.5:12.5]\nset logscale y\n"
          "plot 'rmse_vs_n.dat' using 1:2 with linespoints dt 4 lw 2 title 'static', "
          "'' using 1:3 with linespoints lw 2 title 'dynamic'\n";
   }
   Plot(c, "rmse_vs_n.gp");
+  if (c.plots) {
+    // One sample run: target and estimate over time, trajectories, error (n = 5, dynamic).
+    const Scenario s = Load(c, "tracking-eight", {{"vehicles", "5"}});
+    swarmtrack::sim::Simulation sim(s, swarmtrack::sim::RunSeed(c.seed, 0), true);
+    sim.RunToEnd();
+    std::string why;
+    if (!swarmtrack::report::WriteRunPlots((c.out / "tracking-eight").string(), s, sim.trace(), sim.errors(), nullptr,
+                                           &why)) {
+      std::cerr << "plot: " << why << "\n";
+    }
+  }
   const double d5 = by_n[5].second.rmse_m;
   const double s12 = by_n[12].first.rmse_m;
   Check(c, targets, "a: dynamic at n=5 no worse than static at n=12 (paper's headline)", d5 <= s12,

@@ -116,7 +116,7 @@ bool WriteRunPlots(const std::string& dir, const scenario::Scenario& s, const si
     g << kTerminal << "set output 'trajectories.png'\nset size ratio -1\nset grid\n"
       << "set title '" << s.name << ": trajectories (vehicles, target in black)'\nset xlabel 'x [m]'\nset ylabel 'y [m]'\n"
       << "plot for [i=0:" << (n_vehicles == 0 ? 0 : n_vehicles - 1) << "] 'trajectories.dat' index i with lines title sprintf('UAV %d', i+1), \\\n"
-      << "     'trajectories.dat' index " << n_vehicles << " with lines lw 3 lc rgb 'black' title 'target'\n";
+      << "     'trajectories.dat' index " << n_vehicles << " with linespoints lw 3 pt 7 ps 1.5 pi 200 lc rgb 'black' title 'target'\n";
   }
   {
     std::ofstream g(d / "estimate.gp");

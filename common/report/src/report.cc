@@ -56,7 +56,7 @@ void PrintTable(std::ostream& out, const sim::BatchReport& r) {
   out << "converged           " << num(100.0 * r.converged_fraction, 1) << " %\n";
   out << "convergence [s]     " << num(r.convergence_time_s, 2) << " (median)\n";
   out << "steady state [s]    " << num(r.steady_state_time_s, 2) << " (median)\n";
-  out << "speed               " << num(r.speed_x_realtime, 0) << " x real time\n";
+  out << "speed               " << num(r.speed_x_realtime, r.speed_x_realtime < 10.0 ? 2 : 0) << " x real time\n";
   out << "radio               " << r.radio.delivered << " delivered, " << r.radio.dropped_range
       << " beyond range, " << r.radio.dropped_loss << " lost\n";
 }
