@@ -153,25 +153,33 @@ bool Simulation::Step() {
   return step_ < total_steps_;
 }
 
-void Simulation::Record() {
-  const double t = static_cast<double>(step_) * scenario_.dt_s;
+void AppendStep(double t_s, const Vec2& target, double orbit_radius_m, std::span<const VehicleSample> vehicles,
+                ErrorSeries* series) {
   double sum = 0.0;
   int count = 0;
   double max_circle = 0.0;
-  for (const auto& v : vehicles_) {
-    const auto& est = v.estimator.estimate();
-    if (est.valid) {
-      sum += (est.position - target_.position).squaredNorm();
+  for (const VehicleSample& v : vehicles) {
+    if (v.has_estimate) {
+      sum += (v.estimate - target).squaredNorm();
       ++count;
     }
-    const double d = std::abs((v.true_position.head<2>() - target_.position).norm() - scenario_.orbit.radius_m);
-    max_circle = std::max(max_circle, d);
+    max_circle = std::max(max_circle, std::abs((v.true_position - target).norm() - orbit_radius_m));
   }
-  errors_.time_s.push_back(t);
-  errors_.team_error_m.push_back(count > 0 ? std::sqrt(sum / count) : kNaN);
-  errors_.squared_error_sum.push_back(sum);
-  errors_.estimating.push_back(count);
-  errors_.max_circle_distance_m.push_back(max_circle);
+  series->time_s.push_back(t_s);
+  series->team_error_m.push_back(count > 0 ? std::sqrt(sum / count) : kNaN);
+  series->squared_error_sum.push_back(sum);
+  series->estimating.push_back(count);
+  series->max_circle_distance_m.push_back(max_circle);
+}
+
+void Simulation::Record() {
+  const double t = static_cast<double>(step_) * scenario_.dt_s;
+  samples_.clear();
+  for (const auto& v : vehicles_) {
+    const auto& est = v.estimator.estimate();
+    samples_.push_back({est.valid, est.valid ? est.position : Vec2::Zero(), v.true_position.head<2>()});
+  }
+  AppendStep(t, target_.position, scenario_.orbit.radius_m, samples_, &errors_);
   if (!record_trace_) return;
   trace_.time_s.push_back(t);
   trace_.target.push_back(target_.position);

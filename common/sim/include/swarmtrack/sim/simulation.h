@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "swarmtrack/control/multirotor.h"
@@ -37,6 +38,19 @@ struct ErrorSeries {
   std::vector<double> squared_error_sum;  ///< sum over vehicles of |p_hat_i - p|^2
   std::vector<int> estimating;            ///< vehicles with an estimate
 };
+
+/// One vehicle's contribution to one step of an ErrorSeries.
+struct VehicleSample {
+  bool has_estimate = false;
+  Vec2 estimate = Vec2::Zero();       ///< W, m
+  Vec2 true_position = Vec2::Zero();  ///< W, m
+};
+
+/// Appends the step at time `t_s` to `series`: the team error over the vehicles that have an
+/// estimate and the largest distance from the target's circle of radius `orbit_radius_m`. Shared
+/// by the simulator and the world service so that both report the same figures.
+void AppendStep(double t_s, const Vec2& target, double orbit_radius_m, std::span<const VehicleSample> vehicles,
+                ErrorSeries* series);
 
 struct InitialVehicle {
   Vec3 position = Vec3::Zero();
@@ -101,6 +115,7 @@ class Simulation {
   std::vector<protocol::ConsensusPacket> next_;
   std::vector<const protocol::ConsensusPacket*> inbox_;
   std::vector<control::Neighbour> neighbour_scratch_;
+  std::vector<VehicleSample> samples_;
 };
 
 }  // namespace swarmtrack::sim
