@@ -57,6 +57,11 @@ endif()
 
 # find_package(swarmtrack) support
 include(CMakePackageConfigHelpers)
+if(TARGET swarmtrack_chameleon)
+  set(SWARMTRACK_HAS_CHAMELEON ON)
+else()
+  set(SWARMTRACK_HAS_CHAMELEON OFF)
+endif()
 configure_package_config_file(cmake/swarmtrackConfig.cmake.in
   ${PROJECT_BINARY_DIR}/swarmtrackConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/swarmtrack)
