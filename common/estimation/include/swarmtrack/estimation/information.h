@@ -12,29 +12,9 @@ namespace swarmtrack::estimation {
 /// Number of unique entries of a symmetric n x n matrix.
 constexpr int VechSize(int n) { return n * (n + 1) / 2; }
 
-/// Upper triangle, row by row.
-Eigen::VectorXd Vech(const Eigen::MatrixXd& symmetric);
-Eigen::MatrixXd Unvech(const Eigen::Ref<const Eigen::VectorXd>& v, int n);
-
-/// Information pair (Y, y) of a Gaussian with mean x and covariance P: Y = P^-1, y = Y x.
-struct Information {
-  Eigen::MatrixXd matrix;
-  Eigen::VectorXd vector;
-  static Information Zero(int n);
-  /// Packs as [vech(Y); y].
-  Eigen::VectorXd Pack() const;
-  static Information Unpack(const Eigen::Ref<const Eigen::VectorXd>& packed, int n);
-};
-
-/// Mean and covariance of an information pair, or nullopt when Y is not positive definite
-/// (relative eigenvalue floor `min_eigen_ratio` against the largest one, and an absolute floor).
-struct Moments {
-  Eigen::VectorXd mean;
-  Eigen::MatrixXd covariance;
-};
-std::optional<Moments> ToMoments(const Information& info, double absolute_floor = 1e-12);
-
-/// Fixed-size versions for the hot path (2-D measurements, 4-state filter): no allocation.
+/// Information pair (Y, y) of a Gaussian with mean x and covariance P: Y = P^-1, y = Y x, of
+/// fixed dimension N (2-D measurements, 4-state filter): no allocation on the hot path. Packed for
+/// consensus as [upper triangle of Y row by row; y].
 template <int N>
 struct FixedInformation {
   Eigen::Matrix<double, N, N> matrix = Eigen::Matrix<double, N, N>::Zero();
