@@ -17,3 +17,11 @@ swarmtrack_add_library(NAME chameleon
     src/brute_force.cc
     src/parse.cc
   DEPS Eigen3::Eigen Ceres::ceres NLopt::nlopt swarmtrack::core)
+
+# Simulated chameleon vehicle (cameras, gimbals, allocation, geolocation, positioning per T_m) and
+# its scenario loader: the in-process reference of services/chameleon_{sensing,control}. A separate
+# target so that the core library keeps its dependencies.
+swarmtrack_add_library(NAME chameleon_vehicle
+  SOURCES src/vehicle_model.cc src/wire.cc
+  DEPS swarmtrack::chameleon swarmtrack::core swarmtrack::protocol
+  PRIVATE_DEPS tomlplusplus::tomlplusplus)

@@ -29,7 +29,8 @@ class ControlService {
         range_(sc.radio.range_m),
         lockstep_(t, {id_, transport::ProcessKind::kControl}) {
     transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
-    auto er = t.CreateReader<TargetEstimatePacket>();
+    auto er = t.CreateReader<TargetEstimatePacket>(
+        {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, id_), .qos = std::nullopt});
     auto sr = t.CreateReader<VehicleStatePacket>(data);
     auto sw = t.CreateWriter<SetpointPacket>();
     if (!er || !sr || !sw || !lockstep_.ok()) {
@@ -40,10 +41,19 @@ class ControlService {
     states_ = std::move(sr).value();
     setpoints_ = std::move(sw).value();
     for (std::size_t j = 0; j < n_; ++j) alive_.insert(static_cast<VehicleId>(j));
-    estimates_->SetValidator([](const TargetEstimatePacket& p, std::string* why) { return protocol::IsValid(p, why); });
+    estimates_->SetValidator([this](const TargetEstimatePacket& p, std::string* why) {
+      if (!protocol::IsValid(p, why)) return false;
+      if (p.header.sender != id_) return (*why = "not this vehicle's estimate", false);
+      if (p.step < last_estimate_step_) return (*why = "replayed or duplicate step", false);
+      last_estimate_step_ = p.step + 1;
+      return true;
+    });
     states_->SetValidator([this](const VehicleStatePacket& p, std::string* why) {
       if (!protocol::IsValid(p, why)) return false;
       if (p.header.sender >= n_) return (*why = "unknown sender", false);
+      auto& last = last_state_step_[p.header.sender];
+      if (p.step < last) return (*why = "replayed or duplicate step", false);
+      last = p.step + 1;
       return true;
     });
   }
@@ -52,7 +62,7 @@ class ControlService {
   int Run() {
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(args_.discovery_timeout_s));
-    if (!WaitMatched("swarmtrack-control", Concat(lockstep_.Checks(), {Writers("target_estimate", *estimates_, n_),
+    if (!WaitMatched("swarmtrack-control", Concat(lockstep_.Checks(), {Writers("target_estimate", *estimates_, 1),
                                             Writers("vehicle_state", *states_, n_), Readers("setpoint", *setpoints_, 1)}),
                      deadline)) {
       return StopRequested() ? 0 : 1;
@@ -63,25 +73,45 @@ class ControlService {
       StepOnce(*tick);
       lockstep_.Done(tick->step, std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
     }
+    nlohmann::json j;
+    j["vehicle"] = id_;
+    j["vehicle_state"] = CountersJson(states_->Counters());
+    j["target_estimate"] = CountersJson(estimates_->Counters());
+    WriteRunFile(args_, "counters-control-v" + std::to_string(id_) + ".json", j.dump(2));
     return 0;
   }
 
  private:
-  Clock::time_point Deadline() const {
-    return Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                              std::chrono::duration<double>(args_.realtime ? sc_.dt_s / 2 : args_.lease_s));
-  }
+  Clock::time_point Deadline() const { return StepDeadline(args_, sc_.dt_s, 0.7); }
 
   void StepOnce(const transport::ClockTickPacket& tick) {
     const std::uint64_t k = tick.step;
     std::map<VehicleId, VehicleStatePacket> states;
     std::optional<TargetEstimatePacket> estimate;
+    {
+      std::vector<VehicleStatePacket> later;
+      for (auto& s : early_states_) {
+        if (s.step == k) states[s.header.sender] = s;
+        if (s.step > k) later.push_back(s);
+      }
+      early_states_.swap(later);
+    }
+    auto complete = [&] {
+      if (estimator_alive_ && !estimate) return false;
+      for (VehicleId j : alive_) {
+        if (!states.count(j)) return false;
+      }
+      return true;
+    };
+    // Take what is there; if something is still missing, block on the reader it comes from (each
+    // missing item is needed anyway, so waiting for any one of them never wastes time).
     const bool all = WaitUntil(
         Deadline(),
         [&](std::chrono::nanoseconds t) {
           if (auto got = states_->Take(); got.ok()) {
             for (auto& s : got.value()) {
               if (s.step == k) states[s.header.sender] = s;
+              if (s.step > k) early_states_.push_back(s);  // e.g. a duplicate that came early: keep it
             }
           }
           if (auto e = estimates_->Take(); e.ok()) {
@@ -89,20 +119,14 @@ class ControlService {
               if (p.header.sender == id_ && p.step == k) estimate = p;
             }
           }
-          if (t.count() == 0) return;
+          if (t.count() == 0 || complete()) return;
           if (estimator_alive_ && !estimate) {
             (void)estimates_->Wait(t);
           } else {
             (void)states_->Wait(t);
           }
         },
-        [&] {
-          if (estimator_alive_ && !estimate) return false;
-          for (VehicleId j : alive_) {
-            if (!states.count(j)) return false;
-          }
-          return true;
-        });
+        complete);
     if (!all) {
       if (!estimate) estimator_alive_ = false;
       for (auto it = alive_.begin(); it != alive_.end();) {
@@ -157,6 +181,9 @@ class ControlService {
   std::unique_ptr<transport::Writer<SetpointPacket>> setpoints_;
   std::set<VehicleId> alive_;
   bool estimator_alive_ = true;
+  std::map<VehicleId, std::uint64_t> last_state_step_;  // per sender: 1 + newest accepted state step
+  std::uint64_t last_estimate_step_ = 0;
+  std::vector<VehicleStatePacket> early_states_;  // taken during an earlier step
   std::uint64_t sequence_ = 0;
   std::string error_;
 };
@@ -169,7 +196,7 @@ int main(int argc, char** argv) {
   scenario::Scenario sc;
   if (!LoadScenario("swarmtrack-control", args, &sc)) return 2;
   InstallStopHandler();
-  auto t = MakeTransport("swarmtrack-control", args);
+  auto t = MakeTransport("swarmtrack-control", args, sc.vehicles);
   if (!t) return 1;
   ControlService s(args, sc, *t);
   if (!s.error().empty()) {

@@ -4,6 +4,7 @@
 // publish, wait until the packets of every expected neighbour arrived or the lease, Advance);
 // publishes TargetEstimatePacket(k). The algorithm is estimation::VehicleEstimator, unchanged.
 
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <set>
@@ -26,6 +27,15 @@ namespace {
 using RoundKey = std::tuple<std::uint64_t, std::uint8_t, std::uint8_t>;  // step, exchange, round
 RoundKey KeyOf(const ConsensusPacket& p) { return {p.step, static_cast<std::uint8_t>(p.exchange), p.round}; }
 
+nlohmann::json LatencyJson(std::vector<double> us) {
+  if (us.empty()) return {{"count", 0}};
+  std::sort(us.begin(), us.end());
+  return {{"count", us.size()},
+          {"median", us[us.size() / 2]},
+          {"p99", us[std::min(us.size() - 1, us.size() * 99 / 100)]},
+          {"samples", us}};
+}
+
 class EstimatorService {
  public:
   EstimatorService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t)
@@ -38,11 +48,14 @@ class EstimatorService {
     const auto placement = sim::InitialPlacement(sc, sim::RunSeed(sc.seed, 0));
     if (placement[id_].has_centre) estimator_.SetInitialCentre(placement[id_].centre);
     transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
-    auto orr = t.CreateReader<ObservationPacket>();
+    auto orr = t.CreateReader<ObservationPacket>(
+        {.topic = VehicleTopic(transport::MessageTraits<ObservationPacket>::kTopic, id_), .qos = std::nullopt});
     auto sr = t.CreateReader<VehicleStatePacket>(data);
-    auto cr = t.CreateReader<ConsensusPacket>();
+    // Own packets are dropped in the transport (same participant), before counting.
+    auto cr = t.CreateReader<ConsensusPacket>({.topic = std::nullopt, .qos = std::nullopt, .ignore_own_participant = true});
     auto cw = t.CreateWriter<ConsensusPacket>();
-    auto ew = t.CreateWriter<TargetEstimatePacket>();
+    auto ew = t.CreateWriter<TargetEstimatePacket>(
+        {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, id_), .qos = std::nullopt});
     if (!orr || !sr || !cr || !cw || !ew || !lockstep_.ok()) {
       error_ = "endpoint creation failed";
       return;
@@ -55,10 +68,19 @@ class EstimatorService {
     for (std::size_t j = 0; j < n_; ++j) {
       if (j != id_) alive_.insert(static_cast<VehicleId>(j));
     }
-    obs_->SetValidator([](const ObservationPacket& p, std::string* why) { return protocol::IsValid(p, why); });
+    obs_->SetValidator([this](const ObservationPacket& p, std::string* why) {
+      if (!protocol::IsValid(p, why)) return false;
+      if (p.header.sender != id_) return (*why = "not this vehicle's observation", false);
+      if (p.step < last_obs_step_) return (*why = "replayed or duplicate step", false);
+      last_obs_step_ = p.step + 1;
+      return true;
+    });
     states_->SetValidator([this](const VehicleStatePacket& p, std::string* why) {
       if (!protocol::IsValid(p, why)) return false;
       if (p.header.sender >= n_) return (*why = "unknown sender", false);
+      auto& last = last_state_step_[p.header.sender];
+      if (p.step < last) return (*why = "replayed or duplicate step", false);
+      last = p.step + 1;
       return true;
     });
     // Range filter on states done here (not SetRadioRange) so that an out-of-range state still
@@ -71,6 +93,9 @@ class EstimatorService {
     consensus_->SetValidator([this](const ConsensusPacket& p, std::string* why) {
       if (!protocol::IsValid(p, why)) return false;
       if (p.header.sender >= n_ || p.header.sender == id_) return (*why = "unknown or own sender", false);
+      // Only the step being computed (or the next one, from a faster neighbour) is usable: a forged
+      // far-future key must not make the sender's real packets look like replays.
+      if (p.step + 1 < current_step_ || p.step > current_step_ + 1) return (*why = "step outside the window", false);
       // Per sender the (step, exchange, round) only grows: a replay or a duplicate does not (a
       // restarted sender starts at a later step, so it is accepted).
       const RoundKey key = KeyOf(p);
@@ -100,7 +125,7 @@ class EstimatorService {
     if (!WaitMatched("swarmtrack-estimator",
                      Concat(lockstep_.Checks(), {Writers("observation", *obs_, 1), Writers("vehicle_state", *states_, n_),
                       Readers("consensus", *out_, n_), Writers("consensus", *consensus_, n_),
-                      Readers("target_estimate", *est_, 2 * n_ + 1)}),
+                      Readers("target_estimate", *est_, 3)}),
                      deadline)) {
       return StopRequested() ? 0 : 1;
     }
@@ -118,6 +143,9 @@ class EstimatorService {
     j["observation"] = CountersJson(obs_->Counters());
     j["nan_estimates"] = nan_estimates_;
     j["round_timeouts"] = round_timeouts_;
+    j["accepted_beyond_range"] = accepted_beyond_range_;
+    j["steps"] = steps_;
+    j["round_latency_us"] = LatencyJson(round_us_);
     j["estimator_counters"] = {{"other_epoch", estimator_.counters().other_epoch},
                                {"stale_round", estimator_.counters().stale_round},
                                {"malformed", estimator_.counters().malformed}};
@@ -126,13 +154,13 @@ class EstimatorService {
   }
 
  private:
-  Clock::time_point Deadline() const {
-    return Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                              std::chrono::duration<double>(args_.realtime ? sc_.dt_s / 4 : args_.lease_s));
-  }
+  Clock::time_point Deadline() const { return step_deadline_; }
 
   void StepOnce(const transport::ClockTickPacket& tick) {
     const std::uint64_t k = tick.step;
+    ++steps_;
+    current_step_ = k;
+    step_deadline_ = StepDeadline(args_, sc_.dt_s, 0.5);  // every wait of this step shares it
     std::optional<ObservationPacket> obs;
     WaitUntil(
         Deadline(),
@@ -148,15 +176,29 @@ class EstimatorService {
       std::cerr << "swarmtrack-estimator: no observation for step " << k << "\n";
       return;
     }
+    Trace(who_, "obs", k);
     range_->SetOwnPosition(obs->gps_position);
     // States of step k from every other live vehicle (in range or not).
     std::set<VehicleId> fresh;
+    {
+      std::vector<VehicleStatePacket> later;
+      for (auto& s : early_states_) {
+        if (s.step == k) {
+          table_.Update(s, k);
+          fresh.insert(s.header.sender);
+        } else if (s.step > k) {
+          later.push_back(s);
+        }
+      }
+      early_states_.swap(later);
+    }
     const bool all = WaitUntil(
         Deadline(),
         [&](std::chrono::nanoseconds t) {
           auto got = states_->WaitTake(t);
           if (!got.ok()) return;
           for (auto& s : got.value()) {
+            if (s.step > k) early_states_.push_back(s);  // a sample of a later step (e.g. a duplicate) is kept for it
             if (s.step != k) continue;
             table_.Update(s, k);
             fresh.insert(s.header.sender);
@@ -177,6 +219,7 @@ class EstimatorService {
         }
       }
     }
+    Trace(who_, "states", k);
     sensing::SensorReading reading;
     reading.target_visible = obs->target_visible;
     reading.bearing_rad = obs->bearing_rad;
@@ -186,6 +229,7 @@ class EstimatorService {
     const int rounds = estimator_.rounds_per_step();
     std::vector<ConsensusPacket> inbox;
     for (int round = 0; round < rounds; ++round) {
+      const auto round_start = Clock::now();
       (void)out_->Write(packet);
       const RoundKey key = KeyOf(packet);
       inbox.clear();
@@ -200,7 +244,11 @@ class EstimatorService {
         }
         return true;
       };
-      if (!WaitUntil(Deadline(), poll, expected_done)) {
+      const bool round_complete = WaitUntil(Deadline(), poll, expected_done);
+      if (round_complete && !fresh.empty()) {
+        round_us_.push_back(std::chrono::duration<double, std::micro>(Clock::now() - round_start).count());
+      }
+      if (!round_complete) {
         ++round_timeouts_;
         for (VehicleId j : fresh) {
           if (!seen_.count({j, key})) alive_.erase(j);
@@ -210,12 +258,15 @@ class EstimatorService {
       for (auto& p : buffer_) {
         const RoundKey pk = KeyOf(p);
         if (pk == key) {
+          // Independent check of the radio filter: nothing accepted may come from beyond C_r.
+          if (!range_->InRange(p.sender_position)) ++accepted_beyond_range_;
           inbox.push_back(p);
         } else if (std::get<0>(pk) >= k) {
           keep.push_back(p);
         }
       }
       buffer_.swap(keep);
+      Trace(who_, "round", k);
       auto next = estimator_.Advance(inbox);
       if (next) packet = *next;
     }
@@ -261,10 +312,19 @@ class EstimatorService {
   std::set<std::pair<VehicleId, RoundKey>> seen_;  // consensus packets that arrived in range
   std::map<VehicleId, RoundKey> last_key_;
   std::vector<ConsensusPacket> buffer_;
+  std::vector<VehicleStatePacket> early_states_;  // taken during an earlier step
   std::uint64_t est_sequence_ = 0;
   std::uint64_t nan_estimates_ = 0;
   std::uint64_t round_timeouts_ = 0;
+  std::uint64_t accepted_beyond_range_ = 0;
+  std::uint64_t steps_ = 0;
+  std::uint64_t current_step_ = 0;
+  Clock::time_point step_deadline_{};
+  std::map<VehicleId, std::uint64_t> last_state_step_;  // per sender: 1 + newest accepted state step
+  std::uint64_t last_obs_step_ = 0;                      // 1 + newest accepted observation step
+  std::vector<double> round_us_;  ///< wall time of each complete round: own write -> last expected packet
   std::ofstream dump_;
+  std::string who_ = "estimator-" + std::to_string(id_);
   std::string error_;
 };
 
@@ -276,7 +336,7 @@ int main(int argc, char** argv) {
   scenario::Scenario sc;
   if (!LoadScenario("swarmtrack-estimator", args, &sc)) return 2;
   InstallStopHandler();
-  auto t = MakeTransport("swarmtrack-estimator", args);
+  auto t = MakeTransport("swarmtrack-estimator", args, sc.vehicles);
   if (!t) return 1;
   EstimatorService s(args, sc, *t);
   if (!s.error().empty()) {

@@ -2,6 +2,7 @@
 // Per step: ground truth (from the world) -> sensing::Sense -> ObservationPacket (to its own
 // estimator) and VehicleStatePacket (broadcast; mode and centre from its estimator's last estimate).
 
+#include <cmath>
 #include <iostream>
 
 #include "swarmtrack/sensing/bearing_camera.h"
@@ -25,8 +26,10 @@ class SensingService {
         lockstep_(t, {id_, transport::ProcessKind::kSensing}) {
     transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
     auto tr = t.CreateReader<GroundTruthPacket>();
-    auto er = t.CreateReader<TargetEstimatePacket>();
-    auto ow = t.CreateWriter<ObservationPacket>();
+    auto er = t.CreateReader<TargetEstimatePacket>(
+        {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, id_), .qos = std::nullopt});
+    auto ow = t.CreateWriter<ObservationPacket>(
+        {.topic = VehicleTopic(transport::MessageTraits<ObservationPacket>::kTopic, id_), .qos = std::nullopt});
     auto sw = t.CreateWriter<VehicleStatePacket>(data);
     if (!tr || !er || !ow || !sw || !lockstep_.ok()) {
       error_ = "endpoint creation failed";
@@ -36,12 +39,30 @@ class SensingService {
     estimates_ = std::move(er).value();
     obs_ = std::move(ow).value();
     state_ = std::move(sw).value();
-    estimates_->SetValidator([](const TargetEstimatePacket& p, std::string* why) { return protocol::IsValid(p, why); });
-    truth_->SetValidator([](const GroundTruthPacket& p, std::string* why) {
+    estimates_->SetValidator([this](const TargetEstimatePacket& p, std::string* why) {
+      if (!protocol::IsValid(p, why)) return false;
+      if (p.header.sender != id_) return (*why = "not this vehicle's estimate", false);
+      if (p.step < last_estimate_step_) return (*why = "replayed or duplicate step", false);
+      last_estimate_step_ = p.step + 1;
+      return true;
+    });
+    truth_->SetValidator([this](const GroundTruthPacket& p, std::string* why) {
       if (p.header.sender != protocol::kWorldSender) return (*why = "not from the world", false);
       if (p.target_count < 1 || p.target_count > transport::kMaxTruthTargets ||
           p.vehicle_count > transport::kMaxTruthVehicles)
         return (*why = "bad counts", false);
+      if (p.step < last_truth_step_) return (*why = "replayed or duplicate step", false);
+      for (std::size_t i = 0; i < p.target_count; ++i) {
+        if (!p.targets[i].position.allFinite() || p.targets[i].position.cwiseAbs().maxCoeff() > 1e7)
+          return (*why = "target position not finite or out of range", false);
+      }
+      for (std::size_t i = 0; i < p.vehicle_count; ++i) {
+        const auto& v = p.vehicles[i];
+        if (!v.position.allFinite() || !v.velocity.allFinite() || !std::isfinite(v.yaw_rad) ||
+            v.position.cwiseAbs().maxCoeff() > 1e7)
+          return (*why = "vehicle state not finite or out of range", false);
+      }
+      last_truth_step_ = p.step + 1;
       return true;
     });
   }
@@ -52,7 +73,7 @@ class SensingService {
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(args_.discovery_timeout_s));
     if (!WaitMatched("swarmtrack-sensing", Concat(lockstep_.Checks(), {Readers("observation", *obs_, 1), Readers("vehicle_state", *state_, 2 * n),
-                                            Writers("ground_truth", *truth_, 1), Writers("target_estimate", *estimates_, n)}),
+                                            Writers("ground_truth", *truth_, 1), Writers("target_estimate", *estimates_, 1)}),
                      deadline)) {
       return StopRequested() ? 0 : 1;
     }
@@ -62,15 +83,18 @@ class SensingService {
       StepOnce(*tick);
       lockstep_.Done(tick->step, std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
     }
+    nlohmann::json j;
+    j["vehicle"] = id_;
+    j["ground_truth"] = CountersJson(truth_->Counters());
+    j["target_estimate"] = CountersJson(estimates_->Counters());
+    WriteRunFile(args_, "counters-sensing-v" + std::to_string(id_) + ".json", j.dump(2));
     return 0;
   }
 
  private:
   void StepOnce(const transport::ClockTickPacket& tick) {
     const std::uint64_t k = tick.step;
-    const auto lease = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-        args_.realtime ? sc_.dt_s : args_.lease_s));
-    const auto deadline = Clock::now() + lease;
+    const auto deadline = StepDeadline(args_, sc_.dt_s, 0.2);
     std::optional<GroundTruthPacket> truth;
     WaitUntil(
         deadline,
@@ -147,6 +171,8 @@ class SensingService {
   std::unique_ptr<transport::Writer<VehicleStatePacket>> state_;
   std::optional<TargetEstimatePacket> last_estimate_;
   bool estimator_alive_ = true;
+  std::uint64_t last_estimate_step_ = 0;
+  std::uint64_t last_truth_step_ = 0;
   std::uint64_t obs_sequence_ = 0;
   std::uint64_t state_sequence_ = 0;
   std::string error_;
@@ -160,7 +186,7 @@ int main(int argc, char** argv) {
   scenario::Scenario sc;
   if (!LoadScenario("swarmtrack-sensing", args, &sc)) return 2;
   InstallStopHandler();
-  auto t = MakeTransport("swarmtrack-sensing", args);
+  auto t = MakeTransport("swarmtrack-sensing", args, sc.vehicles);
   if (!t) return 1;
   SensingService s(args, sc, *t);
   if (!s.error().empty()) {

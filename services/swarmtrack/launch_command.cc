@@ -112,6 +112,8 @@ int RunLaunch(int argc, char** argv) {
   app.add_option("--lease", lease_s, "seconds after which a silent process is dropped")->check(CLI::Range(0.1, 60.0));
   app.add_option("--bin-dir", bin_dir, "where the swarmtrack-* service binaries are");
   app.add_flag("--quiet", quiet, "no progress bar");
+  std::string prefix;
+  app.add_option("--prefix", prefix, "topic prefix of this run (default: run<pid>/), e.g. for a tool joining the run");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -159,7 +161,7 @@ int RunLaunch(int argc, char** argv) {
       return 2;
     }
   }
-  const std::string prefix = "run" + std::to_string(getpid()) + "/";
+  if (prefix.empty()) prefix = "run" + std::to_string(getpid()) + "/";
   std::cerr << "swarmtrack launch: run directory " << run_dir << ", domain " << domain << "\n";
 
   struct sigaction sa {};

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <set>
+#include <thread>
 
 #include "swarmtrack/control/multirotor.h"
 #include "swarmtrack/service/service.h"
@@ -44,33 +45,43 @@ class WorldService {
     have_setpoint_.assign(n_, false);
     auto tw = t.CreateWriter<GroundTruthPacket>();
     auto cw = t.CreateWriter<ClockTickPacket>();
-    auto sr = t.CreateReader<SetpointPacket>();
-    auto er = t.CreateReader<TargetEstimatePacket>();
+    auto sr = t.CreateReader<SetpointPacket>({.topic = std::nullopt, .qos = DeepReaderQos(transport::QosClass::kCommand)});
     for (auto k : {ProcessKind::kSensing, ProcessKind::kEstimator, ProcessKind::kControl}) {
-      auto dr = t.CreateReader<StepDonePacket>({.topic = StepDoneTopic(k), .qos = std::nullopt});
+      auto dr = t.CreateReader<StepDonePacket>({.topic = StepDoneTopic(k), .qos = DeepReaderQos(transport::QosClass::kClock)});
       if (!dr) {
         error_ = dr.error().ToString();
         return;
       }
       done_readers_.push_back(std::move(dr).value());
     }
-    if (!tw || !cw || !sr || !er) {
+    for (std::size_t i = 0; i < n_; ++i) {
+      const auto v = static_cast<VehicleId>(i);
+      auto er = t.CreateReader<TargetEstimatePacket>(
+          {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, v), .qos = std::nullopt});
+      if (!er) {
+        error_ = er.error().ToString();
+        return;
+      }
+      er.value()->SetValidator([this, v](const TargetEstimatePacket& p, std::string* why) {
+        if (!protocol::IsValid(p, why)) return false;
+        if (p.header.sender != v) return (*why = "wrong sender for this vehicle's topic", false);
+        if (p.step != current_step_) return (*why = "estimate for another step", false);
+        return true;
+      });
+      est_.push_back(std::move(er).value());
+    }
+    if (!tw || !cw || !sr) {
       error_ = "endpoint creation failed";
       return;
     }
     truth_ = std::move(tw).value();
     clock_ = std::move(cw).value();
     sp_ = std::move(sr).value();
-    est_ = std::move(er).value();
-    est_->SetValidator([this](const TargetEstimatePacket& p, std::string* why) {
-      if (!protocol::IsValid(p, why)) return false;
-      if (p.header.sender >= n_) return (*why = "unknown sender", false);
-      return true;
-    });
     sp_->SetValidator([this](const SetpointPacket& p, std::string* why) {
       control::Setpoint s;
       if (p.vehicle >= n_ || p.header.sender != p.vehicle) return (*why = "wrong vehicle or sender", false);
       if (!DecodeSetpoint(p, &s)) return (*why = "non-finite or out-of-range setpoint", false);
+      if (p.step != current_step_) return (*why = "setpoint for another step", false);
       return true;
     });
     for (auto& done : done_readers_) done->SetValidator([this](const StepDonePacket& p, std::string* why) {
@@ -89,12 +100,17 @@ class WorldService {
   const std::string& error() const { return error_; }
 
   int Run() {
+    const auto started = Clock::now();
     const auto start_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                    std::chrono::duration<double>(args_.discovery_timeout_s));
     // Every process announces itself once all its endpoints matched.
     std::set<ProcessId> ready;
     WaitUntil(
-        start_deadline, [&](std::chrono::nanoseconds t) { TakeDone(t, &ready, nullptr, 0); },
+        start_deadline,
+        [&](std::chrono::nanoseconds t) {
+          TakeDone(std::chrono::nanoseconds(0), &ready, nullptr, 0);
+          if (t.count() > 0) WaitMissing(all_, ready, t);
+        },
         [&] { return ready.size() >= all_.size(); });
     if (StopRequested()) return 0;
     if (ready.size() < all_.size()) {
@@ -104,6 +120,7 @@ class WorldService {
       if (ready.empty()) return 1;
     }
     live_ = ready;
+    discovery_s_ = std::chrono::duration<double>(Clock::now() - started).count();
     std::cerr << "swarmtrack-world: " << ready.size() << " processes ready, starting\n";
     std::ofstream dump;
     if (!args_.run_dir.empty()) {
@@ -117,6 +134,7 @@ class WorldService {
     std::vector<std::optional<TargetEstimatePacket>> estimates(n_);
     for (std::uint64_t k = 0; k < total && !StopRequested(); ++k) {
       const auto tick_time = wall0 + period * static_cast<long>(k);
+      current_step_ = k;
       PublishTruth(k);
       ClockTickPacket tick;
       tick.header.sender = protocol::kWorldSender;
@@ -127,6 +145,7 @@ class WorldService {
       tick.step_period_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(period).count();
       tick.realtime = args_.realtime;
       (void)clock_->Write(tick);
+      Trace("world", "tick", k);
 
       for (auto& e : estimates) e.reset();
       std::set<ProcessId> done;
@@ -158,17 +177,34 @@ class WorldService {
                 }
               }
             }
-            if (auto e = est_->Take(); e.ok()) {
-              for (auto& p : e.value()) {
-                if (p.step == k) estimates[p.header.sender] = p;
+            for (auto& reader : est_) {
+              if (auto e = reader->Take(); e.ok()) {
+                for (auto& p : e.value()) {
+                  if (p.step == k) estimates[p.header.sender] = p;
+                }
               }
             }
-            if (t.count() > 0 && !complete()) {
-              // Several readers: block on the control acks (the last of a step) in short slices.
-              (void)done_readers_[2]->Wait(std::min<std::chrono::nanoseconds>(t, std::chrono::milliseconds(2)));
+            if (t.count() == 0 || complete()) return;
+            // Block (event-driven, up to the lease) on the reader of the first missing item: every
+            // missing item is needed before the step completes, so waiting for any one of them
+            // never delays the step; whatever else arrives meanwhile is taken on the next pass.
+            for (const auto& p : live_) {
+              if (!done.count(p)) {
+                (void)DoneReader(p.kind).Wait(t);
+                return;
+              }
+              if (p.kind == ProcessKind::kControl && !sp_now[p.vehicle]) {
+                (void)sp_->Wait(t);
+                return;
+              }
+              if (p.kind == ProcessKind::kEstimator && !estimates[p.vehicle]) {
+                (void)est_[p.vehicle]->Wait(t);
+                return;
+              }
             }
           },
           complete);
+      Trace("world", "complete", k);
       if (!args_.realtime) {
         for (auto it = live_.begin(); it != live_.end();) {
           const bool ok = done.count(*it) && (it->kind != ProcessKind::kControl || sp_now[it->vehicle]) &&
@@ -200,7 +236,8 @@ class WorldService {
       }
       if (args_.realtime) {
         const auto left = Remaining(tick_time + period);
-        if (left.count() > 0) (void)est_->Wait(left);  // pacing to the wall clock, not synchronisation
+        // Pacing to the wall clock (real-time mode), not synchronisation: sleep until the next tick.
+        if (left.count() > 0) std::this_thread::sleep_for(left);
       }
     }
     const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
@@ -217,11 +254,13 @@ class WorldService {
     WaitUntil(
         Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(args_.lease_s)),
         [&](std::chrono::nanoseconds t) {
-          auto got = TakeAllDone(t);
-          if (!got.ok()) return;
-          for (auto& d : got.value()) {
-            if (d.step == kStopAckStep) acked.insert({d.vehicle, d.process});
+          auto got = TakeAllDone();
+          if (got.ok()) {
+            for (auto& d : got.value()) {
+              if (d.step == kStopAckStep) acked.insert({d.vehicle, d.process});
+            }
           }
+          if (t.count() > 0) WaitMissing(live_, acked, t);
         },
         [&] {
           for (const auto& p : live_) {
@@ -237,8 +276,21 @@ class WorldService {
     return static_cast<std::int64_t>(std::llround(static_cast<double>(k) * sc_.dt_s * 1e9));
   }
 
-  void TakeDone(std::chrono::nanoseconds t, std::set<ProcessId>* done, std::set<ProcessId>* live, std::uint64_t k) {
-    auto got = TakeAllDone(t);
+  transport::Reader<StepDonePacket>& DoneReader(ProcessKind kind) {
+    return *done_readers_[kind == ProcessKind::kSensing ? 0U : kind == ProcessKind::kEstimator ? 1U : 2U];
+  }
+  /// Blocks up to `t` on the StepDone reader of the first process of `want` not in `have`.
+  void WaitMissing(const std::set<ProcessId>& want, const std::set<ProcessId>& have, std::chrono::nanoseconds t) {
+    for (const auto& p : want) {
+      if (!have.count(p)) {
+        (void)DoneReader(p.kind).Wait(t);
+        return;
+      }
+    }
+  }
+
+  void TakeDone(std::chrono::nanoseconds /*t*/, std::set<ProcessId>* done, std::set<ProcessId>* live, std::uint64_t k) {
+    auto got = TakeAllDone();
     if (!got.ok()) return;
     for (auto& d : got.value()) {
       const ProcessId id{d.vehicle, d.process};
@@ -291,6 +343,11 @@ class WorldService {
       }
       const double d = std::abs((plants_[i].position.head<2>() - target_.position).norm() - sc_.orbit.radius_m);
       max_circle = std::max(max_circle, d);
+      if (valid && e->position.allFinite()) {
+        vehicle_sq_[i].push_back((e->position - target_.position).squaredNorm());
+      } else {
+        vehicle_sq_[i].push_back(kNaN);
+      }
       if (dump.is_open()) {
         dump << k << "," << i << "," << (valid ? 1 : 0) << "," << (valid ? e->position.x() : kNaN) << ","
              << (valid ? e->position.y() : kNaN) << "\n";
@@ -301,6 +358,24 @@ class WorldService {
     errors_.squared_error_sum.push_back(sum);
     errors_.estimating.push_back(count);
     errors_.max_circle_distance_m.push_back(max_circle);
+  }
+
+  /// Per vehicle: RMS estimate error over the last quarter of the run (null if it had no estimate).
+  nlohmann::json VehicleErrorsEnd() const {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& sq : vehicle_sq_) {
+      const std::size_t from = sq.size() - sq.size() / 4;
+      double sum = 0.0;
+      std::size_t count = 0;
+      for (std::size_t k = from; k < sq.size(); ++k) {
+        if (std::isfinite(sq[k])) {
+          sum += sq[k];
+          ++count;
+        }
+      }
+      out.push_back(count > 0 ? nlohmann::json(std::sqrt(sum / static_cast<double>(count))) : nlohmann::json(nullptr));
+    }
+    return out;
   }
 
   void WriteResult(double wall_s) {
@@ -320,7 +395,13 @@ class WorldService {
     j["simulated_s"] = static_cast<double>(steps_done_) * sc_.dt_s;
     j["wall_s"] = wall_s;
     j["nan_estimates"] = nan_estimates_;
-    j["estimates_rejected"] = est_->Total().rejected;
+    j["discovery_s"] = discovery_s_;
+    j["vehicle_error_end_m"] = VehicleErrorsEnd();
+    j["max_circle_distance_end_m"] =
+        errors_.max_circle_distance_m.empty() ? nlohmann::json(nullptr) : num(errors_.max_circle_distance_m.back());
+    std::uint64_t est_rejected = 0;
+    for (const auto& r : est_) est_rejected += r->Total().rejected;
+    j["estimates_rejected"] = est_rejected;
     j["setpoints_rejected"] = sp_->Total().rejected;
     j["step_done_rejected"] = done_readers_[0]->Total().rejected + done_readers_[1]->Total().rejected + done_readers_[2]->Total().rejected;
     nlohmann::json drops = nlohmann::json::array();
@@ -352,18 +433,18 @@ class WorldService {
   std::unique_ptr<transport::Writer<GroundTruthPacket>> truth_;
   std::unique_ptr<transport::Writer<ClockTickPacket>> clock_;
   std::vector<std::unique_ptr<transport::Reader<StepDonePacket>>> done_readers_;
-  /// All StepDone readers: waits on the first (the others are taken without waiting).
-  transport::Result<std::vector<StepDonePacket>> TakeAllDone(std::chrono::nanoseconds t) {
+  /// Takes every StepDone reader (non-blocking).
+  transport::Result<std::vector<StepDonePacket>> TakeAllDone() {
     std::vector<StepDonePacket> out;
     for (std::size_t i = 0; i < done_readers_.size(); ++i) {
-      auto got = i == 0 && t.count() > 0 ? done_readers_[i]->WaitTake(t / 3) : done_readers_[i]->Take();
+      auto got = done_readers_[i]->Take();
       if (!got.ok()) continue;
       for (auto& d : got.value()) out.push_back(d);
     }
     return out;
   }
   std::unique_ptr<transport::Reader<SetpointPacket>> sp_;
-  std::unique_ptr<transport::Reader<TargetEstimatePacket>> est_;
+  std::vector<std::unique_ptr<transport::Reader<TargetEstimatePacket>>> est_;  ///< one per vehicle topic
   std::set<ProcessId> all_;
   std::set<ProcessId> live_;
   std::vector<std::pair<std::uint64_t, std::string>> dropped_;
@@ -371,6 +452,9 @@ class WorldService {
   sim::ErrorSeries errors_;
   std::uint64_t steps_done_ = 0;
   std::uint64_t nan_estimates_ = 0;
+  double discovery_s_ = 0.0;
+  std::uint64_t current_step_ = 0;
+  std::vector<std::vector<double>> vehicle_sq_ = std::vector<std::vector<double>>(n_);  ///< per vehicle, per step: squared error (NaN: none)
   std::uint64_t tick_sequence_ = 0;
   std::uint64_t truth_sequence_ = 0;
   std::string error_;
@@ -391,7 +475,7 @@ int main(int argc, char** argv) {
   scenario::Scenario sc;
   if (!LoadScenario("swarmtrack-world", args, &sc)) return 2;
   InstallStopHandler();
-  auto t = MakeTransport("swarmtrack-world", args);
+  auto t = MakeTransport("swarmtrack-world", args, sc.vehicles);
   if (!t) return 1;
   WorldService w(args, sc, *t, result);
   if (!w.error().empty()) {

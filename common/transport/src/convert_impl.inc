@@ -175,6 +175,7 @@ bool ToWire(const SetpointPacket& in, ST_T(Setpoint)& out, std::string* /*why*/)
   PutVec(ST_F(out, velocity), in.velocity);
   ST_F(out, yaw_rad) = in.yaw_rad;
   ST_F(out, yaw_rate_rad_s) = in.yaw_rate_rad_s;
+  PutVec(ST_F(out, look_at), in.look_at);
   return true;
 }
 bool FromWire(const ST_T(Setpoint)& in, SetpointPacket& out, std::string* /*why*/) {
@@ -185,6 +186,7 @@ bool FromWire(const ST_T(Setpoint)& in, SetpointPacket& out, std::string* /*why*
   GetVec(ST_F(in, velocity), out.velocity);
   out.yaw_rad = ST_F(in, yaw_rad);
   out.yaw_rate_rad_s = ST_F(in, yaw_rate_rad_s);
+  GetVec(ST_F(in, look_at), out.look_at);
   return true;
 }
 

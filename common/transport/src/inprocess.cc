@@ -4,6 +4,7 @@
 // partition see each other.
 
 #include <algorithm>
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <map>
@@ -74,8 +75,10 @@ struct Topic : TopicBase {
 
 template <typename T>
 struct ReaderCore {
-  explicit ReaderCore(Qos q) : qos(q), queue(q) {}
+  ReaderCore(Qos q, std::uint64_t own, bool ignore) : qos(q), owner(own), ignore_own(ignore), queue(q) {}
   Qos qos;
+  std::uint64_t owner;  ///< id of the participant that created the reader
+  bool ignore_own;    ///< drop samples of writers with the same owner
   std::mutex mu;
   std::condition_variable cv;
   SampleQueue<T> queue;
@@ -90,8 +93,9 @@ struct ReaderCore {
 
 template <typename T>
 struct WriterCore {
-  explicit WriterCore(Qos q) : qos(q), history(q) {}
+  WriterCore(Qos q, std::uint64_t own) : qos(q), owner(own), history(q) {}
   Qos qos;
+  std::uint64_t owner;  ///< id of the participant that created the writer
   SampleQueue<T> history;  // kept only for transient-local (guarded by the topic mutex)
 };
 
@@ -133,8 +137,8 @@ Result<std::shared_ptr<Topic<T>>> GetTopic(Bus& bus, const std::string& name) {
 template <typename T>
 class InProcWriter final : public WriterBackend<T> {
  public:
-  InProcWriter(std::shared_ptr<Bus> bus, std::shared_ptr<Topic<T>> topic, Qos qos)
-      : bus_(std::move(bus)), topic_(std::move(topic)), core_(qos) {
+  InProcWriter(std::shared_ptr<Bus> bus, std::shared_ptr<Topic<T>> topic, Qos qos, std::uint64_t owner)
+      : bus_(std::move(bus)), topic_(std::move(topic)), core_(qos, owner) {
     {
       std::lock_guard lock(topic_->mu);
       topic_->writers.push_back(&core_);
@@ -155,6 +159,7 @@ class InProcWriter final : public WriterBackend<T> {
     std::lock_guard lock(topic_->mu);
     if (core_.qos.durability == Durability::kTransientLocal) core_.history.Push(sample);
     for (ReaderCore<T>* r : topic_->readers) {
+      if (r->ignore_own && r->owner == core_.owner) continue;
       if (Compatible(core_.qos, r->qos)) r->Push(sample);
     }
     return {};
@@ -183,13 +188,15 @@ class InProcWriter final : public WriterBackend<T> {
 template <typename T>
 class InProcReader final : public ReaderBackend<T> {
  public:
-  InProcReader(std::shared_ptr<Bus> bus, std::shared_ptr<Topic<T>> topic, Qos qos)
-      : bus_(std::move(bus)), topic_(std::move(topic)), core_(qos) {
+  InProcReader(std::shared_ptr<Bus> bus, std::shared_ptr<Topic<T>> topic, Qos qos, std::uint64_t owner,
+               bool ignore_own)
+      : bus_(std::move(bus)), topic_(std::move(topic)), core_(qos, owner, ignore_own) {
     {
       std::lock_guard lock(topic_->mu);
       topic_->readers.push_back(&core_);
       if (qos.durability == Durability::kTransientLocal) {
         for (WriterCore<T>* w : topic_->writers) {
+          if (ignore_own && w->owner == owner) continue;
           if (Compatible(w->qos, qos)) w->history.ForEach([&](const T& s) { core_.Push(s); });
         }
       }
@@ -238,7 +245,7 @@ class InProcReader final : public ReaderBackend<T> {
 
 class InProcParticipant final : public ParticipantBackend {
  public:
-  explicit InProcParticipant(std::shared_ptr<Bus> bus) : bus_(std::move(bus)) {}
+  explicit InProcParticipant(std::shared_ptr<Bus> bus) : bus_(std::move(bus)), id_(NextId()) {}
   Vendor vendor() const override { return Vendor::kInProcess; }
 
   Result<std::unique_ptr<EndpointBackend>> CreateWriter(MessageKind kind,
@@ -247,7 +254,7 @@ class InProcParticipant final : public ParticipantBackend {
       using T = typename decltype(tag)::type;
       auto topic = GetTopic<T>(*bus_, spec.topic);
       if (!topic.ok()) return topic.error();
-      return std::unique_ptr<EndpointBackend>(new InProcWriter<T>(bus_, topic.value(), spec.qos));
+      return std::unique_ptr<EndpointBackend>(new InProcWriter<T>(bus_, topic.value(), spec.qos, id_));
     });
   }
   Result<std::unique_ptr<EndpointBackend>> CreateReader(MessageKind kind,
@@ -256,12 +263,18 @@ class InProcParticipant final : public ParticipantBackend {
       using T = typename decltype(tag)::type;
       auto topic = GetTopic<T>(*bus_, spec.topic);
       if (!topic.ok()) return topic.error();
-      return std::unique_ptr<EndpointBackend>(new InProcReader<T>(bus_, topic.value(), spec.qos));
+      return std::unique_ptr<EndpointBackend>(new InProcReader<T>(bus_, topic.value(), spec.qos, id_,
+                                                                   spec.ignore_own_participant));
     });
   }
 
  private:
+  static std::uint64_t NextId() {
+    static std::atomic<std::uint64_t> next{1};
+    return next.fetch_add(1);
+  }
   std::shared_ptr<Bus> bus_;
+  std::uint64_t id_;
 };
 
 }  // namespace

@@ -106,6 +106,12 @@ std::string CycloneConfigXml(const TransportOptions& options) {
   std::ostringstream x;
   x << "<CycloneDDS><Domain id=\"any\">"
     << "<SharedMemory><Enable>false</Enable></SharedMemory>"
+    // Unicast only (discovery through the peers below): with a multicast-capable interface Cyclone
+    // would send every data sample once to the multicast group, which every participant of the
+    // domain receives and parses, matched reader or not: with 37 processes (12 vehicles) that is
+    // 37 receptions per sample instead of the handful of readers that want it, and it was most of
+    // the CPU of a lockstep run.
+    << "<General><AllowMulticast>false</AllowMulticast></General>"
     << "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
     << "<MaxAutoParticipantIndex>" << options.max_participants_per_host
     << "</MaxAutoParticipantIndex>";

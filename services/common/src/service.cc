@@ -1,7 +1,10 @@
 #include "swarmtrack/service/service.h"
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 
@@ -86,8 +89,12 @@ bool LoadScenario(const std::string& name, const ServiceArgs& args, scenario::Sc
   return true;
 }
 
-std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, const ServiceArgs& args) {
+std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, const ServiceArgs& args, int vehicles) {
   transport::TransportOptions o;
+  if (vehicles > 0) {
+    o.max_participants_per_host =
+        std::max(o.max_participants_per_host, static_cast<std::uint32_t>(3 * vehicles + 1 + 16));
+  }
   o.domain_id = args.domain;
   o.topic_prefix = args.prefix;
   o.name = name;
@@ -110,6 +117,17 @@ bool StopRequested() { return g_stop.load(); }
 
 transport::Qos LockstepDataQos() { return transport::QosFor(transport::QosClass::kExchange); }
 
+transport::Qos DeepReaderQos(transport::QosClass qos_class) {
+  transport::Qos q = transport::QosFor(qos_class);
+  q.depth = 32;
+  return q;
+}
+
+Clock::time_point StepDeadline(const ServiceArgs& args, double dt_s, double fraction) {
+  const double s = fraction * (args.realtime ? dt_s : args.lease_s);
+  return Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
 std::chrono::nanoseconds Remaining(Clock::time_point deadline) {
   const auto left = deadline - Clock::now();
   return left.count() > 0 ? std::chrono::duration_cast<std::chrono::nanoseconds>(left) : std::chrono::nanoseconds(0);
@@ -117,7 +135,7 @@ std::chrono::nanoseconds Remaining(Clock::time_point deadline) {
 
 bool WaitUntil(Clock::time_point deadline, const std::function<void(std::chrono::nanoseconds)>& poll,
                const std::function<bool()>& done) {
-  constexpr std::chrono::nanoseconds kSlice = std::chrono::milliseconds(100);
+  constexpr std::chrono::nanoseconds kSlice = std::chrono::milliseconds(100);  // stop-request latency only
   poll(std::chrono::nanoseconds(0));
   while (!done()) {
     if (StopRequested()) return false;
@@ -132,6 +150,10 @@ std::string StepDoneTopic(transport::ProcessKind kind) {
   return "swarmtrack/step_done/" + std::to_string(static_cast<int>(kind));
 }
 
+std::string VehicleTopic(std::string_view base, VehicleId vehicle) {
+  return std::string(base) + "/v" + std::to_string(vehicle);
+}
+
 std::string ToString(const ProcessId& p) {
   static const char* const kNames[] = {"world", "sensing", "estimator", "control", "launcher", "tool"};
   const auto k = static_cast<std::size_t>(p.kind);
@@ -141,7 +163,7 @@ std::string ToString(const ProcessId& p) {
 }
 
 Participant::Participant(transport::Transport& t, ProcessId id) : id_(id) {
-  auto r = t.CreateReader<transport::ClockTickPacket>();
+  auto r = t.CreateReader<transport::ClockTickPacket>({.topic = std::nullopt, .qos = DeepReaderQos(transport::QosClass::kClock)});
   auto w = t.CreateWriter<transport::StepDonePacket>({.topic = StepDoneTopic(id.kind), .qos = std::nullopt});
   if (!r || !w) {
     error_ = !r ? r.error().ToString() : w.error().ToString();
@@ -149,6 +171,11 @@ Participant::Participant(transport::Transport& t, ProcessId id) : id_(id) {
   }
   ticks_ = std::move(r).value();
   done_ = std::move(w).value();
+  ticks_->SetValidator([](const transport::ClockTickPacket& p, std::string* why) {
+    if (p.header.sender != protocol::kWorldSender) return (*why = "tick not from the world", false);
+    if (p.step_period_ns <= 0) return (*why = "step period not positive", false);
+    return true;
+  });
   ok_ = true;
 }
 
@@ -177,6 +204,7 @@ std::optional<transport::ClockTickPacket> Participant::NextTick() {
     if (best) {
       have_last_ = true;
       last_step_ = best->step;
+      Trace(ToString(id_), "tick", best->step);
       return best;
     }
   }
@@ -192,6 +220,7 @@ void Participant::Done(std::uint64_t step, std::int64_t compute_ns) {
   d.step = step;
   d.compute_ns = compute_ns;
   (void)done_->Write(d);
+  Trace(ToString(id_), "done", step);
 }
 
 bool WaitMatched(const std::string& name, const std::vector<MatchCheck>& checks, Clock::time_point deadline) {
@@ -229,24 +258,30 @@ transport::SetpointPacket EncodeSetpoint(const control::Setpoint& sp) {
   transport::SetpointPacket p;
   p.position = sp.position;
   p.velocity = sp.velocity;
-  p.yaw_rad = sp.look_at.x();
-  p.yaw_rate_rad_s = sp.look_at.y();
+  p.look_at = sp.look_at;
   return p;
 }
 
 bool DecodeSetpoint(const transport::SetpointPacket& p, control::Setpoint* sp) {
-  if (!p.position.allFinite() || !p.velocity.allFinite() || !std::isfinite(p.yaw_rad) ||
-      !std::isfinite(p.yaw_rate_rad_s)) {
-    return false;
-  }
-  if (p.position.cwiseAbs().maxCoeff() > 1e7 || p.velocity.norm() > 1e3 || std::abs(p.yaw_rad) > 1e7 ||
-      std::abs(p.yaw_rate_rad_s) > 1e7) {
+  if (!p.position.allFinite() || !p.velocity.allFinite() || !p.look_at.allFinite()) return false;
+  if (p.position.cwiseAbs().maxCoeff() > 1e7 || p.velocity.norm() > 1e3 || p.look_at.cwiseAbs().maxCoeff() > 1e7) {
     return false;
   }
   sp->position = p.position;
   sp->velocity = p.velocity;
-  sp->look_at = Vec2(p.yaw_rad, p.yaw_rate_rad_s);
+  sp->look_at = p.look_at;
   return true;
+}
+
+void Trace(const std::string& who, const char* what, std::uint64_t step) {
+  static const bool enabled = [] {
+    const char* v = std::getenv("SWARMTRACK_TRACE");
+    return v != nullptr && v[0] == '1';
+  }();
+  if (!enabled) return;
+  const auto us = std::chrono::duration_cast<std::chrono::microseconds>(Clock::now().time_since_epoch()).count();
+  std::fprintf(stderr, "TRACE %lld %s %s %llu\n", static_cast<long long>(us), who.c_str(), what,
+               static_cast<unsigned long long>(step));
 }
 
 void WriteRunFile(const ServiceArgs& args, const std::string& file, const std::string& text) {

@@ -91,9 +91,10 @@ void CheckEquivalence(const std::string& dds, int domain) {
 
 TEST(ServicesEquivalence, FastDds) { CheckEquivalence("fastdds", 171); }
 TEST(ServicesEquivalence, CycloneDds) { CheckEquivalence("cyclonedds", 172); }
-// Mixed (odd vehicles Fast DDS, even Cyclone) is not registered: with 16 processes Fast DDS 2.9.1
-// aborts in its statistics module (OutputTrafficManager.hpp:87 assertion) once Cyclone peers
-// appear; needs a fix in common/transport (see the services report).
+// Odd vehicles (index 0, 2, 4) on Fast DDS, even ones and the world's peers mixed. Used to abort in
+// Fast DDS 2.9.1's statistics code (OutputTrafficManager.hpp:87: no output channel for a locator)
+// because Cyclone announced multicast locators; the Cyclone config is unicast-only now.
+TEST(ServicesEquivalence, Mixed) { CheckEquivalence("mixed", 173); }
 
 }  // namespace
 }  // namespace swarmtrack

@@ -16,3 +16,9 @@ foreach(t interop discovery)
     SWARMTRACK_PROBE_PATH="$<TARGET_FILE:swarmtrack_transport_probe>")
   add_dependencies(transport_${t}_test swarmtrack_transport_probe)
 endforeach()
+
+# Reader option ignore_own_participant and >10 instances per keyed topic, every vendor.
+swarmtrack_add_test(NAME transport_endpoint_options_test
+  SOURCES endpoint_options_test.cc
+  DEPS swarmtrack::transport
+  LABELS integration TIMEOUT 60)

@@ -9,3 +9,7 @@ swarmtrack_add_test(NAME chameleon_position_cli_test
   SOURCES position_cli_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/../../../services/swarmtrack/position_command.cc
   DEPS swarmtrack::chameleon CLI11::CLI11 nlohmann_json::nlohmann_json LABELS unit)
 target_include_directories(chameleon_position_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../../services/swarmtrack)
+
+# The simulated chameleon vehicle (common/chameleon/vehicle_model.h).
+swarmtrack_add_test(NAME chameleon_vehicle_model_test SOURCES vehicle_model_test.cc
+  DEPS swarmtrack::chameleon_vehicle LABELS unit)

@@ -55,7 +55,7 @@ inline std::string Dump(const TargetEstimatePacket& m) {
 inline std::string Dump(const SetpointPacket& m) {
   std::ostringstream s;
   s << H(m.header) << m.vehicle << "," << m.step << FV(m.position) << FV(m.velocity) << F(m.yaw_rad)
-    << F(m.yaw_rate_rad_s);
+    << F(m.yaw_rate_rad_s) << FV(m.look_at);
   return s.str();
 }
 inline std::string Dump(const HeartbeatPacket& m) {
@@ -152,6 +152,7 @@ inline SetpointPacket MakeSetpoint(VehicleId v = 7, std::uint64_t seed = 5) {
   m.velocity = Vec3(kNaN, 0.5, -0.5);
   m.yaw_rad = -1.5;
   m.yaw_rate_rad_s = 0.25;
+  m.look_at = Vec2(-12.5, 1e-300);
   return m;
 }
 inline HeartbeatPacket MakeHeartbeat(VehicleId v = 8, std::uint64_t seed = 6) {

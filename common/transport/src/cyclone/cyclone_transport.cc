@@ -72,6 +72,8 @@ QosPtr MakeQos(const Qos& qos) {
                                    : DDS_DURABILITY_VOLATILE);
   dds_qset_history(q.get(), qos.history == History::kKeepAll ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
                    qos.depth > 0 ? qos.depth : 1);
+  // Explicit (the Cyclone default is already unlimited; Fast DDS's is 10 instances, see there).
+  dds_qset_resource_limits(q.get(), DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   return q;
 }
 
@@ -82,6 +84,7 @@ struct Core {
   dds_entity_t participant = 0;
   dds_entity_t publisher = 0;
   dds_entity_t subscriber = 0;
+  dds_instance_handle_t participant_handle = 0;  ///< to recognise own writers
   Core() = default;
   Core(const Core&) = delete;
   Core& operator=(const Core&) = delete;
@@ -164,8 +167,8 @@ class CddsWriter final : public WriterBackend<T> {
 template <typename T>
 class CddsReader final : public ReaderBackend<T> {
  public:
-  CddsReader(std::shared_ptr<Core> core, std::string topic)
-      : core_(std::move(core)), topic_(std::move(topic)) {}
+  CddsReader(std::shared_ptr<Core> core, std::string topic, bool ignore_own)
+      : core_(std::move(core)), topic_(std::move(topic)), ignore_own_(ignore_own) {}
   ~CddsReader() override {
     if (data_ws_ > 0) dds_delete(data_ws_);
     if (match_ws_ > 0) dds_delete(match_ws_);
@@ -203,6 +206,7 @@ class CddsReader final : public ReaderBackend<T> {
       for (dds_return_t i = 0; i < n; ++i) {
         const auto idx = static_cast<std::size_t>(i);
         if (!info[idx].valid_data) continue;
+        if (ignore_own_ && FromOwnParticipant(info[idx].publication_handle)) continue;
         const auto* wire = static_cast<const typename cyclone::Wire<T>::Type*>(buf[idx]);
         T neutral;
         std::string why;
@@ -234,8 +238,22 @@ class CddsReader final : public ReaderBackend<T> {
   }
 
  private:
+  /// Whether the writer `pub` belongs to this reader's participant (cached per writer handle).
+  bool FromOwnParticipant(dds_instance_handle_t pub) {
+    auto it = own_writer_.find(pub);
+    if (it != own_writer_.end()) return it->second;
+    dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader_, pub);
+    if (ep == nullptr) return false;  // writer gone already: not cached, decided again next time
+    const bool own = ep->participant_instance_handle == core_->participant_handle;
+    dds_builtintopic_free_endpoint(ep);
+    own_writer_.emplace(pub, own);
+    return own;
+  }
+
   std::shared_ptr<Core> core_;
   std::string topic_;
+  bool ignore_own_;
+  std::map<dds_instance_handle_t, bool> own_writer_;
   dds_entity_t reader_ = 0;
   dds_entity_t data_ws_ = 0;
   dds_entity_t match_ws_ = 0;
@@ -258,6 +276,9 @@ class CddsParticipant final : public ParticipantBackend {
       const dds_return_t rc = core_->participant;
       core_->participant = 0;
       return CddsError("create_participant", rc);
+    }
+    if (const dds_return_t rc = dds_get_instance_handle(core_->participant, &core_->participant_handle); rc < 0) {
+      return CddsError("get_instance_handle participant", rc);
     }
     QosPtr q(dds_create_qos());
     if (!options_.partition.empty()) dds_qset_partition1(q.get(), options_.partition.c_str());
@@ -286,7 +307,7 @@ class CddsParticipant final : public ParticipantBackend {
       using T = typename decltype(tag)::type;
       auto topic = GetTopic<T>(spec.topic);
       if (!topic.ok()) return topic.error();
-      auto r = std::make_unique<CddsReader<T>>(core_, spec.topic);
+      auto r = std::make_unique<CddsReader<T>>(core_, spec.topic, spec.ignore_own_participant);
       Status st = r->Init(topic.value(), spec.qos);
       if (!st.ok()) return st.error();
       return std::unique_ptr<EndpointBackend>(std::move(r));

@@ -1,6 +1,7 @@
 // Fast DDS 2.9 backend (C++ API). Vendor errors become TransportError here; conversion to and from
 // the fastddsgen types is in convert.cc.
 
+#include <algorithm>
 #include <condition_variable>
 #include <exception>
 #include <map>
@@ -41,6 +42,9 @@ TransportError FdsError(std::string op, std::int32_t code, std::string msg) {
 }
 std::int32_t Code(const ReturnCode_t& rc) { return static_cast<std::int32_t>(rc()); }
 
+/// Instances (keys) every reader and writer can hold: vehicles x processes with margin.
+constexpr std::int32_t kMaxInstances = 512;
+
 template <typename QosT>
 void ApplyQos(QosT& q, const Qos& qos, bool shared_memory) {
   q.reliability().kind = qos.reliability == Reliability::kReliable ? dds::RELIABLE_RELIABILITY_QOS
@@ -51,6 +55,14 @@ void ApplyQos(QosT& q, const Qos& qos, bool shared_memory) {
   q.history().kind = qos.history == History::kKeepAll ? dds::KEEP_ALL_HISTORY_QOS
                                                       : dds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = qos.depth > 0 ? qos.depth : 1;
+  // Resource limits: the Fast DDS default is max_instances = 10, so a keyed topic with more than 10
+  // instances (vehicles) silently loses samples. kMaxInstances instances, each with its history
+  // depth (keep-last) or 400 samples (keep-all); max_samples must cover instances x per instance.
+  const std::int32_t per_instance = qos.history == History::kKeepAll ? 400 : q.history().depth;
+  q.resource_limits().max_instances = kMaxInstances;
+  q.resource_limits().max_samples_per_instance = per_instance;
+  q.resource_limits().max_samples = kMaxInstances * per_instance;
+  q.resource_limits().allocated_samples = std::min(100, kMaxInstances * per_instance);
   if (shared_memory) {
     q.data_sharing().automatic();
   } else {
@@ -117,6 +129,7 @@ struct Core {
   dds::DomainParticipant* participant = nullptr;
   dds::Publisher* publisher = nullptr;
   dds::Subscriber* subscriber = nullptr;
+  eprosima::fastrtps::rtps::GuidPrefix_t prefix;  ///< GUID prefix of the participant (own writers)
   Core() = default;
   Core(const Core&) = delete;
   Core& operator=(const Core&) = delete;
@@ -144,6 +157,9 @@ class FdsWriter final : public WriterBackend<T> {
     ApplyQos(q, qos, shared_memory);
     q.reliable_writer_qos().times.heartbeatPeriod.seconds = 0;
     q.reliable_writer_qos().times.heartbeatPeriod.nanosec = 100'000'000;  // 0.1 s (default 3 s)
+    // No heartbeat piggybacked on data: each one makes every matched reader answer with an ACKNACK,
+    // doubling the datagrams of a lockstep step; the periodic heartbeat above still repairs losses.
+    q.reliable_writer_qos().disable_heartbeat_piggyback = true;
     writer_ = core_->publisher->create_datawriter(topic, q, &listener_, dds::StatusMask::publication_matched());
     if (writer_ == nullptr) return FdsError("create_datawriter " + topic_, -1, "returned null");
     return {};
@@ -175,8 +191,8 @@ class FdsWriter final : public WriterBackend<T> {
 template <typename T>
 class FdsReader final : public ReaderBackend<T> {
  public:
-  FdsReader(std::shared_ptr<Core> core, std::string topic)
-      : core_(std::move(core)), topic_(std::move(topic)) {}
+  FdsReader(std::shared_ptr<Core> core, std::string topic, bool ignore_own)
+      : core_(std::move(core)), topic_(std::move(topic)), ignore_own_(ignore_own) {}
   ~FdsReader() override {
     if (reader_ != nullptr) core_->subscriber->delete_datareader(reader_);
   }
@@ -205,6 +221,7 @@ class FdsReader final : public ReaderBackend<T> {
       if (rc == ReturnCode_t::RETCODE_NO_DATA) break;
       if (rc != ReturnCode_t::RETCODE_OK) return FdsError("take " + topic_, Code(rc), "take_next_sample");
       if (!info.valid_data) continue;  // instance state change (dispose / no writers)
+      if (ignore_own_ && info.sample_identity.writer_guid().guidPrefix == core_->prefix) continue;
       T neutral;
       std::string why;
       if (fastdds::FromWire(wire, neutral, &why)) {
@@ -231,6 +248,7 @@ class FdsReader final : public ReaderBackend<T> {
  private:
   std::shared_ptr<Core> core_;
   std::string topic_;
+  bool ignore_own_;
   Signals signals_;
   ReaderListener listener_{&signals_};
   dds::DataReader* reader_ = nullptr;
@@ -260,6 +278,15 @@ class FdsParticipant final : public ParticipantBackend {
     // 0..maxInitialPeersRange-1 (default 4: only 4 peers found on loopback without multicast).
     udp->maxInitialPeersRange = range;
     pq.transport().user_transports.push_back(udp);
+    // Discovery: participants of a swarm start within a second or two of each other on a busy host;
+    // one that was not up yet for another's initial burst (default 5 x 0.1 s) would only hear of it
+    // at the next periodic announcement (default every 3 s). A longer burst and a 1 s period.
+    auto& disc = pq.wire_protocol().builtin.discovery_config;
+    // Measured, 12 vehicles (37 participants): all matched after 3.8 s with the defaults, 1.0-1.35 s
+    // with 20 x 0.1 s.
+    disc.initial_announcements.count = 20;
+    disc.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 100'000'000);
+    disc.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(1, 0);
     for (const auto& peer : options_.peers) {
       eprosima::fastrtps::rtps::Locator_t loc;
       if (!eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, peer)) {
@@ -279,6 +306,7 @@ class FdsParticipant final : public ParticipantBackend {
       return FdsError("create_participant", -1,
                       "returned null (domain " + std::to_string(options_.domain_id) + ")");
     }
+    core_->prefix = participant->guid().guidPrefix;
     dds::PublisherQos pubq = dds::PUBLISHER_QOS_DEFAULT;
     dds::SubscriberQos subq = dds::SUBSCRIBER_QOS_DEFAULT;
     if (!options_.partition.empty()) {
@@ -312,7 +340,7 @@ class FdsParticipant final : public ParticipantBackend {
       std::lock_guard lock(mu_);
       auto topic = GetTopic<T>(spec.topic);
       if (!topic.ok()) return topic.error();
-      auto r = std::make_unique<FdsReader<T>>(core_, spec.topic);
+      auto r = std::make_unique<FdsReader<T>>(core_, spec.topic, spec.ignore_own_participant);
       Status st = r->Init(topic.value(), spec.qos, options_.shared_memory);
       if (!st.ok()) return st.error();
       return std::unique_ptr<EndpointBackend>(std::move(r));

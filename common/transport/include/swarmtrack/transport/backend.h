@@ -25,6 +25,9 @@ struct Rejection {
 struct EndpointSpec {
   std::string topic;  ///< full topic name (prefix applied)
   Qos qos;
+  /// Reader only: drop samples written by writers of this reader's own participant (before any
+  /// counting), e.g. an estimator's own consensus packets.
+  bool ignore_own_participant = false;
 };
 
 class EndpointBackend {

@@ -35,7 +35,7 @@ enum class ProcessState : std::uint8_t {
 };
 inline constexpr std::uint8_t kMaxProcessState = 4;
 
-/// Position / velocity / yaw setpoint for one vehicle (IDL swarmtrack::msg::Setpoint).
+/// Position / velocity / yaw / gimbal setpoint for one vehicle (IDL swarmtrack::msg::Setpoint).
 struct SetpointPacket {
   Header header;                          ///< header.sender: who commands
   VehicleId vehicle = kInvalidVehicle;    ///< commanded vehicle (DDS key)
@@ -44,6 +44,9 @@ struct SetpointPacket {
   Vec3 velocity = Vec3::Constant(kNaN);   ///< W, m/s; NaN = not controlled
   double yaw_rad = kNaN;                  ///< W, rad, (-pi, pi]; NaN = keep heading
   double yaw_rate_rad_s = kNaN;           ///< rad/s, CCW positive; NaN = not controlled
+  /// Gimbal reference (control::Setpoint::look_at): the point the camera keeps on its optical
+  /// axis, W, m; NaN = no gimbal reference.
+  Vec2 look_at = Vec2::Constant(kNaN);
 };
 
 /// Liveness and health of one process (IDL swarmtrack::msg::Heartbeat); key (vehicle, process).

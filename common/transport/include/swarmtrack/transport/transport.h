@@ -261,6 +261,10 @@ class Reader {
 struct EndpointOptions {
   std::optional<std::string> topic;  ///< without the participant's topic_prefix
   std::optional<Qos> qos;
+  /// Reader only: never deliver samples that writers of the same participant (Transport) wrote; they
+  /// are dropped in the backend, before validation and counting, on every vendor. The own writer
+  /// still counts as matched (MatchedWriters / WaitForWriters are unchanged).
+  bool ignore_own_participant = false;
 };
 
 /// One DDS participant (or in-process bus member).
@@ -294,6 +298,7 @@ class Transport {
     detail::EndpointSpec s;
     s.topic = options_.topic_prefix + (opts.topic ? *opts.topic : std::string(MessageTraits<T>::kTopic));
     s.qos = opts.qos ? *opts.qos : QosFor(MessageTraits<T>::kQosClass);
+    s.ignore_own_participant = opts.ignore_own_participant;
     return s;
   }
 

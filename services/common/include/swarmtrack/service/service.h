@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -46,7 +47,9 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
 bool LoadScenario(const std::string& name, const ServiceArgs& args, scenario::Scenario* sc);
 
 /// Creates the participant; prints the error. nullptr = exit 1.
-std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, const ServiceArgs& args);
+/// `vehicles` (if > 0) sizes unicast discovery: at least 3 n + 1 swarm processes plus 16 tools per
+/// host (never fewer than the transport's default of 100).
+std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, const ServiceArgs& args, int vehicles = 0);
 
 /// SIGINT/SIGTERM set this flag (installed by InstallStopHandler).
 void InstallStopHandler();
@@ -54,12 +57,27 @@ bool StopRequested();
 
 /// QoS of per-step data in lockstep: reliable, volatile, keep-last 32 per key.
 transport::Qos LockstepDataQos();
+/// Reader-side QoS of a topic whose class keeps few samples per key (commands: 1, clock: 4): the
+/// same reliability and durability (so it matches exactly the same writers) but keep-last 32. History
+/// depth is local to the reader; with the class depth, any other writer of the same key (a stale or
+/// hostile one) could push the legitimate sample of this step out of the reader before it is taken.
+transport::Qos DeepReaderQos(transport::QosClass qos_class);
+
+/// Deadline of one step of a process, from when it got the tick: `fraction` of the world's lease
+/// (lockstep) or of dt (real time). The fractions grow along the data flow (sensing 0.2, estimator
+/// 0.5, control 0.7, world 1.0), so when a process dies, whoever waits for it gives up before whoever
+/// waits for them: one crash drops one process, not the whole chain downstream of it.
+Clock::time_point StepDeadline(const ServiceArgs& args, double dt_s, double fraction);
 
 /// Wall-clock milliseconds left until `deadline` (>= 0).
 std::chrono::nanoseconds Remaining(Clock::time_point deadline);
 
-/// Repeats `poll` (which should WaitTake with the given timeout and consume) until `done()` or the
-/// deadline or a stop request. Returns done().
+/// Repeats `poll` until `done()` or the deadline or a stop request; returns done(). `poll(t)` must
+/// block (event-driven, on a reader's Wait) for at most `t` and only while something is missing:
+/// either Wait then Take (WaitTake), or Take, return if complete, else Wait on the reader of a
+/// missing item. Take-then-Wait without the completeness check sleeps a whole slice after the last
+/// sample arrived (that was ~100 ms per lockstep step). The slice (100 ms) only bounds the reaction
+/// to a stop request; it is not a polling period.
 bool WaitUntil(Clock::time_point deadline, const std::function<void(std::chrono::nanoseconds)>& poll,
                const std::function<bool()>& done);
 
@@ -74,6 +92,13 @@ std::string ToString(const ProcessId& p);
 /// max_instances = 10 (the transport does not raise it yet) and StepDone has one instance per
 /// (vehicle, process): per kind that is one instance per vehicle.
 std::string StepDoneTopic(transport::ProcessKind kind);
+
+/// Topic of data that stays inside one vehicle (plus the world): `base` + "/v<vehicle>", e.g.
+/// swarmtrack/observation/v3 (sensing -> estimator) and swarmtrack/target_estimate/v3 (estimator ->
+/// sensing, control, world). One topic per vehicle instead of one shared topic: a sample reaches only
+/// the 1-3 readers that use it, not every process of every vehicle (n^2 useless deliveries and
+/// wake-ups per step otherwise).
+std::string VehicleTopic(std::string_view base, VehicleId vehicle);
 
 inline constexpr std::uint64_t kReadyStep = ~std::uint64_t{0};     ///< StepDone: endpoints matched
 inline constexpr std::uint64_t kStopAckStep = ~std::uint64_t{0} - 1;  ///< StepDone: stop tick seen
@@ -148,10 +173,14 @@ class Participant {
 /// Per-link counters as JSON {"sender": {...}}.
 nlohmann::json CountersJson(const std::map<VehicleId, transport::LinkCounters>& c);
 
-/// SetpointPacket has no look-at point (the gimbal reference of control::Setpoint). Until the
-/// message gets one, the services carry look_at.x in yaw_rad and look_at.y in yaw_rate_rad_s.
+/// control::Setpoint <-> SetpointPacket (position, velocity feed-forward, gimbal look-at point; yaw
+/// and yaw rate are not controlled: NaN). Decode rejects non-finite or out-of-range values.
 transport::SetpointPacket EncodeSetpoint(const control::Setpoint& sp);
 bool DecodeSetpoint(const transport::SetpointPacket& p, control::Setpoint* sp);
+
+/// With SWARMTRACK_TRACE=1 in the environment: one line "TRACE <monotonic us> <who> <what> <step>"
+/// on stderr (CLOCK_MONOTONIC is host-wide, so the logs of all processes merge into one timeline).
+void Trace(const std::string& who, const char* what, std::uint64_t step);
 
 /// Writes `j` to run_dir/file (no-op without a run dir).
 void WriteRunFile(const ServiceArgs& args, const std::string& file, const std::string& text);

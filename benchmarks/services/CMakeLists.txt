@@ -1,0 +1,12 @@
+# Benchmarks of the distributed run (consensus round vs raw round trip, lockstep speed vs simulate,
+# discovery time). Runs `swarmtrack launch` / `simulate` and swarmtrack_dds_latency from the build.
+if(NOT TARGET swarmtrack-world OR NOT TARGET swarmtrack_dds_latency)
+  return()
+endif()
+add_executable(swarmtrack_services_bench services_bench.cc)
+target_link_libraries(swarmtrack_services_bench PRIVATE nlohmann_json::nlohmann_json)
+swarmtrack_target_defaults(swarmtrack_services_bench)
+target_compile_definitions(swarmtrack_services_bench PRIVATE
+  SWARMTRACK_BENCH_BIN_DIR="${PROJECT_BINARY_DIR}/bin" SWARMTRACK_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(swarmtrack_services_bench swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator
+  swarmtrack-control swarmtrack_dds_latency)

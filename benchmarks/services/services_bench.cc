@@ -1,0 +1,175 @@
+// Benchmarks of the distributed run (issue 3, benchmarks a-c), printed as a table and JSON:
+//   a. one consensus round (own write -> last expected neighbour packet, measured in every
+//      estimator) across 5 and 12 vehicles per vendor, median and p99, beside the raw round trip
+//      of swarmtrack_dds_latency (swarmtrack transport ping/pong per vendor, ddsperf for Cyclone);
+//   b. lockstep speed (simulated s per wall s) for 5 and 12 vehicles per vendor (and mixed),
+//      beside `swarmtrack simulate` on the same scenario;
+//   c. time until every participant has discovered every other (the world's start-up wait until
+//      all 3n processes reported every endpoint matched), 12 vehicles.
+//
+//   swarmtrack_services_bench [--json FILE] [--bin-dir DIR] [--source-dir DIR] [--duration-s S]
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+using nlohmann::json;
+
+namespace {
+
+json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  json j;
+  try {
+    in >> j;
+  } catch (const std::exception&) {
+    return json();
+  }
+  return j;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+}
+
+struct LaunchResult {
+  std::string dds;
+  int vehicles = 0;
+  bool ok = false;
+  double speed = 0.0;
+  double discovery_s = 0.0;
+  double round_median_us = 0.0;
+  double round_p99_us = 0.0;
+  std::size_t rounds = 0;
+};
+
+LaunchResult Launch(const std::string& bin, const std::string& scenario, const std::string& dds, int n,
+                    double duration, int domain) {
+  LaunchResult r;
+  r.dds = dds;
+  r.vehicles = n;
+  const std::string dir = "/tmp/swarmtrack-services-bench-" + dds + "-" + std::to_string(n) + "-" +
+                          std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  const std::string cmd = bin + "/swarmtrack launch " + scenario + " --quiet --dds " + dds + " --domain " +
+                          std::to_string(domain) + " --run-dir " + dir + " --json " + dir + "/report.json" +
+                          " --set vehicles=" + std::to_string(n) + " --set duration_s=" + std::to_string(duration) +
+                          " --set metrics.steady_after_s=" + std::to_string(duration / 2) + " > " + dir +
+                          ".out 2>&1";
+  if (std::system(cmd.c_str()) != 0) return r;
+  const json rep = ReadJson(dir + "/report.json");
+  const json res = ReadJson(dir + "/result.json");
+  r.speed = rep.value("speed_x_realtime", 0.0);
+  r.discovery_s = res.value("discovery_s", 0.0);
+  std::vector<double> us;
+  for (int v = 0; v < n; ++v) {
+    const json c = ReadJson(dir + "/counters-v" + std::to_string(v) + ".json");
+    if (!c.is_object() || !c.contains("round_latency_us")) continue;
+    for (const auto& x : c["round_latency_us"].value("samples", json::array())) us.push_back(x.get<double>());
+  }
+  r.rounds = us.size();
+  r.round_median_us = Percentile(us, 0.5);
+  r.round_p99_us = Percentile(us, 0.99);
+  r.ok = r.speed > 0.0;
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove(dir + ".out");
+  return r;
+}
+
+double SimulateSpeed(const std::string& bin, const std::string& scenario, int n, double duration) {
+  const std::string out = "/tmp/swarmtrack-services-bench-sim-" + std::to_string(getpid()) + ".json";
+  const std::string cmd = bin + "/swarmtrack simulate " + scenario + " --runs 1 --quiet --json " + out +
+                          " --set vehicles=" + std::to_string(n) + " --set duration_s=" + std::to_string(duration) +
+                          " --set metrics.steady_after_s=" + std::to_string(duration / 2) + " > /dev/null 2>&1";
+  if (std::system(cmd.c_str()) != 0) return 0.0;
+  const double s = ReadJson(out).value("speed_x_realtime", 0.0);
+  std::filesystem::remove(out);
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string json_path;
+  std::string bin = SWARMTRACK_BENCH_BIN_DIR;
+  std::string src = SWARMTRACK_BENCH_SOURCE_DIR;
+  double duration = 20.0;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    if (k == "--json") json_path = argv[i + 1];
+    else if (k == "--bin-dir") bin = argv[i + 1];
+    else if (k == "--source-dir") src = argv[i + 1];
+    else if (k == "--duration-s") duration = std::stod(argv[i + 1]);
+  }
+  const std::string scenario = src + "/scenarios/paper/tracking-eight.toml";
+
+  // Floor: raw round trips.
+  const std::string lat_json = "/tmp/swarmtrack-services-bench-lat-" + std::to_string(getpid()) + ".json";
+  (void)std::system((bin + "/swarmtrack_dds_latency --samples 500 --domain 196 --json " + lat_json + " > /dev/null 2>&1").c_str());
+  json floor = ReadJson(lat_json);
+  std::filesystem::remove(lat_json);
+  auto floor_of = [&](const std::string& name) {
+    for (const auto& r : floor.value("results", json::array())) {
+      if (r.value("name", "") == name && r.value("ok", false)) return r.value("median_us", 0.0);
+    }
+    return 0.0;
+  };
+  const double floor_fast = floor_of("swarmtrack fastdds");
+  const double floor_cyc = floor_of("swarmtrack cyclonedds");
+  const double floor_raw = floor_of("ddsperf ping/pong (raw Cyclone)");
+
+  std::vector<LaunchResult> runs;
+  int domain = 191;
+  for (const char* dds : {"fastdds", "cyclonedds", "mixed"}) {
+    for (int n : {5, 12}) runs.push_back(Launch(bin, scenario, dds, n, duration, domain++));
+  }
+  const double sim5 = SimulateSpeed(bin, scenario, 5, duration);
+  const double sim12 = SimulateSpeed(bin, scenario, 12, duration);
+
+  std::printf("a. consensus round (write -> last expected packet), loopback\n");
+  std::printf("%-11s %4s %8s %11s %11s %13s %7s\n", "dds", "n", "rounds", "median_us", "p99_us", "floor_rtt_us",
+              "x_floor");
+  json ja = json::array();
+  for (const auto& r : runs) {
+    const double f = r.dds == "fastdds" ? floor_fast : r.dds == "cyclonedds" ? floor_cyc : std::max(floor_fast, floor_cyc);
+    std::printf("%-11s %4d %8zu %11.0f %11.0f %13.0f %7.2f\n", r.dds.c_str(), r.vehicles, r.rounds,
+                r.round_median_us, r.round_p99_us, f, f > 0 ? r.round_median_us / f : 0.0);
+    ja.push_back({{"dds", r.dds}, {"vehicles", r.vehicles}, {"rounds", r.rounds}, {"median_us", r.round_median_us},
+                  {"p99_us", r.round_p99_us}, {"floor_rtt_us", f}, {"x_floor", f > 0 ? r.round_median_us / f : 0.0}});
+  }
+  std::printf("   raw ddsperf ping/pong (Cyclone) median %.0f us\n", floor_raw);
+  std::printf("b. lockstep speed (simulated s / wall s), %g s of tracking-eight\n", duration);
+  std::printf("%-11s %4s %10s %10s %8s\n", "dds", "n", "launch_x", "simulate_x", "ratio");
+  json jb = json::array();
+  for (const auto& r : runs) {
+    const double sim = r.vehicles == 5 ? sim5 : sim12;
+    std::printf("%-11s %4d %10.2f %10.0f %8.5f\n", r.dds.c_str(), r.vehicles, r.speed, sim, sim > 0 ? r.speed / sim : 0.0);
+    jb.push_back({{"dds", r.dds}, {"vehicles", r.vehicles}, {"speed_x_realtime", r.speed}, {"simulate_x_realtime", sim},
+                  {"ratio", sim > 0 ? r.speed / sim : 0.0}, {"ok", r.ok}});
+  }
+  std::printf("c. discovery (all 3n+1 participants matched), 12 vehicles\n");
+  json jc = json::array();
+  for (const auto& r : runs) {
+    if (r.vehicles != 12) continue;
+    std::printf("%-11s %4d %8.2f s\n", r.dds.c_str(), r.vehicles, r.discovery_s);
+    jc.push_back({{"dds", r.dds}, {"vehicles", r.vehicles}, {"discovery_s", r.discovery_s}});
+  }
+  const json all = {{"benchmark", "services"},
+                    {"consensus_round", ja},
+                    {"lockstep_speed", jb},
+                    {"discovery", jc},
+                    {"floor", floor},
+                    {"targets", {{"round_x_floor_max", 3.0}, {"speed_5_min", 10.0}, {"speed_12_min", 3.0}, {"discovery_max_s", 3.0}}}};
+  if (!json_path.empty()) std::ofstream(json_path) << all.dump(2) << "\n";
+  return std::all_of(runs.begin(), runs.end(), [](const LaunchResult& r) { return r.ok; }) ? 0 : 1;
+}

@@ -1,0 +1,452 @@
+#include "swarmtrack/chameleon/vehicle_model.h"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <map>
+
+#include "swarmtrack/chameleon/assignment.h"
+#include "swarmtrack/chameleon/geolocation.h"
+
+namespace swarmtrack::chameleon {
+namespace {
+
+double EllipsePerimeter(double a, double b) {
+  const double h = std::pow(a - b, 2) / std::pow(a + b, 2);
+  return kPi * (a + b) * (1 + 3 * h / (10 + std::sqrt(4 - 3 * h)));
+}
+
+double WrapPi(double a) {
+  a = std::remainder(a, 2.0 * kPi);
+  return a;
+}
+
+double Towards(double from, double to, double max_step, bool wrap) {
+  const double d = wrap ? WrapPi(to - from) : to - from;
+  const double step = std::clamp(d, -max_step, max_step);
+  return wrap ? WrapPi(from + step) : from + step;
+}
+
+bool Fail(std::string* why, const std::string& text) {
+  if (why != nullptr) *why = text;
+  return false;
+}
+
+bool ReadVec2(const toml::array* arr, Vec2* v) {
+  if (arr == nullptr || arr->size() != 2) return false;
+  const auto x = arr->get(0)->value<double>();
+  const auto y = arr->get(1)->value<double>();
+  if (!x || !y || !std::isfinite(*x) || !std::isfinite(*y)) return false;
+  *v = Vec2(*x, *y);
+  return true;
+}
+
+bool ReadVec3(const toml::array* arr, Vec3* v) {
+  if (arr == nullptr || arr->size() != 3) return false;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto x = arr->get(i)->value<double>();
+    if (!x || !std::isfinite(*x)) return false;
+    (*v)[static_cast<Eigen::Index>(i)] = *x;
+  }
+  return true;
+}
+
+/// ^wR_c of a camera with inertial orientation ^{c'}R_c.
+Mat3 WorldFromCamera(const Mat3& c_prime_r_c) { return WorldFromPrimed() * c_prime_r_c; }
+
+Mat3 CentralOrientation(const SensingState& s) {
+  CentralGimbalSolution sol;
+  if (CentralGimbalJoints(s.pose.rotation_w_b, &sol) != Status::kOk) return Mat3::Identity();
+  return RotZ(sol.camera_yaw);
+}
+
+/// First-order horizontal variance of a flat-earth geolocation: (slant / f_pix)^2 sigma^2, with
+/// the slant range stretched by 1/cos(gamma) along the line of sight (conservative on both axes).
+double GeolocationVariance(const CameraIntrinsics& cam, const Vec3& camera_w, const Vec3& target_w,
+                           double pixel_sigma) {
+  const Vec3 d = target_w - camera_w;
+  const double slant = d.norm();
+  const double cos_g = std::max(1e-3, std::abs(d.z()) / std::max(slant, 1e-9));
+  const double f_pix = std::min(cam.FocalWidthPix(), cam.FocalHeightPix());
+  const double s = slant / f_pix * pixel_sigma / cos_g;
+  return std::max(s * s, 1e-12);
+}
+
+}  // namespace
+
+Vec3 TargetTrajectory::At(double t_s) const {
+  if (line) {
+    const double len = (to - from).norm();
+    if (!(len > 0.0)) return Vec3(from.x(), from.y(), 0.0);
+    double s = std::fmod(speed_m_s * t_s, 2 * len);
+    if (s > len) s = 2 * len - s;
+    const Vec2 p = from + (to - from) * (s / len);
+    return Vec3(p.x(), p.y(), 0.0);
+  }
+  const double th = phase_rad + omega_rad_s * t_s;
+  const Vec2 local(semi_axes.x() * std::cos(th), semi_axes.y() * std::sin(th));
+  const double c = std::cos(rotation_rad), s = std::sin(rotation_rad);
+  const Vec2 p = center + Vec2(c * local.x() - s * local.y(), s * local.x() + c * local.y());
+  return Vec3(p.x(), p.y(), 0.0);
+}
+
+bool VehicleConfig::IsValid(std::string* why) const {
+  std::string w;
+  if (!(dt_s > 0.0 && dt_s < 60.0)) return Fail(why, "dt_s must be in (0, 60) s");
+  if (!central.IsValid(&w)) return Fail(why, "central camera: " + w);
+  if (!central_offset_b.allFinite()) return Fail(why, "central camera offset is not finite");
+  if (tracking.empty()) return Fail(why, "no tracking camera (one per target is expected)");
+  for (std::size_t i = 0; i < tracking.size(); ++i) {
+    if (!tracking[i].intrinsics.IsValid(&w)) return Fail(why, "tracking camera " + std::to_string(i) + ": " + w);
+    if (!tracking[i].offset_b.allFinite())
+      return Fail(why, "tracking camera " + std::to_string(i) + ": offset is not finite");
+  }
+  if (!(pixel_sigma >= 0.0 && pixel_sigma < 1e3)) return Fail(why, "pixel_sigma must be in [0, 1000) pix");
+  if (!(gimbal_rate_rad_s > 0.0 && gimbal_rate_rad_s < 100.0))
+    return Fail(why, "gimbal_rate_deg_s must be in (0, 5730)");
+  if (!(switch_penalty_rad >= 0.0 && switch_penalty_rad < 10.0))
+    return Fail(why, "switch_penalty_deg must be >= 0");
+  if (!(max_speed_m_s > 0.0 && max_speed_m_s < 200.0)) return Fail(why, "max_speed must be in (0, 200) m/s");
+  if (!initial_position.allFinite()) return Fail(why, "initial_position is not finite");
+  if (!(initial_position.z() > 0.0)) return Fail(why, "initial_position: altitude must be > 0");
+  if (base.focal_m.size() != tracking.size())
+    return Fail(why, "one focal length per target/camera expected");
+  // The index parameters: check them on a dummy, valid target set.
+  PositioningProblem p = base;
+  p.targets.clear();
+  for (std::size_t i = 0; i < p.focal_m.size(); ++i) p.targets.emplace_back(static_cast<double>(i), 0.0, 0.0);
+  if (!p.IsValid(&w)) return Fail(why, w);
+  return true;
+}
+
+std::vector<Vec3> ChameleonScenario::TruthAt(int step) const {
+  std::vector<Vec3> out;
+  out.reserve(targets.size());
+  for (const auto& t : targets) out.push_back(t.At(step * vehicle.dt_s));
+  return out;
+}
+
+bool LoadChameleonScenario(const std::string& path, ChameleonScenario* out, std::string* why) {
+  try {
+    toml::table tbl;
+    try {
+      tbl = toml::parse_file(path);
+    } catch (const toml::parse_error& e) {
+      return Fail(why, path + ": " + std::string(e.description()));
+    }
+    ChameleonScenario s;
+    s.name = tbl["name"].value_or(std::string("chameleon"));
+    s.steps = tbl["steps"].value_or(200);
+    if (s.steps < 1 || s.steps > 1000000) return Fail(why, "steps must be in [1, 1e6]");
+    VehicleConfig& v = s.vehicle;
+    v.dt_s = tbl["dt_s"].value_or(0.5);
+    v.base.h_min = tbl["h_min"].value_or(10.0);
+    v.base.h_max = tbl["h_max"].value_or(100.0);
+    v.base.gamma_lim_rad = DegToRad(tbl["gamma_lim_deg"].value_or(70.0));
+    v.base.r_lim = tbl["r_lim"].value_or(kNaN);
+    const auto* arr = tbl["targets"].as_array();
+    if (arr == nullptr || arr->empty()) return Fail(why, "no [[targets]]");
+    if (arr->size() > 16) return Fail(why, "at most 16 targets");
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const auto* t = arr->get(i)->as_table();
+      const std::string where = "targets[" + std::to_string(i) + "]";
+      if (t == nullptr) return Fail(why, where + " is not a table");
+      const toml::node_view<const toml::node> tv(t);
+      TargetTrajectory tr;
+      const std::string kind = tv["kind"].value_or(std::string("ellipse"));
+      tr.focal_m = tv["focal_mm"].value_or(50.0) * 1e-3;
+      if (!(tr.focal_m > 0.0 && tr.focal_m < 10.0)) return Fail(why, where + ".focal_mm must be > 0");
+      if (kind == "line") {
+        tr.line = true;
+        if (!ReadVec2(tv["from"].as_array(), &tr.from)) return Fail(why, where + ".from must be [x, y]");
+        if (!ReadVec2(tv["to"].as_array(), &tr.to)) return Fail(why, where + ".to must be [x, y]");
+        tr.speed_m_s = tv["speed"].value_or(1.0);
+      } else if (kind == "ellipse") {
+        if (!ReadVec2(tv["center"].as_array(), &tr.center)) return Fail(why, where + ".center must be [x, y]");
+        if (!ReadVec2(tv["semi_axes"].as_array(), &tr.semi_axes) || !(tr.semi_axes.minCoeff() > 0.0))
+          return Fail(why, where + ".semi_axes must be [a, b], both > 0");
+        tr.rotation_rad = DegToRad(tv["rotation_deg"].value_or(0.0));
+        tr.phase_rad = DegToRad(tv["phase_deg"].value_or(0.0));
+        tr.speed_m_s = tv["mean_speed"].value_or(1.0);
+        tr.omega_rad_s = 2 * kPi * tr.speed_m_s / EllipsePerimeter(tr.semi_axes.x(), tr.semi_axes.y());
+      } else {
+        return Fail(why, where + ".kind must be ellipse or line, got '" + kind + "'");
+      }
+      if (!(std::isfinite(tr.speed_m_s) && tr.speed_m_s >= 0.0 && tr.speed_m_s < 100.0))
+        return Fail(why, where + ": speed must be in [0, 100) m/s");
+      s.targets.push_back(tr);
+      v.base.focal_m.push_back(tr.focal_m);
+    }
+    // [chameleon]: the vehicle model (all optional).
+    const auto c = tbl["chameleon"];
+    if (c && !c.is_table()) return Fail(why, "[chameleon] must be a table");
+    v.seed = static_cast<std::uint64_t>(c["seed"].value_or(std::int64_t{1}));
+    const std::string strategy = c["strategy"].value_or(std::string("opt-uniform"));
+    if (!ParseStrategy(strategy, &v.strategy)) return Fail(why, "chameleon.strategy: unknown '" + strategy + "'");
+    v.central = CameraIntrinsics::WithFocal(c["central_focal_mm"].value_or(2.0) * 1e-3);
+    v.pixel_sigma = c["pixel_sigma"].value_or(1.0);
+    v.gimbal_rate_rad_s = DegToRad(c["gimbal_rate_deg_s"].value_or(RadToDeg(1.5)));
+    v.switch_penalty_rad = DegToRad(c["switch_penalty_deg"].value_or(RadToDeg(0.1)));
+    v.max_speed_m_s = c["max_speed"].value_or(5.0);
+    const double arm = c["camera_arm_m"].value_or(0.15);
+    if (c["initial_position"] && !ReadVec3(c["initial_position"].as_array(), &v.initial_position))
+      return Fail(why, "chameleon.initial_position must be [x, y, z]");
+    if (!c["initial_position"]) v.initial_position = Vec3(0.0, 0.0, 0.5 * (v.base.h_min + v.base.h_max));
+    // Tracking cameras on a ring of radius `arm` below the body, camera i paired with target i.
+    const std::size_t n = s.targets.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double a = 2 * kPi * static_cast<double>(i) / static_cast<double>(n);
+      TrackingCameraConfig cam;
+      cam.intrinsics = CameraIntrinsics::WithFocal(s.targets[i].focal_m);
+      cam.offset_b = Vec3(arm * std::cos(a), arm * std::sin(a), -0.1);
+      v.tracking.push_back(cam);
+    }
+    std::string w;
+    if (!v.IsValid(&w)) return Fail(why, w);
+    *out = std::move(s);
+    return true;
+  } catch (const std::exception& e) {
+    return Fail(why, path + ": " + e.what());
+  }
+}
+
+SensingState InitialSensingState(const VehicleConfig& config, std::size_t target_count) {
+  SensingState s;
+  s.pose.position_w = config.initial_position;
+  s.gimbals.resize(config.tracking.size());
+  for (std::size_t i = 0; i < s.gimbals.size(); ++i) s.gimbals[i].target = i < target_count ? static_cast<int>(i) : -1;
+  s.estimates.assign(target_count, TargetEstimate{});
+  s.previous.assign(target_count, TargetEstimate{});
+  s.pixel_noise = Rng::Stream(config.seed, StreamPurpose::kBearingNoise, {config.vehicle, 0xC4A3E1E0ULL});
+  return s;
+}
+
+std::optional<Eigen::Vector2d> ObservePixel(const CameraIntrinsics& cam, const Vec3& camera_w,
+                                            const Mat3& c_prime_r_c, const Vec3& point_w) {
+  const Vec3 p_c = WorldFromCamera(c_prime_r_c).transpose() * (point_w - camera_w);
+  Eigen::Vector2d uv;
+  if (Project(cam, p_c, &uv) != Status::kOk) return std::nullopt;
+  if (!(uv.x() >= 0.0 && uv.x() < cam.n_pix_w && uv.y() >= 0.0 && uv.y() < cam.n_pix_h)) return std::nullopt;
+  return uv;
+}
+
+Vec3 TrackingCameraPosition(const VehicleConfig& config, const SensingState& s, std::size_t i) {
+  return s.pose.CameraPosition(config.tracking[i].offset_b);
+}
+Vec3 CentralCameraPosition(const VehicleConfig& config, const SensingState& s) {
+  return s.pose.CameraPosition(config.central_offset_b);
+}
+
+std::vector<TargetEstimate> SensingStep(const VehicleConfig& config, const std::vector<Vec3>& truth,
+                                        SensingState* state) {
+  SensingState& s = *state;
+  const std::size_t nt = truth.size();
+  std::vector<TargetEstimate> est(nt);
+  // Central camera: every target in its FOV. Draw noise for every target in a fixed order (two
+  // draws per target and camera whatever the visibility) so the stream does not depend on it.
+  const Vec3 c0 = CentralCameraPosition(config, s);
+  const Mat3 r0 = CentralOrientation(s);
+  CentralGimbalSolution csol;
+  const double cam_yaw = CentralGimbalJoints(s.pose.rotation_w_b, &csol) == Status::kOk ? csol.camera_yaw : 0.0;
+  for (std::size_t j = 0; j < nt; ++j) {
+    const Eigen::Vector2d noise(s.pixel_noise.Normal(0.0, config.pixel_sigma), s.pixel_noise.Normal(0.0, config.pixel_sigma));
+    const auto uv = ObservePixel(config.central, c0, r0, truth[j]);
+    if (!uv) continue;
+    const Eigen::Vector2d z = *uv + noise;
+    Vec3 p;
+    if (GeolocateCentral(config.central, z, c0, cam_yaw, &p) != Status::kOk || !p.allFinite()) continue;
+    est[j].source = EstimateSource::kCentral;
+    est[j].position = p;
+    est[j].variance_m2 = GeolocationVariance(config.central, c0, p, config.pixel_sigma);
+  }
+  // Tracking cameras: only the allocated target, if in the FOV; overrides the central estimate.
+  for (std::size_t i = 0; i < s.gimbals.size(); ++i) {
+    const Eigen::Vector2d noise(s.pixel_noise.Normal(0.0, config.pixel_sigma), s.pixel_noise.Normal(0.0, config.pixel_sigma));
+    const int j = s.gimbals[i].target;
+    if (j < 0 || static_cast<std::size_t>(j) >= nt) continue;
+    const auto ju = static_cast<std::size_t>(j);
+    const Vec3 ci = TrackingCameraPosition(config, s, i);
+    const Mat3 ri = CameraFromJoints(s.pose.rotation_w_b, s.gimbals[i].joints);
+    const auto& cam = config.tracking[i].intrinsics;
+    const auto uv = ObservePixel(cam, ci, ri, truth[ju]);
+    if (!uv) continue;
+    Vec3 p;
+    if (GeolocateTracking(cam, *uv + noise, ci, ri, &p) != Status::kOk || !p.allFinite()) continue;
+    est[ju].source = EstimateSource::kTracking;
+    est[ju].camera = static_cast<int>(i);
+    est[ju].position = p;
+    est[ju].variance_m2 = GeolocationVariance(cam, ci, p, config.pixel_sigma);
+  }
+  s.previous = s.estimates;
+  s.estimates = est;
+
+  // Allocation for the next step over the targets with an estimate (Hungarian, assignment.h).
+  std::vector<int> cols;
+  std::vector<Vec3> targets;
+  for (std::size_t j = 0; j < nt; ++j) {
+    if (est[j].valid()) {
+      cols.push_back(static_cast<int>(j));
+      targets.push_back(est[j].position);
+    }
+  }
+  if (!cols.empty()) {
+    std::vector<Vec3> cams;
+    for (std::size_t i = 0; i < s.gimbals.size(); ++i) cams.push_back(TrackingCameraPosition(config, s, i));
+    Eigen::MatrixXd cost = VerticalityCost(cams, targets);
+    for (Eigen::Index r = 0; r < cost.rows(); ++r) {
+      for (Eigen::Index c = 0; c < cost.cols(); ++c) {
+        if (s.gimbals[static_cast<std::size_t>(r)].target != cols[static_cast<std::size_t>(c)])
+          cost(r, c) += config.switch_penalty_rad;
+      }
+    }
+    const Assignment a = SolveAssignment(cost);
+    if (a.status == Status::kOk) {
+      // Targets that lost their estimate keep their camera (it keeps pointing at the last estimate).
+      std::vector<bool> kept(s.gimbals.size(), false);
+      for (std::size_t i = 0; i < s.gimbals.size(); ++i) {
+        const int t = s.gimbals[i].target;
+        if (t >= 0 && static_cast<std::size_t>(t) < nt && !est[static_cast<std::size_t>(t)].valid()) kept[i] = true;
+      }
+      for (std::size_t i = 0; i < s.gimbals.size(); ++i) {
+        if (kept[i]) continue;
+        const int c = a.row_to_col[i];
+        s.gimbals[i].target = c >= 0 ? cols[static_cast<std::size_t>(c)] : -1;
+      }
+    }
+  }
+  return est;
+}
+
+void AdvanceVehicle(const VehicleConfig& config, const Vec3& setpoint, SensingState* state) {
+  SensingState& s = *state;
+  const double dt = config.dt_s;
+  const Vec3 old = s.pose.position_w;
+  if (setpoint.allFinite()) {
+    const Vec3 d = setpoint - old;
+    const double max_step = config.max_speed_m_s * dt;
+    const double n = d.norm();
+    s.pose.position_w = n <= max_step ? setpoint : Vec3(old + d * (max_step / n));
+  }
+  s.velocity = (s.pose.position_w - old) / dt;
+  // Re-aim at each gimbal's target, predicted to t_{k+1} from the last two estimates.
+  const double max_joint = config.gimbal_rate_rad_s * dt;
+  for (std::size_t i = 0; i < s.gimbals.size(); ++i) {
+    GimbalState& g = s.gimbals[i];
+    if (g.target >= 0 && static_cast<std::size_t>(g.target) < s.estimates.size()) {
+      const auto j = static_cast<std::size_t>(g.target);
+      const TargetEstimate& e = s.estimates[j];
+      if (e.valid()) {
+        Vec3 aim = e.position;
+        if (s.previous[j].valid()) aim += e.position - s.previous[j].position;  // constant velocity
+        const Vec3 m = WorldFromPrimed().transpose() * (aim - TrackingCameraPosition(config, s, i));
+        GimbalAngles ref;
+        GimbalAngles joints;
+        if (AimAtDirection(m, &ref, g.joints.yaw) == Status::kOk &&
+            TrackingGimbalJoints(s.pose.rotation_w_b, GimbalRotation(ref), &joints) == Status::kOk) {
+          g.command = joints;
+        }
+      }
+    }
+    g.joints.yaw = Towards(g.joints.yaw, g.command.yaw, max_joint, true);
+    g.joints.roll = Towards(g.joints.roll, g.command.roll, max_joint, false);
+    g.joints.pitch = Towards(g.joints.pitch, g.command.pitch, max_joint, false);
+  }
+  ++s.step;
+}
+
+std::vector<TargetReport> ToReports(VehicleId vehicle, std::uint64_t step,
+                                    const std::vector<TargetEstimate>& estimates) {
+  std::vector<TargetReport> out;
+  for (std::size_t j = 0; j < estimates.size(); ++j) {
+    if (!estimates[j].valid()) continue;
+    TargetReport r;
+    r.source = vehicle;
+    r.target = static_cast<std::uint32_t>(j);
+    r.step = step;
+    r.position = estimates[j].position.head<2>();
+    r.variance_m2 = estimates[j].variance_m2;
+    out.push_back(r);
+  }
+  return out;
+}
+
+ControlOutput ControlStep(const VehicleConfig& config, std::size_t target_count,
+                          const std::vector<TargetReport>& reports, ControlState* state) {
+  ControlOutput out;
+  // Group per target, sorted by source so that arrival order does not matter.
+  std::map<std::uint32_t, std::vector<const TargetReport*>> per;
+  for (const auto& r : reports) {
+    if (r.target < target_count && r.position.allFinite() && r.variance_m2 > 0.0) per[r.target].push_back(&r);
+  }
+  PositioningProblem pb = config.base;
+  pb.targets.clear();
+  pb.focal_m.clear();
+  std::vector<double> weights;
+  for (auto& [j, list] : per) {
+    std::stable_sort(list.begin(), list.end(),
+                     [](const TargetReport* a, const TargetReport* b) { return a->source < b->source; });
+    Vec2 p = list.front()->position;
+    if (list.size() > 1) {
+      Vec2 num = Vec2::Zero();
+      double den = 0.0;
+      for (const auto* r : list) {
+        num += r->position / r->variance_m2;
+        den += 1.0 / r->variance_m2;
+      }
+      p = num / den;
+    }
+    pb.targets.emplace_back(p.x(), p.y(), 0.0);
+    pb.focal_m.push_back(config.base.focal_m[j]);
+    if (!config.base.weights.empty()) weights.push_back(config.base.weights[j]);
+    out.targets_used.push_back(static_cast<int>(j));
+  }
+  pb.weights = weights;
+  // Hold: the previous setpoint, or the start position before the first solution.
+  out.setpoint = state->previous.allFinite() ? state->previous : config.initial_position;
+  if (pb.targets.empty()) {
+    out.result.status = Status::kInvalidInput;
+    out.result.message = "no target estimate";
+    return out;
+  }
+  SolveOptions o;
+  if (state->previous.allFinite()) o.initial_guess = state->previous;
+  out.result = SolvePositioning(pb, config.strategy, o);
+  if ((out.result.status == Status::kOk || out.result.status == Status::kNotConverged) &&
+      out.result.position.allFinite()) {
+    out.setpoint = out.result.position;
+    state->previous = out.setpoint;
+  }
+  return out;
+}
+
+std::vector<StepRecord> RunInProcess(const ChameleonScenario& scenario, int steps) {
+  const VehicleConfig& cfg = scenario.vehicle;
+  SensingState s = InitialSensingState(cfg, scenario.targets.size());
+  ControlState c;
+  std::vector<StepRecord> out;
+  for (int k = 0; k < steps; ++k) {
+    const std::vector<Vec3> truth = scenario.TruthAt(k);
+    StepRecord rec;
+    rec.step = static_cast<std::uint64_t>(k);
+    rec.position = s.pose.position_w;
+    const auto est = SensingStep(cfg, truth, &s);
+    for (std::size_t j = 0; j < est.size(); ++j) {
+      if (!est[j].valid()) continue;
+      ++rec.geolocated;
+      rec.max_geolocation_error_m = std::max(rec.max_geolocation_error_m, (est[j].position - truth[j]).norm());
+    }
+    PositioningProblem truth_pb = cfg.base;
+    truth_pb.targets = truth;
+    rec.truth_metrics = Summarise(EvaluateTargets(truth_pb, rec.position));
+    const ControlOutput co = ControlStep(cfg, truth.size(), ToReports(cfg.vehicle, rec.step, est), &c);
+    rec.setpoint = co.setpoint;
+    rec.index = co.result.index;
+    AdvanceVehicle(cfg, co.setpoint, &s);
+    out.push_back(rec);
+  }
+  return out;
+}
+
+}  // namespace swarmtrack::chameleon

@@ -1,0 +1,216 @@
+// swarmtrack-chameleon-sensing --vehicle N --scenario scenarios/chameleon/experimentK.toml
+//
+// The sensing process of one flying-chameleon vehicle (common/chameleon/vehicle_model.h). It is
+// also the vehicle's simulator: the world service models bearing-only UAVs and a single target,
+// not the §5 targets nor the chameleon cameras, so this process runs the scenario's target
+// trajectories (ground truth) and the vehicle kinematics itself. Per step k:
+//   truth(t_k) -> cameras (noise, FOV) -> geolocation -> allocation
+//   -> TargetEstimatePacket per target on EstimateTopic(j), camera states, vehicle state
+//   <- SetpointPacket(step k+1) from swarmtrack-chameleon-control on SetpointTopic(N)
+//   -> vehicle kinematics and gimbals advance to t_{k+1}.
+// Lockstep with its control process through these messages (no clock service, no sleeps).
+// Wire format: swarmtrack/chameleon/wire.h. Exit: 0 done, 1 runtime failure, 2 bad arguments.
+
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "swarmtrack/chameleon/vehicle_model.h"
+#include "swarmtrack/chameleon/wire.h"
+#include "swarmtrack/service/service.h"
+
+using namespace swarmtrack;  // NOLINT
+namespace ch = swarmtrack::chameleon;
+using protocol::TargetEstimatePacket;
+using protocol::ObservationPacket;
+using protocol::VehicleStatePacket;
+using transport::SetpointPacket;
+
+namespace {
+
+constexpr const char* kName = "swarmtrack-chameleon-sensing";
+
+struct Options {
+  int steps = -1;
+  long long seed = -1;
+  double step_timeout_s = 20.0;
+  std::string out;
+};
+
+std::string Fmt(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScenario& sc, transport::Transport& t) {
+  ch::VehicleConfig& cfg = sc.vehicle;
+  const VehicleId id = cfg.vehicle;
+  const std::size_t nt = sc.targets.size();
+  std::vector<std::unique_ptr<transport::Writer<TargetEstimatePacket>>> est_w;
+  for (std::size_t j = 0; j < nt; ++j) {
+    auto w = t.CreateWriter<TargetEstimatePacket>(
+        {.topic = ch::EstimateTopic(static_cast<std::uint32_t>(j)), .qos = service::LockstepDataQos()});
+    if (!w) return (std::cerr << kName << ": " << w.error().ToString() << "\n", 1);
+    est_w.push_back(std::move(w).value());
+  }
+  std::vector<std::unique_ptr<transport::Writer<ObservationPacket>>> cam_w;
+  for (std::size_t i = 0; i < cfg.tracking.size(); ++i) {
+    auto w = t.CreateWriter<ObservationPacket>({.topic = ch::CameraTopic(id, i), .qos = std::nullopt});
+    if (!w) return (std::cerr << kName << ": " << w.error().ToString() << "\n", 1);
+    cam_w.push_back(std::move(w).value());
+  }
+  auto state_w = t.CreateWriter<VehicleStatePacket>({.topic = std::string(ch::kVehicleStateTopic), .qos = std::nullopt});
+  auto sp_r = t.CreateReader<SetpointPacket>({.topic = ch::SetpointTopic(id), .qos = service::LockstepDataQos()});
+  if (!state_w || !sp_r) return (std::cerr << kName << ": endpoint creation failed\n", 1);
+  auto& setpoints = *sp_r.value();
+  setpoints.SetValidator([id](const SetpointPacket& p, std::string* why) {
+    if (p.vehicle != id) return (*why = "setpoint for another vehicle", false);
+    if (!p.position.allFinite() || p.position.cwiseAbs().maxCoeff() > 1e6)
+      return (*why = "setpoint position not finite or out of range", false);
+    return true;
+  });
+
+  std::vector<service::MatchCheck> checks;
+  for (std::size_t j = 0; j < nt; ++j) checks.push_back(service::Readers("target_estimate/t" + std::to_string(j), *est_w[j], 1));
+  checks.push_back(service::Writers("setpoint", setpoints, 1));
+  const auto discovery = service::Clock::now() + std::chrono::duration_cast<service::Clock::duration>(
+                                                     std::chrono::duration<double>(args.discovery_timeout_s));
+  if (!service::WaitMatched(kName, checks, discovery)) return service::StopRequested() ? 0 : 1;
+
+  std::ofstream csv;
+  if (!opt.out.empty()) {
+    csv.open(opt.out);
+    if (!csv) return (std::cerr << kName << ": cannot write " << opt.out << "\n", 1);
+    csv << "step,x,y,z,geolocated,tracking,max_geolocation_error_m,mean_j_true,max_j_true\n";
+  }
+  ch::SensingState s = ch::InitialSensingState(cfg, nt);
+  std::uint64_t seq = 0, stale = 0, cam_seq = 0;
+  double worst_err = 0.0;
+  for (int k = 0; k < sc.steps; ++k) {
+    if (service::StopRequested()) return 0;
+    const auto step = static_cast<std::uint64_t>(k);
+    const std::vector<Vec3> truth = sc.TruthAt(k);
+    const Vec3 position = s.pose.position_w;
+    const auto est = ch::SensingStep(cfg, truth, &s);
+    int geolocated = 0, tracking = 0;
+    double max_err = 0.0;
+    for (std::size_t j = 0; j < nt; ++j) {
+      if (!est_w[j]->Write(ch::EncodeEstimate(id, step, cfg.dt_s, est[j], ++seq)).ok())
+        return (std::cerr << kName << ": write failed at step " << k << "\n", 1);
+      if (!est[j].valid()) continue;
+      ++geolocated;
+      tracking += est[j].source == ch::EstimateSource::kTracking ? 1 : 0;
+      max_err = std::max(max_err, (est[j].position - truth[j]).norm());
+    }
+    worst_err = std::max(worst_err, max_err);
+    for (std::size_t i = 0; i < cam_w.size(); ++i) {
+      ObservationPacket o;
+      o.header = {id, ++cam_seq, static_cast<std::int64_t>(std::llround(k * cfg.dt_s * 1e9))};
+      o.step = step;
+      const int j = s.gimbals[i].target;
+      o.target_visible = j >= 0 && est[static_cast<std::size_t>(j)].source == ch::EstimateSource::kTracking &&
+                         est[static_cast<std::size_t>(j)].camera == static_cast<int>(i);
+      o.bearing_rad = s.gimbals[i].joints.pitch;
+      o.yaw_rad = s.gimbals[i].joints.yaw;
+      o.gps_position = ch::TrackingCameraPosition(cfg, s, i);
+      (void)cam_w[i]->Write(o);  // best-effort state: a lost sample is fine
+    }
+    VehicleStatePacket vs;
+    vs.header = {id, step + 1, static_cast<std::int64_t>(std::llround(k * cfg.dt_s * 1e9))};
+    vs.step = step;
+    vs.position = position;
+    vs.velocity = s.velocity;
+    vs.yaw_rad = 0.0;
+    vs.mode = protocol::FlightMode::kTrack;
+    (void)state_w.value()->Write(vs);
+    if (csv) {
+      ch::PositioningProblem pb = cfg.base;
+      pb.targets = truth;
+      const auto m = ch::Summarise(ch::EvaluateTargets(pb, position));
+      csv << k << "," << Fmt(position.x()) << "," << Fmt(position.y()) << "," << Fmt(position.z()) << "," << geolocated
+          << "," << tracking << "," << Fmt(max_err) << "," << Fmt(m.mean_j) << "," << Fmt(m.max_j) << "\n";
+    }
+    // Wait for the setpoint of step k+1 (older ones are stale duplicates: counted, ignored).
+    Vec3 setpoint = Vec3::Constant(kNaN);
+    bool have = false;
+    const auto deadline = service::Clock::now() + std::chrono::duration_cast<service::Clock::duration>(
+                                                      std::chrono::duration<double>(opt.step_timeout_s));
+    service::WaitUntil(
+        deadline,
+        [&](std::chrono::nanoseconds timeout) {
+          auto got = setpoints.WaitTake(timeout);
+          if (!got) return;
+          for (const auto& p : got.value()) {
+            if (p.step == step + 1) {
+              setpoint = p.position;
+              have = true;
+            } else {
+              ++stale;
+            }
+          }
+        },
+        [&] { return have; });
+    if (!have) {
+      if (service::StopRequested()) return 0;
+      std::cerr << kName << ": no setpoint for step " << k + 1 << " within " << opt.step_timeout_s << " s\n";
+      return 1;
+    }
+    ch::AdvanceVehicle(cfg, setpoint, &s);
+  }
+  const auto tot = setpoints.Total();
+  std::cout << "{\"process\": \"" << kName << "\", \"vehicle\": " << id << ", \"steps\": " << sc.steps
+            << ", \"max_geolocation_error_m\": " << Fmt(worst_err) << ", \"setpoints_received\": " << tot.received
+            << ", \"setpoints_rejected\": " << tot.rejected << ", \"setpoints_stale\": " << stale << "}\n";
+  if (tot.rejected > 0) std::cerr << kName << ": last rejection: " << setpoints.LastRejection() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    service::ServiceArgs args;
+    Options opt;
+    const int rc = service::ParseArgs(argc, argv, kName, true, &args, [&opt](void* app) {
+      auto* a = static_cast<CLI::App*>(app);
+      a->add_option("--steps", opt.steps, "number of steps (default: the scenario's)");
+      a->add_option("--seed", opt.seed, "run seed (default: the scenario's [chameleon] seed)");
+      a->add_option("--step-timeout", opt.step_timeout_s, "seconds to wait for a setpoint before failing");
+      a->add_option("--out", opt.out, "per-step CSV (default with --run-dir: RUN_DIR/chameleon_sensing_vN.csv; pose, geolocation error, true metrics)");
+    });
+    if (rc >= 0) return rc == 0 ? 0 : 2;  // CLI11 parse errors have their own codes: bad arguments = 2
+    if (!args.sets.empty()) return (std::cerr << kName << ": --set is not supported; edit the scenario file\n", 2);
+    if (args.realtime) return (std::cerr << kName << ": --realtime is not supported (lockstep only)\n", 2);
+    if (args.loss >= 0.0) return (std::cerr << kName << ": --loss is not supported by the chameleon services\n", 2);
+    if (args.vehicle < 0 || args.vehicle > 0xFFFF) return (std::cerr << kName << ": --vehicle: expected 0..65535\n", 2);
+    if (!(opt.step_timeout_s > 0.0 && opt.step_timeout_s < 3600.0))
+      return (std::cerr << kName << ": --step-timeout: expected (0, 3600) s\n", 2);
+    ch::ChameleonScenario sc;
+    std::string why;
+    if (!ch::LoadChameleonScenario(args.scenario_path, &sc, &why))
+      return (std::cerr << kName << ": --scenario: " << why << "\n", 2);
+    if (opt.steps == 0 || opt.steps < -1 || opt.steps > 1000000)
+      return (std::cerr << kName << ": --steps: expected 1..1000000\n", 2);
+    if (opt.steps > 0) sc.steps = opt.steps;
+    if (opt.seed < -1) return (std::cerr << kName << ": --seed: expected >= 0\n", 2);
+    if (opt.seed >= 0) sc.vehicle.seed = static_cast<std::uint64_t>(opt.seed);
+    sc.vehicle.vehicle = static_cast<VehicleId>(args.vehicle);
+    if (opt.out.empty() && !args.run_dir.empty())
+      opt.out = args.run_dir + "/chameleon_sensing_v" + std::to_string(args.vehicle) + ".csv";
+    service::InstallStopHandler();
+    auto t = service::MakeTransport(kName, args);
+    if (!t) return 1;
+    return Run(args, opt, sc, *t);
+  } catch (const std::exception& e) {
+    std::cerr << kName << ": " << e.what() << "\n";
+    return 1;
+  }
+}

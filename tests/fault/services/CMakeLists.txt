@@ -1,0 +1,25 @@
+# Fault tests of the distributed run (swarmtrack launch): hostile writer, estimator crash and rejoin,
+# radio range in the rendezvous, emulated loss. One binary, one CTest entry per case (each on its own
+# DDS domain, so they may run in parallel).
+if(NOT TARGET swarmtrack-world OR NOT TARGET swarmtrack)
+  return()
+endif()
+
+add_executable(swarmtrack_hostile_writer hostile.cc)
+target_link_libraries(swarmtrack_hostile_writer PRIVATE swarmtrack::transport)
+swarmtrack_target_defaults(swarmtrack_hostile_writer)
+
+add_executable(services_fault_test services_fault_test.cc)
+target_link_libraries(services_fault_test PRIVATE swarmtrack::transport nlohmann_json::nlohmann_json
+  GTest::gtest GTest::gtest_main)
+swarmtrack_target_defaults(services_fault_test)
+set_target_properties(services_fault_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+target_compile_definitions(services_fault_test PRIVATE
+  SWARMTRACK_HOSTILE_PATH="$<TARGET_FILE:swarmtrack_hostile_writer>")
+add_dependencies(services_fault_test swarmtrack_hostile_writer swarmtrack swarmtrack-world swarmtrack-sensing
+  swarmtrack-estimator swarmtrack-control)
+foreach(case HostileWriter EstimatorCrashAndRejoin RendezvousRange Loss20Percent)
+  add_test(NAME services_fault_${case} COMMAND services_fault_test --gtest_filter=ServicesFault.${case})
+  set_tests_properties(services_fault_${case} PROPERTIES TIMEOUT 90 LABELS fault
+    ENVIRONMENT "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin")
+endforeach()

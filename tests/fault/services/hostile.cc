@@ -1,0 +1,253 @@
+// swarmtrack_hostile_writer: joins a running swarm (same domain and topic prefix) and, on every clock
+// tick it sees, publishes bogus samples on every topic: NaN, out-of-range, wrong-sender, replayed
+// (real packets from two ticks ago) and duplicate (the newest real packet again). Used by the hostile
+// writer fault test; prints "SENT <count>" at the end.
+//
+//   swarmtrack_hostile_writer --dds fastdds|cyclonedds --domain D --prefix P --vehicles N [--timeout-s S]
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <deque>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "swarmtrack/transport/transport.h"
+
+namespace st = swarmtrack::transport;
+using swarmtrack::kNaN;
+using swarmtrack::Vec2;
+using swarmtrack::Vec3;
+using swarmtrack::VehicleId;
+
+namespace {
+
+template <typename T>
+std::unique_ptr<st::Writer<T>> W(st::Transport& t, const std::string& topic = "",
+                                 std::optional<st::Qos> qos = std::nullopt) {
+  st::EndpointOptions o;
+  if (!topic.empty()) o.topic = topic;
+  o.qos = qos;
+  auto w = t.CreateWriter<T>(o);
+  if (!w.ok()) {
+    std::fprintf(stderr, "hostile: %s\n", w.error().ToString().c_str());
+    std::exit(1);
+  }
+  return std::move(w).value();
+}
+
+std::string VehicleTopic(std::string_view base, VehicleId v) { return std::string(base) + "/v" + std::to_string(v); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  st::Vendor vendor = st::Vendor::kFastDds;
+  std::uint32_t domain = 0;
+  std::string prefix;
+  VehicleId n = 5;
+  double timeout_s = 120.0;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    const std::string v = argv[i + 1];
+    if (k == "--dds") {
+      if (!st::ParseVendor(v, &vendor)) return 2;
+    } else if (k == "--domain") {
+      domain = static_cast<std::uint32_t>(std::stoul(v));
+    } else if (k == "--prefix") {
+      prefix = v;
+    } else if (k == "--vehicles") {
+      n = static_cast<VehicleId>(std::stoul(v));
+    } else if (k == "--timeout-s") {
+      timeout_s = std::stod(v);
+    } else {
+      std::fprintf(stderr, "hostile: unknown option %s\n", k.c_str());
+      return 2;
+    }
+  }
+  st::TransportOptions o;
+  o.domain_id = domain;
+  o.topic_prefix = prefix;
+  o.name = "hostile";
+  auto made = st::MakeTransport(vendor, o);
+  if (!made.ok()) {
+    std::fprintf(stderr, "hostile: %s\n", made.error().ToString().c_str());
+    return 1;
+  }
+  st::Transport& t = **made;
+  auto consensus = W<st::ConsensusPacket>(t);
+  // The services read states with the lockstep data QoS (reliable): a best-effort writer would not match.
+  auto states = W<st::VehicleStatePacket>(t, std::string(st::MessageTraits<st::VehicleStatePacket>::kTopic),
+                                          st::QosFor(st::QosClass::kExchange));
+  auto truth = W<st::GroundTruthPacket>(t);
+  auto setpoints = W<st::SetpointPacket>(t);
+  auto ticks = W<st::ClockTickPacket>(t);
+  std::vector<std::unique_ptr<st::Writer<st::ObservationPacket>>> obs;
+  std::vector<std::unique_ptr<st::Writer<st::TargetEstimatePacket>>> est;
+  std::vector<std::unique_ptr<st::Writer<st::StepDonePacket>>> done;
+  for (VehicleId v = 0; v < n; ++v) {
+    obs.push_back(W<st::ObservationPacket>(t, VehicleTopic(st::MessageTraits<st::ObservationPacket>::kTopic, v)));
+    est.push_back(
+        W<st::TargetEstimatePacket>(t, VehicleTopic(st::MessageTraits<st::TargetEstimatePacket>::kTopic, v)));
+  }
+  for (int kind = 1; kind <= 3; ++kind) {
+    done.push_back(W<st::StepDonePacket>(t, "swarmtrack/step_done/" + std::to_string(kind)));
+  }
+  // Real traffic, for replays and duplicates; the clock paces the attack.
+  // Only the swarm's own samples (not our bogus ones: re-publishing those would be a flood that
+  // grows every tick, which tests history depth, not validation).
+  st::EndpointOptions data;
+  data.qos = st::QosFor(st::QosClass::kExchange);
+  data.ignore_own_participant = true;
+  st::EndpointOptions real;
+  real.ignore_own_participant = true;
+  auto real_consensus = t.CreateReader<st::ConsensusPacket>(real);
+  auto real_states = t.CreateReader<st::VehicleStatePacket>(data);
+  auto clock = t.CreateReader<st::ClockTickPacket>();
+  if (!real_consensus.ok() || !real_states.ok() || !clock.ok()) return 1;
+
+  std::deque<std::vector<st::ConsensusPacket>> history;  // real consensus per tick seen
+  std::vector<st::VehicleStatePacket> old_states;
+  std::uint64_t sent = 0;
+  auto count = [&](const st::Status& s) { sent += s.ok() ? 1U : 0U; };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  std::uint64_t last_tick = ~std::uint64_t{0};
+  std::uint64_t seq = 1U << 30;
+  bool stop = false;
+  while (!stop && std::chrono::steady_clock::now() < deadline) {
+    auto got = (*clock)->WaitTake(std::chrono::milliseconds(200));
+    std::vector<st::ConsensusPacket> now;
+    if (auto c = (*real_consensus)->Take(); c.ok()) now = c.value();
+    std::vector<st::VehicleStatePacket> st_now;
+    if (auto s = (*real_states)->Take(); s.ok()) st_now = s.value();
+    if (!got.ok() || got.value().empty()) continue;
+    std::uint64_t k = last_tick;
+    for (const auto& tick : got.value()) {
+      if (tick.header.sender != swarmtrack::protocol::kWorldSender) continue;
+      if (tick.stop) stop = true;
+      k = tick.step;
+    }
+    if (stop || k == last_tick) continue;
+    last_tick = k;
+    history.push_back(now);
+    if (history.size() > 3) history.pop_front();
+    const VehicleId victim = static_cast<VehicleId>(k % n);
+
+    // Consensus: NaN mass, out-of-range position, wrong (unknown) sender, replays, duplicates.
+    st::ConsensusPacket c;
+    c.header.sender = victim;
+    c.header.sequence = ++seq;
+    c.step = k;
+    c.round = 0;
+    c.sender_position = Vec3(0, 0, 30);
+    c.mass_size = 3;
+    c.mass[0] = kNaN;
+    count(consensus->Write(c));
+    c.mass[0] = 1.0;
+    c.sender_position = Vec3(1e12, 0, 0);
+    count(consensus->Write(c));
+    c.sender_position = Vec3(0, 0, 30);
+    c.mass_size = 0;
+    count(consensus->Write(c));
+    c.mass_size = 3;
+    c.header.sender = 200;  // no such vehicle
+    count(consensus->Write(c));
+    c.header.sender = victim;
+    c.step = k + 1000000;  // forged far-future key: must not poison the replay check
+    count(consensus->Write(c));
+    if (history.size() >= 3) {
+      for (const auto& p : history.front()) count(consensus->Write(p));  // replayed (two ticks old)
+    }
+    for (const auto& p : now) count(consensus->Write(p));  // duplicates of fresh packets
+
+    // Vehicle state: NaN, out of range, unknown sender, replays and duplicates.
+    st::VehicleStatePacket s;
+    s.header.sender = victim;
+    s.step = k;
+    s.position = Vec3(kNaN, 0, 30);
+    s.velocity = Vec3::Zero();
+    s.yaw_rad = 0.0;
+    count(states->Write(s));
+    s.position = Vec3(0, 0, 30);
+    s.yaw_rad = 99.0;
+    count(states->Write(s));
+    s.yaw_rad = 0.0;
+    s.header.sender = 201;
+    count(states->Write(s));
+    for (const auto& p : old_states) count(states->Write(p));
+    for (const auto& p : st_now) count(states->Write(p));
+    old_states = st_now;
+
+    // Observation / estimate on the victim's own topics: NaN, wrong sender, out of range.
+    st::ObservationPacket ob;
+    ob.header.sender = victim;
+    ob.step = k;
+    ob.gps_position = Vec3(kNaN, kNaN, kNaN);
+    count(obs[victim]->Write(ob));
+    ob.gps_position = Vec3(0, 0, 30);
+    ob.header.sender = (victim + 1) % n;
+    count(obs[victim]->Write(ob));
+    st::TargetEstimatePacket e;
+    e.header.sender = victim;
+    e.step = k;
+    e.valid = true;
+    e.position = Vec2(kNaN, 0);
+    e.velocity = Vec2::Zero();
+    e.covariance.setIdentity();
+    count(est[victim]->Write(e));
+    e.position = Vec2(0, 0);
+    e.covariance(0, 0) = -1.0;
+    count(est[victim]->Write(e));
+    e.covariance.setIdentity();
+    e.header.sender = (victim + 1) % n;
+    count(est[victim]->Write(e));
+
+    // Setpoint: NaN, wrong sender, out of range.
+    st::SetpointPacket sp;
+    sp.header.sender = victim;
+    sp.vehicle = victim;
+    sp.step = k;
+    sp.position = Vec3(kNaN, 0, 0);
+    sp.velocity = Vec3::Zero();
+    sp.look_at = Vec2::Zero();
+    count(setpoints->Write(sp));
+    sp.position = Vec3(0, 0, 30);
+    sp.header.sender = (victim + 1) % n;
+    count(setpoints->Write(sp));
+    sp.header.sender = victim;
+    sp.look_at = Vec2(1e12, 0);
+    count(setpoints->Write(sp));
+
+    // Ground truth and clock from a sender that is not the world; truth with NaN.
+    st::GroundTruthPacket g;
+    g.header.sender = victim;
+    g.step = k;
+    g.target_count = 1;
+    g.vehicle_count = static_cast<std::uint8_t>(n);
+    count(truth->Write(g));
+    if (k >= 2) {  // a replay of an older step (never the current one: that would be impersonation)
+      g.header.sender = swarmtrack::protocol::kWorldSender;
+      g.step = k - 2;
+      count(truth->Write(g));
+    }
+    st::ClockTickPacket tk;
+    tk.header.sender = victim;
+    tk.step = k + 5;
+    tk.step_period_ns = 1;
+    count(ticks->Write(tk));
+
+    // StepDone with a key that disagrees with the sender, and an unknown process kind.
+    st::StepDonePacket d;
+    d.header.sender = victim;
+    d.vehicle = (victim + 1) % n;
+    d.process = st::ProcessKind::kEstimator;
+    d.step = k;
+    count(done[1]->Write(d));
+    d.vehicle = victim;
+    d.process = st::ProcessKind::kTool;
+    count(done[0]->Write(d));
+  }
+  std::printf("SENT %llu\n", static_cast<unsigned long long>(sent));
+  return 0;
+}

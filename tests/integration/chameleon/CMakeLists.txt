@@ -1,0 +1,17 @@
+# The two chameleon services over DDS against the in-process vehicle model (domains 161-163).
+if(NOT TARGET swarmtrack-chameleon-sensing OR NOT TARGET swarmtrack-chameleon-control)
+  return()
+endif()
+swarmtrack_add_test(NAME chameleon_services_test
+  SOURCES chameleon_services_test.cc
+  DEPS swarmtrack::chameleon_vehicle swarmtrack::transport
+  LABELS integration
+  TIMEOUT 60)
+add_dependencies(chameleon_services_test swarmtrack-chameleon-sensing swarmtrack-chameleon-control)
+
+# The launcher script itself (domain 160), Cyclone DDS, OptMinMax.
+add_test(NAME chameleon_launcher_script
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_chameleon.sh $<TARGET_FILE_DIR:swarmtrack-chameleon-sensing>
+          ${PROJECT_SOURCE_DIR}/scenarios/chameleon/experiment1.toml cyclonedds 160 opt-minmax
+          ${CMAKE_CURRENT_BINARY_DIR}/launcher-run)
+set_tests_properties(chameleon_launcher_script PROPERTIES LABELS integration TIMEOUT 60)

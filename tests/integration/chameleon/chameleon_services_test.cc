@@ -1,0 +1,234 @@
+// swarmtrack-chameleon-sensing + swarmtrack-chameleon-control as two processes on one DDS domain
+// (shared memory off: the transport's default) run §5 Experiment 1 for 200 steps and give the same
+// per-step numbers as chameleon::RunInProcess with the same seed and strategy (within 1e-9; in
+// practice bit-identical: doubles cross the wire unchanged and both sides call the same
+// functions in the same order). Synchronisation is by messages only (lockstep handshake).
+
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "swarmtrack/chameleon/vehicle_model.h"
+#include "swarmtrack/chameleon/wire.h"
+#include "swarmtrack/transport/transport.h"
+
+extern char** environ;
+
+namespace swarmtrack::chameleon {
+namespace {
+
+std::string Env(const char* name) {
+  const char* v = std::getenv(name);
+  return v != nullptr ? v : "";
+}
+
+std::string Scenario() { return Env("SWARMTRACK_SOURCE_DIR") + "/scenarios/chameleon/experiment1.toml"; }
+
+/// Starts `argv` with stdout+stderr to `log`; returns the pid (or -1).
+pid_t Spawn(std::vector<std::string> args, const std::string& log) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  return rc == 0 ? pid : -1;
+}
+
+int WaitExit(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::vector<std::string>> ReadCsv(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    std::string c;
+    while (std::getline(ls, c, ',')) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+std::vector<std::string> Common(const std::string& dds, int domain) {
+  return {"--vehicle", "0", "--scenario", Scenario(), "--dds", dds, "--domain", std::to_string(domain),
+          "--discovery-timeout", "20", "--step-timeout", "20"};
+}
+
+struct RunResult {
+  std::string dir, control_log, sensing_log;
+};
+
+/// Runs both processes; `before_sensing` runs after the control process started (e.g. injection).
+void RunPair(const std::string& dds, int domain, const std::string& strategy, RunResult* out,
+             const std::function<void()>& before_sensing = {}, const std::vector<std::string>& control_extra = {}) {
+  const std::string bin = Env("SWARMTRACK_BIN_DIR");
+  ASSERT_FALSE(bin.empty());
+  out->dir = "/tmp/swarmtrack-chameleon-" + dds + "-" + std::to_string(::getpid());
+  ASSERT_EQ(std::system(("mkdir -p " + out->dir).c_str()), 0);
+  out->control_log = out->dir + "/control.log";
+  out->sensing_log = out->dir + "/sensing.log";
+  std::vector<std::string> c{bin + "/swarmtrack-chameleon-control"};
+  for (auto& a : Common(dds, domain)) c.push_back(a);
+  for (auto a : {std::string("--strategy"), strategy, std::string("--out"), out->dir + "/control.csv"}) c.push_back(a);
+  for (const auto& a : control_extra) c.push_back(a);
+  std::vector<std::string> s{bin + "/swarmtrack-chameleon-sensing"};
+  for (auto& a : Common(dds, domain)) s.push_back(a);
+  s.push_back("--out");
+  s.push_back(out->dir + "/sensing.csv");
+  const pid_t pc = Spawn(c, out->control_log);
+  ASSERT_GT(pc, 0);
+  if (before_sensing) before_sensing();
+  const pid_t ps = Spawn(s, out->sensing_log);
+  ASSERT_GT(ps, 0);
+  EXPECT_EQ(WaitExit(ps), 0) << Slurp(out->sensing_log);
+  EXPECT_EQ(WaitExit(pc), 0) << Slurp(out->control_log);
+}
+
+void CheckAgainstInProcess(const RunResult& r, Strategy strategy) {
+  ChameleonScenario sc;
+  std::string why;
+  ASSERT_TRUE(LoadChameleonScenario(Scenario(), &sc, &why)) << why;
+  sc.vehicle.strategy = strategy;
+  const auto ref = RunInProcess(sc, sc.steps);
+  const auto ctrl = ReadCsv(r.dir + "/control.csv");
+  const auto sens = ReadCsv(r.dir + "/sensing.csv");
+  ASSERT_EQ(ctrl.size(), ref.size()) << Slurp(r.control_log);
+  ASSERT_EQ(sens.size(), ref.size()) << Slurp(r.sensing_log);
+  double max_diff = 0.0;
+  auto cmp = [&max_diff](double a, double b) {
+    const double d = std::abs(a - b) / std::max(1.0, std::abs(b));
+    max_diff = std::max(max_diff, std::isnan(a) != std::isnan(b) ? 1.0 : (std::isnan(a) ? 0.0 : d));
+  };
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    ASSERT_EQ(ctrl[k].size(), 7u);
+    ASSERT_EQ(sens[k].size(), 9u);
+    for (int a = 0; a < 3; ++a) cmp(std::stod(ctrl[k][static_cast<std::size_t>(1 + a)]), ref[k].setpoint[a]);
+    cmp(std::stod(ctrl[k][4]), ref[k].index);
+    for (int a = 0; a < 3; ++a) cmp(std::stod(sens[k][static_cast<std::size_t>(1 + a)]), ref[k].position[a]);
+    EXPECT_EQ(std::stoi(sens[k][4]), ref[k].geolocated) << "step " << k;
+    cmp(std::stod(sens[k][6]), ref[k].max_geolocation_error_m);
+    cmp(std::stod(sens[k][7]), ref[k].truth_metrics.mean_j);
+    cmp(std::stod(sens[k][8]), ref[k].truth_metrics.max_j);
+    EXPECT_EQ(std::stoi(sens[k][4]), 4) << "step " << k;
+  }
+  EXPECT_LE(max_diff, 1e-9);
+  std::cout << "max relative difference to the in-process run: " << max_diff << "\n";
+}
+
+TEST(ChameleonServices, Experiment1OptUniformFastDdsMatchesInProcess) {
+  RunResult r;
+  RunPair("fastdds", 161, "opt-uniform", &r);
+  CheckAgainstInProcess(r, Strategy::kOptUniform);
+}
+
+TEST(ChameleonServices, Experiment1OptMinMaxCycloneMatchesInProcess) {
+  RunResult r;
+  RunPair("cyclonedds", 162, "opt-minmax", &r);
+  CheckAgainstInProcess(r, Strategy::kOptMinMax);
+}
+
+// Malformed and foreign estimates are rejected, counted, and change nothing. The injector is
+// "peer" vehicle 9 (--peers 9): the control process then waits until its readers matched the
+// injector's writers on every target topic before the run starts, so the injected samples reach it
+// during the run (no timing assumption beyond reliable delivery to a matched reader). The
+// injector itself never sends a valid estimate, so the numbers stay those of the in-process run.
+TEST(ChameleonServices, BadWireInputIsRejectedAndCounted) {
+  RunResult r;
+  std::unique_ptr<transport::Transport> t;
+  std::vector<std::unique_ptr<transport::Writer<protocol::TargetEstimatePacket>>> writers;
+  RunPair("fastdds", 163, "opt-uniform", &r, [&] {
+    transport::TransportOptions o;
+    o.domain_id = 163;
+    o.name = "chameleon-injector";
+    auto made = transport::MakeTransport(transport::Vendor::kFastDds, o);
+    ASSERT_TRUE(made.ok());
+    t = std::move(made).value();
+    for (std::uint32_t j = 0; j < 4; ++j) {
+      auto cw = t->CreateWriter<protocol::TargetEstimatePacket>(
+          {.topic = EstimateTopic(j), .qos = transport::QosFor(transport::QosClass::kExchange)});
+      ASSERT_TRUE(cw.ok());
+      writers.push_back(std::move(cw).value());
+      auto matched = writers.back()->WaitForReaders(1, std::chrono::seconds(20));  // the control's reader
+      ASSERT_TRUE(matched.ok() && matched.value());
+    }
+    auto& w = writers[0];
+    TargetEstimate e;
+    e.source = EstimateSource::kCentral;
+    e.position = Vec3(1.0, 2.0, 0.0);
+    e.variance_m2 = 0.01;
+    auto nan = EncodeEstimate(0, 0, 0.5, e, 1);
+    nan.position.x() = kNaN;  // not finite
+    auto aniso = EncodeEstimate(0, 0, 0.5, e, 2);
+    aniso.covariance(1, 1) = 5.0;  // not the documented isotropic variance
+    auto foreign = EncodeEstimate(8, 0, 0.5, e, 1);  // vehicle 8 is not in --peers
+    for (const auto& p : {nan, aniso, foreign}) ASSERT_TRUE(w->Write(p).ok());
+  }, {"--peers", "9"});
+  const std::string log = Slurp(r.control_log);
+  EXPECT_NE(log.find("\"estimates_rejected\": 3"), std::string::npos) << log;
+  CheckAgainstInProcess(r, Strategy::kOptUniform);
+}
+
+TEST(ChameleonServices, BadArgumentsExitTwo) {
+  const std::string bin = Env("SWARMTRACK_BIN_DIR");
+  const std::string dir = "/tmp/swarmtrack-chameleon-args-" + std::to_string(::getpid());
+  ASSERT_EQ(std::system(("mkdir -p " + dir + " && printf 'steps = 10\\n[[targets]]\\nkind = \"spiral\"\\n' > " + dir +
+                         "/bad.toml").c_str()),
+            0);
+  struct Case {
+    std::string binary;
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::vector<Case> cases{
+      {"control", {"--vehicle", "0", "--scenario", Scenario(), "--strategy", "best"}, "--strategy"},
+      {"control", {"--vehicle", "0", "--scenario", Scenario(), "--peers", "0"}, "--peers"},
+      {"sensing", {"--vehicle", "0", "--scenario", dir + "/nope.toml"}, "--scenario"},
+      {"sensing", {"--vehicle", "0", "--scenario", dir + "/bad.toml"}, "kind"},
+      {"sensing", {"--vehicle", "0", "--scenario", Scenario(), "--steps", "0"}, "--steps"},
+      {"sensing", {"--vehicle", "0", "--scenario", Scenario(), "--domain", "999"}, "--domain"},
+      {"control", {"--scenario", Scenario()}, "vehicle"},
+  };
+  for (const auto& c : cases) {
+    std::vector<std::string> a{bin + "/swarmtrack-chameleon-" + c.binary};
+    for (const auto& x : c.args) a.push_back(x);
+    const std::string log = dir + "/args.log";
+    const pid_t p = Spawn(a, log);
+    ASSERT_GT(p, 0);
+    EXPECT_EQ(WaitExit(p), 2) << c.binary << " " << c.message;
+    EXPECT_NE(Slurp(log).find(c.message), std::string::npos) << Slurp(log);
+  }
+}
+
+}  // namespace
+}  // namespace swarmtrack::chameleon

@@ -1,0 +1,117 @@
+// Per-endpoint behaviour that every vendor must show identically: a reader with
+// ignore_own_participant never sees its own participant's samples (but does see everyone
+// else's), and keyed topics hold far more than Fast DDS's default of 10 instances.
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <set>
+#include <string>
+
+#include "swarmtrack/transport/transport.h"
+
+namespace swarmtrack::transport {
+namespace {
+
+using namespace std::chrono_literals;
+
+struct Case {
+  Vendor vendor;
+  std::uint32_t domain;
+};
+
+std::unique_ptr<Transport> Make(const Case& c, const std::string& name) {
+  TransportOptions o;
+  o.domain_id = c.domain;
+  o.topic_prefix = "endpoint_options/";
+  o.name = name;
+  auto t = MakeTransport(c.vendor, o);
+  EXPECT_TRUE(t.ok()) << (t.ok() ? "" : t.error().ToString());
+  return t.ok() ? std::move(t).value() : nullptr;
+}
+
+ConsensusPacket Packet(VehicleId sender, std::uint64_t step) {
+  ConsensusPacket p;
+  p.header.sender = sender;
+  p.header.sequence = step + 1;
+  p.step = step;
+  p.sender_position = Vec3(1.0, 2.0, 3.0);
+  p.mass_size = 1;
+  p.mass[0] = 1.0;
+  return p;
+}
+
+/// Takes until `want` samples arrived or 10 s passed (event-driven: Wait blocks on the reader).
+template <typename T>
+std::vector<T> TakeAtLeast(Reader<T>& r, std::size_t want) {
+  std::vector<T> all;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (all.size() < want && std::chrono::steady_clock::now() < deadline) {
+    auto got = r.WaitTake(100ms);
+    if (!got.ok()) break;
+    for (auto& s : got.value()) all.push_back(s);
+  }
+  return all;
+}
+
+class EndpointOptionsTest : public ::testing::TestWithParam<Case> {};
+
+TEST_P(EndpointOptionsTest, ReaderIgnoresItsOwnParticipant) {
+  auto a = Make(GetParam(), "a");
+  auto b = Make(GetParam(), "b");
+  ASSERT_TRUE(a && b);
+  EndpointOptions ignore;
+  ignore.ignore_own_participant = true;
+  auto wa = a->CreateWriter<ConsensusPacket>();
+  auto wb = b->CreateWriter<ConsensusPacket>();
+  auto ra = a->CreateReader<ConsensusPacket>(ignore);
+  auto ra_all = a->CreateReader<ConsensusPacket>();
+  ASSERT_TRUE(wa.ok() && wb.ok() && ra.ok() && ra_all.ok());
+  // The own writer still counts as matched.
+  ASSERT_TRUE((*ra)->WaitForWriters(2, 10s).value());
+  ASSERT_TRUE((*ra_all)->WaitForWriters(2, 10s).value());
+  ASSERT_TRUE((*wa)->WaitForReaders(2, 10s).value());
+  ASSERT_TRUE((*wb)->WaitForReaders(2, 10s).value());
+  for (std::uint64_t k = 0; k < 5; ++k) {
+    ASSERT_TRUE((*wa)->Write(Packet(1, k)).ok());
+    ASSERT_TRUE((*wb)->Write(Packet(2, k)).ok());
+  }
+  // The unfiltered reader sees all 10 (so everything was sent and delivered) ...
+  EXPECT_EQ(TakeAtLeast(**ra_all, 10).size(), 10U);
+  // ... and the filtered one only b's 5; reliable + volatile + in-order per writer, so once b's
+  // last sample arrived a's (written before it) would have arrived too.
+  const auto got = TakeAtLeast(**ra, 5);
+  ASSERT_EQ(got.size(), 5U);
+  for (const auto& p : got) EXPECT_EQ(p.header.sender, 2U);
+  EXPECT_EQ((*ra)->Take().value().size(), 0U);
+  EXPECT_EQ((*ra)->Total().received, 5U);  // own samples are not even counted
+}
+
+TEST_P(EndpointOptionsTest, KeyedTopicHoldsManyInstances) {
+  auto a = Make(GetParam(), "a");
+  auto b = Make(GetParam(), "b");
+  ASSERT_TRUE(a && b);
+  // vehicle_state-like: one instance per sender; 200 instances, keep-last 1 each, reliable so that
+  // nothing may be lost.
+  EndpointOptions o;
+  o.qos = Qos{Reliability::kReliable, Durability::kVolatile, History::kKeepLast, 1};
+  auto w = a->CreateWriter<ConsensusPacket>(o);
+  auto r = b->CreateReader<ConsensusPacket>(o);
+  ASSERT_TRUE(w.ok() && r.ok());
+  ASSERT_TRUE((*w)->WaitForReaders(1, 10s).value());
+  ASSERT_TRUE((*r)->WaitForWriters(1, 10s).value());
+  constexpr VehicleId kInstances = 200;
+  for (VehicleId v = 0; v < kInstances; ++v) ASSERT_TRUE((*w)->Write(Packet(v, 0)).ok());
+  const auto got = TakeAtLeast(**r, kInstances);
+  std::set<VehicleId> senders;
+  for (const auto& p : got) senders.insert(p.header.sender);
+  EXPECT_EQ(senders.size(), kInstances);
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, EndpointOptionsTest,
+                         ::testing::Values(Case{Vendor::kInProcess, 0}, Case{Vendor::kFastDds, 181},
+                                           Case{Vendor::kCycloneDds, 182}),
+                         [](const auto& param_info) { return std::string(ToString(param_info.param.vendor)); });
+
+}  // namespace
+}  // namespace swarmtrack::transport

@@ -1,0 +1,203 @@
+// Simulated chameleon vehicle (vehicle_model.h): noisy geolocation, rate-limited gimbals, FOV,
+// and a full in-process run of §5 Experiment 1.
+
+#include "swarmtrack/chameleon/vehicle_model.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include "swarmtrack/chameleon/geolocation.h"
+
+namespace swarmtrack::chameleon {
+namespace {
+
+std::string ScenarioPath(const std::string& name) {
+  const char* src = std::getenv("SWARMTRACK_SOURCE_DIR");
+  return std::string(src != nullptr ? src : ".") + "/scenarios/chameleon/" + name;
+}
+
+VehicleConfig OneCameraConfig(double focal_m) {
+  VehicleConfig c;
+  TrackingCameraConfig t;
+  t.intrinsics = CameraIntrinsics::WithFocal(focal_m);
+  c.tracking.push_back(t);
+  c.base.focal_m = {focal_m};
+  c.initial_position = Vec3(0.0, 0.0, 60.0);
+  return c;
+}
+
+TEST(ChameleonVehicle, ExperimentScenariosLoad) {
+  for (const char* name : {"experiment1.toml", "experiment2.toml"}) {
+    ChameleonScenario sc;
+    std::string why;
+    ASSERT_TRUE(LoadChameleonScenario(ScenarioPath(name), &sc, &why)) << name << ": " << why;
+    EXPECT_EQ(sc.targets.size(), 4u);
+    EXPECT_EQ(sc.vehicle.tracking.size(), 4u);
+    EXPECT_EQ(sc.steps, 200);
+  }
+  ChameleonScenario sc;
+  std::string why;
+  EXPECT_FALSE(LoadChameleonScenario("/nonexistent.toml", &sc, &why));
+  EXPECT_FALSE(why.empty());
+}
+
+TEST(ChameleonVehicle, InvalidConfigIsNamed) {
+  VehicleConfig c = OneCameraConfig(0.05);
+  std::string why;
+  EXPECT_TRUE(c.IsValid(&why)) << why;
+  c.gimbal_rate_rad_s = -1.0;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("gimbal_rate"), std::string::npos) << why;
+  c = OneCameraConfig(0.05);
+  c.base.h_max = 5.0;
+  EXPECT_FALSE(c.IsValid(&why));
+}
+
+// Central-camera geolocation of a target straight below from 60 m, f = 2 mm, sigma = 1 pix:
+// ground sample distance g = h rho / f; the error per axis must have std-dev ~ g sigma.
+TEST(ChameleonVehicle, GeolocationErrorConsistentWithPixelNoise) {
+  VehicleConfig c = OneCameraConfig(0.05);
+  c.pixel_sigma = 1.0;
+  SensingState s = InitialSensingState(c, 1);
+  s.gimbals[0].target = -1;  // central camera only
+  const Vec3 truth(3.0, -2.0, 0.0);
+  const double h = CentralCameraPosition(c, s).z();
+  const double gsd = h / c.central.FocalWidthPix();
+  const int n = 4000;
+  double sx = 0.0, sy = 0.0, sxx = 0.0, syy = 0.0, var_reported = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const auto est = SensingStep(c, {truth}, &s);
+    ASSERT_EQ(est[0].source, EstimateSource::kCentral);
+    const Vec3 e = est[0].position - truth;
+    sx += e.x();
+    sy += e.y();
+    sxx += e.x() * e.x();
+    syy += e.y() * e.y();
+    var_reported = est[0].variance_m2;
+    s.gimbals[0].target = -1;
+  }
+  const double mx = sx / n, my = sy / n;
+  const double stdx = std::sqrt(sxx / n - mx * mx), stdy = std::sqrt(syy / n - my * my);
+  // Off-nadir by ~3.6 m at 60 m: the GSD changes by < 1 %; 4000 samples: std within ~3 %.
+  EXPECT_NEAR(stdx / gsd, 1.0, 0.06) << "gsd " << gsd;
+  EXPECT_NEAR(stdy * c.central.FocalHeightPix() / h, 1.0, 0.06);
+  EXPECT_LT(std::abs(mx), 4 * gsd / std::sqrt(n));  // unbiased
+  EXPECT_LT(std::abs(my), 4 * gsd / std::sqrt(n));
+  EXPECT_GE(var_reported, 0.9 * gsd * gsd);  // reported variance is not optimistic
+  // Zero noise: exact.
+  c.pixel_sigma = 0.0;
+  SensingState z = InitialSensingState(c, 1);
+  z.gimbals[0].target = -1;
+  const auto est = SensingStep(c, {truth}, &z);
+  EXPECT_LT((est[0].position - truth).norm(), 1e-9);
+}
+
+TEST(ChameleonVehicle, GimbalConvergesWithinRateLimit) {
+  VehicleConfig c = OneCameraConfig(0.05);
+  c.pixel_sigma = 0.0;
+  c.gimbal_rate_rad_s = 0.4;
+  SensingState s = InitialSensingState(c, 1);
+  const Vec3 truth(-40.0, 30.0, 0.0);  // 40 deg off nadir, outside the narrow FOV at start
+  const double max_step = c.gimbal_rate_rad_s * c.dt_s;
+  bool tracked = false;
+  for (int k = 0; k < 20; ++k) {
+    const auto est = SensingStep(c, {truth}, &s);
+    ASSERT_TRUE(est[0].valid());
+    if (est[0].source == EstimateSource::kTracking) tracked = true;
+    const GimbalAngles before = s.gimbals[0].joints;
+    AdvanceVehicle(c, s.pose.position_w, &s);
+    const GimbalAngles& after = s.gimbals[0].joints;
+    EXPECT_LE(std::abs(std::remainder(after.yaw - before.yaw, 2 * kPi)), max_step + 1e-12);
+    EXPECT_LE(std::abs(after.roll - before.roll), max_step + 1e-12);
+    EXPECT_LE(std::abs(after.pitch - before.pitch), max_step + 1e-12);
+  }
+  EXPECT_TRUE(tracked);
+  // Converged: joints equal the command, and the command puts the target on the optical axis.
+  const GimbalState& g = s.gimbals[0];
+  EXPECT_NEAR(std::remainder(g.joints.yaw - g.command.yaw, 2 * kPi), 0.0, 1e-9);
+  EXPECT_NEAR(g.joints.pitch, g.command.pitch, 1e-9);
+  const auto uv = ObservePixel(c.tracking[0].intrinsics, TrackingCameraPosition(c, s, 0),
+                               CameraFromJoints(s.pose.rotation_w_b, g.joints), truth);
+  ASSERT_TRUE(uv.has_value());
+  EXPECT_NEAR(uv->x(), c.tracking[0].intrinsics.u0_pix, 1e-6);
+  EXPECT_NEAR(uv->y(), c.tracking[0].intrinsics.v0_pix, 1e-6);
+  const auto est = SensingStep(c, {truth}, &s);
+  EXPECT_EQ(est[0].source, EstimateSource::kTracking);
+  EXPECT_LT((est[0].position - truth).norm(), 1e-6);
+}
+
+TEST(ChameleonVehicle, TargetOutsideEveryFovIsNotGeolocated) {
+  VehicleConfig c = OneCameraConfig(0.05);
+  SensingState s = InitialSensingState(c, 2);
+  // At 60 m the f = 2 mm central camera sees +-92 m x +-68 m; (500, 0) is far outside, and the
+  // tracking camera looks straight down with a +-3.5 deg FOV.
+  const auto est = SensingStep(c, {Vec3(500.0, 0.0, 0.0), Vec3(0.0, 300.0, 0.0)}, &s);
+  EXPECT_FALSE(est[0].valid());
+  EXPECT_FALSE(est[1].valid());
+  EXPECT_TRUE(ToReports(0, 0, est).empty());
+  // Control with no report holds the previous setpoint (the start position at first), says why.
+  ControlState cs;
+  const auto co = ControlStep(c, 2, {}, &cs);
+  EXPECT_EQ(co.setpoint, c.initial_position);
+  EXPECT_NE(co.result.status, Status::kOk);
+}
+
+TEST(ChameleonVehicle, ControlFusesReportsOfSeveralVehicles) {
+  VehicleConfig c = OneCameraConfig(0.05);
+  ControlState cs;
+  TargetReport a{1, 0, 0, Vec2(10.0, 0.0), 1.0};
+  TargetReport b{2, 0, 0, Vec2(20.0, 0.0), 3.0};
+  const auto co1 = ControlStep(c, 1, {a, b}, &cs);
+  ControlState cs2;
+  const auto co2 = ControlStep(c, 1, {b, a}, &cs2);  // arrival order does not matter
+  ASSERT_TRUE(co1.setpoint.allFinite());
+  EXPECT_EQ(co1.setpoint, co2.setpoint);
+  EXPECT_NEAR(co1.setpoint.x(), 12.5, 1e-6);  // inverse-variance mean
+}
+
+// §5 Experiment 1, 200 steps, OptUniform, on the simulated vehicle.
+TEST(ChameleonVehicle, Experiment1InProcessTracksAllTargets) {
+  ChameleonScenario sc;
+  std::string why;
+  ASSERT_TRUE(LoadChameleonScenario(ScenarioPath("experiment1.toml"), &sc, &why)) << why;
+  ASSERT_EQ(sc.vehicle.strategy, Strategy::kOptUniform);
+  const auto run = RunInProcess(sc, sc.steps);
+  ASSERT_EQ(run.size(), 200u);
+  double max_err = 0.0, mean_j = 0.0;
+  for (const auto& r : run) {
+    EXPECT_EQ(r.geolocated, 4) << "step " << r.step;
+    max_err = std::max(max_err, r.max_geolocation_error_m);
+    EXPECT_TRUE(std::isfinite(r.index)) << "step " << r.step;
+    EXPECT_GE(r.setpoint.z(), sc.vehicle.base.h_min - 1e-9);
+    EXPECT_LE(r.setpoint.z(), sc.vehicle.base.h_max + 1e-9);
+    if (r.step >= 20) mean_j += r.truth_metrics.mean_j / 180.0;
+  }
+  // sigma = 1 pix: ~4-5 cm from the central camera at ~60-70 m, millimetres from the trackers.
+  EXPECT_LT(max_err, 0.5) << "max geolocation error " << max_err;
+  // After the transient every target is tracked by its own (narrow) camera.
+  SensingState s = InitialSensingState(sc.vehicle, 4);
+  ControlState cs;
+  int tracking_steps = 0;
+  for (int k = 0; k < sc.steps; ++k) {
+    const auto est = SensingStep(sc.vehicle, sc.TruthAt(k), &s);
+    if (k >= 20) {
+      for (const auto& e : est) tracking_steps += e.source == EstimateSource::kTracking ? 1 : 0;
+    }
+    const auto co = ControlStep(sc.vehicle, 4, ToReports(0, static_cast<std::uint64_t>(k), est), &cs);
+    AdvanceVehicle(sc.vehicle, co.setpoint, &s);
+  }
+  EXPECT_GE(tracking_steps, static_cast<int>(0.95 * 180 * 4)) << tracking_steps;
+  EXPECT_TRUE(std::isfinite(mean_j));
+  // Deterministic: the same seed gives the same numbers.
+  const auto again = RunInProcess(sc, 50);
+  for (std::size_t k = 0; k < again.size(); ++k) {
+    EXPECT_EQ(again[k].setpoint, run[k].setpoint);
+    EXPECT_EQ(again[k].index, run[k].index);
+  }
+}
+
+}  // namespace
+}  // namespace swarmtrack::chameleon
