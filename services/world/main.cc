@@ -330,19 +330,13 @@ class WorldService {
 
   void Record(std::uint64_t k, const std::vector<std::optional<TargetEstimatePacket>>& estimates, std::ofstream& dump) {
     const double t = static_cast<double>(k) * sc_.dt_s;
-    double sum = 0.0;
-    int count = 0;
-    double max_circle = 0.0;
+    std::vector<sim::VehicleSample> samples;
+    samples.reserve(n_);
     for (std::size_t i = 0; i < n_; ++i) {
       const auto& e = estimates[i];
       const bool valid = e && e->valid;
-      if (valid) {
-        if (!e->position.allFinite()) ++nan_estimates_;
-        sum += (e->position - target_.position).squaredNorm();
-        ++count;
-      }
-      const double d = std::abs((plants_[i].position.head<2>() - target_.position).norm() - sc_.orbit.radius_m);
-      max_circle = std::max(max_circle, d);
+      if (valid && !e->position.allFinite()) ++nan_estimates_;
+      samples.push_back({valid, valid ? e->position : Vec2::Zero(), plants_[i].position.head<2>()});
       if (valid && e->position.allFinite()) {
         vehicle_sq_[i].push_back((e->position - target_.position).squaredNorm());
       } else {
@@ -353,11 +347,8 @@ class WorldService {
              << (valid ? e->position.y() : kNaN) << "\n";
       }
     }
-    errors_.time_s.push_back(t);
-    errors_.team_error_m.push_back(count > 0 ? std::sqrt(sum / count) : kNaN);
-    errors_.squared_error_sum.push_back(sum);
-    errors_.estimating.push_back(count);
-    errors_.max_circle_distance_m.push_back(max_circle);
+    // The same figures as the in-process simulator (sim::AppendStep).
+    sim::AppendStep(t, target_.position, sc_.orbit.radius_m, samples, &errors_);
   }
 
   /// Per vehicle: RMS estimate error over the last quarter of the run (null if it had no estimate).
