@@ -11,9 +11,12 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <algorithm>
 #include <deque>
+#include <sstream>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -86,6 +89,160 @@ std::string SelfDir() {
   return ec ? std::string(".") : p.parent_path().string();
 }
 
+/// A flying-chameleons scenario (scenarios/chameleon/*.toml) has a [chameleon] table.
+bool IsChameleonScenario(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto first = line.find_first_not_of(" \t");
+    if (first != std::string::npos && line.compare(first, 11, "[chameleon]") == 0) return true;
+  }
+  return false;
+}
+
+/// The last line of a log that is a JSON object (each chameleon service prints one summary).
+nlohmann::json LastJsonLine(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  nlohmann::json last;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] != '{') continue;
+    auto j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+    if (!j.is_discarded()) last = std::move(j);
+  }
+  return last;
+}
+
+/// Flies the chameleon vehicle of a §5 experiment: its sensing and control processes on one
+/// domain; they pace each other by messages (no world process: the sensing process simulates the
+/// targets and cameras, see services/chameleon_sensing).
+int LaunchChameleon(const std::string& scenario_path, const std::string& dds, int domain, std::string prefix,
+                    std::string run_dir, double lease_s, const std::string& bin_dir, const std::string& json_path) {
+  for (const char* b : {"swarmtrack-chameleon-sensing", "swarmtrack-chameleon-control"}) {
+    if (access((bin_dir + "/" + b).c_str(), X_OK) != 0) {
+      std::cerr << "swarmtrack launch: " << bin_dir << "/" << b << " not found (use --bin-dir)\n";
+      return 2;
+    }
+  }
+  if (domain < 0) domain = static_cast<int>(100 + getpid() % 120);
+  if (run_dir.empty()) {
+    char tmpl[] = "/tmp/swarmtrack-launch-XXXXXX";
+    if (mkdtemp(tmpl) == nullptr) {
+      std::cerr << "swarmtrack launch: cannot create a run directory\n";
+      return 1;
+    }
+    run_dir = tmpl;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(run_dir, ec);
+  if (prefix.empty()) prefix = "run" + std::to_string(getpid()) + "/";
+  std::cerr << "swarmtrack launch: chameleon scenario, run directory " << run_dir << ", domain " << domain << "\n";
+  struct sigaction sa {};
+  sa.sa_handler = OnLaunchSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  std::vector<ChildProc> children;
+  for (const char* kind : {"control", "sensing"}) {
+    ChildProc c{std::string("chameleon-") + kind, -1, run_dir + "/chameleon-" + kind + "-0.log"};
+    const std::vector<std::string> a{bin_dir + "/swarmtrack-chameleon-" + kind, "--vehicle", "0", "--scenario",
+                                     scenario_path, "--dds", dds, "--domain", std::to_string(domain), "--prefix", prefix,
+                                     "--run-dir", run_dir, "--lease", std::to_string(lease_s)};
+    children.push_back(c);
+    if (!Spawn(&children.back(), a)) {
+      std::cerr << "swarmtrack launch: fork failed\n";
+      g_signal = SIGTERM;
+      break;
+    }
+  }
+  int failures = 0;
+  bool forwarded = false;
+  for (;;) {
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno == EINTR) {
+        if (g_signal != 0 && !forwarded) {
+          for (auto& c : children) {
+            if (c.running) kill(-c.pid, SIGTERM);
+          }
+          forwarded = true;
+        }
+        continue;
+      }
+      break;  // no children left
+    }
+    for (auto& c : children) {
+      if (c.pid != pid) continue;
+      c.running = false;
+      c.status = status;
+      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        ++failures;
+        std::cerr << "swarmtrack launch: " << c.name << " (pid " << c.pid << ") ended: " << Describe(status)
+                  << "; last lines of " << c.log << ":\n"
+                  << LastLines(c.log, 8);
+        for (auto& other : children) {
+          if (other.running) kill(-other.pid, SIGTERM);  // its partner would wait for it in vain
+        }
+      }
+    }
+  }
+  nlohmann::json j;
+  j["scenario"] = scenario_path;
+  j["mode"] = "launch";
+  j["dds"] = dds;
+  j["run_dir"] = run_dir;
+  j["processes"] = nlohmann::json::array();
+  for (const auto& c : children) {
+    nlohmann::json summary = LastJsonLine(c.log);
+    std::cout << c.name << ": " << (summary.is_null() ? std::string("(no summary)") : summary.dump()) << "\n";
+    j["processes"].push_back({{"name", c.name}, {"status", Describe(c.status)}, {"summary", summary}});
+  }
+  // Time averages of the §5 index over the run, from the sensing process's per-step record.
+  {
+    std::ifstream csv(run_dir + "/chameleon_sensing_v0.csv");
+    std::string line;
+    std::getline(csv, line);
+    std::vector<std::string> header;
+    for (std::stringstream ss(line); std::getline(ss, line, ',');) header.push_back(line);
+    const auto col = [&](const char* name) {
+      const auto it = std::find(header.begin(), header.end(), name);
+      return it == header.end() ? -1 : static_cast<int>(it - header.begin());
+    };
+    const int mean_col = col("mean_j_true");
+    const int max_col = col("max_j_true");
+    double mean_sum = 0.0;
+    double max_sum = 0.0;
+    int rows = 0;
+    while (mean_col >= 0 && max_col >= 0 && std::getline(csv, line)) {
+      std::vector<std::string> cells;
+      for (std::stringstream ss(line); std::getline(ss, line, ',');) cells.push_back(line);
+      if (static_cast<int>(cells.size()) <= std::max(mean_col, max_col)) continue;
+      mean_sum += std::strtod(cells[static_cast<std::size_t>(mean_col)].c_str(), nullptr);
+      max_sum += std::strtod(cells[static_cast<std::size_t>(max_col)].c_str(), nullptr);
+      ++rows;
+    }
+    if (rows > 0) {
+      j["steps"] = rows;
+      j["mean_j"] = mean_sum / rows;
+      j["max_j"] = max_sum / rows;
+      std::cout << "time-averaged J_i over " << rows << " steps: mean " << mean_sum / rows << ", max " << max_sum / rows
+                << "\n";
+    }
+  }
+  j["ok"] = failures == 0 && g_signal == 0;
+  if (!json_path.empty()) {
+    std::string why;
+    if (!report::WriteJsonFile(json_path, j, &why)) {
+      std::cerr << "swarmtrack launch: " << why << "\n";
+      return 1;
+    }
+  }
+  if (g_signal != 0) return 130;
+  return failures == 0 ? 0 : 1;
+}
+
 }  // namespace
 
 int RunLaunch(int argc, char** argv) {
@@ -117,25 +274,22 @@ int RunLaunch(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? 0 : 2;
   }
   if (dds != "fastdds" && dds != "cyclonedds" && dds != "mixed") {
     std::cerr << "swarmtrack launch: --dds: expected fastdds, cyclonedds or mixed, got '" << dds << "'\n";
     return 2;
   }
-  std::vector<scenario::Override> overrides;
-  for (const auto& s : sets) {
-    scenario::Override o;
-    std::string why;
-    if (!scenario::ParseOverride(s, &o, &why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
+  if (IsChameleonScenario(scenario_path)) {
+    if (!sets.empty() || realtime || dds == "mixed") {
+      std::cerr << "swarmtrack launch: a chameleon scenario takes no --set, --realtime or --dds mixed\n";
       return 2;
     }
-    overrides.push_back(o);
+    return LaunchChameleon(scenario_path, dds, domain, prefix, run_dir, lease_s, bin_dir, json_path);
   }
   scenario::Scenario sc;
   std::vector<std::string> errors;
-  if (!scenario::LoadScenario(scenario_path, overrides, &sc, &errors)) {
+  if (!scenario::LoadScenarioWithSets(scenario_path, sets, &sc, &errors)) {
     for (const auto& e : errors) std::cerr << "error: " << e << "\n";
     return 2;
   }
