@@ -191,17 +191,5 @@ class ControlService {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ServiceArgs args;
-  if (const int rc = ParseArgs(argc, argv, "swarmtrack-control", true, &args); rc >= 0) return rc;
-  scenario::Scenario sc;
-  if (!LoadScenario("swarmtrack-control", args, &sc)) return 2;
-  InstallStopHandler();
-  auto t = MakeTransport("swarmtrack-control", args, sc.vehicles);
-  if (!t) return 1;
-  ControlService s(args, sc, *t);
-  if (!s.error().empty()) {
-    std::cerr << "swarmtrack-control: " << s.error() << "\n";
-    return 1;
-  }
-  return s.Run();
+  return swarmtrack::service::RunVehicleService<ControlService>(argc, argv, "swarmtrack-control");
 }

@@ -331,17 +331,5 @@ class EstimatorService {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ServiceArgs args;
-  if (const int rc = ParseArgs(argc, argv, "swarmtrack-estimator", true, &args); rc >= 0) return rc;
-  scenario::Scenario sc;
-  if (!LoadScenario("swarmtrack-estimator", args, &sc)) return 2;
-  InstallStopHandler();
-  auto t = MakeTransport("swarmtrack-estimator", args, sc.vehicles);
-  if (!t) return 1;
-  EstimatorService s(args, sc, *t);
-  if (!s.error().empty()) {
-    std::cerr << "swarmtrack-estimator: " << s.error() << "\n";
-    return 1;
-  }
-  return s.Run();
+  return swarmtrack::service::RunVehicleService<EstimatorService>(argc, argv, "swarmtrack-estimator");
 }

@@ -181,17 +181,5 @@ class SensingService {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ServiceArgs args;
-  if (const int rc = ParseArgs(argc, argv, "swarmtrack-sensing", true, &args); rc >= 0) return rc;
-  scenario::Scenario sc;
-  if (!LoadScenario("swarmtrack-sensing", args, &sc)) return 2;
-  InstallStopHandler();
-  auto t = MakeTransport("swarmtrack-sensing", args, sc.vehicles);
-  if (!t) return 1;
-  SensingService s(args, sc, *t);
-  if (!s.error().empty()) {
-    std::cerr << "swarmtrack-sensing: " << s.error() << "\n";
-    return 1;
-  }
-  return s.Run();
+  return swarmtrack::service::RunVehicleService<SensingService>(argc, argv, "swarmtrack-sensing");
 }

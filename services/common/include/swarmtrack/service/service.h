@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <optional>
@@ -184,5 +185,25 @@ void Trace(const std::string& who, const char* what, std::uint64_t step);
 
 /// Writes `j` to run_dir/file (no-op without a run dir).
 void WriteRunFile(const ServiceArgs& args, const std::string& file, const std::string& text);
+
+/// The whole main() of a vehicle service: parse the arguments, load the scenario, set up the
+/// transport, construct `Service(args, scenario, transport)` and run it. Exit status: 2 for bad
+/// arguments or configuration, 1 for a transport or start-up failure, else what Run() returns.
+template <typename Service>
+int RunVehicleService(int argc, char** argv, const std::string& name) {
+  ServiceArgs args;
+  if (const int rc = ParseArgs(argc, argv, name, true, &args); rc >= 0) return rc;
+  scenario::Scenario sc;
+  if (!LoadScenario(name, args, &sc)) return 2;
+  InstallStopHandler();
+  auto t = MakeTransport(name, args, sc.vehicles);
+  if (!t) return 1;
+  Service s(args, sc, *t);
+  if (!s.error().empty()) {
+    std::cerr << name << ": " << s.error() << "\n";
+    return 1;
+  }
+  return s.Run();
+}
 
 }  // namespace swarmtrack::service
