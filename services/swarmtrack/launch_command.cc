@@ -113,36 +113,52 @@ nlohmann::json LastJsonLine(const std::string& path) {
   return last;
 }
 
-/// Flies the chameleon vehicle of a §5 experiment: its sensing and control processes on one
-/// domain; they pace each other by messages (no world process: the sensing process simulates the
-/// targets and cameras, see services/chameleon_sensing).
-int LaunchChameleon(const std::string& scenario_path, const std::string& dds, int domain, std::string prefix,
-                    std::string run_dir, double lease_s, const std::string& bin_dir, const std::string& json_path) {
-  for (const char* b : {"swarmtrack-chameleon-sensing", "swarmtrack-chameleon-control"}) {
+/// What every launch needs before it starts processes: the binaries, a domain, a run directory,
+/// a topic prefix and the signal handlers. Returns 0, or the exit status to return.
+int PrepareRun(std::initializer_list<const char*> binaries, const std::string& bin_dir, int* domain,
+               std::string* run_dir, std::string* prefix) {
+  for (const char* b : binaries) {
     if (access((bin_dir + "/" + b).c_str(), X_OK) != 0) {
       std::cerr << "swarmtrack launch: " << bin_dir << "/" << b << " not found (use --bin-dir)\n";
       return 2;
     }
   }
-  if (domain < 0) domain = static_cast<int>(100 + getpid() % 120);
-  if (run_dir.empty()) {
+  if (*domain < 0) *domain = static_cast<int>(100 + getpid() % 120);
+  if (run_dir->empty()) {
     char tmpl[] = "/tmp/swarmtrack-launch-XXXXXX";
     if (mkdtemp(tmpl) == nullptr) {
       std::cerr << "swarmtrack launch: cannot create a run directory\n";
       return 1;
     }
-    run_dir = tmpl;
+    *run_dir = tmpl;
+  } else {
+    std::error_code ec;
+    std::filesystem::create_directories(*run_dir, ec);
+    if (ec) {
+      std::cerr << "swarmtrack launch: --run-dir " << *run_dir << ": " << ec.message() << "\n";
+      return 2;
+    }
   }
-  std::error_code ec;
-  std::filesystem::create_directories(run_dir, ec);
-  if (prefix.empty()) prefix = "run" + std::to_string(getpid()) + "/";
-  std::cerr << "swarmtrack launch: chameleon scenario, run directory " << run_dir << ", domain " << domain << "\n";
+  if (prefix->empty()) *prefix = "run" + std::to_string(getpid()) + "/";
+  std::cerr << "swarmtrack launch: run directory " << *run_dir << ", domain " << *domain << "\n";
   struct sigaction sa {};
   sa.sa_handler = OnLaunchSignal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  return 0;
+}
 
+/// Flies the chameleon vehicle of a §5 experiment: its sensing and control processes on one
+/// domain; they pace each other by messages (no world process: the sensing process simulates the
+/// targets and cameras, see services/chameleon_sensing).
+int LaunchChameleon(const std::string& scenario_path, const std::string& dds, int domain, std::string prefix,
+                    std::string run_dir, double lease_s, const std::string& bin_dir, const std::string& json_path) {
+  if (const int rc = PrepareRun({"swarmtrack-chameleon-sensing", "swarmtrack-chameleon-control"}, bin_dir, &domain,
+                                &run_dir, &prefix);
+      rc != 0) {
+    return rc;
+  }
   std::vector<ChildProc> children;
   for (const char* kind : {"control", "sensing"}) {
     ChildProc c{std::string("chameleon-") + kind, -1, run_dir + "/chameleon-" + kind + "-0.log"};
@@ -293,36 +309,11 @@ int RunLaunch(int argc, char** argv) {
     for (const auto& e : errors) std::cerr << "error: " << e << "\n";
     return 2;
   }
-  for (const char* b : {"swarmtrack-world", "swarmtrack-sensing", "swarmtrack-estimator", "swarmtrack-control"}) {
-    if (access((bin_dir + "/" + b).c_str(), X_OK) != 0) {
-      std::cerr << "swarmtrack launch: " << bin_dir << "/" << b << " not found (use --bin-dir)\n";
-      return 2;
-    }
+  if (const int rc = PrepareRun({"swarmtrack-world", "swarmtrack-sensing", "swarmtrack-estimator", "swarmtrack-control"},
+                                bin_dir, &domain, &run_dir, &prefix);
+      rc != 0) {
+    return rc;
   }
-  if (domain < 0) domain = static_cast<int>(100 + getpid() % 120);
-  if (run_dir.empty()) {
-    char tmpl[] = "/tmp/swarmtrack-launch-XXXXXX";
-    if (mkdtemp(tmpl) == nullptr) {
-      std::cerr << "swarmtrack launch: cannot create a run directory\n";
-      return 1;
-    }
-    run_dir = tmpl;
-  } else {
-    std::error_code ec;
-    std::filesystem::create_directories(run_dir, ec);
-    if (ec) {
-      std::cerr << "swarmtrack launch: --run-dir " << run_dir << ": " << ec.message() << "\n";
-      return 2;
-    }
-  }
-  if (prefix.empty()) prefix = "run" + std::to_string(getpid()) + "/";
-  std::cerr << "swarmtrack launch: run directory " << run_dir << ", domain " << domain << "\n";
-
-  struct sigaction sa {};
-  sa.sa_handler = OnLaunchSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
 
   auto common = [&](const std::string& vendor) {
     std::vector<std::string> a{"--scenario", scenario_path, "--dds", vendor, "--domain", std::to_string(domain),
