@@ -41,21 +41,8 @@ class ControlService {
     states_ = std::move(sr).value();
     setpoints_ = std::move(sw).value();
     for (std::size_t j = 0; j < n_; ++j) alive_.insert(static_cast<VehicleId>(j));
-    estimates_->SetValidator([this](const TargetEstimatePacket& p, std::string* why) {
-      if (!protocol::IsValid(p, why)) return false;
-      if (p.header.sender != id_) return (*why = "not this vehicle's estimate", false);
-      if (p.step < last_estimate_step_) return (*why = "replayed or duplicate step", false);
-      last_estimate_step_ = p.step + 1;
-      return true;
-    });
-    states_->SetValidator([this](const VehicleStatePacket& p, std::string* why) {
-      if (!protocol::IsValid(p, why)) return false;
-      if (p.header.sender >= n_) return (*why = "unknown sender", false);
-      auto& last = last_state_step_[p.header.sender];
-      if (p.step < last) return (*why = "replayed or duplicate step", false);
-      last = p.step + 1;
-      return true;
-    });
+    estimates_->SetValidator(service::OwnNewerStep<TargetEstimatePacket>(id_, "estimate"));
+    states_->SetValidator(service::AnyVehicleNewerStep<VehicleStatePacket>(n_));
   }
   const std::string& error() const { return error_; }
 
@@ -67,12 +54,7 @@ class ControlService {
                      deadline)) {
       return StopRequested() ? 0 : 1;
     }
-    lockstep_.Ready();
-    while (auto tick = lockstep_.NextTick()) {
-      const auto t0 = Clock::now();
-      StepOnce(*tick);
-      lockstep_.Done(tick->step, std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
-    }
+    lockstep_.Run([this](const transport::ClockTickPacket& tick) { StepOnce(tick); });
     nlohmann::json j;
     j["vehicle"] = id_;
     j["vehicle_state"] = CountersJson(states_->Counters());
@@ -181,8 +163,6 @@ class ControlService {
   std::unique_ptr<transport::Writer<SetpointPacket>> setpoints_;
   std::set<VehicleId> alive_;
   bool estimator_alive_ = true;
-  std::map<VehicleId, std::uint64_t> last_state_step_;  // per sender: 1 + newest accepted state step
-  std::uint64_t last_estimate_step_ = 0;
   std::vector<VehicleStatePacket> early_states_;  // taken during an earlier step
   std::uint64_t sequence_ = 0;
   std::string error_;

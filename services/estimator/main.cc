@@ -68,21 +68,8 @@ class EstimatorService {
     for (std::size_t j = 0; j < n_; ++j) {
       if (j != id_) alive_.insert(static_cast<VehicleId>(j));
     }
-    obs_->SetValidator([this](const ObservationPacket& p, std::string* why) {
-      if (!protocol::IsValid(p, why)) return false;
-      if (p.header.sender != id_) return (*why = "not this vehicle's observation", false);
-      if (p.step < last_obs_step_) return (*why = "replayed or duplicate step", false);
-      last_obs_step_ = p.step + 1;
-      return true;
-    });
-    states_->SetValidator([this](const VehicleStatePacket& p, std::string* why) {
-      if (!protocol::IsValid(p, why)) return false;
-      if (p.header.sender >= n_) return (*why = "unknown sender", false);
-      auto& last = last_state_step_[p.header.sender];
-      if (p.step < last) return (*why = "replayed or duplicate step", false);
-      last = p.step + 1;
-      return true;
-    });
+    obs_->SetValidator(service::OwnNewerStep<ObservationPacket>(id_, "observation"));
+    states_->SetValidator(service::AnyVehicleNewerStep<VehicleStatePacket>(n_));
     // Range filter on states done here (not SetRadioRange) so that an out-of-range state still
     // tells us the sender is alive; the transport counts the false as dropped_range.
     states_->SetFilter([this](const VehicleStatePacket& p) {
@@ -129,13 +116,8 @@ class EstimatorService {
                      deadline)) {
       return StopRequested() ? 0 : 1;
     }
-    lockstep_.Ready();
     if (!args_.run_dir.empty()) dump_.open(args_.run_dir + "/estimates-v" + std::to_string(id_) + ".csv");
-    while (auto tick = lockstep_.NextTick()) {
-      const auto t0 = Clock::now();
-      StepOnce(*tick);
-      lockstep_.Done(tick->step, std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
-    }
+    lockstep_.Run([this](const transport::ClockTickPacket& tick) { StepOnce(tick); });
     nlohmann::json j;
     j["vehicle"] = id_;
     j["consensus"] = CountersJson(consensus_->Counters());
@@ -320,8 +302,6 @@ class EstimatorService {
   std::uint64_t steps_ = 0;
   std::uint64_t current_step_ = 0;
   Clock::time_point step_deadline_{};
-  std::map<VehicleId, std::uint64_t> last_state_step_;  // per sender: 1 + newest accepted state step
-  std::uint64_t last_obs_step_ = 0;                      // 1 + newest accepted observation step
   std::vector<double> round_us_;  ///< wall time of each complete round: own write -> last expected packet
   std::ofstream dump_;
   std::string who_ = "estimator-" + std::to_string(id_);

@@ -39,13 +39,7 @@ class SensingService {
     estimates_ = std::move(er).value();
     obs_ = std::move(ow).value();
     state_ = std::move(sw).value();
-    estimates_->SetValidator([this](const TargetEstimatePacket& p, std::string* why) {
-      if (!protocol::IsValid(p, why)) return false;
-      if (p.header.sender != id_) return (*why = "not this vehicle's estimate", false);
-      if (p.step < last_estimate_step_) return (*why = "replayed or duplicate step", false);
-      last_estimate_step_ = p.step + 1;
-      return true;
-    });
+    estimates_->SetValidator(service::OwnNewerStep<TargetEstimatePacket>(id_, "estimate"));
     truth_->SetValidator([this](const GroundTruthPacket& p, std::string* why) {
       if (p.header.sender != protocol::kWorldSender) return (*why = "not from the world", false);
       if (p.target_count < 1 || p.target_count > transport::kMaxTruthTargets ||
@@ -77,12 +71,7 @@ class SensingService {
                      deadline)) {
       return StopRequested() ? 0 : 1;
     }
-    lockstep_.Ready();
-    while (auto tick = lockstep_.NextTick()) {
-      const auto t0 = Clock::now();
-      StepOnce(*tick);
-      lockstep_.Done(tick->step, std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
-    }
+    lockstep_.Run([this](const transport::ClockTickPacket& tick) { StepOnce(tick); });
     nlohmann::json j;
     j["vehicle"] = id_;
     j["ground_truth"] = CountersJson(truth_->Counters());
@@ -171,7 +160,6 @@ class SensingService {
   std::unique_ptr<transport::Writer<VehicleStatePacket>> state_;
   std::optional<TargetEstimatePacket> last_estimate_;
   bool estimator_alive_ = true;
-  std::uint64_t last_estimate_step_ = 0;
   std::uint64_t last_truth_step_ = 0;
   std::uint64_t obs_sequence_ = 0;
   std::uint64_t state_sequence_ = 0;

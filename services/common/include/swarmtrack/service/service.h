@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "swarmtrack/control/setpoint.h"
+#include "swarmtrack/protocol/packets.h"
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/transport/transport.h"
 
@@ -155,6 +156,17 @@ class Participant {
   /// Next tick with a step newer than the last one handled, or nullopt on stop request / stop tick.
   std::optional<transport::ClockTickPacket> NextTick();
   void Done(std::uint64_t step, std::int64_t compute_ns);
+  /// The lockstep loop: Ready(), then `step` for every tick, each acknowledged with its compute time.
+  template <typename Step>
+  void Run(Step&& step) {
+    Ready();
+    while (auto tick = NextTick()) {
+      const auto t0 = std::chrono::steady_clock::now();
+      step(*tick);
+      Done(tick->step,
+           std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count());
+    }
+  }
   std::uint64_t sequence() { return ++sequence_; }
 
  private:
@@ -170,6 +182,33 @@ class Participant {
   bool ok_ = false;
   std::string error_;
 };
+
+/// Reader validator: protocol::IsValid, sent by `sender` (the process's own vehicle), and a step
+/// newer than the last accepted one (a replayed or duplicated step is rejected).
+template <typename T>
+std::function<bool(const T&, std::string*)> OwnNewerStep(VehicleId sender, std::string what) {
+  return [sender, what = std::move(what), next = std::uint64_t{0}](const T& p, std::string* why) mutable {
+    if (!protocol::IsValid(p, why)) return false;
+    if (p.header.sender != sender) return (*why = "not this vehicle's " + what, false);
+    if (p.step < next) return (*why = "replayed or duplicate step", false);
+    next = p.step + 1;
+    return true;
+  };
+}
+
+/// Reader validator: protocol::IsValid, a sender among the scenario's `vehicles`, and per sender a
+/// step newer than its last accepted one.
+template <typename T>
+std::function<bool(const T&, std::string*)> AnyVehicleNewerStep(std::size_t vehicles) {
+  return [vehicles, next = std::map<VehicleId, std::uint64_t>{}](const T& p, std::string* why) mutable {
+    if (!protocol::IsValid(p, why)) return false;
+    if (p.header.sender >= vehicles) return (*why = "unknown sender", false);
+    auto& n = next[p.header.sender];
+    if (p.step < n) return (*why = "replayed or duplicate step", false);
+    n = p.step + 1;
+    return true;
+  };
+}
 
 /// Per-link counters as JSON {"sender": {...}}.
 nlohmann::json CountersJson(const std::map<VehicleId, transport::LinkCounters>& c);
