@@ -24,6 +24,7 @@
 
 #include "swarmtrack/chameleon/vehicle_model.h"
 #include "swarmtrack/chameleon/wire.h"
+#include "swarmtrack/service/chameleon_args.h"
 #include "swarmtrack/service/service.h"
 
 using namespace swarmtrack;  // NOLINT
@@ -187,22 +188,12 @@ int main(int argc, char** argv) {
       a->add_option("--out", opt.out, "per-step CSV (default with --run-dir: RUN_DIR/chameleon_sensing_vN.csv; pose, geolocation error, true metrics)");
     });
     if (rc >= 0) return rc == 0 ? 0 : 2;  // CLI11 parse errors have their own codes: bad arguments = 2
-    if (!args.sets.empty()) return (std::cerr << kName << ": --set is not supported; edit the scenario file\n", 2);
-    if (args.realtime) return (std::cerr << kName << ": --realtime is not supported (lockstep only)\n", 2);
-    if (args.loss >= 0.0) return (std::cerr << kName << ": --loss is not supported by the chameleon services\n", 2);
-    if (args.vehicle < 0 || args.vehicle > 0xFFFF) return (std::cerr << kName << ": --vehicle: expected 0..65535\n", 2);
-    if (!(opt.step_timeout_s > 0.0 && opt.step_timeout_s < 3600.0))
-      return (std::cerr << kName << ": --step-timeout: expected (0, 3600) s\n", 2);
     ch::ChameleonScenario sc;
-    std::string why;
-    if (!ch::LoadChameleonScenario(args.scenario_path, &sc, &why))
-      return (std::cerr << kName << ": --scenario: " << why << "\n", 2);
-    if (opt.steps == 0 || opt.steps < -1 || opt.steps > 1000000)
-      return (std::cerr << kName << ": --steps: expected 1..1000000\n", 2);
-    if (opt.steps > 0) sc.steps = opt.steps;
+    if (const int bad = service::LoadChameleonService(kName, args, opt.step_timeout_s, opt.steps, &sc); bad >= 0) {
+      return bad;
+    }
     if (opt.seed < -1) return (std::cerr << kName << ": --seed: expected >= 0\n", 2);
     if (opt.seed >= 0) sc.vehicle.seed = static_cast<std::uint64_t>(opt.seed);
-    sc.vehicle.vehicle = static_cast<VehicleId>(args.vehicle);
     if (opt.out.empty() && !args.run_dir.empty())
       opt.out = args.run_dir + "/chameleon_sensing_v" + std::to_string(args.vehicle) + ".csv";
     service::InstallStopHandler();
