@@ -103,7 +103,15 @@ class WorldService {
     const auto started = Clock::now();
     const auto start_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                    std::chrono::duration<double>(args_.discovery_timeout_s));
-    // Every process announces itself once all its endpoints matched.
+    // Every process announces itself once all its endpoints matched and it heard this standby tick.
+    ClockTickPacket standby;
+    standby.header.sender = protocol::kWorldSender;
+    standby.header.sequence = ++tick_sequence_;
+    standby.step = kStandbyStep;
+    standby.step_period_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                 std::chrono::duration<double>(sc_.dt_s)).count();
+    standby.realtime = args_.realtime;
+    (void)clock_->Write(standby);
     std::set<ProcessId> ready;
     WaitUntil(
         start_deadline,
@@ -294,8 +302,8 @@ class WorldService {
     if (!got.ok()) return;
     for (auto& d : got.value()) {
       const ProcessId id{d.vehicle, d.process};
-      if (live == nullptr) {  // start-up: anything means ready
-        done->insert(id);
+      if (live == nullptr) {  // start-up
+        if (d.step == kReadyStep) done->insert(id);
         continue;
       }
       if (d.step == k) done->insert(id);

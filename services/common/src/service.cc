@@ -186,9 +186,9 @@ std::vector<MatchCheck> Participant::Checks() { return {Writers("clock", *ticks_
 std::optional<transport::ClockTickPacket> Participant::NextTick() {
   while (!stopped_ && !StopRequested()) {
     auto got = ticks_->WaitTake(std::chrono::milliseconds(100));
-    // Until the first tick, repeat "ready": the world may have missed it (it starts when it has
-    // heard every process, not after a fixed time).
-    if (!have_last_ && (!got.ok() || got.value().empty())) Ready();
+    // Until the first step, repeat "ready" once the world was heard: the world may have missed it
+    // (it starts when it has heard every process, not after a fixed time).
+    if (heard_world_ && !have_last_ && (!got.ok() || got.value().empty())) Ready();
     if (!got.ok()) continue;
     std::optional<transport::ClockTickPacket> best;
     for (auto& t : got.value()) {
@@ -198,6 +198,12 @@ std::optional<transport::ClockTickPacket> Participant::NextTick() {
         Done(kStopAckStep, -1);
         return std::nullopt;
       }
+      if (t.step == kStandbyStep) {
+        if (!heard_world_ && !have_last_) Ready();
+        heard_world_ = true;
+        continue;
+      }
+      heard_world_ = true;
       if (have_last_ && t.step <= last_step_) continue;
       if (!best || t.step > best->step) best = t;
     }

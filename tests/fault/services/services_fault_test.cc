@@ -27,6 +27,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "swarmtrack/service/service.h"
 #include "swarmtrack/transport/transport.h"
 
 namespace swarmtrack {
@@ -171,6 +172,7 @@ class ClockWatch {
       for (const auto& t : got.value()) {
         if (t.header.sender != protocol::kWorldSender) continue;
         if (t.stop) return false;
+        if (t.step == swarmtrack::service::kStandbyStep) continue;  // not started yet
         last_ = std::max(last_, t.step);
       }
       if (last_ >= step) return true;

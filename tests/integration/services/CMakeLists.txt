@@ -8,3 +8,7 @@ swarmtrack_add_test(NAME services_equivalence_test
   TIMEOUT 200)
 add_dependencies(services_equivalence_test swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator
   swarmtrack-control)
+swarmtrack_add_test(NAME services_participant_test
+  SOURCES participant_test.cc
+  DEPS swarmtrack::service
+  LABELS integration)

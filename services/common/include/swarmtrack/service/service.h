@@ -102,7 +102,13 @@ std::string StepDoneTopic(transport::ProcessKind kind);
 /// wake-ups per step otherwise).
 std::string VehicleTopic(std::string_view base, VehicleId vehicle);
 
-inline constexpr std::uint64_t kReadyStep = ~std::uint64_t{0};     ///< StepDone: endpoints matched
+/// ClockTick: the run has not started; every process answers with StepDone kReadyStep. Transient-
+/// local, so a process that matches the world late still gets it. Hearing it (validated: sender is
+/// the world) proves the world -> process clock path; the world hearing the answer proves the way
+/// back. Matched-endpoint counts alone cannot prove either: any other writer of the topic (a tool, a
+/// hostile participant) counts as a match.
+inline constexpr std::uint64_t kStandbyStep = ~std::uint64_t{0};
+inline constexpr std::uint64_t kReadyStep = ~std::uint64_t{0};     ///< StepDone: endpoints matched, standby heard
 inline constexpr std::uint64_t kStopAckStep = ~std::uint64_t{0} - 1;  ///< StepDone: stop tick seen
 
 /// One endpoint that must match `wanted` peers before the process is ready.
@@ -149,17 +155,18 @@ class Participant {
   Participant(transport::Transport& t, ProcessId id);
   bool ok() const { return ok_; }
   const std::string& error() const { return error_; }
-  /// Announces "ready" (StepDone with kReadyStep) once all endpoints matched.
+  /// Announces "ready" (StepDone with kReadyStep). NextTick does it when the world's standby tick
+  /// arrives (and repeats it until the first step), so call it only after every endpoint matched.
   void Ready();
   /// Its endpoints as discovery checks (the world's clock writer and step-done reader).
   std::vector<MatchCheck> Checks();
   /// Next tick with a step newer than the last one handled, or nullopt on stop request / stop tick.
   std::optional<transport::ClockTickPacket> NextTick();
   void Done(std::uint64_t step, std::int64_t compute_ns);
-  /// The lockstep loop: Ready(), then `step` for every tick, each acknowledged with its compute time.
+  /// The lockstep loop: `step` for every tick, each acknowledged with its compute time (ready is
+  /// announced in NextTick, on the world's standby tick).
   template <typename Step>
   void Run(Step&& step) {
-    Ready();
     while (auto tick = NextTick()) {
       const auto t0 = std::chrono::steady_clock::now();
       step(*tick);
@@ -175,6 +182,7 @@ class Participant {
   std::unique_ptr<transport::Writer<transport::StepDonePacket>> done_;
   std::vector<transport::ClockTickPacket> pending_;
   bool have_last_ = false;
+  bool heard_world_ = false;  ///< a valid world tick (standby or step) arrived
   std::uint64_t last_step_ = 0;
   bool stopped_ = false;
   std::uint64_t sequence_ = 0;

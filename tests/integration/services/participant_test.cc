@@ -1,0 +1,113 @@
+// The lockstep start-up handshake of service::Participant, in process: a process announces
+// "ready" only after it heard the world's standby tick, never because some other writer of the
+// clock topic (a tool, a hostile participant) made its matched-writer count look complete.
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <optional>
+#include <thread>
+
+#include "swarmtrack/service/service.h"
+#include "swarmtrack/transport/transport.h"
+
+namespace swarmtrack::service {
+namespace {
+
+using namespace std::chrono_literals;
+using transport::ClockTickPacket;
+using transport::ProcessKind;
+using transport::StepDonePacket;
+
+std::unique_ptr<transport::Transport> Make(const std::string& name) {
+  transport::TransportOptions o;
+  o.domain_id = 41;
+  o.name = name;
+  auto t = transport::MakeTransport(transport::Vendor::kInProcess, o);
+  EXPECT_TRUE(t.ok());
+  return std::move(t).value();
+}
+
+ClockTickPacket Tick(std::uint32_t sender, std::uint64_t step, bool stop = false) {
+  ClockTickPacket t;
+  t.header.sender = sender;
+  t.header.sequence = step + 1;
+  t.step = step;
+  t.step_period_ns = 50'000'000;
+  t.stop = stop;
+  return t;
+}
+
+/// Takes StepDone samples for up to `within`; returns the first with `step`, if any.
+std::optional<StepDonePacket> AwaitDone(transport::Reader<StepDonePacket>& r, std::uint64_t step,
+                                        std::chrono::milliseconds within) {
+  const auto until = std::chrono::steady_clock::now() + within;
+  while (std::chrono::steady_clock::now() < until) {
+    auto got = r.WaitTake(20ms);
+    if (!got.ok()) return std::nullopt;
+    for (const auto& d : got.value()) {
+      if (d.step == step) return d;
+    }
+  }
+  return std::nullopt;
+}
+
+TEST(Participant, ReadyOnlyAfterTheWorldsStandbyTick) {
+  auto process = Make("estimator-3");
+  auto decoy = Make("decoy");
+  auto world = Make("world");
+  auto decoy_clock = decoy->CreateWriter<ClockTickPacket>().value();
+
+  Participant p(*process, {3, ProcessKind::kEstimator});
+  ASSERT_TRUE(p.ok()) << p.error();
+  // The decoy alone completes the match counts the process checks before start-up ...
+  const MatchCheck clock_writers = p.Checks().front();
+  ASSERT_EQ(clock_writers.what, "clock writers");
+  ASSERT_TRUE(WaitMatched("participant-test", {clock_writers}, Clock::now() + 1s));
+  auto done = world->CreateReader<StepDonePacket>(
+                       {.topic = StepDoneTopic(ProcessKind::kEstimator), .qos = DeepReaderQos(transport::QosClass::kClock)})
+                  .value();
+
+  std::optional<ClockTickPacket> first;
+  std::thread loop([&] { first = p.NextTick(); });
+  // ... and it ticks, impersonating nobody: a tick not from the world is no reason to be ready.
+  ASSERT_TRUE(decoy_clock->Write(Tick(7, kStandbyStep)).ok());
+  ASSERT_TRUE(decoy_clock->Write(Tick(7, 0)).ok());
+  EXPECT_FALSE(AwaitDone(*done, kReadyStep, 400ms).has_value()) << "ready before the world was heard";
+
+  auto world_clock = world->CreateWriter<ClockTickPacket>().value();
+  ASSERT_TRUE(world_clock->Write(Tick(protocol::kWorldSender, kStandbyStep)).ok());
+  const auto ready = AwaitDone(*done, kReadyStep, 5000ms);
+  ASSERT_TRUE(ready.has_value()) << "no ready after the standby tick";
+  EXPECT_EQ(ready->vehicle, 3U);
+  EXPECT_EQ(ready->process, ProcessKind::kEstimator);
+
+  ASSERT_TRUE(world_clock->Write(Tick(protocol::kWorldSender, 0)).ok());
+  loop.join();
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(first->step, 0U) << "the standby tick is not a step";
+}
+
+TEST(Participant, LateJoinerGetsTheStandbyTickFromHistory) {
+  // Transient-local: the world wrote standby before this process existed.
+  auto world = Make("world");
+  auto world_clock = world->CreateWriter<ClockTickPacket>().value();
+  ASSERT_TRUE(world_clock->Write(Tick(protocol::kWorldSender, kStandbyStep)).ok());
+  auto done = world->CreateReader<StepDonePacket>(
+                       {.topic = StepDoneTopic(ProcessKind::kSensing), .qos = DeepReaderQos(transport::QosClass::kClock)})
+                  .value();
+
+  auto process = Make("sensing-1");
+  Participant p(*process, {1, ProcessKind::kSensing});
+  ASSERT_TRUE(p.ok()) << p.error();
+  std::optional<ClockTickPacket> first;
+  std::thread loop([&] { first = p.NextTick(); });
+  ASSERT_TRUE(AwaitDone(*done, kReadyStep, 5000ms).has_value());
+  ASSERT_TRUE(world_clock->Write(Tick(protocol::kWorldSender, 0, /*stop=*/true)).ok());
+  loop.join();
+  EXPECT_FALSE(first.has_value()) << "a stop tick ends the loop";
+  EXPECT_TRUE(AwaitDone(*done, kStopAckStep, 5000ms).has_value());
+}
+
+}  // namespace
+}  // namespace swarmtrack::service
