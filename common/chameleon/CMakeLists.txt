@@ -23,5 +23,5 @@ swarmtrack_add_library(NAME chameleon
 # target so that the core library keeps its dependencies.
 swarmtrack_add_library(NAME chameleon_vehicle
   SOURCES src/vehicle_model.cc src/wire.cc
-  DEPS swarmtrack::chameleon swarmtrack::core swarmtrack::protocol
+  DEPS swarmtrack::chameleon swarmtrack::core swarmtrack::protocol swarmtrack::target
   PRIVATE_DEPS tomlplusplus::tomlplusplus)

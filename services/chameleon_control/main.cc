@@ -1,17 +1,21 @@
 // swarmtrack-chameleon-control --vehicle N --scenario scenarios/chameleon/experimentK.toml
 //   [--strategy naive-uniform|naive-hull|analytic|opt-uniform|opt-minmax] [--peers "1,2"]
 //
-// The positioning process of one flying-chameleon vehicle (§4). Per step k it reads the target
-// estimates of every target index j on EstimateTopic(j) (swarmtrack/chameleon/wire.h): its own
-// vehicle's packets for step k (one per target, valid or not: the step is complete when all
-// have arrived) and, if --peers lists other vehicles (chameleons or bearing-only UAVs publishing
-// in the same format), their packets for the same step that have arrived by then; fuses them per
-// target (inverse variance), solves the positioning problem with the strategy, warm-started from
-// the previous setpoint, and publishes SetpointPacket(step k+1) on SetpointTopic(N).
-// Own-vehicle runs are deterministic; peer estimates are used as they arrive (timing dependent).
+// The positioning process of one flying-chameleon vehicle (§4). Per step k (simulation time
+// t_k = k T_m) it reads target estimates on the shared topic (swarmtrack/chameleon/wire.h): its own
+// vehicle's packets for step k (one per target, valid or not: the step is complete when all have
+// arrived) and, for every peer of --peers (other chameleons, bearing-only UAVs), the newest
+// estimate of each shared target stamped <= t_k, predicted to t_k with its velocity, once that
+// peer has reached t_k (an estimate stamped >= t_k arrived). It fuses them per target (information
+// form), solves the positioning problem with the strategy, warm-started from the previous
+// setpoint, and publishes SetpointPacket(step k+1) on SetpointTopic(N). A peer that has not
+// reached t_k within --peer-lease seconds is dropped (reported) until it catches up, so a dead
+// peer does not stall the vehicle. With live peers the run is deterministic for a seed.
 // Exit: 0 done, 1 runtime failure, 2 bad arguments.
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <cstdio>
 #include <exception>
 #include <fstream>
@@ -44,6 +48,7 @@ struct Options {
   std::string strategy;
   std::string peers;
   double step_timeout_s = 20.0;
+  double peer_lease_s = 2.0;
   std::string out;
 };
 
@@ -53,48 +58,77 @@ std::string Fmt(double v) {
   return buf;
 }
 
-bool ParsePeers(const std::string& text, VehicleId self, std::set<VehicleId>* peers, std::string* why) {
+/// Peer vehicle -> the target ids it shares with us.
+using PeerTargets = std::map<VehicleId, std::vector<std::uint32_t>>;
+
+/// "V" (every target of the scenario) or "V:j+j+..." (only those ids), comma-separated, e.g.
+/// "1,2" (two chameleons flying the same scenario) or "0:0" (a bearing-only UAV: world target 0).
+bool ParsePeers(const std::string& text, VehicleId self, std::size_t targets, PeerTargets* peers, std::string* why) {
+  auto number = [](const std::string& item, long max, long* out) {
+    char* end = nullptr;
+    *out = std::strtol(item.c_str(), &end, 10);
+    return !item.empty() && end != item.c_str() && *end == '\0' && *out >= 0 && *out <= max;
+  };
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
     if (item.empty()) continue;
-    char* end = nullptr;
-    const long v = std::strtol(item.c_str(), &end, 10);
-    if (end == item.c_str() || *end != '\0' || v < 0 || v > 0xFFFF) return (*why = "'" + item + "' is not a vehicle id", false);
+    const auto colon = item.find(':');
+    long v = 0;
+    if (!number(item.substr(0, colon), 0xFFFF, &v)) return (*why = "'" + item + "': '" + item.substr(0, colon) + "' is not a vehicle id", false);
     if (static_cast<VehicleId>(v) == self) return (*why = "lists the own vehicle", false);
-    peers->insert(static_cast<VehicleId>(v));
+    if (peers->count(static_cast<VehicleId>(v))) return (*why = "vehicle " + std::to_string(v) + " listed twice", false);
+    std::vector<std::uint32_t> ids;
+    if (colon == std::string::npos) {
+      for (std::size_t j = 0; j < targets; ++j) ids.push_back(static_cast<std::uint32_t>(j));
+    } else {
+      std::stringstream ts(item.substr(colon + 1));
+      std::string t;
+      while (std::getline(ts, t, '+')) {
+        long j = 0;
+        if (!number(t, static_cast<long>(targets) - 1, &j))
+          return (*why = "'" + item + "': target '" + t + "' is not in 0.." + std::to_string(targets - 1), false);
+        ids.push_back(static_cast<std::uint32_t>(j));
+      }
+      if (ids.empty()) return (*why = "'" + item + "': no target after ':'", false);
+    }
+    (*peers)[static_cast<VehicleId>(v)] = ids;
   }
   return true;
 }
 
-int Run(const service::ServiceArgs& args, const Options& opt, const ch::ChameleonScenario& sc,
-        const std::set<VehicleId>& peers, transport::Transport& t) {
+int Run(const service::ServiceArgs& args, const Options& opt, const ch::ChameleonScenario& sc, const PeerTargets& peers,
+        transport::Transport& t) {
   const ch::VehicleConfig& cfg = sc.vehicle;
   const VehicleId id = cfg.vehicle;
   const std::size_t nt = sc.targets.size();
-  std::vector<std::unique_ptr<transport::Reader<TargetEstimatePacket>>> readers;
-  for (std::size_t j = 0; j < nt; ++j) {
-    auto r = t.CreateReader<TargetEstimatePacket>(
-        {.topic = ch::EstimateTopic(static_cast<std::uint32_t>(j)), .qos = service::LockstepDataQos()});
-    if (!r) return (std::cerr << kName << ": " << r.error().ToString() << "\n", 1);
-    const auto target = static_cast<std::uint32_t>(j);
-    r.value()->SetValidator([id, &peers, target](const TargetEstimatePacket& p, std::string* why) {
-      if (!protocol::IsValid(p, why)) return false;
-      if (p.header.sender != id && peers.count(p.header.sender) == 0) return (*why = "sender not in --peers", false);
-      ch::TargetReport rep;
-      if (p.valid && !ch::DecodeEstimate(p, target, &rep, why)) return false;
-      return true;
-    });
-    readers.push_back(std::move(r).value());
-  }
+  // Reader-local depth well above the class depth: a bearing-only peer publishes every 0.05 s,
+  // and the estimate stamped <= t_k must still be in the history when this process drains it.
+  transport::Qos qos = service::LockstepDataQos();
+  qos.depth = 512;
+  auto rr = t.CreateReader<TargetEstimatePacket>({.topic = std::string(ch::kSharedEstimateTopic), .qos = qos});
+  if (!rr) return (std::cerr << kName << ": " << rr.error().ToString() << "\n", 1);
+  auto& reader = *rr.value();
+  reader.SetValidator([id, nt, &peers](const TargetEstimatePacket& p, std::string* why) {
+    if (!protocol::IsValid(p, why)) return false;
+    if (p.header.sender == id) {
+      if (p.target >= nt) return (*why = "own estimate of target " + std::to_string(p.target) + ": not in the scenario", false);
+    } else {
+      const auto it = peers.find(p.header.sender);
+      if (it == peers.end()) return (*why = "sender not in --peers", false);
+      if (std::find(it->second.begin(), it->second.end(), p.target) == it->second.end())
+        return (*why = "target " + std::to_string(p.target) + " not shared by this peer", false);
+    }
+    ch::TargetReport rep;
+    if (p.valid && !ch::DecodeEstimate(p, &rep, why)) return false;
+    return true;
+  });
   auto sw = t.CreateWriter<SetpointPacket>({.topic = ch::SetpointTopic(id), .qos = service::LockstepDataQos()});
   if (!sw) return (std::cerr << kName << ": " << sw.error().ToString() << "\n", 1);
   auto& setpoints = *sw.value();
 
-  std::vector<service::MatchCheck> checks;
-  for (std::size_t j = 0; j < nt; ++j)
-    checks.push_back(service::Writers("target_estimate/t" + std::to_string(j), *readers[j], 1 + peers.size()));
-  checks.push_back(service::Readers("setpoint", setpoints, 1));
+  const std::vector<service::MatchCheck> checks{service::Writers("target_estimate", reader, 1 + peers.size()),
+                                                service::Readers("setpoint", setpoints, 1)};
   const auto discovery = service::Clock::now() + std::chrono::duration_cast<service::Clock::duration>(
                                                      std::chrono::duration<double>(args.discovery_timeout_s));
   if (!service::WaitMatched(kName, checks, discovery)) return service::StopRequested() ? 0 : 1;
@@ -103,66 +137,110 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
   if (!opt.out.empty()) {
     csv.open(opt.out);
     if (!csv) return (std::cerr << kName << ": cannot write " << opt.out << "\n", 1);
-    csv << "step,sx,sy,sz,index,targets_used,status\n";
+    csv << "step,sx,sy,sz,index,targets_used,peer_reports,status\n";
   }
   ch::ControlState state;
-  std::uint64_t seq = 0, stale = 0, peer_used = 0, failures = 0;
-  // Packets per target that arrived early (a later step), kept for their step.
-  std::vector<std::vector<TargetEstimatePacket>> pending(nt);
+  std::uint64_t seq = 0, stale = 0, peer_used = 0, failures = 0, peer_drops = 0;
+  std::set<VehicleId> dropped;
+  ch::PeerReports peer_reports;
+  std::vector<TargetEstimatePacket> pending;  // own packets of a later step (bounded)
   for (int k = 0; k < sc.steps; ++k) {
     if (service::StopRequested()) return 0;
     const auto step = static_cast<std::uint64_t>(k);
+    const auto t_k = static_cast<std::int64_t>(std::llround(static_cast<double>(k) * cfg.dt_s * 1e9));
     std::vector<bool> own(nt, false);
     std::vector<ch::TargetReport> reports;
-    auto absorb = [&](std::size_t j, const TargetEstimatePacket& p) {
+    auto absorb = [&](const TargetEstimatePacket& p) {
+      if (p.header.sender != id) {
+        ch::TargetReport r;
+        if (!p.valid || !ch::DecodeEstimate(p, &r, nullptr)) {  // "no estimate at this time"
+          r = ch::TargetReport{};
+          r.source = p.header.sender;
+          r.target = p.target;
+          r.step = p.step;
+          r.stamp_ns = p.header.stamp_ns;
+        }
+        peer_reports.Add(r);
+        return;
+      }
       if (p.step < step) {
         ++stale;
         return;
       }
-      if (p.step > step) {  // a peer ahead of us: keep for its step (bounded)
-        if (pending[j].size() < kMaxPending) pending[j].push_back(p); else ++stale;
+      if (p.step > step) {
+        if (pending.size() < kMaxPending) pending.push_back(p); else ++stale;
         return;
       }
-      if (p.header.sender == id) {
-        if (own[j]) ++stale;  // duplicate
-        own[j] = true;
-      } else {
-        ++peer_used;
-      }
+      if (own[p.target]) ++stale;  // duplicate
+      own[p.target] = true;
       ch::TargetReport r;
-      if (p.valid && ch::DecodeEstimate(p, static_cast<std::uint32_t>(j), &r, nullptr)) reports.push_back(r);
+      if (p.valid && ch::DecodeEstimate(p, &r, nullptr)) reports.push_back(r);
     };
-    for (std::size_t j = 0; j < nt; ++j) {
+    {
       std::vector<TargetEstimatePacket> early;
-      early.swap(pending[j]);
-      for (const auto& p : early) absorb(j, p);
+      early.swap(pending);
+      for (const auto& p : early) absorb(p);
     }
-    auto complete = [&] {
-      for (bool b : own)
-        if (!b) return false;
+    auto peer_reached = [&](VehicleId v) {
+      for (auto j : peers.at(v)) {
+        if (!peer_reports.Reached(v, j, t_k)) return false;
+      }
       return true;
+    };
+    auto own_complete = [&] { return std::all_of(own.begin(), own.end(), [](bool b) { return b; }); };
+    auto complete = [&] {
+      if (!own_complete()) return false;
+      for (const auto& [v, ids] : peers) {
+        if (!dropped.count(v) && !peer_reached(v)) return false;
+      }
+      return true;
+    };
+    auto poll = [&](std::chrono::nanoseconds timeout) {
+      auto got = reader.WaitTake(timeout);
+      if (got) {
+        for (const auto& p : got.value()) absorb(p);
+      }
     };
     const auto deadline = service::Clock::now() + std::chrono::duration_cast<service::Clock::duration>(
                                                       std::chrono::duration<double>(opt.step_timeout_s));
-    service::WaitUntil(
-        deadline,
-        [&](std::chrono::nanoseconds timeout) {
-          // Block on the first target still missing; drain the others without blocking.
-          std::size_t first = nt;
-          for (std::size_t j = 0; j < nt; ++j)
-            if (!own[j]) { first = j; break; }
-          for (std::size_t j = 0; j < nt; ++j) {
-            auto got = j == first ? readers[j]->WaitTake(timeout) : readers[j]->Take();
-            if (!got) continue;
-            for (const auto& p : got.value()) absorb(j, p);
-          }
-        },
-        complete);
-    if (!complete()) {
+    service::WaitUntil(deadline, poll, own_complete);
+    if (!own_complete()) {
       if (service::StopRequested()) return 0;
       std::cerr << kName << ": estimates of step " << k << " incomplete after " << opt.step_timeout_s << " s\n";
       return 1;
     }
+    // Peers: dropped ones rejoin once they caught up; live ones get the lease to reach t_k.
+    for (auto it = dropped.begin(); it != dropped.end();) {
+      if (peer_reached(*it)) {
+        std::cerr << kName << ": step " << k << ": peer " << *it << " is back\n";
+        it = dropped.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    const auto lease = service::Clock::now() + std::chrono::duration_cast<service::Clock::duration>(
+                                                   std::chrono::duration<double>(opt.peer_lease_s));
+    service::WaitUntil(lease, poll, complete);
+    if (service::StopRequested()) return 0;
+    for (const auto& [v, ids] : peers) {
+      if (dropped.count(v) || peer_reached(v)) continue;
+      std::cerr << kName << ": step " << k << ": peer " << v << " has not reached t = " << Fmt(static_cast<double>(t_k) * 1e-9)
+                << " s within " << opt.peer_lease_s << " s: dropped until it catches up\n";
+      dropped.insert(v);
+      ++peer_drops;
+    }
+    std::size_t from_peers = 0;
+    for (const auto& [v, ids] : peers) {
+      if (dropped.count(v)) continue;
+      for (auto j : ids) {
+        const auto r = peer_reports.At(v, j, t_k);
+        if (r && r->position.allFinite()) {
+          reports.push_back(*r);
+          ++from_peers;
+        }
+      }
+    }
+    peer_used += from_peers;
     const ch::ControlOutput co = ch::ControlStep(cfg, nt, reports, &state);
     if (co.result.status != ch::Status::kOk) ++failures;
     SetpointPacket sp;
@@ -173,28 +251,24 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
     if (!setpoints.Write(sp).ok()) return (std::cerr << kName << ": setpoint write failed at step " << k << "\n", 1);
     if (csv) {
       csv << k << "," << Fmt(co.setpoint.x()) << "," << Fmt(co.setpoint.y()) << "," << Fmt(co.setpoint.z()) << ","
-          << Fmt(co.result.index) << "," << co.targets_used.size() << "," << ch::StatusName(co.result.status) << "\n";
+          << Fmt(co.result.index) << "," << co.targets_used.size() << "," << from_peers << ","
+          << ch::StatusName(co.result.status) << "\n";
     }
   }
   // Linger until the sensing process has left (it exits once it has the last setpoint), bounded.
   const auto linger = service::Clock::now() + std::chrono::seconds(5);
   service::WaitUntil(
-      linger, [&](std::chrono::nanoseconds timeout) { (void)readers[0]->Wait(timeout); },
+      linger, [&](std::chrono::nanoseconds timeout) { (void)reader.Wait(timeout); },
       [&] {
         auto m = setpoints.MatchedReaders();
         return !m.ok() || m.value() == 0;
       });
-  transport::LinkCounters tot;
-  for (const auto& r : readers) {
-    const auto c = r->Total();
-    tot.received += c.received;
-    tot.accepted += c.accepted;
-    tot.rejected += c.rejected;
-  }
+  const transport::LinkCounters tot = reader.Total();
   std::cout << "{\"process\": \"" << kName << "\", \"vehicle\": " << id << ", \"strategy\": \""
             << ch::StrategyName(cfg.strategy) << "\", \"steps\": " << sc.steps << ", \"estimates_received\": " << tot.received
             << ", \"estimates_rejected\": " << tot.rejected << ", \"stale\": " << stale << ", \"peer_estimates_used\": "
-            << peer_used << ", \"solver_failures\": " << failures << "}\n";
+            << peer_used << ", \"peer_drops\": " << peer_drops << ", \"solver_failures\": " << failures << "}\n";
+  if (tot.rejected > 0) std::cerr << kName << ": last rejection: " << reader.LastRejection() << "\n";
   return 0;
 }
 
@@ -208,7 +282,11 @@ int main(int argc, char** argv) {
       auto* a = static_cast<CLI::App*>(app);
       a->add_option("--steps", opt.steps, "number of steps (default: the scenario's)");
       a->add_option("--strategy", opt.strategy, "positioning strategy (default: the scenario's [chameleon] strategy)");
-      a->add_option("--peers", opt.peers, "other vehicles whose estimates to fuse, e.g. \"1,2\"");
+      a->add_option("--peers", opt.peers,
+                    "vehicles whose estimates to fuse: \"V\" (every target) or \"V:j+j\" (those target ids), "
+                    "comma-separated, e.g. \"1,2\" or \"0:0\"");
+      a->add_option("--peer-lease", opt.peer_lease_s, "seconds a peer may lag behind before it is dropped")
+          ->check(CLI::Range(0.01, 600.0));
       a->add_option("--step-timeout", opt.step_timeout_s, "seconds to wait for a step's estimates before failing");
       a->add_option("--out", opt.out, "per-step CSV (default with --run-dir: RUN_DIR/chameleon_control_vN.csv; setpoint, index)");
     });
@@ -221,8 +299,8 @@ int main(int argc, char** argv) {
       return (std::cerr << kName << ": --strategy: expected naive-uniform, naive-hull, analytic, opt-uniform or "
                                     "opt-minmax, got '" << opt.strategy << "'\n", 2);
     std::string why;
-    std::set<VehicleId> peers;
-    if (!ParsePeers(opt.peers, sc.vehicle.vehicle, &peers, &why))
+    PeerTargets peers;
+    if (!ParsePeers(opt.peers, sc.vehicle.vehicle, sc.targets.size(), &peers, &why))
       return (std::cerr << kName << ": --peers: " << why << "\n", 2);
     if (opt.out.empty() && !args.run_dir.empty())
       opt.out = args.run_dir + "/chameleon_control_v" + std::to_string(args.vehicle) + ".csv";

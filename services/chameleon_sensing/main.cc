@@ -5,7 +5,7 @@
 // not the §5 targets nor the chameleon cameras, so this process runs the scenario's target
 // trajectories (ground truth) and the vehicle kinematics itself. Per step k:
 //   truth(t_k) -> cameras (noise, FOV) -> geolocation -> allocation
-//   -> TargetEstimatePacket per target on EstimateTopic(j), camera states, vehicle state
+//   -> TargetEstimatePacket per target on the shared estimate topic, camera states, vehicle state
 //   <- SetpointPacket(step k+1) from swarmtrack-chameleon-control on SetpointTopic(N)
 //   -> vehicle kinematics and gimbals advance to t_{k+1}.
 // Lockstep with its control process through these messages (no clock service, no sleeps).
@@ -55,13 +55,10 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
   ch::VehicleConfig& cfg = sc.vehicle;
   const VehicleId id = cfg.vehicle;
   const std::size_t nt = sc.targets.size();
-  std::vector<std::unique_ptr<transport::Writer<TargetEstimatePacket>>> est_w;
-  for (std::size_t j = 0; j < nt; ++j) {
-    auto w = t.CreateWriter<TargetEstimatePacket>(
-        {.topic = ch::EstimateTopic(static_cast<std::uint32_t>(j)), .qos = service::LockstepDataQos()});
-    if (!w) return (std::cerr << kName << ": " << w.error().ToString() << "\n", 1);
-    est_w.push_back(std::move(w).value());
-  }
+  auto ew = t.CreateWriter<TargetEstimatePacket>(
+      {.topic = std::string(ch::kSharedEstimateTopic), .qos = service::LockstepDataQos()});
+  if (!ew) return (std::cerr << kName << ": " << ew.error().ToString() << "\n", 1);
+  auto& estimates_w = *ew.value();
   std::vector<std::unique_ptr<transport::Writer<ObservationPacket>>> cam_w;
   for (std::size_t i = 0; i < cfg.tracking.size(); ++i) {
     auto w = t.CreateWriter<ObservationPacket>({.topic = ch::CameraTopic(id, i), .qos = std::nullopt});
@@ -80,7 +77,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
   });
 
   std::vector<service::MatchCheck> checks;
-  for (std::size_t j = 0; j < nt; ++j) checks.push_back(service::Readers("target_estimate/t" + std::to_string(j), *est_w[j], 1));
+  checks.push_back(service::Readers("target_estimate", estimates_w, 1));
   checks.push_back(service::Writers("setpoint", setpoints, 1));
   const auto discovery = service::Clock::now() + std::chrono::duration_cast<service::Clock::duration>(
                                                      std::chrono::duration<double>(args.discovery_timeout_s));
@@ -104,7 +101,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
     int geolocated = 0, tracking = 0;
     double max_err = 0.0;
     for (std::size_t j = 0; j < nt; ++j) {
-      if (!est_w[j]->Write(ch::EncodeEstimate(id, step, cfg.dt_s, est[j], ++seq)).ok())
+      if (!estimates_w.Write(ch::EncodeEstimate(id, static_cast<std::uint32_t>(j), step, cfg.dt_s, est[j], ++seq)).ok())
         return (std::cerr << kName << ": write failed at step " << k << "\n", 1);
       if (!est[j].valid()) continue;
       ++geolocated;

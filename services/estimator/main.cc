@@ -25,6 +25,8 @@ using protocol::VehicleStatePacket;
 namespace {
 
 using RoundKey = std::tuple<std::uint64_t, std::uint8_t, std::uint8_t>;  // step, exchange, round
+/// The id of the world's (single) target: GroundTruth targets[0].id, TargetEstimate.target.
+constexpr std::uint32_t kWorldTarget = 0;
 RoundKey KeyOf(const ConsensusPacket& p) { return {p.step, static_cast<std::uint8_t>(p.exchange), p.round}; }
 
 nlohmann::json LatencyJson(std::vector<double> us) {
@@ -56,7 +58,10 @@ class EstimatorService {
     auto cw = t.CreateWriter<ConsensusPacket>();
     auto ew = t.CreateWriter<TargetEstimatePacket>(
         {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, id_), .qos = std::nullopt});
-    if (!orr || !sr || !cr || !cw || !ew || !lockstep_.ok()) {
+    // The same estimate on the shared topic, for vehicles of other kinds (chameleons) that track
+    // this target too; DDS sends nothing while no reader matched.
+    auto shw = t.CreateWriter<TargetEstimatePacket>();
+    if (!orr || !sr || !cr || !cw || !ew || !shw || !lockstep_.ok()) {
       error_ = "endpoint creation failed";
       return;
     }
@@ -65,6 +70,7 @@ class EstimatorService {
     consensus_ = std::move(cr).value();
     out_ = std::move(cw).value();
     est_ = std::move(ew).value();
+    shared_ = std::move(shw).value();
     for (std::size_t j = 0; j < n_; ++j) {
       if (j != id_) alive_.insert(static_cast<VehicleId>(j));
     }
@@ -264,6 +270,7 @@ class EstimatorService {
     out.header.sender = id_;
     out.header.sequence = ++est_sequence_;
     out.header.stamp_ns = tick.sim_time_ns;
+    out.target = kWorldTarget;
     out.step = k;
     out.valid = e.valid;
     out.stage = e.stage;
@@ -274,6 +281,7 @@ class EstimatorService {
       if (!e.position.allFinite()) ++nan_estimates_;
     }
     (void)est_->Write(out);
+    (void)shared_->Write(out);
   }
 
   ServiceArgs args_;
@@ -289,6 +297,7 @@ class EstimatorService {
   std::unique_ptr<transport::Reader<ConsensusPacket>> consensus_;
   std::unique_ptr<transport::Writer<ConsensusPacket>> out_;
   std::unique_ptr<transport::Writer<TargetEstimatePacket>> est_;
+  std::unique_ptr<transport::Writer<TargetEstimatePacket>> shared_;  ///< swarmtrack/target_estimate
   std::set<VehicleId> alive_;                 // estimators believed alive
   std::map<VehicleId, std::uint64_t> state_seen_;  // 1 + newest step of a state that arrived
   std::set<std::pair<VehicleId, RoundKey>> seen_;  // consensus packets that arrived in range

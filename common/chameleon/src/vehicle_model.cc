@@ -2,6 +2,8 @@
 
 #include <toml++/toml.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -77,6 +79,11 @@ double GeolocationVariance(const CameraIntrinsics& cam, const Vec3& camera_w, co
 }  // namespace
 
 Vec3 TargetTrajectory::At(double t_s) const {
+  if (motion) {
+    Rng unused(0);  // closed-form kinds only (checked by the loader): no randomness
+    const Vec2 p = target::Advance(*motion, target::Initial(*motion), t_s, unused).position;
+    return Vec3(p.x(), p.y(), 0.0);
+  }
   if (line) {
     const double len = (to - from).norm();
     if (!(len > 0.0)) return Vec3(from.x(), from.y(), 0.0);
@@ -171,8 +178,25 @@ bool LoadChameleonScenario(const std::string& path, ChameleonScenario* out, std:
         tr.phase_rad = DegToRad(tv["phase_deg"].value_or(0.0));
         tr.speed_m_s = tv["mean_speed"].value_or(1.0);
         tr.omega_rad_s = 2 * kPi * tr.speed_m_s / EllipsePerimeter(tr.semi_axes.x(), tr.semi_axes.y());
+      } else if (kind == "static" || kind == "constant-velocity" || kind == "figure-eight") {
+        // The bearing-only world's motion models (common/target), same parameter names as there.
+        target::MotionParams m;
+        (void)target::ParseMotionKind(kind, &m.kind);
+        if (tv["initial_position"] && !ReadVec2(tv["initial_position"].as_array(), &m.initial_position))
+          return Fail(why, where + ".initial_position must be [x, y]");
+        m.speed_mps = tv["speed"].value_or(m.speed_mps);
+        m.heading_deg = tv["heading_deg"].value_or(m.heading_deg);
+        m.eight_amplitude_m = tv["eight_amplitude_m"].value_or(m.eight_amplitude_m);
+        m.eight_frequency_hz = tv["eight_frequency_hz"].value_or(m.eight_frequency_hz);
+        std::string w;
+        if (!m.IsValid(&w)) return Fail(why, where + ": " + w);
+        tr.motion = m;
+        tr.speed_m_s = kind == "figure-eight"
+                           ? 2 * kPi * m.eight_frequency_hz * m.eight_amplitude_m * std::sqrt(5.0)  // peak
+                           : m.speed_mps;
       } else {
-        return Fail(why, where + ".kind must be ellipse or line, got '" + kind + "'");
+        return Fail(why, where + ".kind must be ellipse, line, static, constant-velocity or figure-eight, got '" +
+                             kind + "'");
       }
       if (!(std::isfinite(tr.speed_m_s) && tr.speed_m_s >= 0.0 && tr.speed_m_s < 100.0))
         return Fail(why, where + ": speed must be in [0, 100) m/s");
@@ -356,7 +380,7 @@ void AdvanceVehicle(const VehicleConfig& config, const Vec3& setpoint, SensingSt
   ++s.step;
 }
 
-std::vector<TargetReport> ToReports(VehicleId vehicle, std::uint64_t step,
+std::vector<TargetReport> ToReports(VehicleId vehicle, std::uint64_t step, double dt_s,
                                     const std::vector<TargetEstimate>& estimates) {
   std::vector<TargetReport> out;
   for (std::size_t j = 0; j < estimates.size(); ++j) {
@@ -365,11 +389,50 @@ std::vector<TargetReport> ToReports(VehicleId vehicle, std::uint64_t step,
     r.source = vehicle;
     r.target = static_cast<std::uint32_t>(j);
     r.step = step;
+    r.stamp_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(step) * dt_s * 1e9));
     r.position = estimates[j].position.head<2>();
     r.variance_m2 = estimates[j].variance_m2;
+    r.position_covariance = estimates[j].variance_m2 * Mat2::Identity();
     out.push_back(r);
   }
   return out;
+}
+
+std::optional<TargetReport> PredictReport(const TargetReport& report, std::int64_t stamp_ns) {
+  if (stamp_ns == report.stamp_ns) return report;
+  if (!report.has_velocity) return std::nullopt;
+  const double dt = static_cast<double>(stamp_ns - report.stamp_ns) * 1e-9;
+  TargetReport r = report;
+  r.stamp_ns = stamp_ns;
+  r.position += dt * report.velocity;
+  r.position_covariance += dt * (report.position_velocity_covariance + report.position_velocity_covariance.transpose()) +
+                           dt * dt * report.velocity_covariance;
+  r.position_covariance = 0.5 * (r.position_covariance + r.position_covariance.transpose());
+  r.position_velocity_covariance += dt * report.velocity_covariance;
+  r.variance_m2 = Eigen::SelfAdjointEigenSolver<Mat2>(r.position_covariance, Eigen::EigenvaluesOnly).eigenvalues()(1);
+  return r;
+}
+
+void PeerReports::Add(const TargetReport& r) {
+  auto& m = reports_[{r.source, r.target}];
+  m[r.stamp_ns] = r;
+  while (m.size() > depth_) m.erase(m.begin());
+}
+
+bool PeerReports::Reached(VehicleId source, std::uint32_t target, std::int64_t stamp_ns) const {
+  const auto it = reports_.find({source, target});
+  return it != reports_.end() && !it->second.empty() && it->second.rbegin()->first >= stamp_ns;
+}
+
+std::optional<TargetReport> PeerReports::At(VehicleId source, std::uint32_t target, std::int64_t stamp_ns) {
+  const auto it = reports_.find({source, target});
+  if (it == reports_.end()) return std::nullopt;
+  auto& m = it->second;
+  auto up = m.upper_bound(stamp_ns);  // first stamped > t
+  if (up == m.begin()) return std::nullopt;
+  const auto newest = std::prev(up);
+  m.erase(m.begin(), newest);
+  return PredictReport(newest->second, stamp_ns);
 }
 
 ControlOutput ControlStep(const VehicleConfig& config, std::size_t target_count,
@@ -378,7 +441,9 @@ ControlOutput ControlStep(const VehicleConfig& config, std::size_t target_count,
   // Group per target, sorted by source so that arrival order does not matter.
   std::map<std::uint32_t, std::vector<const TargetReport*>> per;
   for (const auto& r : reports) {
-    if (r.target < target_count && r.position.allFinite() && r.variance_m2 > 0.0) per[r.target].push_back(&r);
+    if (r.target < target_count && r.position.allFinite() && r.position_covariance.allFinite()) {
+      per[r.target].push_back(&r);
+    }
   }
   PositioningProblem pb = config.base;
   pb.targets.clear();
@@ -389,13 +454,17 @@ ControlOutput ControlStep(const VehicleConfig& config, std::size_t target_count,
                      [](const TargetReport* a, const TargetReport* b) { return a->source < b->source; });
     Vec2 p = list.front()->position;
     if (list.size() > 1) {
-      Vec2 num = Vec2::Zero();
-      double den = 0.0;
+      // Information (inverse covariance) fusion: sources treated as independent (one chameleon's
+      // geolocation noise is its own; of a bearing-only team, whose members share one consensus
+      // estimate, list one member as a peer).
+      Vec2 info_vec = Vec2::Zero();
+      Mat2 info = Mat2::Zero();
       for (const auto* r : list) {
-        num += r->position / r->variance_m2;
-        den += 1.0 / r->variance_m2;
+        const Mat2 y = r->position_covariance.inverse();
+        info += y;
+        info_vec += y * r->position;
       }
-      p = num / den;
+      p = info.ldlt().solve(info_vec);
     }
     pb.targets.emplace_back(p.x(), p.y(), 0.0);
     pb.focal_m.push_back(config.base.focal_m[j]);
@@ -440,7 +509,7 @@ std::vector<StepRecord> RunInProcess(const ChameleonScenario& scenario, int step
     PositioningProblem truth_pb = cfg.base;
     truth_pb.targets = truth;
     rec.truth_metrics = Summarise(EvaluateTargets(truth_pb, rec.position));
-    const ControlOutput co = ControlStep(cfg, truth.size(), ToReports(cfg.vehicle, rec.step, est), &c);
+    const ControlOutput co = ControlStep(cfg, truth.size(), ToReports(cfg.vehicle, rec.step, cfg.dt_s, est), &c);
     rec.setpoint = co.setpoint;
     rec.index = co.result.index;
     AdvanceVehicle(cfg, co.setpoint, &s);

@@ -2,22 +2,22 @@
 
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
+
 namespace swarmtrack::chameleon {
 
-std::string EstimateTopic(std::uint32_t target) {
-  return "swarmtrack/chameleon/target_estimate/t" + std::to_string(target);
-}
 std::string SetpointTopic(VehicleId vehicle) { return "swarmtrack/chameleon/setpoint/v" + std::to_string(vehicle); }
 std::string CameraTopic(VehicleId vehicle, std::size_t camera) {
   return "swarmtrack/chameleon/camera/v" + std::to_string(vehicle) + "/c" + std::to_string(camera);
 }
 
-protocol::TargetEstimatePacket EncodeEstimate(VehicleId vehicle, std::uint64_t step, double dt_s,
-                                              const TargetEstimate& estimate, std::uint64_t sequence) {
+protocol::TargetEstimatePacket EncodeEstimate(VehicleId vehicle, std::uint32_t target, std::uint64_t step,
+                                              double dt_s, const TargetEstimate& estimate, std::uint64_t sequence) {
   protocol::TargetEstimatePacket p;
   p.header.sender = vehicle;
   p.header.sequence = sequence;
   p.header.stamp_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(step) * dt_s * 1e9));
+  p.target = target;
   p.step = step;
   p.stage = protocol::FlightMode::kTrack;
   p.valid = estimate.valid();
@@ -31,22 +31,38 @@ protocol::TargetEstimatePacket EncodeEstimate(VehicleId vehicle, std::uint64_t s
   return p;
 }
 
-bool DecodeEstimate(const protocol::TargetEstimatePacket& p, std::uint32_t target, TargetReport* report,
-                    std::string* why) {
+bool DecodeEstimate(const protocol::TargetEstimatePacket& p, TargetReport* report, std::string* why) {
   auto fail = [why](const char* text) {
     if (why != nullptr) *why = text;
     return false;
   };
   if (!p.valid) return fail("no estimate");
   if (!p.position.allFinite()) return fail("position not finite");
-  const double s2 = p.covariance(0, 0);
-  if (!(std::isfinite(s2) && s2 > 0.0 && s2 < 1e8)) return fail("position variance out of (0, 1e8) m^2");
-  if (!(std::abs(p.covariance(1, 1) - s2) <= 1e-9 * s2)) return fail("position variance is not isotropic");
+  if (!p.covariance.allFinite()) return fail("covariance not finite");
+  const Mat2 pp = 0.5 * (p.covariance.topLeftCorner<2, 2>() + p.covariance.topLeftCorner<2, 2>().transpose());
+  const Eigen::SelfAdjointEigenSolver<Mat2> eig(pp, Eigen::EigenvaluesOnly);
+  const double lo = eig.eigenvalues()(0), hi = eig.eigenvalues()(1);
+  if (!(lo > 0.0 && hi < 1e8)) return fail("position covariance not positive definite within (0, 1e8) m^2");
+  const Mat2 vv = 0.5 * (p.covariance.bottomRightCorner<2, 2>() + p.covariance.bottomRightCorner<2, 2>().transpose());
+  const bool has_velocity = vv.diagonal().maxCoeff() < 0.5 * kVelocityVariance;
+  if (has_velocity) {
+    if (!p.velocity.allFinite()) return fail("velocity not finite");
+    // The joint [p; v] covariance must be positive semi-definite for the prediction to stay one.
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> all(0.5 * (p.covariance + p.covariance.transpose()),
+                                                             Eigen::EigenvaluesOnly);
+    if (all.eigenvalues()(0) < -1e-9 * (1.0 + hi)) return fail("covariance of [p; v] not positive semi-definite");
+  }
   report->source = p.header.sender;
-  report->target = target;
+  report->target = p.target;
   report->step = p.step;
+  report->stamp_ns = p.header.stamp_ns;
   report->position = p.position;
-  report->variance_m2 = s2;
+  report->position_covariance = pp;
+  report->variance_m2 = hi;
+  report->has_velocity = has_velocity;
+  report->velocity = has_velocity ? p.velocity : Vec2::Zero();
+  report->position_velocity_covariance = has_velocity ? Mat2(p.covariance.topRightCorner<2, 2>()) : Mat2::Zero();
+  report->velocity_covariance = has_velocity ? vv : Mat2::Zero();
   return true;
 }
 

@@ -92,6 +92,7 @@ bool IsValid(const ObservationPacket& p, std::string* why) {
 
 bool IsValid(const TargetEstimatePacket& p, std::string* why) {
   if (!CheckHeader(p.header, why)) return false;
+  if (p.target >= kMaxTargets) return Fail(why, "target id " + std::to_string(p.target) + " >= " + std::to_string(kMaxTargets));
   if (!CheckMode(p.stage, "stage", why)) return false;
   if (!p.valid) return true;
   if (!CheckVector(p.position, kMaxAbsCoordinateM, "position", why)) return false;

@@ -135,6 +135,7 @@ bool FromWire(const ST_T(Consensus)& in, protocol::ConsensusPacket& out, std::st
 bool ToWire(const protocol::TargetEstimatePacket& in, ST_T(TargetEstimate)& out,
             std::string* /*why*/) {
   ST_F(out, vehicle) = in.header.sender;
+  ST_F(out, target) = in.target;
   PutHeader(in.header, ST_F(out, header));
   ST_F(out, step) = in.step;
   ST_F(out, valid) = in.valid;
@@ -153,6 +154,7 @@ bool FromWire(const ST_T(TargetEstimate)& in, protocol::TargetEstimatePacket& ou
   GetHeader(ST_F(in, header), out.header);
   if (!CheckKey(ST_F(in, vehicle), out.header.sender, "TargetEstimate", why)) return false;
   if (ST_F(in, stage) > 2) return Fail(why, "TargetEstimate: stage out of range");
+  out.target = ST_F(in, target);
   out.step = ST_F(in, step);
   out.valid = ST_F(in, valid);
   out.stage = static_cast<protocol::FlightMode>(ST_F(in, stage));

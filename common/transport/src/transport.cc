@@ -74,7 +74,9 @@ std::uint64_t InstanceKey(const VehicleStatePacket& m) { return KeyOf(m.header.s
 std::uint64_t InstanceKey(const GroundTruthPacket& /*m*/) { return 0; }
 std::uint64_t InstanceKey(const ObservationPacket& m) { return KeyOf(m.header.sender); }
 std::uint64_t InstanceKey(const ConsensusPacket& m) { return KeyOf(m.header.sender); }
-std::uint64_t InstanceKey(const TargetEstimatePacket& m) { return KeyOf(m.header.sender); }
+std::uint64_t InstanceKey(const TargetEstimatePacket& m) {
+  return (KeyOf(m.header.sender) << 8U) | (m.target & 0xFFU);  // target < kMaxTargets
+}
 std::uint64_t InstanceKey(const SetpointPacket& m) { return KeyOf(m.vehicle); }
 std::uint64_t InstanceKey(const HeartbeatPacket& m) { return KeyOf(m.vehicle, m.process); }
 std::uint64_t InstanceKey(const ClockTickPacket& /*m*/) { return 0; }

@@ -131,7 +131,7 @@ void CheckAgainstInProcess(const RunResult& r, Strategy strategy) {
     max_diff = std::max(max_diff, std::isnan(a) != std::isnan(b) ? 1.0 : (std::isnan(a) ? 0.0 : d));
   };
   for (std::size_t k = 0; k < ref.size(); ++k) {
-    ASSERT_EQ(ctrl[k].size(), 7u);
+    ASSERT_EQ(ctrl[k].size(), 8u);
     ASSERT_EQ(sens[k].size(), 9u);
     for (int a = 0; a < 3; ++a) cmp(std::stod(ctrl[k][static_cast<std::size_t>(1 + a)]), ref[k].setpoint[a]);
     cmp(std::stod(ctrl[k][4]), ref[k].index);
@@ -159,14 +159,15 @@ TEST(ChameleonServices, Experiment1OptMinMaxCycloneMatchesInProcess) {
 }
 
 // Malformed and foreign estimates are rejected, counted, and change nothing. The injector is
-// "peer" vehicle 9 (--peers 9): the control process then waits until its readers matched the
-// injector's writers on every target topic before the run starts, so the injected samples reach it
+// "peer" vehicle 9 sharing target 0 (--peers 9:0): the control process then waits until its
+// reader matched the injector's writer before the run starts, so the injected samples reach it
 // during the run (no timing assumption beyond reliable delivery to a matched reader). The
-// injector itself never sends a valid estimate, so the numbers stay those of the in-process run.
+// injector never sends a valid estimate, so it is dropped as a lagging peer after --peer-lease and
+// the numbers stay those of the in-process run.
 TEST(ChameleonServices, BadWireInputIsRejectedAndCounted) {
   RunResult r;
   std::unique_ptr<transport::Transport> t;
-  std::vector<std::unique_ptr<transport::Writer<protocol::TargetEstimatePacket>>> writers;
+  std::unique_ptr<transport::Writer<protocol::TargetEstimatePacket>> w;
   RunPair("fastdds", 163, "opt-uniform", &r, [&] {
     transport::TransportOptions o;
     o.domain_id = 163;
@@ -174,28 +175,27 @@ TEST(ChameleonServices, BadWireInputIsRejectedAndCounted) {
     auto made = transport::MakeTransport(transport::Vendor::kFastDds, o);
     ASSERT_TRUE(made.ok());
     t = std::move(made).value();
-    for (std::uint32_t j = 0; j < 4; ++j) {
-      auto cw = t->CreateWriter<protocol::TargetEstimatePacket>(
-          {.topic = EstimateTopic(j), .qos = transport::QosFor(transport::QosClass::kExchange)});
-      ASSERT_TRUE(cw.ok());
-      writers.push_back(std::move(cw).value());
-      auto matched = writers.back()->WaitForReaders(1, std::chrono::seconds(20));  // the control's reader
-      ASSERT_TRUE(matched.ok() && matched.value());
-    }
-    auto& w = writers[0];
+    auto cw = t->CreateWriter<protocol::TargetEstimatePacket>(
+        {.topic = std::string(kSharedEstimateTopic), .qos = transport::QosFor(transport::QosClass::kExchange)});
+    ASSERT_TRUE(cw.ok());
+    w = std::move(cw).value();
+    auto matched = w->WaitForReaders(1, std::chrono::seconds(20));  // the control's reader
+    ASSERT_TRUE(matched.ok() && matched.value());
     TargetEstimate e;
     e.source = EstimateSource::kCentral;
     e.position = Vec3(1.0, 2.0, 0.0);
     e.variance_m2 = 0.01;
-    auto nan = EncodeEstimate(0, 0, 0.5, e, 1);
+    auto nan = EncodeEstimate(9, 0, 0, 0.5, e, 1);
     nan.position.x() = kNaN;  // not finite
-    auto aniso = EncodeEstimate(0, 0, 0.5, e, 2);
-    aniso.covariance(1, 1) = 5.0;  // not the documented isotropic variance
-    auto foreign = EncodeEstimate(8, 0, 0.5, e, 1);  // vehicle 8 is not in --peers
-    for (const auto& p : {nan, aniso, foreign}) ASSERT_TRUE(w->Write(p).ok());
-  }, {"--peers", "9"});
+    auto indefinite = EncodeEstimate(9, 0, 0, 0.5, e, 2);
+    indefinite.covariance(0, 1) = indefinite.covariance(1, 0) = 5.0;  // symmetric, not positive definite
+    auto unshared = EncodeEstimate(9, 2, 0, 0.5, e, 3);  // peer 9 shares target 0 only
+    auto foreign = EncodeEstimate(8, 0, 0, 0.5, e, 1);  // vehicle 8 is not in --peers
+    for (const auto& p : {nan, indefinite, unshared, foreign}) ASSERT_TRUE(w->Write(p).ok());
+  }, {"--peers", "9:0", "--peer-lease", "0.1"});
   const std::string log = Slurp(r.control_log);
-  EXPECT_NE(log.find("\"estimates_rejected\": 3"), std::string::npos) << log;
+  EXPECT_NE(log.find("\"estimates_rejected\": 4"), std::string::npos) << log;
+  EXPECT_NE(log.find("peer 9 has not reached"), std::string::npos) << log;
   CheckAgainstInProcess(r, Strategy::kOptUniform);
 }
 
@@ -213,6 +213,8 @@ TEST(ChameleonServices, BadArgumentsExitTwo) {
   const std::vector<Case> cases{
       {"control", {"--vehicle", "0", "--scenario", Scenario(), "--strategy", "best"}, "--strategy"},
       {"control", {"--vehicle", "0", "--scenario", Scenario(), "--peers", "0"}, "--peers"},
+      {"control", {"--vehicle", "0", "--scenario", Scenario(), "--peers", "1:7"}, "target '7'"},
+      {"control", {"--vehicle", "0", "--scenario", Scenario(), "--peers", "1,1"}, "twice"},
       {"sensing", {"--vehicle", "0", "--scenario", dir + "/nope.toml"}, "--scenario"},
       {"sensing", {"--vehicle", "0", "--scenario", dir + "/bad.toml"}, "kind"},
       {"sensing", {"--vehicle", "0", "--scenario", Scenario(), "--steps", "0"}, "--steps"},

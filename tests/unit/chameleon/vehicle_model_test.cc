@@ -137,7 +137,7 @@ TEST(ChameleonVehicle, TargetOutsideEveryFovIsNotGeolocated) {
   const auto est = SensingStep(c, {Vec3(500.0, 0.0, 0.0), Vec3(0.0, 300.0, 0.0)}, &s);
   EXPECT_FALSE(est[0].valid());
   EXPECT_FALSE(est[1].valid());
-  EXPECT_TRUE(ToReports(0, 0, est).empty());
+  EXPECT_TRUE(ToReports(0, 0, 0.5, est).empty());
   // Control with no report holds the previous setpoint (the start position at first), says why.
   ControlState cs;
   const auto co = ControlStep(c, 2, {}, &cs);
@@ -145,17 +145,89 @@ TEST(ChameleonVehicle, TargetOutsideEveryFovIsNotGeolocated) {
   EXPECT_NE(co.result.status, Status::kOk);
 }
 
+TargetReport Report(VehicleId source, Vec2 p, Mat2 cov, std::int64_t stamp_ns = 0) {
+  TargetReport r;
+  r.source = source;
+  r.stamp_ns = stamp_ns;
+  r.position = p;
+  r.position_covariance = cov;
+  r.variance_m2 = cov.diagonal().maxCoeff();
+  return r;
+}
+
 TEST(ChameleonVehicle, ControlFusesReportsOfSeveralVehicles) {
   VehicleConfig c = OneCameraConfig(0.05);
   ControlState cs;
-  TargetReport a{1, 0, 0, Vec2(10.0, 0.0), 1.0};
-  TargetReport b{2, 0, 0, Vec2(20.0, 0.0), 3.0};
+  const TargetReport a = Report(1, Vec2(10.0, 0.0), Mat2::Identity());
+  const TargetReport b = Report(2, Vec2(20.0, 0.0), 3.0 * Mat2::Identity());
   const auto co1 = ControlStep(c, 1, {a, b}, &cs);
   ControlState cs2;
   const auto co2 = ControlStep(c, 1, {b, a}, &cs2);  // arrival order does not matter
   ASSERT_TRUE(co1.setpoint.allFinite());
   EXPECT_EQ(co1.setpoint, co2.setpoint);
   EXPECT_NEAR(co1.setpoint.x(), 12.5, 1e-6);  // inverse-variance mean
+}
+
+TEST(ChameleonVehicle, AnisotropicReportsFuseInInformationForm) {
+  // A bearing-only estimate precise across x, vague along y, and a chameleon's isotropic one:
+  // the fused point takes x from the first and y mostly from the second.
+  VehicleConfig c = OneCameraConfig(0.05);
+  const TargetReport uav = Report(0, Vec2(0.0, 0.0), Vec2(0.01, 100.0).asDiagonal());
+  const TargetReport cham = Report(1, Vec2(4.0, 4.0), Mat2::Identity());
+  ControlState cs;
+  const auto co = ControlStep(c, 1, {uav, cham}, &cs);
+  ASSERT_EQ(co.targets_used.size(), 1u);
+  // x: (0/0.01 + 4/1) / (100 + 1) = 0.0396; y: (0/100 + 4/1) / (0.01 + 1) = 3.9604.
+  const Vec2 fused(4.0 / 101.0, 4.0 / 1.01);
+  // The solver places the vehicle over the single target: its x, y are the fused point.
+  EXPECT_NEAR(co.setpoint.x(), fused.x(), 1e-3);
+  EXPECT_NEAR(co.setpoint.y(), fused.y(), 1e-3);
+}
+
+TEST(ChameleonVehicle, PredictReportUsesTheVelocityAndGrowsTheCovariance) {
+  TargetReport r = Report(0, Vec2(1.0, 2.0), Mat2::Identity(), 1'000'000'000);
+  EXPECT_TRUE(PredictReport(r, 1'000'000'000).has_value());
+  EXPECT_FALSE(PredictReport(r, 1'500'000'000).has_value()) << "no velocity: unknown elsewhere in time";
+  r.has_velocity = true;
+  r.velocity = Vec2(2.0, -4.0);
+  r.velocity_covariance = 0.25 * Mat2::Identity();
+  r.position_velocity_covariance = 0.1 * Mat2::Identity();
+  const auto p = PredictReport(r, 1'500'000'000);  // dt = 0.5 s
+  ASSERT_TRUE(p.has_value());
+  EXPECT_NEAR(p->position.x(), 2.0, 1e-12);
+  EXPECT_NEAR(p->position.y(), 0.0, 1e-12);
+  // 1 + 2 * 0.5 * 0.1 + 0.25 * 0.25 = 1.1625
+  EXPECT_NEAR(p->position_covariance(0, 0), 1.1625, 1e-12);
+  EXPECT_NEAR(p->position_covariance(0, 1), 0.0, 1e-12);
+  EXPECT_EQ(p->stamp_ns, 1'500'000'000);
+}
+
+TEST(ChameleonVehicle, PeerReportsPickTheNewestNotAfterTheConsumersTime) {
+  PeerReports peers;
+  auto at = [](double t_s, double x) {
+    TargetReport r = Report(3, Vec2(x, 0.0), Mat2::Identity(), static_cast<std::int64_t>(std::llround(t_s * 1e9)));
+    r.has_velocity = true;
+    r.velocity = Vec2(1.0, 0.0);
+    return r;
+  };
+  EXPECT_FALSE(peers.Reached(3, 0, 500'000'000));
+  EXPECT_FALSE(peers.At(3, 0, 500'000'000).has_value());
+  for (double t : {0.40, 0.45}) peers.Add(at(t, 10.0 * t));
+  EXPECT_FALSE(peers.Reached(3, 0, 500'000'000)) << "nothing stamped >= 0.5 s yet";
+  peers.Add(at(0.55, 5.5));  // arrives out of step with the consumer: must not be used at 0.5 s
+  EXPECT_TRUE(peers.Reached(3, 0, 500'000'000));
+  EXPECT_FALSE(peers.Reached(3, 1, 500'000'000)) << "per target";
+  const auto r = peers.At(3, 0, 500'000'000);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_NEAR(r->position.x(), 4.5 + 0.05, 1e-9) << "the 0.45 s report moved 0.05 s at 1 m/s";
+  // An invalid (no estimate) report newest <= t means "lost it", not "use an older one".
+  TargetReport lost;
+  lost.source = 3;
+  lost.stamp_ns = 1'000'000'000;
+  peers.Add(lost);
+  const auto r2 = peers.At(3, 0, 1'000'000'000);
+  ASSERT_TRUE(r2.has_value());
+  EXPECT_FALSE(r2->position.allFinite());
 }
 
 // §5 Experiment 1, 200 steps, OptUniform, on the simulated vehicle.
@@ -186,7 +258,7 @@ TEST(ChameleonVehicle, Experiment1InProcessTracksAllTargets) {
     if (k >= 20) {
       for (const auto& e : est) tracking_steps += e.source == EstimateSource::kTracking ? 1 : 0;
     }
-    const auto co = ControlStep(sc.vehicle, 4, ToReports(0, static_cast<std::uint64_t>(k), est), &cs);
+    const auto co = ControlStep(sc.vehicle, 4, ToReports(0, static_cast<std::uint64_t>(k), sc.vehicle.dt_s, est), &cs);
     AdvanceVehicle(sc.vehicle, co.setpoint, &s);
   }
   EXPECT_GE(tracking_steps, static_cast<int>(0.95 * 180 * 4)) << tracking_steps;

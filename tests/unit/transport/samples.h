@@ -48,7 +48,7 @@ inline std::string Dump(const ConsensusPacket& m) {
 }
 inline std::string Dump(const TargetEstimatePacket& m) {
   std::ostringstream s;
-  s << H(m.header) << m.step << m.valid << int{static_cast<std::uint8_t>(m.stage)} << FV(m.position)
+  s << H(m.header) << m.target << "," << m.step << m.valid << int{static_cast<std::uint8_t>(m.stage)} << FV(m.position)
     << FV(m.velocity) << FV(m.covariance.reshaped());
   return s.str();
 }
@@ -133,6 +133,7 @@ inline ConsensusPacket MakeConsensus(VehicleId v = 5, std::uint64_t seed = 3) {
 inline TargetEstimatePacket MakeTargetEstimate(VehicleId v = 6, std::uint64_t seed = 4) {
   TargetEstimatePacket m;
   m.header = MakeHeader(v, seed);
+  m.target = static_cast<std::uint32_t>(37 + seed % 20);
   m.step = 500 + seed;
   m.valid = true;
   m.stage = protocol::FlightMode::kApproach;

@@ -16,6 +16,7 @@
 /// known (no data association), targets move on the ground plane z = 0.
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,12 +26,17 @@
 #include "swarmtrack/chameleon/positioning.h"
 #include "swarmtrack/core/random.h"
 #include "swarmtrack/core/types.h"
+#include "swarmtrack/target/target_motion.h"
 
 namespace swarmtrack::chameleon {
 
 /// Ground-truth motion of one target (the §5 scenario files): an ellipse run at constant angular
 /// rate 2 pi mean_speed / perimeter, or a straight segment run back and forth at constant speed.
 struct TargetTrajectory {
+  /// Set: the target moves like the bearing-only world's target (closed-form kinds only: static,
+  /// constant-velocity, figure-eight), so a chameleon and a bearing-only swarm can watch the same
+  /// target from their own simulators (same position at the same simulation time).
+  std::optional<target::MotionParams> motion;
   bool line = false;
   Vec2 center = Vec2::Zero(), semi_axes = Vec2::Ones();  ///< ellipse [m]
   double rotation_rad = 0.0, phase_rad = 0.0, omega_rad_s = 0.0;
@@ -134,17 +140,50 @@ std::vector<TargetEstimate> SensingStep(const VehicleConfig& config, const std::
 /// most gimbal_rate * dt per joint. A non-finite setpoint holds position. step += 1.
 void AdvanceVehicle(const VehicleConfig& config, const Vec3& setpoint, SensingState* state);
 
-/// A target estimate as it travels between vehicles (TargetEstimatePacket content).
+/// A target estimate as it travels between vehicles (TargetEstimatePacket content), from a
+/// chameleon (geolocation: isotropic variance, velocity unknown) or a bearing-only UAV (DKF
+/// estimate: position, velocity and their full covariance).
 struct TargetReport {
   VehicleId source = kInvalidVehicle;
   std::uint32_t target = 0;
   std::uint64_t step = 0;
+  std::int64_t stamp_ns = 0;             ///< simulation time of the estimate
   Vec2 position = Vec2::Constant(kNaN);  ///< W, m (flat earth: z = 0)
-  double variance_m2 = kNaN;
+  double variance_m2 = kNaN;             ///< max eigenvalue of position_covariance, m^2 (allocation, logs)
+  Mat2 position_covariance = Mat2::Constant(kNaN);  ///< m^2, positive definite
+  bool has_velocity = false;             ///< velocity and the cross terms below are meaningful
+  Vec2 velocity = Vec2::Zero();          ///< W, m/s
+  Mat2 position_velocity_covariance = Mat2::Zero();  ///< cov(p, v), m^2/s
+  Mat2 velocity_covariance = Mat2::Zero();           ///< m^2/s^2
 };
 
-/// Reports of one vehicle's valid estimates.
-std::vector<TargetReport> ToReports(VehicleId vehicle, std::uint64_t step,
+/// `report` moved to simulation time `stamp_ns` with its own velocity (constant velocity:
+/// p + v dt, P_pp + dt (P_pv + P_pv^T) + dt^2 P_vv). A report without velocity is returned
+/// unchanged for dt = 0 and as nullopt otherwise (its position at another time is unknown).
+std::optional<TargetReport> PredictReport(const TargetReport& report, std::int64_t stamp_ns);
+
+/// Per (source, target), the estimates of a peer that publishes at its own rate (a bearing-only
+/// swarm at dt = 0.05 s, another chameleon at T_m), and the rule that makes their use
+/// deterministic: a consumer at simulation time t uses, per (source, target), the newest report
+/// stamped <= t, and only once the source has reached t (a report stamped >= t arrived: reliable
+/// DDS delivers one writer's samples in order, so nothing older is still in flight).
+class PeerReports {
+ public:
+  /// Keeps `r` (bounded: the newest `depth` per key).
+  void Add(const TargetReport& r);
+  /// True once (source, target) has a report stamped >= stamp_ns.
+  bool Reached(VehicleId source, std::uint32_t target, std::int64_t stamp_ns) const;
+  /// Newest report of (source, target) stamped <= stamp_ns, predicted to stamp_ns (PredictReport);
+  /// drops the older ones (steps only move forward).
+  std::optional<TargetReport> At(VehicleId source, std::uint32_t target, std::int64_t stamp_ns);
+
+ private:
+  std::map<std::pair<VehicleId, std::uint32_t>, std::map<std::int64_t, TargetReport>> reports_;
+  std::size_t depth_ = 256;
+};
+
+/// Reports of one vehicle's valid estimates (stamp = step * dt_s).
+std::vector<TargetReport> ToReports(VehicleId vehicle, std::uint64_t step, double dt_s,
                                     const std::vector<TargetEstimate>& estimates);
 
 struct ControlState {

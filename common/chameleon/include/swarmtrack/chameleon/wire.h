@@ -2,16 +2,18 @@
 /// How chameleon target estimates, setpoints and camera states travel between processes (pure:
 /// topic names and the packet <-> TargetReport mapping; the services own the transport).
 ///
-/// Target estimates: protocol::TargetEstimatePacket on one topic per *target index*,
-///   EstimateTopic(j) = "swarmtrack/chameleon/target_estimate/t<j>"   (j = 0-based, scenario order)
-/// so that the target index is carried by the topic (TargetEstimatePacket has no target field).
-/// Every chameleon publishes on the same per-target topics (DDS key = header.sender), so a control
-/// process that reads EstimateTopic(j) sees every vehicle's estimate of target j. Per step every
-/// target gets one packet, valid = false when that vehicle has no estimate: the receiver knows the
-/// step is complete without a timeout. Fields: header.sender = vehicle id, header.stamp_ns =
-/// step * T_m, step = k, stage = kTrack, position = geolocated (x, y) [m], velocity = (0, 0) (not
-/// estimated), covariance = diag(s2, s2, kVelocityVariance, kVelocityVariance) with s2 the
-/// per-axis geolocation variance [m^2].
+/// Target estimates: protocol::TargetEstimatePacket on the shared topic
+///   kSharedEstimateTopic = "swarmtrack/target_estimate"   (DDS key: sender, target)
+/// where every vehicle that shares estimates publishes, chameleons and bearing-only estimators
+/// alike, so a control process sees every vehicle's estimate of every target. `target` is the
+/// target id: a chameleon's target j is the scenario's j-th [[targets]] entry; the bearing-only
+/// world's target is id 0. Per step a chameleon publishes one packet per target, valid = false
+/// when it has no estimate, so a receiver knows the step is complete without a timeout. Chameleon
+/// fields: header.sender = vehicle id, header.stamp_ns = step * T_m (simulation time: the rule
+/// that matches estimates of vehicles running at different rates), step = k, stage = kTrack,
+/// position = geolocated (x, y) [m], velocity = (0, 0) with variance kVelocityVariance (not
+/// estimated), covariance = diag(s2, s2, kVelocityVariance, kVelocityVariance) with s2 the per-axis
+/// geolocation variance [m^2]. Bearing-only packets carry their DKF velocity and full covariance.
 /// Setpoints: transport SetpointPacket on SetpointTopic(v), vehicle = v, step = k + 1, position.
 /// Camera/gimbal state: transport ObservationPacket on CameraTopic(v, i), one per tracking camera
 ///   and step: target_visible = its target is in its FOV, bearing_rad = pitch joint [rad],
@@ -28,18 +30,19 @@ namespace swarmtrack::chameleon {
 
 inline constexpr double kVelocityVariance = 1e6;  ///< "velocity unknown" [m^2/s^2]
 inline constexpr const char* kVehicleStateTopic = "swarmtrack/chameleon/vehicle_state";
+inline constexpr const char* kSharedEstimateTopic = "swarmtrack/target_estimate";
 
-std::string EstimateTopic(std::uint32_t target);
 std::string SetpointTopic(VehicleId vehicle);
 std::string CameraTopic(VehicleId vehicle, std::size_t camera);
 
 /// Packet for target `target` of `vehicle` at step k; `estimate` may be invalid.
-protocol::TargetEstimatePacket EncodeEstimate(VehicleId vehicle, std::uint64_t step, double dt_s,
-                                              const TargetEstimate& estimate, std::uint64_t sequence);
+protocol::TargetEstimatePacket EncodeEstimate(VehicleId vehicle, std::uint32_t target, std::uint64_t step,
+                                              double dt_s, const TargetEstimate& estimate, std::uint64_t sequence);
 
-/// Checks what protocol::IsValid does not: a valid packet has a positive, isotropic position
-/// variance and zero velocity. Writes the report when valid; false + reason otherwise.
-bool DecodeEstimate(const protocol::TargetEstimatePacket& p, std::uint32_t target, TargetReport* report,
-                    std::string* why);
+/// Checks what protocol::IsValid does not (a positive definite position covariance with variances
+/// in (0, 1e8) m^2, a positive semi-definite velocity block when the velocity is known: variance
+/// < kVelocityVariance / 2) and converts; false + reason otherwise. Accepts chameleon and
+/// bearing-only packets alike.
+bool DecodeEstimate(const protocol::TargetEstimatePacket& p, TargetReport* report, std::string* why);
 
 }  // namespace swarmtrack::chameleon

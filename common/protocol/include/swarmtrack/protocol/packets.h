@@ -80,9 +80,14 @@ struct ObservationPacket {
   Vec3 gps_position = Vec3::Constant(kNaN);  ///< measured vehicle position, W, m
 };
 
-/// A vehicle's estimate of the target (estimator -> control, and broadcast).
+/// Largest target id + 1 a TargetEstimatePacket may carry.
+inline constexpr std::uint32_t kMaxTargets = 64;
+
+/// A vehicle's estimate of one target (estimator -> control, and shared between vehicles of any
+/// kind). One DDS instance per (sender, target).
 struct TargetEstimatePacket {
   Header header;
+  std::uint32_t target = 0;  ///< target id, < kMaxTargets: the world's GroundTruth id; chameleons: scenario order
   std::uint64_t step = 0;
   bool valid = false;                        ///< false while the vehicle has no estimate
   FlightMode stage = FlightMode::kPatrol;    ///< kApproach: static WLS; kTrack: DKF
