@@ -225,6 +225,14 @@ class WorldService {
             ++it;
           }
         }
+      } else {
+        // Real time: nobody is dropped (the next tick comes at its wall-clock time anyway), but a
+        // process that did not finish the step before it is counted.
+        for (const auto& p : live_) {
+          const bool ok = done.count(p) && (p.kind != ProcessKind::kControl || sp_now[p.vehicle]) &&
+                          (p.kind != ProcessKind::kEstimator || estimates[p.vehicle]);
+          if (!ok) ++late_[ToString(p)];
+        }
       }
       Record(k, estimates, dump);
       for (std::size_t i = 0; i < n_; ++i) {
@@ -393,6 +401,10 @@ class WorldService {
     j["steady_state_time_s"] = num(m.steady_state_time_s);
     j["simulated_s"] = static_cast<double>(steps_done_) * sc_.dt_s;
     j["wall_s"] = wall_s;
+    j["realtime"] = args_.realtime;
+    nlohmann::json late = nlohmann::json::object();  // real time: steps each process did not finish in time
+    for (const auto& [who, n] : late_) late[who] = n;
+    j["late_steps"] = late;
     j["nan_estimates"] = nan_estimates_;
     j["discovery_s"] = discovery_s_;
     j["vehicle_error_end_m"] = VehicleErrorsEnd();
@@ -447,6 +459,7 @@ class WorldService {
   std::set<ProcessId> all_;
   std::set<ProcessId> live_;
   std::vector<std::pair<std::uint64_t, std::string>> dropped_;
+  std::map<std::string, std::uint64_t> late_;  ///< real time: per process, steps not finished before the next tick
   std::vector<std::pair<std::uint64_t, std::string>> rejoined_;
   sim::ErrorSeries errors_;
   std::uint64_t steps_done_ = 0;

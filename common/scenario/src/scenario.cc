@@ -30,6 +30,14 @@ bool Scenario::IsValid(std::string* why) const {
   }
   if (!(radio.range_m > 0.0)) return fail("radio.range_m must be > 0");
   if (!(radio.loss >= 0.0 && radio.loss < 1.0)) return fail("radio.loss must be in [0, 1)");
+  if (!(radio.loss_per_m >= 0.0 && radio.loss_per_m <= 1.0)) return fail("radio.loss_per_m must be in [0, 1]");
+  if (!(radio.delay_s >= 0.0 && radio.delay_s <= 10.0)) return fail("radio.delay_s must be in [0, 10] s");
+  if (!(radio.delay_per_m_s >= 0.0 && radio.delay_per_m_s <= 0.01)) {
+    return fail("radio.delay_per_m_s must be in [0, 0.01] s/m");
+  }
+  if (!(radio.delay_jitter_s >= 0.0 && radio.delay_jitter_s <= 10.0)) {
+    return fail("radio.delay_jitter_s must be in [0, 10] s");
+  }
   if (metrics.steady_after_s >= duration_s) return fail("metrics.steady_after_s must be < duration_s");
   return true;
 }
@@ -115,6 +123,10 @@ void Read(FieldReader& r, Scenario& s) {
   r.Real("radio.range_m", &s.radio.range_m, 0.1, 1e6);
   r.Real("radio.loss", &s.radio.loss, 0.0, 0.99);
   r.Real("radio.neighbour_timeout_s", &s.radio.neighbour_timeout_s, 0.0, 3600.0);
+  r.Real("radio.loss_per_m", &s.radio.loss_per_m, 0.0, 1.0);
+  r.Real("radio.delay_s", &s.radio.delay_s, 0.0, 10.0);
+  r.Real("radio.delay_per_m_s", &s.radio.delay_per_m_s, 0.0, 0.01);
+  r.Real("radio.delay_jitter_s", &s.radio.delay_jitter_s, 0.0, 10.0);
 
   r.Real("measurement.kappa", &s.estimator.measurement.kappa, 1e-6, 1e3);
   r.Real("measurement.saturation", &s.estimator.measurement.saturation, 1e-6, 1.999999);
@@ -259,7 +271,11 @@ std::string ToToml(const Scenario& s) {
                                  {"gps_sigma_m", s.navigation.gps_sigma_m}}},
       {"radio", toml::table{{"range_m", s.radio.range_m},
                             {"loss", s.radio.loss},
-                            {"neighbour_timeout_s", s.radio.neighbour_timeout_s}}},
+                            {"neighbour_timeout_s", s.radio.neighbour_timeout_s},
+                            {"loss_per_m", s.radio.loss_per_m},
+                            {"delay_s", s.radio.delay_s},
+                            {"delay_per_m_s", s.radio.delay_per_m_s},
+                            {"delay_jitter_s", s.radio.delay_jitter_s}}},
       {"measurement", toml::table{{"kappa", s.estimator.measurement.kappa},
                                   {"saturation", s.estimator.measurement.saturation},
                                   {"dynamic_saturation", s.estimator.measurement.dynamic_saturation},

@@ -89,8 +89,24 @@ bool LoadScenario(const std::string& name, const ServiceArgs& args, scenario::Sc
   return true;
 }
 
-std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, const ServiceArgs& args, int vehicles) {
+std::optional<transport::RadioEmulation> RadioEmulationOf(const ServiceArgs& args, const scenario::Scenario& sc) {
+  if (args.vehicle < 0 || args.vehicle > 0xFFFF) return std::nullopt;
+  if (!sc.radio.has_delay() && !(sc.radio.loss_per_m > 0.0)) return std::nullopt;
+  transport::RadioEmulation r;
+  r.receiver = static_cast<VehicleId>(args.vehicle);
+  r.seed = sc.seed;
+  r.delay_s = sc.radio.delay_s;
+  r.delay_per_m_s = sc.radio.delay_per_m_s;
+  r.delay_jitter_s = sc.radio.delay_jitter_s;
+  r.loss_per_m = sc.radio.loss_per_m;
+  return r;
+}
+
+namespace {
+std::unique_ptr<transport::Transport> MakeTransportWith(const std::string& name, const ServiceArgs& args, int vehicles,
+                                                        std::optional<transport::RadioEmulation> radio) {
   transport::TransportOptions o;
+  o.radio = std::move(radio);
   if (vehicles > 0) {
     o.max_participants_per_host =
         std::max(o.max_participants_per_host, static_cast<std::uint32_t>(3 * vehicles + 1 + 16));
@@ -104,6 +120,16 @@ std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, con
     return nullptr;
   }
   return std::move(t).value();
+}
+}  // namespace
+
+std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, const ServiceArgs& args,
+                                                    const scenario::Scenario& sc) {
+  return MakeTransportWith(name, args, sc.vehicles, RadioEmulationOf(args, sc));
+}
+
+std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, const ServiceArgs& args, int vehicles) {
+  return MakeTransportWith(name, args, vehicles, std::nullopt);
 }
 
 void InstallStopHandler() {
@@ -255,7 +281,10 @@ nlohmann::json CountersJson(const std::map<VehicleId, transport::LinkCounters>& 
                                  {"accepted", k.accepted},
                                  {"dropped_range", k.dropped_range},
                                  {"dropped_loss", k.dropped_loss},
-                                 {"rejected", k.rejected}};
+                                 {"rejected", k.rejected},
+                                 {"delayed", k.delayed},
+                                 {"delay_mean_s", k.mean_delay_s()},
+                                 {"delay_max_s", k.delay_max_s}};
   }
   return j;
 }

@@ -18,8 +18,10 @@ target_compile_definitions(services_fault_test PRIVATE
   SWARMTRACK_HOSTILE_PATH="$<TARGET_FILE:swarmtrack_hostile_writer>")
 add_dependencies(services_fault_test swarmtrack_hostile_writer swarmtrack swarmtrack-world swarmtrack-sensing
   swarmtrack-estimator swarmtrack-control)
-foreach(case HostileWriter EstimatorCrashAndRejoin RendezvousRange Loss20Percent)
+foreach(case HostileWriter EstimatorCrashAndRejoin RendezvousRange Loss20Percent RealtimeConverges RealtimeWithRadioDelay)
   add_test(NAME services_fault_${case} COMMAND services_fault_test --gtest_filter=ServicesFault.${case})
   set_tests_properties(services_fault_${case} PROPERTIES TIMEOUT 90 LABELS fault
     ENVIRONMENT "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin")
 endforeach()
+# Real time is paced by the wall clock: not alongside other runs on a 2-core host.
+set_tests_properties(services_fault_RealtimeConverges services_fault_RealtimeWithRadioDelay PROPERTIES RUN_SERIAL TRUE)

@@ -7,6 +7,10 @@
 //   RendezvousRange          rendezvous-static (shortened): no estimator accepts a packet from beyond
 //                            C_r, and every vehicle reaches the circle.
 //   Loss20Percent            20 % emulated loss on every link still converges.
+//   RealtimeConverges        --realtime (wall clock at dt): converges, paced to the wall clock (never
+//                            faster), nothing dropped; no delay configured, so no sample was delayed.
+//   RealtimeWithRadioDelay   --realtime with 20 ms + U[0, 5 ms) + 10 us/m emulated delay on every radio
+//                            link: converges, every link's delay counters show the delay.
 // Synchronisation is on the run's own clock (a DDS reader of the lockstep ticks) and on process exit,
 // never on sleeps.
 
@@ -340,6 +344,79 @@ TEST(ServicesFault, Loss20Percent) {
   EXPECT_GT(fraction, 0.15);
   EXPECT_LT(fraction, 0.25);
   EXPECT_LT(res.value("rmse_m", 1e9), 1.0);
+}
+
+// Real-time runs: the checks shared by both. Returns the launch report.
+json CheckRealtimeRun(const LaunchRun& run, double dt_s) {
+  const json r = run.Report();
+  const json res = run.Result();
+  EXPECT_EQ(r.value("mode", ""), "launch-realtime") << run.Where();
+  EXPECT_TRUE(res.value("realtime", false)) << run.Where();
+  EXPECT_EQ(r.value("process_failures", -1), 0);
+  EXPECT_EQ(res.value("steps", 0), res.value("total_steps", 1));
+  EXPECT_EQ(res["dropped"].size(), 0U) << res["dropped"];
+  EXPECT_EQ(res.value("nan_estimates", 1), 0);
+  EXPECT_TRUE(res.value("converged", false)) << "rmse " << res.value("rmse_m", kNaN) << "; " << run.Where();
+  // Paced to the wall clock: tick k is published no earlier than k dt after the first, so the run
+  // never goes faster than real time (a loaded host may make it slower).
+  const double simulated = res.value("simulated_s", 0.0);
+  const double wall = res.value("wall_s", 0.0);
+  EXPECT_GT(simulated, 0.0);
+  EXPECT_LE(simulated / wall, 1.05) << "simulated " << simulated << " s in " << wall << " s of wall time";
+  EXPECT_GE(wall, simulated - dt_s);
+  EXPECT_LE(r.value("speed_x_realtime", 9.0), 1.05);
+  // Every vehicle process ran the run (in real time nobody is dropped; a late step is counted).
+  const auto total = res.value("total_steps", 0);
+  for (int v = 0; v < 5; ++v) {
+    const json e = run.Counters("", v);
+    EXPECT_TRUE(e.is_object()) << "estimator " << v << "; " << run.Where();
+    EXPECT_GE(2 * e.value("steps", 0), total) << "estimator " << v << " handled fewer than half of the ticks";
+  }
+  std::cerr << "late steps (finished after the next tick): " << res["late_steps"] << "\n";
+  return r;
+}
+
+TEST(ServicesFault, RealtimeConverges) {
+  const std::vector<std::string> sets{"vehicles=5", "duration_s=12", "metrics.steady_after_s=6"};
+  LaunchRun run("realtime", "fastdds", 180, "paper/tracking-eight.toml", sets, {"--realtime"});
+  ASSERT_EQ(run.Wait(), 0) << run.Where();
+  const json r = CheckRealtimeRun(run, 0.05);
+  ASSERT_FALSE(r["links"].empty());
+  for (const auto& l : r["links"]) EXPECT_EQ(l.value("delayed", 1), 0) << l;  // no delay configured
+}
+
+TEST(ServicesFault, RealtimeWithRadioDelay) {
+  // 4 radio hops per step (states, then 3 consensus exchanges) must fit the estimator's share of a
+  // real-time step (0.5 dt): with up to 25.6 ms per hop that needs dt >= ~0.2 s; at dt = 0.05 s most
+  // rounds miss their deadline (see README). dt = 0.25 s, 1 s of static WLS before the filter.
+  constexpr double kBase = 0.020;
+  constexpr double kJitter = 0.005;
+  constexpr double kPerM = 1e-5;
+  const std::vector<std::string> sets{"vehicles=5", "duration_s=12", "metrics.steady_after_s=6", "dt_s=0.25",
+                                      "dkf.approach_steps=4", "radio.delay_s=0.02", "radio.delay_jitter_s=0.005",
+                                      "radio.delay_per_m_s=1e-5"};
+  LaunchRun run("realtime-delay", "fastdds", 181, "paper/tracking-eight.toml", sets, {"--realtime"});
+  ASSERT_EQ(run.Wait(), 0) << run.Where();
+  const json r = CheckRealtimeRun(run, 0.25);
+  std::size_t consensus_links = 0;
+  std::size_t state_links = 0;
+  for (const auto& l : r["links"]) {
+    const bool own = l.value("sender", -1) == l.value("receiver", -2);
+    if (own || l.value("received", 0) == 0) {
+      EXPECT_EQ(l.value("delayed", 1), 0) << "the own vehicle's packets cross no radio: " << l;
+      continue;
+    }
+    (l.value("topic", "") == "consensus" ? consensus_links : state_links) += 1;
+    EXPECT_GT(l.value("delayed", 0), 0) << l;
+    // FIFO per link can add to a drawn delay only while an earlier sample of the link is still held:
+    // never beyond the largest drawn one (base + jitter + per metre * distance, distance < 200 m).
+    EXPECT_GE(l.value("delay_mean_s", 0.0), kBase) << l;
+    EXPECT_LT(l.value("delay_mean_s", 1.0), kBase + kJitter + 200 * kPerM) << l;
+    EXPECT_GE(l.value("delay_max_s", 0.0), kBase) << l;
+    EXPECT_LT(l.value("delay_max_s", 1.0), kBase + kJitter + 200 * kPerM) << l;
+  }
+  EXPECT_EQ(consensus_links, 20U) << "every ordered pair of 5 vehicles";
+  EXPECT_EQ(state_links, 20U);
 }
 
 }  // namespace

@@ -116,3 +116,45 @@ TEST(Scenario, RawSetsAreParsedAndMalformedOnesReported) {
 }
 }  // namespace
 }  // namespace swarmtrack::scenario
+
+namespace swarmtrack::scenario {
+namespace {
+TEST(Scenario, RadioDelayAndDistanceLossFieldsAreReadAndValidated) {
+  Scenario s;
+  std::vector<std::string> errors;
+  const std::string text =
+      "[radio]\ndelay_s = 0.02\ndelay_per_m_s = 1e-4\ndelay_jitter_s = 0.005\nloss = 0.1\nloss_per_m = 0.002\n";
+  ASSERT_TRUE(ParseScenario(text, "r.toml", {}, &s, &errors)) << Join(errors);
+  EXPECT_DOUBLE_EQ(s.radio.delay_s, 0.02);
+  EXPECT_DOUBLE_EQ(s.radio.delay_per_m_s, 1e-4);
+  EXPECT_DOUBLE_EQ(s.radio.delay_jitter_s, 0.005);
+  EXPECT_DOUBLE_EQ(s.radio.loss_per_m, 0.002);
+  EXPECT_TRUE(s.radio.has_delay());
+  // Defaults: no delay, no distance-dependent loss.
+  Scenario d;
+  ASSERT_TRUE(ParseScenario("", "e.toml", {}, &d, &errors)) << Join(errors);
+  EXPECT_FALSE(d.radio.has_delay());
+  EXPECT_EQ(d.radio.loss_per_m, 0.0);
+  // Round trip keeps them.
+  Scenario back;
+  ASSERT_TRUE(ParseScenario(ToToml(s), "b.toml", {}, &back, &errors)) << Join(errors);
+  EXPECT_DOUBLE_EQ(back.radio.delay_jitter_s, 0.005);
+  EXPECT_DOUBLE_EQ(back.radio.loss_per_m, 0.002);
+  // --set works and every bad value names its field (file:line:col or --set).
+  ASSERT_TRUE(ParseScenario("", "e.toml", {{"radio.delay_s", "0.02"}}, &s, &errors)) << Join(errors);
+  EXPECT_DOUBLE_EQ(s.radio.delay_s, 0.02);
+  for (const auto& [field, value] : std::vector<std::pair<std::string, std::string>>{
+           {"radio.delay_s", "-0.01"}, {"radio.delay_s", "11"}, {"radio.delay_s", "nan"}, {"radio.delay_s", "inf"},
+           {"radio.delay_per_m_s", "0.5"}, {"radio.delay_jitter_s", "-1"}, {"radio.loss_per_m", "1.5"},
+           {"radio.loss_per_m", "\"x\""}}) {
+    EXPECT_FALSE(ParseScenario("", "e.toml", {{field, value}}, &s, &errors)) << field << "=" << value;
+    ASSERT_EQ(errors.size(), 1U) << Join(errors);
+    EXPECT_NE(errors[0].find("--set " + field), std::string::npos) << errors[0];
+  }
+  EXPECT_FALSE(ParseScenario("[radio]\n\ndelay_jitter_s = -0.5\n", "f.toml", {}, &s, &errors));
+  ASSERT_EQ(errors.size(), 1U) << Join(errors);
+  EXPECT_NE(errors[0].find("f.toml:3:"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[0].find("radio.delay_jitter_s"), std::string::npos) << errors[0];
+}
+}  // namespace
+}  // namespace swarmtrack::scenario

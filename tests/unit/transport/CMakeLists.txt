@@ -19,3 +19,8 @@ if(TARGET swarmtrack_transport_fastdds_obj OR (SWARMTRACK_WITH_DDS AND EXISTS ${
   target_include_directories(transport_convert_cyclone_test PRIVATE
     ${PROJECT_SOURCE_DIR}/common/transport/src)
 endif()
+
+swarmtrack_add_test(NAME transport_reader_delay_test
+  SOURCES reader_delay_test.cc
+  DEPS swarmtrack::transport
+  LABELS unit TIMEOUT 60)

@@ -24,6 +24,7 @@ enum class StreamPurpose : std::uint64_t {
   kPatrol = 6,
   kTargetMotion = 7,
   kRadioLoss = 8,
+  kRadioDelay = 9,  ///< emulated radio delay jitter, per link (transport Reader)
   kTest = 99,
 };
 

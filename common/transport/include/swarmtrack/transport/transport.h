@@ -10,17 +10,37 @@
 ///
 /// No vendor header leaks through this header; nothing throws across it. The vendor is chosen at run
 /// time. Topic QoS comes from the message's class (topics.h, QOS.md) and may be overridden per
-/// endpoint. Readers apply, identically for every vendor and after conversion: validation,
-/// a radio-range filter, seeded random loss per link, and per-sender counters.
+/// endpoint. Readers apply, identically for every vendor and after conversion: an emulated,
+/// seeded delay per link, validation, a radio-range filter, seeded random (optionally distance
+/// dependent) loss per link, and per-sender counters.
+///
+/// The reader pipeline, per sample, in this order:
+///   1. arrival: the reader drains the sample from the vendor; counted as received. With a delay set,
+///      a thread of the reader drains the vendor as soon as data arrives (so the arrival time does not
+///      depend on when the application reads); without one, Take() and Wait() drain it.
+///   2. delay (SetDelay): held until arrival + base + per_m * distance + jitter, first in first out per
+///      link (a sample never overtakes an earlier one of the same sender). The whole radio delivers
+///      late, so what the application sees (its validator, filter and Take) happens at the due time.
+///   3. validation (SetValidator), range (SetRadioRange) and filter (SetFilter), loss (SetLoss).
+///   4. Take() hands it to the application; counted as accepted.
+/// Wait() wakes when a held sample becomes due (a timed wait on a condition variable, no polling).
+/// The application's validator and filter always run in the thread that calls Take().
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -32,6 +52,20 @@
 #include "swarmtrack/transport/topics.h"
 
 namespace swarmtrack::transport {
+
+/// Radio emulation a Transport applies by default to every reader of the inter-vehicle (radio)
+/// topics it creates (ConsensusPacket, VehicleStatePacket): the delay, the loss per metre (added to the
+/// loss the application sets with SetLoss; without a LossModel there is no loss) and the own position
+/// for the link distance, learnt from the validated samples of the own vehicle (`receiver`) that carry
+/// a position, unless the reader has a RadioRange (then its own position is used).
+struct RadioEmulation {
+  VehicleId receiver = kInvalidVehicle;
+  std::uint64_t seed = 0;
+  double delay_s = 0.0;
+  double delay_per_m_s = 0.0;
+  double delay_jitter_s = 0.0;
+  double loss_per_m = 0.0;
+};
 
 /// Per-participant options.
 struct TransportOptions {
@@ -52,6 +86,9 @@ struct TransportOptions {
   std::uint32_t max_participants_per_host = 100;
   /// Participant name (diagnostics only).
   std::string name = "swarmtrack";
+  /// Radio emulation on the readers of the inter-vehicle topics this participant creates (see
+  /// RadioEmulation); std::nullopt = none (each reader may still be configured by hand).
+  std::optional<RadioEmulation> radio;
 };
 
 /// Counters of one link (sender -> this reader).
@@ -61,6 +98,11 @@ struct LinkCounters {
   std::uint64_t dropped_range = 0;  ///< dropped by the range filter / filter predicate
   std::uint64_t dropped_loss = 0;   ///< dropped by emulated random loss
   std::uint64_t rejected = 0;       ///< failed conversion or validation
+  std::uint64_t delayed = 0;        ///< held by the emulated delay (delay > 0) when it arrived
+  double delay_sum_s = 0.0;         ///< sum of the delays applied to the delayed samples, s
+  double delay_max_s = 0.0;         ///< largest delay applied, s
+  /// Mean delay applied to the delayed samples (0 when none), s.
+  double mean_delay_s() const { return delayed > 0 ? delay_sum_s / static_cast<double>(delayed) : 0.0; }
 };
 
 /// Radio range of the reader's vehicle: own position (updated by the owner) and C_r. Thread-safe.
@@ -75,6 +117,16 @@ class RadioRange {
   void SetRange(double range_m) {
     std::lock_guard lock(mu_);
     range_m_ = range_m;
+  }
+  Vec3 OwnPosition() const {
+    std::lock_guard lock(mu_);
+    return own_;
+  }
+  /// 3D distance from the own position to `sender`; NaN when either is not finite.
+  double Distance(const Vec3& sender) const {
+    std::lock_guard lock(mu_);
+    if (!sender.allFinite() || !own_.allFinite()) return kNaN;
+    return (sender - own_).norm();
   }
   /// True if `sender` is within C_r of the own position (3D distance). False when either position
   /// is not finite: a message whose origin cannot be placed is never used.
@@ -91,7 +143,8 @@ class RadioRange {
 };
 
 /// Seeded random loss per link: a sample from `sender` to `receiver` is dropped with probability
-/// `probability` (or `probability_of(sample)` if set, e.g. distance dependent), drawn from
+/// `probability` (or `probability_of(sample)` if set), plus the reader's loss per metre
+/// (Reader::SetLossPerMetre) times the link distance, clamped to [0, 1]; drawn from
 /// Rng::Stream(seed, kRadioLoss, {sender, receiver}) in arrival order.
 template <typename T>
 struct LossModel {
@@ -99,6 +152,24 @@ struct LossModel {
   VehicleId receiver = kInvalidVehicle;
   double probability = 0.0;
   std::function<double(const T&)> probability_of;
+};
+
+/// Seeded emulated delay per link (receiver side, the same for every vendor): a sample from
+/// `sender` != `receiver` is held for base_s + per_m_s * distance + U[0, jitter_s), the jitter drawn
+/// from Rng::Stream(seed, kRadioDelay, {sender, receiver, MessageKind}) in arrival order (one draw per
+/// sample). The distance is the link's at arrival (SenderPosition of the sample to the own position,
+/// see Reader::SetOwnPositionSource); unknown = 0. Samples of the receiver's own vehicle and of types
+/// without a sender position never cross the radio and are not delayed (types without a position: the
+/// distance term is 0, but they are delayed if a model is set on them explicitly).
+/// Arrival is when the reader's pump thread drains the sample from the vendor (woken by the vendor's
+/// data signal), independent of when the application reads.
+struct DelayModel {
+  std::uint64_t seed = 0;
+  VehicleId receiver = kInvalidVehicle;
+  double base_s = 0.0;
+  double per_m_s = 0.0;
+  double jitter_s = 0.0;
+  bool active() const { return base_s > 0.0 || per_m_s > 0.0 || jitter_s > 0.0; }
 };
 
 template <typename T>
@@ -127,49 +198,71 @@ class Reader {
   using Validator = std::function<bool(const T&, std::string* why)>;
 
   explicit Reader(std::unique_ptr<detail::ReaderBackend<T>> backend) : backend_(std::move(backend)) {}
+  ~Reader() {
+    stop_pump_.store(true);
+    if (pump_.joinable()) pump_.join();
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
 
-  /// Non-blocking: every new sample that passed validation, filter and loss, in arrival order.
+  /// At most this many samples are held by the emulated delay; one more arriving is dropped (counted
+  /// as dropped_loss: the radio's queue overflowed), so a flooding writer cannot exhaust memory.
+  static constexpr std::size_t kMaxHeld = 65536;
+
+  /// Non-blocking: every new sample that is due (emulated delay) and passed validation, filter and
+  /// loss, in arrival order per link (across links: in due order).
   Result<std::vector<T>> Take() {
-    std::vector<T> raw;
-    std::vector<detail::Rejection> rejected;
-    Status st = backend_->Take(raw, rejected);
-    if (!st.ok()) return st.error();
+    if (!pumped_.load()) {
+      Status st = Pull();
+      if (!st.ok()) return st.error();
+    }
     std::lock_guard lock(mu_);
-    for (const auto& r : rejected) {
-      LinkCounters& c = counters_[r.sender];
-      ++c.received;
-      ++c.rejected;
-      last_rejection_ = r.reason;
+    if (!pump_status_.ok()) {
+      const TransportError e = pump_status_.error();
+      pump_status_ = Status::Ok();
+      return e;
     }
-    std::vector<T> out;
-    out.reserve(raw.size());
-    for (auto& s : raw) {
-      const VehicleId sender = s.header.sender;
-      LinkCounters& c = counters_[sender];
-      ++c.received;
-      std::string why;
-      if (validator_ && !validator_(s, &why)) {
-        ++c.rejected;
-        last_rejection_ = why;
-        continue;
-      }
-      if (!PassesRange(s)) {
-        ++c.dropped_range;
-        continue;
-      }
-      if (loss_ && Lost(sender, s)) {
-        ++c.dropped_loss;
-        continue;
-      }
-      ++c.accepted;
-      out.push_back(std::move(s));
-    }
-    return out;
+    return ReleaseDue(Clock::now());
   }
 
-  /// Blocks (no polling) until data is available or the timeout; true if available. Samples may
+  /// Blocks (no polling) until data is available or the timeout; true if available. With an
+  /// emulated delay, "available" means a held sample is due: the wait is on the vendor's data signal
+  /// bounded by the earliest due time, and what arrives meanwhile is drained and held. Samples may
   /// still all be dropped by Take()'s filters.
-  Result<bool> Wait(std::chrono::nanoseconds timeout) { return backend_->Wait(timeout); }
+  Result<bool> Wait(std::chrono::nanoseconds timeout) {
+    timeout = std::clamp<std::chrono::nanoseconds>(timeout, std::chrono::nanoseconds::zero(), std::chrono::hours(24));
+    if (!pumped_.load()) {
+      {
+        std::unique_lock lock(mu_);
+        if (held_.empty()) {
+          lock.unlock();
+          return backend_->Wait(timeout);  // no delay line: the vendor's own wait (the common path)
+        }
+      }
+      Status st = Pull();  // a delay was set and removed: what is still held comes out at its due time
+      if (!st.ok()) return st.error();
+    }
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(timeout);
+    std::unique_lock lock(mu_);
+    for (;;) {
+      const auto now = Clock::now();
+      if (!held_.empty() && held_.begin()->first <= now) return true;
+      if (!pump_status_.ok()) return true;  // Take() reports it
+      if (now >= deadline) return false;
+      const auto until = held_.empty() ? deadline : std::min(held_.begin()->first, deadline);
+      if (pumped_.load()) {
+        held_cv_.wait_until(lock, until);  // woken by the pump on arrival, else at the due time
+      } else {
+        lock.unlock();
+        auto w = backend_->Wait(std::chrono::duration_cast<std::chrono::nanoseconds>(until - now) +
+                                std::chrono::nanoseconds(1));
+        if (!w.ok()) return w.error();
+        Status st = Pull();
+        if (!st.ok()) return st.error();
+        lock.lock();
+      }
+    }
+  }
 
   /// Wait(timeout) then Take().
   Result<std::vector<T>> WaitTake(std::chrono::nanoseconds timeout) {
@@ -189,7 +282,8 @@ class Reader {
     filter_ = std::move(keep);
   }
   /// Radio-range emulation: drop samples whose SenderPosition() is beyond `range` (types without
-  /// a sender position pass). Combined with SetFilter (both must keep).
+  /// a sender position pass). Combined with SetFilter (both must keep). Its own position is also the
+  /// one the link distance (delay, loss per metre) is measured from.
   void SetRadioRange(std::shared_ptr<const RadioRange> range) {
     std::lock_guard lock(mu_);
     range_ = std::move(range);
@@ -203,6 +297,36 @@ class Reader {
     std::lock_guard lock(mu_);
     loss_ = std::move(loss);
     link_rng_.clear();
+  }
+  /// Loss probability added per metre of link distance (>= 0) to the LossModel's; applies only while
+  /// a LossModel is set (it gives the seed and the stream).
+  void SetLossPerMetre(double per_m) {
+    std::lock_guard lock(mu_);
+    loss_per_m_ = std::isfinite(per_m) && per_m > 0.0 ? per_m : 0.0;
+  }
+  /// Seeded emulated delay per link; std::nullopt (or an inactive model) disables it for samples that
+  /// arrive from now on (the held ones are still delivered at their due time).
+  /// The first active model starts the reader's pump thread (it drains the vendor on arrival).
+  void SetDelay(std::optional<DelayModel> delay) {
+    std::lock_guard lock(mu_);
+    delay_ = delay && delay->active() ? delay : std::nullopt;
+    delay_rng_.clear();
+    if (delay_ && !pump_.joinable()) {
+      pumped_.store(true);
+      pump_ = std::thread([this] { Pump(); });
+    }
+  }
+  /// Own position for the link distance when no RadioRange is set. With `learn_from` a vehicle id,
+  /// every validated sample of that sender with a finite SenderPosition() updates it.
+  void SetOwnPositionSource(std::shared_ptr<RadioRange> own, VehicleId learn_from = kInvalidVehicle) {
+    std::lock_guard lock(mu_);
+    own_position_ = std::move(own);
+    learn_from_ = learn_from;
+  }
+  /// Samples currently held by the emulated delay.
+  std::size_t Held() const {
+    std::lock_guard lock(mu_);
+    return held_.size();
   }
 
   /// Counters per sender, since creation.
@@ -219,6 +343,9 @@ class Reader {
       t.dropped_range += c.dropped_range;
       t.dropped_loss += c.dropped_loss;
       t.rejected += c.rejected;
+      t.delayed += c.delayed;
+      t.delay_sum_s += c.delay_sum_s;
+      t.delay_max_s = std::max(t.delay_max_s, c.delay_max_s);
     }
     return t;
   }
@@ -228,6 +355,128 @@ class Reader {
   }
 
  private:
+  using Clock = std::chrono::steady_clock;
+
+  /// The pump thread: blocks on the vendor's data signal and drains every arrival into the delay line
+  /// at once. The slice bounds only the reaction to the reader's destruction.
+  void Pump() {
+    constexpr auto kSlice = std::chrono::milliseconds(50);
+    while (!stop_pump_.load()) {
+      auto w = backend_->Wait(kSlice);
+      Status st = w.ok() ? (w.value() ? Pull() : Status::Ok()) : Status(w.error());
+      if (!st.ok()) {
+        std::lock_guard lock(mu_);
+        pump_status_ = st;
+      }
+      if (!w.ok() || (w.value() && !st.ok())) {
+        // A failing vendor: do not spin on it (the error is reported by the next Take()).
+        std::unique_lock lock(mu_);
+        held_cv_.wait_for(lock, kSlice, [&] { return stop_pump_.load(); });
+      }
+    }
+  }
+
+  /// Drains the vendor (non-blocking) into the delay line; arrival time = now. Called by the pump
+  /// thread only while it runs (one drainer keeps the arrival order).
+  Status Pull() {
+    std::vector<T> raw;
+    std::vector<detail::Rejection> rejected;
+    Status st = backend_->Take(raw, rejected);
+    if (!st.ok()) return st;
+    if (raw.empty() && rejected.empty()) return {};
+    const auto now = Clock::now();
+    std::lock_guard lock(mu_);
+    for (const auto& r : rejected) {
+      LinkCounters& c = counters_[r.sender];
+      ++c.received;
+      ++c.rejected;
+      last_rejection_ = r.reason;
+    }
+    for (auto& s : raw) Admit(std::move(s), now);
+    held_cv_.notify_all();
+    return {};
+  }
+
+  /// Schedules one arrived sample (mu_ held).
+  void Admit(T&& s, Clock::time_point now) {
+    const VehicleId sender = s.header.sender;
+    LinkCounters& c = counters_[sender];
+    ++c.received;
+    double delay_s = 0.0;
+    if (delay_ && sender != delay_->receiver) {
+      auto it = delay_rng_.find(sender);
+      if (it == delay_rng_.end()) {
+        it = delay_rng_.emplace(sender, Rng::Stream(delay_->seed, StreamPurpose::kRadioDelay,
+                                                     {sender, delay_->receiver,
+                                                      static_cast<std::uint64_t>(MessageTraits<T>::kKind)}))
+                 .first;
+      }
+      const double jitter = it->second.Uniform() * delay_->jitter_s;  // one draw per sample: reproducible
+      const double d = LinkDistance(s);
+      delay_s = delay_->base_s + jitter + (std::isfinite(d) ? delay_->per_m_s * d : 0.0);
+    }
+    if (held_.size() >= kMaxHeld) {
+      ++c.dropped_loss;
+      return;
+    }
+    Clock::time_point due = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(delay_s));
+    // First in first out per link: never before the previous sample of the same sender.
+    auto last = last_due_.find(sender);
+    if (last != last_due_.end()) due = std::max(due, last->second);
+    last_due_[sender] = due;
+    const double applied_s = std::chrono::duration<double>(due - now).count();
+    if (applied_s > 0.0) {
+      ++c.delayed;
+      c.delay_sum_s += applied_s;
+      c.delay_max_s = std::max(c.delay_max_s, applied_s);
+    }
+    held_.emplace(due, std::move(s));  // equal due times keep arrival order (multimap)
+  }
+
+  /// Runs every held sample due at `now` through validation, range, filter and loss (mu_ held).
+  std::vector<T> ReleaseDue(Clock::time_point now) {
+    std::vector<T> out;
+    while (!held_.empty() && held_.begin()->first <= now) {
+      T s = std::move(held_.begin()->second);
+      held_.erase(held_.begin());
+      const VehicleId sender = s.header.sender;
+      LinkCounters& c = counters_[sender];
+      std::string why;
+      if (validator_ && !validator_(s, &why)) {
+        ++c.rejected;
+        last_rejection_ = why;
+        continue;
+      }
+      if (own_position_ && sender == learn_from_) {
+        if (const std::optional<Vec3> p = SenderPosition(s); p && p->allFinite()) own_position_->SetOwnPosition(*p);
+      }
+      if (!PassesRange(s)) {
+        ++c.dropped_range;
+        continue;
+      }
+      if (loss_ && Lost(sender, s)) {
+        ++c.dropped_loss;
+        continue;
+      }
+      ++c.accepted;
+      out.push_back(std::move(s));
+    }
+    if (held_.empty()) last_due_.clear();
+    return out;
+  }
+
+  /// Distance of the link the sample came over: its SenderPosition() to the own position (the
+  /// RadioRange's, else the own-position source); NaN when unknown.
+  double LinkDistance(const T& s) const {
+    const std::optional<Vec3> p = SenderPosition(s);
+    if (!p) return kNaN;
+    if (range_) {
+      const double d = range_->Distance(*p);
+      if (std::isfinite(d)) return d;
+    }
+    return own_position_ ? own_position_->Distance(*p) : kNaN;
+  }
+
   bool PassesRange(const T& s) const {
     if (range_) {
       const std::optional<Vec3> p = SenderPosition(s);
@@ -236,7 +485,12 @@ class Reader {
     return !filter_ || filter_(s);
   }
   bool Lost(VehicleId sender, const T& s) {
-    const double p = loss_->probability_of ? loss_->probability_of(s) : loss_->probability;
+    double p = loss_->probability_of ? loss_->probability_of(s) : loss_->probability;
+    if (loss_per_m_ > 0.0) {
+      const double d = LinkDistance(s);
+      if (std::isfinite(d)) p += loss_per_m_ * d;
+    }
+    p = std::isfinite(p) ? std::clamp(p, 0.0, 1.0) : 1.0;
     auto it = link_rng_.find(sender);
     if (it == link_rng_.end()) {
       it = link_rng_.emplace(sender, Rng::Stream(loss_->seed, StreamPurpose::kRadioLoss,
@@ -252,10 +506,26 @@ class Reader {
   Validator validator_;
   std::shared_ptr<const RadioRange> range_;
   std::optional<LossModel<T>> loss_;
+  double loss_per_m_ = 0.0;
   std::map<VehicleId, Rng> link_rng_;
+  std::optional<DelayModel> delay_;
+  std::map<VehicleId, Rng> delay_rng_;
+  std::multimap<Clock::time_point, T> held_;          ///< the delay line, by due time
+  std::map<VehicleId, Clock::time_point> last_due_;   ///< per link: due time of its newest held sample
+  std::shared_ptr<RadioRange> own_position_;
+  VehicleId learn_from_ = kInvalidVehicle;
   std::map<VehicleId, LinkCounters> counters_;
   std::string last_rejection_;
+  std::condition_variable held_cv_;  ///< with mu_: the pump admitted samples
+  Status pump_status_;               ///< the pump's last vendor error (reported by Take())
+  std::atomic<bool> pumped_{false};  ///< the pump thread drains the vendor
+  std::atomic<bool> stop_pump_{false};
+  std::thread pump_;                 ///< last member: it uses all the others
 };
+
+/// The inter-vehicle topics: what a vehicle receives over its radio (TransportOptions::radio).
+template <typename T>
+inline constexpr bool kIsRadioTopic = std::is_same_v<T, ConsensusPacket> || std::is_same_v<T, VehicleStatePacket>;
 
 /// Per-endpoint options: topic name and QoS default to MessageTraits<T>.
 struct EndpointOptions {
@@ -271,7 +541,8 @@ struct EndpointOptions {
 class Transport {
  public:
   explicit Transport(std::unique_ptr<detail::ParticipantBackend> backend, TransportOptions options)
-      : backend_(std::move(backend)), options_(std::move(options)) {}
+      : backend_(std::move(backend)), options_(std::move(options)),
+        own_position_(std::make_shared<RadioRange>(std::numeric_limits<double>::infinity())) {}
 
   Vendor vendor() const { return backend_->vendor(); }
   const TransportOptions& options() const { return options_; }
@@ -288,9 +559,22 @@ class Transport {
   Result<std::unique_ptr<Reader<T>>> CreateReader(const EndpointOptions& opts = {}) {
     auto e = backend_->CreateReader(MessageTraits<T>::kKind, Spec<T>(opts));
     if (!e.ok()) return e.error();
-    return std::make_unique<Reader<T>>(std::unique_ptr<detail::ReaderBackend<T>>(
+    auto reader = std::make_unique<Reader<T>>(std::unique_ptr<detail::ReaderBackend<T>>(
         static_cast<detail::ReaderBackend<T>*>(std::move(e).value().release())));
+    if constexpr (kIsRadioTopic<T>) {
+      if (options_.radio) {
+        const RadioEmulation& r = *options_.radio;
+        reader->SetDelay(DelayModel{r.seed, r.receiver, r.delay_s, r.delay_per_m_s, r.delay_jitter_s});
+        reader->SetLossPerMetre(r.loss_per_m);
+        reader->SetOwnPositionSource(own_position_, r.receiver);
+      }
+    }
+    return reader;
   }
+
+  /// The own position the radio emulation measures link distances from (learnt from the own
+  /// vehicle's samples; an application may also set it).
+  std::shared_ptr<RadioRange> own_position() const { return own_position_; }
 
  private:
   template <typename T>
@@ -304,6 +588,7 @@ class Transport {
 
   std::unique_ptr<detail::ParticipantBackend> backend_;
   TransportOptions options_;
+  std::shared_ptr<RadioRange> own_position_;
 };
 
 /// Creates a participant of `vendor`. Errors (unknown vendor, vendor not built, participant

@@ -53,6 +53,16 @@ bool LoadScenario(const std::string& name, const ServiceArgs& args, scenario::Sc
 /// host (never fewer than the transport's default of 100).
 std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, const ServiceArgs& args, int vehicles = 0);
 
+/// The radio emulation of vehicle `args.vehicle` from the scenario's [radio] section (delay, loss per
+/// metre; seeded from the scenario seed), or std::nullopt when there is none to emulate or the process
+/// is not a vehicle's. Every vehicle service's transport applies it to its radio readers (consensus,
+/// vehicle state): the same on every vendor, counted per link (LinkCounters::delayed, delay_*_s).
+std::optional<transport::RadioEmulation> RadioEmulationOf(const ServiceArgs& args, const scenario::Scenario& sc);
+
+/// MakeTransport for a vehicle's process: sized for `sc.vehicles`, with RadioEmulationOf(args, sc).
+std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, const ServiceArgs& args,
+                                                    const scenario::Scenario& sc);
+
 /// SIGINT/SIGTERM set this flag (installed by InstallStopHandler).
 void InstallStopHandler();
 bool StopRequested();
@@ -218,7 +228,8 @@ std::function<bool(const T&, std::string*)> AnyVehicleNewerStep(std::size_t vehi
   };
 }
 
-/// Per-link counters as JSON {"sender": {...}}.
+/// Per-link counters as JSON {"sender": {...}}: received, accepted, dropped_range, dropped_loss, rejected,
+/// delayed, delay_mean_s, delay_max_s.
 nlohmann::json CountersJson(const std::map<VehicleId, transport::LinkCounters>& c);
 
 /// control::Setpoint <-> SetpointPacket (position, velocity feed-forward, gimbal look-at point; yaw
@@ -243,7 +254,7 @@ int RunVehicleService(int argc, char** argv, const std::string& name) {
   scenario::Scenario sc;
   if (!LoadScenario(name, args, &sc)) return 2;
   InstallStopHandler();
-  auto t = MakeTransport(name, args, sc.vehicles);
+  auto t = MakeTransport(name, args, sc);
   if (!t) return 1;
   Service s(args, sc, *t);
   if (!s.error().empty()) {
