@@ -109,16 +109,13 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
   auto rr = t.CreateReader<TargetEstimatePacket>({.topic = std::string(ch::kSharedEstimateTopic), .qos = qos});
   if (!rr) return (std::cerr << kName << ": " << rr.error().ToString() << "\n", 1);
   auto& reader = *rr.value();
-  reader.SetValidator([id, nt, &peers](const TargetEstimatePacket& p, std::string* why) {
+  // Malformed packets are rejected (counted per sender by the transport). Well-formed ones from
+  // vehicles that are not peers, or of targets a peer does not share with us, are ignored in
+  // absorb(): the shared topic carries every vehicle's estimates, most of them for someone else.
+  reader.SetValidator([id, nt](const TargetEstimatePacket& p, std::string* why) {
     if (!protocol::IsValid(p, why)) return false;
-    if (p.header.sender == id) {
-      if (p.target >= nt) return (*why = "own estimate of target " + std::to_string(p.target) + ": not in the scenario", false);
-    } else {
-      const auto it = peers.find(p.header.sender);
-      if (it == peers.end()) return (*why = "sender not in --peers", false);
-      if (std::find(it->second.begin(), it->second.end(), p.target) == it->second.end())
-        return (*why = "target " + std::to_string(p.target) + " not shared by this peer", false);
-    }
+    if (p.header.sender == id && p.target >= nt)
+      return (*why = "own estimate of target " + std::to_string(p.target) + ": not in the scenario", false);
     ch::TargetReport rep;
     if (p.valid && !ch::DecodeEstimate(p, &rep, why)) return false;
     return true;
@@ -140,7 +137,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
     csv << "step,sx,sy,sz,index,targets_used,peer_reports,status\n";
   }
   ch::ControlState state;
-  std::uint64_t seq = 0, stale = 0, peer_used = 0, failures = 0, peer_drops = 0;
+  std::uint64_t seq = 0, stale = 0, peer_used = 0, failures = 0, peer_drops = 0, ignored = 0;
   std::set<VehicleId> dropped;
   ch::PeerReports peer_reports;
   std::vector<TargetEstimatePacket> pending;  // own packets of a later step (bounded)
@@ -152,6 +149,11 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
     std::vector<ch::TargetReport> reports;
     auto absorb = [&](const TargetEstimatePacket& p) {
       if (p.header.sender != id) {
+        const auto peer = peers.find(p.header.sender);
+        if (peer == peers.end() || std::find(peer->second.begin(), peer->second.end(), p.target) == peer->second.end()) {
+          ++ignored;
+          return;
+        }
         ch::TargetReport r;
         if (!p.valid || !ch::DecodeEstimate(p, &r, nullptr)) {  // "no estimate at this time"
           r = ch::TargetReport{};
@@ -266,7 +268,8 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
   const transport::LinkCounters tot = reader.Total();
   std::cout << "{\"process\": \"" << kName << "\", \"vehicle\": " << id << ", \"strategy\": \""
             << ch::StrategyName(cfg.strategy) << "\", \"steps\": " << sc.steps << ", \"estimates_received\": " << tot.received
-            << ", \"estimates_rejected\": " << tot.rejected << ", \"stale\": " << stale << ", \"peer_estimates_used\": "
+            << ", \"estimates_rejected\": " << tot.rejected << ", \"estimates_ignored\": " << ignored
+            << ", \"stale\": " << stale << ", \"peer_estimates_used\": "
             << peer_used << ", \"peer_drops\": " << peer_drops << ", \"solver_failures\": " << failures << "}\n";
   if (tot.rejected > 0) std::cerr << kName << ": last rejection: " << reader.LastRejection() << "\n";
   return 0;

@@ -182,8 +182,8 @@ bool LoadChameleonScenario(const std::string& path, ChameleonScenario* out, std:
         // The bearing-only world's motion models (common/target), same parameter names as there.
         target::MotionParams m;
         (void)target::ParseMotionKind(kind, &m.kind);
-        if (tv["initial_position"] && !ReadVec2(tv["initial_position"].as_array(), &m.initial_position))
-          return Fail(why, where + ".initial_position must be [x, y]");
+        if (tv["position"] && !ReadVec2(tv["position"].as_array(), &m.initial_position))
+          return Fail(why, where + ".position must be [x, y]");
         m.speed_mps = tv["speed"].value_or(m.speed_mps);
         m.heading_deg = tv["heading_deg"].value_or(m.heading_deg);
         m.eight_amplitude_m = tv["eight_amplitude_m"].value_or(m.eight_amplitude_m);

@@ -1,4 +1,5 @@
-# The two chameleon services over DDS against the in-process vehicle model (domains 161-163).
+# The two chameleon services over DDS against the in-process vehicle model (domains 161-163, 166),
+# and a chameleon sharing a target with a bearing-only swarm (domain 165).
 if(NOT TARGET swarmtrack-chameleon-sensing OR NOT TARGET swarmtrack-chameleon-control)
   return()
 endif()
@@ -6,8 +7,9 @@ swarmtrack_add_test(NAME chameleon_services_test
   SOURCES chameleon_services_test.cc
   DEPS swarmtrack::chameleon_vehicle swarmtrack::transport
   LABELS integration
-  TIMEOUT 60)
-add_dependencies(chameleon_services_test swarmtrack-chameleon-sensing swarmtrack-chameleon-control)
+  TIMEOUT 120)
+add_dependencies(chameleon_services_test swarmtrack-chameleon-sensing swarmtrack-chameleon-control swarmtrack
+  swarmtrack-world swarmtrack-sensing swarmtrack-estimator swarmtrack-control)
 
 # The launcher script itself (domain 160), Cyclone DDS, OptMinMax.
 add_test(NAME chameleon_launcher_script

@@ -85,6 +85,10 @@ std::vector<std::string> Common(const std::string& dds, int domain) {
           "--discovery-timeout", "20", "--step-timeout", "20"};
 }
 
+/// "mixed": sensing on Fast DDS, control on Cyclone DDS (the estimates and setpoints cross vendors).
+std::string SensingVendor(const std::string& dds) { return dds == "mixed" ? "fastdds" : dds; }
+std::string ControlVendor(const std::string& dds) { return dds == "mixed" ? "cyclonedds" : dds; }
+
 struct RunResult {
   std::string dir, control_log, sensing_log;
 };
@@ -99,11 +103,11 @@ void RunPair(const std::string& dds, int domain, const std::string& strategy, Ru
   out->control_log = out->dir + "/control.log";
   out->sensing_log = out->dir + "/sensing.log";
   std::vector<std::string> c{bin + "/swarmtrack-chameleon-control"};
-  for (auto& a : Common(dds, domain)) c.push_back(a);
+  for (auto& a : Common(ControlVendor(dds), domain)) c.push_back(a);
   for (auto a : {std::string("--strategy"), strategy, std::string("--out"), out->dir + "/control.csv"}) c.push_back(a);
   for (const auto& a : control_extra) c.push_back(a);
   std::vector<std::string> s{bin + "/swarmtrack-chameleon-sensing"};
-  for (auto& a : Common(dds, domain)) s.push_back(a);
+  for (auto& a : Common(SensingVendor(dds), domain)) s.push_back(a);
   s.push_back("--out");
   s.push_back(out->dir + "/sensing.csv");
   const pid_t pc = Spawn(c, out->control_log);
@@ -158,7 +162,75 @@ TEST(ChameleonServices, Experiment1OptMinMaxCycloneMatchesInProcess) {
   CheckAgainstInProcess(r, Strategy::kOptMinMax);
 }
 
-// Malformed and foreign estimates are rejected, counted, and change nothing. The injector is
+TEST(ChameleonServices, Experiment1MixedVendorsMatchesInProcess) {
+  RunResult r;
+  RunPair("mixed", 166, "opt-uniform", &r);
+  CheckAgainstInProcess(r, Strategy::kOptUniform);
+}
+
+// A chameleon (Cyclone DDS) and a bearing-only swarm (`swarmtrack launch`, Fast DDS) on one domain
+// and prefix share world target 0 (scenarios/chameleon/shared-eight.toml): the chameleon cannot
+// see it at first (an in-process run alone never does, see the unit test), uses vehicle 0's
+// estimate of it from the first steps on, and flies until its own cameras geolocate it.
+TEST(ChameleonServices, SharesATargetWithABearingOnlySwarm) {
+  const std::string bin = Env("SWARMTRACK_BIN_DIR");
+  const std::string src = Env("SWARMTRACK_SOURCE_DIR");
+  ASSERT_FALSE(bin.empty());
+  const std::string dir = "/tmp/swarmtrack-chameleon-shared-" + std::to_string(::getpid());
+  ASSERT_EQ(std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str()), 0);
+  const std::string domain = "165", prefix = "shared" + std::to_string(::getpid()) + "/";
+  const std::string scenario = src + "/scenarios/chameleon/shared-eight.toml";
+  std::vector<std::string> common{"--vehicle", "9", "--scenario", scenario, "--dds", "cyclonedds", "--domain",
+                                  domain, "--prefix", prefix, "--discovery-timeout", "30", "--step-timeout", "30"};
+  std::vector<std::string> c{bin + "/swarmtrack-chameleon-control"};
+  c.insert(c.end(), common.begin(), common.end());
+  for (const char* a : {"--peers", "0:0", "--peer-lease", "30"}) c.emplace_back(a);
+  c.push_back("--out");
+  c.push_back(dir + "/control.csv");
+  std::vector<std::string> s{bin + "/swarmtrack-chameleon-sensing"};
+  s.insert(s.end(), common.begin(), common.end());
+  s.push_back("--out");
+  s.push_back(dir + "/sensing.csv");
+  const pid_t pc = Spawn(c, dir + "/control.log");
+  const pid_t ps = Spawn(s, dir + "/sensing.log");
+  ASSERT_GT(pc, 0);
+  ASSERT_GT(ps, 0);
+  // The swarm after the chameleon: the chameleon's reader then matches vehicle 0's writer during
+  // the swarm's own discovery, before its first estimate (a late joiner would start from the
+  // swarm's current estimate instead: correct, but not the same numbers from run to run).
+  const pid_t swarm = Spawn({bin + "/swarmtrack", "launch", src + "/scenarios/paper/tracking-eight.toml", "--dds",
+                             "fastdds", "--domain", domain, "--prefix", prefix, "--set", "duration_s=30", "--run-dir",
+                             dir + "/swarm", "--json", dir + "/swarm.json", "--quiet"},
+                            dir + "/swarm.log");
+  ASSERT_GT(swarm, 0);
+  EXPECT_EQ(WaitExit(ps), 0) << Slurp(dir + "/sensing.log");
+  EXPECT_EQ(WaitExit(pc), 0) << Slurp(dir + "/control.log");
+  EXPECT_EQ(WaitExit(swarm), 0) << Slurp(dir + "/swarm.log");
+
+  const auto ctrl = ReadCsv(dir + "/control.csv");
+  const auto sens = ReadCsv(dir + "/sensing.csv");
+  ASSERT_EQ(ctrl.size(), 50u) << Slurp(dir + "/control.log");
+  ASSERT_EQ(sens.size(), 50u) << Slurp(dir + "/sensing.log");
+  int shared_steps = 0, first_seen = -1;
+  for (std::size_t k = 0; k < ctrl.size(); ++k) {
+    ASSERT_EQ(ctrl[k].size(), 8u);
+    const int from_peers = std::stoi(ctrl[k][6]);
+    shared_steps += from_peers == 1 ? 1 : 0;
+    if (from_peers == 1) {
+      EXPECT_EQ(std::stoi(ctrl[k][5]), 3) << "step " << k << ": the shared target is used";
+    }
+    if (first_seen < 0 && std::stoi(sens[k][4]) == 3) first_seen = static_cast<int>(k);
+  }
+  EXPECT_EQ(std::stoi(sens[0][4]), 2) << "target 0 is out of sight at the start";
+  EXPECT_GE(shared_steps, 45) << "the swarm's estimate of target 0 reached the chameleon";
+  EXPECT_GT(first_seen, 0) << "the chameleon's own cameras never found target 0";
+  const std::string log = Slurp(dir + "/control.log");
+  EXPECT_NE(log.find("\"peer_drops\": 0"), std::string::npos) << log;
+  EXPECT_NE(log.find("\"estimates_rejected\": 0"), std::string::npos) << log;
+  std::cout << "shared steps " << shared_steps << " of 50; target 0 first geolocated at step " << first_seen << "\n";
+}
+
+// Malformed estimates are rejected, foreign ones ignored, both counted, and change nothing. The injector is
 // "peer" vehicle 9 sharing target 0 (--peers 9:0): the control process then waits until its
 // reader matched the injector's writer before the run starts, so the injected samples reach it
 // during the run (no timing assumption beyond reliable delivery to a matched reader). The
@@ -189,12 +261,14 @@ TEST(ChameleonServices, BadWireInputIsRejectedAndCounted) {
     nan.position.x() = kNaN;  // not finite
     auto indefinite = EncodeEstimate(9, 0, 0, 0.5, e, 2);
     indefinite.covariance(0, 1) = indefinite.covariance(1, 0) = 5.0;  // symmetric, not positive definite
-    auto unshared = EncodeEstimate(9, 2, 0, 0.5, e, 3);  // peer 9 shares target 0 only
-    auto foreign = EncodeEstimate(8, 0, 0, 0.5, e, 1);  // vehicle 8 is not in --peers
-    for (const auto& p : {nan, indefinite, unshared, foreign}) ASSERT_TRUE(w->Write(p).ok());
+    auto impostor = EncodeEstimate(0, 7, 0, 0.5, e, 3);  // "own" estimate of a target not in the scenario
+    auto unshared = EncodeEstimate(9, 2, 0, 0.5, e, 4);  // peer 9 shares target 0 only: ignored
+    auto foreign = EncodeEstimate(8, 0, 0, 0.5, e, 1);   // vehicle 8 is not in --peers: ignored
+    for (const auto& p : {nan, indefinite, impostor, unshared, foreign}) ASSERT_TRUE(w->Write(p).ok());
   }, {"--peers", "9:0", "--peer-lease", "0.1"});
   const std::string log = Slurp(r.control_log);
-  EXPECT_NE(log.find("\"estimates_rejected\": 4"), std::string::npos) << log;
+  EXPECT_NE(log.find("\"estimates_rejected\": 3"), std::string::npos) << log;
+  EXPECT_NE(log.find("\"estimates_ignored\": 2"), std::string::npos) << log;
   EXPECT_NE(log.find("peer 9 has not reached"), std::string::npos) << log;
   CheckAgainstInProcess(r, Strategy::kOptUniform);
 }

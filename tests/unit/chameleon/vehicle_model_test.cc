@@ -230,6 +230,37 @@ TEST(ChameleonVehicle, PeerReportsPickTheNewestNotAfterTheConsumersTime) {
   EXPECT_FALSE(r2->position.allFinite());
 }
 
+// scenarios/chameleon/shared-eight.toml: target 0 is out of sight from the start. Alone the
+// chameleon never geolocates it; given a shared estimate of it (as a bearing-only swarm sends),
+// it positions for all three targets and its own cameras find target 0.
+TEST(ChameleonVehicle, SharedEstimateBringsAnUnseenTargetIntoView) {
+  ChameleonScenario sc;
+  std::string why;
+  ASSERT_TRUE(LoadChameleonScenario(ScenarioPath("shared-eight.toml"), &sc, &why)) << why;
+  ASSERT_TRUE(sc.targets[0].motion.has_value());
+  for (const auto& r : RunInProcess(sc, sc.steps)) EXPECT_EQ(r.geolocated, 2) << "step " << r.step;
+
+  SensingState s = InitialSensingState(sc.vehicle, 3);
+  ControlState cs;
+  int first_seen = -1;
+  for (int k = 0; k < sc.steps; ++k) {
+    const auto truth = sc.TruthAt(k);
+    const auto est = SensingStep(sc.vehicle, truth, &s);
+    if (first_seen < 0 && est[0].valid()) first_seen = k;
+    auto reports = ToReports(sc.vehicle.vehicle, static_cast<std::uint64_t>(k), sc.vehicle.dt_s, est);
+    TargetReport shared = Report(100, truth[0].head<2>() + Vec2(0.3, -0.2), 0.25 * Mat2::Identity(),
+                                 reports.empty() ? 0 : reports.front().stamp_ns);
+    shared.target = 0;
+    reports.push_back(shared);
+    const auto co = ControlStep(sc.vehicle, 3, reports, &cs);
+    EXPECT_EQ(co.targets_used.size(), 3u) << "step " << k;
+    AdvanceVehicle(sc.vehicle, co.setpoint, &s);
+  }
+  EXPECT_GE(first_seen, 1) << "target 0 must be out of sight at first";
+  EXPECT_LT(first_seen, sc.steps) << "never saw target 0";
+  std::cout << "target 0 first geolocated by the chameleon at step " << first_seen << "\n";
+}
+
 // §5 Experiment 1, 200 steps, OptUniform, on the simulated vehicle.
 TEST(ChameleonVehicle, Experiment1InProcessTracksAllTargets) {
   ChameleonScenario sc;
