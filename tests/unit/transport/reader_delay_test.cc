@@ -273,5 +273,23 @@ TEST(ReaderDelay, LossPerMetreAddsToTheBaseLossAndClamps) {
   EXPECT_EQ(LossRateAt(128, kSeed, 500.0, 500), 1.0);  // 0.1 + 2.0: clamped to 1
 }
 
+TEST(ReaderDelay, HeldSamplesAreBoundedAgainstAFlood) {
+  auto t = Make(129);
+  auto w = W<StepDonePacket>(*t);
+  auto r = R<StepDonePacket>(*t);
+  const std::size_t n = Reader<StepDonePacket>::kMaxHeld + 100;
+  for (std::size_t i = 0; i < n; ++i) ASSERT_TRUE(w->Write(testing::MakeStepDone(1, i)).ok());
+  r->SetDelay(DelayModel{3, 0, 10.0, 0.0, 0.0});  // nothing becomes due during the test
+  // The pump drains the vendor asynchronously: spin (no sleep) until it counted every sample.
+  const auto deadline = Clock::now() + 20s;
+  while (r->Total().received < n && Clock::now() < deadline) std::this_thread::yield();
+  const LinkCounters c = r->Counters().at(1);
+  EXPECT_EQ(c.received, n);
+  EXPECT_EQ(r->Held(), Reader<StepDonePacket>::kMaxHeld);
+  EXPECT_EQ(c.dropped_loss, 100U) << "the overflow is a loss";
+  EXPECT_EQ(c.delayed, Reader<StepDonePacket>::kMaxHeld);
+  EXPECT_TRUE(r->Take().value().empty());
+}
+
 }  // namespace
 }  // namespace swarmtrack::transport
