@@ -16,12 +16,17 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <fcntl.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -346,6 +351,76 @@ TEST(ServicesFault, Loss20Percent) {
   EXPECT_LT(res.value("rmse_m", 1e9), 1.0);
 }
 
+// Measures how late this host wakes a thread (timed waits of 5 ms, for as long as it runs). This is a
+// measurement of the host, not synchronisation: a real-time run can only be judged on a host that
+// schedules its processes in time, and this shared 2-core host is at times loaded far beyond that
+// (load average > 100 seen: then every process misses steps, with or without a radio delay).
+class SchedulerProbe {
+ public:
+  SchedulerProbe() : thread_([this] { Run(); }) {}
+  ~SchedulerProbe() { Stop(); }
+  void Stop() {
+    {
+      std::lock_guard lock(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+  /// The q-quantile of the lateness, ms.
+  double LateMs(double q) {
+    Stop();
+    if (late_ms_.empty()) return 0.0;
+    std::sort(late_ms_.begin(), late_ms_.end());
+    return late_ms_[std::min(late_ms_.size() - 1, static_cast<std::size_t>(q * static_cast<double>(late_ms_.size())))];
+  }
+
+ private:
+  void Run() {
+    std::unique_lock lock(mu_);
+    while (!stop_) {
+      const auto due = std::chrono::steady_clock::now() + 5ms;
+      if (cv_.wait_until(lock, due, [&] { return stop_; })) break;
+      late_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - due).count());
+    }
+  }
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  std::vector<double> late_ms_;
+  std::thread thread_;
+};
+
+std::string LoadAverage() { return ReadFile("/proc/loadavg"); }
+
+/// CPU seconds (user + system) of the waited-for descendants so far.
+double ChildrenCpuS() {
+  rusage u{};
+  getrusage(RUSAGE_CHILDREN, &u);
+  auto s = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return s(u.ru_utime) + s(u.ru_stime);
+}
+
+// Runs a real-time launch and waits for it. The run itself must stay well below one core on average
+// (a spinning wait would take a whole one): checked first, so that the overload skip below can never
+// hide a run that overloads the host itself. Then the test is skipped (with the figures) when the host
+// could not schedule in time during the run: 5 % of 5 ms timed waits woke more than 5 ms late.
+#define SWARMTRACK_RUN_REALTIME(run)                                                                     \
+  do {                                                                                                   \
+    const double cpu0 = ChildrenCpuS();                                                                  \
+    const auto wall0 = std::chrono::steady_clock::now();                                                 \
+    SchedulerProbe probe;                                                                                \
+    ASSERT_EQ((run).Wait(), 0) << (run).Where();                                                         \
+    const double late = probe.LateMs(0.95);                                                              \
+    const double cpu = ChildrenCpuS() - cpu0;                                                            \
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); \
+    std::cerr << "run: " << cpu << " s of CPU in " << wall << " s; host: timed-wait lateness p95 " << late \
+              << " ms; load " << LoadAverage();                                                          \
+    EXPECT_LT(cpu / wall, 0.8) << "the run itself kept a core busy (normally ~0.2-0.35)";                \
+    if (late > 5.0) GTEST_SKIP() << "host overloaded during the real-time run (wake-ups " << late        \
+                                 << " ms late at p95, load " << LoadAverage() << "): not judged";        \
+  } while (false)
+
 // Real-time runs: the checks shared by both. Returns the launch report.
 json CheckRealtimeRun(const LaunchRun& run, double dt_s) {
   const json r = run.Report();
@@ -379,7 +454,7 @@ json CheckRealtimeRun(const LaunchRun& run, double dt_s) {
 TEST(ServicesFault, RealtimeConverges) {
   const std::vector<std::string> sets{"vehicles=5", "duration_s=12", "metrics.steady_after_s=6"};
   LaunchRun run("realtime", "fastdds", 180, "paper/tracking-eight.toml", sets, {"--realtime"});
-  ASSERT_EQ(run.Wait(), 0) << run.Where();
+  SWARMTRACK_RUN_REALTIME(run);
   const json r = CheckRealtimeRun(run, 0.05);
   ASSERT_FALSE(r["links"].empty());
   for (const auto& l : r["links"]) EXPECT_EQ(l.value("delayed", 1), 0) << l;  // no delay configured
@@ -396,7 +471,7 @@ TEST(ServicesFault, RealtimeWithRadioDelay) {
                                       "dkf.approach_steps=4", "radio.delay_s=0.02", "radio.delay_jitter_s=0.005",
                                       "radio.delay_per_m_s=1e-5"};
   LaunchRun run("realtime-delay", "fastdds", 181, "paper/tracking-eight.toml", sets, {"--realtime"});
-  ASSERT_EQ(run.Wait(), 0) << run.Where();
+  SWARMTRACK_RUN_REALTIME(run);
   const json r = CheckRealtimeRun(run, 0.25);
   std::size_t consensus_links = 0;
   std::size_t state_links = 0;
