@@ -7,15 +7,22 @@
 //   c. time until every participant has discovered every other (the world's start-up wait until
 //      all 3n processes reported every endpoint matched), 12 vehicles.
 //
+//   d. with --scale: discovery time and lockstep speed at 12, 25 and 50 vehicles per vendor (and
+//      mixed), duration_s 3 by default (--duration-s), instead of a-c; a launch that does not
+//      complete (a process never ready or dropped) is reported as failed.
+//
 //   swarmtrack_services_bench [--json FILE] [--bin-dir DIR] [--source-dir DIR] [--duration-s S]
+//                             [--scale] [--vehicles 12,25,50] [--dds fastdds,cyclonedds,mixed]
 
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -46,6 +53,10 @@ struct LaunchResult {
   std::string dds;
   int vehicles = 0;
   bool ok = false;
+  double total_s = 0.0;  ///< wall time of the whole launch (start-up, discovery, run, shutdown)
+  int steps = 0;
+  int total_steps = 0;
+  std::size_t dropped = 0;
   double speed = 0.0;
   double discovery_s = 0.0;
   double round_median_us = 0.0;
@@ -66,11 +77,21 @@ LaunchResult Launch(const std::string& bin, const std::string& scenario, const s
                           " --set vehicles=" + std::to_string(n) + " --set duration_s=" + std::to_string(duration) +
                           " --set metrics.steady_after_s=" + std::to_string(duration / 2) + " > " + dir +
                           ".out 2>&1";
-  if (std::system(cmd.c_str()) != 0) return r;
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = std::system(cmd.c_str());
+  r.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (rc != 0) {
+    std::fprintf(stderr, "launch %s %d vehicles failed: see %s.out and %s/*.log\n", dds.c_str(), n, dir.c_str(),
+                 dir.c_str());
+    return r;
+  }
   const json rep = ReadJson(dir + "/report.json");
   const json res = ReadJson(dir + "/result.json");
   r.speed = rep.value("speed_x_realtime", 0.0);
   r.discovery_s = res.value("discovery_s", 0.0);
+  r.steps = res.value("steps", 0);
+  r.total_steps = res.value("total_steps", 0);
+  r.dropped = res.value("dropped", json::array()).size();
   std::vector<double> us;
   for (int v = 0; v < n; ++v) {
     const json c = ReadJson(dir + "/counters-v" + std::to_string(v) + ".json");
@@ -80,7 +101,7 @@ LaunchResult Launch(const std::string& bin, const std::string& scenario, const s
   r.rounds = us.size();
   r.round_median_us = Percentile(us, 0.5);
   r.round_p99_us = Percentile(us, 0.99);
-  r.ok = r.speed > 0.0;
+  r.ok = r.speed > 0.0 && r.steps == r.total_steps && r.dropped == 0;
   std::filesystem::remove_all(dir);
   std::filesystem::remove(dir + ".out");
   return r;
@@ -97,21 +118,73 @@ double SimulateSpeed(const std::string& bin, const std::string& scenario, int n,
   return s;
 }
 
+std::vector<std::string> Split(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+/// d. Discovery and lockstep speed against swarm size (each launch on its own domain, 191..).
+int RunScale(const std::string& bin, const std::string& scenario, const std::vector<std::string>& vendors,
+             const std::vector<int>& sizes, double duration, const std::string& json_path) {
+  std::vector<LaunchResult> runs;
+  int domain = 191;
+  for (const auto& dds : vendors) {
+    for (int n : sizes) {
+      runs.push_back(Launch(bin, scenario, dds, n, duration, domain++));
+      const auto& r = runs.back();
+      std::fprintf(stderr, "%s %d vehicles: %s, discovery %.1f s, speed %.2fx, launch %.0f s\n", dds.c_str(), n,
+                   r.ok ? "ok" : "FAILED", r.discovery_s, r.speed, r.total_s);
+    }
+  }
+  std::printf("d. scale: %g s of tracking-eight, 3n+1 processes\n", duration);
+  std::printf("%-11s %4s %6s %12s %10s %10s %8s\n", "dds", "n", "ok", "discovery_s", "speed_x", "launch_s", "steps");
+  json jd = json::array();
+  for (const auto& r : runs) {
+    std::printf("%-11s %4d %6s %12.1f %10.2f %10.0f %4d/%d\n", r.dds.c_str(), r.vehicles, r.ok ? "yes" : "NO",
+                r.discovery_s, r.speed, r.total_s, r.steps, r.total_steps);
+    jd.push_back({{"dds", r.dds}, {"vehicles", r.vehicles}, {"ok", r.ok}, {"discovery_s", r.discovery_s},
+                  {"speed_x_realtime", r.speed}, {"launch_s", r.total_s}, {"steps", r.steps},
+                  {"total_steps", r.total_steps}, {"dropped", r.dropped}});
+  }
+  if (!json_path.empty()) std::ofstream(json_path) << json{{"benchmark", "services-scale"}, {"scale", jd}}.dump(2) << "\n";
+  return std::all_of(runs.begin(), runs.end(), [](const LaunchResult& r) { return r.ok; }) ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string json_path;
   std::string bin = SWARMTRACK_BENCH_BIN_DIR;
   std::string src = SWARMTRACK_BENCH_SOURCE_DIR;
-  double duration = 20.0;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  double duration = 0.0;
+  bool scale = false;
+  std::vector<std::string> vendors{"fastdds", "cyclonedds", "mixed"};
+  std::vector<int> sizes{12, 25, 50};
+  for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
-    if (k == "--json") json_path = argv[i + 1];
-    else if (k == "--bin-dir") bin = argv[i + 1];
-    else if (k == "--source-dir") src = argv[i + 1];
-    else if (k == "--duration-s") duration = std::stod(argv[i + 1]);
+    if (k == "--scale") {
+      scale = true;
+      continue;
+    }
+    if (i + 1 >= argc) break;
+    const std::string v = argv[++i];
+    if (k == "--json") json_path = v;
+    else if (k == "--bin-dir") bin = v;
+    else if (k == "--source-dir") src = v;
+    else if (k == "--duration-s") duration = std::stod(v);
+    else if (k == "--dds") vendors = Split(v);
+    else if (k == "--vehicles") {
+      sizes.clear();
+      for (const auto& n : Split(v)) sizes.push_back(std::stoi(n));
+    }
   }
   const std::string scenario = src + "/scenarios/paper/tracking-eight.toml";
+  if (scale) return RunScale(bin, scenario, vendors, sizes, duration > 0.0 ? duration : 3.0, json_path);
+  if (duration <= 0.0) duration = 20.0;
 
   // Floor: raw round trips.
   const std::string lat_json = "/tmp/swarmtrack-services-bench-lat-" + std::to_string(getpid()) + ".json";

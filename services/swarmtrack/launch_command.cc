@@ -283,6 +283,10 @@ int RunLaunch(int argc, char** argv) {
   app.add_option("--run-dir", run_dir, "directory for logs and result files (default: a fresh one in /tmp)");
   app.add_option("--domain", domain, "DDS domain id (default: derived from the process id)")->check(CLI::Range(0, 232));
   app.add_option("--lease", lease_s, "seconds after which a silent process is dropped")->check(CLI::Range(0.1, 60.0));
+  double discovery_timeout_s = 0.0;
+  app.add_option("--discovery-timeout", discovery_timeout_s,
+                 "seconds every process waits for all its peers at start (default: 60, or 3 per vehicle if more)")
+      ->check(CLI::Range(1.0, 3600.0));
   app.add_option("--bin-dir", bin_dir, "where the swarmtrack-* service binaries are");
   app.add_flag("--quiet", quiet, "no progress bar");
   std::string prefix;
@@ -309,6 +313,7 @@ int RunLaunch(int argc, char** argv) {
     for (const auto& e : errors) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  if (discovery_timeout_s <= 0.0) discovery_timeout_s = std::max(60.0, 3.0 * sc.vehicles);
   if (const int rc = PrepareRun({"swarmtrack-world", "swarmtrack-sensing", "swarmtrack-estimator", "swarmtrack-control"},
                                 bin_dir, &domain, &run_dir, &prefix);
       rc != 0) {
@@ -317,7 +322,8 @@ int RunLaunch(int argc, char** argv) {
 
   auto common = [&](const std::string& vendor) {
     std::vector<std::string> a{"--scenario", scenario_path, "--dds", vendor, "--domain", std::to_string(domain),
-                               "--prefix", prefix, "--run-dir", run_dir, "--lease", std::to_string(lease_s)};
+                               "--prefix", prefix, "--run-dir", run_dir, "--lease", std::to_string(lease_s),
+                               "--discovery-timeout", std::to_string(discovery_timeout_s)};
     for (const auto& s : sets) {
       a.push_back("--set");
       a.push_back(s);

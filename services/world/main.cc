@@ -113,10 +113,17 @@ class WorldService {
     standby.realtime = args_.realtime;
     (void)clock_->Write(standby);
     std::set<ProcessId> ready;
+    // Progress of a long start-up (large swarms take minutes on a small host), every 10 s.
+    auto next_report = started + std::chrono::seconds(10);
     WaitUntil(
         start_deadline,
         [&](std::chrono::nanoseconds t) {
           TakeDone(std::chrono::nanoseconds(0), &ready, nullptr, 0);
+          if (Clock::now() >= next_report) {
+            std::cerr << "swarmtrack-world: " << ready.size() << " of " << all_.size() << " processes ready after "
+                      << std::chrono::duration<double>(Clock::now() - started).count() << " s\n";
+            next_report += std::chrono::seconds(10);
+          }
           if (t.count() > 0) WaitMissing(all_, ready, t);
         },
         [&] { return ready.size() >= all_.size(); });

@@ -44,6 +44,11 @@ std::int32_t Code(const ReturnCode_t& rc) { return static_cast<std::int32_t>(rc(
 
 /// Instances (keys) every reader and writer can hold: vehicles x processes with margin.
 constexpr std::int32_t kMaxInstances = 512;
+/// Socket buffer sizes asked for (Linux caps them at net.core.rmem_max / wmem_max).
+constexpr std::uint32_t kSocketBufferBytes = 4U << 20U;
+/// Above this many participants per host (the default limit; services ask 3n+17, so 29+ vehicles)
+/// discovery is paced for scale.
+constexpr std::uint32_t kLargeSwarmParticipants = 100;
 
 template <typename QosT>
 void ApplyQos(QosT& q, const Qos& qos, bool shared_memory) {
@@ -277,6 +282,11 @@ class FdsParticipant final : public ParticipantBackend {
     // An initial peer with port 0 expands to the well-known ports of participant ids
     // 0..maxInitialPeersRange-1 (default 4: only 4 peers found on loopback without multicast).
     udp->maxInitialPeersRange = range;
+    // Socket buffers: the default (the OS's, 208 KiB on Debian) overflowed with 150 participants on
+    // one host during discovery (kernel UDP RcvbufErrors ~100k/s). 4 MiB asked for; Linux caps it at
+    // net.core.rmem_max / wmem_max.
+    udp->receiveBufferSize = kSocketBufferBytes;
+    udp->sendBufferSize = kSocketBufferBytes;
     pq.transport().user_transports.push_back(udp);
     // Discovery: participants of a swarm start within a second or two of each other on a busy host;
     // one that was not up yet for another's initial burst (default 5 x 0.1 s) would only hear of it
@@ -284,9 +294,20 @@ class FdsParticipant final : public ParticipantBackend {
     auto& disc = pq.wire_protocol().builtin.discovery_config;
     // Measured, 12 vehicles (37 participants): all matched after 3.8 s with the defaults, 1.0-1.35 s
     // with 20 x 0.1 s.
-    disc.initial_announcements.count = 20;
+    //
+    // Every announcement goes to each of the `range` well-known ports (unicast discovery, plus the
+    // locators of every participant already discovered), so one round costs participants x ports
+    // datagrams: 1 s rounds with 150 participants (50 vehicles) kept every metatraffic socket full.
+    // Large swarms get the default burst (5), a period that grows with the port range (3.3 s for
+    // 167 ports) and a lease of 10 periods, so that a participant starved of CPU during discovery is
+    // not expired (which would start its discovery again). Still not enough for 50 vehicles on 2
+    // cores with Fast DDS 2.9.1 (QOS.md, "Scale"); 30 vehicles come up in ~27 s.
+    const bool large = range > kLargeSwarmParticipants;
+    disc.initial_announcements.count = large ? 5 : 20;
     disc.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 100'000'000);
-    disc.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(1, 0);
+    const double period_s = large ? static_cast<double>(range) / 50.0 : 1.0;
+    disc.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(static_cast<long double>(period_s));
+    disc.leaseDuration = eprosima::fastrtps::Duration_t(static_cast<long double>(std::max(20.0, 10.0 * period_s)));
     for (const auto& peer : options_.peers) {
       eprosima::fastrtps::rtps::Locator_t loc;
       if (!eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, peer)) {

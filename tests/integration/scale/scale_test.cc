@@ -1,0 +1,82 @@
+// A large swarm comes up and runs to the end under `swarmtrack launch`: 30 vehicles (91 processes,
+// above the default participant limit, so the scale-tuned discovery settings of both vendors
+// apply) on Fast DDS, Cyclone DDS and mixed; every process ready, every step done, none dropped.
+// 50 vehicles is not tested here: on a 2-core host Cyclone takes 1.5-2.5 min and Fast DDS 2.9.1 /
+// mixed do not come up (common/transport/QOS.md, "Scale").
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+std::string Env(const char* name) {
+  const char* v = std::getenv(name);
+  return v != nullptr ? v : "";
+}
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception&) {
+    return nlohmann::json();
+  }
+  return j;
+}
+
+constexpr int kVehicles = 30;
+
+void CheckLaunch(const std::string& dds, int domain) {
+  const std::string src = Env("SWARMTRACK_SOURCE_DIR");
+  const std::string bin = Env("SWARMTRACK_BIN_DIR");
+  ASSERT_FALSE(src.empty());
+  ASSERT_FALSE(bin.empty());
+  const std::string run_dir = "/tmp/swarmtrack-scale-" + dds + "-" + std::to_string(::getpid());
+  std::filesystem::remove_all(run_dir);
+  const std::string cmd = bin + "/swarmtrack launch " + src + "/scenarios/paper/tracking-eight.toml --quiet --dds " +
+                          dds + " --domain " + std::to_string(domain) + " --run-dir " + run_dir + " --json " +
+                          run_dir + "/report.json --set vehicles=" + std::to_string(kVehicles) +
+                          " --set duration_s=1 --set metrics.steady_after_s=0.5 > " + run_dir + ".out 2>&1";
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = std::system(cmd.c_str());
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(rc, 0) << cmd << "\n(see " << run_dir << ".out and " << run_dir << "/world.log)";
+  const nlohmann::json result = ReadJson(run_dir + "/result.json");
+  const nlohmann::json report = ReadJson(run_dir + "/report.json");
+  ASSERT_TRUE(result.is_object()) << run_dir << "/result.json";
+  ASSERT_TRUE(report.is_object()) << run_dir << "/report.json";
+  EXPECT_EQ(result.value("vehicles", 0), kVehicles);
+  EXPECT_EQ(result.value("total_steps", 0), 20);
+  EXPECT_EQ(result.value("steps", 0), result.value("total_steps", -1));
+  EXPECT_TRUE(result.value("dropped", nlohmann::json::array()).empty()) << result["dropped"].dump();
+  EXPECT_EQ(report.value("process_failures", -1), 0);
+  // Every vehicle's estimator answered: one estimate row per vehicle and step.
+  std::ifstream est(run_dir + "/estimates.csv");
+  std::size_t rows = 0;
+  for (std::string line; std::getline(est, line);) ++rows;
+  EXPECT_EQ(rows, 1U + 20U * kVehicles);
+  std::cout << dds << " " << kVehicles << " vehicles: discovery " << result.value("discovery_s", 0.0)
+            << " s, lockstep " << result.value("wall_s", 0.0) << " s for " << result.value("steps", 0)
+            << " steps, launch " << wall_s << " s\n";
+  if (!::testing::Test::HasFailure()) {
+    std::filesystem::remove_all(run_dir);
+    std::filesystem::remove(run_dir + ".out");
+  }
+}
+
+TEST(LaunchScale, FastDds) { CheckLaunch("fastdds", 197); }
+TEST(LaunchScale, CycloneDds) { CheckLaunch("cyclonedds", 198); }
+TEST(LaunchScale, Mixed) { CheckLaunch("mixed", 199); }
+
+}  // namespace
