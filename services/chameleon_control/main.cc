@@ -104,7 +104,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
   const std::size_t nt = sc.targets.size();
   // Reader-local depth well above the class depth: a bearing-only peer publishes every 0.05 s,
   // and the estimate stamped <= t_k must still be in the history when this process drains it.
-  transport::Qos qos = service::LockstepDataQos();
+  transport::Qos qos = service::SharedEstimateQos();
   qos.depth = 512;
   auto rr = t.CreateReader<TargetEstimatePacket>({.topic = std::string(ch::kSharedEstimateTopic), .qos = qos});
   if (!rr) return (std::cerr << kName << ": " << rr.error().ToString() << "\n", 1);

@@ -42,6 +42,7 @@ struct Options {
   int steps = -1;
   long long seed = -1;
   double step_timeout_s = 20.0;
+  int consumers = 1;
   std::string out;
 };
 
@@ -56,7 +57,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
   const VehicleId id = cfg.vehicle;
   const std::size_t nt = sc.targets.size();
   auto ew = t.CreateWriter<TargetEstimatePacket>(
-      {.topic = std::string(ch::kSharedEstimateTopic), .qos = service::LockstepDataQos()});
+      {.topic = std::string(ch::kSharedEstimateTopic), .qos = service::SharedEstimateQos()});
   if (!ew) return (std::cerr << kName << ": " << ew.error().ToString() << "\n", 1);
   auto& estimates_w = *ew.value();
   std::vector<std::unique_ptr<transport::Writer<ObservationPacket>>> cam_w;
@@ -77,7 +78,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
   });
 
   std::vector<service::MatchCheck> checks;
-  checks.push_back(service::Readers("target_estimate", estimates_w, 1));
+  checks.push_back(service::Readers("target_estimate", estimates_w, static_cast<std::size_t>(opt.consumers)));
   checks.push_back(service::Writers("setpoint", setpoints, 1));
   const auto discovery = service::Clock::now() + std::chrono::duration_cast<service::Clock::duration>(
                                                      std::chrono::duration<double>(args.discovery_timeout_s));
@@ -182,6 +183,11 @@ int main(int argc, char** argv) {
       a->add_option("--steps", opt.steps, "number of steps (default: the scenario's)");
       a->add_option("--seed", opt.seed, "run seed (default: the scenario's [chameleon] seed)");
       a->add_option("--step-timeout", opt.step_timeout_s, "seconds to wait for a setpoint before failing");
+      a->add_option("--consumers", opt.consumers,
+                    "readers of this vehicle's estimates to wait for before the first step: its control process "
+                    "plus every chameleon that lists it in --peers (they pace each other through the estimates; a "
+                    "sample written before a reader matched may never reach it)")
+          ->check(CLI::Range(1, 1024));
       a->add_option("--out", opt.out, "per-step CSV (default with --run-dir: RUN_DIR/chameleon_sensing_vN.csv; pose, geolocation error, true metrics)");
     });
     if (rc >= 0) return rc == 0 ? 0 : 2;  // CLI11 parse errors have their own codes: bad arguments = 2

@@ -60,7 +60,7 @@ class EstimatorService {
         {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, id_), .qos = std::nullopt});
     // The same estimate on the shared topic, for vehicles of other kinds (chameleons) that track
     // this target too; DDS sends nothing while no reader matched.
-    auto shw = t.CreateWriter<TargetEstimatePacket>();
+    auto shw = t.CreateWriter<TargetEstimatePacket>({.topic = std::nullopt, .qos = SharedEstimateQos()});
     if (!orr || !sr || !cr || !cw || !ew || !shw || !lockstep_.ok()) {
       error_ = "endpoint creation failed";
       return;

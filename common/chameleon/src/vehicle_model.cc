@@ -491,29 +491,42 @@ ControlOutput ControlStep(const VehicleConfig& config, std::size_t target_count,
 }
 
 std::vector<StepRecord> RunInProcess(const ChameleonScenario& scenario, int steps) {
-  const VehicleConfig& cfg = scenario.vehicle;
-  SensingState s = InitialSensingState(cfg, scenario.targets.size());
-  ControlState c;
-  std::vector<StepRecord> out;
+  return RunInProcessTeam(scenario, {scenario.vehicle}, steps).front();
+}
+
+std::vector<std::vector<StepRecord>> RunInProcessTeam(const ChameleonScenario& scenario,
+                                                      const std::vector<VehicleConfig>& vehicles, int steps) {
+  const std::size_t n = vehicles.size();
+  std::vector<SensingState> s;
+  for (const auto& cfg : vehicles) s.push_back(InitialSensingState(cfg, scenario.targets.size()));
+  std::vector<ControlState> c(n);
+  std::vector<std::vector<StepRecord>> out(n);
   for (int k = 0; k < steps; ++k) {
     const std::vector<Vec3> truth = scenario.TruthAt(k);
-    StepRecord rec;
-    rec.step = static_cast<std::uint64_t>(k);
-    rec.position = s.pose.position_w;
-    const auto est = SensingStep(cfg, truth, &s);
-    for (std::size_t j = 0; j < est.size(); ++j) {
-      if (!est[j].valid()) continue;
-      ++rec.geolocated;
-      rec.max_geolocation_error_m = std::max(rec.max_geolocation_error_m, (est[j].position - truth[j]).norm());
+    std::vector<StepRecord> rec(n);
+    std::vector<TargetReport> all;
+    for (std::size_t v = 0; v < n; ++v) {
+      const VehicleConfig& cfg = vehicles[v];
+      rec[v].step = static_cast<std::uint64_t>(k);
+      rec[v].position = s[v].pose.position_w;
+      const auto est = SensingStep(cfg, truth, &s[v]);
+      for (std::size_t j = 0; j < est.size(); ++j) {
+        if (!est[j].valid()) continue;
+        ++rec[v].geolocated;
+        rec[v].max_geolocation_error_m = std::max(rec[v].max_geolocation_error_m, (est[j].position - truth[j]).norm());
+      }
+      PositioningProblem truth_pb = cfg.base;
+      truth_pb.targets = truth;
+      rec[v].truth_metrics = Summarise(EvaluateTargets(truth_pb, rec[v].position));
+      for (auto& r : ToReports(cfg.vehicle, rec[v].step, cfg.dt_s, est)) all.push_back(r);
     }
-    PositioningProblem truth_pb = cfg.base;
-    truth_pb.targets = truth;
-    rec.truth_metrics = Summarise(EvaluateTargets(truth_pb, rec.position));
-    const ControlOutput co = ControlStep(cfg, truth.size(), ToReports(cfg.vehicle, rec.step, cfg.dt_s, est), &c);
-    rec.setpoint = co.setpoint;
-    rec.index = co.result.index;
-    AdvanceVehicle(cfg, co.setpoint, &s);
-    out.push_back(rec);
+    for (std::size_t v = 0; v < n; ++v) {
+      const ControlOutput co = ControlStep(vehicles[v], truth.size(), all, &c[v]);
+      rec[v].setpoint = co.setpoint;
+      rec[v].index = co.result.index;
+      AdvanceVehicle(vehicles[v], co.setpoint, &s[v]);
+      out[v].push_back(rec[v]);
+    }
   }
   return out;
 }

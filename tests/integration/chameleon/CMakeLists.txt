@@ -5,7 +5,7 @@ if(NOT TARGET swarmtrack-chameleon-sensing OR NOT TARGET swarmtrack-chameleon-co
 endif()
 swarmtrack_add_test(NAME chameleon_services_test
   SOURCES chameleon_services_test.cc
-  DEPS swarmtrack::chameleon_vehicle swarmtrack::transport
+  DEPS swarmtrack::chameleon_vehicle swarmtrack::transport swarmtrack::service
   LABELS integration
   TIMEOUT 120)
 add_dependencies(chameleon_services_test swarmtrack-chameleon-sensing swarmtrack-chameleon-control swarmtrack

@@ -23,6 +23,7 @@
 
 #include "swarmtrack/chameleon/vehicle_model.h"
 #include "swarmtrack/chameleon/wire.h"
+#include "swarmtrack/service/service.h"
 #include "swarmtrack/transport/transport.h"
 
 extern char** environ;
@@ -230,6 +231,73 @@ TEST(ChameleonServices, SharesATargetWithABearingOnlySwarm) {
   std::cout << "shared steps " << shared_steps << " of 50; target 0 first geolocated at step " << first_seen << "\n";
 }
 
+// Two chameleons fly Experiment 1 (vehicle 0 on Fast DDS, vehicle 1 on Cyclone DDS, other pixel
+// noise seeds), each fusing the other's estimates of every target (--peers). They pace each other
+// through the estimates (no clock process) and give the numbers of the in-process team run.
+TEST(ChameleonServices, TwoChameleonsShareEveryTargetLikeTheInProcessTeam) {
+  const std::string bin = Env("SWARMTRACK_BIN_DIR");
+  ASSERT_FALSE(bin.empty());
+  const std::string dir = "/tmp/swarmtrack-chameleon-team-" + std::to_string(::getpid());
+  ASSERT_EQ(std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str()), 0);
+  std::vector<pid_t> pids;
+  std::vector<std::string> logs;
+  for (int v = 0; v < 2; ++v) {
+    const std::string vs = std::to_string(v);
+    const std::vector<std::string> common{"--vehicle", vs, "--scenario", Scenario(), "--dds",
+                                          v == 0 ? "fastdds" : "cyclonedds", "--domain", "167",
+                                          "--discovery-timeout", "30", "--step-timeout", "30"};
+    std::vector<std::string> c{bin + "/swarmtrack-chameleon-control"};
+    c.insert(c.end(), common.begin(), common.end());
+    for (const auto& a : {std::string("--peers"), std::to_string(1 - v), std::string("--peer-lease"), std::string("30"),
+                          std::string("--out"), dir + "/control" + vs + ".csv"}) {
+      c.push_back(a);
+    }
+    std::vector<std::string> s{bin + "/swarmtrack-chameleon-sensing"};
+    s.insert(s.end(), common.begin(), common.end());
+    for (const auto& a : {std::string("--seed"), std::to_string(1 + v), std::string("--consumers"), std::string("2"),
+                          std::string("--out"), dir + "/sensing" + vs + ".csv"}) {
+      s.push_back(a);
+    }
+    logs.push_back(dir + "/control" + vs + ".log");
+    pids.push_back(Spawn(c, logs.back()));
+    logs.push_back(dir + "/sensing" + vs + ".log");
+    pids.push_back(Spawn(s, logs.back()));
+  }
+  for (std::size_t i = 0; i < pids.size(); ++i) {
+    ASSERT_GT(pids[i], 0);
+    EXPECT_EQ(WaitExit(pids[i]), 0) << Slurp(logs[i]);
+  }
+  ChameleonScenario sc;
+  std::string why;
+  ASSERT_TRUE(LoadChameleonScenario(Scenario(), &sc, &why)) << why;
+  std::vector<VehicleConfig> team{sc.vehicle, sc.vehicle};
+  team[0].vehicle = 0;
+  team[0].seed = 1;
+  team[1].vehicle = 1;
+  team[1].seed = 2;
+  const auto ref = RunInProcessTeam(sc, team, sc.steps);
+  const auto alone = RunInProcess(sc, sc.steps);
+  double max_diff = 0.0, max_alone_diff = 0.0;
+  for (int v = 0; v < 2; ++v) {
+    const auto ctrl = ReadCsv(dir + "/control" + std::to_string(v) + ".csv");
+    ASSERT_EQ(ctrl.size(), ref[static_cast<std::size_t>(v)].size()) << Slurp(logs[static_cast<std::size_t>(2 * v)]);
+    for (std::size_t k = 0; k < ctrl.size(); ++k) {
+      const auto& r = ref[static_cast<std::size_t>(v)][k];
+      EXPECT_EQ(std::stoi(ctrl[k][6]), ref[static_cast<std::size_t>(1 - v)][k].geolocated)
+          << "vehicle " << v << " step " << k << ": one report per target the peer geolocated";
+      for (int a = 0; a < 3; ++a) {
+        const double got = std::stod(ctrl[k][static_cast<std::size_t>(1 + a)]);
+        max_diff = std::max(max_diff, std::abs(got - r.setpoint[a]) / std::max(1.0, std::abs(r.setpoint[a])));
+        if (v == 0) max_alone_diff = std::max(max_alone_diff, std::abs(got - alone[k].setpoint[a]));
+      }
+    }
+  }
+  EXPECT_LE(max_diff, 1e-9) << "against the in-process team run";
+  EXPECT_GT(max_alone_diff, 1e-6) << "fusing the peer's estimates changed nothing: were they used?";
+  std::cout << "max relative difference to the in-process team run: " << max_diff
+            << "; vehicle 0 vs flying alone: up to " << max_alone_diff << " m\n";
+}
+
 // Malformed estimates are rejected, foreign ones ignored, both counted, and change nothing. The injector is
 // "peer" vehicle 9 sharing target 0 (--peers 9:0): the control process then waits until its
 // reader matched the injector's writer before the run starts, so the injected samples reach it
@@ -248,7 +316,7 @@ TEST(ChameleonServices, BadWireInputIsRejectedAndCounted) {
     ASSERT_TRUE(made.ok());
     t = std::move(made).value();
     auto cw = t->CreateWriter<protocol::TargetEstimatePacket>(
-        {.topic = std::string(kSharedEstimateTopic), .qos = transport::QosFor(transport::QosClass::kExchange)});
+        {.topic = std::string(kSharedEstimateTopic), .qos = service::SharedEstimateQos()});
     ASSERT_TRUE(cw.ok());
     w = std::move(cw).value();
     auto matched = w->WaitForReaders(1, std::chrono::seconds(20));  // the control's reader

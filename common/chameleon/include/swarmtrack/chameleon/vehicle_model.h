@@ -217,4 +217,10 @@ struct StepRecord {
 /// Chains SensingStep, ControlStep, AdvanceVehicle for `steps` steps (one vehicle).
 std::vector<StepRecord> RunInProcess(const ChameleonScenario& scenario, int steps);
 
+/// Several chameleons over the scenario's targets, each fusing every other's estimates of every
+/// target at the same step (what the services do with --peers listing all the others). One
+/// record list per vehicle, in the order of `vehicles`.
+std::vector<std::vector<StepRecord>> RunInProcessTeam(const ChameleonScenario& scenario,
+                                                      const std::vector<VehicleConfig>& vehicles, int steps);
+
 }  // namespace swarmtrack::chameleon

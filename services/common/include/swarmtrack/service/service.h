@@ -69,6 +69,15 @@ bool StopRequested();
 
 /// QoS of per-step data in lockstep: reliable, volatile, keep-last 32 per key.
 transport::Qos LockstepDataQos();
+/// QoS of the shared target-estimate topic (swarmtrack/target_estimate): LockstepDataQos but
+/// transient-local, so a vehicle that matches a peer late still gets the peer's recent estimates
+/// (its first step among them): two chameleons that pace each other through their estimates would
+/// otherwise wait for each other forever when one step's sample went out before the match.
+inline transport::Qos SharedEstimateQos() {
+  transport::Qos q = LockstepDataQos();
+  q.durability = transport::Durability::kTransientLocal;
+  return q;
+}
 /// Reader-side QoS of a topic whose class keeps few samples per key (commands: 1, clock: 4): the
 /// same reliability and durability (so it matches exactly the same writers) but keep-last 32. History
 /// depth is local to the reader; with the class depth, any other writer of the same key (a stale or
