@@ -104,7 +104,7 @@ class EstimatorService {
       return true;
     });
     const double loss = args.loss >= 0.0 ? args.loss : sc.radio.loss;
-    if (loss > 0.0) {
+    if (loss > 0.0 || sc.radio.loss_per_m > 0.0) {  // the per-metre term rides on the loss model
       const std::uint64_t seed = sim::RunSeed(sc.seed, 0);
       consensus_->SetLoss(transport::LossModel<ConsensusPacket>{seed, id_, loss, {}});
       states_->SetLoss(transport::LossModel<VehicleStatePacket>{seed ^ 0x5157ULL, id_, loss, {}});
