@@ -1,5 +1,6 @@
 // Round-trip latency of a ConsensusPacket between two processes, per vendor (this process pings,
-// swarmtrack_transport_probe echoes), beside Cyclone's raw `ddsperf ping`/`pong` as the floor.
+// swarmtrack_transport_probe echoes), beside Cyclone's raw `ddsperf ping`/`pong` as the floor, and
+// `ddsperf ping` with 4 and 11 pongs: the raw floor of hearing n - 1 peers (consensus rounds).
 // Loopback, shared memory off. Prints a table and writes JSON (--json FILE).
 //
 //   swarmtrack_dds_latency [--samples N] [--json FILE] [--probe PATH] [--domain D]
@@ -10,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <regex>
 #include <string>
 #include <vector>
@@ -102,9 +104,14 @@ Stats PingPong(st::Vendor vendor, const std::string& probe, std::uint32_t domain
   return s;
 }
 
-Stats DdsPerf(std::uint32_t domain, int seconds) {
+/// Cyclone's own `ddsperf ping` against `pongs` pong processes: every ping goes to all of them and
+/// each answers, so the slowest pong's round trip is the raw floor of one "write, hear everyone"
+/// exchange among pongs + 1 processes (a consensus round of n vehicles: pongs = n - 1). Reported:
+/// the largest per-pong median and p99 of the last one-second report.
+Stats DdsPerf(std::uint32_t domain, int seconds, int pongs) {
   Stats s;
-  s.name = "ddsperf ping/pong (raw Cyclone)";
+  s.name = pongs == 1 ? "ddsperf ping/pong (raw Cyclone)"
+                      : "ddsperf ping, " + std::to_string(pongs) + " pongs (raw Cyclone)";
   if (access("/usr/bin/ddsperf", X_OK) != 0) {
     s.note = "ddsperf not found";
     return s;
@@ -113,25 +120,35 @@ Stats DdsPerf(std::uint32_t domain, int seconds) {
   setenv("CYCLONEDDS_URI", st::CycloneConfigXml(o).c_str(), 1);
   const std::string dom = std::to_string(domain);
   const std::string dur = std::to_string(seconds);
-  st::testing::Child pong({"/usr/bin/ddsperf", "-i", dom, "-D", std::to_string(seconds + 3), "pong"});
+  std::vector<std::unique_ptr<st::testing::Child>> pong;
+  for (int i = 0; i < pongs; ++i) {
+    pong.push_back(std::make_unique<st::testing::Child>(
+        std::vector<std::string>{"/usr/bin/ddsperf", "-i", dom, "-D", std::to_string(seconds + 5), "pong"}));
+  }
   st::testing::Child ping({"/usr/bin/ddsperf", "-i", dom, "-D", dur, "ping", "size", "320"});
-  const std::regex re(R"(50% ([0-9.]+)us 90% [0-9.]+us 99% ([0-9.]+)us .* cnt ([0-9]+))");
-  std::string line;
+  // "[pid] 3.001  vm:... size 320 mean ..us min ..us 50% ..us 90% ..us 99% ..us max ..us cnt N"
+  const std::regex re(R"(\] ([0-9.]+) .* 50% ([0-9.]+)us 90% [0-9.]+us 99% ([0-9.]+)us .* cnt ([0-9]+))");
+  std::string line, report_time;
   std::smatch m;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(seconds + 10);
   while (std::chrono::steady_clock::now() < deadline) {
     const std::string l = ping.ReadLine(std::chrono::seconds(seconds + 5));
     if (l.empty()) break;
-    if (std::regex_search(l, m, re)) {  // keep the last report (the warm-up second is first)
-      s.ok = true;
-      s.median_us = std::stod(m[1]);
-      s.p99_us = std::stod(m[2]);
-      s.samples = std::stoul(m[3]);
+    if (!std::regex_search(l, m, re)) continue;
+    if (m[1] != report_time) {  // a new one-second report: keep only the last (warm-up is first)
+      report_time = m[1];
+      s.median_us = s.p99_us = 0.0;
+      s.samples = 0;
     }
+    s.ok = true;
+    s.median_us = std::max(s.median_us, std::stod(m[2]));
+    s.p99_us = std::max(s.p99_us, std::stod(m[3]));
+    s.samples += std::stoul(m[4]);
   }
   ping.Terminate();
-  pong.Terminate();
+  for (auto& c : pong) c->Terminate();
   if (!s.ok) s.note = "no ddsperf report";
+  else if (pongs > 1) s.note = "slowest pong; samples summed over pongs";
   return s;
 }
 
@@ -152,12 +169,15 @@ int main(int argc, char** argv) {
   std::vector<Stats> all;
   all.push_back(PingPong(st::Vendor::kFastDds, probe, domain, samples));
   all.push_back(PingPong(st::Vendor::kCycloneDds, probe, domain + 1, samples));
-  all.push_back(DdsPerf(domain + 2, 3));
+  all.push_back(DdsPerf(domain + 2, 3, 1));
+  // The raw floor of a consensus round among 5 and 12 vehicles (one process hears n - 1 answers).
+  all.push_back(DdsPerf(domain + 3, 3, 4));
+  all.push_back(DdsPerf(domain + 4, 3, 11));
 
-  std::printf("%-34s %8s %12s %12s  %s\n", "round trip (ConsensusPacket)", "samples", "median_us",
+  std::printf("%-40s %8s %12s %12s  %s\n", "round trip (ConsensusPacket)", "samples", "median_us",
               "p99_us", "note");
   for (const auto& s : all) {
-    std::printf("%-34s %8zu %12.1f %12.1f  %s\n", s.name.c_str(), s.samples, s.median_us, s.p99_us,
+    std::printf("%-40s %8zu %12.1f %12.1f  %s\n", s.name.c_str(), s.samples, s.median_us, s.p99_us,
                 s.ok ? s.note.c_str() : ("FAILED " + s.note).c_str());
   }
   if (!json.empty()) {
