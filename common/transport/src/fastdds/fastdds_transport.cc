@@ -303,9 +303,9 @@ class FdsParticipant final : public ParticipantBackend {
     // not expired (which would start its discovery again). Still not enough for 50 vehicles on 2
     // cores with Fast DDS 2.9.1 (QOS.md, "Scale"); 30 vehicles come up in ~27 s.
     const bool large = range > kLargeSwarmParticipants;
-    disc.initial_announcements.count = large ? 2 : 20;
+    disc.initial_announcements.count = large ? 5 : 20;
     disc.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 100'000'000);
-    const double period_s = large ? static_cast<double>(range) / 20.0 : 1.0;
+    const double period_s = large ? static_cast<double>(range) / 50.0 : 1.0;
     disc.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(static_cast<long double>(period_s));
     disc.leaseDuration = eprosima::fastrtps::Duration_t(static_cast<long double>(std::max(20.0, 10.0 * period_s)));
     for (const auto& peer : options_.peers) {
