@@ -9,6 +9,7 @@
 // does not answer; records the errors exactly like sim::Simulation; steps the plants with the
 // setpoints and advances the target. At the end: a stop tick and the run's result file.
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -169,14 +170,12 @@ class WorldService {
           args_.realtime ? tick_time + period
                          : Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                               std::chrono::duration<double>(args_.lease_s));
-      auto complete = [&] {
-        for (const auto& p : live_) {
-          if (!done.count(p)) return false;
-          if (p.kind == ProcessKind::kControl && !sp_now[p.vehicle]) return false;
-          if (p.kind == ProcessKind::kEstimator && !estimates[p.vehicle]) return false;
-        }
-        return true;
+      // Process p answered step k: its ack, plus its setpoint (control) or estimate (estimator).
+      auto answered = [&](const ProcessId& p) {
+        return done.count(p) && (p.kind != ProcessKind::kControl || sp_now[p.vehicle]) &&
+               (p.kind != ProcessKind::kEstimator || estimates[p.vehicle]);
       };
+      auto complete = [&] { return std::all_of(live_.begin(), live_.end(), answered); };
       WaitUntil(
           deadline,
           [&](std::chrono::nanoseconds t) {
@@ -222,9 +221,7 @@ class WorldService {
       Trace("world", "complete", k);
       if (!args_.realtime) {
         for (auto it = live_.begin(); it != live_.end();) {
-          const bool ok = done.count(*it) && (it->kind != ProcessKind::kControl || sp_now[it->vehicle]) &&
-                          (it->kind != ProcessKind::kEstimator || estimates[it->vehicle]);
-          if (!ok) {
+          if (!answered(*it)) {
             std::cerr << "swarmtrack-world: step " << k << ": " << ToString(*it) << " did not answer within the lease: dropped\n";
             dropped_.push_back({k, ToString(*it)});
             it = live_.erase(it);
@@ -236,9 +233,7 @@ class WorldService {
         // Real time: nobody is dropped (the next tick comes at its wall-clock time anyway), but a
         // process that did not finish the step before it is counted.
         for (const auto& p : live_) {
-          const bool ok = done.count(p) && (p.kind != ProcessKind::kControl || sp_now[p.vehicle]) &&
-                          (p.kind != ProcessKind::kEstimator || estimates[p.vehicle]);
-          if (!ok) ++late_[ToString(p)];
+          if (!answered(p)) ++late_[ToString(p)];
         }
       }
       Record(k, estimates, dump);
