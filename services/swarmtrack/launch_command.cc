@@ -1,5 +1,6 @@
 // swarmtrack launch SCENARIO [--dds fastdds|cyclonedds|mixed] [--realtime] [--set key=value]...
-//                            [--json FILE] [--run-dir DIR] [--domain D]
+//                            [--json FILE] [--run-dir DIR] [--domain D] [--prefix P]
+//                            [--vehicle N] [--peers LIST]   (chameleon scenarios)
 // Starts swarmtrack-world and sensing/estimator/control per vehicle on localhost, each with its
 // stdout/stderr in DIR/<process>.log; shows progress; forwards SIGINT/SIGTERM; reports processes
 // that die; prints the same report as `swarmtrack simulate` plus per-link radio counters.
@@ -149,22 +150,36 @@ int PrepareRun(std::initializer_list<const char*> binaries, const std::string& b
   return 0;
 }
 
+/// Who a launched chameleon is and whose target estimates it fuses.
+struct ChameleonRole {
+  int vehicle = 0;
+  std::string peers;  ///< swarmtrack-chameleon-control --peers syntax; empty: none
+};
+
 /// Flies the chameleon vehicle of a §5 experiment: its sensing and control processes on one
 /// domain; they pace each other by messages (no world process: the sensing process simulates the
-/// targets and cameras, see services/chameleon_sensing).
+/// targets and cameras, see services/chameleon_sensing). With peers, it joins the vehicles on the
+/// same domain and prefix (another launch: a bearing-only swarm, other chameleons).
 int LaunchChameleon(const std::string& scenario_path, const std::string& dds, int domain, std::string prefix,
-                    std::string run_dir, double lease_s, const std::string& bin_dir, const std::string& json_path) {
+                    std::string run_dir, double lease_s, const std::string& bin_dir, const std::string& json_path,
+                    const ChameleonRole& role) {
   if (const int rc = PrepareRun({"swarmtrack-chameleon-sensing", "swarmtrack-chameleon-control"}, bin_dir, &domain,
                                 &run_dir, &prefix);
       rc != 0) {
     return rc;
   }
   std::vector<ChildProc> children;
-  for (const char* kind : {"control", "sensing"}) {
-    ChildProc c{std::string("chameleon-") + kind, -1, run_dir + "/chameleon-" + kind + "-0.log"};
-    const std::vector<std::string> a{bin_dir + "/swarmtrack-chameleon-" + kind, "--vehicle", "0", "--scenario",
-                                     scenario_path, "--dds", dds, "--domain", std::to_string(domain), "--prefix", prefix,
-                                     "--run-dir", run_dir, "--lease", std::to_string(lease_s)};
+  const std::string v = std::to_string(role.vehicle);
+  for (const std::string kind : {"control", "sensing"}) {
+    ChildProc c{"chameleon-" + kind, -1, run_dir + "/chameleon-" + kind + "-" + v + ".log"};
+    std::vector<std::string> a{bin_dir + "/swarmtrack-chameleon-" + kind, "--vehicle", v, "--scenario",
+                               scenario_path, "--dds", dds, "--domain", std::to_string(domain), "--prefix", prefix,
+                               "--run-dir", run_dir, "--lease", std::to_string(lease_s)};
+    if (kind == "control" && !role.peers.empty()) {
+      for (const auto& x : {std::string("--peers"), role.peers, std::string("--peer-lease"), std::to_string(lease_s)}) {
+        a.push_back(x);
+      }
+    }
     children.push_back(c);
     if (!Spawn(&children.back(), a)) {
       std::cerr << "swarmtrack launch: fork failed\n";
@@ -217,7 +232,7 @@ int LaunchChameleon(const std::string& scenario_path, const std::string& dds, in
   }
   // Time averages of the §5 index over the run, from the sensing process's per-step record.
   {
-    std::ifstream csv(run_dir + "/chameleon_sensing_v0.csv");
+    std::ifstream csv(run_dir + "/chameleon_sensing_v" + v + ".csv");
     std::string line;
     std::getline(csv, line);
     std::vector<std::string> header;
@@ -291,6 +306,13 @@ int RunLaunch(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "no progress bar");
   std::string prefix;
   app.add_option("--prefix", prefix, "topic prefix of this run (default: run<pid>/), e.g. for a tool joining the run");
+  ChameleonRole role;
+  auto* vehicle_opt = app.add_option("--vehicle", role.vehicle, "chameleon scenarios: the vehicle id (default 0)")
+                          ->check(CLI::Range(0, 0xFFFF));
+  auto* peers_opt = app.add_option("--peers", role.peers,
+                                   "chameleon scenarios: vehicles whose estimates to fuse (\"V\" or \"V:j+j\", "
+                                   "comma-separated), on the same --domain and --prefix, e.g. \"0:0\" for a "
+                                   "bearing-only swarm's target 0");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -305,7 +327,12 @@ int RunLaunch(int argc, char** argv) {
       std::cerr << "swarmtrack launch: a chameleon scenario takes no --set, --realtime or --dds mixed\n";
       return 2;
     }
-    return LaunchChameleon(scenario_path, dds, domain, prefix, run_dir, lease_s, bin_dir, json_path);
+    return LaunchChameleon(scenario_path, dds, domain, prefix, run_dir, lease_s, bin_dir, json_path, role);
+  }
+  if (vehicle_opt->count() > 0 || peers_opt->count() > 0) {
+    std::cerr << "swarmtrack launch: --vehicle and --peers are for chameleon scenarios (this one is bearing-only: "
+                 "use --set vehicles=N)\n";
+    return 2;
   }
   scenario::Scenario sc;
   std::vector<std::string> errors;

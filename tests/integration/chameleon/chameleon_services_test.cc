@@ -169,7 +169,7 @@ TEST(ChameleonServices, Experiment1MixedVendorsMatchesInProcess) {
   CheckAgainstInProcess(r, Strategy::kOptUniform);
 }
 
-// A chameleon (Cyclone DDS) and a bearing-only swarm (`swarmtrack launch`, Fast DDS) on one domain
+// A chameleon and a bearing-only swarm, two `swarmtrack launch`es (Cyclone DDS, Fast DDS) on one domain
 // and prefix share world target 0 (scenarios/chameleon/shared-eight.toml): the chameleon cannot
 // see it at first (an in-process run alone never does, see the unit test), uses vehicle 0's
 // estimate of it from the first steps on, and flies until its own cameras geolocate it.
@@ -181,37 +181,29 @@ TEST(ChameleonServices, SharesATargetWithABearingOnlySwarm) {
   ASSERT_EQ(std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str()), 0);
   const std::string domain = "165", prefix = "shared" + std::to_string(::getpid()) + "/";
   const std::string scenario = src + "/scenarios/chameleon/shared-eight.toml";
-  std::vector<std::string> common{"--vehicle", "9", "--scenario", scenario, "--dds", "cyclonedds", "--domain",
-                                  domain, "--prefix", prefix, "--discovery-timeout", "30", "--step-timeout", "30"};
-  std::vector<std::string> c{bin + "/swarmtrack-chameleon-control"};
-  c.insert(c.end(), common.begin(), common.end());
-  for (const char* a : {"--peers", "0:0", "--peer-lease", "30"}) c.emplace_back(a);
-  c.push_back("--out");
-  c.push_back(dir + "/control.csv");
-  std::vector<std::string> s{bin + "/swarmtrack-chameleon-sensing"};
-  s.insert(s.end(), common.begin(), common.end());
-  s.push_back("--out");
-  s.push_back(dir + "/sensing.csv");
-  const pid_t pc = Spawn(c, dir + "/control.log");
-  const pid_t ps = Spawn(s, dir + "/sensing.log");
-  ASSERT_GT(pc, 0);
-  ASSERT_GT(ps, 0);
+  // The chameleon through `swarmtrack launch --vehicle 9 --peers 0:0` (its lease, which is also
+  // the peer lease, long enough for the swarm's start-up on a loaded host).
+  const pid_t cham = Spawn({bin + "/swarmtrack", "launch", scenario, "--dds", "cyclonedds", "--domain", domain,
+                            "--prefix", prefix, "--vehicle", "9", "--peers", "0:0", "--lease", "30", "--run-dir",
+                            dir + "/chameleon", "--json", dir + "/chameleon.json", "--quiet"},
+                           dir + "/chameleon.log");
+  ASSERT_GT(cham, 0);
   // The swarm after the chameleon: the chameleon's reader then matches vehicle 0's writer during
   // the swarm's own discovery, before its first estimate (a late joiner would start from the
-  // swarm's current estimate instead: correct, but not the same numbers from run to run).
+  // swarm's recent estimates instead: correct, but not the same numbers from run to run).
   const pid_t swarm = Spawn({bin + "/swarmtrack", "launch", src + "/scenarios/paper/tracking-eight.toml", "--dds",
                              "fastdds", "--domain", domain, "--prefix", prefix, "--set", "duration_s=30", "--run-dir",
                              dir + "/swarm", "--json", dir + "/swarm.json", "--quiet"},
                             dir + "/swarm.log");
   ASSERT_GT(swarm, 0);
-  EXPECT_EQ(WaitExit(ps), 0) << Slurp(dir + "/sensing.log");
-  EXPECT_EQ(WaitExit(pc), 0) << Slurp(dir + "/control.log");
+  EXPECT_EQ(WaitExit(cham), 0) << Slurp(dir + "/chameleon.log");
   EXPECT_EQ(WaitExit(swarm), 0) << Slurp(dir + "/swarm.log");
 
-  const auto ctrl = ReadCsv(dir + "/control.csv");
-  const auto sens = ReadCsv(dir + "/sensing.csv");
-  ASSERT_EQ(ctrl.size(), 50u) << Slurp(dir + "/control.log");
-  ASSERT_EQ(sens.size(), 50u) << Slurp(dir + "/sensing.log");
+  const auto ctrl = ReadCsv(dir + "/chameleon/chameleon_control_v9.csv");
+  const auto sens = ReadCsv(dir + "/chameleon/chameleon_sensing_v9.csv");
+  const std::string log = Slurp(dir + "/chameleon/chameleon-control-9.log");
+  ASSERT_EQ(ctrl.size(), 50u) << log;
+  ASSERT_EQ(sens.size(), 50u) << Slurp(dir + "/chameleon/chameleon-sensing-9.log");
   int shared_steps = 0, first_seen = -1;
   for (std::size_t k = 0; k < ctrl.size(); ++k) {
     ASSERT_EQ(ctrl[k].size(), 8u);
@@ -225,7 +217,6 @@ TEST(ChameleonServices, SharesATargetWithABearingOnlySwarm) {
   EXPECT_EQ(std::stoi(sens[0][4]), 2) << "target 0 is out of sight at the start";
   EXPECT_GE(shared_steps, 45) << "the swarm's estimate of target 0 reached the chameleon";
   EXPECT_GT(first_seen, 0) << "the chameleon's own cameras never found target 0";
-  const std::string log = Slurp(dir + "/control.log");
   EXPECT_NE(log.find("\"peer_drops\": 0"), std::string::npos) << log;
   EXPECT_NE(log.find("\"estimates_rejected\": 0"), std::string::npos) << log;
   std::cout << "shared steps " << shared_steps << " of 50; target 0 first geolocated at step " << first_seen << "\n";
@@ -372,6 +363,14 @@ TEST(ChameleonServices, BadArgumentsExitTwo) {
     EXPECT_EQ(WaitExit(p), 2) << c.binary << " " << c.message;
     EXPECT_NE(Slurp(log).find(c.message), std::string::npos) << Slurp(log);
   }
+  // The launcher: --peers / --vehicle belong to chameleon scenarios.
+  const std::string log = dir + "/launch.log";
+  const pid_t p = Spawn({bin + "/swarmtrack", "launch", Env("SWARMTRACK_SOURCE_DIR") + "/scenarios/paper/tracking-eight.toml",
+                         "--peers", "0:0"},
+                        log);
+  ASSERT_GT(p, 0);
+  EXPECT_EQ(WaitExit(p), 2);
+  EXPECT_NE(Slurp(log).find("chameleon scenarios"), std::string::npos) << Slurp(log);
 }
 
 }  // namespace
