@@ -142,5 +142,22 @@ TEST(Protocol, RejectsNanOutOfRangeAndBadSizes) {
   EXPECT_FALSE(protocol::IsValid(p, &why));
 }
 
+TEST(Protocol, TargetEstimateNamesAnUnknownTargetId) {
+  protocol::TargetEstimatePacket e;
+  e.header.sender = 2;
+  e.header.sequence = 1;
+  e.target = protocol::kMaxTargets - 1;
+  e.valid = true;
+  e.stage = protocol::FlightMode::kTrack;
+  e.position = Vec2(1.0, 2.0);
+  e.velocity = Vec2(0.5, 0.0);
+  e.covariance = Eigen::Matrix4d::Identity();
+  std::string why;
+  EXPECT_TRUE(protocol::IsValid(e, &why)) << why;
+  e.target = protocol::kMaxTargets;
+  EXPECT_FALSE(protocol::IsValid(e, &why));
+  EXPECT_NE(why.find("target id 64"), std::string::npos) << why;
+}
+
 }  // namespace
 }  // namespace swarmtrack
