@@ -43,13 +43,10 @@ namespace {
 constexpr const char* kName = "swarmtrack-chameleon-control";
 constexpr std::size_t kMaxPending = 4096;  ///< early packets kept per target topic
 
-struct Options {
-  int steps = -1;
+struct Options : service::ChameleonOptions {
   std::string strategy;
   std::string peers;
-  double step_timeout_s = 20.0;
   double peer_lease_s = 2.0;
-  std::string out;
 };
 
 std::string Fmt(double v) {
@@ -281,23 +278,17 @@ int main(int argc, char** argv) {
   try {
     service::ServiceArgs args;
     Options opt;
-    const int rc = service::ParseArgs(argc, argv, kName, true, &args, [&opt](void* app) {
-      auto* a = static_cast<CLI::App*>(app);
-      a->add_option("--steps", opt.steps, "number of steps (default: the scenario's)");
-      a->add_option("--strategy", opt.strategy, "positioning strategy (default: the scenario's [chameleon] strategy)");
-      a->add_option("--peers", opt.peers,
-                    "vehicles whose estimates to fuse: \"V\" (every target) or \"V:j+j\" (those target ids), "
-                    "comma-separated, e.g. \"1,2\" or \"0:0\"");
-      a->add_option("--peer-lease", opt.peer_lease_s, "seconds a peer may lag behind before it is dropped")
-          ->check(CLI::Range(0.01, 600.0));
-      a->add_option("--step-timeout", opt.step_timeout_s, "seconds to wait for a step's estimates before failing");
-      a->add_option("--out", opt.out, "per-step CSV (default with --run-dir: RUN_DIR/chameleon_control_vN.csv; setpoint, index)");
-    });
-    if (rc >= 0) return rc == 0 ? 0 : 2;  // CLI11 parse errors have their own codes: bad arguments = 2
     ch::ChameleonScenario sc;
-    if (const int bad = service::LoadChameleonService(kName, args, opt.step_timeout_s, opt.steps, &sc); bad >= 0) {
-      return bad;
-    }
+    const int rc = service::ParseChameleonService(
+        argc, argv, kName, "chameleon_control", "setpoint, index", &args, &opt, &sc, [&opt](CLI::App* a) {
+          a->add_option("--strategy", opt.strategy, "positioning strategy (default: the scenario's [chameleon] strategy)");
+          a->add_option("--peers", opt.peers,
+                        "vehicles whose estimates to fuse: \"V\" (every target) or \"V:j+j\" (those target ids), "
+                        "comma-separated, e.g. \"1,2\" or \"0:0\"");
+          a->add_option("--peer-lease", opt.peer_lease_s, "seconds a peer may lag behind before it is dropped")
+              ->check(CLI::Range(0.01, 600.0));
+        });
+    if (rc >= 0) return rc;
     if (!opt.strategy.empty() && !ch::ParseStrategy(opt.strategy, &sc.vehicle.strategy))
       return (std::cerr << kName << ": --strategy: expected naive-uniform, naive-hull, analytic, opt-uniform or "
                                     "opt-minmax, got '" << opt.strategy << "'\n", 2);
@@ -305,8 +296,6 @@ int main(int argc, char** argv) {
     PeerTargets peers;
     if (!ParsePeers(opt.peers, sc.vehicle.vehicle, sc.targets.size(), &peers, &why))
       return (std::cerr << kName << ": --peers: " << why << "\n", 2);
-    if (opt.out.empty() && !args.run_dir.empty())
-      opt.out = args.run_dir + "/chameleon_control_v" + std::to_string(args.vehicle) + ".csv";
     service::InstallStopHandler();
     auto t = service::MakeTransport(kName, args);
     if (!t) return 1;

@@ -38,12 +38,9 @@ namespace {
 
 constexpr const char* kName = "swarmtrack-chameleon-sensing";
 
-struct Options {
-  int steps = -1;
+struct Options : service::ChameleonOptions {
   long long seed = -1;
-  double step_timeout_s = 20.0;
   int consumers = 1;
-  std::string out;
 };
 
 std::string Fmt(double v) {
@@ -178,27 +175,20 @@ int main(int argc, char** argv) {
   try {
     service::ServiceArgs args;
     Options opt;
-    const int rc = service::ParseArgs(argc, argv, kName, true, &args, [&opt](void* app) {
-      auto* a = static_cast<CLI::App*>(app);
-      a->add_option("--steps", opt.steps, "number of steps (default: the scenario's)");
-      a->add_option("--seed", opt.seed, "run seed (default: the scenario's [chameleon] seed)");
-      a->add_option("--step-timeout", opt.step_timeout_s, "seconds to wait for a setpoint before failing");
-      a->add_option("--consumers", opt.consumers,
-                    "readers of this vehicle's estimates to wait for before the first step: its control process "
-                    "plus every chameleon that lists it in --peers (they pace each other through the estimates; a "
-                    "sample written before a reader matched may never reach it)")
-          ->check(CLI::Range(1, 1024));
-      a->add_option("--out", opt.out, "per-step CSV (default with --run-dir: RUN_DIR/chameleon_sensing_vN.csv; pose, geolocation error, true metrics)");
-    });
-    if (rc >= 0) return rc == 0 ? 0 : 2;  // CLI11 parse errors have their own codes: bad arguments = 2
     ch::ChameleonScenario sc;
-    if (const int bad = service::LoadChameleonService(kName, args, opt.step_timeout_s, opt.steps, &sc); bad >= 0) {
-      return bad;
-    }
+    const int rc = service::ParseChameleonService(
+        argc, argv, kName, "chameleon_sensing", "pose, geolocation error, true metrics", &args, &opt, &sc,
+        [&opt](CLI::App* a) {
+          a->add_option("--seed", opt.seed, "run seed (default: the scenario's [chameleon] seed)");
+          a->add_option("--consumers", opt.consumers,
+                        "readers of this vehicle's estimates to wait for before the first step: its control process "
+                        "plus every chameleon that lists it in --peers (they pace each other through the estimates; "
+                        "a sample written before a reader matched may never reach it)")
+              ->check(CLI::Range(1, 1024));
+        });
+    if (rc >= 0) return rc;
     if (opt.seed < -1) return (std::cerr << kName << ": --seed: expected >= 0\n", 2);
     if (opt.seed >= 0) sc.vehicle.seed = static_cast<std::uint64_t>(opt.seed);
-    if (opt.out.empty() && !args.run_dir.empty())
-      opt.out = args.run_dir + "/chameleon_sensing_v" + std::to_string(args.vehicle) + ".csv";
     service::InstallStopHandler();
     auto t = service::MakeTransport(kName, args);
     if (!t) return 1;

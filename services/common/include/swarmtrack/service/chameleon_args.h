@@ -2,6 +2,7 @@
 /// Argument checks shared by the two flying-chameleons services (header-only: only they link the
 /// chameleon vehicle model).
 
+#include <CLI/CLI.hpp>
 #include <iostream>
 #include <string>
 
@@ -29,6 +30,36 @@ inline int LoadChameleonService(const std::string& name, const ServiceArgs& args
   if (steps == 0 || steps < -1 || steps > 1000000) return fail("--steps: expected 1..1000000");
   if (steps > 0) sc->steps = steps;
   sc->vehicle.vehicle = static_cast<VehicleId>(args.vehicle);
+  return -1;
+}
+
+/// What both chameleon services take besides ServiceArgs.
+struct ChameleonOptions {
+  int steps = -1;                ///< --steps (default: the scenario's)
+  double step_timeout_s = 20.0;  ///< --step-timeout, s
+  std::string out;               ///< --out: per-step CSV
+};
+
+/// Parses a chameleon service's command line: ServiceArgs, the ChameleonOptions and what
+/// `add_options(CLI::App*)` adds; loads and checks the scenario (LoadChameleonService); defaults
+/// --out to RUN_DIR/<csv_stem>_v<N>.csv with --run-dir. Returns -1 to go on, else the exit status
+/// (0 after --help, 2 for bad arguments).
+template <typename AddOptions>
+int ParseChameleonService(int argc, char** argv, const std::string& name, const std::string& csv_stem,
+                          const std::string& csv_content, ServiceArgs* args, ChameleonOptions* opt,
+                          chameleon::ChameleonScenario* sc, AddOptions&& add_options) {
+  const int rc = ParseArgs(argc, argv, name, true, args, [&](void* app) {
+    auto* a = static_cast<CLI::App*>(app);
+    a->add_option("--steps", opt->steps, "number of steps (default: the scenario's)");
+    a->add_option("--step-timeout", opt->step_timeout_s, "seconds to wait for a step's input before failing");
+    a->add_option("--out", opt->out,
+                  "per-step CSV (default with --run-dir: RUN_DIR/" + csv_stem + "_vN.csv; " + csv_content + ")");
+    add_options(a);
+  });
+  if (rc >= 0) return rc == 0 ? 0 : 2;  // CLI11 parse errors have their own codes: bad arguments = 2
+  if (const int bad = LoadChameleonService(name, *args, opt->step_timeout_s, opt->steps, sc); bad >= 0) return bad;
+  if (opt->out.empty() && !args->run_dir.empty())
+    opt->out = args->run_dir + "/" + csv_stem + "_v" + std::to_string(args->vehicle) + ".csv";
   return -1;
 }
 
