@@ -243,7 +243,7 @@ SensingState InitialSensingState(const VehicleConfig& config, std::size_t target
   for (std::size_t i = 0; i < s.gimbals.size(); ++i) s.gimbals[i].target = i < target_count ? static_cast<int>(i) : -1;
   s.estimates.assign(target_count, TargetEstimate{});
   s.previous.assign(target_count, TargetEstimate{});
-  s.pixel_noise = Rng::Stream(config.seed, StreamPurpose::kBearingNoise, {config.vehicle, 0xC4A3E1E0ULL});
+  s.pixel_noise = Rng::Stream(config.seed, StreamPurpose::kPixelNoise, {config.vehicle});
   return s;
 }
 

@@ -25,6 +25,7 @@ enum class StreamPurpose : std::uint64_t {
   kTargetMotion = 7,
   kRadioLoss = 8,
   kRadioDelay = 9,  ///< emulated radio delay jitter, per link (transport Reader)
+  kPixelNoise = 10,  ///< chameleon camera pixel noise, per vehicle (common/chameleon)
   kTest = 99,
 };
 
