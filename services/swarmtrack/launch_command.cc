@@ -297,7 +297,9 @@ int RunLaunch(int argc, char** argv) {
   app.add_option("--json", json_path, "write the report as one JSON object to FILE");
   app.add_option("--run-dir", run_dir, "directory for logs and result files (default: a fresh one in /tmp)");
   app.add_option("--domain", domain, "DDS domain id (default: derived from the process id)")->check(CLI::Range(0, 232));
-  app.add_option("--lease", lease_s, "seconds after which a silent process is dropped")->check(CLI::Range(0.1, 60.0));
+  auto* lease_opt = app.add_option("--lease", lease_s,
+                                   "seconds after which a silent process is dropped (default: 2, or 0.2 per vehicle if more)")
+                        ->check(CLI::Range(0.1, 60.0));
   double discovery_timeout_s = 0.0;
   app.add_option("--discovery-timeout", discovery_timeout_s,
                  "seconds every process waits for all its peers at start (default: 60, or 3 per vehicle if more)")
@@ -341,6 +343,10 @@ int RunLaunch(int argc, char** argv) {
     return 2;
   }
   if (discovery_timeout_s <= 0.0) discovery_timeout_s = std::max(60.0, 3.0 * sc.vehicles);
+  // One lockstep step of a large swarm on a small host takes seconds (the first one most: 3n+1
+  // processes, the first consensus rounds, reliable repairs at the large-swarm heartbeat of 1 s);
+  // seen in CI: 30 vehicles, three estimators past a 2 s lease at step 0.
+  if (lease_opt->count() == 0) lease_s = std::max(lease_s, 0.2 * sc.vehicles);
   if (const int rc = PrepareRun({"swarmtrack-world", "swarmtrack-sensing", "swarmtrack-estimator", "swarmtrack-control"},
                                 bin_dir, &domain, &run_dir, &prefix);
       rc != 0) {
