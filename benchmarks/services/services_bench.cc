@@ -28,20 +28,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "swarmtrack/report/report.h"
+
 using nlohmann::json;
 
 namespace {
-
-json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  json j;
-  try {
-    in >> j;
-  } catch (const std::exception&) {
-    return json();
-  }
-  return j;
-}
 
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -85,8 +76,8 @@ LaunchResult Launch(const std::string& bin, const std::string& scenario, const s
                  dir.c_str());
     return r;
   }
-  const json rep = ReadJson(dir + "/report.json");
-  const json res = ReadJson(dir + "/result.json");
+  const json rep = swarmtrack::report::ReadJsonFile(dir + "/report.json");
+  const json res = swarmtrack::report::ReadJsonFile(dir + "/result.json");
   r.speed = rep.value("speed_x_realtime", 0.0);
   r.discovery_s = res.value("discovery_s", 0.0);
   r.steps = res.value("steps", 0);
@@ -94,7 +85,7 @@ LaunchResult Launch(const std::string& bin, const std::string& scenario, const s
   r.dropped = res.value("dropped", json::array()).size();
   std::vector<double> us;
   for (int v = 0; v < n; ++v) {
-    const json c = ReadJson(dir + "/counters-v" + std::to_string(v) + ".json");
+    const json c = swarmtrack::report::ReadJsonFile(dir + "/counters-v" + std::to_string(v) + ".json");
     if (!c.is_object() || !c.contains("round_latency_us")) continue;
     for (const auto& x : c["round_latency_us"].value("samples", json::array())) us.push_back(x.get<double>());
   }
@@ -113,7 +104,7 @@ double SimulateSpeed(const std::string& bin, const std::string& scenario, int n,
                           " --set vehicles=" + std::to_string(n) + " --set duration_s=" + std::to_string(duration) +
                           " --set metrics.steady_after_s=" + std::to_string(duration / 2) + " > /dev/null 2>&1";
   if (std::system(cmd.c_str()) != 0) return 0.0;
-  const double s = ReadJson(out).value("speed_x_realtime", 0.0);
+  const double s = swarmtrack::report::ReadJsonFile(out).value("speed_x_realtime", 0.0);
   std::filesystem::remove(out);
   return s;
 }
@@ -189,7 +180,7 @@ int main(int argc, char** argv) {
   // Floor: raw round trips.
   const std::string lat_json = "/tmp/swarmtrack-services-bench-lat-" + std::to_string(getpid()) + ".json";
   (void)std::system((bin + "/swarmtrack_dds_latency --samples 500 --domain 196 --json " + lat_json + " > /dev/null 2>&1").c_str());
-  json floor = ReadJson(lat_json);
+  json floor = swarmtrack::report::ReadJsonFile(lat_json);
   std::filesystem::remove(lat_json);
   auto floor_of = [&](const std::string& name) {
     for (const auto& r : floor.value("results", json::array())) {

@@ -75,4 +75,11 @@ bool WriteJsonFile(const std::string& path, const nlohmann::json& j, std::string
   return true;
 }
 
+nlohmann::json ReadJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return nullptr;
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  return j.is_discarded() ? nlohmann::json(nullptr) : j;
+}
+
 }  // namespace swarmtrack::report

@@ -10,7 +10,7 @@ target_link_libraries(swarmtrack_hostile_writer PRIVATE swarmtrack::transport)
 swarmtrack_target_defaults(swarmtrack_hostile_writer)
 
 add_executable(services_fault_test services_fault_test.cc)
-target_link_libraries(services_fault_test PRIVATE swarmtrack::service nlohmann_json::nlohmann_json
+target_link_libraries(services_fault_test PRIVATE swarmtrack::service swarmtrack::report nlohmann_json::nlohmann_json
   GTest::gtest GTest::gtest_main)
 swarmtrack_target_defaults(services_fault_test)
 set_target_properties(services_fault_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)

@@ -36,6 +36,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "swarmtrack/report/report.h"
+
 #include "swarmtrack/service/service.h"
 #include "swarmtrack/transport/transport.h"
 
@@ -73,17 +75,6 @@ int WaitExit(pid_t pid) {
   int status = 0;
   if (waitpid(pid, &status, 0) != pid) return -1;
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  json j;
-  try {
-    in >> j;
-  } catch (const std::exception&) {
-    return json();
-  }
-  return j;
 }
 
 std::string ReadFile(const std::string& path) {
@@ -149,10 +140,10 @@ struct LaunchRun {
     pid = Spawn(a, dir + ".out");
   }
   int Wait() { return WaitExit(pid); }
-  json Report() const { return ReadJson(dir + "/report.json"); }
-  json Result() const { return ReadJson(dir + "/result.json"); }
+  json Report() const { return swarmtrack::report::ReadJsonFile(dir + "/report.json"); }
+  json Result() const { return swarmtrack::report::ReadJsonFile(dir + "/result.json"); }
   json Counters(const std::string& what, int v) const {
-    return ReadJson(dir + "/counters" + what + "-v" + std::to_string(v) + ".json");
+    return swarmtrack::report::ReadJsonFile(dir + "/counters" + what + "-v" + std::to_string(v) + ".json");
   }
   std::string Where() const { return "see " + dir + ".out and " + dir + "/*.log"; }
 };
@@ -208,7 +199,7 @@ double ReferenceRmse(const std::string& scenario, const std::vector<std::string>
   for (const auto& s : sets) cmd += " --set " + s;
   cmd += " > /dev/null 2>&1";
   if (std::system(cmd.c_str()) != 0) return kNaN;
-  const json j = ReadJson(dir + "/reference.json");
+  const json j = swarmtrack::report::ReadJsonFile(dir + "/reference.json");
   return j.value("rmse_m", kNaN);
 }
 

@@ -5,7 +5,7 @@ endif()
 # (RUN_SERIAL): it saturates 2 cores, and other DDS tests running meanwhile would slow both.
 swarmtrack_add_test(NAME launch_scale_test
   SOURCES scale_test.cc
-  DEPS nlohmann_json::nlohmann_json
+  DEPS swarmtrack::report nlohmann_json::nlohmann_json
   LABELS scale
   TIMEOUT 180)
 set_tests_properties(launch_scale_test PROPERTIES RUN_SERIAL TRUE)

@@ -19,22 +19,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "swarmtrack/report/report.h"
+
 namespace {
 
 std::string Env(const char* name) {
   const char* v = std::getenv(name);
   return v != nullptr ? v : "";
-}
-
-nlohmann::json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const std::exception&) {
-    return nlohmann::json();
-  }
-  return j;
 }
 
 constexpr int kVehicles = 30;
@@ -54,8 +45,8 @@ void CheckLaunch(const std::string& dds, int domain) {
   const int rc = std::system(cmd.c_str());
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(rc, 0) << cmd << "\n(see " << run_dir << ".out and " << run_dir << "/world.log)";
-  const nlohmann::json result = ReadJson(run_dir + "/result.json");
-  const nlohmann::json report = ReadJson(run_dir + "/report.json");
+  const nlohmann::json result = swarmtrack::report::ReadJsonFile(run_dir + "/result.json");
+  const nlohmann::json report = swarmtrack::report::ReadJsonFile(run_dir + "/report.json");
   ASSERT_TRUE(result.is_object()) << run_dir << "/result.json";
   ASSERT_TRUE(report.is_object()) << run_dir << "/report.json";
   EXPECT_EQ(result.value("vehicles", 0), kVehicles);

@@ -17,6 +17,8 @@ void PrintTable(std::ostream& out, const sim::BatchReport& r);
 
 /// Writes `j` to `path`; false with a reason on I/O failure.
 bool WriteJsonFile(const std::string& path, const nlohmann::json& j, std::string* why);
+/// The JSON document in `path`; null when the file is missing or not valid JSON (never throws).
+nlohmann::json ReadJsonFile(const std::string& path);
 
 /// NaN/inf -> null, for JSON.
 nlohmann::json Number(double v);
