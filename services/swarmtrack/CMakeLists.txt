@@ -5,6 +5,7 @@ endif()
 set(swarmtrack_cli_sources main.cc simulate_command.cc position_command.cc)
 if(SWARMTRACK_WITH_DDS)
   list(APPEND swarmtrack_cli_sources launch_command.cc)
+  list(APPEND swarmtrack_cli_deps swarmtrack::transport)  # discovery modes (LoopbackHasMulticast)
 endif()
 swarmtrack_add_executable(NAME swarmtrack
   SOURCES ${swarmtrack_cli_sources}

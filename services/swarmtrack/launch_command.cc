@@ -1,5 +1,6 @@
 // swarmtrack launch SCENARIO [--dds fastdds|cyclonedds|mixed] [--realtime] [--set key=value]...
 //                            [--json FILE] [--run-dir DIR] [--domain D] [--prefix P]
+//                            [--discovery auto|unicast|multicast|server]
 //                            [--vehicle N] [--peers LIST]   (chameleon scenarios)
 // Starts swarmtrack-world and sensing/estimator/control per vehicle on localhost, each with its
 // stdout/stderr in DIR/<process>.log; shows progress; forwards SIGINT/SIGTERM; reports processes
@@ -28,6 +29,7 @@
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/sim/metrics.h"
+#include "swarmtrack/transport/transport.h"
 
 namespace swarmtrack::cli {
 namespace {
@@ -113,6 +115,11 @@ nlohmann::json LastJsonLine(const std::string& path) {
   }
   return last;
 }
+
+/// Fast DDS-only swarms larger than this use a discovery server under --discovery auto. Measured
+/// on 2 cores (QOS.md, "Discovery"): unicast discovery took 21-29 s at 25 vehicles and never
+/// completed at 50; with the server 3.4 s at 25.
+constexpr int kAutoServerAboveVehicles = 16;
 
 /// What every launch needs before it starts processes: the binaries, a domain, a run directory,
 /// a topic prefix and the signal handlers. Returns 0, or the exit status to return.
@@ -308,6 +315,10 @@ int RunLaunch(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "no progress bar");
   std::string prefix;
   app.add_option("--prefix", prefix, "topic prefix of this run (default: run<pid>/), e.g. for a tool joining the run");
+  std::string discovery = "auto";
+  app.add_option("--discovery", discovery,
+                 "auto | unicast | multicast | server: how the processes find each other (auto: a Fast DDS "
+                 "discovery server for Fast DDS swarms of more than 16 vehicles, else unicast)");
   ChameleonRole role;
   auto* vehicle_opt = app.add_option("--vehicle", role.vehicle, "chameleon scenarios: the vehicle id (default 0)")
                           ->check(CLI::Range(0, 0xFFFF));
@@ -324,7 +335,26 @@ int RunLaunch(int argc, char** argv) {
     std::cerr << "swarmtrack launch: --dds: expected fastdds, cyclonedds or mixed, got '" << dds << "'\n";
     return 2;
   }
+  if (discovery != "auto" && discovery != "unicast" && discovery != "multicast" && discovery != "server") {
+    std::cerr << "swarmtrack launch: --discovery: expected auto, unicast, multicast or server, got '" << discovery
+              << "'\n";
+    return 2;
+  }
+  if (discovery == "server" && dds != "fastdds") {
+    std::cerr << "swarmtrack launch: --discovery server needs --dds fastdds (Cyclone DDS has no discovery-server "
+                 "client): use unicast or multicast\n";
+    return 2;
+  }
+  if (discovery == "multicast" && !transport::LoopbackHasMulticast()) {
+    std::cerr << "swarmtrack launch: --discovery multicast: the loopback interface has no MULTICAST flag (as root: "
+                 "`ip link set lo multicast on`, or run inside a network namespace whose lo has it)\n";
+    return 2;
+  }
   if (IsChameleonScenario(scenario_path)) {
+    if (discovery != "auto" && discovery != "unicast") {
+      std::cerr << "swarmtrack launch: a chameleon scenario (2 processes) uses unicast discovery\n";
+      return 2;
+    }
     if (!sets.empty() || realtime || dds == "mixed") {
       std::cerr << "swarmtrack launch: a chameleon scenario takes no --set, --realtime or --dds mixed\n";
       return 2;
@@ -353,10 +383,37 @@ int RunLaunch(int argc, char** argv) {
     return rc;
   }
 
+  if (discovery == "auto") {
+    discovery = dds == "fastdds" && sc.vehicles > kAutoServerAboveVehicles ? "server" : "unicast";
+  }
+  std::string discovery_server;
+  std::vector<ChildProc> children;
+  if (discovery == "server") {
+    const std::uint16_t port = transport::FreeLoopbackUdpPort();
+    if (port == 0) {
+      std::cerr << "swarmtrack launch: no free UDP port on 127.0.0.1 for the discovery server\n";
+      return 1;
+    }
+    discovery_server = "127.0.0.1:" + std::to_string(port);
+    ChildProc d{"discovery", -1, run_dir + "/discovery.log"};
+    children.push_back(d);
+    if (access((bin_dir + "/swarmtrack-discovery").c_str(), X_OK) != 0 ||
+        !Spawn(&children.back(), {bin_dir + "/swarmtrack-discovery", "--listen", discovery_server, "--domain",
+                                  std::to_string(domain)})) {
+      std::cerr << "swarmtrack launch: cannot start " << bin_dir << "/swarmtrack-discovery\n";
+      return 1;
+    }
+  }
+  std::cerr << "swarmtrack launch: " << 3 * sc.vehicles + 1 << " processes, " << discovery << " discovery"
+            << (discovery_server.empty() ? "" : " (server " + discovery_server + ")") << "\n";
   auto common = [&](const std::string& vendor) {
     std::vector<std::string> a{"--scenario", scenario_path, "--dds", vendor, "--domain", std::to_string(domain),
                                "--prefix", prefix, "--run-dir", run_dir, "--lease", std::to_string(lease_s),
-                               "--discovery-timeout", std::to_string(discovery_timeout_s)};
+                               "--discovery-timeout", std::to_string(discovery_timeout_s), "--discovery", discovery};
+    if (!discovery_server.empty()) {
+      a.push_back("--discovery-server");
+      a.push_back(discovery_server);
+    }
     for (const auto& s : sets) {
       a.push_back("--set");
       a.push_back(s);
@@ -364,7 +421,6 @@ int RunLaunch(int argc, char** argv) {
     if (realtime) a.push_back("--realtime");
     return a;
   };
-  std::vector<ChildProc> children;
   const std::string result_path = run_dir + "/result.json";
   std::filesystem::remove(result_path);
   std::filesystem::remove(run_dir + "/progress");
@@ -517,21 +573,32 @@ int RunLaunch(int argc, char** argv) {
     }
   }
   report::PrintTable(std::cout, r);
-  std::cout << "dds                 " << dds << (realtime ? " (real time)" : " (lockstep)") << "\n"
+  std::cout << "dds                 " << dds << (realtime ? " (real time)" : " (lockstep)") << ", " << discovery
+            << " discovery\n"
             << "steps               " << result.value("steps", 0) << " of " << result.value("total_steps", 0) << "\n"
             << "dropped processes   " << result["dropped"].size() << "\n"
             << "run directory       " << run_dir << "\n";
-  std::cout << "radio links (consensus, receiver <- sender: accepted / range / loss / rejected)\n";
+  // Delay columns only when the run emulated a delay (every link then has `delayed` > 0).
+  bool delayed = false;
+  for (const auto& l : links) delayed = delayed || l.value("delayed", std::uint64_t{0}) > 0;
+  std::cout << "radio links (consensus, receiver <- sender: accepted / range / loss / rejected"
+            << (delayed ? " / delayed, mean and max delay [ms]" : "") << ")\n";
   for (const auto& l : links) {
     if (l["topic"] != "consensus") continue;
     std::cout << "  " << l["receiver"] << " <- " << l["sender"] << ": " << l["accepted"] << " / " << l["dropped_range"]
-              << " / " << l["dropped_loss"] << " / " << l["rejected"] << "\n";
+              << " / " << l["dropped_loss"] << " / " << l["rejected"];
+    if (delayed) {
+      std::cout << " / " << l.value("delayed", std::uint64_t{0}) << ", " << 1e3 * l.value("delay_mean_s", 0.0)
+                << ", " << 1e3 * l.value("delay_max_s", 0.0);
+    }
+    std::cout << "\n";
   }
   if (!json_path.empty()) {
     nlohmann::json j = report::ToJson(r);
     j["source"] = scenario_path;
     j["mode"] = realtime ? "launch-realtime" : "launch";
     j["dds"] = dds;
+    j["discovery"] = discovery;
     j["run_dir"] = run_dir;
     j["links"] = links;
     j["dropped"] = result["dropped"];

@@ -12,6 +12,7 @@ namespace swarmtrack::transport::detail {
 Result<std::unique_ptr<ParticipantBackend>> MakeInProcessBackend(const TransportOptions& options);
 #ifdef SWARMTRACK_TRANSPORT_HAS_FASTDDS
 Result<std::unique_ptr<ParticipantBackend>> MakeFastDdsBackend(const TransportOptions& options);
+Result<std::unique_ptr<DiscoveryServer>> MakeFastDdsDiscoveryServer(const TransportOptions& options);
 #endif
 #ifdef SWARMTRACK_TRANSPORT_HAS_CYCLONEDDS
 Result<std::unique_ptr<ParticipantBackend>> MakeCycloneBackend(const TransportOptions& options);

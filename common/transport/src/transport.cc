@@ -1,6 +1,14 @@
 #include "swarmtrack/transport/transport.h"
 
+#include <arpa/inet.h>
+#include <net/if.h>
+#include <netinet/in.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <cstdlib>
+#include <cstring>
 #include <sstream>
 
 #include "backends.h"
@@ -26,6 +34,79 @@ bool ParseVendor(const std::string& text, Vendor* vendor) {
   } else {
     return false;
   }
+  return true;
+}
+
+const char* ToString(Discovery discovery) {
+  switch (discovery) {
+    case Discovery::kUnicast: return "unicast";
+    case Discovery::kMulticast: return "multicast";
+    case Discovery::kServer: return "server";
+  }
+  return "unknown";
+}
+
+bool ParseDiscovery(const std::string& text, Discovery* discovery) {
+  for (Discovery d : {Discovery::kUnicast, Discovery::kMulticast, Discovery::kServer}) {
+    if (text == ToString(d)) {
+      *discovery = d;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool LoopbackHasMulticast() {
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return false;
+  ifreq req{};
+  std::strncpy(req.ifr_name, "lo", IFNAMSIZ - 1);
+  const bool ok = ioctl(fd, SIOCGIFFLAGS, &req) == 0;
+  close(fd);
+  return ok && (req.ifr_flags & IFF_MULTICAST) != 0 && (req.ifr_flags & IFF_UP) != 0;
+}
+
+std::uint16_t FreeLoopbackUdpPort() {
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return 0;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  std::uint16_t port = 0;
+  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+      getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0) {
+    port = ntohs(a.sin_port);
+  }
+  close(fd);
+  return port;
+}
+
+bool ParseUdpAddress(const std::string& text, std::string* host, std::uint16_t* port, std::string* why) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos || colon == 0) {
+    *why = "expected A.B.C.D:PORT, got '" + text + "'";
+    return false;
+  }
+  const std::string h = text.substr(0, colon);
+  const std::string p = text.substr(colon + 1);
+  int dots = 0;
+  for (char c : h) {
+    if (c == '.') ++dots;
+    else if (c < '0' || c > '9') dots = -100;
+  }
+  if (dots != 3) {
+    *why = "'" + h + "' is not an IPv4 address (A.B.C.D)";
+    return false;
+  }
+  char* end = nullptr;
+  const long v = p.empty() ? 0 : std::strtol(p.c_str(), &end, 10);
+  if (p.empty() || *end != '\0' || v < 1 || v > 65535) {
+    *why = "port '" + p + "' is not in 1..65535";
+    return false;
+  }
+  *host = h;
+  *port = static_cast<std::uint16_t>(v);
   return true;
 }
 
@@ -112,6 +193,7 @@ std::string CycloneConfigXml(const TransportOptions& options) {
   // ParticipantIndex auto + a raised MaxAutoParticipantIndex: with loopback not multicast capable,
   // Cyclone discovers by unicast on well-known ports and by default allows only 10 participants per
   // domain per host. iceoryx SHM stays off (it blocks without a running iox-roudi).
+  const bool multicast = options.discovery == Discovery::kMulticast;
   std::ostringstream x;
   x << "<CycloneDDS><Domain id=\"any\">"
     << "<SharedMemory><Enable>false</Enable></SharedMemory>"
@@ -120,7 +202,9 @@ std::string CycloneConfigXml(const TransportOptions& options) {
     // domain receives and parses, matched reader or not: with 37 processes (12 vehicles) that is
     // 37 receptions per sample instead of the handful of readers that want it, and it was most of
     // the CPU of a lockstep run.
-    << "<General><AllowMulticast>false</AllowMulticast></General>";
+    // Discovery::kMulticast: multicast for SPDP only (participant announcements: one datagram per
+    // period instead of one per peer port); endpoint discovery and data stay unicast.
+    << "<General><AllowMulticast>" << (multicast ? "spdp" : "false") << "</AllowMulticast></General>";
   // Scale (measured, 50 vehicles = 151 participants on 2 cores): unicast-only, every reliable
   // built-in writer (SEDP, PMD, type lookup) heartbeats each of its ~150 readers separately until
   // all of them answered, and every new participant restarts that, so discovery traffic grows
@@ -133,11 +217,13 @@ std::string CycloneConfigXml(const TransportOptions& options) {
   x << "<Internal><SocketReceiveBufferSize max=\"8MB\"/>";
   if (large) x << "<HeartbeatInterval>1s</HeartbeatInterval>";
   x << "</Internal>";
-  x << "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
-    << "<MaxAutoParticipantIndex>" << options.max_participants_per_host
-    << "</MaxAutoParticipantIndex>";
+  x << "<Discovery>";
+  if (!multicast) {
+    x << "<ParticipantIndex>auto</ParticipantIndex>"
+      << "<MaxAutoParticipantIndex>" << options.max_participants_per_host << "</MaxAutoParticipantIndex>";
+  }
   if (large) x << "<LeaseDuration>60s</LeaseDuration>";
-  if (!options.peers.empty()) {
+  if (!multicast && !options.peers.empty()) {
     x << "<Peers>";
     for (const auto& p : options.peers) x << "<Peer Address=\"" << p << "\"/>";
     x << "</Peers>";
@@ -153,6 +239,18 @@ std::string CycloneConfigXml(const TransportOptions& options) {
 Result<std::unique_ptr<Transport>> MakeTransport(Vendor vendor, const TransportOptions& options) {
   if (options.domain_id > 232) {
     return MakeError(vendor, "MakeTransport", -1, "domain_id must be 0..232");
+  }
+  if (options.discovery == Discovery::kServer) {
+    if (vendor == Vendor::kCycloneDds) {
+      return MakeError(vendor, "MakeTransport", -1,
+                       "discovery 'server' is Fast DDS only (Cyclone DDS has no discovery-server client): use "
+                       "unicast or multicast");
+    }
+    std::string host, why;
+    std::uint16_t port = 0;
+    if (!ParseUdpAddress(options.discovery_server, &host, &port, &why)) {
+      return MakeError(vendor, "MakeTransport", -1, "discovery server address: " + why);
+    }
   }
   Result<std::unique_ptr<detail::ParticipantBackend>> backend =
       MakeError(vendor, "MakeTransport", -1, "vendor not available in this build");
@@ -171,6 +269,19 @@ Result<std::unique_ptr<Transport>> MakeTransport(Vendor vendor, const TransportO
   }
   if (!backend.ok()) return backend.error();
   return std::make_unique<Transport>(std::move(backend).value(), options);
+}
+
+Result<std::unique_ptr<DiscoveryServer>> MakeDiscoveryServer(const TransportOptions& options) {
+  std::string host, why;
+  std::uint16_t port = 0;
+  if (!ParseUdpAddress(options.discovery_server, &host, &port, &why)) {
+    return MakeError(Vendor::kFastDds, "MakeDiscoveryServer", -1, why);
+  }
+#ifdef SWARMTRACK_TRANSPORT_HAS_FASTDDS
+  return detail::MakeFastDdsDiscoveryServer(options);
+#else
+  return MakeError(Vendor::kFastDds, "MakeDiscoveryServer", -1, "Fast DDS not available in this build");
+#endif
 }
 
 }  // namespace swarmtrack::transport

@@ -32,6 +32,9 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
   app.add_option("--lease", out->lease_s, "seconds after which a silent peer is dropped");
   app.add_option("--discovery-timeout", out->discovery_timeout_s, "seconds to wait for every peer at start");
   app.add_option("--loss", out->loss, "emulated loss probability on every received link (default: scenario's)");
+  std::string discovery = "unicast";
+  app.add_option("--discovery", discovery, "unicast | multicast | server (Fast DDS discovery server)");
+  app.add_option("--discovery-server", out->discovery_server, "--discovery server: its address, A.B.C.D:PORT");
   if (extra) extra(&app);
   try {
     app.parse(argc, argv);
@@ -47,6 +50,25 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
     return 2;
   }
   out->domain = static_cast<std::uint32_t>(domain);
+  if (!transport::ParseDiscovery(discovery, &out->discovery)) {
+    std::cerr << name << ": --discovery: expected unicast, multicast or server, got '" << discovery << "'\n";
+    return 2;
+  }
+  if (out->discovery == transport::Discovery::kServer) {
+    std::string host, why;
+    std::uint16_t port = 0;
+    if (out->vendor != transport::Vendor::kFastDds) {
+      std::cerr << name << ": --discovery server is Fast DDS only (Cyclone DDS has no discovery-server client)\n";
+      return 2;
+    }
+    if (!transport::ParseUdpAddress(out->discovery_server, &host, &port, &why)) {
+      std::cerr << name << ": --discovery-server: " << why << "\n";
+      return 2;
+    }
+  } else if (!out->discovery_server.empty()) {
+    std::cerr << name << ": --discovery-server needs --discovery server\n";
+    return 2;
+  }
   if (!(out->lease_s > 0.0 && out->lease_s < 600.0)) {
     std::cerr << name << ": --lease: expected (0, 600) s\n";
     return 2;
@@ -112,6 +134,8 @@ std::unique_ptr<transport::Transport> MakeTransportWith(const std::string& name,
         std::max(o.max_participants_per_host, static_cast<std::uint32_t>(3 * vehicles + 1 + 16));
   }
   o.domain_id = args.domain;
+  o.discovery = args.discovery;
+  o.discovery_server = args.discovery_server;
   o.topic_prefix = args.prefix;
   o.name = name;
   auto t = transport::MakeTransport(args.vendor, o);

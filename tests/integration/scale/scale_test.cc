@@ -1,10 +1,9 @@
-// A large swarm comes up and runs to the end under `swarmtrack launch`: 30 vehicles (91 processes,
-// above the default participant limit, so the scale-tuned Cyclone settings apply) on Cyclone DDS;
-// every process ready, every step done, none dropped or dead.
-// Not tested here (common/transport/QOS.md, "Scale"): 50 vehicles (Cyclone takes 1.5-2.5 min on a
-// 2-core host, its discovery 80-131 s against a 150 s timeout; Fast DDS 2.9.1 and mixed do not come
-// up), and Fast DDS / mixed at 30 (they come up, but 1 run in 4 a Fast DDS process aborted in
-// PDP::check_remote_participant_liveliness, an assertion inside Fast DDS 2.9.1).
+// A large swarm comes up and runs to the end under `swarmtrack launch`: 30 vehicles (91 processes)
+// on Cyclone DDS (unicast discovery, above the default participant limit, so the scale-tuned Cyclone
+// settings apply) and on Fast DDS (which `launch` then runs through a discovery server:
+// services/discovery); every process ready, every step done, none dropped or dead.
+// Not tested here (common/transport/QOS.md, "Scale"): 50 vehicles (2.5-3.5 min each on a 2-core
+// host) and mixed swarms at 30.
 
 #include <gtest/gtest.h>
 
@@ -30,7 +29,7 @@ std::string Env(const char* name) {
 
 constexpr int kVehicles = 30;
 
-void CheckLaunch(const std::string& dds, int domain) {
+void CheckLaunch(const std::string& dds, int domain, const std::string& discovery) {
   const std::string src = Env("SWARMTRACK_SOURCE_DIR");
   const std::string bin = Env("SWARMTRACK_BIN_DIR");
   ASSERT_FALSE(src.empty());
@@ -54,6 +53,7 @@ void CheckLaunch(const std::string& dds, int domain) {
   EXPECT_EQ(result.value("steps", 0), result.value("total_steps", -1));
   EXPECT_TRUE(result.value("dropped", nlohmann::json::array()).empty()) << result["dropped"].dump();
   EXPECT_EQ(report.value("process_failures", -1), 0);
+  EXPECT_EQ(report.value("discovery", std::string()), discovery) << "launch chose another discovery mode";
   // Every vehicle's estimator answered: one estimate row per vehicle and step.
   std::ifstream est(run_dir + "/estimates.csv");
   std::size_t rows = 0;
@@ -68,6 +68,7 @@ void CheckLaunch(const std::string& dds, int domain) {
   }
 }
 
-TEST(LaunchScale, CycloneDds) { CheckLaunch("cyclonedds", 198); }
+TEST(LaunchScale, CycloneDds) { CheckLaunch("cyclonedds", 198, "unicast"); }
+TEST(LaunchScale, FastDdsThroughADiscoveryServer) { CheckLaunch("fastdds", 199, "server"); }
 
 }  // namespace

@@ -12,3 +12,8 @@ swarmtrack_add_test(NAME services_participant_test
   SOURCES participant_test.cc
   DEPS swarmtrack::service
   LABELS integration)
+swarmtrack_add_test(NAME services_arguments_test
+  SOURCES arguments_test.cc
+  DEPS swarmtrack::transport
+  LABELS integration)
+add_dependencies(services_arguments_test swarmtrack swarmtrack-estimator swarmtrack-discovery)

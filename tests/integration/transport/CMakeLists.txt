@@ -22,3 +22,11 @@ swarmtrack_add_test(NAME transport_endpoint_options_test
   SOURCES endpoint_options_test.cc
   DEPS swarmtrack::transport
   LABELS integration TIMEOUT 60)
+
+# Discovery modes: a Fast DDS discovery server; multicast SPDP (in a network namespace of its own).
+foreach(t discovery_server multicast_discovery)
+  swarmtrack_add_test(NAME transport_${t}_test
+    SOURCES ${t}_test.cc
+    DEPS swarmtrack::transport
+    LABELS integration TIMEOUT 120)
+endforeach()

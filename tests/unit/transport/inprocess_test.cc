@@ -309,5 +309,60 @@ TEST(Transport, CycloneConfigRaisesParticipantLimit) {
   EXPECT_NE(xml.find("<Peer Address=\"127.0.0.1\"/>"), std::string::npos);
 }
 
+TEST(Transport, CycloneConfigMulticastDiscoveryUsesSpdpOnly) {
+  TransportOptions o;
+  o.discovery = Discovery::kMulticast;
+  const std::string xml = CycloneConfigXml(o);
+  EXPECT_NE(xml.find("<AllowMulticast>spdp</AllowMulticast>"), std::string::npos) << xml;
+  // No unicast peers or participant index: announcements go to the SPDP multicast group only.
+  EXPECT_EQ(xml.find("<Peer "), std::string::npos) << xml;
+  EXPECT_EQ(xml.find("ParticipantIndex"), std::string::npos) << xml;
+  o.discovery = Discovery::kUnicast;
+  EXPECT_NE(CycloneConfigXml(o).find("<AllowMulticast>false</AllowMulticast>"), std::string::npos);
+}
+
+TEST(Transport, DiscoveryNamesRoundTrip) {
+  for (Discovery d : {Discovery::kUnicast, Discovery::kMulticast, Discovery::kServer}) {
+    Discovery parsed = d == Discovery::kUnicast ? Discovery::kServer : Discovery::kUnicast;
+    ASSERT_TRUE(ParseDiscovery(ToString(d), &parsed)) << ToString(d);
+    EXPECT_EQ(parsed, d);
+  }
+  Discovery untouched = Discovery::kMulticast;
+  EXPECT_FALSE(ParseDiscovery("broadcast", &untouched));
+  EXPECT_EQ(untouched, Discovery::kMulticast);
+}
+
+TEST(Transport, UdpAddressParsingNamesWhatIsWrong) {
+  std::string host, why;
+  std::uint16_t port = 0;
+  ASSERT_TRUE(ParseUdpAddress("127.0.0.1:11811", &host, &port, &why)) << why;
+  EXPECT_EQ(host, "127.0.0.1");
+  EXPECT_EQ(port, 11811);
+  for (const char* bad : {"127.0.0.1", ":11811", "127.0.0.1:", "127.0.0.1:0", "127.0.0.1:65536", "127.0.0.1:80x",
+                          "localhost:11811", "1.2.3:11811"}) {
+    why.clear();
+    EXPECT_FALSE(ParseUdpAddress(bad, &host, &port, &why)) << bad;
+    EXPECT_FALSE(why.empty()) << bad;
+  }
+}
+
+TEST(Transport, ServerDiscoveryNeedsAnAddressAndFastDds) {
+  TransportOptions o;
+  o.domain_id = 9;
+  o.discovery = Discovery::kServer;
+  o.discovery_server = "127.0.0.1";
+  auto t = MakeTransport(Vendor::kFastDds, o);
+  ASSERT_FALSE(t.ok());
+  EXPECT_NE(t.error().ToString().find("discovery server address"), std::string::npos) << t.error().ToString();
+  o.discovery_server = "127.0.0.1:11811";
+  auto c = MakeTransport(Vendor::kCycloneDds, o);
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.error().ToString().find("Fast DDS only"), std::string::npos) << c.error().ToString();
+  o.discovery_server = "127.0.0.1:70000";
+  auto s = MakeDiscoveryServer(o);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().ToString().find("65535"), std::string::npos) << s.error().ToString();
+}
+
 }  // namespace
 }  // namespace swarmtrack::transport

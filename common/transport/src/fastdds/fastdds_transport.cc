@@ -4,9 +4,11 @@
 #include <algorithm>
 #include <condition_variable>
 #include <exception>
+#include <atomic>
 #include <map>
 #include <set>
 #include <mutex>
+#include <sstream>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -24,6 +26,8 @@
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -49,6 +53,40 @@ constexpr std::uint32_t kSocketBufferBytes = 4U << 20U;
 /// Above this many participants per host (the default limit; services ask 3n+17, so 29+ vehicles)
 /// discovery is paced for scale.
 constexpr std::uint32_t kLargeSwarmParticipants = 100;
+
+/// UDPv4 with large socket buffers: the default (the OS's, 208 KiB on Debian) overflowed with 150
+/// participants on one host during discovery (kernel UDP RcvbufErrors ~100k/s). 4 MiB asked for;
+/// Linux caps it at net.core.rmem_max / wmem_max.
+std::shared_ptr<eprosima::fastdds::rtps::UDPv4TransportDescriptor> MakeUdpTransport() {
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->receiveBufferSize = kSocketBufferBytes;
+  udp->sendBufferSize = kSocketBufferBytes;
+  return udp;
+}
+
+/// The GUID prefix of the discovery server on `port`: Fast DDS's default server prefix
+/// (44.53.<id>.5f.45.50.52.4f.53.49.4d.41) with the port in bytes 2-3, so that the servers of two
+/// runs on one host never share a GUID. Server and clients derive it the same way.
+eprosima::fastrtps::rtps::GuidPrefix_t ServerGuidPrefix(std::uint16_t port) {
+  eprosima::fastrtps::rtps::GuidPrefix_t prefix;
+  std::istringstream(eprosima::fastdds::rtps::DEFAULT_ROS2_SERVER_GUIDPREFIX) >> prefix;
+  prefix.value[2] = static_cast<eprosima::fastrtps::rtps::octet>(port >> 8U);
+  prefix.value[3] = static_cast<eprosima::fastrtps::rtps::octet>(port & 0xFFU);
+  return prefix;
+}
+
+/// The discovery server's locator; false (and *why) for a bad address.
+bool ServerLocator(const std::string& address, eprosima::fastrtps::rtps::Locator_t* loc, std::uint16_t* port,
+                   std::string* why) {
+  std::string host;
+  if (!ParseUdpAddress(address, &host, port, why)) return false;
+  if (!eprosima::fastrtps::rtps::IPLocator::setIPv4(*loc, host)) {
+    *why = "bad IPv4 address " + host;
+    return false;
+  }
+  loc->port = *port;
+  return true;
+}
 
 template <typename QosT>
 void ApplyQos(QosT& q, const Qos& qos, bool shared_memory) {
@@ -278,43 +316,59 @@ class FdsParticipant final : public ParticipantBackend {
       pq.transport().user_transports.push_back(
           std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
     }
-    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    auto udp = MakeUdpTransport();
     // An initial peer with port 0 expands to the well-known ports of participant ids
     // 0..maxInitialPeersRange-1 (default 4: only 4 peers found on loopback without multicast).
     udp->maxInitialPeersRange = range;
-    // Socket buffers: the default (the OS's, 208 KiB on Debian) overflowed with 150 participants on
-    // one host during discovery (kernel UDP RcvbufErrors ~100k/s). 4 MiB asked for; Linux caps it at
-    // net.core.rmem_max / wmem_max.
-    udp->receiveBufferSize = kSocketBufferBytes;
-    udp->sendBufferSize = kSocketBufferBytes;
     pq.transport().user_transports.push_back(udp);
-    // Discovery: participants of a swarm start within a second or two of each other on a busy host;
-    // one that was not up yet for another's initial burst (default 5 x 0.1 s) would only hear of it
-    // at the next periodic announcement (default every 3 s). A longer burst and a 1 s period.
+    // Every process's first participant asks for participant id 0; the ones that find its ports
+    // taken try the next ports, `mutation_tries` times (default 100). So on one host the 101st
+    // participant of a domain gets no unicast locators and is never discovered: with 151
+    // participants (50 vehicles) a third of the swarm never matched, whatever the discovery.
+    pq.wire_protocol().builtin.mutation_tries = std::max(100U, 4 * range);
     auto& disc = pq.wire_protocol().builtin.discovery_config;
-    // Measured, 12 vehicles (37 participants): all matched after 3.8 s with the defaults, 1.0-1.35 s
-    // with 20 x 0.1 s.
-    //
-    // Every announcement goes to each of the `range` well-known ports (unicast discovery, plus the
-    // locators of every participant already discovered), so one round costs participants x ports
-    // datagrams: 1 s rounds with 150 participants (50 vehicles) kept every metatraffic socket full.
-    // Large swarms get the default burst (5), a period that grows with the port range (3.3 s for
-    // 167 ports) and a lease of 10 periods, so that a participant starved of CPU during discovery is
-    // not expired (which would start its discovery again). Still not enough for 50 vehicles on 2
-    // cores with Fast DDS 2.9.1 (QOS.md, "Scale"); 30 vehicles come up in ~27 s.
-    const bool large = range > kLargeSwarmParticipants;
-    disc.initial_announcements.count = large ? 5 : 20;
-    disc.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 100'000'000);
-    const double period_s = large ? static_cast<double>(range) / 50.0 : 1.0;
-    disc.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(static_cast<long double>(period_s));
-    disc.leaseDuration = eprosima::fastrtps::Duration_t(static_cast<long double>(std::max(20.0, 10.0 * period_s)));
-    for (const auto& peer : options_.peers) {
+    if (options_.discovery == Discovery::kServer) {
+      // A client of the server: it announces itself to the server only, and the server tells it of
+      // the endpoints it matches (and their participants). No initial peers.
       eprosima::fastrtps::rtps::Locator_t loc;
-      if (!eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, peer)) {
-        return FdsError("create_participant", -1, "bad peer address " + peer);
+      std::uint16_t port = 0;
+      std::string why;
+      if (!ServerLocator(options_.discovery_server, &loc, &port, &why)) return FdsError("create_participant", -1, why);
+      eprosima::fastdds::rtps::RemoteServerAttributes server;
+      server.guidPrefix = ServerGuidPrefix(port);
+      server.metatrafficUnicastLocatorList.push_back(loc);
+      disc.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+      disc.m_DiscoveryServers.push_back(server);
+    } else {
+      // Simple discovery. Participants of a swarm start within a second or two of each other on a
+      // busy host; one that was not up yet for another's initial burst (default 5 x 0.1 s) would
+      // only hear of it at the next periodic announcement (default every 3 s). A longer burst and a
+      // 1 s period. Measured, 12 vehicles (37 participants): all matched after 3.8 s with the
+      // defaults, 1.0-1.35 s with 20 x 0.1 s.
+      //
+      // Unicast: every announcement goes to each of the `range` well-known ports (plus the locators
+      // of every participant already discovered), so one round costs participants x ports datagrams:
+      // 1 s rounds with 150 participants (50 vehicles) kept every metatraffic socket full. Large
+      // swarms get the default burst (5), a period that grows with the port range (3.3 s for 167
+      // ports) and a lease of 10 periods, so that a participant starved of CPU during discovery is
+      // not expired (which would start its discovery again). Still not enough for 50 vehicles on 2
+      // cores with Fast DDS 2.9.1 (QOS.md, "Scale"): those use kServer. Multicast: one datagram per
+      // announcement whatever the swarm, but a large swarm still gets a 3 s period and a 30 s lease.
+      const bool unicast = options_.discovery == Discovery::kUnicast;
+      const bool large = range > kLargeSwarmParticipants;
+      disc.initial_announcements.count = large ? 5 : 20;
+      disc.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 100'000'000);
+      const double period_s = !large ? 1.0 : unicast ? static_cast<double>(range) / 50.0 : 3.0;
+      disc.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(static_cast<long double>(period_s));
+      disc.leaseDuration = eprosima::fastrtps::Duration_t(static_cast<long double>(std::max(20.0, 10.0 * period_s)));
+      for (const auto& peer : unicast ? options_.peers : std::vector<std::string>{}) {
+        eprosima::fastrtps::rtps::Locator_t loc;
+        if (!eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, peer)) {
+          return FdsError("create_participant", -1, "bad peer address " + peer);
+        }
+        loc.port = 0;
+        pq.wire_protocol().builtin.initialPeersList.push_back(loc);
       }
-      loc.port = 0;
-      pq.wire_protocol().builtin.initialPeersList.push_back(loc);
     }
     try {
       core_->participant = dds::DomainParticipantFactory::get_instance()->create_participant(
@@ -398,7 +452,71 @@ class FdsParticipant final : public ParticipantBackend {
   std::map<std::string, dds::Topic*> topics_;
 };
 
+/// A participant that is only a discovery server (no endpoints of its own).
+class FdsDiscoveryServer final : public DiscoveryServer, private dds::DomainParticipantListener {
+ public:
+  ~FdsDiscoveryServer() override {
+    if (participant_ != nullptr) {
+      participant_->set_listener(nullptr);
+      dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+    }
+  }
+
+  Status Init(const TransportOptions& options) {
+    address_ = options.discovery_server;
+    eprosima::fastrtps::rtps::Locator_t loc;
+    std::uint16_t port = 0;
+    std::string why;
+    if (!ServerLocator(address_, &loc, &port, &why)) return FdsError("create discovery server", -1, why);
+    dds::DomainParticipantQos pq = dds::PARTICIPANT_QOS_DEFAULT;
+    pq.name(options.name);
+    // UDP only, with the large buffers: the server hears every client (the `fastdds discovery`
+    // tool's default 208 KiB overflowed at 40 vehicles and the clients never matched all peers).
+    pq.transport().use_builtin_transports = false;
+    pq.transport().user_transports.push_back(MakeUdpTransport());
+    pq.wire_protocol().prefix = ServerGuidPrefix(port);
+    pq.wire_protocol().builtin.discovery_config.discoveryProtocol =
+        eprosima::fastrtps::rtps::DiscoveryProtocol_t::SERVER;
+    pq.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(loc);
+    try {
+      participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(
+          static_cast<dds::DomainId_t>(options.domain_id), pq, this, dds::StatusMask::none());
+    } catch (const std::exception& e) {
+      return FdsError("create discovery server", -1, e.what());
+    }
+    if (participant_ == nullptr) {
+      return FdsError("create discovery server", -1, "returned null (is " + address_ + " taken?)");
+    }
+    return {};
+  }
+
+  std::string address() const override { return address_; }
+  std::size_t participants() const override {
+    const long n = participants_.load();
+    return n > 0 ? static_cast<std::size_t>(n) : 0;
+  }
+
+ private:
+  void on_participant_discovery(dds::DomainParticipant* /*participant*/,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Found = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+    if (info.status == Found::DISCOVERED_PARTICIPANT) ++participants_;
+    if (info.status == Found::REMOVED_PARTICIPANT || info.status == Found::DROPPED_PARTICIPANT) --participants_;
+  }
+
+  std::string address_;
+  dds::DomainParticipant* participant_ = nullptr;
+  std::atomic<long> participants_{0};
+};
+
 }  // namespace
+
+Result<std::unique_ptr<DiscoveryServer>> MakeFastDdsDiscoveryServer(const TransportOptions& options) {
+  auto s = std::make_unique<FdsDiscoveryServer>();
+  Status st = s->Init(options);
+  if (!st.ok()) return st.error();
+  return std::unique_ptr<DiscoveryServer>(std::move(s));
+}
 
 Result<std::unique_ptr<ParticipantBackend>> MakeFastDdsBackend(const TransportOptions& options) {
   auto p = std::make_unique<FdsParticipant>(options);

@@ -67,6 +67,28 @@ struct RadioEmulation {
   double loss_per_m = 0.0;
 };
 
+/// How the participants of a domain find each other (QOS.md, "Discovery").
+enum class Discovery {
+  /// SPDP by unicast to the well-known ports of `peers` (both vendors; needs no multicast and no
+  /// root; the default). Discovery traffic grows faster than participants^2: up to ~100
+  /// participants per host here (Cyclone 151 comes up in 80-131 s, Fast DDS 151 does not).
+  kUnicast,
+  /// SPDP by multicast (both vendors, interoperable); endpoint discovery and data stay unicast.
+  /// Needs a multicast-capable interface: on one host `lo` with the MULTICAST flag (root:
+  /// `ip link set lo multicast on`, or inside a network namespace), see LoopbackHasMulticast().
+  kMulticast,
+  /// Fast DDS discovery server at `discovery_server` (MakeDiscoveryServer): every participant is a
+  /// client and hears only of the endpoints it matches, so discovery grows with participants
+  /// instead of their square. Fast DDS only (Cyclone has no client: MakeTransport fails).
+  kServer,
+};
+const char* ToString(Discovery discovery);
+/// "unicast" | "multicast" | "server"; false (and *discovery untouched) for anything else.
+bool ParseDiscovery(const std::string& text, Discovery* discovery);
+/// True if the loopback interface can carry multicast (IFF_MULTICAST on `lo`), i.e.
+/// Discovery::kMulticast works between processes of this host (this network namespace).
+bool LoopbackHasMulticast();
+
 /// Per-participant options.
 struct TransportOptions {
   /// DDS domain id, 0..232 (Fast DDS / Cyclone port mapping). Tests: one domain per test.
@@ -78,9 +100,13 @@ struct TransportOptions {
   /// Fast DDS: false = builtin transports off (no SHM, no data sharing), UDPv4 only, so data
   /// takes the network path. Cyclone: its iceoryx SHM is always off (it blocks without iox-roudi).
   bool shared_memory = false;
-  /// Unicast discovery peers (both vendors). Loopback has no multicast here, so the default
-  /// makes every participant on this host find every other one.
+  /// How participants find each other. kServer needs `discovery_server`.
+  Discovery discovery = Discovery::kUnicast;
+  /// Unicast discovery peers (Discovery::kUnicast, both vendors). Loopback has no multicast here,
+  /// so the default makes every participant on this host find every other one.
   std::vector<std::string> peers{"127.0.0.1"};
+  /// Discovery::kServer: the discovery server's UDPv4 address, "A.B.C.D:PORT".
+  std::string discovery_server;
   /// Participants per host that unicast discovery must reach (Cyclone MaxAutoParticipantIndex,
   /// Fast DDS maxInitialPeersRange). Vendor defaults are 10 and 4.
   std::uint32_t max_participants_per_host = 100;
@@ -594,6 +620,32 @@ class Transport {
 /// Creates a participant of `vendor`. Errors (unknown vendor, vendor not built, participant
 /// creation failed) come back as TransportError.
 Result<std::unique_ptr<Transport>> MakeTransport(Vendor vendor, const TransportOptions& options);
+
+/// A running Fast DDS discovery server (Discovery::kServer): a participant that only relays
+/// discovery. Its clients keep the endpoints they already matched if it stops, but new ones are not
+/// discovered until it is back (same address: clients reconnect by themselves).
+class DiscoveryServer {
+ public:
+  virtual ~DiscoveryServer() = default;
+  /// "A.B.C.D:PORT" it listens on.
+  virtual std::string address() const = 0;
+  /// Client participants it currently knows.
+  virtual std::size_t participants() const = 0;
+};
+
+/// Starts a discovery server listening on `options.discovery_server` ("A.B.C.D:PORT"), for the
+/// participants of `options.domain_id` created with Discovery::kServer and the same address. Its
+/// GUID prefix is derived from the port (ServerGuidPrefix), so servers of runs on other ports never
+/// mix. Fast DDS builds only; errors (bad address, port taken) come back as TransportError.
+Result<std::unique_ptr<DiscoveryServer>> MakeDiscoveryServer(const TransportOptions& options);
+
+/// A UDP port on 127.0.0.1 that is free now (the kernel's pick), or 0 if none could be had: for a
+/// discovery server started a moment later (another process taking it in between makes that
+/// server fail, with an error naming the address).
+std::uint16_t FreeLoopbackUdpPort();
+
+/// Parses "A.B.C.D:PORT" (port 1..65535). False with *why set on error.
+bool ParseUdpAddress(const std::string& text, std::string* host, std::uint16_t* port, std::string* why);
 
 /// True if this build has `vendor` (kInProcess always).
 bool VendorAvailable(Vendor vendor);

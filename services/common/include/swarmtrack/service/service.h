@@ -38,6 +38,8 @@ struct ServiceArgs {
   double lease_s = 2.0;             ///< --lease S: a silent peer is dropped after this
   double discovery_timeout_s = 60.0;  ///< --discovery-timeout S
   double loss = -1.0;               ///< --loss P: emulated loss on every received link (<0: scenario's)
+  transport::Discovery discovery = transport::Discovery::kUnicast;  ///< --discovery
+  std::string discovery_server;     ///< --discovery-server A.B.C.D:PORT (--discovery server)
 };
 
 /// Parses the common options (plus `extra` hook to add more). Returns -1 to continue, else an exit
