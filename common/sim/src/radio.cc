@@ -1,5 +1,7 @@
 #include "swarmtrack/sim/radio.h"
 
+#include <algorithm>
+
 #include "swarmtrack/core/check.h"
 #include "swarmtrack/core/random.h"
 
@@ -34,11 +36,13 @@ bool Radio::Deliver(Channel channel, VehicleId sender, const Vec3& sender_positi
                     const Vec3& receiver_position, std::uint64_t sequence) {
   SWARMTRACK_CHECK(sender < vehicles_ && receiver < vehicles_, "radio link id out of range");
   LinkCounters& c = links_[sender * vehicles_ + receiver];
-  if ((sender_position - receiver_position).norm() > params_.range_m) {
+  const double distance_m = (sender_position - receiver_position).norm();
+  if (distance_m > params_.range_m) {
     ++c.dropped_range;
     return false;
   }
-  if (LossDrops(seed_, channel, sender, receiver, sequence, params_.loss)) {
+  const double loss = std::min(1.0, params_.loss + params_.loss_per_m * distance_m);
+  if (LossDrops(seed_, channel, sender, receiver, sequence, loss)) {
     ++c.dropped_loss;
     return false;
   }

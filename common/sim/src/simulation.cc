@@ -42,7 +42,7 @@ Simulation::Simulation(const scenario::Scenario& scenario, std::uint64_t run_see
       timeout_steps_(static_cast<std::uint64_t>(std::llround(scenario.radio.neighbour_timeout_s / scenario.dt_s))),
       target_(target::Initial(scenario.target)),
       target_rng_(Rng::Stream(run_seed, StreamPurpose::kTargetMotion)),
-      radio_(RadioParams{scenario.radio.range_m, scenario.radio.loss}, run_seed,
+      radio_(RadioParams{scenario.radio.range_m, scenario.radio.loss, scenario.radio.loss_per_m}, run_seed,
              static_cast<std::size_t>(scenario.vehicles)) {
   const auto placement = InitialPlacement(scenario_, run_seed);
   vehicles_.reserve(placement.size());

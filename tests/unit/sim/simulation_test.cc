@@ -93,6 +93,22 @@ TEST(Radio, LossIsSeededAndIndependentOfOrder) {
   EXPECT_NEAR(dropped / 10000.0, 0.3, 0.02);
 }
 
+TEST(Radio, LossGrowsWithDistance) {
+  // loss_per_m alone: 10 m -> 10 %, 40 m -> 40 %; beyond 1 / loss_per_m everything is lost.
+  Radio radio(RadioParams{200.0, 0.0, 0.01}, 3, 4);
+  const Vec3 origin(0, 0, 10);
+  for (std::uint64_t seq = 1; seq <= 10000; ++seq) {
+    radio.Deliver(Channel::kConsensus, 0, origin, 1, Vec3(10, 0, 10), seq);
+    radio.Deliver(Channel::kConsensus, 0, origin, 2, Vec3(40, 0, 10), seq);
+    radio.Deliver(Channel::kConsensus, 0, origin, 3, Vec3(150, 0, 10), seq);
+  }
+  const auto links = radio.links();
+  EXPECT_NEAR(static_cast<double>(links.at({0, 1}).dropped_loss) / 10000.0, 0.10, 0.015);
+  EXPECT_NEAR(static_cast<double>(links.at({0, 2}).dropped_loss) / 10000.0, 0.40, 0.015);
+  EXPECT_EQ(links.at({0, 3}).delivered, 0U);
+  EXPECT_EQ(links.at({0, 3}).dropped_loss, 10000U);
+}
+
 TEST(Metrics, ConvergenceNeedsTheErrorToStayLow) {
   scenario::Scenario s;
   s.dt_s = 1.0;

@@ -1,6 +1,7 @@
 #pragma once
 /// Simulated radio: a receiver hears a packet when the sender (at the position it reports) is
-/// within range C_r of the receiver's own position, minus an independent seeded loss. The loss
+/// within range C_r of the receiver's own position, minus an independent seeded loss of probability
+/// min(1, loss + loss_per_m * distance) (the DDS services' radio emulation applies the same). The loss
 /// draw is a hash of (seed, channel, sender, receiver, sequence), not a stream, so it does not
 /// depend on the order in which packets are handled (in one loop or in many processes).
 
@@ -24,8 +25,9 @@ struct LinkCounters {
 };
 
 struct RadioParams {
-  double range_m = 60.0;
-  double loss = 0.0;
+  double range_m = 60.0;     ///< C_r, m
+  double loss = 0.0;         ///< loss probability per packet and link
+  double loss_per_m = 0.0;   ///< added per metre of link distance (total clamped to 1), 1/m
 };
 
 /// True when the loss emulation drops this packet.
