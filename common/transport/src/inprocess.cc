@@ -42,6 +42,7 @@ class SampleQueue {
     q_.emplace_back(key, s);
   }
   bool empty() const { return q_.empty(); }
+  std::size_t size() const { return q_.size(); }
   void DrainTo(std::vector<T>& out) {
     for (auto& e : q_) out.push_back(std::move(e.second));
     q_.clear();
@@ -221,6 +222,12 @@ class InProcReader final : public ReaderBackend<T> {
   Result<bool> Wait(std::chrono::nanoseconds timeout) override {
     std::unique_lock lock(core_.mu);
     return core_.cv.wait_for(lock, ClampTimeout(timeout), [&] { return !core_.queue.empty(); });
+  }
+  Result<bool> WaitFor(std::size_t count, std::chrono::nanoseconds timeout) override {
+    std::unique_lock lock(core_.mu);
+    const std::size_t want = std::max<std::size_t>(count, 1);
+    core_.cv.wait_for(lock, ClampTimeout(timeout), [&] { return core_.queue.size() >= want; });
+    return !core_.queue.empty();
   }
   Result<std::size_t> Matched() override {
     std::lock_guard lock(topic_->mu);

@@ -1,6 +1,7 @@
 // Per-endpoint behaviour that every vendor must show identically: a reader with
 // ignore_own_participant never sees its own participant's samples (but does see everyone
-// else's), and keyed topics hold far more than Fast DDS's default of 10 instances.
+// else's), keyed topics hold far more than Fast DDS's default of 10 instances, and WaitFor(count)
+// wakes once `count` samples arrived, not before (unless timed out), without losing any.
 
 #include <gtest/gtest.h>
 
@@ -106,6 +107,44 @@ TEST_P(EndpointOptionsTest, KeyedTopicHoldsManyInstances) {
   std::set<VehicleId> senders;
   for (const auto& p : got) senders.insert(p.header.sender);
   EXPECT_EQ(senders.size(), kInstances);
+}
+
+TEST_P(EndpointOptionsTest, WaitForWakesOnceCountArrived) {
+  auto a = Make(GetParam(), "a");
+  auto b = Make(GetParam(), "b");
+  ASSERT_TRUE(a && b);
+  EndpointOptions o;
+  o.topic = "wait_for";
+  auto w = a->CreateWriter<ConsensusPacket>(o);
+  auto r = b->CreateReader<ConsensusPacket>(o);
+  ASSERT_TRUE(w.ok() && r.ok());
+  ASSERT_TRUE((*w)->WaitForReaders(1, 10s).value());
+  ASSERT_TRUE((*r)->WaitForWriters(1, 10s).value());
+  // Nothing there: times out, nothing available.
+  auto none = (*r)->WaitFor(3, 50ms);
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none.value());
+  // Three written: the wait for three returns (long before its timeout) and all three are taken,
+  // possibly over more than one Take if the wake came with the last still in the vendor.
+  for (std::uint64_t k = 0; k < 3; ++k) ASSERT_TRUE((*w)->Write(Packet(1, k)).ok());
+  const auto t0 = std::chrono::steady_clock::now();
+  auto three = (*r)->WaitFor(3, 20s);
+  ASSERT_TRUE(three.ok());
+  EXPECT_TRUE(three.value());
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 15s);
+  EXPECT_EQ(TakeAtLeast(**r, 3).size(), 3U);
+  // Two more, known to have arrived (taken one by one), then two again: a wait for three must run
+  // to its timeout and still report the two that are there.
+  for (std::uint64_t k = 3; k < 5; ++k) ASSERT_TRUE((*w)->Write(Packet(1, k)).ok());
+  EXPECT_EQ(TakeAtLeast(**r, 2).size(), 2U);
+  for (std::uint64_t k = 5; k < 7; ++k) ASSERT_TRUE((*w)->Write(Packet(1, k)).ok());
+  EXPECT_EQ(TakeAtLeast(**r, 0).size(), 0U);
+  const auto t1 = std::chrono::steady_clock::now();
+  auto two = (*r)->WaitTake(3, 300ms);
+  ASSERT_TRUE(two.ok());
+  EXPECT_GE(std::chrono::steady_clock::now() - t1, 300ms);
+  auto rest = TakeAtLeast(**r, 2 - std::min<std::size_t>(2, two.value().size()));
+  EXPECT_EQ(two.value().size() + rest.size(), 2U);
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, EndpointOptionsTest,

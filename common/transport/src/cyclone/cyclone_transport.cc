@@ -7,6 +7,8 @@
 
 #include <dds/dds.h>
 
+#include <algorithm>
+#include <condition_variable>
 #include <map>
 #include <mutex>
 
@@ -164,31 +166,34 @@ class CddsWriter final : public WriterBackend<T> {
   dds_entity_t waitset_ = 0;
 };
 
+/// The reader drains Cyclone in its data-available listener (run by the receive thread, Cyclone
+/// delivering synchronously) into a queue of converted samples and wakes a waiting application
+/// thread only once the queue holds as many samples as it asked for (WaitFor). Measured (consensus
+/// rounds, 5 processes on 2 cores): a wake-up per sample (a waitset on a read condition) was a
+/// context switch per sample per receiver and a large part of a round's CPU; one wake-up per round
+/// is enough when the application knows how many packets it is waiting for.
 template <typename T>
 class CddsReader final : public ReaderBackend<T> {
  public:
   CddsReader(std::shared_ptr<Core> core, std::string topic, bool ignore_own)
       : core_(std::move(core)), topic_(std::move(topic)), ignore_own_(ignore_own) {}
   ~CddsReader() override {
-    if (data_ws_ > 0) dds_delete(data_ws_);
     if (match_ws_ > 0) dds_delete(match_ws_);
-    if (reader_ > 0) dds_delete(reader_);  // also deletes the read condition
+    if (reader_ > 0) dds_delete(reader_);  // returns once no listener call is running any more
   }
   CddsReader(const CddsReader&) = delete;
   CddsReader& operator=(const CddsReader&) = delete;
 
   Status Init(dds_entity_t topic, const Qos& qos) {
     QosPtr q = MakeQos(qos);
-    reader_ = dds_create_reader(core_->subscriber, topic, q.get(), nullptr);
+    dds_listener_t* listener = dds_create_listener(this);
+    dds_lset_data_available(listener, &CddsReader::OnDataAvailable);
+    // The listener may run before dds_create_reader returns: it uses the entity it is given.
+    reader_ = dds_create_reader(core_->subscriber, topic, q.get(), listener);
+    dds_delete_listener(listener);
     if (reader_ < 0) return CddsError("create_reader " + topic_, reader_);
     dds_return_t rc = dds_set_status_mask(reader_, DDS_SUBSCRIPTION_MATCHED_STATUS);
     if (rc < 0) return CddsError("set_status_mask " + topic_, rc);
-    const dds_entity_t cond = dds_create_readcondition(reader_, DDS_ANY_STATE);
-    if (cond < 0) return CddsError("create_readcondition " + topic_, cond);
-    data_ws_ = dds_create_waitset(core_->participant);
-    if (data_ws_ < 0) return CddsError("create_waitset " + topic_, data_ws_);
-    rc = dds_waitset_attach(data_ws_, cond, cond);
-    if (rc < 0) return CddsError("waitset_attach " + topic_, rc);
     match_ws_ = dds_create_waitset(core_->participant);
     if (match_ws_ < 0) return CddsError("create_waitset " + topic_, match_ws_);
     rc = dds_waitset_attach(match_ws_, reader_, reader_);
@@ -197,35 +202,38 @@ class CddsReader final : public ReaderBackend<T> {
   }
 
   Status Take(std::vector<T>& out, std::vector<Rejection>& rejected) override {
-    constexpr std::size_t kBatch = 64;
-    for (;;) {
-      void* buf[kBatch] = {};
-      dds_sample_info_t info[kBatch];
-      const dds_return_t n = dds_take(reader_, buf, info, kBatch, static_cast<std::uint32_t>(kBatch));
-      if (n < 0) return CddsError("take " + topic_, n);
-      for (dds_return_t i = 0; i < n; ++i) {
-        const auto idx = static_cast<std::size_t>(i);
-        if (!info[idx].valid_data) continue;
-        if (ignore_own_ && FromOwnParticipant(info[idx].publication_handle)) continue;
-        const auto* wire = static_cast<const typename cyclone::Wire<T>::Type*>(buf[idx]);
-        T neutral;
-        std::string why;
-        if (cyclone::FromWire(*wire, neutral, &why)) {
-          out.push_back(std::move(neutral));
-        } else {
-          rejected.push_back({wire->header.sender, why});
-        }
-      }
-      if (n > 0) dds_return_loan(reader_, buf, n);
-      if (static_cast<std::size_t>(n) < kBatch) break;
+    std::lock_guard lock(mu_);
+    Status st = DrainLocked(reader_);  // whatever the listener has not drained yet
+    if (out.empty() && rejected.empty()) {
+      out.swap(queue_);
+      rejected.swap(rejected_);
+    } else {
+      for (auto& s : queue_) out.push_back(std::move(s));
+      for (auto& r : rejected_) rejected.push_back(std::move(r));
+      queue_.clear();
+      rejected_.clear();
+    }
+    if (!st.ok()) return st;
+    if (!drain_status_.ok()) {
+      const TransportError e = drain_status_.error();
+      drain_status_ = Status::Ok();
+      return e;
     }
     return {};
   }
-  Result<bool> Wait(std::chrono::nanoseconds timeout) override {
-    const dds_return_t rc = dds_waitset_wait(
-        data_ws_, nullptr, 0, static_cast<dds_duration_t>(ClampTimeout(timeout).count()));
-    if (rc < 0) return CddsError("waitset_wait " + topic_, rc);
-    return rc > 0;
+  Result<bool> Wait(std::chrono::nanoseconds timeout) override { return WaitFor(1, timeout); }
+  Result<bool> WaitFor(std::size_t count, std::chrono::nanoseconds timeout) override {
+    std::unique_lock lock(mu_);
+    want_ = std::max<std::size_t>(count, 1);
+    cv_.wait_for(lock, ClampTimeout(timeout), [&] { return Available() >= want_; });
+    want_ = 1;
+    if (Available() == 0) {
+      // Nothing the listener has handed over: drain here too, in case data arrived in a way that
+      // did not call the listener (it must not be stranded until the next arrival).
+      Status st = DrainLocked(reader_);
+      if (!st.ok()) return st.error();
+    }
+    return Available() > 0;
   }
   Result<std::size_t> Matched() override {
     dds_subscription_matched_status_t st{};
@@ -238,11 +246,52 @@ class CddsReader final : public ReaderBackend<T> {
   }
 
  private:
-  /// Whether the writer `pub` belongs to this reader's participant (cached per writer handle).
-  bool FromOwnParticipant(dds_instance_handle_t pub) {
+  static void OnDataAvailable(dds_entity_t reader, void* arg) {
+    auto* self = static_cast<CddsReader*>(arg);
+    bool wake = false;
+    {
+      std::lock_guard lock(self->mu_);
+      Status st = self->DrainLocked(reader);
+      if (!st.ok()) self->drain_status_ = st;
+      wake = self->Available() >= self->want_ || !st.ok();
+    }
+    if (wake) self->cv_.notify_all();
+  }
+
+  std::size_t Available() const { return queue_.size() + rejected_.size(); }
+
+  /// Takes every sample from Cyclone into queue_ / rejected_ (mu_ held).
+  Status DrainLocked(dds_entity_t reader) {
+    constexpr std::size_t kBatch = 64;
+    for (;;) {
+      void* buf[kBatch] = {};
+      dds_sample_info_t info[kBatch];
+      const dds_return_t n = dds_take(reader, buf, info, kBatch, static_cast<std::uint32_t>(kBatch));
+      if (n < 0) return CddsError("take " + topic_, n);
+      for (dds_return_t i = 0; i < n; ++i) {
+        const auto idx = static_cast<std::size_t>(i);
+        if (!info[idx].valid_data) continue;
+        if (ignore_own_ && FromOwnParticipant(reader, info[idx].publication_handle)) continue;
+        const auto* wire = static_cast<const typename cyclone::Wire<T>::Type*>(buf[idx]);
+        T neutral;
+        std::string why;
+        if (cyclone::FromWire(*wire, neutral, &why)) {
+          queue_.push_back(std::move(neutral));
+        } else {
+          rejected_.push_back({wire->header.sender, why});
+        }
+      }
+      if (n > 0) dds_return_loan(reader, buf, n);
+      if (static_cast<std::size_t>(n) < kBatch) break;
+    }
+    return {};
+  }
+
+  /// Whether the writer `pub` belongs to this reader's participant (cached per writer handle; mu_ held).
+  bool FromOwnParticipant(dds_entity_t reader, dds_instance_handle_t pub) {
     auto it = own_writer_.find(pub);
     if (it != own_writer_.end()) return it->second;
-    dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader_, pub);
+    dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, pub);
     if (ep == nullptr) return false;  // writer gone already: not cached, decided again next time
     const bool own = ep->participant_instance_handle == core_->participant_handle;
     dds_builtintopic_free_endpoint(ep);
@@ -253,9 +302,14 @@ class CddsReader final : public ReaderBackend<T> {
   std::shared_ptr<Core> core_;
   std::string topic_;
   bool ignore_own_;
+  std::mutex mu_;                 ///< guards everything below (listener thread and application)
+  std::condition_variable cv_;    ///< with mu_: the listener queued at least want_ samples
+  std::size_t want_ = 1;          ///< samples a waiting WaitFor() needs before it is woken
+  std::vector<T> queue_;          ///< drained and converted, not taken yet
+  std::vector<Rejection> rejected_;
+  Status drain_status_;           ///< the listener's last vendor error (reported by Take())
   std::map<dds_instance_handle_t, bool> own_writer_;
   dds_entity_t reader_ = 0;
-  dds_entity_t data_ws_ = 0;
   dds_entity_t match_ws_ = 0;
 };
 

@@ -75,13 +75,19 @@ void ApplyQos(QosT& q, const Qos& qos, bool shared_memory) {
   }
 }
 
-/// Matched count and data-available flag, updated by the Fast DDS listener threads. The listener
-/// only touches our own mutex (never calls back into Fast DDS), so no lock inversion.
+/// Matched count and data-available state, updated by the Fast DDS listener threads. Under `mu`
+/// nobody calls into Fast DDS (the listener runs with the reader's own lock held), so no lock
+/// inversion.
 struct Signals {
   std::mutex mu;
   std::condition_variable cv;
   std::size_t matched = 0;
   bool data = false;
+  /// Unread samples the reader had at the last arrival (the listener's count; Take() resets it).
+  std::uint64_t available = 0;
+  /// Samples a waiting WaitFor() needs before it is woken: one wake-up per round of samples, not
+  /// per sample (a context switch each, on 2 cores the largest part of a consensus round's CPU).
+  std::uint64_t want = 1;
 
   void SetMatched(std::int32_t count) {
     {
@@ -90,12 +96,15 @@ struct Signals {
     }
     cv.notify_all();
   }
-  void SetData() {
+  void SetData(std::uint64_t unread) {
+    bool wake = false;
     {
       std::lock_guard lock(mu);
       data = true;
+      available = std::max(available, unread);
+      wake = available >= want;
     }
-    cv.notify_all();
+    if (wake) cv.notify_all();
   }
   bool WaitMatched(std::size_t count, std::chrono::nanoseconds timeout) {
     std::unique_lock lock(mu);
@@ -122,7 +131,7 @@ class ReaderListener final : public dds::DataReaderListener {
                                const dds::SubscriptionMatchedStatus& info) override {
     s_->SetMatched(info.current_count);
   }
-  void on_data_available(dds::DataReader* /*r*/) override { s_->SetData(); }
+  void on_data_available(dds::DataReader* r) override { s_->SetData(r->get_unread_count()); }
 
  private:
   Signals* s_;
@@ -218,6 +227,7 @@ class FdsReader final : public ReaderBackend<T> {
     {
       std::lock_guard lock(signals_.mu);
       signals_.data = false;
+      signals_.available = 0;  // what arrives from now on is counted again by the listener
     }
     typename fastdds::Wire<T>::Type wire;
     dds::SampleInfo info;
@@ -237,10 +247,17 @@ class FdsReader final : public ReaderBackend<T> {
     }
     return {};
   }
-  Result<bool> Wait(std::chrono::nanoseconds timeout) override {
-    if (reader_->get_unread_count() > 0) return true;
+  Result<bool> Wait(std::chrono::nanoseconds timeout) override { return WaitFor(1, timeout); }
+  Result<bool> WaitFor(std::size_t count, std::chrono::nanoseconds timeout) override {
+    const std::uint64_t want = std::max<std::uint64_t>(count, 1);
+    const std::uint64_t unread = reader_->get_unread_count();  // not under signals_.mu (lock order)
+    if (unread >= want) return true;
     std::unique_lock lock(signals_.mu);
-    return signals_.cv.wait_for(lock, ClampTimeout(timeout), [&] { return signals_.data; });
+    signals_.available = std::max(signals_.available, unread);
+    signals_.want = want;
+    const bool reached = signals_.cv.wait_for(lock, ClampTimeout(timeout), [&] { return signals_.available >= want; });
+    signals_.want = 1;
+    return reached || signals_.data || unread > 0;
   }
   Result<std::size_t> Matched() override {
     std::lock_guard lock(signals_.mu);

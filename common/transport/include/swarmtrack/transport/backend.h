@@ -53,6 +53,13 @@ class ReaderBackend : public EndpointBackend {
   virtual Status Take(std::vector<T>& out, std::vector<Rejection>& rejected) = 0;
   /// Blocks until at least one sample is available or the timeout; true if data is available.
   virtual Result<bool> Wait(std::chrono::nanoseconds timeout) = 0;
+  /// Blocks until at least `count` samples are available (a sample that Take() then rejects may
+  /// count too, so it never waits for more than arrived) or the timeout; true if any sample is
+  /// available. Saves the application a wake-up per sample. This default wakes on the first.
+  virtual Result<bool> WaitFor(std::size_t count, std::chrono::nanoseconds timeout) {
+    (void)count;
+    return Wait(timeout);
+  }
 };
 
 /// One participant of one vendor.

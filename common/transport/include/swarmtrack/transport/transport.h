@@ -264,9 +264,32 @@ class Reader {
     }
   }
 
+  /// Like Wait(), but returns early only once at least `count` samples arrived since the last
+  /// Take() (or at the timeout): for an application that knows how many it waits for (the n - 1
+  /// packets of a consensus round), one wake-up instead of one per sample. Every arrival counts,
+  /// also one that Take() will then drop, so the wait never outlasts the samples it needs.
+  /// True if any sample is available. With an emulated delay (samples held) it is Wait().
+  Result<bool> WaitFor(std::size_t count, std::chrono::nanoseconds timeout) {
+    if (count > 1 && !pumped_.load()) {
+      std::unique_lock lock(mu_);
+      if (held_.empty()) {
+        lock.unlock();
+        return backend_->WaitFor(count, std::clamp<std::chrono::nanoseconds>(timeout, std::chrono::nanoseconds::zero(),
+                                                                             std::chrono::hours(24)));
+      }
+    }
+    return Wait(timeout);
+  }
+
   /// Wait(timeout) then Take().
   Result<std::vector<T>> WaitTake(std::chrono::nanoseconds timeout) {
     auto w = Wait(timeout);
+    if (!w.ok()) return w.error();
+    return Take();
+  }
+  /// WaitFor(count, timeout) then Take().
+  Result<std::vector<T>> WaitTake(std::size_t count, std::chrono::nanoseconds timeout) {
+    auto w = WaitFor(count, timeout);
     if (!w.ok()) return w.error();
     return Take();
   }
