@@ -63,6 +63,7 @@ bool IsValid(const ConsensusPacket& p, std::string* why) {
   for (std::size_t i = 0; i < p.mass_size; ++i) {
     if (!std::isfinite(p.mass[i])) return Fail(why, "mass[" + std::to_string(i) + "] is not finite");
   }
+  if (p.send_mono_ns < 0) return Fail(why, "send_mono_ns is negative");
   return true;
 }
 

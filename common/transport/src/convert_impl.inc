@@ -110,6 +110,7 @@ bool ToWire(const protocol::ConsensusPacket& in, ST_T(Consensus)& out, std::stri
   for (std::size_t i = 0; i < protocol::kMaxConsensusMass; ++i) {
     ST_F(out, mass)[i] = i < in.mass_size ? in.mass[i] : 0.0;
   }
+  ST_F(out, send_mono_ns) = in.send_mono_ns;
   return true;
 }
 bool FromWire(const ST_T(Consensus)& in, protocol::ConsensusPacket& out, std::string* why) {
@@ -128,6 +129,7 @@ bool FromWire(const ST_T(Consensus)& in, protocol::ConsensusPacket& out, std::st
   for (std::size_t i = 0; i < protocol::kMaxConsensusMass; ++i) {
     out.mass[i] = i < out.mass_size ? ST_F(in, mass)[i] : 0.0;
   }
+  out.send_mono_ns = ST_F(in, send_mono_ns);
   return true;
 }
 

@@ -138,6 +138,11 @@ TEST(Protocol, RejectsNanOutOfRangeAndBadSizes) {
   p.sender_position.x() = 1e9;
   EXPECT_FALSE(protocol::IsValid(p, &why));
   p.sender_position.x() = 0;
+  p.send_mono_ns = -1;  // a send stamp is a clock reading or 0 (unknown)
+  EXPECT_FALSE(protocol::IsValid(p, &why));
+  EXPECT_NE(why.find("send_mono_ns"), std::string::npos);
+  p.send_mono_ns = 0;
+  EXPECT_TRUE(protocol::IsValid(p, &why)) << why;
   p.header.sequence = 0;
   EXPECT_FALSE(protocol::IsValid(p, &why));
 }

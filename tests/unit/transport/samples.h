@@ -43,7 +43,7 @@ inline std::string Dump(const ConsensusPacket& m) {
   s << H(m.header) << m.step << int{static_cast<std::uint8_t>(m.exchange)} << "," << int{m.round}
     << FV(m.sender_position) << m.degree << "," << int{m.mass_size} << "[";
   for (double d : m.mass) s << F(d) << ",";
-  s << "]";
+  s << "]" << m.send_mono_ns;
   return s.str();
 }
 inline std::string Dump(const TargetEstimatePacket& m) {
@@ -124,6 +124,7 @@ inline ConsensusPacket MakeConsensus(VehicleId v = 5, std::uint64_t seed = 3) {
   m.sender_position = Vec3(10.0, 20.0, 30.0);
   m.degree = 4;
   m.mass_size = 29;
+  m.send_mono_ns = 123'456'789'012 + static_cast<std::int64_t>(seed);
   for (std::size_t i = 0; i < m.mass.size(); ++i) {
     m.mass[i] = i < m.mass_size ? 0.5 * static_cast<double>(i) - 3.0 + 1e-9 * static_cast<double>(seed)
                                 : 0.0;

@@ -49,6 +49,10 @@ struct ConsensusPacket {
   std::uint16_t degree = 0;      ///< number of neighbours the sender split its mass over
   std::uint8_t mass_size = 0;    ///< used entries of mass
   std::array<double, kMaxConsensusMass> mass{};  ///< running sums (layout defined by the exchange)
+  /// Sender's CLOCK_MONOTONIC (std::chrono::steady_clock on Linux) when it wrote the packet, ns; 0
+  /// unknown. Comparable only between processes of one host: the receiver's round latency measured
+  /// from the last peer's write, apart from skew. Not used by the algorithm.
+  std::int64_t send_mono_ns = 0;
 };
 
 /// Flight mode a vehicle reports.
