@@ -53,6 +53,8 @@ struct LaunchResult {
   double round_median_us = 0.0;
   double round_p99_us = 0.0;
   std::size_t rounds = 0;
+  double after_last_write_median_us = 0.0;  ///< the same rounds from their latest write (no skew)
+  double after_last_write_p99_us = 0.0;
 };
 
 LaunchResult Launch(const std::string& bin, const std::string& scenario, const std::string& dds, int n,
@@ -92,6 +94,16 @@ LaunchResult Launch(const std::string& bin, const std::string& scenario, const s
   r.rounds = us.size();
   r.round_median_us = Percentile(us, 0.5);
   r.round_p99_us = Percentile(us, 0.99);
+  std::vector<double> last;
+  for (int v = 0; v < n; ++v) {
+    const json c = swarmtrack::report::ReadJsonFile(dir + "/counters-v" + std::to_string(v) + ".json");
+    if (!c.is_object() || !c.contains("round_latency_after_last_write_us")) continue;
+    for (const auto& x : c["round_latency_after_last_write_us"].value("samples", json::array())) {
+      last.push_back(x.get<double>());
+    }
+  }
+  r.after_last_write_median_us = Percentile(last, 0.5);
+  r.after_last_write_p99_us = Percentile(last, 0.99);
   r.ok = r.speed > 0.0 && r.steps == r.total_steps && r.dropped == 0;
   std::filesystem::remove_all(dir);
   std::filesystem::remove(dir + ".out");
@@ -200,16 +212,20 @@ int main(int argc, char** argv) {
   const double sim5 = SimulateSpeed(bin, scenario, 5, duration);
   const double sim12 = SimulateSpeed(bin, scenario, 12, duration);
 
-  std::printf("a. consensus round (write -> last expected packet), loopback\n");
-  std::printf("%-11s %4s %8s %11s %11s %13s %7s\n", "dds", "n", "rounds", "median_us", "p99_us", "floor_rtt_us",
-              "x_floor");
+  std::printf("a. consensus round (own write -> last expected packet; last_*: from the latest write of\n"
+              "   the round, own or expected neighbour's, i.e. without the skew of late starters), loopback\n");
+  std::printf("%-11s %4s %8s %11s %11s %11s %11s %13s %7s\n", "dds", "n", "rounds", "median_us", "p99_us",
+              "last_med_us", "last_p99_us", "floor_rtt_us", "x_floor");
   json ja = json::array();
   for (const auto& r : runs) {
     const double f = r.dds == "fastdds" ? floor_fast : r.dds == "cyclonedds" ? floor_cyc : std::max(floor_fast, floor_cyc);
-    std::printf("%-11s %4d %8zu %11.0f %11.0f %13.0f %7.2f\n", r.dds.c_str(), r.vehicles, r.rounds,
-                r.round_median_us, r.round_p99_us, f, f > 0 ? r.round_median_us / f : 0.0);
+    std::printf("%-11s %4d %8zu %11.0f %11.0f %11.0f %11.0f %13.0f %7.2f\n", r.dds.c_str(), r.vehicles, r.rounds,
+                r.round_median_us, r.round_p99_us, r.after_last_write_median_us, r.after_last_write_p99_us, f,
+                f > 0 ? r.round_median_us / f : 0.0);
     ja.push_back({{"dds", r.dds}, {"vehicles", r.vehicles}, {"rounds", r.rounds}, {"median_us", r.round_median_us},
-                  {"p99_us", r.round_p99_us}, {"floor_rtt_us", f}, {"x_floor", f > 0 ? r.round_median_us / f : 0.0}});
+                  {"p99_us", r.round_p99_us}, {"after_last_write_median_us", r.after_last_write_median_us},
+                  {"after_last_write_p99_us", r.after_last_write_p99_us}, {"floor_rtt_us", f},
+                  {"x_floor", f > 0 ? r.round_median_us / f : 0.0}});
   }
   std::printf("   raw ddsperf ping/pong (Cyclone) median %.0f us\n", floor_raw);
   std::printf("b. lockstep speed (simulated s / wall s), %g s of tracking-eight\n", duration);

@@ -133,7 +133,10 @@ class EstimatorService {
     j["round_timeouts"] = round_timeouts_;
     j["accepted_beyond_range"] = accepted_beyond_range_;
     j["steps"] = steps_;
+    // Own write -> last expected packet (includes the skew of neighbours that started later).
     j["round_latency_us"] = LatencyJson(round_us_);
+    // Latest write of the round (own or expected neighbour's, from the send stamps) -> last packet.
+    j["round_latency_after_last_write_us"] = LatencyJson(round_after_last_write_us_);
     j["estimator_counters"] = {{"other_epoch", estimator_.counters().other_epoch},
                                {"stale_round", estimator_.counters().stale_round},
                                {"malformed", estimator_.counters().malformed}};
@@ -218,23 +221,42 @@ class EstimatorService {
     std::vector<ConsensusPacket> inbox;
     for (int round = 0; round < rounds; ++round) {
       const auto round_start = Clock::now();
+      packet.send_mono_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(round_start.time_since_epoch()).count();
       (void)out_->Write(packet);
       const RoundKey key = KeyOf(packet);
       inbox.clear();
+      auto missing = [&] {
+        std::size_t m = 0;
+        for (VehicleId j : fresh) {
+          if (alive_.count(j) && !seen_.count({j, key})) ++m;
+        }
+        return m;
+      };
+      // Wake when every missing packet can have arrived: one wake-up per round, not one per packet
+      // (each a context switch; with 3n+1 processes on 2 cores they were much of a round's time).
+      // Nothing completes the round before that many samples arrived, so this never waits longer.
       auto poll = [&](std::chrono::nanoseconds t) {
-        auto got = consensus_->WaitTake(t);
+        auto got = consensus_->WaitTake(std::max<std::size_t>(missing(), 1), t);
         if (!got.ok()) return;
         for (auto& p : got.value()) buffer_.push_back(p);
       };
-      auto expected_done = [&] {
-        for (VehicleId j : fresh) {
-          if (alive_.count(j) && !seen_.count({j, key})) return false;
-        }
-        return true;
-      };
+      auto expected_done = [&] { return missing() == 0; };
       const bool round_complete = WaitUntil(Deadline(), poll, expected_done);
       if (round_complete && !fresh.empty()) {
-        round_us_.push_back(std::chrono::duration<double, std::micro>(Clock::now() - round_start).count());
+        const auto done = Clock::now();
+        round_us_.push_back(std::chrono::duration<double, std::micro>(done - round_start).count());
+        // The same round from the latest write among the expected packets and the own one (the
+        // senders' steady_clock = CLOCK_MONOTONIC, shared by the processes of one host): without
+        // the skew of neighbours that started the round later.
+        std::int64_t last_write_ns = packet.send_mono_ns;
+        bool stamped = true;
+        for (const auto& p : buffer_) {
+          if (KeyOf(p) != key || !fresh.count(p.header.sender)) continue;
+          stamped = stamped && p.send_mono_ns > 0;
+          last_write_ns = std::max(last_write_ns, p.send_mono_ns);
+        }
+        const auto done_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(done.time_since_epoch()).count();
+        if (stamped) round_after_last_write_us_.push_back(static_cast<double>(done_ns - last_write_ns) / 1e3);
       }
       if (!round_complete) {
         ++round_timeouts_;
@@ -312,6 +334,7 @@ class EstimatorService {
   std::uint64_t current_step_ = 0;
   Clock::time_point step_deadline_{};
   std::vector<double> round_us_;  ///< wall time of each complete round: own write -> last expected packet
+  std::vector<double> round_after_last_write_us_;  ///< latest write of the round -> last expected packet
   std::ofstream dump_;
   std::string who_ = "estimator-" + std::to_string(id_);
   std::string error_;
