@@ -8,3 +8,11 @@ swarmtrack_target_defaults(swarmtrack_dds_latency)
 target_compile_definitions(swarmtrack_dds_latency PRIVATE
   SWARMTRACK_PROBE_PATH="$<TARGET_FILE:swarmtrack_transport_probe>")
 add_dependencies(swarmtrack_dds_latency swarmtrack_transport_probe)
+
+# Fast DDS without our transport: the Fast DDS floor of the round-trip table (ddsperf's counterpart).
+add_executable(swarmtrack_fastdds_raw fastdds_raw.cc)
+target_link_libraries(swarmtrack_fastdds_raw PRIVATE swarmtrack_idl_fastdds)
+swarmtrack_target_defaults(swarmtrack_fastdds_raw)
+target_compile_definitions(swarmtrack_dds_latency PRIVATE
+  SWARMTRACK_FASTDDS_RAW_PATH="$<TARGET_FILE:swarmtrack_fastdds_raw>")
+add_dependencies(swarmtrack_dds_latency swarmtrack_fastdds_raw)

@@ -1,18 +1,33 @@
-// Round-trip latency of a ConsensusPacket between two processes, per vendor (this process pings,
-// swarmtrack_transport_probe echoes), beside Cyclone's raw `ddsperf ping`/`pong` as the floor, and
-// `ddsperf ping` with 4 and 11 pongs: the raw floor of hearing n - 1 peers (consensus rounds).
-// Loopback, shared memory off. Prints a table and writes JSON (--json FILE).
+// DDS latency on loopback, shared memory off (the network path the services use); issue 3,
+// benchmark a. Prints two tables and writes JSON (--json FILE):
 //
-//   swarmtrack_dds_latency [--samples N] [--json FILE] [--probe PATH] [--domain D]
+//  1. Round trips of a ConsensusPacket between two processes: over the swarmtrack transport per
+//     vendor (this process pings, swarmtrack_transport_probe echoes), and the vendors' own floors:
+//     Cyclone's `ddsperf ping`/`pong` (also with 4 and 11 pongs: the raw floor of hearing n - 1
+//     peers) and swarmtrack_fastdds_raw (the same exchange on Fast DDS without our transport).
+//  2. Consensus rounds among n processes (`probe round`): each writes its packet of round r over
+//     the transport (the estimator's consensus QoS, validation and radio-range path), waits for
+//     the n - 1 packets of round r and goes on. Per round and process: own write -> last peer
+//     packet (what the estimator records), and from the send stamps the part after the last of
+//     the n writes (no skew) and the slowest one-way delivery. Median and p99 over every process
+//     and round after the warm-up, beside the vendor's raw round trip (ratio = round / raw RTT;
+//     mixed: against the slower vendor's floor).
+//
+//   swarmtrack_dds_latency [--samples N] [--rounds R] [--sizes 5,12]
+//                          [--vendors fastdds,cyclonedds,mixed] [--json FILE] [--probe PATH]
+//                          [--raw PATH] [--domain D]
+//   --samples 0 skips the round trips, --rounds 0 the rounds.
 
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -108,10 +123,13 @@ Stats PingPong(st::Vendor vendor, const std::string& probe, std::uint32_t domain
 /// each answers, so the slowest pong's round trip is the raw floor of one "write, hear everyone"
 /// exchange among pongs + 1 processes (a consensus round of n vehicles: pongs = n - 1). Reported:
 /// the largest per-pong median and p99 of the last one-second report.
-Stats DdsPerf(std::uint32_t domain, int seconds, int pongs) {
+/// `mode` "listener" (ddsperf's default: the answer is written from the receive thread) or
+/// "waitset" (an application thread is woken per sample, as our readers do).
+Stats DdsPerf(std::uint32_t domain, int seconds, int pongs, const std::string& mode = "listener") {
   Stats s;
   s.name = pongs == 1 ? "ddsperf ping/pong (raw Cyclone)"
                       : "ddsperf ping, " + std::to_string(pongs) + " pongs (raw Cyclone)";
+  if (mode != "listener") s.name = "ddsperf ping/pong " + mode + " (raw Cyclone)";
   if (access("/usr/bin/ddsperf", X_OK) != 0) {
     s.note = "ddsperf not found";
     return s;
@@ -123,9 +141,9 @@ Stats DdsPerf(std::uint32_t domain, int seconds, int pongs) {
   std::vector<std::unique_ptr<st::testing::Child>> pong;
   for (int i = 0; i < pongs; ++i) {
     pong.push_back(std::make_unique<st::testing::Child>(
-        std::vector<std::string>{"/usr/bin/ddsperf", "-i", dom, "-D", std::to_string(seconds + 5), "pong"}));
+        std::vector<std::string>{"/usr/bin/ddsperf", "-i", dom, "-D", std::to_string(seconds + 5), "pong", mode}));
   }
-  st::testing::Child ping({"/usr/bin/ddsperf", "-i", dom, "-D", dur, "ping", "size", "320"});
+  st::testing::Child ping({"/usr/bin/ddsperf", "-i", dom, "-D", dur, "ping", "size", "320", mode});
   // "[pid] 3.001  vm:... size 320 mean ..us min ..us 50% ..us 90% ..us 99% ..us max ..us cnt N"
   const std::regex re(R"(\] ([0-9.]+) .* 50% ([0-9.]+)us 90% [0-9.]+us 99% ([0-9.]+)us .* cnt ([0-9]+))");
   std::string line, report_time;
@@ -152,44 +170,287 @@ Stats DdsPerf(std::uint32_t domain, int seconds, int pongs) {
   return s;
 }
 
+/// Fast DDS without our transport (swarmtrack_fastdds_raw ping / pong): the Fast DDS floor.
+Stats FastDdsRaw(const std::string& raw, std::uint32_t domain, int samples) {
+  Stats s;
+  s.name = "fastdds raw ping/pong (no transport)";
+  if (access(raw.c_str(), X_OK) != 0) {
+    s.note = raw + " not found";
+    return s;
+  }
+  const std::string dom = std::to_string(domain);
+  st::testing::Child pong({raw, "pong", "--domain", dom, "--seconds", "300"});
+  st::testing::Child ping({raw, "ping", "--domain", dom, "--samples", std::to_string(samples)});
+  const std::string line = ping.ReadLine(std::chrono::seconds(120));
+  ping.Terminate();
+  pong.Terminate();
+  std::istringstream in(line);
+  std::string tag;
+  if (!(in >> tag >> s.median_us >> s.p99_us >> s.samples) || tag != "RTT") {
+    s.note = "no result";
+    return s;
+  }
+  s.ok = true;
+  return s;
+}
+
+/// Udp InDatagrams of /proc/net/snmp (host-wide; 0 when unreadable).
+std::uint64_t UdpInDatagrams() {
+  std::ifstream f("/proc/net/snmp");
+  std::string header, values;
+  while (std::getline(f, header) && std::getline(f, values)) {
+    if (header.rfind("Udp:", 0) != 0) continue;
+    std::istringstream h(header), v(values);
+    std::string name, value;
+    while (h >> name && v >> value) {
+      if (name == "InDatagrams") return std::stoull(value);
+    }
+  }
+  return 0;
+}
+
+double Percentile(std::vector<double>& v, int pct) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, v.size() * static_cast<std::size_t>(pct) / 100)];
+}
+
+struct RoundStats {
+  std::string vendor;  ///< fastdds, cyclonedds or mixed
+  std::size_t n = 0;
+  bool ok = false;
+  std::size_t samples = 0;  ///< rounds x processes after the warm-up
+  double median_us = 0, p99_us = 0;                  ///< own write -> last peer packet
+  double last_median_us = 0, last_p99_us = 0;        ///< last write of the round -> last peer packet
+  double one_way_median_us = 0, one_way_p99_us = 0;  ///< slowest peer: its write -> taken here
+  double wall_s = 0;                                 ///< the whole run, rounds only
+  double cpu_us_per_round = 0;     ///< CPU time of all n processes per round (both cores: wall x 2 at most)
+  double switches_per_round = 0;   ///< context switches of all n processes per round
+  double datagrams_per_round = 0;  ///< UDP datagrams received on this host per round (any process)
+  std::string floor;                                 ///< name of the raw round trip compared with
+  double floor_median_us = 0, floor_p99_us = 0;
+  std::string note;
+};
+
+/// n `probe round` processes (vendors alternate for "mixed"), `rounds` rounds each; the first
+/// `warmup` rounds (discovery just finished, caches cold) are not counted.
+RoundStats Rounds(const std::string& vendor, std::size_t n, const std::string& probe, std::uint32_t domain,
+                  std::uint64_t rounds, std::uint64_t warmup) {
+  RoundStats r;
+  r.vendor = vendor;
+  r.n = n;
+  const std::string prefix = "round" + std::to_string(getpid()) + "_" + vendor + std::to_string(n) + "/";
+  const std::string dir = "/tmp/swarmtrack_rounds_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  std::vector<std::unique_ptr<st::testing::Child>> procs;
+  std::vector<std::string> files;
+  for (std::size_t i = 0; i < n; ++i) {
+    const char* v = vendor == "mixed" ? (i % 2 == 0 ? "fastdds" : "cyclonedds") : vendor.c_str();
+    files.push_back(dir + "/" + vendor + "-" + std::to_string(n) + "-" + std::to_string(i) + ".txt");
+    procs.push_back(std::make_unique<st::testing::Child>(std::vector<std::string>{
+        probe, "round", "--vendor", v, "--domain", std::to_string(domain), "--prefix", prefix, "--id",
+        std::to_string(i), "--expect", std::to_string(n), "--rounds", std::to_string(rounds + warmup), "--out",
+        files.back(), "--timeout-s", "60"}));
+  }
+  const auto fail = [&](const std::string& why) {
+    r.note = why;
+    for (auto& p : procs) p->Terminate();
+    return r;
+  };
+  for (auto& p : procs) {
+    if (p->ReadLine(std::chrono::seconds(90)) != "READY") return fail("a process did not match");
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::uint64_t udp0 = UdpInDatagrams();
+  double cpu_us = 0, switches = 0;
+  for (auto& p : procs) {
+    const std::string l = p->ReadLine(std::chrono::seconds(300));
+    if (l.rfind("DONE", 0) != 0) return fail("a process failed: " + l);
+    std::istringstream in(l.substr(4));
+    double done = 0, c = 0, sw = 0;
+    in >> done >> c >> sw;
+    cpu_us += c;
+    switches += sw;
+  }
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double total_rounds = static_cast<double>(rounds + warmup);
+  r.cpu_us_per_round = cpu_us / total_rounds;
+  r.switches_per_round = switches / total_rounds;
+  r.datagrams_per_round = static_cast<double>(UdpInDatagrams() - udp0) / total_rounds;
+  for (auto& p : procs) p->Terminate();
+  std::vector<double> own, last, one_way;
+  for (const auto& f : files) {
+    std::ifstream in(f);
+    std::uint64_t round = 0;
+    double a = 0, b = 0, c = 0;
+    while (in >> round >> a >> b >> c) {
+      if (round < warmup) continue;
+      own.push_back(a);
+      last.push_back(b);
+      one_way.push_back(c);
+    }
+  }
+  std::filesystem::remove_all(dir);
+  if (own.empty()) {
+    r.note = "no samples";
+    return r;
+  }
+  r.ok = true;
+  r.samples = own.size();
+  r.median_us = Percentile(own, 50);
+  r.p99_us = Percentile(own, 99);
+  r.last_median_us = Percentile(last, 50);
+  r.last_p99_us = Percentile(last, 99);
+  r.one_way_median_us = Percentile(one_way, 50);
+  r.one_way_p99_us = Percentile(one_way, 99);
+  return r;
+}
+
+std::vector<std::string> Split(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream in(s);
+  for (std::string x; std::getline(in, x, ',');) {
+    if (!x.empty()) out.push_back(x);
+  }
+  return out;
+}
+
+std::string Json(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int samples = 2000;
+  std::uint64_t rounds = 2000;
   std::string json;
   std::string probe = SWARMTRACK_PROBE_PATH;
+  std::string raw = SWARMTRACK_FASTDDS_RAW_PATH;
   std::uint32_t domain = 81;
+  std::vector<std::string> sizes{"5", "12"};
+  std::vector<std::string> vendors{"fastdds", "cyclonedds", "mixed"};
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     if (k == "--samples") samples = std::stoi(argv[i + 1]);
+    else if (k == "--rounds") rounds = std::stoull(argv[i + 1]);
+    else if (k == "--sizes") sizes = Split(argv[i + 1]);
+    else if (k == "--vendors") vendors = Split(argv[i + 1]);
     else if (k == "--json") json = argv[i + 1];
     else if (k == "--probe") probe = argv[i + 1];
+    else if (k == "--raw") raw = argv[i + 1];
     else if (k == "--domain") domain = static_cast<std::uint32_t>(std::stoul(argv[i + 1]));
+    else {
+      std::fprintf(stderr, "%s: unknown option %s\n", argv[0], k.c_str());
+      return 2;
+    }
+  }
+  if (domain + 6 + 2 * sizes.size() * vendors.size() > 232) {  // each round case may need a retry
+    std::fprintf(stderr, "%s: --domain too large (this run needs the domains after it too)\n", argv[0]);
+    return 2;
   }
   std::vector<Stats> all;
-  all.push_back(PingPong(st::Vendor::kFastDds, probe, domain, samples));
-  all.push_back(PingPong(st::Vendor::kCycloneDds, probe, domain + 1, samples));
-  all.push_back(DdsPerf(domain + 2, 3, 1));
-  // The raw floor of a consensus round among 5 and 12 vehicles (one process hears n - 1 answers).
-  all.push_back(DdsPerf(domain + 3, 3, 4));
-  all.push_back(DdsPerf(domain + 4, 3, 11));
+  Stats fast_raw, cyclone_raw;
+  if (samples > 0) {
+    all.push_back(PingPong(st::Vendor::kFastDds, probe, domain, samples));
+    all.push_back(PingPong(st::Vendor::kCycloneDds, probe, domain + 1, samples));
+    fast_raw = FastDdsRaw(raw, domain + 5, samples);
+    all.push_back(fast_raw);
+    cyclone_raw = DdsPerf(domain + 2, 3, 1);
+    all.push_back(cyclone_raw);
+    all.push_back(DdsPerf(domain + 2, 3, 1, "waitset"));
+    // The raw floor of a consensus round among 5 and 12 vehicles (one process hears n - 1 answers).
+    all.push_back(DdsPerf(domain + 3, 3, 4));
+    all.push_back(DdsPerf(domain + 4, 3, 11));
+  }
+  std::vector<RoundStats> round_stats;
+  if (rounds > 0) {
+    std::uint32_t d = domain + 6;
+    for (const auto& v : vendors) {
+      for (const auto& n : sizes) {
+        const std::uint64_t warmup = std::min<std::uint64_t>(200, rounds / 5 + 1);
+        RoundStats r = Rounds(v, std::stoul(n), probe, d++, rounds, warmup);
+        if (!r.ok) {
+          // Mixed vendors lose a packet for good now and then in the first rounds (seen before and
+          // after WaitFor, never with one vendor): one more try, noted.
+          const std::string first = r.note;
+          r = Rounds(v, std::stoul(n), probe, d++, rounds, warmup);
+          r.note = "retried after: " + first + (r.note.empty() ? "" : "; " + r.note);
+        }
+        const Stats& floor = v == "fastdds" ? fast_raw
+                             : v == "cyclonedds" ? cyclone_raw
+                             : (fast_raw.median_us >= cyclone_raw.median_us ? fast_raw : cyclone_raw);
+        if (floor.ok) {
+          r.floor = floor.name;
+          r.floor_median_us = floor.median_us;
+          r.floor_p99_us = floor.p99_us;
+        }
+        round_stats.push_back(r);
+      }
+    }
+  }
 
-  std::printf("%-40s %8s %12s %12s  %s\n", "round trip (ConsensusPacket)", "samples", "median_us",
-              "p99_us", "note");
+  if (!all.empty()) {
+    std::printf("%-40s %8s %12s %12s  %s\n", "round trip (ConsensusPacket)", "samples", "median_us", "p99_us",
+                "note");
+  }
   for (const auto& s : all) {
     std::printf("%-40s %8zu %12.1f %12.1f  %s\n", s.name.c_str(), s.samples, s.median_us, s.p99_us,
                 s.ok ? s.note.c_str() : ("FAILED " + s.note).c_str());
+  }
+  if (!round_stats.empty()) {
+    std::printf("\n%-17s %6s %8s %8s %8s %8s %8s %8s %6s %6s %7s %5s %5s  %s\n", "consensus round", "samples",
+                "med_us", "p99_us", "last_med", "last_p99", "1way_med", "1way_p99", "x_med", "x_p99", "cpu_us", "csw",
+                "udp", "note");
+  }
+  for (const auto& r : round_stats) {
+    const std::string name = r.vendor + " n=" + std::to_string(r.n);
+    const double xm = r.floor_median_us > 0 ? r.median_us / r.floor_median_us : 0.0;
+    const double xp = r.floor_p99_us > 0 ? r.p99_us / r.floor_p99_us : 0.0;
+    std::printf("%-17s %6zu %8.1f %8.1f %8.1f %8.1f %8.1f %8.1f %6.2f %6.2f %7.0f %5.0f %5.0f  %s\n", name.c_str(),
+                r.samples, r.median_us, r.p99_us, r.last_median_us, r.last_p99_us, r.one_way_median_us,
+                r.one_way_p99_us, xm, xp, r.cpu_us_per_round, r.switches_per_round, r.datagrams_per_round,
+                r.ok ? r.note.c_str() : ("FAILED " + r.note).c_str());
+  }
+  if (!round_stats.empty()) {
+    std::printf("(med/p99: own write -> last peer packet; last: after the last of the n writes; 1way: slowest\n"
+                " peer write -> taken; x: med and p99 over the vendor's raw round trip, mixed: the slower one;\n"
+                " per round, all n processes: cpu_us CPU time, csw context switches, udp datagrams received)\n");
   }
   if (!json.empty()) {
     std::ofstream f(json);
     f << "{\"benchmark\":\"dds_round_trip\",\"payload\":\"ConsensusPacket\",\"results\":[";
     for (std::size_t i = 0; i < all.size(); ++i) {
       const auto& s = all[i];
-      f << (i ? "," : "") << "{\"name\":\"" << s.name << "\",\"ok\":" << (s.ok ? "true" : "false")
-        << ",\"samples\":" << s.samples << ",\"median_us\":" << s.median_us
-        << ",\"p99_us\":" << s.p99_us << ",\"note\":\"" << s.note << "\"}";
+      f << (i ? "," : "") << "{\"name\":" << Json(s.name) << ",\"ok\":" << (s.ok ? "true" : "false")
+        << ",\"samples\":" << s.samples << ",\"median_us\":" << s.median_us << ",\"p99_us\":" << s.p99_us
+        << ",\"note\":" << Json(s.note) << "}";
+    }
+    f << "],\"rounds\":[";
+    for (std::size_t i = 0; i < round_stats.size(); ++i) {
+      const auto& r = round_stats[i];
+      f << (i ? "," : "") << "{\"vendor\":" << Json(r.vendor) << ",\"n\":" << r.n
+        << ",\"ok\":" << (r.ok ? "true" : "false") << ",\"samples\":" << r.samples
+        << ",\"median_us\":" << r.median_us << ",\"p99_us\":" << r.p99_us
+        << ",\"after_last_write_median_us\":" << r.last_median_us
+        << ",\"after_last_write_p99_us\":" << r.last_p99_us << ",\"one_way_median_us\":" << r.one_way_median_us
+        << ",\"one_way_p99_us\":" << r.one_way_p99_us << ",\"wall_s\":" << r.wall_s
+        << ",\"cpu_us_per_round\":" << r.cpu_us_per_round << ",\"switches_per_round\":" << r.switches_per_round
+        << ",\"udp_datagrams_per_round\":" << r.datagrams_per_round
+        << ",\"floor\":" << Json(r.floor) << ",\"floor_median_us\":" << r.floor_median_us
+        << ",\"floor_p99_us\":" << r.floor_p99_us
+        << ",\"ratio_median\":" << (r.floor_median_us > 0 ? r.median_us / r.floor_median_us : 0.0)
+        << ",\"ratio_p99\":" << (r.floor_p99_us > 0 ? r.p99_us / r.floor_p99_us : 0.0)
+        << ",\"note\":" << Json(r.note) << "}";
     }
     f << "]}\n";
   }
-  return std::all_of(all.begin(), all.begin() + 2, [](const Stats& s) { return s.ok; }) ? 0 : 1;
+  const bool rtt_ok = all.size() < 2 || (all[0].ok && all[1].ok);
+  const bool rounds_ok = std::all_of(round_stats.begin(), round_stats.end(), [](const RoundStats& r) { return r.ok; });
+  return rtt_ok && rounds_ok ? 0 : 1;
 }

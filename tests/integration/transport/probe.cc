@@ -7,13 +7,25 @@
 //       creates a VehicleState writer and reader and waits until each matched N endpoints (itself
 //       included); prints "DISCOVERED <ms>" (or "TIMEOUT <readers> <writers>") and then stays
 //       alive until SIGTERM/SIGINT, so that the others can finish discovering it.
+//   probe round    --vendor V --domain D [--prefix P] --id I --expect N --rounds R --out FILE
+//       one of N processes doing R consensus rounds on the real consensus topic (the estimator's
+//       QoS, validation and radio-range path): write own packet of round r, wait for the N - 1
+//       packets of round r, go on. Writes one line per round to FILE (see Round()); prints
+//       "READY" once matched and "DONE <rounds> <cpu_us> <switches>" (CPU time and context
+//       switches of this process during the rounds) or "FAILED <why>" at the end.
 // Exit status: 0 success, 1 failure, 2 usage.
+
+#include <sys/resource.h>
+#include <time.h>
 
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -35,6 +47,9 @@ struct Args {
   std::string prefix;
   std::size_t expect = 0;
   double timeout_s = 60.0;
+  std::uint32_t id = 0;
+  std::uint64_t rounds = 0;
+  std::string out;
 };
 
 bool Parse(int argc, char** argv, Args* a) {
@@ -53,6 +68,12 @@ bool Parse(int argc, char** argv, Args* a) {
       a->expect = std::stoul(v);
     } else if (k == "--timeout-s") {
       a->timeout_s = std::stod(v);
+    } else if (k == "--id") {
+      a->id = static_cast<std::uint32_t>(std::stoul(v));
+    } else if (k == "--rounds") {
+      a->rounds = std::stoull(v);
+    } else if (k == "--out") {
+      a->out = v;
     } else {
       return false;
     }
@@ -144,14 +165,153 @@ int Discover(st::Transport& t, const Args& a) {
   return ok ? 0 : 1;
 }
 
+/// CLOCK_MONOTONIC in ns: the clock every process of this host shares (steady_clock on Linux), so a
+/// stamp written by one process can be compared with another's arrival time.
+std::int64_t MonotonicNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+/// CPU time (user + system) in us and context switches (voluntary + involuntary) of this process.
+std::pair<double, long> CpuAndSwitches() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  const auto us = [](const timeval& t) { return static_cast<double>(t.tv_sec) * 1e6 + static_cast<double>(t.tv_usec); };
+  return {us(u.ru_utime) + us(u.ru_stime), u.ru_nvcsw + u.ru_nivcsw};
+}
+
+/// One process of the consensus-round benchmark. The reader is set up as the estimator's (default
+/// consensus QoS, own participant ignored, protocol validation plus a per-sender "round only grows"
+/// check, radio range with every peer in range), so the measured path is the services' one.
+/// Per round r, one line "r own_us last_us one_way_us":
+///   own_us     own write -> all N - 1 peer packets of round r taken (what the estimator records:
+///              includes the skew of peers that started the round later),
+///   last_us    the latest write of round r among all N (own included; from the send stamps) -> that
+///              same moment: the part the transport had to deliver after everyone had written,
+///   one_way_us the slowest peer packet's write -> its take (a one-way delivery incl. the wake-up).
+int Round(st::Transport& t, const Args& a) {
+  const std::size_t n = a.expect;
+  if (n < 2 || a.id >= n || a.rounds == 0 || a.out.empty()) {
+    std::printf("FAILED bad arguments\n");
+    return 2;
+  }
+  auto w = t.CreateWriter<st::ConsensusPacket>();
+  auto r = t.CreateReader<st::ConsensusPacket>({.topic = std::nullopt, .qos = std::nullopt, .ignore_own_participant = true});
+  if (!w.ok() || !r.ok()) {
+    std::printf("FAILED %s\n", (!w.ok() ? w.error() : r.error()).ToString().c_str());
+    return 1;
+  }
+  auto& writer = **w;
+  auto& reader = **r;
+  const swarmtrack::Vec3 own(static_cast<double>(a.id), 0.0, 0.0);
+  auto range = std::make_shared<st::RadioRange>(1.0e4, own);
+  std::uint64_t current = 0;
+  std::vector<std::uint64_t> last_round(n, 0);  // per sender: 1 + newest round accepted
+  reader.SetValidator([&](const st::ConsensusPacket& p, std::string* why) {
+    if (!swarmtrack::protocol::IsValid(p, why)) return false;
+    if (p.header.sender >= n || p.header.sender == a.id) return (*why = "unknown or own sender", false);
+    if (p.step + 1 < current || p.step > current + 1) return (*why = "round outside the window", false);
+    if (p.step + 1 <= last_round[p.header.sender]) return (*why = "replayed round", false);
+    last_round[p.header.sender] = p.step + 1;
+    return true;
+  });
+  reader.SetRadioRange(range);
+  const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(a.timeout_s));
+  auto mr = writer.WaitForReaders(n, timeout);
+  auto mw = reader.WaitForWriters(n, timeout);
+  if (!mr.ok() || !mr.value() || !mw.ok() || !mw.value()) {
+    std::printf("FAILED no match\n");
+    return 1;
+  }
+  std::printf("READY\n");
+  std::fflush(stdout);
+
+  struct Arrival {
+    std::int64_t stamp_ns;
+    std::int64_t taken_ns;
+  };
+  std::vector<std::vector<Arrival>> by_round(2, std::vector<Arrival>());  // current, next round
+  // SWARMTRACK_PROBE_WAKE_EACH=1: wake on every sample (for a before/after comparison in one run).
+  const char* each = std::getenv("SWARMTRACK_PROBE_WAKE_EACH");
+  const bool wake_each = each != nullptr && each[0] == '1';
+  std::ofstream out(a.out);
+  const auto [cpu0, switches0] = CpuAndSwitches();
+  st::ConsensusPacket p;
+  p.header.sender = a.id;
+  p.exchange = swarmtrack::protocol::Exchange::kMeasurementWls;
+  p.sender_position = own;
+  p.degree = static_cast<std::uint16_t>(n - 1);
+  p.mass_size = 29;  // the largest payload the estimator sends (hybrid consensus on information)
+  for (std::size_t i = 0; i < p.mass_size; ++i) p.mass[i] = 1.0 + static_cast<double>(i);
+  for (std::uint64_t round = 0; round < a.rounds && !g_stop.load(); ++round) {
+    current = round;
+    p.step = round;
+    p.round = static_cast<std::uint8_t>(round & 0xFFU);
+    p.header.sequence = round + 1;
+    const std::int64_t t0 = MonotonicNs();
+    p.header.stamp_ns = t0;
+    p.send_mono_ns = t0;
+    if (st::Status ws = writer.Write(p); !ws.ok()) {
+      std::printf("FAILED %s\n", ws.error().ToString().c_str());
+      return 1;
+    }
+    auto& mine = by_round[0];
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (mine.size() < n - 1) {
+      // Wake when the missing packets can all be there (one wake-up per round, as the estimator).
+      auto got = reader.WaitTake(wake_each ? 1 : n - 1 - mine.size(), std::chrono::milliseconds(100));
+      if (!got.ok()) {
+        std::printf("FAILED %s\n", got.error().ToString().c_str());
+        return 1;
+      }
+      const std::int64_t now = MonotonicNs();
+      for (const auto& s : got.value()) {
+        if (s.step == round) mine.push_back({s.send_mono_ns, now});
+        else if (s.step == round + 1) by_round[1].push_back({s.send_mono_ns, now});
+      }
+      if (g_stop.load() || std::chrono::steady_clock::now() > deadline) {
+        const st::LinkCounters c = reader.Total();
+        std::printf("FAILED round %llu: %zu of %zu peers (received %llu, rejected %llu: %s)\n",
+                    static_cast<unsigned long long>(round), mine.size(), n - 1,
+                    static_cast<unsigned long long>(c.received), static_cast<unsigned long long>(c.rejected),
+                    reader.LastRejection().c_str());
+        return 1;
+      }
+    }
+    // Complete when this process knows it (as the estimator measures): packets of this round that
+    // came early, with the last of the previous one, were taken before t0.
+    const std::int64_t done = MonotonicNs();
+    std::int64_t last_write = t0, one_way = 0;
+    for (const auto& x : mine) {
+      last_write = std::max(last_write, x.stamp_ns);
+      one_way = std::max(one_way, x.taken_ns - x.stamp_ns);
+    }
+    out << round << ' ' << static_cast<double>(done - t0) / 1e3 << ' ' << static_cast<double>(done - last_write) / 1e3
+        << ' ' << static_cast<double>(one_way) / 1e3 << '\n';
+    by_round[0].swap(by_round[1]);
+    by_round[1].clear();
+  }
+  const auto [cpu1, switches1] = CpuAndSwitches();
+  out.close();
+  std::printf("DONE %llu %.0f %ld\n", static_cast<unsigned long long>(a.rounds), cpu1 - cpu0, switches1 - switches0);
+  std::fflush(stdout);
+  // Stay until told to go: the slowest peer may still need our last packet's repair.
+  while (!g_stop.load()) {
+    if (!reader.Wait(200ms).ok()) break;
+    (void)reader.Take();
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Args a;
-  if (!Parse(argc, argv, &a) || (a.mode != "echo" && a.mode != "discover")) {
+  if (!Parse(argc, argv, &a) || (a.mode != "echo" && a.mode != "discover" && a.mode != "round")) {
     std::fprintf(stderr,
-                 "usage: %s echo|discover --vendor fastdds|cyclonedds --domain D [--prefix P] "
-                 "[--expect N] [--timeout-s S]\n",
+                 "usage: %s echo|discover|round --vendor fastdds|cyclonedds --domain D [--prefix P] "
+                 "[--expect N] [--timeout-s S] [--id I --rounds R --out FILE]\n",
                  argv[0]);
     return 2;
   }
@@ -161,10 +321,14 @@ int main(int argc, char** argv) {
   o.domain_id = a.domain;
   o.topic_prefix = a.prefix;
   o.name = "probe-" + a.mode;
+  if (const char* shm = std::getenv("SWARMTRACK_PROBE_SHM"); shm != nullptr && shm[0] == '1') {
+    o.shared_memory = true;  // Fast DDS SHM as a measured option (the services keep it off)
+  }
   auto t = st::MakeTransport(a.vendor, o);
   if (!t.ok()) {
     std::fprintf(stderr, "probe: %s\n", t.error().ToString().c_str());
     return 1;
   }
+  if (a.mode == "round") return Round(**t, a);
   return a.mode == "echo" ? Echo(**t, a) : Discover(**t, a);
 }
