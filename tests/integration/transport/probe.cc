@@ -272,8 +272,12 @@ int Round(st::Transport& t, const Args& a) {
       }
       if (g_stop.load() || std::chrono::steady_clock::now() > deadline) {
         const st::LinkCounters c = reader.Total();
-        std::printf("FAILED round %llu: %zu of %zu peers (received %llu, rejected %llu: %s)\n",
-                    static_cast<unsigned long long>(round), mine.size(), n - 1,
+        std::string missing;
+        for (std::size_t j = 0; j < n; ++j) {
+          if (j != a.id && last_round[j] < round + 1) missing += " " + std::to_string(j);
+        }
+        std::printf("FAILED id %u round %llu: %zu of %zu peers, missing%s (received %llu, rejected %llu: %s)\n", a.id,
+                    static_cast<unsigned long long>(round), mine.size(), n - 1, missing.c_str(),
                     static_cast<unsigned long long>(c.received), static_cast<unsigned long long>(c.rejected),
                     reader.LastRejection().c_str());
         return 1;
