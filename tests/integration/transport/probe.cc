@@ -13,6 +13,8 @@
 //       packets of round r, go on. Writes one line per round to FILE (see Round()); prints
 //       "READY" once matched and "DONE <rounds> <cpu_us> <switches>" (CPU time and context
 //       switches of this process during the rounds) or "FAILED <why>" at the end.
+//       Diagnosis: SWARMTRACK_PROBE_WAKE_EACH=1 wakes on every sample, SWARMTRACK_PROBE_SETTLE_MS
+//       holds round 0 back after the match, SWARMTRACK_PROBE_SHM=1 turns Fast DDS SHM on.
 // Exit status: 0 success, 1 failure, 2 usage.
 
 #include <sys/resource.h>
@@ -226,6 +228,9 @@ int Round(st::Transport& t, const Args& a) {
   }
   std::printf("READY\n");
   std::fflush(stdout);
+  if (const char* settle = std::getenv("SWARMTRACK_PROBE_SETTLE_MS"); settle != nullptr) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(std::atoi(settle)));  // diagnosis only
+  }
 
   struct Arrival {
     std::int64_t stamp_ns;
