@@ -309,7 +309,7 @@ int RunLaunch(int argc, char** argv) {
                         ->check(CLI::Range(0.1, 60.0));
   double discovery_timeout_s = 0.0;
   app.add_option("--discovery-timeout", discovery_timeout_s,
-                 "seconds every process waits for all its peers at start (default: 60, or 3 per vehicle if more)")
+                 "seconds every process waits for all its peers at start (default: 60, or 4 per vehicle if more)")
       ->check(CLI::Range(1.0, 3600.0));
   app.add_option("--bin-dir", bin_dir, "where the swarmtrack-* service binaries are");
   app.add_flag("--quiet", quiet, "no progress bar");
@@ -372,7 +372,8 @@ int RunLaunch(int argc, char** argv) {
     for (const auto& e : errors) std::cerr << "error: " << e << "\n";
     return 2;
   }
-  if (discovery_timeout_s <= 0.0) discovery_timeout_s = std::max(60.0, 3.0 * sc.vehicles);
+  // Measured on 2 cores, 50 vehicles: mixed swarms took 128 s to discover (quiet host), Cyclone 81 s.
+  if (discovery_timeout_s <= 0.0) discovery_timeout_s = std::max(60.0, 4.0 * sc.vehicles);
   // One lockstep step of a large swarm on a small host takes seconds (the first one most: 3n+1
   // processes, the first consensus rounds, reliable repairs at the large-swarm heartbeat of 1 s);
   // seen in CI: 30 vehicles, three estimators past a 2 s lease at step 0.
