@@ -32,12 +32,16 @@
 #include <vector>
 
 #include "../../tests/integration/transport/child.h"
+#include "swarmtrack/report/report.h"
 #include "swarmtrack/transport/transport.h"
 
 namespace st = swarmtrack::transport;
 using namespace std::chrono_literals;
 
 namespace {
+
+using swarmtrack::report::Percentile;
+using swarmtrack::report::SplitList;
 
 struct Stats {
   std::string name;
@@ -52,11 +56,10 @@ Stats Summarise(std::string name, std::vector<double> us) {
   Stats s;
   s.name = std::move(name);
   if (us.empty()) return s;
-  std::sort(us.begin(), us.end());
   s.ok = true;
   s.samples = us.size();
-  s.median_us = us[us.size() / 2];
-  s.p99_us = us[std::min(us.size() - 1, us.size() * 99 / 100)];
+  s.median_us = Percentile(us, 50);
+  s.p99_us = Percentile(us, 99);
   return s;
 }
 
@@ -209,12 +212,6 @@ std::uint64_t UdpInDatagrams() {
   return 0;
 }
 
-double Percentile(std::vector<double>& v, int pct) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, v.size() * static_cast<std::size_t>(pct) / 100)];
-}
-
 struct RoundStats {
   std::string vendor;  ///< fastdds, cyclonedds or mixed
   std::size_t n = 0;
@@ -306,15 +303,6 @@ RoundStats Rounds(const std::string& vendor, std::size_t n, const std::string& p
   return r;
 }
 
-std::vector<std::string> Split(const std::string& s) {
-  std::vector<std::string> out;
-  std::istringstream in(s);
-  for (std::string x; std::getline(in, x, ',');) {
-    if (!x.empty()) out.push_back(x);
-  }
-  return out;
-}
-
 std::string Json(const std::string& s) {
   std::string o = "\"";
   for (char c : s) {
@@ -339,8 +327,8 @@ int main(int argc, char** argv) {
     const std::string k = argv[i];
     if (k == "--samples") samples = std::stoi(argv[i + 1]);
     else if (k == "--rounds") rounds = std::stoull(argv[i + 1]);
-    else if (k == "--sizes") sizes = Split(argv[i + 1]);
-    else if (k == "--vendors") vendors = Split(argv[i + 1]);
+    else if (k == "--sizes") sizes = SplitList(argv[i + 1]);
+    else if (k == "--vendors") vendors = SplitList(argv[i + 1]);
     else if (k == "--json") json = argv[i + 1];
     else if (k == "--probe") probe = argv[i + 1];
     else if (k == "--raw") raw = argv[i + 1];

@@ -34,11 +34,8 @@ using nlohmann::json;
 
 namespace {
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
-}
+using swarmtrack::report::Percentile;
+using swarmtrack::report::SplitList;
 
 struct LaunchResult {
   std::string dds;
@@ -92,8 +89,8 @@ LaunchResult Launch(const std::string& bin, const std::string& scenario, const s
     for (const auto& x : c["round_latency_us"].value("samples", json::array())) us.push_back(x.get<double>());
   }
   r.rounds = us.size();
-  r.round_median_us = Percentile(us, 0.5);
-  r.round_p99_us = Percentile(us, 0.99);
+  r.round_median_us = Percentile(us, 50);
+  r.round_p99_us = Percentile(us, 99);
   std::vector<double> last;
   for (int v = 0; v < n; ++v) {
     const json c = swarmtrack::report::ReadJsonFile(dir + "/counters-v" + std::to_string(v) + ".json");
@@ -102,8 +99,8 @@ LaunchResult Launch(const std::string& bin, const std::string& scenario, const s
       last.push_back(x.get<double>());
     }
   }
-  r.after_last_write_median_us = Percentile(last, 0.5);
-  r.after_last_write_p99_us = Percentile(last, 0.99);
+  r.after_last_write_median_us = Percentile(last, 50);
+  r.after_last_write_p99_us = Percentile(last, 99);
   r.ok = r.speed > 0.0 && r.steps == r.total_steps && r.dropped == 0;
   std::filesystem::remove_all(dir);
   std::filesystem::remove(dir + ".out");
@@ -119,15 +116,6 @@ double SimulateSpeed(const std::string& bin, const std::string& scenario, int n,
   const double s = swarmtrack::report::ReadJsonFile(out).value("speed_x_realtime", 0.0);
   std::filesystem::remove(out);
   return s;
-}
-
-std::vector<std::string> Split(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream ss(text);
-  for (std::string item; std::getline(ss, item, ',');) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
 }
 
 /// d. Discovery and lockstep speed against swarm size (each launch on its own domain, 191..).
@@ -179,10 +167,10 @@ int main(int argc, char** argv) {
     else if (k == "--bin-dir") bin = v;
     else if (k == "--source-dir") src = v;
     else if (k == "--duration-s") duration = std::stod(v);
-    else if (k == "--dds") vendors = Split(v);
+    else if (k == "--dds") vendors = SplitList(v);
     else if (k == "--vehicles") {
       sizes.clear();
-      for (const auto& n : Split(v)) sizes.push_back(std::stoi(n));
+      for (const auto& n : SplitList(v)) sizes.push_back(std::stoi(n));
     }
   }
   const std::string scenario = src + "/scenarios/paper/tracking-eight.toml";

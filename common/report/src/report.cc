@@ -1,8 +1,10 @@
 #include "swarmtrack/report/report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
 
 namespace swarmtrack::report {
 
@@ -80,6 +82,22 @@ nlohmann::json ReadJsonFile(const std::string& path) {
   if (!in) return nullptr;
   nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
   return j.is_discarded() ? nlohmann::json(nullptr) : j;
+}
+
+double Percentile(std::vector<double> v, int percent) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t rank = v.size() * static_cast<std::size_t>(std::clamp(percent, 0, 100)) / 100;
+  return v[std::min(v.size() - 1, rank)];
+}
+
+std::vector<std::string> SplitList(const std::string& text, char sep) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, sep);) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
 }
 
 }  // namespace swarmtrack::report

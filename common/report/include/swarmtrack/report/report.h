@@ -3,6 +3,7 @@
 
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -19,6 +20,13 @@ void PrintTable(std::ostream& out, const sim::BatchReport& r);
 bool WriteJsonFile(const std::string& path, const nlohmann::json& j, std::string* why);
 /// The JSON document in `path`; null when the file is missing or not valid JSON (never throws).
 nlohmann::json ReadJsonFile(const std::string& path);
+
+/// The `percent`-th percentile of `v`, nearest rank: element floor(n * percent / 100) of the sorted
+/// values (the largest for 100); 0 for an empty set. For benchmark summaries.
+double Percentile(std::vector<double> v, int percent);
+
+/// "a,b,,c" -> {"a", "b", "c"}: a command-line list, empty items dropped.
+std::vector<std::string> SplitList(const std::string& text, char sep = ',');
 
 /// NaN/inf -> null, for JSON.
 nlohmann::json Number(double v);

@@ -300,8 +300,7 @@ class Reader {
       std::unique_lock lock(mu_);
       if (held_.empty()) {
         lock.unlock();
-        return backend_->WaitFor(count, std::clamp<std::chrono::nanoseconds>(timeout, std::chrono::nanoseconds::zero(),
-                                                                             std::chrono::hours(24)));
+        return backend_->WaitFor(count, timeout);  // every backend clamps the timeout itself
       }
     }
     return Wait(timeout);
