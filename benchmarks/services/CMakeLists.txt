@@ -10,3 +10,12 @@ target_compile_definitions(swarmtrack_services_bench PRIVATE
   SWARMTRACK_BENCH_BIN_DIR="${PROJECT_BINARY_DIR}/bin" SWARMTRACK_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(swarmtrack_services_bench swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator
   swarmtrack-control swarmtrack_dds_latency)
+
+# Soak: memory of every process of a long lockstep run (issue 13, bounded memory).
+add_executable(swarmtrack_soak_bench soak_bench.cc)
+target_link_libraries(swarmtrack_soak_bench PRIVATE nlohmann_json::nlohmann_json)
+swarmtrack_target_defaults(swarmtrack_soak_bench)
+target_compile_definitions(swarmtrack_soak_bench PRIVATE
+  SWARMTRACK_BENCH_BIN_DIR="${PROJECT_BINARY_DIR}/bin" SWARMTRACK_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(swarmtrack_soak_bench swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator
+  swarmtrack-control)

@@ -1,3 +1,3 @@
 swarmtrack_add_library(NAME protocol
-  SOURCES src/validation.cc src/neighbour_table.cc
+  SOURCES src/validation.cc src/neighbour_table.cc src/admission.cc
   DEPS swarmtrack::core)

@@ -5,5 +5,6 @@ if(NOT SWARMTRACK_WITH_DDS OR NOT TARGET swarmtrack::transport)
 endif()
 swarmtrack_add_library(NAME service
   SOURCES src/service.cc
-  DEPS swarmtrack::transport swarmtrack::scenario swarmtrack::control swarmtrack::protocol nlohmann_json::nlohmann_json
+  DEPS swarmtrack::transport swarmtrack::scenario swarmtrack::control swarmtrack::protocol swarmtrack::sim
+    nlohmann_json::nlohmann_json
   PRIVATE_DEPS CLI11::CLI11)

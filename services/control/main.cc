@@ -41,8 +41,21 @@ class ControlService {
     states_ = std::move(sr).value();
     setpoints_ = std::move(sw).value();
     for (std::size_t j = 0; j < n_; ++j) alive_.insert(static_cast<VehicleId>(j));
-    estimates_->SetValidator(service::OwnNewerStep<TargetEstimatePacket>(id_, "estimate"));
-    states_->SetValidator(service::AnyVehicleNewerStep<VehicleStatePacket>(n_));
+    estimate_admission_.Install(*estimates_);
+    state_admission_.Install(*states_);
+    // Arrival (before the emulated loss): whom to wait for must not depend on the loss draw.
+    states_->SetFilter([this](const VehicleStatePacket& p) {
+      state_seen_[p.header.sender] = std::max(state_seen_[p.header.sender], p.step + 1);
+      return true;
+    });
+    const double loss = args.loss >= 0.0 ? args.loss : sc.radio.loss;
+    if (loss > 0.0 || sc.radio.loss_per_m > 0.0) {
+      // The estimator's loss on the same links: in the simulator the two share one neighbour table.
+      // The own state crosses no radio: never lost.
+      auto m = StateLoss(sc, id_, loss);
+      m.probability_of = [own = id_, loss](const VehicleStatePacket& p) { return p.header.sender == own ? 0.0 : loss; };
+      states_->SetLoss(std::move(m));
+    }
   }
   const std::string& error() const { return error_; }
 
@@ -59,6 +72,9 @@ class ControlService {
     j["vehicle"] = id_;
     j["vehicle_state"] = CountersJson(states_->Counters());
     j["target_estimate"] = CountersJson(estimates_->Counters());
+    j["admission"] = {{"vehicle_state", state_admission_.Json()},
+                      {"target_estimate", estimate_admission_.Json()},
+                      {"clock_foreign_writer", lockstep_.foreign_ticks()}};
     WriteRunFile(args_, "counters-control-v" + std::to_string(id_) + ".json", j.dump(2));
     return 0;
   }
@@ -68,6 +84,7 @@ class ControlService {
 
   void StepOnce(const transport::ClockTickPacket& tick) {
     const std::uint64_t k = tick.step;
+    current_step_ = k;
     std::map<VehicleId, VehicleStatePacket> states;
     std::optional<TargetEstimatePacket> estimate;
     {
@@ -81,7 +98,7 @@ class ControlService {
     auto complete = [&] {
       if (estimator_alive_ && !estimate) return false;
       for (VehicleId j : alive_) {
-        if (!states.count(j)) return false;
+        if (state_seen_[j] < k + 1) return false;
       }
       return true;
     };
@@ -112,7 +129,7 @@ class ControlService {
     if (!all) {
       if (!estimate) estimator_alive_ = false;
       for (auto it = alive_.begin(); it != alive_.end();) {
-        if (!states.count(*it)) {
+        if (state_seen_[*it] < k + 1) {
           it = alive_.erase(it);
         } else {
           ++it;
@@ -120,7 +137,9 @@ class ControlService {
       }
     }
     if (estimate) estimator_alive_ = true;
-    for (const auto& [j, s] : states) alive_.insert(j);
+    for (const auto& [j, seen] : state_seen_) {
+      if (seen == k + 1) alive_.insert(j);
+    }
     auto own = states.find(id_);
     if (own == states.end()) {
       std::cerr << "swarmtrack-control: no own state for step " << k << "\n";
@@ -162,6 +181,11 @@ class ControlService {
   std::unique_ptr<transport::Reader<VehicleStatePacket>> states_;
   std::unique_ptr<transport::Writer<SetpointPacket>> setpoints_;
   std::set<VehicleId> alive_;
+  std::map<VehicleId, std::uint64_t> state_seen_;  // 1 + newest step of a state that arrived (before loss)
+  std::uint64_t current_step_ = 0;
+  service::StepAdmission<TargetEstimatePacket> estimate_admission_{id_, 0, {.behind = 0, .ahead = 1}, &current_step_};
+  service::StepAdmission<VehicleStatePacket> state_admission_{
+      kInvalidVehicle, n_, {.behind = 0, .ahead = 1}, &current_step_};
   bool estimator_alive_ = true;
   std::vector<VehicleStatePacket> early_states_;  // taken during an earlier step
   std::uint64_t sequence_ = 0;

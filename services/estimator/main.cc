@@ -29,14 +29,42 @@ using RoundKey = std::tuple<std::uint64_t, std::uint8_t, std::uint8_t>;  // step
 constexpr std::uint32_t kWorldTarget = 0;
 RoundKey KeyOf(const ConsensusPacket& p) { return {p.step, static_cast<std::uint8_t>(p.exchange), p.round}; }
 
-nlohmann::json LatencyJson(std::vector<double> us) {
-  if (us.empty()) return {{"count", 0}};
-  std::sort(us.begin(), us.end());
-  return {{"count", us.size()},
-          {"median", us[us.size() / 2]},
-          {"p99", us[std::min(us.size() - 1, us.size() * 99 / 100)]},
-          {"samples", us}};
-}
+/// Round latencies of a whole run in bounded memory: every round counted, at most kCap samples kept
+/// (uniform reservoir, fixed seed: the same rounds for the same count). Unbounded, the samples were
+/// the estimator's growth with the run (~48 B per step at 3 rounds, twice that in vector capacity:
+/// ~14 MB an hour at 20 Hz).
+class LatencySamples {
+ public:
+  static constexpr std::size_t kCap = 16384;
+  void Add(double us) {
+    ++count_;
+    if (samples_.size() < kCap) {
+      samples_.push_back(us);
+      return;
+    }
+    state_ += 0x9E3779B97F4A7C15ULL;  // SplitMix64
+    std::uint64_t z = state_;
+    z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
+    z ^= z >> 31U;
+    const std::uint64_t slot = z % count_;
+    if (slot < kCap) samples_[slot] = us;
+  }
+  nlohmann::json Json() const {
+    if (samples_.empty()) return {{"count", 0}};
+    std::vector<double> us = samples_;
+    std::sort(us.begin(), us.end());
+    return {{"count", count_},
+            {"median", us[us.size() / 2]},
+            {"p99", us[std::min(us.size() - 1, us.size() * 99 / 100)]},
+            {"samples", us}};
+  }
+
+ private:
+  std::vector<double> samples_;
+  std::uint64_t count_ = 0;
+  std::uint64_t state_ = 0;
+};
 
 class EstimatorService {
  public:
@@ -74,28 +102,49 @@ class EstimatorService {
     for (std::size_t j = 0; j < n_; ++j) {
       if (j != id_) alive_.insert(static_cast<VehicleId>(j));
     }
-    obs_->SetValidator(service::OwnNewerStep<ObservationPacket>(id_, "observation"));
-    states_->SetValidator(service::AnyVehicleNewerStep<VehicleStatePacket>(n_));
+    obs_admission_.Install(*obs_);
+    state_admission_.Install(*states_);
     // Range filter on states done here (not SetRadioRange) so that an out-of-range state still
     // tells us the sender is alive; the transport counts the false as dropped_range.
     states_->SetFilter([this](const VehicleStatePacket& p) {
       if (p.header.sender == id_) return false;
       state_seen_[p.header.sender] = std::max(state_seen_[p.header.sender], p.step + 1);
-      return range_->InRange(p.position);
+      const bool in_range = range_->InRange(p.position);
+      if (in_range) state_in_range_[p.header.sender] = std::max(state_in_range_[p.header.sender], p.step + 1);
+      return in_range;
     });
     consensus_->SetValidator([this](const ConsensusPacket& p, std::string* why) {
       if (!protocol::IsValid(p, why)) return false;
       if (p.header.sender >= n_ || p.header.sender == id_) return (*why = "unknown or own sender", false);
-      // Only the step being computed (or the next one, from a faster neighbour) is usable: a forged
-      // far-future key must not make the sender's real packets look like replays.
-      if (p.step + 1 < current_step_ || p.step > current_step_ + 1) return (*why = "step outside the window", false);
-      // Per sender the (step, exchange, round) only grows: a replay or a duplicate does not (a
-      // restarted sender starts at a later step, so it is accepted).
-      const RoundKey key = KeyOf(p);
-      auto it = last_key_.find(p.header.sender);
-      if (it != last_key_.end() && key <= it->second) return (*why = "replayed or duplicate round", false);
-      last_key_[p.header.sender] = key;
+      // Only the step being computed (or the next one, from a faster neighbour) is usable.
+      if (!kConsensusWindow.Contains(p.step, current_step_, why)) {
+        ++consensus_outside_window_;
+        return false;
+      }
+      if (p.round >= estimator_.rounds_per_step()) return (*why = "round beyond the rounds of a step", false);
       return true;
+    });
+    // Stateful checks only for what passed the stateless ones: the writer that speaks for the
+    // sender (a second writer with the same sender id is foreign: a forged or re-stamped copy never
+    // competes with the genuine packet, whichever arrives first); then one packet per key: the same
+    // again is a duplicate, a different one from that writer a conflict (neither copy is used).
+    // Keys are not required to grow, so no packet (e.g. round 255 of the next step) can make the
+    // sender's genuine packets look like replays.
+    consensus_->SetWriterCheck([this](const ConsensusPacket& p, std::uint64_t writer, std::string* why) {
+      if (consensus_pin_.Check(p.header.sender, writer, current_step_) == protocol::WriterPin::Verdict::kForeign)
+        return (*why = "not from the writer that speaks for this sender", false);
+      switch (ledger_.Check(p.header.sender, p.step, SubKey(p), protocol::Fingerprint(p))) {
+        case protocol::KeyLedger::Verdict::kNew:
+          return true;
+        case protocol::KeyLedger::Verdict::kDuplicate:
+          return (*why = "duplicate round", false);
+        case protocol::KeyLedger::Verdict::kConflict:
+          break;
+      }
+      std::cerr << "swarmtrack-estimator: vehicle " << id_ << ": two different packets from vehicle " << p.header.sender
+                << " for step " << p.step << " exchange " << static_cast<int>(p.exchange) << " round "
+                << static_cast<int>(p.round) << ": neither is used\n";
+      return (*why = "conflicting packet for this round", false);
     });
     consensus_->SetRadioRange(range_);
     consensus_->SetFilter([this](const ConsensusPacket& p) {  // in range: arrived (loss may still drop it)
@@ -105,9 +154,8 @@ class EstimatorService {
     });
     const double loss = args.loss >= 0.0 ? args.loss : sc.radio.loss;
     if (loss > 0.0 || sc.radio.loss_per_m > 0.0) {  // the per-metre term rides on the loss model
-      const std::uint64_t seed = sim::RunSeed(sc.seed, 0);
-      consensus_->SetLoss(transport::LossModel<ConsensusPacket>{seed, id_, loss, {}});
-      states_->SetLoss(transport::LossModel<VehicleStatePacket>{seed ^ 0x5157ULL, id_, loss, {}});
+      consensus_->SetLoss(ConsensusLoss(sc, id_, loss));
+      states_->SetLoss(StateLoss(sc, id_, loss));
     }
   }
   const std::string& error() const { return error_; }
@@ -134,9 +182,19 @@ class EstimatorService {
     j["accepted_beyond_range"] = accepted_beyond_range_;
     j["steps"] = steps_;
     // Own write -> last expected packet (includes the skew of neighbours that started later).
-    j["round_latency_us"] = LatencyJson(round_us_);
+    j["round_latency_us"] = round_us_.Json();
     // Latest write of the round (own or expected neighbour's, from the send stamps) -> last packet.
-    j["round_latency_after_last_write_us"] = LatencyJson(round_after_last_write_us_);
+    j["round_latency_after_last_write_us"] = round_after_last_write_us_.Json();
+    j["admission"] = {{"observation", obs_admission_.Json()},
+                      {"vehicle_state", state_admission_.Json()},
+                      {"consensus",
+                       {{"outside_window", consensus_outside_window_},
+                        {"foreign_writer", consensus_pin_.foreign()},
+                        {"rebound", consensus_pin_.rebound()},
+                        {"duplicates", ledger_.duplicates()},
+                        {"conflicts", ledger_.conflicts()},
+                        {"conflicted_unused", conflicted_unused_}}},
+                      {"clock_foreign_writer", lockstep_.foreign_ticks()}};
     j["estimator_counters"] = {{"other_epoch", estimator_.counters().other_epoch},
                                {"stale_round", estimator_.counters().stale_round},
                                {"malformed", estimator_.counters().malformed}};
@@ -225,10 +283,14 @@ class EstimatorService {
       (void)out_->Write(packet);
       const RoundKey key = KeyOf(packet);
       inbox.clear();
+      // Expected: every live neighbour whose state of step k arrived in range, whether or not the
+      // emulated loss then dropped that state (as in sim::Simulation, a consensus packet does not
+      // depend on the state packet): what the round waits for must not depend on the loss draw, or
+      // a packet that arrives after the round completed would be used or not by timing.
       auto missing = [&] {
         std::size_t m = 0;
-        for (VehicleId j : fresh) {
-          if (alive_.count(j) && !seen_.count({j, key})) ++m;
+        for (VehicleId j : alive_) {
+          if (state_in_range_[j] == k + 1 && !seen_.count({j, key})) ++m;
         }
         return m;
       };
@@ -242,32 +304,39 @@ class EstimatorService {
       };
       auto expected_done = [&] { return missing() == 0; };
       const bool round_complete = WaitUntil(Deadline(), poll, expected_done);
-      if (round_complete && !fresh.empty()) {
+      if (round_complete &&
+          std::any_of(alive_.begin(), alive_.end(), [&](VehicleId j) { return state_in_range_[j] == k + 1; })) {
         const auto done = Clock::now();
-        round_us_.push_back(std::chrono::duration<double, std::micro>(done - round_start).count());
+        round_us_.Add(std::chrono::duration<double, std::micro>(done - round_start).count());
         // The same round from the latest write among the expected packets and the own one (the
         // senders' steady_clock = CLOCK_MONOTONIC, shared by the processes of one host): without
         // the skew of neighbours that started the round later.
         std::int64_t last_write_ns = packet.send_mono_ns;
         bool stamped = true;
         for (const auto& p : buffer_) {
-          if (KeyOf(p) != key || !fresh.count(p.header.sender)) continue;
+          if (KeyOf(p) != key || state_in_range_[p.header.sender] != k + 1) continue;
           stamped = stamped && p.send_mono_ns > 0;
           last_write_ns = std::max(last_write_ns, p.send_mono_ns);
         }
         const auto done_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(done.time_since_epoch()).count();
-        if (stamped) round_after_last_write_us_.push_back(static_cast<double>(done_ns - last_write_ns) / 1e3);
+        if (stamped) round_after_last_write_us_.Add(static_cast<double>(done_ns - last_write_ns) / 1e3);
       }
       if (!round_complete) {
         ++round_timeouts_;
-        for (VehicleId j : fresh) {
-          if (!seen_.count({j, key})) alive_.erase(j);
+        for (auto it = alive_.begin(); it != alive_.end();) {
+          if (state_in_range_[*it] == k + 1 && !seen_.count({*it, key})) {
+            it = alive_.erase(it);
+          } else {
+            ++it;
+          }
         }
       }
       std::vector<ConsensusPacket> keep;
       for (auto& p : buffer_) {
         const RoundKey pk = KeyOf(p);
-        if (pk == key) {
+        if (pk == key && ledger_.Conflicted(p.header.sender, p.step, SubKey(p))) {
+          ++conflicted_unused_;  // a second, different copy came: neither is trusted (as if lost)
+        } else if (pk == key) {
           // Independent check of the radio filter: nothing accepted may come from beyond C_r.
           if (!range_->InRange(p.sender_position)) ++accepted_beyond_range_;
           inbox.push_back(p);
@@ -280,6 +349,7 @@ class EstimatorService {
       auto next = estimator_.Advance(inbox);
       if (next) packet = *next;
     }
+    ledger_.Forget(k);  // keys of earlier steps can no longer be admitted (window)
     for (auto it = seen_.begin(); it != seen_.end();) {
       if (std::get<0>(it->second) < k) {
         it = seen_.erase(it);
@@ -322,8 +392,20 @@ class EstimatorService {
   std::unique_ptr<transport::Writer<TargetEstimatePacket>> shared_;  ///< swarmtrack/target_estimate
   std::set<VehicleId> alive_;                 // estimators believed alive
   std::map<VehicleId, std::uint64_t> state_seen_;  // 1 + newest step of a state that arrived
+  std::map<VehicleId, std::uint64_t> state_in_range_;  // 1 + newest step of a state that arrived in range
   std::set<std::pair<VehicleId, RoundKey>> seen_;  // consensus packets that arrived in range
-  std::map<VehicleId, RoundKey> last_key_;
+  static constexpr protocol::StepWindow kConsensusWindow{.behind = 1, .ahead = 1};
+  static std::uint64_t SubKey(const ConsensusPacket& p) {
+    return static_cast<std::uint64_t>(p.exchange) * 256U + p.round;
+  }
+  std::uint64_t current_step_ = 0;  // declared before the admissions that point to it
+  service::StepAdmission<ObservationPacket> obs_admission_{id_, 0, {.behind = 0, .ahead = 1}, &current_step_};
+  service::StepAdmission<VehicleStatePacket> state_admission_{
+      kInvalidVehicle, n_, {.behind = 0, .ahead = 1}, &current_step_};
+  protocol::WriterPin consensus_pin_{2};
+  protocol::KeyLedger ledger_;
+  std::uint64_t consensus_outside_window_ = 0;
+  std::uint64_t conflicted_unused_ = 0;
   std::vector<ConsensusPacket> buffer_;
   std::vector<VehicleStatePacket> early_states_;  // taken during an earlier step
   std::uint64_t est_sequence_ = 0;
@@ -331,10 +413,9 @@ class EstimatorService {
   std::uint64_t round_timeouts_ = 0;
   std::uint64_t accepted_beyond_range_ = 0;
   std::uint64_t steps_ = 0;
-  std::uint64_t current_step_ = 0;
   Clock::time_point step_deadline_{};
-  std::vector<double> round_us_;  ///< wall time of each complete round: own write -> last expected packet
-  std::vector<double> round_after_last_write_us_;  ///< latest write of the round -> last expected packet
+  LatencySamples round_us_;                   ///< wall time of each complete round: own write -> last expected packet
+  LatencySamples round_after_last_write_us_;  ///< latest write of the round -> last expected packet
   std::ofstream dump_;
   std::string who_ = "estimator-" + std::to_string(id_);
   std::string error_;

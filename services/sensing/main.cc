@@ -39,7 +39,7 @@ class SensingService {
     estimates_ = std::move(er).value();
     obs_ = std::move(ow).value();
     state_ = std::move(sw).value();
-    estimates_->SetValidator(service::OwnNewerStep<TargetEstimatePacket>(id_, "estimate"));
+    estimate_admission_.Install(*estimates_);
     truth_->SetValidator([this](const GroundTruthPacket& p, std::string* why) {
       if (p.header.sender != protocol::kWorldSender) return (*why = "not from the world", false);
       if (p.target_count < 1 || p.target_count > transport::kMaxTruthTargets ||
@@ -76,6 +76,8 @@ class SensingService {
     j["vehicle"] = id_;
     j["ground_truth"] = CountersJson(truth_->Counters());
     j["target_estimate"] = CountersJson(estimates_->Counters());
+    j["admission"] = {{"target_estimate", estimate_admission_.Json()},
+                      {"clock_foreign_writer", lockstep_.foreign_ticks()}};
     WriteRunFile(args_, "counters-sensing-v" + std::to_string(id_) + ".json", j.dump(2));
     return 0;
   }
@@ -83,6 +85,7 @@ class SensingService {
  private:
   void StepOnce(const transport::ClockTickPacket& tick) {
     const std::uint64_t k = tick.step;
+    current_step_ = k;
     const auto deadline = StepDeadline(args_, sc_.dt_s, 0.2);
     std::optional<GroundTruthPacket> truth;
     WaitUntil(
@@ -161,6 +164,9 @@ class SensingService {
   std::optional<TargetEstimatePacket> last_estimate_;
   bool estimator_alive_ = true;
   std::uint64_t last_truth_step_ = 0;
+  std::uint64_t current_step_ = 0;
+  // The estimate of step k - 1 is read at step k (and a slow step may leave one older still).
+  service::StepAdmission<TargetEstimatePacket> estimate_admission_{id_, 0, {.behind = 2, .ahead = 1}, &current_step_};
   std::uint64_t obs_sequence_ = 0;
   std::uint64_t state_sequence_ = 0;
   std::string error_;

@@ -8,20 +8,22 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
-#include <algorithm>
 #include <deque>
-#include <sstream>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <thread>
 
 #include "commands.h"
@@ -64,10 +66,40 @@ std::string Describe(int status) {
   return "stopped";
 }
 
+/// The command line as one line an operator can paste into a shell (single-quoted where needed).
+std::string ShellLine(const std::vector<std::string>& argv) {
+  std::string out;
+  for (const auto& a : argv) {
+    if (!out.empty()) out += ' ';
+    if (!a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,+@%") ==
+                          std::string::npos) {
+      out += a;
+      continue;
+    }
+    out += '\'';
+    for (char ch : a) out += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+    out += '\'';
+  }
+  return out;
+}
+
+/// Where Spawn records every child's exact command line (run_dir/commands.txt), so that an operator
+/// can restart one process by hand.
+std::string g_commands_file;
+
 bool Spawn(ChildProc* c, const std::vector<std::string>& argv) {
+  if (!g_commands_file.empty()) {
+    std::ofstream cmds(g_commands_file, std::ios::app);
+    cmds << "# " << c->name << " (log " << c->log << ")\n" << ShellLine(argv) << "\n";
+  }
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) return false;
   if (pid == 0) {
+    // If the launcher dies (even by SIGKILL) its children stop instead of flying on headless; the
+    // getppid check closes the race of a launcher that died before prctl.
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(1);
     const int fd = open(c->log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) {
       dup2(fd, STDOUT_FILENO);
@@ -148,6 +180,8 @@ int PrepareRun(std::initializer_list<const char*> binaries, const std::string& b
     }
   }
   if (prefix->empty()) *prefix = "run" + std::to_string(getpid()) + "/";
+  g_commands_file = *run_dir + "/commands.txt";
+  std::filesystem::remove(g_commands_file);
   std::cerr << "swarmtrack launch: run directory " << *run_dir << ", domain " << *domain << "\n";
   struct sigaction sa {};
   sa.sa_handler = OnLaunchSignal;
@@ -335,6 +369,15 @@ int RunLaunch(int argc, char** argv) {
     std::cerr << "swarmtrack launch: --dds: expected fastdds, cyclonedds or mixed, got '" << dds << "'\n";
     return 2;
   }
+  // CLI::Range lets NaN through (every comparison with it is false).
+  if (!std::isfinite(lease_s)) {
+    std::cerr << "swarmtrack launch: --lease: expected a number of seconds in [0.1, 60]\n";
+    return 2;
+  }
+  if (!std::isfinite(discovery_timeout_s)) {
+    std::cerr << "swarmtrack launch: --discovery-timeout: expected a number of seconds in [1, 3600]\n";
+    return 2;
+  }
   if (discovery != "auto" && discovery != "unicast" && discovery != "multicast" && discovery != "server") {
     std::cerr << "swarmtrack launch: --discovery: expected auto, unicast, multicast or server, got '" << discovery
               << "'\n";
@@ -370,6 +413,14 @@ int RunLaunch(int argc, char** argv) {
   std::vector<std::string> errors;
   if (!scenario::LoadScenarioWithSets(scenario_path, sets, &sc, &errors)) {
     for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+    return 2;
+  }
+  // One source for the limit: the services' (GroundTruth carries transport::kMaxTruthVehicles), checked
+  // here before any process starts.
+  if (sc.vehicles > static_cast<int>(transport::kMaxTruthVehicles)) {
+    std::cerr << "error: " << scenario_path << ": field 'vehicles': launch runs at most "
+              << transport::kMaxTruthVehicles << " vehicles (the services' limit; swarmtrack simulate takes more) (got "
+              << sc.vehicles << ")\n";
     return 2;
   }
   // Measured on 2 cores, 50 vehicles: mixed swarms took 128 s to discover (quiet host), Cyclone 81 s.
@@ -511,19 +562,18 @@ int RunLaunch(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(world_done ? 20 : 100));
   }
   bar.Finish();
-  if (g_signal != 0 && !world_done) {
-    std::cerr << "swarmtrack launch: interrupted; logs in " << run_dir << "\n";
-    return 130;
-  }
+  const bool interrupted = g_signal != 0;
+  // 130 for Ctrl-C / SIGTERM (the shell's 128 + SIGINT), whether or not the world still wrote a result.
+  const int interrupted_status = 130;
   std::ifstream in(result_path);
   nlohmann::json result;
   try {
     in >> result;
   } catch (const std::exception&) {
-    std::cerr << "swarmtrack launch: no result from the world (" << Describe(world_status) << "); logs in " << run_dir
-              << "\n"
+    std::cerr << "swarmtrack launch: " << (interrupted ? "interrupted; " : "") << "no result from the world ("
+              << Describe(world_status) << "); logs in " << run_dir << "\n"
               << LastLines(run_dir + "/world.log", 8);
-    return 1;
+    return interrupted ? interrupted_status : 1;
   }
   auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : kNaN; };
   sim::BatchReport r;
@@ -573,12 +623,29 @@ int RunLaunch(int argc, char** argv) {
       links.push_back(l);
     }
   }
+  const auto steps_done = result.value("steps", std::uint64_t{0});
+  const auto total_steps = result.value("total_steps", std::uint64_t{0});
+  const bool early_stop = steps_done < total_steps;
+  std::uint64_t late_total = 0;
+  std::string late_list;
+  if (result["late_steps"].is_object()) {
+    for (const auto& [who, n] : result["late_steps"].items()) {
+      const auto count = n.is_number_unsigned() ? n.get<std::uint64_t>() : std::uint64_t{0};
+      late_total += count;
+      if (count > 0) late_list += (late_list.empty() ? " (" : ", ") + who + " " + std::to_string(count);
+    }
+    if (!late_list.empty()) late_list += ")";
+  }
   report::PrintTable(std::cout, r);
   std::cout << "dds                 " << dds << (realtime ? " (real time)" : " (lockstep)") << ", " << discovery
             << " discovery\n"
-            << "steps               " << result.value("steps", 0) << " of " << result.value("total_steps", 0) << "\n"
-            << "dropped processes   " << result["dropped"].size() << "\n"
-            << "run directory       " << run_dir << "\n";
+            << "steps               " << steps_done << " of " << total_steps << (early_stop ? " (stopped early)" : "")
+            << "\n"
+            << "interrupted         " << (interrupted ? "yes" : "no") << "\n"
+            << "process failures    " << failures << "\n"
+            << "dropped processes   " << result["dropped"].size() << "\n";
+  if (realtime) std::cout << "late steps          " << late_total << late_list << "\n";
+  std::cout << "run directory       " << run_dir << " (exact command lines in commands.txt)\n";
   // Delay columns only when the run emulated a delay (every link then has `delayed` > 0).
   bool delayed = false;
   for (const auto& l : links) delayed = delayed || l.value("delayed", std::uint64_t{0}) > 0;
@@ -606,6 +673,10 @@ int RunLaunch(int argc, char** argv) {
     j["rejoined"] = result["rejoined"];
     j["process_failures"] = failures;
     j["steps"] = result["steps"];
+    j["total_steps"] = result["total_steps"];
+    j["interrupted"] = interrupted;
+    j["late_steps"] = result["late_steps"];
+    j["commands"] = run_dir + "/commands.txt";
     std::string why;
     if (!report::WriteJsonFile(json_path, j, &why)) {
       std::cerr << "swarmtrack launch: " << why << "\n";
@@ -613,7 +684,20 @@ int RunLaunch(int argc, char** argv) {
     }
   }
   const bool world_ok = WIFEXITED(world_status) && WEXITSTATUS(world_status) == 0;
-  return world_ok ? 0 : 1;
+  if (interrupted) return interrupted_status;
+  // Anything short of a whole run with every process to the end is a failure an operator (or a
+  // script) must see in the exit status, not only in the table.
+  const bool ok = world_ok && failures == 0 && result["dropped"].empty() && !early_stop;
+  if (!ok) {
+    std::cerr << "swarmtrack launch: run incomplete:" << (world_ok ? "" : " world " + Describe(world_status) + ";")
+              << (failures > 0 ? " " + std::to_string(failures) + " process(es) died;" : "")
+              << (result["dropped"].empty() ? "" : " " + std::to_string(result["dropped"].size()) + " dropped;")
+              << (early_stop ? " stopped after " + std::to_string(steps_done) + " of " + std::to_string(total_steps) +
+                                   " steps;"
+                             : "")
+              << " logs in " << run_dir << "\n";
+  }
+  return ok ? 0 : 1;
 }
 
 }  // namespace swarmtrack::cli

@@ -26,7 +26,15 @@ int RunSimulate(int argc, char** argv) {
   bool quiet = false;
   app.add_option("scenario", scenario_path, "scenario file (TOML)")->required();
   app.add_option("--runs", runs, "Monte-Carlo runs (default: the scenario's)")->check(CLI::Range(1, 100000));
-  app.add_option("--seed", seed, "root seed (default: the scenario's)")->each([&](const std::string&) { seed_given = true; });
+  // Read as text: CLI11 converts "-5" to an unsigned 18446744073709551611 without a word.
+  app.add_option("--seed", seed, "root seed, 0..2^64-1 (default: the scenario's)")
+      ->check([](const std::string& v) {
+        return !v.empty() && v.find_first_not_of("0123456789") == std::string::npos && v.size() <= 20 &&
+                       (v.size() < 20 || v <= "18446744073709551615")
+                   ? std::string()
+                   : "expected a whole number in [0, 18446744073709551615], got '" + v + "'";
+      })
+      ->each([&](const std::string&) { seed_given = true; });
   app.add_option("--set", sets, "override a scenario field, e.g. --set vehicles=12 --set target.speed=8");
   app.add_option("--json", json_path, "write the report as one JSON object to FILE");
   app.add_option("--plot", plot_dir, "draw the figures of run 0 into DIR (gnuplot, PNG)");

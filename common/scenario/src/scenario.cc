@@ -1,10 +1,11 @@
 #include "swarmtrack/scenario/scenario.h"
 
+#include <toml++/toml.h>
+
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
-
-#include <toml++/toml.h>
 
 #include "field_reader.h"
 
@@ -185,6 +186,9 @@ void Derive(Scenario& s) {
 
 }  // namespace
 
+/// Top-level fields every scenario file must set itself (LoadScenario).
+constexpr const char* kRequiredFileKeys[] = {"name", "vehicles", "duration_s", "dt_s"};
+
 bool ParseScenario(const std::string& toml_text, const std::string& source_name,
                    const std::vector<Override>& overrides, Scenario* out, std::vector<std::string>* errors) {
   errors->clear();
@@ -216,6 +220,11 @@ bool ParseScenario(const std::string& toml_text, const std::string& source_name,
 
 bool LoadScenario(const std::string& path, const std::vector<Override>& overrides, Scenario* out,
                   std::vector<std::string>* errors) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    errors->assign({path + ": is a directory, not a scenario file"});
+    return false;
+  }
   std::ifstream in(path);
   if (!in) {
     errors->assign({path + ": cannot open scenario file"});
@@ -223,7 +232,27 @@ bool LoadScenario(const std::string& path, const std::vector<Override>& override
   }
   std::stringstream buffer;
   buffer << in.rdbuf();
-  return ParseScenario(buffer.str(), path, overrides, out, errors);
+  const std::string text = buffer.str();
+  // A file must say what it is: built-in defaults are for ParseScenario("") (tests, --set only). An
+  // empty or comment-only file, or one cut off before its head, would otherwise run the defaults
+  // under the name "unnamed".
+  try {
+    const toml::table root = toml::parse(text, path);
+    std::vector<std::string> missing;
+    for (const char* key : kRequiredFileKeys) {
+      if (!root.contains(key)) missing.push_back(key);
+    }
+    if (!missing.empty()) {
+      std::string list;
+      for (const auto& m : missing) list += (list.empty() ? "'" : ", '") + m + "'";
+      errors->assign({path + ": not a complete scenario file (empty, comments only or truncated?): field" +
+                      (missing.size() > 1 ? "s " : " ") + list + " missing"});
+      return false;
+    }
+  } catch (const toml::parse_error&) {
+    // reported by ParseScenario with its position
+  }
+  return ParseScenario(text, path, overrides, out, errors);
 }
 
 bool LoadScenarioWithSets(const std::string& path, const std::vector<std::string>& sets, Scenario* out,

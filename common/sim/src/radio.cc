@@ -10,10 +10,8 @@ namespace swarmtrack::sim {
 bool LossDrops(std::uint64_t seed, Channel channel, VehicleId sender, VehicleId receiver, std::uint64_t sequence,
                double loss) {
   if (loss <= 0.0) return false;
-  const std::uint64_t h =
-      DeriveSeed(seed, {static_cast<std::uint64_t>(StreamPurpose::kRadioLoss), static_cast<std::uint64_t>(channel),
-                        sender, receiver, sequence});
-  return static_cast<double>(h >> 11U) * 0x1.0p-53 < loss;
+  return KeyedUniform(seed, {static_cast<std::uint64_t>(StreamPurpose::kRadioLoss), static_cast<std::uint64_t>(channel),
+                             sender, receiver, sequence}) < loss;
 }
 
 Radio::Radio(const RadioParams& params, std::uint64_t seed, std::size_t vehicles)

@@ -1,5 +1,6 @@
 #include "swarmtrack/service/service.h"
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <csignal>
@@ -8,7 +9,8 @@
 #include <fstream>
 #include <iostream>
 
-#include <CLI/CLI.hpp>
+#include "swarmtrack/sim/radio.h"
+#include "swarmtrack/sim/simulation.h"
 
 namespace swarmtrack::service {
 namespace {
@@ -105,7 +107,8 @@ bool LoadScenario(const std::string& name, const ServiceArgs& args, scenario::Sc
     return false;
   }
   if (sc->vehicles > static_cast<int>(transport::kMaxTruthVehicles)) {
-    std::cerr << name << ": at most " << transport::kMaxTruthVehicles << " vehicles\n";
+    std::cerr << name << ": error: field 'vehicles': at most " << transport::kMaxTruthVehicles
+              << " (the services' limit: GroundTruth carries that many) (got " << sc->vehicles << ")\n";
     return false;
   }
   return true;
@@ -122,6 +125,22 @@ std::optional<transport::RadioEmulation> RadioEmulationOf(const ServiceArgs& arg
   r.delay_jitter_s = sc.radio.delay_jitter_s;
   r.loss_per_m = sc.radio.loss_per_m;
   return r;
+}
+
+transport::LossModel<protocol::ConsensusPacket> ConsensusLoss(const scenario::Scenario& sc, VehicleId receiver,
+                                                              double loss) {
+  transport::LossModel<protocol::ConsensusPacket> m{sim::RunSeed(sc.seed, 0), receiver, loss, {}, {}, 0};
+  m.channel = static_cast<std::uint64_t>(sim::Channel::kConsensus);
+  m.packet_id = [](const protocol::ConsensusPacket& p) { return p.header.sequence; };
+  return m;
+}
+
+transport::LossModel<protocol::VehicleStatePacket> StateLoss(const scenario::Scenario& sc, VehicleId receiver,
+                                                             double loss) {
+  transport::LossModel<protocol::VehicleStatePacket> m{sim::RunSeed(sc.seed, 0), receiver, loss, {}, {}, 0};
+  m.channel = static_cast<std::uint64_t>(sim::Channel::kState);
+  m.packet_id = [](const protocol::VehicleStatePacket& p) { return p.header.sequence; };
+  return m;
 }
 
 namespace {
@@ -224,6 +243,15 @@ Participant::Participant(transport::Transport& t, ProcessId id) : id_(id) {
   ticks_->SetValidator([](const transport::ClockTickPacket& p, std::string* why) {
     if (p.header.sender != protocol::kWorldSender) return (*why = "tick not from the world", false);
     if (p.step_period_ns <= 0) return (*why = "step period not positive", false);
+    return true;
+  });
+  ticks_->SetWriterCheck([this](const transport::ClockTickPacket& p, std::uint64_t writer, std::string* why) {
+    if (clock_pin_.Check(p.header.sender, writer, 0) == protocol::WriterPin::Verdict::kForeign) {
+      if (clock_pin_.foreign() <= 3)
+        std::cerr << ToString(id_) << ": ignored a" << (p.stop ? " stop" : "") << " tick (step " << p.step
+                  << ") with the world's id from another writer than the world's\n";
+      return (*why = "tick not from the world's writer", false);
+    }
     return true;
   });
   ok_ = true;

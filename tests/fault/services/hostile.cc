@@ -3,13 +3,25 @@
 // (real packets from two ticks ago) and duplicate (the newest real packet again). Used by the hostile
 // writer fault test; prints "SENT <count>" at the end.
 //
+// Targeted attacks (--attack, comma-separated; each one packet, or one per tick, that an ordinary DDS
+// participant on the swarm's domain and prefix can send; see issue 13):
+//   flood            the above (default)
+//   state-future     five VehicleStates of the victim with step 2^62 (once, at the first tick)
+//   consensus-ahead  per tick and vehicle, a consensus packet keyed one step ahead (step k+1, exchange
+//                    2, round 255)
+//   restamp          per tick, the victim's consensus packets of the previous step re-stamped for this
+//                    step, sent on the tick (so before the genuine ones)
+//   stop             one ClockTick with stop = true and the world's sender id (at --stop-at-step)
+//
 //   swarmtrack_hostile_writer --dds fastdds|cyclonedds --domain D --prefix P --vehicles N [--timeout-s S]
+//                             [--attack LIST] [--victim V] [--stop-at-step K]
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -48,23 +60,85 @@ int main(int argc, char** argv) {
   std::string prefix;
   VehicleId n = 5;
   double timeout_s = 120.0;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  std::string attacks = "flood";
+  VehicleId fixed_victim = 2;
+  std::uint64_t stop_at = 50;
+  static const char* const kUsage =
+      "usage: swarmtrack_hostile_writer --dds fastdds|cyclonedds --domain D --prefix P --vehicles N\n"
+      "         [--timeout-s S] [--attack flood,state-future,consensus-ahead,restamp,stop] [--victim V]\n"
+      "         [--stop-at-step K]\n"
+      "Joins a running swarm (same domain and topic prefix) and attacks it on every clock tick; prints\n"
+      "SENT <count> at the end. Test tool of tests/fault (see the comment at the top of hostile.cc).\n";
+  auto number = [](const std::string& k, const std::string& v, double lo, double hi, double* out) {
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    if (v.empty() || end == nullptr || *end != '\0' || !(x >= lo && x <= hi)) {
+      std::fprintf(stderr, "hostile: %s: expected a number in [%g, %g], got '%s'\n", k.c_str(), lo, hi, v.c_str());
+      return false;
+    }
+    *out = x;
+    return true;
+  };
+  for (int i = 1; i < argc; i += 2) {
     const std::string k = argv[i];
+    if (k == "--help" || k == "-h") {
+      std::printf("%s", kUsage);
+      return 0;
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "hostile: %s needs a value\n%s", k.c_str(), kUsage);
+      return 2;
+    }
     const std::string v = argv[i + 1];
+    double x = 0.0;
     if (k == "--dds") {
-      if (!st::ParseVendor(v, &vendor)) return 2;
+      if (!st::ParseVendor(v, &vendor) || vendor == st::Vendor::kInProcess) {
+        std::fprintf(stderr, "hostile: --dds: expected fastdds or cyclonedds, got '%s'\n", v.c_str());
+        return 2;
+      }
     } else if (k == "--domain") {
-      domain = static_cast<std::uint32_t>(std::stoul(v));
+      if (!number(k, v, 0, 232, &x)) return 2;
+      domain = static_cast<std::uint32_t>(x);
     } else if (k == "--prefix") {
       prefix = v;
     } else if (k == "--vehicles") {
-      n = static_cast<VehicleId>(std::stoul(v));
+      if (!number(k, v, 1, 64, &x)) return 2;
+      n = static_cast<VehicleId>(x);
     } else if (k == "--timeout-s") {
-      timeout_s = std::stod(v);
+      if (!number(k, v, 0.1, 86400, &x)) return 2;
+      timeout_s = x;
+    } else if (k == "--attack") {
+      attacks = v;
+    } else if (k == "--victim") {
+      if (!number(k, v, 0, 63, &x)) return 2;
+      fixed_victim = static_cast<VehicleId>(x);
+    } else if (k == "--stop-at-step") {
+      if (!number(k, v, 0, 1e15, &x)) return 2;
+      stop_at = static_cast<std::uint64_t>(x);
     } else {
-      std::fprintf(stderr, "hostile: unknown option %s\n", k.c_str());
+      std::fprintf(stderr, "hostile: unknown option %s\n%s", k.c_str(), kUsage);
       return 2;
     }
+  }
+  auto has = [&attacks](const char* a) {
+    return ("," + attacks + ",").find("," + std::string(a) + ",") != std::string::npos;
+  };
+  for (std::size_t from = 0; from <= attacks.size();) {
+    const std::size_t to = std::min(attacks.find(',', from), attacks.size());
+    const std::string a = attacks.substr(from, to - from);
+    if (a != "flood" && a != "state-future" && a != "consensus-ahead" && a != "restamp" && a != "stop") {
+      std::fprintf(stderr, "hostile: --attack: unknown attack '%s'\n%s", a.c_str(), kUsage);
+      return 2;
+    }
+    from = to + 1;
+  }
+  if (prefix.empty()) {
+    std::fprintf(stderr, "hostile: --prefix is required (the swarm's topic prefix)\n%s", kUsage);
+    return 2;
+  }
+  if (fixed_victim >= n) {
+    std::fprintf(stderr, "hostile: --victim must be below --vehicles\n");
+    return 2;
   }
   st::TransportOptions o;
   o.domain_id = domain;
@@ -115,6 +189,9 @@ int main(int argc, char** argv) {
   std::uint64_t last_tick = ~std::uint64_t{0};
   std::uint64_t seq = 1U << 30;
   bool stop = false;
+  bool stop_sent = false;
+  std::map<std::pair<int, int>, st::ConsensusPacket> victim_last_step;  // (exchange, round) -> newest
+  std::optional<st::VehicleStatePacket> victim_state;
   while (!stop && std::chrono::steady_clock::now() < deadline) {
     auto got = (*clock)->WaitTake(std::chrono::milliseconds(200));
     std::vector<st::ConsensusPacket> now;
@@ -125,13 +202,78 @@ int main(int argc, char** argv) {
     std::uint64_t k = last_tick;
     for (const auto& tick : got.value()) {
       if (tick.header.sender != swarmtrack::protocol::kWorldSender) continue;
+      if (tick.header.sequence >= (1U << 30)) continue;  // our own forged tick
       if (tick.stop) stop = true;
+      if (tick.step == ~std::uint64_t{0}) continue;  // standby: the run has not started
       k = tick.step;
     }
     if (stop || k == last_tick) continue;
+    const bool first_tick = last_tick == ~std::uint64_t{0};
     last_tick = k;
     history.push_back(now);
     if (history.size() > 3) history.pop_front();
+    for (const auto& p : now) {
+      if (p.header.sender == fixed_victim) victim_last_step[{static_cast<int>(p.exchange), p.round}] = p;
+    }
+    for (const auto& p : st_now) {
+      if (p.header.sender == fixed_victim) victim_state = p;
+    }
+
+    if (has("restamp")) {
+      // The victim's packets of its last step, re-stamped for this step: they arrive before the
+      // genuine packets of this step (those are written only after this tick reached the victim).
+      for (const auto& [key, p] : victim_last_step) {
+        st::ConsensusPacket c = p;
+        if (c.step >= k) continue;
+        c.step = k;
+        c.header.sequence = ++seq;
+        count(consensus->Write(c));
+      }
+    }
+    if (has("consensus-ahead")) {
+      for (VehicleId v = 0; v < n; ++v) {
+        st::ConsensusPacket c;
+        c.header.sender = v;
+        c.header.sequence = ++seq;
+        c.step = k + 1;
+        c.exchange = swarmtrack::protocol::Exchange::kEstimateWls;
+        c.round = 255;
+        c.sender_position = Vec3(0, 0, 30);
+        for (const auto& p : now) {
+          if (p.header.sender == v) c.sender_position = p.sender_position;  // in range of its neighbours
+        }
+        c.mass_size = 3;
+        c.mass[0] = 1.0;
+        c.mass[1] = 1.0;
+        c.mass[2] = 1.0;
+        count(consensus->Write(c));
+      }
+    }
+    if (has("state-future") && first_tick) {
+      st::VehicleStatePacket s = victim_state.value_or(st::VehicleStatePacket{});
+      s.header.sender = fixed_victim;
+      if (!victim_state) {
+        s.position = Vec3(0, 0, 30);
+        s.velocity = Vec3::Zero();
+        s.yaw_rad = 0.0;
+      }
+      s.step = std::uint64_t{1} << 62;
+      for (int i = 0; i < 5; ++i) {
+        s.header.sequence = ++seq;
+        count(states->Write(s));
+      }
+    }
+    if (has("stop") && k >= stop_at && !stop_sent) {
+      st::ClockTickPacket tk;
+      tk.header.sender = swarmtrack::protocol::kWorldSender;
+      tk.header.sequence = ++seq;
+      tk.step = k;
+      tk.step_period_ns = 50000000;
+      tk.stop = true;
+      count(ticks->Write(tk));
+      stop_sent = true;
+    }
+    if (!has("flood")) continue;
     const VehicleId victim = static_cast<VehicleId>(k % n);
 
     // Consensus: NaN mass, out-of-range position, wrong (unknown) sender, replays, duplicates.

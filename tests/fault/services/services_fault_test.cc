@@ -14,31 +14,34 @@
 // Synchronisation is on the run's own clock (a DDS reader of the lockstep ticks) and on process exit,
 // never on sleeps.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
-#include <fcntl.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
-#include <mutex>
-#include <thread>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "swarmtrack/report/report.h"
-
+#include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/service/service.h"
+#include "swarmtrack/sim/simulation.h"
 #include "swarmtrack/transport/transport.h"
 
 namespace swarmtrack {
@@ -111,6 +114,17 @@ pid_t FindProcess(const std::vector<std::string>& needles) {
     if (all) return static_cast<pid_t>(std::stol(name));
   }
   return -1;
+}
+
+/// The command line recorded for process `name` in a run folder's commands.txt ("# name (log ...)"
+/// followed by the line).
+std::string CommandOf(const std::string& file, const std::string& name) {
+  std::istringstream in(ReadFile(file));
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("# " + name + " ", 0) == 0 && std::getline(in, line)) return line;
+  }
+  return "";
 }
 
 /// One `swarmtrack launch` run in the background.
@@ -251,6 +265,236 @@ TEST(ServicesFault, HostileWriter) {
   EXPECT_NEAR(res.value("rmse_m", kNaN), ref, 0.05);
 }
 
+// One targeted attack of the hostile writer (issue 13) on a 5-vehicle tracking-eight swarm. Each
+// failed before the admission checks (protocol/admission.h): see the figures in the README.
+struct AttackRun {
+  json res;
+  json report;
+  int exit = -1;
+  double ref = kNaN;
+  std::string where;
+  std::string hostile_log;
+  std::vector<json> estimators, controls, sensings;
+};
+
+AttackRun RunAttack(const std::string& name, const std::string& dds, int domain, const std::string& attack,
+                    const std::vector<std::string>& sets) {
+  AttackRun a;
+  LaunchRun run(name, dds, domain, "paper/tracking-eight.toml", sets);
+  const std::string other = dds == "fastdds" ? "cyclonedds" : "fastdds";
+  const pid_t hostile = Spawn({SWARMTRACK_HOSTILE_PATH, "--dds", other, "--domain", std::to_string(domain), "--prefix",
+                               run.prefix, "--vehicles", "5", "--timeout-s", "300", "--attack", attack},
+                              run.dir + "/hostile.log");
+  a.exit = run.Wait();
+  kill(hostile, SIGTERM);  // it normally exits on the stop tick already
+  WaitExit(hostile);
+  a.hostile_log = ReadFile(run.dir + "/hostile.log");
+  a.where = run.Where();
+  a.res = run.Result();
+  a.report = run.Report();
+  for (int v = 0; v < 5; ++v) {
+    a.estimators.push_back(run.Counters("", v));
+    a.controls.push_back(run.Counters("-control", v));
+    a.sensings.push_back(run.Counters("-sensing", v));
+  }
+  a.ref = ReferenceRmse("paper/tracking-eight.toml", sets, run.dir);
+  std::cerr << name << ": rmse " << a.res.value("rmse_m", kNaN) << " m (clean in-process " << a.ref << " m), steps "
+            << a.res.value("steps", 0) << " of " << a.res.value("total_steps", 0) << ", dropped " << a.res["dropped"]
+            << ", wall " << a.res.value("wall_s", kNaN) << " s\n";
+  return a;
+}
+
+/// The run was not disturbed: every step, nobody dropped, launch exit 0, accuracy of a clean run.
+void ExpectUndisturbed(const AttackRun& a) {
+  EXPECT_EQ(a.exit, 0) << a.where;
+  EXPECT_EQ(a.res.value("steps", 0), a.res.value("total_steps", 1)) << a.where;
+  EXPECT_EQ(a.res["dropped"].size(), 0U) << a.res["dropped"];
+  EXPECT_EQ(a.report.value("process_failures", -1), 0);
+  EXPECT_TRUE(a.res.value("converged", false));
+  EXPECT_NE(a.hostile_log.find("SENT "), std::string::npos) << a.hostile_log;
+  // Not bit-exact: extra samples can delay a genuine one past a round deadline on a loaded host.
+  EXPECT_NEAR(a.res.value("rmse_m", kNaN), a.ref, 0.03) << a.where;
+  for (std::size_t v = 0; v < 5; ++v) {
+    EXPECT_LE(a.estimators[v].value("round_timeouts", 99), 3) << "estimator " << v << "; " << a.where;
+  }
+}
+
+const std::vector<std::string> kAttackSets{"vehicles=5", "duration_s=20", "metrics.steady_after_s=10"};
+
+TEST(ServicesFault, AttackStateFarFuture) {
+  // Five VehicleStates of vehicle 2 with step 2^62: before, every later genuine state of vehicle 2
+  // was a "replay", control-2 had no own state and the world dropped it at every step.
+  const AttackRun a = RunAttack("statefuture", "cyclonedds", 43, "state-future", kAttackSets);
+  ExpectUndisturbed(a);
+  std::uint64_t outside = 0;
+  for (std::size_t v = 0; v < 5; ++v) {
+    outside += a.controls[v]["admission"]["vehicle_state"].value("outside_window", std::uint64_t{0});
+    outside += a.estimators[v]["admission"]["vehicle_state"].value("outside_window", std::uint64_t{0});
+  }
+  EXPECT_GT(outside, 0U) << "the forged states never arrived: the test proves nothing; " << a.where;
+}
+
+TEST(ServicesFault, AttackConsensusAhead) {
+  // Per tick, consensus packets keyed (k + 1, exchange 2, round 255) for every vehicle: before, they
+  // made every genuine packet of the next step a "replay" (146-212 round timeouts per estimator).
+  const AttackRun a = RunAttack("consensusahead", "fastdds", 44, "consensus-ahead", kAttackSets);
+  ExpectUndisturbed(a);
+  std::uint64_t rejected = 0;
+  for (std::size_t v = 0; v < 5; ++v) rejected += Sum(a.estimators[v]["consensus"], "rejected");
+  EXPECT_GT(rejected, 100U) << a.where;
+}
+
+TEST(ServicesFault, AttackRestamp) {
+  // Vehicle 2's consensus packets re-stamped for the current step, sent before the genuine ones:
+  // before, the first copy was used and the genuine one rejected as a duplicate (RMSE 0.774 m
+  // against 0.2285 m over 40 s).
+  const AttackRun a = RunAttack("restamp", "cyclonedds", 45, "restamp", kAttackSets);
+  ExpectUndisturbed(a);
+  std::uint64_t foreign = 0;
+  for (std::size_t v = 0; v < 5; ++v) {
+    if (v == 2) continue;
+    foreign += a.estimators[v]["admission"]["consensus"].value("foreign_writer", std::uint64_t{0});
+  }
+  EXPECT_GT(foreign, 100U) << "re-stamped copies counted as foreign; " << a.where;
+}
+
+TEST(ServicesFault, AttackStop) {
+  // One ClockTick with stop = true and the world's sender id at step 50: before, every vehicle
+  // process exited 0, the world ran the other steps empty and launch exited 0.
+  const AttackRun a = RunAttack("stop", "fastdds", 46, "stop", kAttackSets);
+  ExpectUndisturbed(a);
+  const auto total = a.res.value("total_steps", 0);
+  std::uint64_t ignored = 0;
+  for (std::size_t v = 0; v < 5; ++v) {
+    EXPECT_EQ(a.estimators[v].value("steps", 0), total) << "estimator " << v << " stopped early; " << a.where;
+    ignored += a.estimators[v]["admission"].value("clock_foreign_writer", std::uint64_t{0});
+    ignored += a.controls[v]["admission"].value("clock_foreign_writer", std::uint64_t{0});
+    ignored += a.sensings[v]["admission"].value("clock_foreign_writer", std::uint64_t{0});
+  }
+  EXPECT_GE(ignored, 15U) << "every process saw and ignored the forged stop; " << a.where;
+}
+
+TEST(ServicesFault, LaunchInterrupted) {
+  // Ctrl-C (SIGINT to the launcher): exit 130, and the report says it was interrupted and how far
+  // it got (before: exit 0, nothing in the report).
+  const std::vector<std::string> sets{"vehicles=3", "duration_s=60", "metrics.steady_after_s=10"};
+  LaunchRun run("interrupt", "cyclonedds", 47, "paper/tracking-eight.toml", sets);
+  ClockWatch clock(st::Vendor::kCycloneDds, 47, run.prefix);
+  ASSERT_TRUE(clock.WaitStep(20, 60s)) << run.Where();
+  ASSERT_EQ(kill(run.pid, SIGINT), 0);
+  EXPECT_EQ(run.Wait(), 130) << run.Where();
+  const json r = run.Report();
+  ASSERT_TRUE(r.is_object()) << "no report after an interrupt; " << run.Where();
+  EXPECT_TRUE(r.value("interrupted", false)) << r.dump();
+  EXPECT_GE(r.value("steps", 0), 20);
+  EXPECT_LT(r.value("steps", 1200), r.value("total_steps", 0)) << r.dump();
+  const std::string out = ReadFile(run.dir + ".out");
+  EXPECT_NE(out.find("interrupted         yes"), std::string::npos) << out;
+}
+
+/// Blocks until process `pid` (not a child of ours) is gone, or the timeout (event-driven: a pidfd).
+bool WaitGone(pid_t pid, std::chrono::milliseconds timeout) {
+  const int fd = static_cast<int>(syscall(SYS_pidfd_open, pid, 0));
+  if (fd < 0) return errno == ESRCH;
+  pollfd p{fd, POLLIN, 0};
+  const int rc = poll(&p, 1, static_cast<int>(timeout.count()));
+  close(fd);
+  return rc == 1;
+}
+
+TEST(ServicesFault, LauncherKilledChildrenStop) {
+  // kill -9 of the launcher: its children stop (before: all 16 flew on to the end, headless).
+  const std::vector<std::string> sets{"vehicles=3", "duration_s=600", "metrics.steady_after_s=10"};
+  LaunchRun run("orphans", "fastdds", 48, "paper/tracking-eight.toml", sets);
+  ClockWatch clock(st::Vendor::kFastDds, 48, run.prefix);
+  ASSERT_TRUE(clock.WaitStep(10, 60s)) << run.Where();
+  std::vector<pid_t> children;
+  for (const char* who : {"swarmtrack-world", "swarmtrack-sensing", "swarmtrack-estimator", "swarmtrack-control"}) {
+    const pid_t p = FindProcess({who, run.prefix});
+    ASSERT_GT(p, 0) << who;
+    children.push_back(p);
+  }
+  ASSERT_EQ(kill(run.pid, SIGKILL), 0);
+  EXPECT_EQ(run.Wait(), 128 + SIGKILL);
+  for (pid_t p : children) EXPECT_TRUE(WaitGone(p, 30000ms)) << "pid " << p << " still runs; " << run.Where();
+  for (int i = 0; i < 12; ++i) {  // whatever is left (normally nothing): do not leave it to fly
+    const pid_t p = FindProcess({"swarmtrack-", run.prefix});
+    if (p <= 0) break;
+    ADD_FAILURE() << "left running: " << p;
+    kill(p, SIGKILL);
+    WaitGone(p, 5000ms);
+  }
+}
+
+// A lossy lockstep run equals `swarmtrack simulate` (sim::Simulation, same seed) estimate for
+// estimate: whether a packet is lost is a function of (seed, link, packet), never of arrival order
+// or timing (before: two identical mixed runs at 30 % loss gave 0.2455 and 0.2449 m, simulate 0.2323 m).
+void CheckLossyEquivalence(const std::string& dds, int domain) {
+  const std::vector<std::string> sets{"vehicles=5", "duration_s=5", "metrics.steady_after_s=2", "radio.loss=0.3"};
+  LaunchRun run("lossy" + dds, dds, domain, "paper/tracking-eight.toml", sets);
+  ASSERT_EQ(run.Wait(), 0) << run.Where();
+  std::vector<scenario::Override> overrides;
+  for (const auto& s : sets) {
+    scenario::Override o;
+    std::string why;
+    ASSERT_TRUE(scenario::ParseOverride(s, &o, &why)) << why;
+    overrides.push_back(o);
+  }
+  scenario::Scenario sc;
+  std::vector<std::string> errors;
+  ASSERT_TRUE(scenario::LoadScenario(Env("SWARMTRACK_SOURCE_DIR") + "/scenarios/paper/tracking-eight.toml", overrides,
+                                     &sc, &errors));
+  sim::Simulation reference(sc, sim::RunSeed(sc.seed, 0), true);
+  reference.RunToEnd();
+  const auto& trace = reference.trace();
+  std::istringstream in(ReadFile(run.dir + "/estimates.csv"));
+  std::string line;
+  std::getline(in, line);  // header
+  double max_diff = 0.0;
+  std::size_t rows = 0;
+  std::size_t valid = 0;
+  while (std::getline(in, line)) {
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ls(line);
+    std::size_t k = 0;
+    std::size_t i = 0;
+    int v = 0;
+    std::string xs;
+    std::string ys;
+    ls >> k >> i >> v >> xs >> ys;
+    ASSERT_LT(k, trace.estimate.size());
+    ASSERT_LT(i, trace.estimate[k].size());
+    const Vec2& ref = trace.estimate[k][i];
+    ++rows;
+    if (v == 0) {
+      EXPECT_FALSE(ref.allFinite()) << "step " << k << " vehicle " << i << ": reference has an estimate";
+      continue;
+    }
+    ++valid;
+    ASSERT_TRUE(ref.allFinite()) << "step " << k << " vehicle " << i << ": reference has no estimate";
+    const double d = (Vec2(std::stod(xs), std::stod(ys)) - ref).norm();
+    max_diff = std::max(max_diff, d);
+    ASSERT_LE(d, 1e-6) << "step " << k << " vehicle " << i << " (seed " << sc.seed << "); " << run.Where();
+  }
+  EXPECT_EQ(rows, trace.estimate.size() * static_cast<std::size_t>(sc.vehicles));
+  EXPECT_GT(valid, rows / 2);
+  // The loss really happened (about 30 % of the consensus packets that arrived in range).
+  std::uint64_t arrived = 0;
+  std::uint64_t lost = 0;
+  for (int v = 0; v < 5; ++v) {
+    const json e = run.Counters("", v);
+    arrived += Sum(e["consensus"], "received") - Sum(e["consensus"], "dropped_range") - Sum(e["consensus"], "rejected");
+    lost += Sum(e["consensus"], "dropped_loss");
+  }
+  ASSERT_GT(arrived, 0U);
+  EXPECT_NEAR(static_cast<double>(lost) / static_cast<double>(arrived), 0.3, 0.05);
+  std::cout << dds << " at 30 % loss: " << rows << " estimates compared, max difference " << max_diff << " m\n";
+}
+
+TEST(ServicesFault, LossyEquivalenceFastDds) { CheckLossyEquivalence("fastdds", 50); }
+TEST(ServicesFault, LossyEquivalenceCycloneDds) { CheckLossyEquivalence("cyclonedds", 51); }
+TEST(ServicesFault, LossyEquivalenceMixed) { CheckLossyEquivalence("mixed", 52); }
+
 TEST(ServicesFault, EstimatorCrashAndRejoin) {
   const std::vector<std::string> sets{"vehicles=5", "duration_s=30", "metrics.steady_after_s=10"};
   LaunchRun run("crash", "cyclonedds", 175, "paper/tracking-eight.toml", sets, {"--lease", "1.0"});
@@ -260,11 +504,16 @@ TEST(ServicesFault, EstimatorCrashAndRejoin) {
   ASSERT_GT(victim, 0);
   const std::vector<std::string> argv = Cmdline(victim);
   ASSERT_FALSE(argv.empty());
+  // The run folder has the exact command line of every child, for an operator to paste.
+  const std::string line = CommandOf(run.dir + "/commands.txt", "estimator-2");
+  ASSERT_FALSE(line.empty()) << ReadFile(run.dir + "/commands.txt");
   ASSERT_EQ(kill(victim, SIGKILL), 0);
   // The world drops it after the lease and goes on: the clock keeps advancing.
   ASSERT_TRUE(clock.WaitStep(200, 40s)) << "the run stalled after the crash; " << run.Where();
-  const pid_t restarted = Spawn(argv, run.dir + "/estimator-2-restarted.log");
-  ASSERT_EQ(run.Wait(), 0) << run.Where();
+  const pid_t restarted = Spawn({"/bin/sh", "-c", "exec " + line}, run.dir + "/estimator-2-restarted.log");
+  // A process died and was dropped: the run is not a clean one, and launch says so.
+  EXPECT_EQ(run.Wait(), 1) << run.Where();
+  EXPECT_EQ(run.Report().value("process_failures", -1), 1) << run.Where();
   kill(restarted, SIGTERM);  // normally gone already: it acknowledged the stop tick
   WaitExit(restarted);
 

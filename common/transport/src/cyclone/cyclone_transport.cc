@@ -202,17 +202,26 @@ class CddsReader final : public ReaderBackend<T> {
   }
 
   Status Take(std::vector<T>& out, std::vector<Rejection>& rejected) override {
+    std::vector<std::uint64_t> writers;
+    return TakeWithWriters(out, writers, rejected);
+  }
+  Status TakeWithWriters(std::vector<T>& out, std::vector<std::uint64_t>& writers,
+                         std::vector<Rejection>& rejected) override {
     std::lock_guard lock(mu_);
     Status st = DrainLocked(reader_);  // whatever the listener has not drained yet
+    writers.resize(out.size(), 0);
     if (out.empty() && rejected.empty()) {
       out.swap(queue_);
+      writers.swap(queue_writers_);
       rejected.swap(rejected_);
     } else {
       for (auto& s : queue_) out.push_back(std::move(s));
+      for (auto w : queue_writers_) writers.push_back(w);
       for (auto& r : rejected_) rejected.push_back(std::move(r));
       queue_.clear();
       rejected_.clear();
     }
+    queue_writers_.clear();
     if (!st.ok()) return st;
     if (!drain_status_.ok()) {
       const TransportError e = drain_status_.error();
@@ -277,6 +286,7 @@ class CddsReader final : public ReaderBackend<T> {
         std::string why;
         if (cyclone::FromWire(*wire, neutral, &why)) {
           queue_.push_back(std::move(neutral));
+          queue_writers_.push_back(static_cast<std::uint64_t>(info[idx].publication_handle));
         } else {
           rejected_.push_back({wire->header.sender, why});
         }
@@ -306,6 +316,7 @@ class CddsReader final : public ReaderBackend<T> {
   std::condition_variable cv_;    ///< with mu_: the listener queued at least want_ samples
   std::size_t want_ = 1;          ///< samples a waiting WaitFor() needs before it is woken
   std::vector<T> queue_;          ///< drained and converted, not taken yet
+  std::vector<std::uint64_t> queue_writers_;  ///< publication handle of each queue_ sample
   std::vector<Rejection> rejected_;
   Status drain_status_;           ///< the listener's last vendor error (reported by Take())
   std::map<dds_instance_handle_t, bool> own_writer_;

@@ -46,6 +46,20 @@ TransportError FdsError(std::string op, std::int32_t code, std::string msg) {
 }
 std::int32_t Code(const ReturnCode_t& rc) { return static_cast<std::int32_t>(rc()); }
 
+/// A writer's identity for ReaderBackend::TakeWithWriters: FNV-1a of its 16-byte GUID (never 0).
+std::uint64_t WriterIdOf(const eprosima::fastrtps::rtps::GUID_t& g) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&h](const eprosima::fastrtps::rtps::octet* b, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= b[i];
+      h *= 1099511628211ULL;
+    }
+  };
+  mix(g.guidPrefix.value, sizeof g.guidPrefix.value);
+  mix(g.entityId.value, sizeof g.entityId.value);
+  return h == 0 ? 1 : h;
+}
+
 /// Instances (keys) every reader and writer can hold: vehicles x processes with margin.
 constexpr std::int32_t kMaxInstances = 512;
 /// Socket buffer sizes asked for (Linux caps them at net.core.rmem_max / wmem_max).
@@ -262,6 +276,12 @@ class FdsReader final : public ReaderBackend<T> {
   }
 
   Status Take(std::vector<T>& out, std::vector<Rejection>& rejected) override {
+    std::vector<std::uint64_t> writers;
+    return TakeWithWriters(out, writers, rejected);
+  }
+  Status TakeWithWriters(std::vector<T>& out, std::vector<std::uint64_t>& writers,
+                         std::vector<Rejection>& rejected) override {
+    writers.resize(out.size(), 0);
     {
       std::lock_guard lock(signals_.mu);
       signals_.data = false;
@@ -279,6 +299,7 @@ class FdsReader final : public ReaderBackend<T> {
       std::string why;
       if (fastdds::FromWire(wire, neutral, &why)) {
         out.push_back(std::move(neutral));
+        writers.push_back(WriterIdOf(info.sample_identity.writer_guid()));
       } else {
         rejected.push_back({wire.header().sender(), why});
       }

@@ -35,6 +35,13 @@ std::uint64_t Mix64(std::uint64_t x);
 /// Derives a stream seed from a root seed and a list of tags.
 std::uint64_t DeriveSeed(std::uint64_t root, std::initializer_list<std::uint64_t> tags);
 
+/// A uniform number in [0, 1) that is a pure function of the root seed and the tags (53 bits of
+/// DeriveSeed): a draw keyed by what it is about (e.g. which packet on which link), not by how many
+/// draws came before it.
+inline double KeyedUniform(std::uint64_t root, std::initializer_list<std::uint64_t> tags) {
+  return static_cast<double>(DeriveSeed(root, tags) >> 11U) * 0x1.0p-53;
+}
+
 /// xoshiro256++ generator with a deterministic standard-normal transform.
 class Rng {
  public:

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -51,6 +52,15 @@ class ReaderBackend : public EndpointBackend {
   /// Non-blocking: appends every sample not taken yet to `out` (converted), and every sample that
   /// failed conversion to `rejected`.
   virtual Status Take(std::vector<T>& out, std::vector<Rejection>& rejected) = 0;
+  /// Take() plus, per sample appended to `out`, the identity of the DDS writer it came from
+  /// (`writers` grows with `out`): vendor-local, the same for every sample of one writer and
+  /// different between writers; 0 = unknown. This default knows no writers.
+  virtual Status TakeWithWriters(std::vector<T>& out, std::vector<std::uint64_t>& writers,
+                                 std::vector<Rejection>& rejected) {
+    Status st = Take(out, rejected);
+    writers.resize(out.size(), 0);
+    return st;
+  }
   /// Blocks until at least one sample is available or the timeout; true if data is available.
   virtual Result<bool> Wait(std::chrono::nanoseconds timeout) = 0;
   /// Blocks until at least `count` samples are available (a sample that Take() then rejects may

@@ -173,11 +173,18 @@ class RadioRange {
 /// (Reader::SetLossPerMetre) times the link distance, clamped to [0, 1]; drawn from
 /// Rng::Stream(seed, kRadioLoss, {sender, receiver}) in arrival order.
 template <typename T>
+///
+/// With `packet_id` set the draw is instead KeyedUniform(seed, {kRadioLoss, channel, sender,
+/// receiver, packet_id(sample)}): a function of the seed, the link and the packet, never of the
+/// order or time in which samples arrive (the in-process simulator's sim::LossDrops is the same
+/// function, so a lossy lockstep run loses exactly the packets `swarmtrack simulate` loses).
 struct LossModel {
   std::uint64_t seed = 0;
   VehicleId receiver = kInvalidVehicle;
   double probability = 0.0;
   std::function<double(const T&)> probability_of;
+  std::function<std::uint64_t(const T&)> packet_id;
+  std::uint64_t channel = 0;
 };
 
 /// Seeded emulated delay per link (receiver side, the same for every vendor): a sample from
@@ -222,6 +229,8 @@ class Reader {
   using Filter = std::function<bool(const T&)>;
   /// Validation on the converted sample (e.g. protocol::IsValid); false = "rejected".
   using Validator = std::function<bool(const T&, std::string* why)>;
+  /// Writer check on a validated sample (see SetWriterCheck).
+  using WriterCheck = std::function<bool(const T&, std::uint64_t writer, std::string* why)>;
 
   explicit Reader(std::unique_ptr<detail::ReaderBackend<T>> backend) : backend_(std::move(backend)) {}
   ~Reader() {
@@ -340,6 +349,13 @@ class Reader {
     std::lock_guard lock(mu_);
     validator_ = std::move(validator);
   }
+  /// Check of a validated sample against the DDS writer it came from (`writer`: vendor-local
+  /// identity, equal for the samples of one writer, 0 unknown, e.g. in-process); false =
+  /// "rejected". Runs after the validator, before range, filter and loss.
+  void SetWriterCheck(WriterCheck check) {
+    std::lock_guard lock(mu_);
+    writer_check_ = std::move(check);
+  }
   /// Seeded random loss per link; std::nullopt disables.
   void SetLoss(std::optional<LossModel<T>> loss) {
     std::lock_guard lock(mu_);
@@ -428,8 +444,10 @@ class Reader {
   /// thread only while it runs (one drainer keeps the arrival order).
   Status Pull() {
     std::vector<T> raw;
+    std::vector<std::uint64_t> writers;
     std::vector<detail::Rejection> rejected;
-    Status st = backend_->Take(raw, rejected);
+    Status st = backend_->TakeWithWriters(raw, writers, rejected);
+    writers.resize(raw.size(), 0);
     if (!st.ok()) return st;
     if (raw.empty() && rejected.empty()) return {};
     const auto now = Clock::now();
@@ -440,13 +458,13 @@ class Reader {
       ++c.rejected;
       last_rejection_ = r.reason;
     }
-    for (auto& s : raw) Admit(std::move(s), now);
+    for (std::size_t i = 0; i < raw.size(); ++i) Admit(std::move(raw[i]), writers[i], now);
     held_cv_.notify_all();
     return {};
   }
 
   /// Schedules one arrived sample (mu_ held).
-  void Admit(T&& s, Clock::time_point now) {
+  void Admit(T&& s, std::uint64_t writer, Clock::time_point now) {
     const VehicleId sender = s.header.sender;
     LinkCounters& c = counters_[sender];
     ++c.received;
@@ -478,19 +496,25 @@ class Reader {
       c.delay_sum_s += applied_s;
       c.delay_max_s = std::max(c.delay_max_s, applied_s);
     }
-    held_.emplace(due, std::move(s));  // equal due times keep arrival order (multimap)
+    held_.emplace(due, HeldSample{std::move(s), writer});  // equal due times keep arrival order (multimap)
   }
 
   /// Runs every held sample due at `now` through validation, range, filter and loss (mu_ held).
   std::vector<T> ReleaseDue(Clock::time_point now) {
     std::vector<T> out;
     while (!held_.empty() && held_.begin()->first <= now) {
-      T s = std::move(held_.begin()->second);
+      T s = std::move(held_.begin()->second.sample);
+      const std::uint64_t writer = held_.begin()->second.writer;
       held_.erase(held_.begin());
       const VehicleId sender = s.header.sender;
       LinkCounters& c = counters_[sender];
       std::string why;
       if (validator_ && !validator_(s, &why)) {
+        ++c.rejected;
+        last_rejection_ = why;
+        continue;
+      }
+      if (writer_check_ && !writer_check_(s, writer, &why)) {
         ++c.rejected;
         last_rejection_ = why;
         continue;
@@ -539,6 +563,11 @@ class Reader {
       if (std::isfinite(d)) p += loss_per_m_ * d;
     }
     p = std::isfinite(p) ? std::clamp(p, 0.0, 1.0) : 1.0;
+    if (loss_->packet_id) {
+      if (!(p > 0.0)) return false;
+      return KeyedUniform(loss_->seed, {static_cast<std::uint64_t>(StreamPurpose::kRadioLoss), loss_->channel, sender,
+                                        loss_->receiver, loss_->packet_id(s)}) < p;
+    }
     auto it = link_rng_.find(sender);
     if (it == link_rng_.end()) {
       it = link_rng_.emplace(sender, Rng::Stream(loss_->seed, StreamPurpose::kRadioLoss,
@@ -558,7 +587,12 @@ class Reader {
   std::map<VehicleId, Rng> link_rng_;
   std::optional<DelayModel> delay_;
   std::map<VehicleId, Rng> delay_rng_;
-  std::multimap<Clock::time_point, T> held_;          ///< the delay line, by due time
+  struct HeldSample {
+    T sample;
+    std::uint64_t writer = 0;  ///< ReaderBackend::TakeWithWriters identity, 0 unknown
+  };
+  WriterCheck writer_check_;
+  std::multimap<Clock::time_point, HeldSample> held_;  ///< the delay line, by due time
   std::map<VehicleId, Clock::time_point> last_due_;   ///< per link: due time of its newest held sample
   std::shared_ptr<RadioRange> own_position_;
   VehicleId learn_from_ = kInvalidVehicle;

@@ -9,14 +9,14 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "swarmtrack/control/setpoint.h"
+#include "swarmtrack/protocol/admission.h"
 #include "swarmtrack/protocol/packets.h"
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/transport/transport.h"
@@ -60,6 +60,17 @@ std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, con
 /// is not a vehicle's. Every vehicle service's transport applies it to its radio readers (consensus,
 /// vehicle state): the same on every vendor, counted per link (LinkCounters::delayed, delay_*_s).
 std::optional<transport::RadioEmulation> RadioEmulationOf(const ServiceArgs& args, const scenario::Scenario& sc);
+
+/// The emulated loss of a vehicle's radio links (probability `loss`, plus the scenario's per-metre
+/// term that the transport adds): keyed by (run seed, channel, sender, receiver, header.sequence)
+/// exactly as sim::Radio, so whether a packet is lost depends on the packet, never on when or in which
+/// order it arrived, and a lossy lockstep run loses what `swarmtrack simulate` loses. The estimator
+/// and the control process of a vehicle use the same state loss (in the simulator they share one
+/// neighbour table).
+transport::LossModel<protocol::ConsensusPacket> ConsensusLoss(const scenario::Scenario& sc, VehicleId receiver,
+                                                              double loss);
+transport::LossModel<protocol::VehicleStatePacket> StateLoss(const scenario::Scenario& sc, VehicleId receiver,
+                                                             double loss);
 
 /// MakeTransport for a vehicle's process: sized for `sc.vehicles`, with RadioEmulationOf(args, sc).
 std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, const ServiceArgs& args,
@@ -196,9 +207,13 @@ class Participant {
     }
   }
   std::uint64_t sequence() { return ++sequence_; }
+  /// Ticks with the world's sender id from a writer other than the one of the world's first tick
+  /// (the standby tick it publishes before anything else): ignored, stop ticks too.
+  std::uint64_t foreign_ticks() const { return clock_pin_.foreign(); }
 
  private:
   ProcessId id_;
+  protocol::WriterPin clock_pin_{0};  ///< never rebinds: the world does not restart
   std::unique_ptr<transport::Reader<transport::ClockTickPacket>> ticks_;
   std::unique_ptr<transport::Writer<transport::StepDonePacket>> done_;
   std::vector<transport::ClockTickPacket> pending_;
@@ -212,32 +227,57 @@ class Participant {
   std::string error_;
 };
 
-/// Reader validator: protocol::IsValid, sent by `sender` (the process's own vehicle), and a step
-/// newer than the last accepted one (a replayed or duplicated step is rejected).
+/// Admission of per-step samples off the wire (observations, estimates, vehicle states): protocol::
+/// IsValid; a sender that is `own` (if not kInvalidVehicle) or one of the scenario's `vehicles`; a step
+/// inside `window` around the receiver's own step `*now` (so a step of 2^62 is simply rejected); the
+/// writer bound to the sender (protocol::WriterPin, rebound after `rebind_after_steps` of silence: a
+/// restarted process); and per sender a step newer than the last admitted one (a replay or duplicate
+/// is rejected). Only a sample that passes every check moves the per-sender mark, so no single
+/// packet can make the genuine ones look like replays. Installs the reader's validator (stateless
+/// checks) and writer check (stateful ones); `*now` must outlive the reader and is read under the
+/// reader's lock, from the thread that calls Take().
 template <typename T>
-std::function<bool(const T&, std::string*)> OwnNewerStep(VehicleId sender, std::string what) {
-  return [sender, what = std::move(what), next = std::uint64_t{0}](const T& p, std::string* why) mutable {
-    if (!protocol::IsValid(p, why)) return false;
-    if (p.header.sender != sender) return (*why = "not this vehicle's " + what, false);
-    if (p.step < next) return (*why = "replayed or duplicate step", false);
-    next = p.step + 1;
-    return true;
-  };
-}
+class StepAdmission {
+ public:
+  StepAdmission(VehicleId own, std::size_t vehicles, protocol::StepWindow window, const std::uint64_t* now,
+                std::uint64_t rebind_after_steps = 2)
+      : own_(own), vehicles_(vehicles), window_(window), now_(now), pin_(rebind_after_steps) {}
+  void Install(transport::Reader<T>& r) {
+    r.SetValidator([this](const T& p, std::string* why) {
+      if (!protocol::IsValid(p, why)) return false;
+      if (own_ != kInvalidVehicle ? p.header.sender != own_ : p.header.sender >= vehicles_)
+        return (*why = own_ != kInvalidVehicle ? "not this vehicle's sample" : "unknown sender", false);
+      if (!window_.Contains(p.step, *now_, why)) {
+        ++outside_window_;
+        return false;
+      }
+      return true;
+    });
+    r.SetWriterCheck([this](const T& p, std::uint64_t writer, std::string* why) {
+      auto it = next_.find(p.header.sender);
+      if (it != next_.end() && p.step < it->second) return (*why = "replayed or duplicate step", false);
+      if (pin_.Check(p.header.sender, writer, *now_) == protocol::WriterPin::Verdict::kForeign)
+        return (*why = "not from the writer that speaks for this sender", false);
+      next_[p.header.sender] = p.step + 1;
+      return true;
+    });
+  }
+  std::uint64_t outside_window() const { return outside_window_; }
+  std::uint64_t foreign_writer() const { return pin_.foreign(); }
+  std::uint64_t rebound() const { return pin_.rebound(); }
+  nlohmann::json Json() const {
+    return {{"outside_window", outside_window_}, {"foreign_writer", pin_.foreign()}, {"rebound", pin_.rebound()}};
+  }
 
-/// Reader validator: protocol::IsValid, a sender among the scenario's `vehicles`, and per sender a
-/// step newer than its last accepted one.
-template <typename T>
-std::function<bool(const T&, std::string*)> AnyVehicleNewerStep(std::size_t vehicles) {
-  return [vehicles, next = std::map<VehicleId, std::uint64_t>{}](const T& p, std::string* why) mutable {
-    if (!protocol::IsValid(p, why)) return false;
-    if (p.header.sender >= vehicles) return (*why = "unknown sender", false);
-    auto& n = next[p.header.sender];
-    if (p.step < n) return (*why = "replayed or duplicate step", false);
-    n = p.step + 1;
-    return true;
-  };
-}
+ private:
+  VehicleId own_;
+  std::size_t vehicles_;
+  protocol::StepWindow window_;
+  const std::uint64_t* now_;
+  protocol::WriterPin pin_;
+  std::map<VehicleId, std::uint64_t> next_;
+  std::uint64_t outside_window_ = 0;
+};
 
 /// Per-link counters as JSON {"sender": {...}}: received, accepted, dropped_range, dropped_loss, rejected,
 /// delayed, delay_mean_s, delay_max_s.
