@@ -207,6 +207,11 @@ std::uint64_t Sum(const json& counters, const char* field) {
   return s;
 }
 
+/// A number field, NaN when missing or null (a run that produced no estimate has "rmse_m": null).
+double Num(const json& j, const char* key) {
+  return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : kNaN;
+}
+
 double ReferenceRmse(const std::string& scenario, const std::vector<std::string>& sets, const std::string& dir) {
   std::string cmd = Env("SWARMTRACK_BIN_DIR") + "/swarmtrack simulate " + Env("SWARMTRACK_SOURCE_DIR") +
                     "/scenarios/" + scenario + " --runs 1 --quiet --json " + dir + "/reference.json";
@@ -298,9 +303,9 @@ AttackRun RunAttack(const std::string& name, const std::string& dds, int domain,
     a.sensings.push_back(run.Counters("-sensing", v));
   }
   a.ref = ReferenceRmse("paper/tracking-eight.toml", sets, run.dir);
-  std::cerr << name << ": rmse " << a.res.value("rmse_m", kNaN) << " m (clean in-process " << a.ref << " m), steps "
+  std::cerr << name << ": rmse " << Num(a.res, "rmse_m") << " m (clean in-process " << a.ref << " m), steps "
             << a.res.value("steps", 0) << " of " << a.res.value("total_steps", 0) << ", dropped " << a.res["dropped"]
-            << ", wall " << a.res.value("wall_s", kNaN) << " s\n";
+            << ", wall " << Num(a.res, "wall_s") << " s\n";
   return a;
 }
 
@@ -312,8 +317,9 @@ void ExpectUndisturbed(const AttackRun& a) {
   EXPECT_EQ(a.report.value("process_failures", -1), 0);
   EXPECT_TRUE(a.res.value("converged", false));
   EXPECT_NE(a.hostile_log.find("SENT "), std::string::npos) << a.hostile_log;
-  // Not bit-exact: extra samples can delay a genuine one past a round deadline on a loaded host.
-  EXPECT_NEAR(a.res.value("rmse_m", kNaN), a.ref, 0.03) << a.where;
+  // Measured equal to the clean run's (0.239651 m); 1 cm of slack for a genuine packet that a loaded
+  // host delays past a round deadline. Re-stamped copies used (before the fix) gave 0.267 m.
+  EXPECT_NEAR(Num(a.res, "rmse_m"), a.ref, 0.01) << a.where;
   for (std::size_t v = 0; v < 5; ++v) {
     EXPECT_LE(a.estimators[v].value("round_timeouts", 99), 3) << "estimator " << v << "; " << a.where;
   }
@@ -431,7 +437,8 @@ TEST(ServicesFault, LauncherKilledChildrenStop) {
 // or timing (before: two identical mixed runs at 30 % loss gave 0.2455 and 0.2449 m, simulate 0.2323 m).
 void CheckLossyEquivalence(const std::string& dds, int domain) {
   const std::vector<std::string> sets{"vehicles=5", "duration_s=5", "metrics.steady_after_s=2", "radio.loss=0.3"};
-  LaunchRun run("lossy" + dds, dds, domain, "paper/tracking-eight.toml", sets);
+  // A long lease: a loaded host must not drop anybody (a drop is a different run, not a difference).
+  LaunchRun run("lossy" + dds, dds, domain, "paper/tracking-eight.toml", sets, {"--lease", "10"});
   ASSERT_EQ(run.Wait(), 0) << run.Where();
   std::vector<scenario::Override> overrides;
   for (const auto& s : sets) {
@@ -534,15 +541,14 @@ TEST(ServicesFault, EstimatorCrashAndRejoin) {
     ASSERT_TRUE(team[k].is_number()) << "step " << k;
     EXPECT_LT(team[k].get<double>(), 2.0) << "step " << k;
   }
-  if (Env("SWARMTRACK_CHECK_RECONVERGENCE") == "1") {
-    // Re-convergence after the rejoin: known to fail (the team diverges after a fresh estimator
-    // joins the consensus; see the services report), so opt-in until common/estimation handles it.
-    const json err = res["vehicle_error_end_m"];
-    ASSERT_EQ(err.size(), 5U);
-    for (std::size_t v = 0; v < 5; ++v) {
-      ASSERT_TRUE(err[v].is_number()) << "vehicle " << v << " has no estimate at the end";
-      EXPECT_LT(err[v].get<double>(), 2.0) << "vehicle " << v;
-    }
+  // Re-convergence after the rejoin, asserted (it was opt-in, documented as failing): every vehicle,
+  // the restarted one too, tracks in the last quarter of the run as the team of a clean run does
+  // (0.21-0.23 m measured; the static stage alone gives ~0.43 m).
+  const json err = res["vehicle_error_end_m"];
+  ASSERT_EQ(err.size(), 5U);
+  for (std::size_t v = 0; v < 5; ++v) {
+    ASSERT_TRUE(err[v].is_number()) << "vehicle " << v << " has no estimate at the end";
+    EXPECT_LT(err[v].get<double>(), 0.35) << "vehicle " << v << "; " << run.Where();
   }
   const json c = run.Counters("", 2);  // written by the restarted estimator
   EXPECT_GT(c.value("steps", 0), 50);
@@ -588,7 +594,17 @@ TEST(ServicesFault, Loss20Percent) {
   const double fraction = static_cast<double>(lost) / static_cast<double>(received);
   EXPECT_GT(fraction, 0.15);
   EXPECT_LT(fraction, 0.25);
-  EXPECT_LT(res.value("rmse_m", 1e9), 1.0);
+  // Near the loss-free run (ratio consensus is exact under independent loss): a filter that fell
+  // back to the static stage (~0.43 m) fails here. And the loss is keyed by packet, so the run loses
+  // exactly what `simulate` loses: the same RMSE as the lossy in-process run.
+  std::vector<std::string> clean_sets = sets;
+  clean_sets.back() = "radio.loss=0";
+  const double clean = ReferenceRmse("paper/tracking-eight.toml", clean_sets, run.dir);
+  const double lossy = ReferenceRmse("paper/tracking-eight.toml", sets, run.dir);
+  std::cerr << "rmse " << Num(res, "rmse_m") << " m at 20 % loss; in-process: " << lossy << " m lossy, " << clean
+            << " m loss-free\n";
+  EXPECT_LT(Num(res, "rmse_m"), clean + 0.05) << run.Where();
+  EXPECT_NEAR(Num(res, "rmse_m"), lossy, 0.01) << run.Where();
 }
 
 // Measures how late this host wakes a thread (timed waits of 5 ms, for as long as it runs). This is a
