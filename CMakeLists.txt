@@ -41,6 +41,8 @@ if(SWARMTRACK_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
 
+# Protobuf messages of recordings (before common/: common/recording uses them).
+add_subdirectory(proto)
 add_subdirectory(common)
 if(SWARMTRACK_WITH_DDS)
   if(EXISTS ${PROJECT_SOURCE_DIR}/idl/CMakeLists.txt)

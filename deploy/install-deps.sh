@@ -11,6 +11,8 @@ PACKAGES=(
   # middleware
   libfastrtps-dev libfastcdr-dev fastddsgen cyclonedds-dev cyclonedds-tools
   libprotobuf-dev protobuf-compiler
+  # recordings: MCAP chunk compression (zstd, lz4); Node runs the MCAP reference reader in tests
+  libzstd-dev liblz4-dev nodejs
   # configuration, command line, output
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   # testing and benchmarking
@@ -28,11 +30,17 @@ missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# Debian's nodejs ships without npm (a separate package); a nodejs that brings its own npm is kept.
+if ! command -v npm >/dev/null; then missing+=(npm); fi
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#PACKAGES[@]} packages present"
-  exit 0
+else
+  echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+
+# The MCAP reference reader (@mcap/core), a zstd decoder and protobufjs from the npm registry, at
+# the versions of tests/tools/mcap-check/package-lock.json (recording_reference_reader_test).
+bash "$(dirname "$0")/../tests/tools/mcap-check/install.sh"

@@ -7,5 +7,6 @@ namespace swarmtrack::cli {
 int RunSimulate(int argc, char** argv);  ///< swarmtrack simulate (in-process simulator)
 int RunPosition(int argc, char** argv);  ///< swarmtrack position (multi-camera positioning)
 int RunLaunch(int argc, char** argv);    ///< swarmtrack launch (DDS services on localhost)
+int RunReport(int argc, char** argv);    ///< swarmtrack report (run report from a recording)
 
 }  // namespace swarmtrack::cli

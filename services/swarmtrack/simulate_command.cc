@@ -1,9 +1,12 @@
 // swarmtrack simulate SCENARIO [--runs N] [--seed S] [--set key=value]... [--json FILE] [--plot DIR]
 
 #include <CLI/CLI.hpp>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "commands.h"
+#include "swarmtrack/recording/run_recorder.h"
 #include "swarmtrack/report/plots.h"
 #include "swarmtrack/report/progress.h"
 #include "swarmtrack/report/report.h"
@@ -34,6 +37,13 @@ int RunSimulate(int argc, char** argv) {
   app.add_option("--first-run", first_run, "index of the first run (replays run K of a batch alone)")
       ->check(CLI::Range(0, 1000000));
   app.add_flag("--quiet", quiet, "no progress bar");
+  std::string record_path;
+  std::string record_compression = "zstd";
+  app.add_option("--record", record_path,
+                 "write the first run as an MCAP file (Protobuf; Foxglove opens it): wire messages, 3D scene, "
+                 "plots, log lines");
+  app.add_option("--record-compression", record_compression, "chunk compression of --record: zstd, lz4 or none")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -52,12 +62,43 @@ int RunSimulate(int argc, char** argv) {
   options.first_run = first_run;
   report::ProgressBar bar("simulate " + sc.name, options.runs, !quiet);
   options.progress = [&bar](int done, int) { bar.Update(done); };
+  recording::RunRecorder recorder;
+  if (!record_path.empty()) {
+    std::ifstream in(scenario_path);
+    std::ostringstream text;
+    text << in.rdbuf();
+    recording::RunInfo info;
+    info.scenario_path = scenario_path;
+    info.scenario_toml = text.str();
+    info.sets = sets;
+    info.seed = options.seed;
+    info.run_index = options.first_run;
+    info.command = "simulate";
+    recording::WriterOptions wo;
+    recording::ParseCompression(record_compression, &wo.compression);
+    std::string why;
+    if (!recorder.Open(record_path, sc, info, wo, &why)) {
+      std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+      return 1;
+    }
+    options.first_run_observer = &recorder;
+  }
   sim::Trace trace;
   sim::ErrorSeries series;
   const bool want_plots = !plot_dir.empty();
   const sim::BatchReport r = sim::RunBatch(sc, options, want_plots ? &trace : nullptr, want_plots ? &series : nullptr);
   bar.Finish();
   report::PrintTable(std::cout, r);
+  if (!record_path.empty()) {
+    std::string why;
+    if (!recorder.Close(&why)) {
+      std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+      return 1;
+    }
+    const recording::Statistics& st = recorder.statistics();
+    std::cout << "recording           " << record_path << " (run " << options.first_run << ", " << st.message_count
+              << " messages on " << st.channel_count << " channels, " << st.chunk_count << " chunks)\n";
+  }
   if (!json_path.empty()) {
     std::string why;
     nlohmann::json j = report::ToJson(r);

@@ -21,7 +21,9 @@ BatchReport RunBatch(const scenario::Scenario& scenario, const BatchOptions& opt
   int converged = 0;
   for (int r = 0; r < options.runs; ++r) {
     Simulation sim(scenario, RunSeed(options.seed, options.first_run + r), r == 0 && first_trace != nullptr);
+    if (r == 0) sim.set_observer(options.first_run_observer);
     sim.RunToEnd();
+    if (r == 0 && options.first_run_observer != nullptr) options.first_run_observer->OnRunEnd(sim);
     const RunMetrics m = ComputeRunMetrics(scenario, sim.errors());
     report.per_run.push_back(m);
     simulated += m.simulated_s;

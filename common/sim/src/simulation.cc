@@ -67,11 +67,20 @@ bool Simulation::Step() {
   const double dt = scenario_.dt_s;
   const std::size_t n = vehicles_.size();
 
+  if (observer_ != nullptr) {
+    truth_scratch_.clear();
+    for (const auto& v : vehicles_) {
+      truth_scratch_.push_back({v.id, v.plant.position, v.plant.velocity, v.plant.camera_yaw_rad});
+    }
+    observer_->OnStepBegin(step_, static_cast<double>(step_) * dt, target_, truth_scratch_);
+  }
+
   // 1. Sensing from the true world.
   for (auto& v : vehicles_) {
     v.true_position = v.plant.position;
     v.reading = sensing::Sense(scenario_.camera, scenario_.navigation, v.plant.position, v.plant.camera_yaw_rad,
                                target_.position, v.noise);
+    if (observer_ != nullptr) observer_->OnObservation(v.id, v.reading);
   }
 
   // 2. State broadcasts -> neighbour tables.
@@ -90,6 +99,7 @@ bool Simulation::Step() {
     s.mode = est.valid ? est.stage : protocol::FlightMode::kPatrol;
     s.has_centre = est.valid;
     if (est.valid) s.orbit_centre = est.position;
+    if (observer_ != nullptr) observer_->OnVehicleState(s);
   }
   for (std::size_t r = 0; r < n; ++r) {
     for (std::size_t i = 0; i < n; ++i) {
@@ -97,6 +107,7 @@ bool Simulation::Step() {
       if (radio_.Deliver(Channel::kState, states[i].header.sender, states[i].position, vehicles_[r].id,
                          vehicles_[r].reading.gps_position, states[i].header.sequence)) {
         vehicles_[r].neighbours.Update(states[i], step_);
+        if (observer_ != nullptr) observer_->OnDelivered(Channel::kState, states[i].header.sender, vehicles_[r].id);
       }
     }
   }
@@ -107,6 +118,7 @@ bool Simulation::Step() {
   for (std::size_t i = 0; i < n; ++i) {
     auto& v = vehicles_[i];
     outbox[i] = v.estimator.BeginStep(step_, v.reading, v.neighbours.Degree(v.reading.gps_position, step_));
+    if (observer_ != nullptr) observer_->OnConsensus(outbox[i]);
   }
   const int rounds = vehicles_.front().estimator.rounds_per_step();
   std::vector<const protocol::ConsensusPacket*>& inbox = inbox_;
@@ -120,12 +132,19 @@ bool Simulation::Step() {
         if (radio_.Deliver(Channel::kConsensus, outbox[i].header.sender, outbox[i].sender_position, vehicles_[r].id,
                            vehicles_[r].reading.gps_position, outbox[i].header.sequence)) {
           inbox.push_back(&outbox[i]);
+          if (observer_ != nullptr) observer_->OnDelivered(Channel::kConsensus, outbox[i].header.sender, vehicles_[r].id);
         }
       }
       auto packet = vehicles_[r].estimator.Advance(std::span<const protocol::ConsensusPacket* const>(inbox));
-      if (packet) next[r] = *packet;
+      if (packet) {
+        next[r] = *packet;
+        if (observer_ != nullptr && round + 1 < rounds) observer_->OnConsensus(*packet);
+      }
     }
     outbox.swap(next);
+  }
+  if (observer_ != nullptr) {
+    for (const auto& v : vehicles_) observer_->OnEstimate(v.id, v.estimator.estimate());
   }
 
   // 4. Guidance and 5. plants.
@@ -144,10 +163,12 @@ bool Simulation::Step() {
       neighbours.push_back({s->header.sender, s->position.head<2>()});
     }
     const control::Setpoint sp = v.controller.Compute(in, neighbours, dt);
+    if (observer_ != nullptr) observer_->OnSetpoint(v.id, sp);
     v.plant = control::StepMultirotor(scenario_.vehicle, v.plant, sp, dt);
   }
 
   Record();
+  if (observer_ != nullptr) observer_->OnStepEnd(step_);
   target_ = target::Advance(scenario_.target, target_, dt, target_rng_);
   ++step_;
   return step_ < total_steps_;

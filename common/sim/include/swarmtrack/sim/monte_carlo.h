@@ -16,6 +16,8 @@ struct BatchOptions {
   bool keep_first_trace = false;
   /// Called after each run with (runs done, runs total).
   std::function<void(int, int)> progress;
+  /// Sees every step of the first run (e.g. a recorder); not owned, nullptr: none.
+  StepObserver* first_run_observer = nullptr;
 };
 
 /// Runs `options.runs` independent runs of `scenario` on this thread, in order.

@@ -16,6 +16,7 @@
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/sensing/bearing_camera.h"
 #include "swarmtrack/sim/radio.h"
+#include "swarmtrack/sim/step_observer.h"
 #include "swarmtrack/target/target_motion.h"
 
 namespace swarmtrack::sim {
@@ -80,6 +81,8 @@ class Simulation {
   const scenario::Scenario& scenario() const { return scenario_; }
   const estimation::VehicleEstimator& estimator(std::size_t i) const { return vehicles_[i].estimator; }
   const target::TargetState& target() const { return target_; }
+  /// Reports every step's messages to `observer` (nullptr: none); not owned, must outlive the run.
+  void set_observer(StepObserver* observer) { observer_ = observer; }
   /// Consensus packets that the estimators did not use (other epoch, stale, malformed), summed.
   std::uint64_t unused_packets() const;
 
@@ -100,6 +103,8 @@ class Simulation {
   scenario::Scenario scenario_;
   std::uint64_t run_seed_;
   bool record_trace_;
+  StepObserver* observer_ = nullptr;
+  std::vector<VehicleTruthView> truth_scratch_;
   std::uint64_t step_ = 0;
   std::uint64_t total_steps_;
   std::uint64_t timeout_steps_;

@@ -1,0 +1,96 @@
+#pragma once
+/// A run of the in-process simulator as an MCAP file that Foxglove opens (all Protobuf, schemas
+/// embedded):
+///
+///   /swarmtrack/vehicle_state, /swarmtrack/observation, /swarmtrack/consensus,
+///   /swarmtrack/target_estimate, /swarmtrack/setpoint, /swarmtrack/ground_truth
+///       the wire messages the services would exchange (swarmtrack.msg.*, mirrors of idl/)
+///   /scene     foxglove.SceneUpdate: vehicles (coloured by flight mode), camera headings, each
+///              vehicle's orbit around its estimate, the target's truth and each estimate, the
+///              radio links that delivered consensus packets in the step
+///   /tf        foxglove.FrameTransforms: world -> vehicle_<i> (position and camera heading)
+///   /target/estimates  foxglove.PosesInFrame: every vehicle's estimate of the target
+///   /metrics   swarmtrack.viz.StepMetrics: errors and consensus disagreement per step
+///   /log       foxglove.Log: start, flight-mode changes, end of run
+///   /run_info  JSON: the scenario (its TOML text and --set overrides), seeds, and at the end the
+///              radio totals, so `swarmtrack report` can recompute the report from the file alone
+///
+/// Log time of every message = simulation time of its step (ns since the run started).
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "swarmtrack/recording/mcap.h"
+#include "swarmtrack/scenario/scenario.h"
+#include "swarmtrack/sim/step_observer.h"
+
+namespace swarmtrack::recording {
+
+/// What the recording says about where the run came from.
+struct RunInfo {
+  std::string scenario_path;
+  std::string scenario_toml;      ///< full text of the scenario file
+  std::vector<std::string> sets;  ///< --set overrides, as given
+  std::uint64_t seed = 0;         ///< root seed
+  int run_index = 0;              ///< Monte-Carlo run index (run seed = RunSeed(seed, index))
+  std::string command;            ///< e.g. "simulate"
+};
+
+/// Topic names (shared with the reader side).
+inline constexpr const char* kRunInfoTopic = "/run_info";
+inline constexpr const char* kGroundTruthTopic = "/swarmtrack/ground_truth";
+inline constexpr const char* kTargetEstimateTopic = "/swarmtrack/target_estimate";
+inline constexpr const char* kMetricsTopic = "/metrics";
+
+class RunRecorder : public sim::StepObserver {
+ public:
+  RunRecorder();
+  ~RunRecorder() override;
+  RunRecorder(const RunRecorder&) = delete;
+  RunRecorder& operator=(const RunRecorder&) = delete;
+
+  bool Open(const std::string& path, const scenario::Scenario& scenario, const RunInfo& info,
+            const WriterOptions& options, std::string* why);
+  /// Writes the end-of-run record and the summary. False with `why` if any write failed during
+  /// the run (the first error) or now.
+  bool Close(std::string* why);
+  const Statistics& statistics() const { return writer_.statistics(); }
+
+  void OnStepBegin(std::uint64_t step, double time_s, const target::TargetState& target,
+                   const std::vector<sim::VehicleTruthView>& vehicles) override;
+  void OnObservation(VehicleId id, const sensing::SensorReading& reading) override;
+  void OnVehicleState(const protocol::VehicleStatePacket& packet) override;
+  void OnConsensus(const protocol::ConsensusPacket& packet) override;
+  void OnDelivered(sim::Channel channel, VehicleId from, VehicleId to) override;
+  void OnEstimate(VehicleId id, const estimation::TargetEstimate& estimate) override;
+  void OnSetpoint(VehicleId id, const control::Setpoint& setpoint) override;
+  void OnStepEnd(std::uint64_t step) override;
+  void OnRunEnd(const sim::Simulation& simulation) override;
+
+ private:
+  struct Channels;
+  void Put(std::uint16_t channel, const std::string& bytes);
+  void Log(int level, const std::string& text);
+  void WriteScene();
+
+  McapWriter writer_;
+  std::string error_;
+  scenario::Scenario scenario_;
+  Channels* ch_ = nullptr;
+  std::uint64_t step_ = 0;
+  double time_s_ = 0.0;
+  std::uint64_t log_time_ns_ = 0;
+  target::TargetState target_;
+  std::vector<sim::VehicleTruthView> truth_;
+  std::vector<estimation::TargetEstimate> estimates_;
+  std::vector<int> last_mode_;
+  std::vector<std::pair<VehicleId, VehicleId>> links_;  ///< consensus deliveries this step
+  std::map<VehicleId, std::uint64_t> sequence_;         ///< per-vehicle writer counters of made-up packets
+  std::uint64_t world_sequence_ = 0;
+  std::string end_json_;
+  std::int64_t wall_start_ns_ = 0;  ///< steady clock at step 0
+};
+
+}  // namespace swarmtrack::recording

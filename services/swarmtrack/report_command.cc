@@ -1,0 +1,66 @@
+// swarmtrack report FILE.mcap [--json F] [--plot DIR]: the run report recomputed from a recording.
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "commands.h"
+#include "swarmtrack/recording/mcap.h"
+#include "swarmtrack/recording/run_report.h"
+#include "swarmtrack/report/plots.h"
+#include "swarmtrack/report/report.h"
+
+namespace swarmtrack::cli {
+
+int RunReport(int argc, char** argv) {
+  CLI::App app{
+      "Recompute the run report (the same JSON keys as simulate) from a recording made with "
+      "'swarmtrack simulate --record', from the file alone.",
+      "swarmtrack report"};
+  std::string path;
+  std::string json_path;
+  std::string plot_dir;
+  app.add_option("recording", path, "MCAP file")->required();
+  app.add_option("--json", json_path, "write the report as one JSON object to FILE");
+  app.add_option("--plot", plot_dir, "draw the run's figures into DIR (gnuplot, PNG)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  recording::McapReader reader;
+  std::string why;
+  if (!reader.Open(path, &why)) {
+    std::cerr << "swarmtrack report: " << why << "\n";
+    return 1;
+  }
+  if (!reader.info().complete) {
+    std::cerr << "swarmtrack report: warning: " << path << ": " << reader.info().incomplete_reason << "\n";
+  }
+  recording::RecordedRun run;
+  if (!recording::ReportFromRecording(reader, &run, &why)) {
+    std::cerr << "swarmtrack report: " << path << ": " << why << "\n";
+    return 1;
+  }
+  report::PrintTable(std::cout, run.report);
+  if (!json_path.empty()) {
+    nlohmann::json j = report::ToJson(run.report);
+    j["source"] = run.scenario_path;
+    j["mode"] = "simulate";
+    j["recording"] = path;
+    if (!report::WriteJsonFile(json_path, j, &why)) {
+      std::cerr << "swarmtrack report: " << why << "\n";
+      return 1;
+    }
+  }
+  if (!plot_dir.empty()) {
+    std::vector<std::string> pngs;
+    if (!report::WriteRunPlots(plot_dir, run.scenario, run.trace, run.errors, &pngs, &why)) {
+      std::cerr << "swarmtrack report: plots: " << why << "\n";
+      return 1;
+    }
+    for (const auto& p : pngs) std::cout << "plot                " << p << "\n";
+  }
+  return 0;
+}
+
+}  // namespace swarmtrack::cli
