@@ -17,7 +17,7 @@ fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$bin" simulate "$src/scenarios/paper/tracking-eight.toml" --runs 1 --quiet --set duration_s=6 --set metrics.steady_after_s=3 \
-  --record "$work/run.mcap" >"$work/simulate.log"
+  --record "$work/run.mcap" --json "$work/live.json" >"$work/simulate.log"
 cat "$work/simulate.log"
 expect=()
 for t in /swarmtrack/vehicle_state /swarmtrack/observation /swarmtrack/consensus /swarmtrack/target_estimate \
@@ -52,4 +52,19 @@ if node "$check/check.js" "$work/bad.mcap" >"$work/bad.json" 2>&1; then
   exit 1
 fi
 echo "corrupted copy rejected: $(head -c 300 "$work/bad.json")"
+# swarmtrack report: the same report from the file alone (but wall time and the file's name).
+"$bin" report "$work/run.mcap" --json "$work/recorded.json" >/dev/null
+node -e '
+const fs = require("fs");
+const [a, b] = process.argv.slice(1).map((f) => JSON.parse(fs.readFileSync(f, "utf8")));
+for (const j of [a, b]) for (const k of ["wall_s", "speed_x_realtime", "recording"]) delete j[k];
+const sa = JSON.stringify(a, null, 1), sb = JSON.stringify(b, null, 1);
+if (sa !== sb) { console.error("report from the recording differs from the live report:\n" + sa + "\n---\n" + sb); process.exit(1); }
+console.log("swarmtrack report: equal to the live report (" + Object.keys(a).length + " keys)");
+' "$work/live.json" "$work/recorded.json"
+# A file cut by a crash still reports (from its complete chunks), with a warning.
+head -c $((size * 2 / 3)) "$work/run.mcap" >"$work/cut.mcap"
+"$bin" report "$work/cut.mcap" >"$work/cut.log" 2>&1 || { cat "$work/cut.log"; exit 1; }
+grep -q "warning: .*cut while writing\|warning: .*without DataEnd" "$work/cut.log" || { cat "$work/cut.log"; echo "FAILED: no warning for a cut file"; exit 1; }
+echo "cut file: $(grep warning "$work/cut.log")"
 echo "recording_reference_reader_test: OK"
