@@ -12,7 +12,8 @@ add_library(swarmtrack_proto STATIC ${SWARMTRACK_PROTO_FILES})
 protobuf_generate(TARGET swarmtrack_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen)
-target_include_directories(swarmtrack_proto SYSTEM PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/gen>)
+target_include_directories(swarmtrack_proto SYSTEM PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/gen>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(swarmtrack_proto PUBLIC protobuf::libprotobuf)
 # Generated code is not ours: no strict warnings.
 target_compile_options(swarmtrack_proto PRIVATE -w)
@@ -20,3 +21,5 @@ set_target_properties(swarmtrack_proto PROPERTIES POSITION_INDEPENDENT_CODE ON E
 add_library(swarmtrack::proto ALIAS swarmtrack_proto)
 install(TARGETS swarmtrack_proto EXPORT swarmtrackTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/gen/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.pb.h")
