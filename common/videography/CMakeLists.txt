@@ -1,0 +1,12 @@
+# Shot assignment and viewpoint costs for a team of videography drones (Ray et al., IROS 2021).
+# Pure: Eigen and CBC (the ILP), never DDS. GLOBAL so that consumers in other directories resolve
+# the imported target carried in this static library's link interface.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CBC REQUIRED IMPORTED_TARGET GLOBAL cbc osi-clp)
+
+swarmtrack_add_library(NAME videography
+  SOURCES
+    src/ellipsoid.cc
+    src/shot.cc
+  DEPS Eigen3::Eigen swarmtrack::core
+  PRIVATE_DEPS PkgConfig::CBC)
