@@ -8,5 +8,6 @@ swarmtrack_add_library(NAME videography
   SOURCES
     src/ellipsoid.cc
     src/shot.cc
+    src/target_model.cc
   DEPS Eigen3::Eigen swarmtrack::core
   PRIVATE_DEPS PkgConfig::CBC)
