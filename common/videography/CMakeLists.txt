@@ -9,5 +9,6 @@ swarmtrack_add_library(NAME videography
     src/ellipsoid.cc
     src/shot.cc
     src/target_model.cc
+    src/heuristic.cc
   DEPS Eigen3::Eigen swarmtrack::core
   PRIVATE_DEPS PkgConfig::CBC)
