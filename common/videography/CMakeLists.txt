@@ -10,5 +10,6 @@ swarmtrack_add_library(NAME videography
     src/shot.cc
     src/target_model.cc
     src/heuristic.cc
+    src/assignment.cc
   DEPS Eigen3::Eigen swarmtrack::core
   PRIVATE_DEPS PkgConfig::CBC)
