@@ -11,5 +11,12 @@ swarmtrack_add_library(NAME videography
     src/target_model.cc
     src/heuristic.cc
     src/assignment.cc
+    src/planner.cc
   DEPS Eigen3::Eigen swarmtrack::core
   PRIVATE_DEPS PkgConfig::CBC)
+
+# The scenario file loader (TOML): a separate target so that the planner keeps its dependencies.
+swarmtrack_add_library(NAME videography_scenario
+  SOURCES src/scenario.cc
+  DEPS swarmtrack::videography
+  PRIVATE_DEPS tomlplusplus::tomlplusplus)

@@ -11,6 +11,7 @@ void Usage(std::ostream& out) {
          "commands:\n"
          "  simulate SCENARIO   run a scenario in one process (in-process radio), Monte-Carlo runs\n"
          "  position            solve one multi-camera positioning instance (flying chameleons)\n"
+         "  plan-shots SCENARIO assign videography shots to drones (heuristic + ILP, Ray et al. 2021)\n"
          "  launch SCENARIO     run a scenario as DDS processes on localhost (needs a DDS build)\n\n"
          "Run 'swarmtrack <command> --help' for a command's options.\n";
 }
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
   const std::string command = argv[1];
   if (command == "simulate") return swarmtrack::cli::RunSimulate(argc - 1, argv + 1);
   if (command == "position") return swarmtrack::cli::RunPosition(argc - 1, argv + 1);
+  if (command == "plan-shots") return swarmtrack::cli::RunPlanShots(argc - 1, argv + 1);
 #ifdef SWARMTRACK_HAVE_LAUNCH
   if (command == "launch") return swarmtrack::cli::RunLaunch(argc - 1, argv + 1);
 #endif

@@ -6,3 +6,12 @@ endforeach()
 # The LP export is read back with CBC's own LP reader.
 swarmtrack_add_test(NAME videography_assignment_test SOURCES assignment_test.cc
   DEPS swarmtrack::videography PkgConfig::CBC LABELS unit)
+
+swarmtrack_add_test(NAME videography_scenario_test SOURCES scenario_test.cc
+  DEPS swarmtrack::videography_scenario LABELS unit)
+
+# The `swarmtrack plan-shots` sub-command, compiled here on its own (like position_cli_test).
+swarmtrack_add_test(NAME videography_plan_shots_cli_test
+  SOURCES plan_shots_cli_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/../../../services/swarmtrack/plan_shots_command.cc
+  DEPS swarmtrack::videography_scenario swarmtrack::report CLI11::CLI11 nlohmann_json::nlohmann_json LABELS unit)
+target_include_directories(videography_plan_shots_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../../services/swarmtrack)
