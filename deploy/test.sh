@@ -23,4 +23,5 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 
 echo "== benchmark smoke run (3 runs per cell; the full benchmark is benchmarks/README.md)"
 "$root/werror/bin/tracking_benchmarks" --runs 3 --no-plots --out "$root/benchmark-smoke" >/dev/null
+"$root/werror/bin/videography_bench" --quick --repeats 1 >/dev/null
 echo "all tests passed"
