@@ -8,5 +8,6 @@ int RunSimulate(int argc, char** argv);  ///< swarmtrack simulate (in-process si
 int RunPosition(int argc, char** argv);  ///< swarmtrack position (multi-camera positioning)
 int RunLaunch(int argc, char** argv);    ///< swarmtrack launch (DDS services on localhost)
 int RunReport(int argc, char** argv);    ///< swarmtrack report (run report from a recording)
+int RunPlanShots(int argc, char** argv);  ///< swarmtrack plan-shots (videography shot assignment)
 
 }  // namespace swarmtrack::cli
