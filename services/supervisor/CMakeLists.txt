@@ -1,0 +1,4 @@
+# Process supervisor (no DDS): logs, restart with back-off, clean stop, death with the parent.
+swarmtrack_add_library(NAME supervisor
+  SOURCES src/supervisor.cc
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
