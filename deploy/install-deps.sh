@@ -19,6 +19,9 @@ PACKAGES=(
   gnuplot-nox
   # fault-injection tests (network namespaces, packet loss)
   iproute2 nftables procps
+  # compose swarms: `docker-compose -f F config` validates the file `swarmtrack compose` prints
+  # (no container engine is needed for that)
+  docker-compose
 )
 
 SUDO=""

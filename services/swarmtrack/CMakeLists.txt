@@ -4,8 +4,9 @@ if(TARGET swarmtrack_chameleon)
 endif()
 set(swarmtrack_cli_sources main.cc simulate_command.cc position_command.cc)
 if(SWARMTRACK_WITH_DDS)
-  list(APPEND swarmtrack_cli_sources launch_command.cc)
-  list(APPEND swarmtrack_cli_deps swarmtrack::transport)  # discovery modes (LoopbackHasMulticast)
+  list(APPEND swarmtrack_cli_sources launch_command.cc host_plan.cc vehicle_command.cc world_command.cc
+       netlab_command.cc compose_command.cc)
+  list(APPEND swarmtrack_cli_deps swarmtrack::transport swarmtrack::supervisor)  # discovery modes (LoopbackHasMulticast)
 endif()
 swarmtrack_add_executable(NAME swarmtrack
   SOURCES ${swarmtrack_cli_sources}

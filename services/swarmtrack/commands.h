@@ -7,5 +7,9 @@ namespace swarmtrack::cli {
 int RunSimulate(int argc, char** argv);  ///< swarmtrack simulate (in-process simulator)
 int RunPosition(int argc, char** argv);  ///< swarmtrack position (multi-camera positioning)
 int RunLaunch(int argc, char** argv);    ///< swarmtrack launch (DDS services on localhost)
+int RunVehicle(int argc, char** argv);   ///< swarmtrack vehicle (one vehicle's processes, supervised)
+int RunWorld(int argc, char** argv);     ///< swarmtrack world (the world alone, supervised)
+int RunNetlab(int argc, char** argv);    ///< swarmtrack netlab (a swarm in network namespaces, faults)
+int RunCompose(int argc, char** argv);   ///< swarmtrack compose (prints a docker-compose file)
 
 }  // namespace swarmtrack::cli

@@ -11,7 +11,11 @@ void Usage(std::ostream& out) {
          "commands:\n"
          "  simulate SCENARIO   run a scenario in one process (in-process radio), Monte-Carlo runs\n"
          "  position            solve one multi-camera positioning instance (flying chameleons)\n"
-         "  launch SCENARIO     run a scenario as DDS processes on localhost (needs a DDS build)\n\n"
+         "  launch SCENARIO     run a scenario as DDS processes on localhost (needs a DDS build)\n"
+         "  vehicle SCENARIO    one vehicle's processes on this host, supervised (--id N)\n"
+         "  world SCENARIO      the world alone on this host, supervised\n"
+         "  netlab SCENARIO     a swarm with every vehicle in its own network namespace, network faults (root)\n"
+         "  compose SCENARIO    print a docker-compose file of a swarm (--vehicles N)\n\n"
          "Run 'swarmtrack <command> --help' for a command's options.\n";
 }
 }  // namespace
@@ -26,6 +30,10 @@ int main(int argc, char** argv) {
   if (command == "position") return swarmtrack::cli::RunPosition(argc - 1, argv + 1);
 #ifdef SWARMTRACK_HAVE_LAUNCH
   if (command == "launch") return swarmtrack::cli::RunLaunch(argc - 1, argv + 1);
+  if (command == "vehicle") return swarmtrack::cli::RunVehicle(argc - 1, argv + 1);
+  if (command == "world") return swarmtrack::cli::RunWorld(argc - 1, argv + 1);
+  if (command == "netlab") return swarmtrack::cli::RunNetlab(argc - 1, argv + 1);
+  if (command == "compose") return swarmtrack::cli::RunCompose(argc - 1, argv + 1);
 #endif
   std::cerr << "swarmtrack: unknown command '" << command << "'\n";
   Usage(std::cerr);

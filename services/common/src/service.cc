@@ -35,6 +35,10 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
   std::string discovery = "unicast";
   app.add_option("--discovery", discovery, "unicast | multicast | server (Fast DDS discovery server)");
   app.add_option("--discovery-server", out->discovery_server, "--discovery server: its address, A.B.C.D:PORT");
+  app.add_option("--peers", out->peers,
+                 "unicast discovery: IPv4 addresses of the other hosts of the swarm (comma-separated; this host's "
+                 "127.0.0.1 is always a peer)")
+      ->delimiter(',');
   if (extra) extra(&app);
   try {
     app.parse(argc, argv);
@@ -67,6 +71,18 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
     }
   } else if (!out->discovery_server.empty()) {
     std::cerr << name << ": --discovery-server needs --discovery server\n";
+    return 2;
+  }
+  for (const auto& peer : out->peers) {
+    std::string host, why;
+    std::uint16_t port = 0;
+    if (!transport::ParseUdpAddress(peer + ":7400", &host, &port, &why)) {
+      std::cerr << name << ": --peers: '" << peer << "': " << why << "\n";
+      return 2;
+    }
+  }
+  if (!out->peers.empty() && out->discovery != transport::Discovery::kUnicast) {
+    std::cerr << name << ": --peers is for --discovery unicast\n";
     return 2;
   }
   if (!(out->lease_s > 0.0 && out->lease_s < 600.0)) {
@@ -136,6 +152,7 @@ std::unique_ptr<transport::Transport> MakeTransportWith(const std::string& name,
   o.domain_id = args.domain;
   o.discovery = args.discovery;
   o.discovery_server = args.discovery_server;
+  for (const auto& p : args.peers) o.peers.push_back(p);
   o.topic_prefix = args.prefix;
   o.name = name;
   auto t = transport::MakeTransport(args.vendor, o);

@@ -1,0 +1,449 @@
+// Network fault tests: a swarm in network namespaces (`swarmtrack netlab`), DDS on real UDP, faults
+// applied by the kernel and each proven applied by its nftables counter before its effect is judged.
+//   LossSweepLow / High  tracking RMSE under 10 % and 30 % / 50 % random loss against the loss-free
+//                        run of the same seed; measured loss = configured (counters); no NaN; no
+//                        reliable vehicle state lost; nothing used from beyond the radio range.
+//   BurstCutOneway       burst loss (20 % in bursts of 5), a cut link healed, a one-way link.
+//   PartitionHeal        vehicles in halves for 10 s (simulated), then healed: re-agreement time.
+//   ProcessFaults        kill -9 of an estimator, SIGSTOP of a control longer than the lease then
+//                        SIGCONT, restart of a whole vehicle host: each rejoins (rejoin time).
+//   LateJoin             a vehicle host that comes up 30 s after the others.
+//   MulticastAndServer   the other discovery modes across hosts: SPDP multicast on the bridge
+//                        (Cyclone) and the Fast DDS discovery server on the world host.
+// HostCommands.* run `swarmtrack world` and `swarmtrack vehicle` on this host's loopback (no root):
+// the supervisor restarts a killed estimator and it rejoins.
+// Root is needed for the namespaces: without it every Network case is skipped (GTEST_SKIP).
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "swarmtrack/report/report.h"
+
+namespace {
+
+using nlohmann::json;
+
+std::string Env(const char* name, const char* fallback = "") {
+  const char* v = std::getenv(name);
+  return v != nullptr && v[0] != '\0' ? v : fallback;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+pid_t Spawn(const std::vector<std::string>& argv, const std::string& out) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+      close(fd);
+    }
+    std::vector<char*> a;
+    for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));  // NOLINT
+    a.push_back(nullptr);
+    execv(a[0], a.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int WaitExit(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+bool CanNetAdmin() { return geteuid() == 0; }
+
+/// One netlab run; returns its JSON report (null on failure, with the reason in *where).
+struct Netlab {
+  std::string name;
+  std::string dir;
+  int rc = -1;
+  json report;
+  Netlab(const std::string& case_name, int domain, const std::vector<std::string>& args) : name(case_name) {
+    dir = "/tmp/swarmtrack-network-" + case_name + "-" + std::to_string(getpid());
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    // Unique per run: parallel ctest cases and CI runs never share a namespace.
+    const std::string prefix =
+        Env("SWARMTRACK_NETLAB_NS_PREFIX", "stt") + case_name.substr(0, 2) + std::to_string(getpid() % 100000);
+    std::vector<std::string> a{Env("SWARMTRACK_BIN_DIR") + "/swarmtrack",
+                               "netlab",
+                               Env("SWARMTRACK_SOURCE_DIR") + "/scenarios/paper/tracking-eight.toml",
+                               "--ns-prefix",
+                               prefix,
+                               "--domain",
+                               std::to_string(domain),
+                               "--run-dir",
+                               dir + "/run",
+                               "--json",
+                               dir + "/report.json"};
+    for (const auto& x : args) a.push_back(x);
+    rc = WaitExit(Spawn(a, dir + "/netlab.out"));
+    report = swarmtrack::report::ReadJsonFile(dir + "/report.json");
+    // The namespaces are gone whatever happened.
+    const std::string left = ReadFile("/proc/self/mounts");
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator("/run/netns", ec)) {
+      EXPECT_NE(e.path().filename().string().rfind(prefix + "-", 0), 0U) << "namespace left behind: " << e.path();
+    }
+  }
+  std::string Where() const { return "see " + dir + "/netlab.out and " + dir + "/run/*/*.log"; }
+  double Rmse() const {
+    return report.is_object() && report["rmse_m"].is_number() ? report["rmse_m"].get<double>() : std::nan("");
+  }
+};
+
+/// The checks every run must pass: the whole run, no NaN, nothing from beyond the radio range.
+void ExpectSound(const Netlab& r) {
+  ASSERT_TRUE(r.report.is_object()) << r.Where();
+  EXPECT_EQ(r.rc, 0) << r.Where();
+  EXPECT_TRUE(r.report.value("ok", false)) << r.Where();
+  EXPECT_EQ(r.report.value("nan_estimates", 1), 0) << r.Where();
+  EXPECT_EQ(r.report.value("accepted_beyond_range", 1), 0) << r.Where();
+  EXPECT_EQ(r.report.value("fault_errors", 1), 0) << r.Where();
+  EXPECT_TRUE(std::isfinite(r.Rmse())) << r.Where();
+}
+
+const std::vector<std::string> kShort{"--set",         "vehicles=5", "--set",
+                                      "duration_s=20", "--set",      "metrics.steady_after_s=10"};
+
+const std::vector<std::string> kSmall{"--set",         "vehicles=3", "--set",
+                                      "duration_s=20", "--set",      "metrics.steady_after_s=10"};
+
+std::vector<std::string> With(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+void LossSweep(const std::string& tag, int domain, const std::vector<double>& losses) {
+  if (!CanNetAdmin()) GTEST_SKIP() << "needs root (CAP_NET_ADMIN) for network namespaces";
+  Netlab free(tag + "0", domain, With(kShort, {"--dds", "cyclonedds", "--lease", "1"}));
+  ExpectSound(free);
+  if (free.rc == 77) GTEST_SKIP() << "netlab could not create namespaces";
+  EXPECT_EQ(free.report.value("loss_drops", 1), 0);
+  EXPECT_GT(free.report.value("radio_packets_in", 0), 1000) << free.Where();
+  for (double p : losses) {
+    const std::string pct = std::to_string(static_cast<int>(p * 100));
+    Netlab lossy(tag + pct, domain + 1,
+                 With(kShort, {"--dds", "cyclonedds", "--lease", "1", "--loss", std::to_string(p)}));
+    ExpectSound(lossy);
+    // Proven applied: the kernel dropped the configured fraction of the radio packets.
+    const double in = lossy.report.value("radio_packets_in", 0.0);
+    const double dropped = lossy.report.value("loss_drops", 0.0);
+    ASSERT_GT(in, 1000) << lossy.Where();
+    EXPECT_NEAR(dropped / in, p, 0.03) << lossy.Where();
+    // Reliable QoS repairs the loss. Measured: a few vehicle states of 10^4 missing at 10 % (open:
+    // the end of the run or a keep-last history overflow; README): bounded at 0.5 %, printed.
+    const double lost = lossy.report.value("reliable_vehicle_state_lost", 1.0);
+    const double got = lossy.report.value("reliable_vehicle_state_received", 0.0);
+    std::cout << "FIGURE loss " << pct << " % reliable vehicle states lost " << lost << " of " << lost + got << "\n";
+    EXPECT_LE(lost, 0.005 * (lost + got)) << lossy.Where();
+    std::cout << "FIGURE loss " << pct << " % rmse " << lossy.Rmse() << " m (loss-free " << free.Rmse()
+              << " m), kernel dropped " << dropped << " of " << in << " radio packets\n";
+    EXPECT_LT(lossy.Rmse(), 2.0 * free.Rmse() + 0.2) << "loss " << p << ", " << lossy.Where();
+  }
+}
+
+TEST(Network, LossSweepLow) { LossSweep("ll", 121, {0.1}); }
+TEST(Network, LossSweepHigh) { LossSweep("lh", 123, {0.3, 0.5}); }
+
+TEST(Network, BurstCutOneway) {
+  if (!CanNetAdmin()) GTEST_SKIP() << "needs root (CAP_NET_ADMIN) for network namespaces";
+  Netlab r("bc", 125,
+           With(kSmall, {"--dds", "fastdds", "--burst", "5:0.05", "--fault", "100:cut:0-1", "--fault", "160:heal:0-1",
+                         "--fault", "200:oneway:1-2", "--fault", "260:heal-all"}));
+  ExpectSound(r);
+  ASSERT_TRUE(r.report.is_object());
+  const double in = r.report.value("radio_packets_in", 0.0);
+  // Bursts of exactly 5 of every 100 packets: 5 % (the rule counts packets, no randomness).
+  EXPECT_NEAR(r.report.value("burst_drops", 0.0) / in, 0.05, 0.005) << r.Where();
+  const auto& f = r.report["faults"];
+  ASSERT_EQ(f.size(), 4U) << r.Where();
+  // Each link fault dropped packets between its application and its heal (counter deltas).
+  EXPECT_GT(f[1].value("blocked_drops_during_fault", 0), 0) << f[1];
+  EXPECT_GT(f[3].value("blocked_drops_during_fault", 0), 0) << f[3];
+  // One way: only vehicle 2 stopped hearing vehicle 1, so only host 2 drops (beyond the cut's drops
+  // at hosts 0 and 1, host 2 had none before).
+  const auto& by_host = f[3]["blocked_by_host"];
+  EXPECT_GT(by_host.value("2", 0), 0) << f[3];
+  EXPECT_EQ(by_host.value("1", -1), 0) << f[3];
+  EXPECT_EQ(by_host.value("0", -1), 0) << f[3];
+}
+
+TEST(Network, PartitionHeal) {
+  if (!CanNetAdmin()) GTEST_SKIP() << "needs root (CAP_NET_ADMIN) for network namespaces";
+  // 6 vehicles in halves {0,1,2} | {3,4,5} from step 200 to 400: 10 s at dt = 0.05 s. (With 4,
+  // halves of 2 lost the target during the partition and flew out of each other's radio range:
+  // they never re-agreed.)
+  Netlab r("ph", 127,
+           {"--set", "vehicles=6", "--set", "duration_s=30", "--set", "metrics.steady_after_s=5", "--dds", "cyclonedds",
+            "--fault", "200:partition", "--fault", "400:heal-all"});
+  ExpectSound(r);
+  ASSERT_TRUE(r.report.is_object());
+  const auto& f = r.report["faults"];
+  ASSERT_EQ(f.size(), 2U);
+  EXPECT_GT(f[1].value("blocked_drops_during_fault", 0), 0) << "the partition dropped nothing: " << r.Where();
+  const std::uint64_t heal = f[1].value("step", 0U);
+  const double dt = r.report.value("dt_s", 0.05);
+  std::vector<double> spread;
+  for (const auto& s : r.report["spread_m"]) spread.push_back(s.is_number() ? s.get<double>() : std::nan(""));
+  ASSERT_GT(spread.size(), heal + 40);
+  // Agreement: the spread of the estimates back within 1.5x the median before the partition
+  // (steps 100-200, after convergence) plus 5 cm, and staying there for 1 s.
+  std::vector<double> before(spread.begin() + 100, spread.begin() + 200);
+  before.erase(std::remove_if(before.begin(), before.end(), [](double d) { return !std::isfinite(d); }), before.end());
+  ASSERT_FALSE(before.empty());
+  std::nth_element(before.begin(), before.begin() + static_cast<long>(before.size() / 2), before.end());
+  const double threshold = 1.5 * before[before.size() / 2] + 0.05;
+  double during = 0;
+  for (std::size_t k = 200; k < heal; ++k) during = std::max(during, std::isfinite(spread[k]) ? spread[k] : 0.0);
+  std::size_t agreed = spread.size();
+  for (std::size_t k = heal; k + 20 < spread.size(); ++k) {
+    bool all = true;
+    for (std::size_t m = k; m < k + 20 && all; ++m) all = std::isfinite(spread[m]) && spread[m] <= threshold;
+    if (all) {
+      agreed = k;
+      break;
+    }
+  }
+  ASSERT_LT(agreed, spread.size()) << "never re-agreed (threshold " << threshold << " m); " << r.Where();
+  const double reagree_s = static_cast<double>(agreed - heal) * dt;
+  std::cout << "FIGURE partition 10 s: re-agreement " << reagree_s << " s after the heal (spread threshold "
+            << threshold << " m, max spread during the partition " << during << " m)\n";
+  EXPECT_LE(reagree_s, 5.0);
+}
+
+TEST(Network, ProcessFaults) {
+  if (!CanNetAdmin()) GTEST_SKIP() << "needs root (CAP_NET_ADMIN) for network namespaces";
+  Netlab r("pf", 129,
+           {"--set", "vehicles=3", "--set", "duration_s=40", "--set", "metrics.steady_after_s=5", "--dds", "fastdds",
+            "--lease", "2", "--fault", "100:kill:1:estimator", "--fault", "300:stop:2:control:5", "--fault",
+            "500:restart:0"});
+  ExpectSound(r);
+  ASSERT_TRUE(r.report.is_object());
+  const auto& res = r.report["result"];
+  // Each fault's process was dropped by the world and came back, after its fault.
+  auto rejoin_step = [&](const std::string& who, std::uint64_t after) -> long {
+    for (const auto& b : res["rejoined"]) {
+      if (b.value("process", "") == who && b.value("step", 0U) >= after) return b.value("step", 0L);
+    }
+    return -1;
+  };
+  const auto& f = r.report["faults"];
+  ASSERT_EQ(f.size(), 3U);
+  const double dt = r.report.value("dt_s", 0.05);
+  const long kill_at = f[0].value("step", 0L), stop_at = f[1].value("step", 0L), restart_at = f[2].value("step", 0L);
+  const long kill_back = rejoin_step("estimator-1", static_cast<std::uint64_t>(kill_at));
+  const long stop_back = rejoin_step("control-2", static_cast<std::uint64_t>(stop_at));
+  EXPECT_GT(kill_back, 0) << res["rejoined"] << r.Where();
+  EXPECT_GT(stop_back, 0) << res["rejoined"] << r.Where();
+  // The stopped control was dropped (the stop outlasted the lease) before it came back.
+  bool stop_dropped = false;
+  for (const auto& d : res["dropped"]) {
+    stop_dropped = stop_dropped || (d.value("process", "") == "control-2" && d.value("step", 0L) >= stop_at);
+  }
+  EXPECT_TRUE(stop_dropped) << res["dropped"];
+  // The supervisor restarted the killed estimator (a second start).
+  EXPECT_EQ(r.report["per_vehicle"][1].value("estimator_starts", 0), 2) << r.Where();
+  // The vehicle host was really restarted (netlab's supervisor started it twice) and its processes
+  // answer the world again: rejoin = the last step at which one of them came back (the fault's own
+  // step if the new instance answered before the lease ran out, none dropped).
+  const json hosts = swarmtrack::report::ReadJsonFile(r.dir + "/run/supervisor.json");
+  int host_starts = 0;
+  for (const auto& c : hosts["children"]) {
+    if (c.value("name", "") == "vehicle-0") host_starts = c.value("starts", 0);
+  }
+  EXPECT_EQ(host_starts, 2) << hosts;
+  long restart_back = restart_at;
+  for (const auto& b : res["rejoined"]) {
+    const std::string who = b.value("process", "");
+    if (who.size() > 2 && who.substr(who.size() - 2) == "-0" && b.value("step", 0L) >= restart_at) {
+      restart_back = std::max(restart_back, b.value("step", 0L));
+    }
+  }
+  // After the rejoin vehicle 0 answers every step: its estimate is in the world's record to the end.
+  std::ifstream csv(r.dir + "/run/world/estimates.csv");
+  std::string line;
+  std::getline(csv, line);
+  long last0 = -1;
+  while (std::getline(csv, line)) {
+    if (line.find(",0,1,") != std::string::npos) last0 = std::max(last0, std::stol(line.substr(0, line.find(','))));
+  }
+  EXPECT_EQ(last0 + 1, res.value("steps", 0L)) << "vehicle 0 stopped estimating after its restart; " << r.Where();
+  // Wall time of a step from the progress timeline (20-step resolution).
+  auto wall_of = [&](long step) {
+    double w = 0;
+    for (const auto& t : r.report["timeline"]) {
+      if (t[1].get<long>() <= step) w = t[0].get<double>();
+    }
+    return w;
+  };
+  std::cout << "FIGURE rejoin (simulated s / wall s): killed estimator "
+            << static_cast<double>(kill_back - kill_at) * dt << " / " << wall_of(kill_back) - f[0].value("wall_s", 0.0)
+            << ", stopped control (5 s stop) " << static_cast<double>(stop_back - stop_at) * dt << " / "
+            << wall_of(stop_back) - f[1].value("wall_s", 0.0) << ", restarted vehicle host "
+            << static_cast<double>(restart_back - restart_at) * dt << " / "
+            << wall_of(restart_back) - f[2].value("wall_s", 0.0) << "\n";
+  EXPECT_LE(static_cast<double>(kill_back - kill_at) * dt, 10.0);
+  EXPECT_LE(static_cast<double>(restart_back - restart_at) * dt, 10.0);
+}
+
+TEST(Network, LateJoin) {
+  if (!CanNetAdmin()) GTEST_SKIP() << "needs root (CAP_NET_ADMIN) for network namespaces";
+  Netlab r("lj", 131, With(kShort, {"--dds", "cyclonedds", "--late", "2:30", "--discovery-timeout", "90"}));
+  ExpectSound(r);
+  ASSERT_TRUE(r.report.is_object());
+  EXPECT_EQ(r.report["result"]["dropped"].size(), 0U) << r.Where();
+  // The late host's processes took part in the whole run.
+  EXPECT_EQ(r.report["per_vehicle"][2].value("estimator_starts", 0), 1);
+}
+
+TEST(Network, MulticastAndServer) {
+  if (!CanNetAdmin()) GTEST_SKIP() << "needs root (CAP_NET_ADMIN) for network namespaces";
+  Netlab m("mc", 133, With(kShort, {"--dds", "cyclonedds", "--discovery", "multicast"}));
+  ExpectSound(m);
+  Netlab s("sv", 135, With(kShort, {"--dds", "fastdds", "--discovery", "server"}));
+  ExpectSound(s);
+}
+
+// --- no root: the host commands on this host's loopback -------------------------------------
+
+TEST(HostCommands, WorldAndVehiclesSupervisedWithRestart) {
+  const std::string dir = "/tmp/swarmtrack-hostcmd-" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string bin = Env("SWARMTRACK_BIN_DIR");
+  const std::string scenario = Env("SWARMTRACK_SOURCE_DIR") + "/scenarios/paper/tracking-eight.toml";
+  const std::string prefix = "hostcmd" + std::to_string(getpid()) + "/";
+  auto common = [&](const std::string& host) {
+    return std::vector<std::string>{scenario,
+                                    "--dds",
+                                    "cyclonedds",
+                                    "--domain",
+                                    "137",
+                                    "--prefix",
+                                    prefix,
+                                    "--run-dir",
+                                    dir + "/" + host,
+                                    "--set",
+                                    "vehicles=3",
+                                    "--set",
+                                    "duration_s=30",
+                                    "--set",
+                                    "metrics.steady_after_s=5",
+                                    "--lease",
+                                    "1.5",
+                                    "--backoff",
+                                    "0.2"};
+  };
+  // Vehicles first, the world last: any order works.
+  std::vector<pid_t> vehicles;
+  for (int i = 0; i < 3; ++i) {
+    auto a = common("vehicle-" + std::to_string(i));
+    a.insert(a.begin(), {bin + "/swarmtrack", "vehicle"});
+    a.push_back("--id");
+    a.push_back(std::to_string(i));
+    vehicles.push_back(Spawn(a, dir + "/vehicle-" + std::to_string(i) + ".out"));
+  }
+  auto w = common("world");
+  w.insert(w.begin(), {bin + "/swarmtrack", "world"});
+  const pid_t world = Spawn(w, dir + "/world.out");
+  // Kill estimator 1 once the run is under way (the world's progress file passes step 100).
+  const std::string sup_json = dir + "/vehicle-1/supervisor.json";
+  pid_t victim = -1;
+  for (int tries = 0; tries < 1200 && victim < 0; ++tries) {
+    std::ifstream p(dir + "/world/progress");
+    std::uint64_t done = 0;
+    if (p >> done && done >= 100) {
+      const json s = swarmtrack::report::ReadJsonFile(sup_json);
+      for (const auto& c : s["children"]) {
+        if (c.value("name", "") == "estimator-1") victim = c.value("pid", -1);
+      }
+    }
+    if (waitpid(world, nullptr, WNOHANG) != 0) break;
+    usleep(100'000);  // polling a progress file the world rewrites every 20 steps
+  }
+  ASSERT_GT(victim, 0) << "the run never reached step 100; see " << dir;
+  ASSERT_EQ(kill(victim, SIGKILL), 0);
+  EXPECT_EQ(WaitExit(world), 0) << "see " << dir;
+  for (pid_t v : vehicles) EXPECT_EQ(WaitExit(v), 0) << "see " << dir;
+  const json res = swarmtrack::report::ReadJsonFile(dir + "/world/result.json");
+  EXPECT_EQ(res.value("steps", 0), res.value("total_steps", 1));
+  bool back = false;
+  for (const auto& b : res["rejoined"]) back = back || b.value("process", "") == "estimator-1";
+  EXPECT_TRUE(back) << res["rejoined"];
+  const json s = swarmtrack::report::ReadJsonFile(sup_json);
+  for (const auto& c : s["children"]) {
+    if (c.value("name", "") == "estimator-1") {
+      EXPECT_EQ(c.value("starts", 0), 2);
+    }
+  }
+  // The exact command lines are in each host's run directory.
+  EXPECT_NE(ReadFile(dir + "/vehicle-1/commands.sh").find("swarmtrack-estimator --vehicle 1"), std::string::npos);
+  EXPECT_NE(ReadFile(dir + "/vehicle-1/estimator-1.log").find("start 2 of estimator-1"), std::string::npos);
+}
+
+}  // namespace
+
+namespace {
+
+// --- docker-compose: the generated file is valid ---------------------------------------------
+
+TEST(Compose, GeneratedFileValidates) {
+  const std::string dir = "/tmp/swarmtrack-compose-" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string bin = Env("SWARMTRACK_BIN_DIR");
+  const std::string scenario = Env("SWARMTRACK_SOURCE_DIR") + "/scenarios/paper/tracking-eight.toml";
+  for (const std::string dds : {"fastdds", "mixed"}) {
+    const std::string file = dir + "/swarm-" + dds + ".yml";
+    ASSERT_EQ(WaitExit(Spawn({bin + "/swarmtrack", "compose", "--vehicles", "4", scenario, "--dds", dds}, file)), 0)
+        << ReadFile(file);
+    const std::string yml = ReadFile(file);
+    for (const char* want : {"  world:", "  vehicle-0:", "  vehicle-3:", "\"vehicle\"", "\"--id\", \"3\"",
+                             "ipv4_address: 10.77.0.14", "\"--peers\", \"10.77.0.10,10.77.0.11,10.77.0.12,10.77.0.13\"",
+                             "run:/var/lib/swarmtrack/run", "\"vehicles=4\""}) {
+      EXPECT_NE(yml.find(want), std::string::npos) << want << " missing in\n" << yml;
+    }
+    if (dds == "mixed") {
+      EXPECT_NE(yml.find("\"cyclonedds\""), std::string::npos);
+    }
+    if (access("/usr/bin/docker-compose", X_OK) != 0) GTEST_SKIP() << "docker-compose not installed";
+    const std::string out = dir + "/config-" + dds + ".out";
+    EXPECT_EQ(WaitExit(Spawn({"/usr/bin/docker-compose", "-f", file, "config"}, out)), 0) << ReadFile(out);
+    // docker-compose's normalised view has every service and the volume.
+    const std::string cfg = ReadFile(out);
+    EXPECT_NE(cfg.find("vehicle-3:"), std::string::npos) << cfg;
+    EXPECT_NE(cfg.find("ipv4_address: 10.77.0.14"), std::string::npos) << cfg;
+  }
+  // Bad input is named.
+  const std::string bad = dir + "/bad.out";
+  EXPECT_EQ(
+      WaitExit(Spawn({bin + "/swarmtrack", "compose", "--vehicles", "4", scenario, "--subnet", "10.0.0.0/16"}, bad)),
+      2);
+  EXPECT_NE(ReadFile(bad).find("--subnet"), std::string::npos) << ReadFile(bad);
+}
+
+}  // namespace
