@@ -19,10 +19,10 @@ foreach(case BurstCutOneway PartitionHeal ProcessFaults LateJoin MulticastAndSer
     SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endforeach()
 # Random loss 10 / 30 / 50 %: reliable repair at every lockstep hop makes these runs minutes long
-# on 2 cores (10 %: 3 min), so they are kept out of the `network` label (ctest -L network_long).
+# on 2 cores (10 %: 3 min), so they carry the label `loss_sweep` instead of `network` (ctest -L loss_sweep).
 foreach(case LossSweepLow LossSweepHigh)
   add_test(NAME network_${case} COMMAND network_fault_test --gtest_filter=Network.${case})
-  set_tests_properties(network_${case} PROPERTIES TIMEOUT 1800 LABELS network_long ENVIRONMENT "${network_env}"
+  set_tests_properties(network_${case} PROPERTIES TIMEOUT 1800 LABELS loss_sweep ENVIRONMENT "${network_env}"
     SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endforeach()
 # Host commands (swarmtrack world / vehicle, supervised) on this host's loopback: no root needed.
