@@ -118,6 +118,10 @@ struct Netlab {
   }
 };
 
+/// netlab exits 77 where it cannot create namespaces (root without CAP_NET_ADMIN, e.g. a container).
+#define SKIP_IF_NO_NETNS(run) \
+  if ((run).rc == 77) GTEST_SKIP() << "netlab could not create network namespaces (CAP_NET_ADMIN)"
+
 /// The checks every run must pass: the whole run, no NaN, nothing from beyond the radio range.
 void ExpectSound(const Netlab& r) {
   ASSERT_TRUE(r.report.is_object()) << r.Where();
@@ -143,14 +147,15 @@ std::vector<std::string> With(std::vector<std::string> a, const std::vector<std:
 void LossSweep(const std::string& tag, int domain, const std::vector<double>& losses) {
   if (!CanNetAdmin()) GTEST_SKIP() << "needs root (CAP_NET_ADMIN) for network namespaces";
   Netlab free(tag + "0", domain, With(kShort, {"--dds", "cyclonedds", "--lease", "1"}));
+  SKIP_IF_NO_NETNS(free);
   ExpectSound(free);
-  if (free.rc == 77) GTEST_SKIP() << "netlab could not create namespaces";
   EXPECT_EQ(free.report.value("loss_drops", 1), 0);
   EXPECT_GT(free.report.value("radio_packets_in", 0), 1000) << free.Where();
   for (double p : losses) {
     const std::string pct = std::to_string(static_cast<int>(p * 100));
     Netlab lossy(tag + pct, domain + 1,
                  With(kShort, {"--dds", "cyclonedds", "--lease", "1", "--loss", std::to_string(p)}));
+    SKIP_IF_NO_NETNS(lossy);
     ExpectSound(lossy);
     // Proven applied: the kernel dropped the configured fraction of the radio packets.
     const double in = lossy.report.value("radio_packets_in", 0.0);
@@ -177,6 +182,7 @@ TEST(Network, BurstCutOneway) {
   Netlab r("bc", 125,
            With(kSmall, {"--dds", "fastdds", "--burst", "5:0.05", "--fault", "100:cut:0-1", "--fault", "160:heal:0-1",
                          "--fault", "200:oneway:1-2", "--fault", "260:heal-all"}));
+  SKIP_IF_NO_NETNS(r);
   ExpectSound(r);
   ASSERT_TRUE(r.report.is_object());
   const double in = r.report.value("radio_packets_in", 0.0);
@@ -203,6 +209,7 @@ TEST(Network, PartitionHeal) {
   Netlab r("ph", 127,
            {"--set", "vehicles=6", "--set", "duration_s=30", "--set", "metrics.steady_after_s=5", "--dds", "cyclonedds",
             "--fault", "200:partition", "--fault", "400:heal-all"});
+  SKIP_IF_NO_NETNS(r);
   ExpectSound(r);
   ASSERT_TRUE(r.report.is_object());
   const auto& f = r.report["faults"];
@@ -245,6 +252,7 @@ TEST(Network, ProcessFaults) {
            {"--set", "vehicles=3", "--set", "duration_s=40", "--set", "metrics.steady_after_s=5", "--dds", "fastdds",
             "--lease", "2", "--fault", "100:kill:1:estimator", "--fault", "300:stop:2:control:5", "--fault",
             "500:restart:0"});
+  SKIP_IF_NO_NETNS(r);
   ExpectSound(r);
   ASSERT_TRUE(r.report.is_object());
   const auto& res = r.report["result"];
@@ -317,6 +325,7 @@ TEST(Network, ProcessFaults) {
 TEST(Network, LateJoin) {
   if (!CanNetAdmin()) GTEST_SKIP() << "needs root (CAP_NET_ADMIN) for network namespaces";
   Netlab r("lj", 131, With(kShort, {"--dds", "cyclonedds", "--late", "2:30", "--discovery-timeout", "90"}));
+  SKIP_IF_NO_NETNS(r);
   ExpectSound(r);
   ASSERT_TRUE(r.report.is_object());
   EXPECT_EQ(r.report["result"]["dropped"].size(), 0U) << r.Where();
@@ -327,8 +336,10 @@ TEST(Network, LateJoin) {
 TEST(Network, MulticastAndServer) {
   if (!CanNetAdmin()) GTEST_SKIP() << "needs root (CAP_NET_ADMIN) for network namespaces";
   Netlab m("mc", 133, With(kShort, {"--dds", "cyclonedds", "--discovery", "multicast"}));
+  SKIP_IF_NO_NETNS(m);
   ExpectSound(m);
   Netlab s("sv", 135, With(kShort, {"--dds", "fastdds", "--discovery", "server"}));
+  SKIP_IF_NO_NETNS(s);
   ExpectSound(s);
 }
 
