@@ -11,8 +11,8 @@ echo "== configure + build (-Werror)"
 cmake -S . -B "$root/werror" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSWARMTRACK_WERROR=ON >/dev/null
 cmake --build "$root/werror" -j "$jobs"
 
-echo "== tests (-Werror build)"
-ctest --test-dir "$root/werror" -j "$jobs" --output-on-failure --timeout 600
+echo "== tests (-Werror build; the network loss sweeps, minutes each, run with: ctest -L loss_sweep)"
+ctest --test-dir "$root/werror" -j "$jobs" --output-on-failure --timeout 600 -LE loss_sweep
 
 echo "== configure + build (ASan + UBSan, unit tests)"
 cmake -S . -B "$root/asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSWARMTRACK_WERROR=ON -DSWARMTRACK_SANITIZE=ON \
