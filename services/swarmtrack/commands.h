@@ -9,5 +9,9 @@ int RunPosition(int argc, char** argv);  ///< swarmtrack position (multi-camera 
 int RunLaunch(int argc, char** argv);    ///< swarmtrack launch (DDS services on localhost)
 int RunReport(int argc, char** argv);    ///< swarmtrack report (run report from a recording)
 int RunPlanShots(int argc, char** argv);  ///< swarmtrack plan-shots (videography shot assignment)
+int RunVehicle(int argc, char** argv);   ///< swarmtrack vehicle (one vehicle's processes, supervised)
+int RunWorld(int argc, char** argv);     ///< swarmtrack world (the world alone, supervised)
+int RunNetlab(int argc, char** argv);    ///< swarmtrack netlab (a swarm in network namespaces, faults)
+int RunCompose(int argc, char** argv);   ///< swarmtrack compose (prints a docker-compose file)
 
 }  // namespace swarmtrack::cli
