@@ -11,7 +11,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(SWARMTRACK_WERROR "Treat compiler warnings as errors" OFF)
-option(SWARMTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+set(SWARMTRACK_SANITIZE OFF CACHE STRING "OFF, address (AddressSanitizer + UndefinedBehaviorSanitizer; ON: the same) or thread (ThreadSanitizer)")
 option(SWARMTRACK_BUILD_TESTS "Build the tests" ON)
 option(SWARMTRACK_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(SWARMTRACK_WITH_DDS "Build the DDS transports and services (Fast DDS, Cyclone DDS)" ON)

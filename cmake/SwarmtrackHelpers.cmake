@@ -9,7 +9,10 @@ function(swarmtrack_target_defaults target)
   if(SWARMTRACK_WERROR)
     target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
   endif()
-  if(SWARMTRACK_SANITIZE)
+  if(SWARMTRACK_SANITIZE STREQUAL "thread")
+    target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer)
+    target_link_options(${target} PRIVATE -fsanitize=thread)
+  elseif(SWARMTRACK_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                            -fno-sanitize-recover=undefined)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
@@ -55,11 +58,15 @@ function(swarmtrack_add_executable)
 endfunction()
 
 # swarmtrack_add_test(NAME name SOURCES ... [DEPS ...] [LABELS ...] [TIMEOUT s] [RESOURCE_LOCK r])
-# A GoogleTest binary registered with CTest; LABELS are e.g. unit, integration, fault.
+# A GoogleTest binary registered with CTest; LABELS are e.g. unit, integration, fault. It links the
+# test support library (tests/support) and its main(), which prints SWARMTRACK_TEST_SKIPPED_REGEX's
+# line when a test was skipped and none failed: CTest then reports the binary as skipped.
+set(SWARMTRACK_TEST_SKIPPED_REGEX "swarmtrack-test: [0-9]+ of [0-9]+ tests skipped")
 function(swarmtrack_add_test)
   cmake_parse_arguments(ARG "" "NAME;TIMEOUT;RESOURCE_LOCK" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
-  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} swarmtrack::test_support swarmtrack_test_main
+    GTest::gtest GTest::gmock)
   swarmtrack_target_defaults(${ARG_NAME})
   set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   if(NOT ARG_TIMEOUT)
@@ -70,6 +77,7 @@ function(swarmtrack_add_test)
   endif()
   add_test(NAME ${ARG_NAME} COMMAND ${ARG_NAME})
   set_tests_properties(${ARG_NAME} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"
+    SKIP_REGULAR_EXPRESSION "${SWARMTRACK_TEST_SKIPPED_REGEX}"
     ENVIRONMENT "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin")
   if(ARG_RESOURCE_LOCK)
     set_tests_properties(${ARG_NAME} PROPERTIES RESOURCE_LOCK ${ARG_RESOURCE_LOCK})

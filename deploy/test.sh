@@ -1,26 +1,91 @@
 #!/usr/bin/env bash
-# Builds and runs every test: a warnings-as-errors build (all labels: unit, integration, fault)
-# and an AddressSanitizer + UndefinedBehaviorSanitizer build (unit tests), then a short smoke run
-# of the benchmarks. Assumes deploy/install-deps.sh has run. Usage: deploy/test.sh [BUILD_ROOT]
+# Builds and runs every test, each stage timed (the README's "CI stages" has the figures):
+#   format   every tracked C++ file against .clang-format (report only, see below)
+#   werror   warnings-as-errors build, every test (unit, integration, fault; not the scale label)
+#   tidy     clang-tidy (.clang-tidy) over common/ and services/ with the werror build's flags
+#   asan     AddressSanitizer + UndefinedBehaviorSanitizer build with DDS: unit and integration tests
+#   tsan     ThreadSanitizer build with DDS: the transport and services tests (the readers' threads)
+#   bench    a short smoke run of the benchmarks
+# A test that skipped (GTEST_SKIP) shows as skipped in CTest; every stage says how many did, and why.
+# Assumes deploy/install-deps.sh has run. Usage: deploy/test.sh [BUILD_ROOT]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root="${1:-build-ci}"
 jobs="$(nproc)"
+mkdir -p "$root"
+timings=()
+stage_start=0
+begin() {
+  echo "== $1"
+  stage_start=$SECONDS
+}
+end() { timings+=("$(printf '%-8s %5d s' "$1" $((SECONDS - stage_start)))"); }
 
-echo "== configure + build (-Werror)"
+# Runs ctest with the given arguments; fails on a failed test, then prints the skipped ones with the
+# reasons their tests printed.
+run_ctest() {
+  local dir="$1"
+  shift
+  local log="$dir/ctest.log"
+  local rc=0
+  ctest --test-dir "$dir" -j "$jobs" --output-on-failure "$@" 2>&1 | tee "$log" || rc=$?
+  ((rc == 0)) || return "$rc"
+  local skipped
+  skipped="$(grep -c '(Skipped)' "$log" || true)"
+  echo "-- $skipped test binaries skipped in $dir"
+  if ((skipped > 0)); then
+    grep '(Skipped)' "$log" | sed 's/^/   /'
+    # GoogleTest prints "FILE:LINE: Skipped" and the reason's first line before "[  SKIPPED ]".
+    grep -h -A1 ': Skipped$' "$dir/Testing/Temporary/LastTest.log" 2>/dev/null | grep -v '^--$' |
+      sed 's/^/   /' | head -40 || true
+  fi
+  skips_total=$((skips_total + skipped))
+}
+skips_total=0
+
+# Report only until the tree has been formatted once (clang-format -i over every tracked file):
+# then drop --report-only and a badly formatted file fails CI.
+begin format
+bash deploy/check-format.sh --report-only | head -3
+end format
+
+begin werror
 cmake -S . -B "$root/werror" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSWARMTRACK_WERROR=ON >/dev/null
 cmake --build "$root/werror" -j "$jobs"
+run_ctest "$root/werror" --timeout 600 -LE scale
+end werror
 
-echo "== tests (-Werror build)"
-ctest --test-dir "$root/werror" -j "$jobs" --output-on-failure --timeout 600
+# Report only for now: the findings are listed in the README ("CI stages") for their owners.
+begin tidy
+bash deploy/check-tidy.sh "$root/werror" --report-only
+end tidy
 
-echo "== configure + build (ASan + UBSan, unit tests)"
-cmake -S . -B "$root/asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSWARMTRACK_WERROR=ON -DSWARMTRACK_SANITIZE=ON \
-  -DSWARMTRACK_WITH_DDS=OFF -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
+begin asan
+cmake -S . -B "$root/asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSWARMTRACK_WERROR=ON -DSWARMTRACK_SANITIZE=address \
+  -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$root/asan" -j "$jobs"
-ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir "$root/asan" -j "$jobs" -L unit --output-on-failure --timeout 900
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+run_ctest "$root/asan" -L 'unit|integration' --timeout 900
+unset ASAN_OPTIONS UBSAN_OPTIONS
+end asan
 
-echo "== benchmark smoke run (3 runs per cell; the full benchmark is benchmarks/README.md)"
+begin tsan
+cmake -S . -B "$root/tsan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSWARMTRACK_WERROR=ON \
+  -DSWARMTRACK_SANITIZE=thread -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
+tsan_tests='^(transport_|services_participant|services_arguments)'
+# Only what those tests need (the services, the CLI and the probe come with their tests).
+cmake --build "$root/tsan" -j "$jobs" --target $(ctest --test-dir "$root/tsan" -N -R "$tsan_tests" |
+  sed -n 's/^ *Test *#[0-9]*: //p' | tr '\n' ' ')
+export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/deploy/tsan.supp"
+run_ctest "$root/tsan" -R "$tsan_tests" -L 'unit|integration' --timeout 900
+unset TSAN_OPTIONS
+end tsan
+
+begin bench
 "$root/werror/bin/tracking_benchmarks" --runs 3 --no-plots --out "$root/benchmark-smoke" >/dev/null
-echo "all tests passed"
+"$root/werror/bin/chameleon_experiments" "$root/chameleon-smoke" --strict >/dev/null
+end bench
+
+echo "== stage times (this host, $jobs cores)"
+printf '   %s\n' "${timings[@]}"
+echo "all tests passed ($skips_total test binaries skipped, listed above)"

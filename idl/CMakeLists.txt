@@ -16,6 +16,10 @@ foreach(name IN LISTS SWARMTRACK_IDL_NAMES)
   list(APPEND SWARMTRACK_IDL_FILES ${CMAKE_CURRENT_SOURCE_DIR}/swarmtrack/msg/${name}.idl)
 endforeach()
 
+# The IDL itself, installed with the library: a program of another vendor or language generates
+# its own types from it to join a running swarm (same type names, @final: XCDR1).
+install(FILES ${SWARMTRACK_IDL_FILES} DESTINATION ${CMAKE_INSTALL_DATADIR}/swarmtrack/idl/swarmtrack/msg)
+
 # ---- Fast DDS (fastddsgen, C++) ---------------------------------------------------------------
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)

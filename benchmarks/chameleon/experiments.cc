@@ -3,11 +3,16 @@
 // the analytic approximation). Writes per-step metrics (CSV), the six panels of Figs. 13 / 15
 // (SVG via gnuplot, if installed) and a table of time-averaged values.
 //
-//   chameleon_experiments OUT_DIR [SCENARIO_DIR]
+//   chameleon_experiments OUT_DIR [SCENARIO_DIR] [--strict]
+//
+// --strict: exit 1 unless the paper's findings hold on our run (OptUniform lowest mean J_i,
+// OptMinMax lowest max J_i, no solver failure) and the simulated vehicle flying Experiment 1
+// (OptUniform, chameleon::RunInProcess: what `swarmtrack launch` reports) gives the README's J_i.
 //
 // The paper shows Figs. 13 and 15 only as plots, so there are no printed numbers to put beside
 // ours; the table states the paper's qualitative findings and whether ours agree.
 
+#include <CLI/CLI.hpp>
 #include <toml++/toml.h>
 
 #include <array>
@@ -22,6 +27,7 @@
 #include <vector>
 
 #include "swarmtrack/chameleon/positioning.h"
+#include "swarmtrack/chameleon/vehicle_model.h"
 
 namespace ch = swarmtrack::chameleon;
 namespace fs = std::filesystem;
@@ -120,7 +126,11 @@ constexpr std::array<const char*, 6> kPanels{"mean d/f", "max d/f", "mean gamma 
 
 using Row = std::array<double, 6>;
 
-int Run(const Scenario& sc, const fs::path& out, std::ostream& report) {
+// The README's figures for the simulated vehicle on Experiment 1 (time-averaged over the run).
+constexpr double kReadmeVehicleMeanJ = 0.0795;
+constexpr double kReadmeVehicleMaxJ = 0.140;
+
+int Run(const Scenario& sc, const fs::path& out, std::ostream& report, bool* findings_hold) {
   std::vector<std::vector<Row>> series(kStrategies.size());
   std::vector<Vec3> prev(kStrategies.size(), Vec3::Constant(swarmtrack::kNaN));
   std::ofstream csv(out / (sc.name + "_metrics.csv"));
@@ -192,6 +202,7 @@ int Run(const Scenario& sc, const fs::path& out, std::ostream& report) {
   report << "- NaiveUniform vs NaiveConvexHull, relative difference in mean J_i: " << std::setprecision(3)
          << naive_gap << " (paper Exp. 1: \"very close to each other\")\n";
   report << "- solver failures: " << failures << "\n";
+  *findings_hold = *findings_hold && uni_best_mean && mm_best_max && failures == 0;
 
   // gnuplot script: the six panels as in the paper's figure.
   const fs::path gp = out / (sc.name + ".gp");
@@ -229,26 +240,62 @@ int Run(const Scenario& sc, const fs::path& out, std::ostream& report) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::cerr << "usage: chameleon_experiments OUT_DIR [SCENARIO_DIR]\n";
-    return 2;
+  CLI::App app{"Reproduces Experiments 1 and 2 of the flying-chameleons paper (tables, CSV, plots)."};
+  std::string out_arg;
+  std::string dir_arg = SWARMTRACK_CHAMELEON_SCENARIOS;
+  bool strict = false;
+  app.add_option("OUT_DIR", out_arg, "folder for the tables, CSV files and plots")->required();
+  app.add_option("SCENARIO_DIR", dir_arg, "folder with experiment1.toml and experiment2.toml");
+  app.add_flag("--strict", strict, "exit 1 when a finding or a figure the README states does not hold");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
   }
-  const fs::path out = argv[1];
-  const fs::path dir = argc > 2 ? fs::path(argv[2]) : fs::path(SWARMTRACK_CHAMELEON_SCENARIOS);
+  const fs::path out = out_arg;
+  const fs::path dir = dir_arg;
   std::error_code ec;
   fs::create_directories(out, ec);
   std::ostringstream report;
   report << "# Flying chameleons, §5 experiments\n";
   int failures = 0;
+  bool findings_hold = true;
   for (const char* name : {"experiment1.toml", "experiment2.toml"}) {
     try {
-      failures += Run(Load(dir / name), out, report);
+      failures += Run(Load(dir / name), out, report, &findings_hold);
     } catch (const std::exception& e) {
       std::cerr << "chameleon_experiments: " << (dir / name).string() << ": " << e.what() << "\n";
       return 2;
     }
   }
+  // The simulated vehicle (noisy cameras, gimbals, allocation) on Experiment 1, as `launch` flies it.
+  bool vehicle_ok = false;
+  {
+    ch::ChameleonScenario sc;
+    std::string why;
+    const std::string path = (dir / "experiment1.toml").string();
+    if (!ch::LoadChameleonScenario(path, &sc, &why)) {
+      std::cerr << "chameleon_experiments: " << path << ": " << why << "\n";
+      return 2;
+    }
+    const auto records = ch::RunInProcess(sc, sc.steps);
+    double mean = 0.0;
+    double max = 0.0;
+    for (const auto& r : records) {
+      mean += r.truth_metrics.mean_j / static_cast<double>(records.size());
+      max += r.truth_metrics.max_j / static_cast<double>(records.size());
+    }
+    // 2 %: the README rounds to three figures; the run is deterministic for the scenario's seed.
+    vehicle_ok = std::abs(mean - kReadmeVehicleMeanJ) <= 0.02 * kReadmeVehicleMeanJ &&
+                 std::abs(max - kReadmeVehicleMaxJ) <= 0.02 * kReadmeVehicleMaxJ;
+    report << "\n## experiment1, simulated vehicle (" << ch::StrategyName(sc.vehicle.strategy) << ", "
+           << records.size() << " steps, time-averaged)\n\n"
+           << std::setprecision(4) << "- mean J_i " << mean << " (README: " << kReadmeVehicleMeanJ << "), max J_i "
+           << max << " (README: " << kReadmeVehicleMaxJ << "): " << (vehicle_ok ? "met" : "NOT MET") << "\n";
+  }
+  report << "- paper's findings hold: " << (findings_hold ? "yes" : "NO") << "\n";
   std::ofstream(out / "table.md") << report.str();
   std::cout << report.str();
-  return failures == 0 ? 0 : 1;
+  if (failures != 0) return 1;
+  return strict && !(findings_hold && vehicle_ok) ? 1 : 0;
 }

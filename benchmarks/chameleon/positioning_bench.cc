@@ -153,11 +153,19 @@ int main(int argc, char** argv) {
       rest.push_back(argv[i]);
     }
   }
+  for (const char* a : rest) {
+    if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
+      std::cout << "usage: chameleon_bench [--json FILE] [Google Benchmark options]\n"
+                   "Solve times of the positioning strategies (a JSON report, then the micro-benchmarks).\n\n";
+    }
+  }
+  // Before any work: --help exits here (0), an unknown option is an error (2).
+  int rc = static_cast<int>(rest.size());
+  benchmark::Initialize(&rc, rest.data());
+  if (benchmark::ReportUnrecognizedArguments(rc, rest.data())) return 2;
   const nlohmann::json report = RunReport();
   std::cout << report.dump() << "\n";
   if (!json_path.empty()) std::ofstream(json_path) << report.dump(2) << "\n";
-  int rc = static_cast<int>(rest.size());
-  benchmark::Initialize(&rc, rest.data());
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <memory>
 #include <string>
@@ -105,7 +106,15 @@ void Destroy(Endpoints& e) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::printf("usage: %s ping|pong --domain D [--samples N] [--seconds S]\n"
+                  "Fast DDS ping-pong without the swarmtrack transport (the raw floor of swarmtrack_dds_latency).\n",
+                  argv[0]);
+      return 0;
+    }
+  }
+  if (argc < 2 || argc % 2 != 0) {  // the mode, then option-value pairs
     std::fprintf(stderr, "usage: %s ping|pong --domain D [--samples N] [--seconds S]\n", argv[0]);
     return 2;
   }
@@ -118,6 +127,10 @@ int main(int argc, char** argv) {
     if (k == "--domain") domain = std::atoi(argv[i + 1]);
     else if (k == "--samples") samples = std::atoi(argv[i + 1]);
     else if (k == "--seconds") seconds = std::atoi(argv[i + 1]);
+    else {
+      std::fprintf(stderr, "%s: unknown option %s\n", argv[0], k.c_str());
+      return 2;
+    }
   }
   if ((mode != "ping" && mode != "pong") || domain < 0 || domain > 232 || samples <= 0) {
     std::fprintf(stderr, "%s: bad arguments\n", argv[0]);

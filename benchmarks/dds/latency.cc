@@ -23,6 +23,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -323,6 +324,19 @@ int main(int argc, char** argv) {
   std::uint32_t domain = 81;
   std::vector<std::string> sizes{"5", "12"};
   std::vector<std::string> vendors{"fastdds", "cyclonedds", "mixed"};
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::printf("usage: %s [--samples N] [--rounds R] [--sizes 5,12] [--vendors fastdds,cyclonedds,mixed]\n"
+                  "          [--json FILE] [--probe PATH] [--raw PATH] [--domain D]\n"
+                  "Round trips of our transport and of the raw vendors, and consensus rounds of n probes.\n",
+                  argv[0]);
+      return 0;
+    }
+  }
+  if (argc % 2 == 0) {  // option-value pairs only
+    std::fprintf(stderr, "%s: option %s needs a value\n", argv[0], argv[argc - 1]);
+    return 2;
+  }
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     if (k == "--samples") samples = std::stoi(argv[i + 1]);

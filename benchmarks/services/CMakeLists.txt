@@ -4,7 +4,7 @@ if(NOT TARGET swarmtrack-world OR NOT TARGET swarmtrack_dds_latency)
   return()
 endif()
 add_executable(swarmtrack_services_bench services_bench.cc)
-target_link_libraries(swarmtrack_services_bench PRIVATE swarmtrack::report nlohmann_json::nlohmann_json)
+target_link_libraries(swarmtrack_services_bench PRIVATE swarmtrack::report CLI11::CLI11 nlohmann_json::nlohmann_json)
 swarmtrack_target_defaults(swarmtrack_services_bench)
 target_compile_definitions(swarmtrack_services_bench PRIVATE
   SWARMTRACK_BENCH_BIN_DIR="${PROJECT_BINARY_DIR}/bin" SWARMTRACK_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

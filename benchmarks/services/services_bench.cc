@@ -12,7 +12,11 @@
 //      complete (a process never ready or dropped) is reported as failed.
 //
 //   swarmtrack_services_bench [--json FILE] [--bin-dir DIR] [--source-dir DIR] [--duration-s S]
-//                             [--scale] [--vehicles 12,25,50] [--dds fastdds,cyclonedds,mixed]
+//                             [--scale] [--vehicles 12,25,50] [--dds fastdds,cyclonedds,mixed] [--strict]
+//
+// --strict: exit 1 when a figure the README states is not met (a-c: lockstep >= 10x at 5
+// vehicles and >= 3x at 12, discovery <= 3 s at 12 vehicles, every vendor and mixed; the round's
+// 3x-floor target is printed, not asserted: not met, see the README).
 
 #include <unistd.h>
 
@@ -26,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "swarmtrack/report/report.h"
@@ -155,22 +160,34 @@ int main(int argc, char** argv) {
   bool scale = false;
   std::vector<std::string> vendors{"fastdds", "cyclonedds", "mixed"};
   std::vector<int> sizes{12, 25, 50};
-  for (int i = 1; i < argc; ++i) {
-    const std::string k = argv[i];
-    if (k == "--scale") {
-      scale = true;
-      continue;
-    }
-    if (i + 1 >= argc) break;
-    const std::string v = argv[++i];
-    if (k == "--json") json_path = v;
-    else if (k == "--bin-dir") bin = v;
-    else if (k == "--source-dir") src = v;
-    else if (k == "--duration-s") duration = std::stod(v);
-    else if (k == "--dds") vendors = SplitList(v);
-    else if (k == "--vehicles") {
-      sizes.clear();
-      for (const auto& n : SplitList(v)) sizes.push_back(std::stoi(n));
+  bool strict = false;
+  std::string vendor_list;
+  std::string size_list;
+  CLI::App app{"Benchmarks of the distributed run: consensus round, lockstep speed, discovery (--scale: large swarms)."};
+  app.add_option("--json", json_path, "write the results as JSON to FILE");
+  app.add_option("--bin-dir", bin, "where swarmtrack and the services are");
+  app.add_option("--source-dir", src, "source tree (for the scenario)");
+  app.add_option("--duration-s", duration, "simulated seconds per launch (default 20, 3 with --scale)")
+      ->check(CLI::Range(0.0, 3600.0));
+  app.add_flag("--scale", scale, "discovery and speed at --vehicles per vendor instead of a-c");
+  app.add_option("--dds", vendor_list, "--scale: vendors, e.g. fastdds,cyclonedds,mixed");
+  app.add_option("--vehicles", size_list, "--scale: swarm sizes, e.g. 12,25,50");
+  app.add_flag("--strict", strict, "exit 1 when a target the README states is not met (a-c)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (!vendor_list.empty()) vendors = SplitList(vendor_list);
+  if (!size_list.empty()) {
+    sizes.clear();
+    for (const auto& n : SplitList(size_list)) {
+      try {
+        sizes.push_back(std::stoi(n));
+      } catch (const std::exception&) {
+        std::fprintf(stderr, "--vehicles: '%s' is not a number\n", n.c_str());
+        return 2;
+      }
     }
   }
   const std::string scenario = src + "/scenarios/paper/tracking-eight.toml";
@@ -239,5 +256,23 @@ int main(int argc, char** argv) {
                     {"floor", floor},
                     {"targets", {{"round_x_floor_max", 3.0}, {"speed_5_min", 10.0}, {"speed_12_min", 3.0}, {"discovery_max_s", 3.0}}}};
   if (!json_path.empty()) std::ofstream(json_path) << all.dump(2) << "\n";
-  return std::all_of(runs.begin(), runs.end(), [](const LaunchResult& r) { return r.ok; }) ? 0 : 1;
+  // The README's targets, per vendor (and mixed).
+  bool met = true;
+  std::printf("targets (README)\n");
+  for (const auto& r : runs) {
+    const double min_speed = r.vehicles == 5 ? 10.0 : 3.0;
+    const bool speed_ok = r.ok && r.speed >= min_speed;
+    std::printf("  [%s] lockstep speed, %s, %d vehicles: %.2fx (target >= %.0fx)\n", speed_ok ? "met" : "NOT MET",
+                r.dds.c_str(), r.vehicles, r.speed, min_speed);
+    met = met && speed_ok;
+    if (r.vehicles == 12) {
+      const bool disc_ok = r.ok && r.discovery_s <= 3.0;
+      std::printf("  [%s] discovery, %s, 12 vehicles: %.2f s (target <= 3 s)\n", disc_ok ? "met" : "NOT MET",
+                  r.dds.c_str(), r.discovery_s);
+      met = met && disc_ok;
+    }
+  }
+  const bool all_ok = std::all_of(runs.begin(), runs.end(), [](const LaunchResult& r) { return r.ok; });
+  if (!all_ok) return 1;
+  return strict && !met ? 1 : 0;
 }

@@ -127,6 +127,11 @@ nlohmann::json BenchmarkA(Context& c, nlohmann::json& targets) {
   const double s12 = by_n[12].first.rmse_m;
   Check(c, targets, "a: dynamic at n=5 no worse than static at n=12 (paper's headline)", d5 <= s12,
         "dynamic n=5 " + F(d5) + " m vs static n=12 " + F(s12) + " m (ratio " + F(d5 / s12, 2) + ")");
+  // The figures the README states (50 runs; 10 % margin for another seed or run count).
+  Check(c, targets, "a: dynamic RMSE at n=5 as the README states (0.23 m)", d5 <= 1.1 * 0.23,
+        F(d5) + " m (bound " + F(1.1 * 0.23) + " m)");
+  Check(c, targets, "a: static RMSE at n=12 as the README states (0.39 m)", s12 <= 1.1 * 0.39,
+        F(s12) + " m (bound " + F(1.1 * 0.39) + " m)");
   const double t3 = std::max(by_n[3].first.steady_state_time_s, by_n[3].second.steady_state_time_s);
   const double t12 = std::max(by_n[12].first.steady_state_time_s, by_n[12].second.steady_state_time_s);
   Check(c, targets, "a: steady state within 4 s for n=3 (paper: < 4 s)", t3 <= 4.0, "median " + F(t3, 2) + " s");
@@ -240,7 +245,11 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "folder for the JSON and the figures");
   app.add_flag("--no-plots", no_plots, "skip gnuplot");
   app.add_flag("--strict", strict, "exit 1 when a target is not met");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // --help is not an error; every bad argument exits 2
+  }
   c.scenarios = scenarios.empty() ? fs::path(SWARMTRACK_SOURCE_DIR) / "scenarios" / "paper" : fs::path(scenarios);
   c.out = out;
   c.plots = !no_plots && swarmtrack::report::GnuplotAvailable();

@@ -1,4 +1,5 @@
 // swarmtrack launch SCENARIO [--dds fastdds|cyclonedds|mixed] [--realtime] [--set key=value]...
+//                            [--runs N] [--seed S]
 //                            [--json FILE] [--run-dir DIR] [--domain D] [--prefix P]
 //                            [--discovery auto|unicast|multicast|server]
 //                            [--vehicle N] [--peers LIST]   (chameleon scenarios)
@@ -15,6 +16,7 @@
 #include <CLI/CLI.hpp>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <algorithm>
 #include <deque>
@@ -281,6 +283,115 @@ int LaunchChameleon(const std::string& scenario_path, const std::string& dds, in
   return failures == 0 ? 0 : 1;
 }
 
+// --runs N (N > 1): N launches one after the other, run k exactly `launch --runs 1 --seed S+k` (in
+// DIR/run-k, DIR the --run-dir or a fresh one in /tmp), and one report over the runs. Each run is a
+// separate swarm with the scenario seed S + k: the services take no run index, so run k is
+// `simulate --seed S+k --runs 1`, not `simulate --seed S`'s run k.
+int LaunchRuns(int argc, char** argv, int runs, std::uint64_t seed, std::string run_dir, const std::string& json_path) {
+  if (run_dir.empty()) {
+    std::string pattern = "/tmp/swarmtrack-launch-XXXXXX";
+    if (mkdtemp(pattern.data()) == nullptr) {
+      std::cerr << "swarmtrack launch: cannot create a run directory in /tmp\n";
+      return 1;
+    }
+    run_dir = pattern;
+  }
+  // The same command line without what differs per run.
+  std::vector<std::string> base;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    bool with_value = false;
+    bool joined = false;
+    for (const char* o : {"--runs", "--seed", "--run-dir", "--json"}) {
+      with_value = with_value || a == o;
+      joined = joined || a.rfind(std::string(o) + "=", 0) == 0;
+    }
+    if (with_value) ++i;
+    if (with_value || joined) continue;
+    base.push_back(a);
+  }
+  sim::BatchReport total;
+  total.runs = runs;
+  total.seed = seed;
+  std::vector<double> convergence;
+  std::vector<double> steady;
+  double simulated_s = 0.0;
+  int worst = 0;
+  for (int k = 0; k < runs && g_signal == 0; ++k) {
+    const std::string dir = run_dir + "/run-" + std::to_string(k);
+    std::vector<std::string> args = base;
+    for (const std::string& a : {std::string("--runs"), std::string("1"), std::string("--seed"),
+                                 std::to_string(seed + static_cast<std::uint64_t>(k)), std::string("--run-dir"), dir,
+                                 std::string("--json"), dir + ".json"}) {
+      args.push_back(a);
+    }
+    std::vector<char*> av;
+    for (auto& a : args) av.push_back(a.data());
+    std::cerr << "swarmtrack launch: run " << k + 1 << " of " << runs << " (seed " << seed + static_cast<std::uint64_t>(k)
+              << ")\n";
+    const int rc = RunLaunch(static_cast<int>(av.size()), av.data());
+    worst = std::max(worst, rc);
+    const nlohmann::json j = report::ReadJsonFile(dir + ".json");
+    if (rc != 0 || !j.is_object()) {
+      if (rc == 2) return 2;  // bad arguments: the same for every run
+      continue;
+    }
+    total.scenario = j.value("scenario", "");
+    total.vehicles = j.value("vehicles", 0);
+    total.estimator = j.value("estimator", "");
+    auto num = [](const nlohmann::json& o, const char* key) {
+      return o.contains(key) && o[key].is_number() ? o[key].get<double>() : kNaN;
+    };
+    sim::RunMetrics m;
+    m.rmse_m = num(j, "rmse_m");
+    m.converged = j.value("converged_fraction", 0.0) > 0.5;
+    m.convergence_time_s = num(j, "convergence_time_s");
+    m.steady_state_time_s = num(j, "steady_state_time_s");
+    m.simulated_s = num(j, "speed_x_realtime") * num(j, "wall_s");
+    total.per_run.push_back(m);
+    if (std::isfinite(num(j, "wall_s"))) total.wall_s += num(j, "wall_s");
+    if (std::isfinite(m.simulated_s)) simulated_s += m.simulated_s;
+    const nlohmann::json radio = j.value("radio", nlohmann::json::object());
+    total.radio.delivered += radio.value("delivered", std::uint64_t{0});
+    total.radio.dropped_range += radio.value("dropped_range", std::uint64_t{0});
+    total.radio.dropped_loss += radio.value("dropped_loss", std::uint64_t{0});
+  }
+  if (total.per_run.empty()) return worst != 0 ? worst : 1;
+  double sum = 0.0;
+  double sq = 0.0;
+  int converged = 0;
+  for (const auto& m : total.per_run) {
+    sum += m.rmse_m;
+    sq += m.rmse_m * m.rmse_m;
+    converged += m.converged ? 1 : 0;
+    if (m.converged) convergence.push_back(m.convergence_time_s);
+    steady.push_back(m.steady_state_time_s);
+  }
+  const double n = static_cast<double>(total.per_run.size());
+  total.runs = static_cast<int>(total.per_run.size());
+  total.rmse_m = sum / n;
+  total.rmse_std_m = std::sqrt(std::max(0.0, sq / n - total.rmse_m * total.rmse_m));
+  total.converged_fraction = converged / n;
+  total.convergence_time_s = sim::Median(convergence);
+  total.steady_state_time_s = sim::Median(steady);
+  total.speed_x_realtime = total.wall_s > 0 ? simulated_s / total.wall_s : 0.0;
+  std::cout << "\n" << total.runs << " launches (seeds " << seed << ".." << seed + static_cast<std::uint64_t>(runs - 1)
+            << "), runs in " << run_dir << "\n";
+  report::PrintTable(std::cout, total);
+  if (!json_path.empty()) {
+    nlohmann::json j = report::ToJson(total);
+    j["mode"] = "launch";
+    j["run_dir"] = run_dir;
+    std::string why;
+    if (!report::WriteJsonFile(json_path, j, &why)) {
+      std::cerr << "swarmtrack launch: " << why << "\n";
+      return 1;
+    }
+  }
+  if (g_signal != 0) return 130;
+  return worst;
+}
+
 }  // namespace
 
 int RunLaunch(int argc, char** argv) {
@@ -297,7 +408,11 @@ int RunLaunch(int argc, char** argv) {
   double lease_s = 2.0;
   bool quiet = false;
   std::string bin_dir = SelfDir();
+  int runs = 1;
+  std::uint64_t seed = 0;
   app.add_option("scenario", scenario_path, "scenario file (TOML)")->required();
+  app.add_option("--runs", runs, "runs, one launch each, run k with seed S + k (default 1)")->check(CLI::Range(1, 100000));
+  auto* seed_opt = app.add_option("--seed", seed, "scenario seed S (default: the scenario's); as `simulate --seed S`");
   app.add_option("--dds", dds, "fastdds | cyclonedds | mixed (odd vehicles Fast DDS, even Cyclone DDS)");
   app.add_flag("--realtime", realtime, "wall clock at dt instead of lockstep");
   app.add_option("--set", sets, "override a scenario field, e.g. --set vehicles=12");
@@ -331,6 +446,24 @@ int RunLaunch(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+  if ((runs > 1 || seed_opt->count() > 0) && IsChameleonScenario(scenario_path)) {
+    std::cerr << "swarmtrack launch: a chameleon scenario takes no --runs or --seed (its seed is in the file)\n";
+    return 2;
+  }
+  if (runs > 1) {
+    if (seed_opt->count() == 0) {
+      scenario::Scenario sc;
+      std::vector<std::string> errors;
+      if (!scenario::LoadScenarioWithSets(scenario_path, sets, &sc, &errors)) {
+        for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+        return 2;
+      }
+      seed = sc.seed;
+    }
+    return LaunchRuns(argc, argv, runs, seed, run_dir, json_path);
+  }
+  // The seed reaches every process as a scenario field, as `simulate --seed S` uses it for run 0.
+  if (seed_opt->count() > 0) sets.push_back("seed=" + std::to_string(seed));
   if (dds != "fastdds" && dds != "cyclonedds" && dds != "mixed") {
     std::cerr << "swarmtrack launch: --dds: expected fastdds, cyclonedds or mixed, got '" << dds << "'\n";
     return 2;

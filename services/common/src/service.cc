@@ -39,7 +39,7 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? 0 : 2;  // CLI11's own codes (109, ...) for bad arguments: 2, as documented
   }
   if (!transport::ParseVendor(dds, &out->vendor) || out->vendor == transport::Vendor::kInProcess) {
     std::cerr << name << ": --dds: expected fastdds or cyclonedds, got '" << dds << "'\n";

@@ -6,8 +6,6 @@
 
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,62 +22,19 @@
 #include "swarmtrack/chameleon/vehicle_model.h"
 #include "swarmtrack/chameleon/wire.h"
 #include "swarmtrack/service/service.h"
+#include "swarmtrack/test_support/support.h"
 #include "swarmtrack/transport/transport.h"
-
-extern char** environ;
 
 namespace swarmtrack::chameleon {
 namespace {
 
-std::string Env(const char* name) {
-  const char* v = std::getenv(name);
-  return v != nullptr ? v : "";
-}
+using test::Env;
+using test::ReadCsv;
+using test::Spawn;
+using test::WaitExit;
+using test::ReadFile;
 
-std::string Scenario() { return Env("SWARMTRACK_SOURCE_DIR") + "/scenarios/chameleon/experiment1.toml"; }
-
-/// Starts `argv` with stdout+stderr to `log`; returns the pid (or -1).
-pid_t Spawn(std::vector<std::string> args, const std::string& log) {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  return rc == 0 ? pid : -1;
-}
-
-int WaitExit(pid_t pid) {
-  int status = 0;
-  if (waitpid(pid, &status, 0) != pid) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::vector<std::vector<std::string>> ReadCsv(const std::string& path) {
-  std::vector<std::vector<std::string>> rows;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ls(line);
-    std::string c;
-    while (std::getline(ls, c, ',')) cells.push_back(c);
-    rows.push_back(cells);
-  }
-  return rows;
-}
+std::string Scenario() { return test::SourceDir() + "/scenarios/chameleon/experiment1.toml"; }
 
 std::vector<std::string> Common(const std::string& dds, int domain) {
   return {"--vehicle", "0", "--scenario", Scenario(), "--dds", dds, "--domain", std::to_string(domain),
@@ -99,8 +54,8 @@ void RunPair(const std::string& dds, int domain, const std::string& strategy, Ru
              const std::function<void()>& before_sensing = {}, const std::vector<std::string>& control_extra = {}) {
   const std::string bin = Env("SWARMTRACK_BIN_DIR");
   ASSERT_FALSE(bin.empty());
-  out->dir = "/tmp/swarmtrack-chameleon-" + dds + "-" + std::to_string(::getpid());
-  ASSERT_EQ(std::system(("mkdir -p " + out->dir).c_str()), 0);
+  out->dir = test::MakeTempDir("chameleon-" + dds);
+  ASSERT_FALSE(out->dir.empty());
   out->control_log = out->dir + "/control.log";
   out->sensing_log = out->dir + "/sensing.log";
   std::vector<std::string> c{bin + "/swarmtrack-chameleon-control"};
@@ -116,8 +71,8 @@ void RunPair(const std::string& dds, int domain, const std::string& strategy, Ru
   if (before_sensing) before_sensing();
   const pid_t ps = Spawn(s, out->sensing_log);
   ASSERT_GT(ps, 0);
-  EXPECT_EQ(WaitExit(ps), 0) << Slurp(out->sensing_log);
-  EXPECT_EQ(WaitExit(pc), 0) << Slurp(out->control_log);
+  EXPECT_EQ(WaitExit(ps), 0) << ReadFile(out->sensing_log);
+  EXPECT_EQ(WaitExit(pc), 0) << ReadFile(out->control_log);
 }
 
 void CheckAgainstInProcess(const RunResult& r, Strategy strategy) {
@@ -128,8 +83,8 @@ void CheckAgainstInProcess(const RunResult& r, Strategy strategy) {
   const auto ref = RunInProcess(sc, sc.steps);
   const auto ctrl = ReadCsv(r.dir + "/control.csv");
   const auto sens = ReadCsv(r.dir + "/sensing.csv");
-  ASSERT_EQ(ctrl.size(), ref.size()) << Slurp(r.control_log);
-  ASSERT_EQ(sens.size(), ref.size()) << Slurp(r.sensing_log);
+  ASSERT_EQ(ctrl.size(), ref.size()) << ReadFile(r.control_log);
+  ASSERT_EQ(sens.size(), ref.size()) << ReadFile(r.sensing_log);
   double max_diff = 0.0;
   auto cmp = [&max_diff](double a, double b) {
     const double d = std::abs(a - b) / std::max(1.0, std::abs(b));
@@ -177,8 +132,8 @@ TEST(ChameleonServices, SharesATargetWithABearingOnlySwarm) {
   const std::string bin = Env("SWARMTRACK_BIN_DIR");
   const std::string src = Env("SWARMTRACK_SOURCE_DIR");
   ASSERT_FALSE(bin.empty());
-  const std::string dir = "/tmp/swarmtrack-chameleon-shared-" + std::to_string(::getpid());
-  ASSERT_EQ(std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str()), 0);
+  const std::string dir = test::MakeTempDir("chameleon-shared");
+  ASSERT_FALSE(dir.empty());
   const std::string domain = "165", prefix = "shared" + std::to_string(::getpid()) + "/";
   const std::string scenario = src + "/scenarios/chameleon/shared-eight.toml";
   // The chameleon through `swarmtrack launch --vehicle 9 --peers 0:0` (its lease, which is also
@@ -196,14 +151,14 @@ TEST(ChameleonServices, SharesATargetWithABearingOnlySwarm) {
                              dir + "/swarm", "--json", dir + "/swarm.json", "--quiet"},
                             dir + "/swarm.log");
   ASSERT_GT(swarm, 0);
-  EXPECT_EQ(WaitExit(cham), 0) << Slurp(dir + "/chameleon.log");
-  EXPECT_EQ(WaitExit(swarm), 0) << Slurp(dir + "/swarm.log");
+  EXPECT_EQ(WaitExit(cham), 0) << ReadFile(dir + "/chameleon.log");
+  EXPECT_EQ(WaitExit(swarm), 0) << ReadFile(dir + "/swarm.log");
 
   const auto ctrl = ReadCsv(dir + "/chameleon/chameleon_control_v9.csv");
   const auto sens = ReadCsv(dir + "/chameleon/chameleon_sensing_v9.csv");
-  const std::string log = Slurp(dir + "/chameleon/chameleon-control-9.log");
+  const std::string log = ReadFile(dir + "/chameleon/chameleon-control-9.log");
   ASSERT_EQ(ctrl.size(), 50u) << log;
-  ASSERT_EQ(sens.size(), 50u) << Slurp(dir + "/chameleon/chameleon-sensing-9.log");
+  ASSERT_EQ(sens.size(), 50u) << ReadFile(dir + "/chameleon/chameleon-sensing-9.log");
   int shared_steps = 0, first_seen = -1;
   for (std::size_t k = 0; k < ctrl.size(); ++k) {
     ASSERT_EQ(ctrl[k].size(), 8u);
@@ -228,8 +183,8 @@ TEST(ChameleonServices, SharesATargetWithABearingOnlySwarm) {
 TEST(ChameleonServices, TwoChameleonsShareEveryTargetLikeTheInProcessTeam) {
   const std::string bin = Env("SWARMTRACK_BIN_DIR");
   ASSERT_FALSE(bin.empty());
-  const std::string dir = "/tmp/swarmtrack-chameleon-team-" + std::to_string(::getpid());
-  ASSERT_EQ(std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str()), 0);
+  const std::string dir = test::MakeTempDir("chameleon-team");
+  ASSERT_FALSE(dir.empty());
   std::vector<pid_t> pids;
   std::vector<std::string> logs;
   for (int v = 0; v < 2; ++v) {
@@ -256,7 +211,7 @@ TEST(ChameleonServices, TwoChameleonsShareEveryTargetLikeTheInProcessTeam) {
   }
   for (std::size_t i = 0; i < pids.size(); ++i) {
     ASSERT_GT(pids[i], 0);
-    EXPECT_EQ(WaitExit(pids[i]), 0) << Slurp(logs[i]);
+    EXPECT_EQ(WaitExit(pids[i]), 0) << ReadFile(logs[i]);
   }
   ChameleonScenario sc;
   std::string why;
@@ -271,7 +226,7 @@ TEST(ChameleonServices, TwoChameleonsShareEveryTargetLikeTheInProcessTeam) {
   double max_diff = 0.0, max_alone_diff = 0.0;
   for (int v = 0; v < 2; ++v) {
     const auto ctrl = ReadCsv(dir + "/control" + std::to_string(v) + ".csv");
-    ASSERT_EQ(ctrl.size(), ref[static_cast<std::size_t>(v)].size()) << Slurp(logs[static_cast<std::size_t>(2 * v)]);
+    ASSERT_EQ(ctrl.size(), ref[static_cast<std::size_t>(v)].size()) << ReadFile(logs[static_cast<std::size_t>(2 * v)]);
     for (std::size_t k = 0; k < ctrl.size(); ++k) {
       const auto& r = ref[static_cast<std::size_t>(v)][k];
       EXPECT_EQ(std::stoi(ctrl[k][6]), ref[static_cast<std::size_t>(1 - v)][k].geolocated)
@@ -325,7 +280,7 @@ TEST(ChameleonServices, BadWireInputIsRejectedAndCounted) {
     auto foreign = EncodeEstimate(8, 0, 0, 0.5, e, 1);   // vehicle 8 is not in --peers: ignored
     for (const auto& p : {nan, indefinite, impostor, unshared, foreign}) ASSERT_TRUE(w->Write(p).ok());
   }, {"--peers", "9:0", "--peer-lease", "0.1"});
-  const std::string log = Slurp(r.control_log);
+  const std::string log = ReadFile(r.control_log);
   EXPECT_NE(log.find("\"estimates_rejected\": 3"), std::string::npos) << log;
   EXPECT_NE(log.find("\"estimates_ignored\": 2"), std::string::npos) << log;
   EXPECT_NE(log.find("peer 9 has not reached"), std::string::npos) << log;
@@ -334,10 +289,9 @@ TEST(ChameleonServices, BadWireInputIsRejectedAndCounted) {
 
 TEST(ChameleonServices, BadArgumentsExitTwo) {
   const std::string bin = Env("SWARMTRACK_BIN_DIR");
-  const std::string dir = "/tmp/swarmtrack-chameleon-args-" + std::to_string(::getpid());
-  ASSERT_EQ(std::system(("mkdir -p " + dir + " && printf 'steps = 10\\n[[targets]]\\nkind = \"spiral\"\\n' > " + dir +
-                         "/bad.toml").c_str()),
-            0);
+  const std::string dir = test::MakeTempDir("chameleon-args");
+  ASSERT_FALSE(dir.empty());
+  std::ofstream(dir + "/bad.toml") << "steps = 10\n[[targets]]\nkind = \"spiral\"\n";
   struct Case {
     std::string binary;
     std::vector<std::string> args;
@@ -361,7 +315,7 @@ TEST(ChameleonServices, BadArgumentsExitTwo) {
     const pid_t p = Spawn(a, log);
     ASSERT_GT(p, 0);
     EXPECT_EQ(WaitExit(p), 2) << c.binary << " " << c.message;
-    EXPECT_NE(Slurp(log).find(c.message), std::string::npos) << Slurp(log);
+    EXPECT_NE(ReadFile(log).find(c.message), std::string::npos) << ReadFile(log);
   }
   // The launcher: --peers / --vehicle belong to chameleon scenarios.
   const std::string log = dir + "/launch.log";
@@ -370,7 +324,7 @@ TEST(ChameleonServices, BadArgumentsExitTwo) {
                         log);
   ASSERT_GT(p, 0);
   EXPECT_EQ(WaitExit(p), 2);
-  EXPECT_NE(Slurp(log).find("chameleon scenarios"), std::string::npos) << Slurp(log);
+  EXPECT_NE(ReadFile(log).find("chameleon scenarios"), std::string::npos) << ReadFile(log);
 }
 
 }  // namespace

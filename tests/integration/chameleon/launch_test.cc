@@ -9,18 +9,21 @@
 #include <string>
 
 #include "swarmtrack/chameleon/vehicle_model.h"
+#include "swarmtrack/test_support/support.h"
 
 namespace swarmtrack::chameleon {
 namespace {
 
 TEST(ChameleonLaunch, MatchesTheInProcessRun) {
-  const char* src = std::getenv("SWARMTRACK_SOURCE_DIR");
-  const char* bin = std::getenv("SWARMTRACK_BIN_DIR");
-  ASSERT_NE(src, nullptr);
-  ASSERT_NE(bin, nullptr);
-  const std::string scenario = std::string(src) + "/scenarios/chameleon/experiment1.toml";
-  const std::string json = std::string(::testing::TempDir()) + "/chameleon_launch.json";
-  const std::string cmd = std::string(bin) + "/swarmtrack launch " + scenario + " --domain 164 --quiet --json " + json +
+  const std::string src = test::SourceDir();
+  const std::string bin = test::BinDir();
+  ASSERT_FALSE(src.empty());
+  ASSERT_FALSE(bin.empty());
+  const std::string scenario = src + "/scenarios/chameleon/experiment1.toml";
+  const std::string dir = test::MakeTempDir("chameleon-launch");
+  ASSERT_FALSE(dir.empty());
+  const std::string json = dir + "/chameleon_launch.json";
+  const std::string cmd = bin + "/swarmtrack launch " + scenario + " --domain 164 --quiet --json " + json +
                           " > /dev/null 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   std::ifstream in(json);

@@ -19,13 +19,11 @@
 #include <nlohmann/json.hpp>
 
 #include "swarmtrack/report/report.h"
+#include "swarmtrack/test_support/support.h"
 
 namespace {
 
-std::string Env(const char* name) {
-  const char* v = std::getenv(name);
-  return v != nullptr ? v : "";
-}
+using swarmtrack::test::Env;
 
 constexpr int kVehicles = 30;
 

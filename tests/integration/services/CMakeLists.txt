@@ -17,3 +17,11 @@ swarmtrack_add_test(NAME services_arguments_test
   DEPS swarmtrack::transport
   LABELS integration)
 add_dependencies(services_arguments_test swarmtrack swarmtrack-estimator swarmtrack-discovery)
+# launch --seed / --runs against simulate (domains 175, 176).
+swarmtrack_add_test(NAME services_launch_runs_test
+  SOURCES launch_runs_test.cc
+  DEPS swarmtrack::report nlohmann_json::nlohmann_json
+  LABELS integration
+  TIMEOUT 200)
+add_dependencies(services_launch_runs_test swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator
+  swarmtrack-control)

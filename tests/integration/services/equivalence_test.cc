@@ -16,14 +16,12 @@
 
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/sim/simulation.h"
+#include "swarmtrack/test_support/support.h"
 
 namespace swarmtrack {
 namespace {
 
-std::string Env(const char* name) {
-  const char* v = std::getenv(name);
-  return v != nullptr ? v : "";
-}
+using test::Env;
 
 const std::vector<std::string> kSets{"vehicles=5", "duration_s=5", "metrics.steady_after_s=2"};
 

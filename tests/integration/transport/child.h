@@ -1,5 +1,7 @@
 #pragma once
 // Spawning probe processes with their stdout on a pipe; reading lines with a deadline (poll).
+// Kept for benchmarks/dds (built without the tests); the tests use swarmtrack::test::Child
+// (tests/support), the same class.
 
 #include <fcntl.h>
 #include <poll.h>

@@ -138,11 +138,15 @@ TEST_P(EndpointOptionsTest, WaitForWakesOnceCountArrived) {
   for (std::uint64_t k = 3; k < 5; ++k) ASSERT_TRUE((*w)->Write(Packet(1, k)).ok());
   EXPECT_EQ(TakeAtLeast(**r, 2).size(), 2U);
   for (std::uint64_t k = 5; k < 7; ++k) ASSERT_TRUE((*w)->Write(Packet(1, k)).ok());
-  EXPECT_EQ(TakeAtLeast(**r, 0).size(), 0U);
+  // Both arrived (counted since the last Take, not taken): the wait below has them from its start.
+  auto both = (*r)->WaitFor(2, 10s);
+  ASSERT_TRUE(both.ok());
+  ASSERT_TRUE(both.value()) << "the two samples never arrived";
   const auto t1 = std::chrono::steady_clock::now();
   auto two = (*r)->WaitTake(3, 300ms);
   ASSERT_TRUE(two.ok());
-  EXPECT_GE(std::chrono::steady_clock::now() - t1, 300ms);
+  EXPECT_GE(std::chrono::steady_clock::now() - t1, 300ms) << "returned before its timeout with 2 of 3";
+  EXPECT_FALSE(two.value().empty()) << "ran to its timeout but reported none of the two that are there";
   auto rest = TakeAtLeast(**r, 2 - std::min<std::size_t>(2, two.value().size()));
   EXPECT_EQ(two.value().size() + rest.size(), 2U);
 }

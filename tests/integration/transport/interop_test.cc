@@ -8,14 +8,14 @@
 #include <chrono>
 
 #include "../../unit/transport/samples.h"
-#include "child.h"
+#include "swarmtrack/test_support/support.h"
 #include "swarmtrack/transport/transport.h"
 
 namespace swarmtrack::transport {
 namespace {
 
 using namespace std::chrono_literals;
-using testing::Child;
+using swarmtrack::test::Child;
 using testing::Dump;
 
 template <typename T>

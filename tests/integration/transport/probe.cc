@@ -24,6 +24,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
@@ -55,7 +56,7 @@ struct Args {
 };
 
 bool Parse(int argc, char** argv, Args* a) {
-  if (argc < 2) return false;
+  if (argc < 2 || argc % 2 != 0) return false;  // the mode, then option-value pairs
   a->mode = argv[1];
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
@@ -316,6 +317,13 @@ int Round(st::Transport& t, const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    std::printf("usage: %s echo|discover|round --vendor fastdds|cyclonedds --domain D [--prefix P] "
+                "[--expect N] [--timeout-s S] [--id I --rounds R --out FILE]\n"
+                "Test and benchmark helper: echoes, discovers or runs consensus rounds over the transport.\n",
+                argv[0]);
+    return 0;
+  }
   Args a;
   if (!Parse(argc, argv, &a) || (a.mode != "echo" && a.mode != "discover" && a.mode != "round")) {
     std::fprintf(stderr,

@@ -10,13 +10,14 @@
 #include <string>
 
 #include "swarmtrack/chameleon/geolocation.h"
+#include "swarmtrack/test_support/support.h"
 
 namespace swarmtrack::chameleon {
 namespace {
 
 std::string ScenarioPath(const std::string& name) {
-  const char* src = std::getenv("SWARMTRACK_SOURCE_DIR");
-  return std::string(src != nullptr ? src : ".") + "/scenarios/chameleon/" + name;
+  const std::string src = test::SourceDir();
+  return (src.empty() ? std::string(".") : src) + "/scenarios/chameleon/" + name;
 }
 
 VehicleConfig OneCameraConfig(double focal_m) {
@@ -293,7 +294,19 @@ TEST(ChameleonVehicle, Experiment1InProcessTracksAllTargets) {
     AdvanceVehicle(sc.vehicle, co.setpoint, &s);
   }
   EXPECT_GE(tracking_steps, static_cast<int>(0.95 * 180 * 4)) << tracking_steps;
-  EXPECT_TRUE(std::isfinite(mean_j));
+  // OptUniform minimises the mean J_i: over the run it must beat both naive placements on the very
+  // same targets and noise (paper, Experiment 1: the lowest mean J_i of all strategies).
+  EXPECT_GT(mean_j, 0.0);
+  for (const Strategy naive : {Strategy::kNaiveUniform, Strategy::kNaiveConvexHull}) {
+    ChameleonScenario other = sc;
+    other.vehicle.strategy = naive;
+    double naive_j = 0.0;
+    for (const auto& r : RunInProcess(other, other.steps)) {
+      if (r.step >= 20) naive_j += r.truth_metrics.mean_j / 180.0;
+    }
+    EXPECT_LT(mean_j, 0.95 * naive_j) << "OptUniform mean J " << mean_j << " vs " << StrategyName(naive) << " "
+                                      << naive_j;
+  }
   // Deterministic: the same seed gives the same numbers.
   const auto again = RunInProcess(sc, 50);
   for (std::size_t k = 0; k < again.size(); ++k) {

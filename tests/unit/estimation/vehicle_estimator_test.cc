@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
+#include <span>
 #include <vector>
 
 #include "swarmtrack/estimation/vehicle_estimator.h"
@@ -58,11 +60,45 @@ EstimatorParams Params(EstimatorKind kind) {
   return p;
 }
 
+// Packets a lone vehicle broadcasts in one step, and the exchange of each.
+std::vector<protocol::Exchange> PacketsOfOneStep(VehicleEstimator& e, std::uint64_t k) {
+  std::vector<protocol::Exchange> sent;
+  std::optional<protocol::ConsensusPacket> p = e.BeginStep(k, Blind(Vec2(0, 0)), 0);
+  while (p) {
+    sent.push_back(p->exchange);
+    EXPECT_FALSE(e.step_complete()) << "complete with a packet still to send";
+    if (sent.size() > 100) break;
+    p = e.Advance(std::span<const protocol::ConsensusPacket>{});
+  }
+  EXPECT_TRUE(e.step_complete());
+  return sent;
+}
+
 TEST(VehicleEstimator, ThreePacketsPerStepDynamicAndWlsRoundsStatic) {
+  using protocol::Exchange;
+  // Tracking (paper: "each UAV sends 3 messages per time step"): WLS on the measures, the DKF
+  // exchange, WLS on the estimates, one round each by default.
   VehicleEstimator d(0, Params(EstimatorKind::kDynamic));
-  VehicleEstimator s(0, Params(EstimatorKind::kStatic));
-  EXPECT_EQ(d.rounds_per_step(), 3);
-  EXPECT_EQ(s.rounds_per_step(), 3);
+  d.SetInitialCentre(Vec2(0, 0));
+  const std::vector<Exchange> three{Exchange::kMeasurementWls, Exchange::kFilter, Exchange::kEstimateWls};
+  EXPECT_EQ(PacketsOfOneStep(d, 0), three);
+  EXPECT_EQ(d.rounds_per_step(), 3) << "the simulator runs rounds_per_step() rounds";
+  // More rounds per exchange: that many packets of each exchange, in order.
+  EstimatorParams p2 = Params(EstimatorKind::kDynamic);
+  p2.rounds_per_exchange = 2;
+  VehicleEstimator d2(0, p2);
+  d2.SetInitialCentre(Vec2(0, 0));
+  const std::vector<Exchange> six{Exchange::kMeasurementWls, Exchange::kMeasurementWls, Exchange::kFilter,
+                                  Exchange::kFilter,         Exchange::kEstimateWls,    Exchange::kEstimateWls};
+  EXPECT_EQ(PacketsOfOneStep(d2, 0), six);
+  EXPECT_EQ(d2.rounds_per_step(), 6);
+  // Static: wls_rounds rounds of WLS on the measures.
+  EstimatorParams ps = Params(EstimatorKind::kStatic);
+  ps.wls_rounds = 5;
+  VehicleEstimator s(0, ps);
+  s.SetInitialCentre(Vec2(0, 0));
+  EXPECT_EQ(PacketsOfOneStep(s, 0), std::vector<Exchange>(5, Exchange::kMeasurementWls));
+  EXPECT_EQ(s.rounds_per_step(), 5);
 }
 
 TEST(VehicleEstimator, BlindVehicleAdoptsTheTeamsEstimateAndForgetsItLater) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "swarmtrack/scenario/scenario.h"
+#include "swarmtrack/test_support/support.h"
 
 namespace swarmtrack::scenario {
 namespace {
@@ -15,8 +16,8 @@ std::string Join(const std::vector<std::string>& v) {
 }
 
 TEST(Scenario, ShippedPaperScenariosLoad) {
-  const char* root = std::getenv("SWARMTRACK_SOURCE_DIR");
-  ASSERT_NE(root, nullptr);
+  const std::string root = test::SourceDir();
+  ASSERT_FALSE(root.empty());
   for (const char* name : {"tracking-eight", "tracking-linear", "rendezvous-static", "rendezvous-manlike"}) {
     Scenario s;
     std::vector<std::string> errors;
@@ -103,9 +104,9 @@ TEST(Scenario, RoundTripsThroughToml) {
 namespace swarmtrack::scenario {
 namespace {
 TEST(Scenario, RawSetsAreParsedAndMalformedOnesReported) {
-  const char* root = std::getenv("SWARMTRACK_SOURCE_DIR");
-  ASSERT_NE(root, nullptr);
-  const std::string path = std::string(root) + "/scenarios/paper/tracking-eight.toml";
+  const std::string root = test::SourceDir();
+  ASSERT_FALSE(root.empty());
+  const std::string path = root + "/scenarios/paper/tracking-eight.toml";
   Scenario s;
   std::vector<std::string> errors;
   ASSERT_TRUE(LoadScenarioWithSets(path, {"vehicles=12", "estimator=static"}, &s, &errors));

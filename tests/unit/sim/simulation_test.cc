@@ -9,16 +9,17 @@
 #include "swarmtrack/sim/metrics.h"
 #include "swarmtrack/sim/monte_carlo.h"
 #include "swarmtrack/sim/simulation.h"
+#include "swarmtrack/test_support/support.h"
 
 namespace swarmtrack::sim {
 namespace {
 
 scenario::Scenario Load(const std::string& name, const std::vector<scenario::Override>& overrides = {}) {
-  const char* root = std::getenv("SWARMTRACK_SOURCE_DIR");
-  EXPECT_NE(root, nullptr);
+  const std::string root = test::SourceDir();
+  EXPECT_FALSE(root.empty());
   scenario::Scenario s;
   std::vector<std::string> errors;
-  const auto path = std::filesystem::path(root ? root : ".") / "scenarios" / "paper" / (name + ".toml");
+  const auto path = std::filesystem::path(root.empty() ? std::string(".") : root) / "scenarios" / "paper" / (name + ".toml");
   EXPECT_TRUE(scenario::LoadScenario(path.string(), overrides, &s, &errors)) << (errors.empty() ? "" : errors[0]);
   return s;
 }
@@ -84,13 +85,42 @@ TEST(Radio, NeverDeliversBeyondRangeAndCountsPerLink) {
 }
 
 TEST(Radio, LossIsSeededAndIndependentOfOrder) {
+  constexpr std::uint64_t kSeed = 5;
+  SCOPED_TRACE("seed " + std::to_string(kSeed));
+  constexpr std::uint64_t kN = 10000;
+  auto pattern = [](std::uint64_t seed, Channel channel, VehicleId from, VehicleId to) {
+    std::vector<bool> drops(kN + 1, false);
+    for (std::uint64_t seq = 1; seq <= kN; ++seq) drops[seq] = LossDrops(seed, channel, from, to, seq, 0.3);
+    return drops;
+  };
+  const std::vector<bool> forward = pattern(kSeed, Channel::kConsensus, 1, 2);
+  // The same decisions when asked backwards with other links' questions in between: no hidden
+  // stream is consumed, so a process's decisions do not depend on what else it delivered.
   int dropped = 0;
-  for (std::uint64_t seq = 1; seq <= 10000; ++seq) {
-    const bool a = LossDrops(5, Channel::kConsensus, 1, 2, seq, 0.3);
-    EXPECT_EQ(a, LossDrops(5, Channel::kConsensus, 1, 2, seq, 0.3));
-    dropped += a ? 1 : 0;
+  for (std::uint64_t seq = kN; seq >= 1; --seq) {
+    (void)LossDrops(kSeed, Channel::kConsensus, 2, 1, seq, 0.3);
+    (void)LossDrops(kSeed, Channel::kState, 1, 2, seq, 0.3);
+    const bool d = LossDrops(kSeed, Channel::kConsensus, 1, 2, seq, 0.3);
+    ASSERT_EQ(d, forward[seq]) << "sequence " << seq;
+    dropped += d ? 1 : 0;
   }
-  EXPECT_NEAR(dropped / 10000.0, 0.3, 0.02);
+  EXPECT_NEAR(dropped / static_cast<double>(kN), 0.3, 0.02);
+  // Another seed, the reverse link and another channel each draw their own decisions: two
+  // independent 30 % patterns agree on 0.7^2 + 0.3^2 = 58 % of the packets, identical ones on all.
+  auto agreement = [&](const std::vector<bool>& other) {
+    std::uint64_t same = 0;
+    for (std::uint64_t seq = 1; seq <= kN; ++seq) same += forward[seq] == other[seq] ? 1U : 0U;
+    return static_cast<double>(same) / static_cast<double>(kN);
+  };
+  EXPECT_NEAR(agreement(pattern(kSeed + 1, Channel::kConsensus, 1, 2)), 0.58, 0.03) << "seed ignored";
+  EXPECT_NEAR(agreement(pattern(kSeed, Channel::kConsensus, 2, 1)), 0.58, 0.03) << "direction ignored";
+  EXPECT_NEAR(agreement(pattern(kSeed, Channel::kState, 1, 2)), 0.58, 0.03) << "channel ignored";
+  // The radio decides with the same function: the same packets are lost in the simulator.
+  Radio radio(RadioParams{1e6, 0.3, 0.0}, kSeed, 3);
+  for (std::uint64_t seq = 1; seq <= 1000; ++seq) {
+    ASSERT_EQ(radio.Deliver(Channel::kConsensus, 1, Vec3(0, 0, 10), 2, Vec3(5, 0, 10), seq), !forward[seq])
+        << "sequence " << seq;
+  }
 }
 
 TEST(Radio, LossGrowsWithDistance) {

@@ -54,26 +54,40 @@ ConsensusPacket From(VehicleId sender, std::uint64_t index, Vec3 position = Vec3
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
+// A delay no test outlasts: "nothing before the due time" is then checked without racing the host
+// (on a slow, loaded host a 0.3 s delay may be over before the test looks).
+constexpr double kNeverDue = 3600.0;
+
+// Spins (no sleep) until the pump moved `n` samples from the vendor into the delay line.
+template <typename T>
+bool WaitHeld(Reader<T>& r, std::size_t n) {
+  const auto deadline = Clock::now() + 10s;
+  while (r.Held() < n && Clock::now() < deadline) std::this_thread::yield();
+  return r.Held() == n;
+}
+
 TEST(ReaderDelay, HeldUntilDueThenValidatedAndCounted) {
   auto t = Make(120);
   auto w = W<ConsensusPacket>(*t);
+  auto held = R<ConsensusPacket>(*t);
   auto r = R<ConsensusPacket>(*t);
+  held->SetDelay(DelayModel{1, 0, kNeverDue, 0.0, 0.0});
+  int held_validated = 0;
+  held->SetValidator([&](const ConsensusPacket&, std::string*) { return ++held_validated > 0; });
   constexpr double kDelay = 0.3;
   r->SetDelay(DelayModel{1, 0, kDelay, 0.0, 0.0});
   int validated = 0;
   r->SetValidator([&](const ConsensusPacket&, std::string*) { return ++validated > 0; });
   const auto t0 = Clock::now();
   ASSERT_TRUE(w->Write(From(1, 1)).ok());
-  // Before the due time nothing is handed over and the application's validator has not seen it yet.
-  auto early = r->Take().value();
-  const auto t_early = Clock::now();
-  if (t_early < t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kDelay))) {
-    EXPECT_TRUE(early.empty());
-    EXPECT_LE(r->Held(), 1U);  // 0 if the pump has not drained it from the vendor yet
-    EXPECT_EQ(validated, 0);
-    EXPECT_EQ(r->Total().accepted, 0U);
-  }
-  std::vector<ConsensusPacket> got = early;
+  // Before the due time the sample is held: not handed over, and the application's validator has
+  // not seen it yet.
+  ASSERT_TRUE(WaitHeld(*held, 1)) << "the pump never took the sample from the vendor";
+  EXPECT_TRUE(held->Take().value().empty()) << "handed over before its due time";
+  EXPECT_EQ(held_validated, 0);
+  EXPECT_EQ(held->Total().accepted, 0U);
+  EXPECT_EQ(held->Held(), 1U);
+  std::vector<ConsensusPacket> got;
   const auto deadline = t0 + 5s;
   while (got.empty() && Clock::now() < deadline) {
     for (auto& m : r->WaitTake(5s).value()) got.push_back(m);
@@ -95,18 +109,18 @@ TEST(ReaderDelay, HeldUntilDueThenValidatedAndCounted) {
 TEST(ReaderDelay, WaitWakesWhenAHeldSampleBecomesDue) {
   auto t = Make(121);
   auto w = W<ConsensusPacket>(*t);
+  auto held = R<ConsensusPacket>(*t);
   auto r = R<ConsensusPacket>(*t);
+  held->SetDelay(DelayModel{2, 0, kNeverDue, 0.0, 0.0});
   constexpr double kDelay = 0.2;
   r->SetDelay(DelayModel{2, 0, kDelay, 0.0, 0.0});
-  // A wait shorter than the delay times out (the sample is held, not available).
   const auto t0 = Clock::now();
   ASSERT_TRUE(w->Write(From(1, 1)).ok());
-  const bool early = r->Wait(50ms).value();
-  const auto t_early = Clock::now();
-  if (Seconds(t_early - t0) < kDelay) {
-    EXPECT_FALSE(early) << "Wait reported data before any sample was due";
-    EXPECT_GE(t_early - t0, 50ms);
-  }
+  // A wait that ends before the due time times out: the sample is held, not available.
+  ASSERT_TRUE(WaitHeld(*held, 1)) << "the pump never took the sample from the vendor";
+  const auto t_wait = Clock::now();
+  EXPECT_FALSE(held->Wait(50ms).value()) << "Wait reported data before any sample was due";
+  EXPECT_GE(Clock::now() - t_wait, 50ms);
   // A long wait returns at the due time: the sample is there, not earlier than due, and well before
   // the timeout (woken by the due time, not by the timeout).
   ASSERT_TRUE(r->Wait(10s).value());
