@@ -17,6 +17,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # plots
   gnuplot-nox
+  # DDS Security material (swarmtrack security init) and its checks
+  openssl libssl-dev
   # fault-injection tests (network namespaces, packet loss)
   iproute2 nftables procps
 )

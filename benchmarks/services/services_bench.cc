@@ -11,8 +11,12 @@
 //      mixed), duration_s 3 by default (--duration-s), instead of a-c; a launch that does not
 //      complete (a process never ready or dropped) is reported as failed.
 //
+//   e. with --security: lockstep speed, discovery time and RMSE at 5 and 12 vehicles per vendor (and
+//      mixed), DDS Security on (`swarmtrack security init`) beside off, launched one after the
+//      other in one run, instead of a-c.
+//
 //   swarmtrack_services_bench [--json FILE] [--bin-dir DIR] [--source-dir DIR] [--duration-s S]
-//                             [--scale] [--vehicles 12,25,50] [--dds fastdds,cyclonedds,mixed]
+//                             [--scale | --security] [--vehicles 12,25,50] [--dds fastdds,cyclonedds,mixed]
 
 #include <unistd.h>
 
@@ -52,10 +56,11 @@ struct LaunchResult {
   std::size_t rounds = 0;
   double after_last_write_median_us = 0.0;  ///< the same rounds from their latest write (no skew)
   double after_last_write_p99_us = 0.0;
+  double rmse_m = 0.0;
 };
 
 LaunchResult Launch(const std::string& bin, const std::string& scenario, const std::string& dds, int n,
-                    double duration, int domain) {
+                    double duration, int domain, const std::string& security_dir = "") {
   LaunchResult r;
   r.dds = dds;
   r.vehicles = n;
@@ -65,8 +70,8 @@ LaunchResult Launch(const std::string& bin, const std::string& scenario, const s
   const std::string cmd = bin + "/swarmtrack launch " + scenario + " --quiet --dds " + dds + " --domain " +
                           std::to_string(domain) + " --run-dir " + dir + " --json " + dir + "/report.json" +
                           " --set vehicles=" + std::to_string(n) + " --set duration_s=" + std::to_string(duration) +
-                          " --set metrics.steady_after_s=" + std::to_string(duration / 2) + " > " + dir +
-                          ".out 2>&1";
+                          " --set metrics.steady_after_s=" + std::to_string(duration / 2) +
+                          (security_dir.empty() ? "" : " --security " + security_dir) + " > " + dir + ".out 2>&1";
   const auto t0 = std::chrono::steady_clock::now();
   const int rc = std::system(cmd.c_str());
   r.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -78,6 +83,7 @@ LaunchResult Launch(const std::string& bin, const std::string& scenario, const s
   const json rep = swarmtrack::report::ReadJsonFile(dir + "/report.json");
   const json res = swarmtrack::report::ReadJsonFile(dir + "/result.json");
   r.speed = rep.value("speed_x_realtime", 0.0);
+  r.rmse_m = rep.value("rmse_m", 0.0);
   r.discovery_s = res.value("discovery_s", 0.0);
   r.steps = res.value("steps", 0);
   r.total_steps = res.value("total_steps", 0);
@@ -145,6 +151,53 @@ int RunScale(const std::string& bin, const std::string& scenario, const std::vec
   return std::all_of(runs.begin(), runs.end(), [](const LaunchResult& r) { return r.ok; }) ? 0 : 1;
 }
 
+/// e. Secured against unsecured (each pair launched back to back on its own domains, 201..).
+int RunSecurity(const std::string& bin, const std::string& scenario, const std::vector<std::string>& vendors,
+                double duration, const std::string& json_path) {
+  const std::string dir = "/tmp/swarmtrack-services-bench-security-" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  if (std::system((bin + "/swarmtrack security init " + dir + " --vehicles 12 > /dev/null").c_str()) != 0) {
+    std::fprintf(stderr, "swarmtrack security init failed\n");
+    return 1;
+  }
+  struct Pair {
+    LaunchResult plain, secured;
+  };
+  std::vector<Pair> runs;
+  int domain = 201;
+  for (const auto& dds : vendors) {
+    for (int n : {5, 12}) {
+      Pair p{Launch(bin, scenario, dds, n, duration, domain), Launch(bin, scenario, dds, n, duration, domain + 1, dir)};
+      domain += 2;
+      std::fprintf(stderr, "%s %d vehicles: plain %s %.2fx, secured %s %.2fx\n", dds.c_str(), n,
+                   p.plain.ok ? "ok" : "FAILED", p.plain.speed, p.secured.ok ? "ok" : "FAILED", p.secured.speed);
+      runs.push_back(p);
+    }
+  }
+  std::filesystem::remove_all(dir);
+  std::printf("e. DDS Security: %g s of tracking-eight, lockstep, secured beside unsecured\n", duration);
+  std::printf("%-11s %4s %9s %9s %7s %12s %12s %9s %9s\n", "dds", "n", "plain_x", "secure_x", "ratio",
+              "plain_disc_s", "secure_disc_s", "plain_m", "secure_m");
+  json je = json::array();
+  for (const auto& p : runs) {
+    const double ratio = p.plain.speed > 0 ? p.secured.speed / p.plain.speed : 0.0;
+    std::printf("%-11s %4d %9.2f %9.2f %7.2f %12.2f %12.2f %9.4f %9.4f\n", p.plain.dds.c_str(), p.plain.vehicles,
+                p.plain.speed, p.secured.speed, ratio, p.plain.discovery_s, p.secured.discovery_s, p.plain.rmse_m,
+                p.secured.rmse_m);
+    je.push_back({{"dds", p.plain.dds}, {"vehicles", p.plain.vehicles}, {"plain_ok", p.plain.ok},
+                  {"secured_ok", p.secured.ok}, {"plain_speed_x_realtime", p.plain.speed},
+                  {"secured_speed_x_realtime", p.secured.speed}, {"speed_ratio", ratio},
+                  {"plain_discovery_s", p.plain.discovery_s}, {"secured_discovery_s", p.secured.discovery_s},
+                  {"plain_rmse_m", p.plain.rmse_m}, {"secured_rmse_m", p.secured.rmse_m}});
+  }
+  if (!json_path.empty()) std::ofstream(json_path) << json{{"benchmark", "services-security"}, {"security", je}}.dump(2) << "\n";
+  // Security changes no estimate: lockstep runs are deterministic for a seed.
+  return std::all_of(runs.begin(), runs.end(),
+                     [](const Pair& p) { return p.plain.ok && p.secured.ok && p.plain.rmse_m == p.secured.rmse_m; })
+             ? 0
+             : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -153,12 +206,17 @@ int main(int argc, char** argv) {
   std::string src = SWARMTRACK_BENCH_SOURCE_DIR;
   double duration = 0.0;
   bool scale = false;
+  bool security = false;
   std::vector<std::string> vendors{"fastdds", "cyclonedds", "mixed"};
   std::vector<int> sizes{12, 25, 50};
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
     if (k == "--scale") {
       scale = true;
+      continue;
+    }
+    if (k == "--security") {
+      security = true;
       continue;
     }
     if (i + 1 >= argc) break;
@@ -174,6 +232,7 @@ int main(int argc, char** argv) {
     }
   }
   const std::string scenario = src + "/scenarios/paper/tracking-eight.toml";
+  if (security) return RunSecurity(bin, scenario, vendors, duration > 0.0 ? duration : 10.0, json_path);
   if (scale) return RunScale(bin, scenario, vendors, sizes, duration > 0.0 ? duration : 3.0, json_path);
   if (duration <= 0.0) duration = 20.0;
 

@@ -39,15 +39,16 @@ if(transport_dds)
   endforeach()
 endif()
 
+find_package(OpenSSL REQUIRED)  # DDS Security: checks of certificates and signed documents (security.cc)
 swarmtrack_add_library(NAME transport
-  SOURCES src/transport.cc src/inprocess.cc ${transport_objects}
+  SOURCES src/transport.cc src/inprocess.cc src/security.cc ${transport_objects}
   DEPS ${transport_deps})
 if(NOT TARGET swarmtrack::protocol)
   # protocol not buildable yet: its header is all the transport needs to compile.
   target_include_directories(swarmtrack_transport PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/common/protocol/include>)
 endif()
-target_link_libraries(swarmtrack_transport PRIVATE Threads::Threads)
+target_link_libraries(swarmtrack_transport PRIVATE Threads::Threads OpenSSL::Crypto)
 if(transport_dds)
   target_compile_definitions(swarmtrack_transport PRIVATE
     SWARMTRACK_TRANSPORT_HAS_FASTDDS SWARMTRACK_TRANSPORT_HAS_CYCLONEDDS)

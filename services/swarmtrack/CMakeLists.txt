@@ -4,7 +4,7 @@ if(TARGET swarmtrack_chameleon)
 endif()
 set(swarmtrack_cli_sources main.cc simulate_command.cc position_command.cc)
 if(SWARMTRACK_WITH_DDS)
-  list(APPEND swarmtrack_cli_sources launch_command.cc)
+  list(APPEND swarmtrack_cli_sources launch_command.cc security_command.cc)
   list(APPEND swarmtrack_cli_deps swarmtrack::transport)  # discovery modes (LoopbackHasMulticast)
 endif()
 swarmtrack_add_executable(NAME swarmtrack
@@ -12,4 +12,10 @@ swarmtrack_add_executable(NAME swarmtrack
   DEPS ${swarmtrack_cli_deps})
 if(SWARMTRACK_WITH_DDS)
   target_compile_definitions(swarmtrack PRIVATE SWARMTRACK_HAVE_LAUNCH)
+endif()
+if(SWARMTRACK_WITH_DDS)
+  # `swarmtrack security init` runs this script from its own directory (build tree and install alike).
+  configure_file(${PROJECT_SOURCE_DIR}/deploy/security/swarmtrack-security-init
+    ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/swarmtrack-security-init COPYONLY)
+  install(PROGRAMS ${PROJECT_SOURCE_DIR}/deploy/security/swarmtrack-security-init DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -7,5 +7,6 @@ namespace swarmtrack::cli {
 int RunSimulate(int argc, char** argv);  ///< swarmtrack simulate (in-process simulator)
 int RunPosition(int argc, char** argv);  ///< swarmtrack position (multi-camera positioning)
 int RunLaunch(int argc, char** argv);    ///< swarmtrack launch (DDS services on localhost)
+int RunSecurity(int argc, char** argv);  ///< swarmtrack security init (DDS Security material)
 
 }  // namespace swarmtrack::cli

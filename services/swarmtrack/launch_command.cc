@@ -165,6 +165,27 @@ struct ChameleonRole {
 
 /// Flies the chameleon vehicle of a §5 experiment: its sensing and control processes on one
 /// domain; they pace each other by messages (no world process: the sensing process simulates the
+/// Checks, before anything starts, the identity of every process of a `vehicles`-vehicle swarm on
+/// `dds` in `dir` (transport::CheckSecurityFiles); "" if all are good, else what is wrong.
+std::string CheckSwarmSecurity(const std::string& dir, const std::string& dds, int vehicles) {
+  auto vendor_of = [&](int i) {
+    if (dds == "mixed") return i % 2 == 0 ? transport::Vendor::kFastDds : transport::Vendor::kCycloneDds;
+    return dds == "cyclonedds" ? transport::Vendor::kCycloneDds : transport::Vendor::kFastDds;
+  };
+  std::vector<std::pair<std::string, transport::Vendor>> ids{
+      {"world", dds == "cyclonedds" ? transport::Vendor::kCycloneDds : transport::Vendor::kFastDds}};
+  for (int i = 0; i < vehicles; ++i) {
+    for (const char* kind : {"sensing", "estimator", "control"}) {
+      ids.emplace_back(transport::SecurityIdentity(kind, i), vendor_of(i));
+    }
+  }
+  for (const auto& [role, vendor] : ids) {
+    const transport::Status st = transport::CheckSecurityFiles(transport::SecurityFilesIn(dir, role, vendor));
+    if (!st.ok()) return "identity " + role + " (" + transport::ToString(vendor) + "): " + st.error().message;
+  }
+  return {};
+}
+
 /// targets and cameras, see services/chameleon_sensing). With peers, it joins the vehicles on the
 /// same domain and prefix (another launch: a bearing-only swarm, other chameleons).
 int LaunchChameleon(const std::string& scenario_path, const std::string& dds, int domain, std::string prefix,
@@ -319,6 +340,10 @@ int RunLaunch(int argc, char** argv) {
   app.add_option("--discovery", discovery,
                  "auto | unicast | multicast | server: how the processes find each other (auto: a Fast DDS "
                  "discovery server for Fast DDS swarms of more than 16 vehicles, else unicast)");
+  std::string security_dir;
+  app.add_option("--security", security_dir,
+                 "DDS Security for every process: a directory made by 'swarmtrack security init' (authenticated, "
+                 "access-controlled, encrypted)");
   ChameleonRole role;
   auto* vehicle_opt = app.add_option("--vehicle", role.vehicle, "chameleon scenarios: the vehicle id (default 0)")
                           ->check(CLI::Range(0, 0xFFFF));
@@ -384,8 +409,20 @@ int RunLaunch(int argc, char** argv) {
     return rc;
   }
 
+  if (!security_dir.empty()) {
+    if (discovery == "server") {
+      std::cerr << "swarmtrack launch: --security with --discovery server is not supported (use unicast or "
+                   "multicast)\n";
+      return 2;
+    }
+    if (const std::string why = CheckSwarmSecurity(security_dir, dds, sc.vehicles); !why.empty()) {
+      std::cerr << "swarmtrack launch: --security: " << why << "\n";
+      return 2;
+    }
+  }
   if (discovery == "auto") {
-    discovery = dds == "fastdds" && sc.vehicles > kAutoServerAboveVehicles ? "server" : "unicast";
+    discovery = dds == "fastdds" && sc.vehicles > kAutoServerAboveVehicles && security_dir.empty() ? "server"
+                                                                                                 : "unicast";
   }
   std::string discovery_server;
   std::vector<ChildProc> children;
@@ -420,6 +457,10 @@ int RunLaunch(int argc, char** argv) {
       a.push_back(s);
     }
     if (realtime) a.push_back("--realtime");
+    if (!security_dir.empty()) {
+      a.push_back("--security");
+      a.push_back(security_dir);
+    }
     return a;
   };
   const std::string result_path = run_dir + "/result.json";

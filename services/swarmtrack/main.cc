@@ -11,7 +11,8 @@ void Usage(std::ostream& out) {
          "commands:\n"
          "  simulate SCENARIO   run a scenario in one process (in-process radio), Monte-Carlo runs\n"
          "  position            solve one multi-camera positioning instance (flying chameleons)\n"
-         "  launch SCENARIO     run a scenario as DDS processes on localhost (needs a DDS build)\n\n"
+         "  launch SCENARIO     run a scenario as DDS processes on localhost (needs a DDS build)\n"
+         "  security init DIR   make DDS Security material (CA, identities, permissions) for a swarm\n\n"
          "Run 'swarmtrack <command> --help' for a command's options.\n";
 }
 }  // namespace
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
   if (command == "position") return swarmtrack::cli::RunPosition(argc - 1, argv + 1);
 #ifdef SWARMTRACK_HAVE_LAUNCH
   if (command == "launch") return swarmtrack::cli::RunLaunch(argc - 1, argv + 1);
+  if (command == "security") return swarmtrack::cli::RunSecurity(argc - 1, argv + 1);
 #endif
   std::cerr << "swarmtrack: unknown command '" << command << "'\n";
   Usage(std::cerr);

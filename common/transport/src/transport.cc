@@ -252,6 +252,34 @@ Result<std::unique_ptr<Transport>> MakeTransport(Vendor vendor, const TransportO
       return MakeError(vendor, "MakeTransport", -1, "discovery server address: " + why);
     }
   }
+  if (options.security) {
+    if (vendor == Vendor::kInProcess) {
+      return MakeError(vendor, "MakeTransport", -1, "DDS Security needs a DDS vendor (fastdds or cyclonedds)");
+    }
+    if (!options.partition.empty()) {
+      return MakeError(vendor, "MakeTransport", -1, "a partition and DDS Security exclude each other (security "
+                                                    "puts each identity's writers in its own partition)");
+    }
+    if (options.discovery == Discovery::kServer) {
+      return MakeError(vendor, "MakeTransport", -1,
+                       "DDS Security with a discovery server is not supported: use unicast or multicast");
+    }
+    if (options.domain_id > 230) {
+      return MakeError(vendor, "MakeTransport", -1, "DDS Security: domain_id must be 0..230 (Cyclone's governance "
+                                                    "parser takes no larger id)");
+    }
+    if (options.security->writer_partition.empty() || options.security->writer_partition.find('*') != std::string::npos) {
+      return MakeError(vendor, "MakeTransport", -1, "security writer partition must be a plain name (got '" +
+                                                        options.security->writer_partition + "')");
+    }
+    if (Status st = options.security->check_files ? CheckSecurityFiles(options.security->files) : Status::Ok();
+        !st.ok()) {
+      TransportError e = st.error();
+      e.vendor = vendor;
+      e.operation = "MakeTransport";
+      return e;
+    }
+  }
   Result<std::unique_ptr<detail::ParticipantBackend>> backend =
       MakeError(vendor, "MakeTransport", -1, "vendor not available in this build");
   switch (vendor) {

@@ -35,6 +35,8 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
   std::string discovery = "unicast";
   app.add_option("--discovery", discovery, "unicast | multicast | server (Fast DDS discovery server)");
   app.add_option("--discovery-server", out->discovery_server, "--discovery server: its address, A.B.C.D:PORT");
+  app.add_option("--security", out->security_dir,
+                 "DDS Security: a directory made by 'swarmtrack security init' (this process uses its own identity)");
   if (extra) extra(&app);
   try {
     app.parse(argc, argv);
@@ -124,6 +126,12 @@ std::optional<transport::RadioEmulation> RadioEmulationOf(const ServiceArgs& arg
   return r;
 }
 
+std::string SecurityRole(const std::string& service_name, int vehicle) {
+  std::string role = service_name;
+  if (role.rfind("swarmtrack-", 0) == 0) role.erase(0, std::string("swarmtrack-").size());
+  return transport::SecurityIdentity(role, vehicle);
+}
+
 namespace {
 std::unique_ptr<transport::Transport> MakeTransportWith(const std::string& name, const ServiceArgs& args, int vehicles,
                                                         std::optional<transport::RadioEmulation> radio) {
@@ -138,6 +146,13 @@ std::unique_ptr<transport::Transport> MakeTransportWith(const std::string& name,
   o.discovery_server = args.discovery_server;
   o.topic_prefix = args.prefix;
   o.name = name;
+  if (!args.security_dir.empty()) {
+    const std::string role = SecurityRole(name, args.vehicle);
+    o.security = transport::SecurityOptions{
+        .files = transport::SecurityFilesIn(args.security_dir, role, args.vendor),
+        .writer_partition = args.vehicle >= 0 ? "v" + std::to_string(args.vehicle) : role,
+        .bind_senders = true};
+  }
   auto t = transport::MakeTransport(args.vendor, o);
   if (!t) {
     std::cerr << name << ": " << t.error().ToString() << "\n";

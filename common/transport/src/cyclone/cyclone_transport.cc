@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <condition_variable>
+#include <filesystem>
 #include <map>
 #include <mutex>
 
@@ -87,6 +88,7 @@ struct Core {
   dds_entity_t publisher = 0;
   dds_entity_t subscriber = 0;
   dds_instance_handle_t participant_handle = 0;  ///< to recognise own writers
+  bool bind_senders = false;                     ///< SecurityOptions::bind_senders
   Core() = default;
   Core(const Core&) = delete;
   Core& operator=(const Core&) = delete;
@@ -275,7 +277,8 @@ class CddsReader final : public ReaderBackend<T> {
         const auto* wire = static_cast<const typename cyclone::Wire<T>::Type*>(buf[idx]);
         T neutral;
         std::string why;
-        if (cyclone::FromWire(*wire, neutral, &why)) {
+        if (cyclone::FromWire(*wire, neutral, &why) &&
+            SenderAuthenticated(reader, info[idx].publication_handle, neutral, &why)) {
           queue_.push_back(std::move(neutral));
         } else {
           rejected_.push_back({wire->header.sender, why});
@@ -287,16 +290,45 @@ class CddsReader final : public ReaderBackend<T> {
     return {};
   }
 
-  /// Whether the writer `pub` belongs to this reader's participant (cached per writer handle; mu_ held).
-  bool FromOwnParticipant(dds_entity_t reader, dds_instance_handle_t pub) {
-    auto it = own_writer_.find(pub);
-    if (it != own_writer_.end()) return it->second;
+  /// What this reader knows of a matched writer.
+  struct WriterInfo {
+    bool own = false;       ///< belongs to this reader's participant
+    std::string partition;  ///< its only partition ("" none, "\n" several)
+  };
+  /// The writer `pub` (cached per writer handle; mu_ held); nullptr if it is gone already (not
+  /// cached: decided again next time).
+  const WriterInfo* Writer(dds_entity_t reader, dds_instance_handle_t pub) {
+    auto it = writers_.find(pub);
+    if (it != writers_.end()) return &it->second;
     dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, pub);
-    if (ep == nullptr) return false;  // writer gone already: not cached, decided again next time
-    const bool own = ep->participant_instance_handle == core_->participant_handle;
+    if (ep == nullptr) return nullptr;
+    WriterInfo w;
+    w.own = ep->participant_instance_handle == core_->participant_handle;
+    std::uint32_t n = 0;
+    char** names = nullptr;
+    if (ep->qos != nullptr && dds_qget_partition(ep->qos, &n, &names)) {
+      w.partition = n == 0 ? std::string() : n == 1 ? std::string(names[0]) : "\n";
+      for (std::uint32_t i = 0; i < n; ++i) dds_free(names[i]);
+      dds_free(names);
+    }
     dds_builtintopic_free_endpoint(ep);
-    own_writer_.emplace(pub, own);
-    return own;
+    return &writers_.emplace(pub, std::move(w)).first->second;
+  }
+  bool FromOwnParticipant(dds_entity_t reader, dds_instance_handle_t pub) {
+    const WriterInfo* w = Writer(reader, pub);
+    return w != nullptr && w->own;
+  }
+  /// With SecurityOptions::bind_senders: the sample's header.sender is the one its (authenticated)
+  /// writer's partition is bound to (mu_ held).
+  bool SenderAuthenticated(dds_entity_t reader, dds_instance_handle_t pub, const T& sample, std::string* why) {
+    if (!core_->bind_senders) return true;
+    const WriterInfo* w = Writer(reader, pub);
+    if (w == nullptr) {
+      *why = "writer not matched: its partition (the authenticated sender) is unknown";
+      return false;
+    }
+    if (w->own) return true;
+    return SenderMatchesPartition(sample.header.sender, w->partition, why);
   }
 
   std::shared_ptr<Core> core_;
@@ -308,10 +340,31 @@ class CddsReader final : public ReaderBackend<T> {
   std::vector<T> queue_;          ///< drained and converted, not taken yet
   std::vector<Rejection> rejected_;
   Status drain_status_;           ///< the listener's last vendor error (reported by Take())
-  std::map<dds_instance_handle_t, bool> own_writer_;
+  std::map<dds_instance_handle_t, WriterInfo> writers_;
   dds_entity_t reader_ = 0;
   dds_entity_t match_ws_ = 0;
 };
+
+/// The builtin plugins (they ship in libddsc0debian's plugin folder and load by these names) with
+/// `files`, as participant properties (the domain's XML is shared by every participant of a process).
+void AddSecurityProperties(const SecurityFiles& files, dds_qos_t* q) {
+  auto uri = [](const std::string& path) { return "file:" + std::filesystem::absolute(path).string(); };
+  dds_qset_prop(q, "dds.sec.auth.library.path", "dds_security_auth");
+  dds_qset_prop(q, "dds.sec.auth.library.init", "init_authentication");
+  dds_qset_prop(q, "dds.sec.auth.library.finalize", "finalize_authentication");
+  dds_qset_prop(q, "dds.sec.auth.identity_ca", uri(files.identity_ca).c_str());
+  dds_qset_prop(q, "dds.sec.auth.identity_certificate", uri(files.identity_certificate).c_str());
+  dds_qset_prop(q, "dds.sec.auth.private_key", uri(files.private_key).c_str());
+  dds_qset_prop(q, "dds.sec.access.library.path", "dds_security_ac");
+  dds_qset_prop(q, "dds.sec.access.library.init", "init_access_control");
+  dds_qset_prop(q, "dds.sec.access.library.finalize", "finalize_access_control");
+  dds_qset_prop(q, "dds.sec.access.permissions_ca", uri(files.permissions_ca).c_str());
+  dds_qset_prop(q, "dds.sec.access.governance", uri(files.governance).c_str());
+  dds_qset_prop(q, "dds.sec.access.permissions", uri(files.permissions).c_str());
+  dds_qset_prop(q, "dds.sec.crypto.library.path", "dds_security_crypto");
+  dds_qset_prop(q, "dds.sec.crypto.library.init", "init_crypto");
+  dds_qset_prop(q, "dds.sec.crypto.library.finalize", "finalize_crypto");
+}
 
 class CddsParticipant final : public ParticipantBackend {
  public:
@@ -325,7 +378,9 @@ class CddsParticipant final : public ParticipantBackend {
     if (!domain.ok()) return domain.error();
     core_->domain_id = options_.domain_id;
     core_->has_domain = true;
-    core_->participant = dds_create_participant(options_.domain_id, nullptr, nullptr);
+    QosPtr pq(dds_create_qos());
+    if (options_.security) AddSecurityProperties(options_.security->files, pq.get());
+    core_->participant = dds_create_participant(options_.domain_id, pq.get(), nullptr);
     if (core_->participant < 0) {
       const dds_return_t rc = core_->participant;
       core_->participant = 0;
@@ -334,11 +389,20 @@ class CddsParticipant final : public ParticipantBackend {
     if (const dds_return_t rc = dds_get_instance_handle(core_->participant, &core_->participant_handle); rc < 0) {
       return CddsError("get_instance_handle participant", rc);
     }
-    QosPtr q(dds_create_qos());
-    if (!options_.partition.empty()) dds_qset_partition1(q.get(), options_.partition.c_str());
-    core_->publisher = dds_create_publisher(core_->participant, q.get(), nullptr);
+    QosPtr pub_q(dds_create_qos());
+    QosPtr sub_q(dds_create_qos());
+    if (options_.security) {
+      // Writers in the identity's own partition (the only one its permissions allow), readers in all.
+      dds_qset_partition1(pub_q.get(), options_.security->writer_partition.c_str());
+      dds_qset_partition1(sub_q.get(), "*");
+      core_->bind_senders = options_.security->bind_senders;
+    } else if (!options_.partition.empty()) {
+      dds_qset_partition1(pub_q.get(), options_.partition.c_str());
+      dds_qset_partition1(sub_q.get(), options_.partition.c_str());
+    }
+    core_->publisher = dds_create_publisher(core_->participant, pub_q.get(), nullptr);
     if (core_->publisher < 0) return CddsError("create_publisher", core_->publisher);
-    core_->subscriber = dds_create_subscriber(core_->participant, q.get(), nullptr);
+    core_->subscriber = dds_create_subscriber(core_->participant, sub_q.get(), nullptr);
     if (core_->subscriber < 0) return CddsError("create_subscriber", core_->subscriber);
     return {};
   }

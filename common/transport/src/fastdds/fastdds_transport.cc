@@ -30,7 +30,10 @@
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 #include <fastrtps/utils/IPLocator.h>
+
+#include <filesystem>
 
 #include "../backends.h"
 #include "convert.h"
@@ -175,6 +178,35 @@ class ReaderListener final : public dds::DataReaderListener {
   Signals* s_;
 };
 
+/// The partition of every remote writer, learnt from discovery (Fast DDS 2.9 answers
+/// DataReader::get_matched_publication_data with RETCODE_UNSUPPORTED), for SecurityOptions::bind_senders.
+class WriterPartitions final : public dds::DomainParticipantListener {
+ public:
+  /// The writer's only partition; nullopt if unknown, "" if it has none, "\n" if several.
+  std::optional<std::string> Of(const eprosima::fastrtps::rtps::GUID_t& writer) const {
+    std::lock_guard lock(mu_);
+    auto it = by_writer_.find(writer);
+    if (it == by_writer_.end()) return std::nullopt;
+    return it->second;
+  }
+
+ private:
+  void on_publisher_discovery(dds::DomainParticipant* /*participant*/,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
+    std::lock_guard lock(mu_);
+    if (info.status == Status::REMOVED_WRITER) {
+      by_writer_.erase(info.info.guid());
+      return;
+    }
+    const std::vector<std::string> names = info.info.m_qos.m_partition.names();
+    by_writer_[info.info.guid()] = names.empty() ? std::string() : names.size() == 1 ? names[0] : "\n";
+  }
+
+  mutable std::mutex mu_;
+  std::map<eprosima::fastrtps::rtps::GUID_t, std::string> by_writer_;
+};
+
 /// Owns the DomainParticipant; shared by the participant backend and every endpoint, so an
 /// endpoint that outlives its Transport stays valid.
 struct Core {
@@ -182,6 +214,8 @@ struct Core {
   dds::Publisher* publisher = nullptr;
   dds::Subscriber* subscriber = nullptr;
   eprosima::fastrtps::rtps::GuidPrefix_t prefix;  ///< GUID prefix of the participant (own writers)
+  bool bind_senders = false;                       ///< SecurityOptions::bind_senders
+  WriterPartitions partitions;                     ///< the participant's listener (outlives it)
   Core() = default;
   Core(const Core&) = delete;
   Core& operator=(const Core&) = delete;
@@ -277,7 +311,7 @@ class FdsReader final : public ReaderBackend<T> {
       if (ignore_own_ && info.sample_identity.writer_guid().guidPrefix == core_->prefix) continue;
       T neutral;
       std::string why;
-      if (fastdds::FromWire(wire, neutral, &why)) {
+      if (fastdds::FromWire(wire, neutral, &why) && SenderAuthenticated(info, neutral, &why)) {
         out.push_back(std::move(neutral));
       } else {
         rejected.push_back({wire.header().sender(), why});
@@ -306,6 +340,19 @@ class FdsReader final : public ReaderBackend<T> {
   }
 
  private:
+  /// With SecurityOptions::bind_senders: the sample's header.sender is the one its (authenticated)
+  /// writer's partition is bound to.
+  bool SenderAuthenticated(const dds::SampleInfo& info, const T& sample, std::string* why) const {
+    if (!core_->bind_senders) return true;
+    if (info.sample_identity.writer_guid().guidPrefix == core_->prefix) return true;  // our own writer
+    const auto partition = core_->partitions.Of(info.sample_identity.writer_guid());
+    if (!partition) {
+      *why = "writer not discovered: its partition (the authenticated sender) is unknown";
+      return false;
+    }
+    return SenderMatchesPartition(sample.header.sender, *partition, why);
+  }
+
   std::shared_ptr<Core> core_;
   std::string topic_;
   bool ignore_own_;
@@ -313,6 +360,23 @@ class FdsReader final : public ReaderBackend<T> {
   ReaderListener listener_{&signals_};
   dds::DataReader* reader_ = nullptr;
 };
+
+/// The builtin plugins with `files` (platform note, "DDS Security"). The plugin names are fixed
+/// here: a wrong name would silently give an insecure participant on Fast DDS 2.9.
+void AddSecurityProperties(const SecurityFiles& files, dds::DomainParticipantQos* pq) {
+  // Fast DDS 2.9 takes only "file://" + path (PKIDH.cpp: "Unsupported URI format" for "file:/...").
+  auto uri = [](const std::string& path) { return "file://" + std::filesystem::absolute(path).string(); };
+  auto& p = pq->properties().properties();
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(files.identity_ca));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(files.identity_certificate));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", uri(files.private_key));
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(files.permissions_ca));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(files.governance));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", uri(files.permissions));
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
 
 class FdsParticipant final : public ParticipantBackend {
  public:
@@ -387,9 +451,12 @@ class FdsParticipant final : public ParticipantBackend {
         pq.wire_protocol().builtin.initialPeersList.push_back(loc);
       }
     }
+    if (options_.security) AddSecurityProperties(options_.security->files, &pq);
     try {
+      // The listener only hears discovery (StatusMask::none: no status callbacks).
       core_->participant = dds::DomainParticipantFactory::get_instance()->create_participant(
-          static_cast<dds::DomainId_t>(options_.domain_id), pq, nullptr, dds::StatusMask::none());
+          static_cast<dds::DomainId_t>(options_.domain_id), pq, options_.security ? &core_->partitions : nullptr,
+          dds::StatusMask::none());
     } catch (const std::exception& e) {
       return FdsError("create_participant", -1, e.what());
     }
@@ -401,7 +468,12 @@ class FdsParticipant final : public ParticipantBackend {
     core_->prefix = participant->guid().guidPrefix;
     dds::PublisherQos pubq = dds::PUBLISHER_QOS_DEFAULT;
     dds::SubscriberQos subq = dds::SUBSCRIBER_QOS_DEFAULT;
-    if (!options_.partition.empty()) {
+    if (options_.security) {
+      // Writers in the identity's own partition (the only one its permissions allow), readers in all.
+      pubq.partition().push_back(options_.security->writer_partition.c_str());
+      subq.partition().push_back("*");
+      core_->bind_senders = options_.security->bind_senders;
+    } else if (!options_.partition.empty()) {
       pubq.partition().push_back(options_.partition.c_str());
       subq.partition().push_back(options_.partition.c_str());
     }

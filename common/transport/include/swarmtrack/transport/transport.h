@@ -49,6 +49,7 @@
 #include "swarmtrack/transport/backend.h"
 #include "swarmtrack/transport/messages.h"
 #include "swarmtrack/transport/result.h"
+#include "swarmtrack/transport/security.h"
 #include "swarmtrack/transport/topics.h"
 
 namespace swarmtrack::transport {
@@ -115,6 +116,10 @@ struct TransportOptions {
   /// Radio emulation on the readers of the inter-vehicle topics this participant creates (see
   /// RadioEmulation); std::nullopt = none (each reader may still be configured by hand).
   std::optional<RadioEmulation> radio;
+  /// DDS Security (security.h); std::nullopt = none. Fast DDS and Cyclone DDS only, not with
+  /// `partition` (the security partitions replace it) nor Discovery::kServer. MakeTransport checks
+  /// the files first (CheckSecurityFiles) and fails naming the bad one.
+  std::optional<SecurityOptions> security;
 };
 
 /// Counters of one link (sender -> this reader).

@@ -40,7 +40,12 @@ struct ServiceArgs {
   double loss = -1.0;               ///< --loss P: emulated loss on every received link (<0: scenario's)
   transport::Discovery discovery = transport::Discovery::kUnicast;  ///< --discovery
   std::string discovery_server;     ///< --discovery-server A.B.C.D:PORT (--discovery server)
+  std::string security_dir;         ///< --security DIR: DDS Security material (`swarmtrack security init`)
 };
+
+/// The DDS Security identity of a process: "v<vehicle>-<role>" for a vehicle's process, "<role>"
+/// otherwise, where role is the service name without "swarmtrack-" ("world", "estimator", ...).
+std::string SecurityRole(const std::string& service_name, int vehicle);
 
 /// Parses the common options (plus `extra` hook to add more). Returns -1 to continue, else an exit
 /// status (0 for --help, 2 for bad arguments) with the message printed.

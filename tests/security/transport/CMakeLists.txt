@@ -1,0 +1,15 @@
+if(NOT (SWARMTRACK_WITH_DDS AND EXISTS ${PROJECT_SOURCE_DIR}/idl/CMakeLists.txt))
+  return()
+endif()
+
+# DDS Security: identities, permissions and attackers on every vendor pair (label security).
+find_package(OpenSSL REQUIRED)
+add_executable(security_attacker attacker.cc)
+target_link_libraries(security_attacker PRIVATE swarmtrack::transport)
+swarmtrack_target_defaults(security_attacker)
+swarmtrack_add_test(NAME security_test
+  SOURCES security_test.cc
+  DEPS swarmtrack::transport OpenSSL::Crypto
+  LABELS security integration TIMEOUT 900)
+target_compile_definitions(security_test PRIVATE SWARMTRACK_ATTACKER_PATH="$<TARGET_FILE:security_attacker>")
+add_dependencies(security_test swarmtrack security_attacker)  # bin/swarmtrack-security-init is copied with swarmtrack
