@@ -19,6 +19,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # plots
   gnuplot-nox
+  # DDS Security material (swarmtrack security init) and its checks
+  openssl libssl-dev
   # fault-injection tests (network namespaces, packet loss)
   iproute2 nftables procps
   # compose swarms: `docker-compose -f F config` validates the file `swarmtrack compose` prints

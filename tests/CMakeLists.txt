@@ -4,7 +4,7 @@
 # registers its tests itself and has its own helpers still: migrating it to swarmtrack_add_test
 # and swarmtrack::test_support is left to its owner.
 add_subdirectory(support)
-foreach(kind unit integration fault)
+foreach(kind unit integration fault security)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${kind})
     file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/${kind}
          ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*)

@@ -13,5 +13,6 @@ int RunVehicle(int argc, char** argv);   ///< swarmtrack vehicle (one vehicle's 
 int RunWorld(int argc, char** argv);     ///< swarmtrack world (the world alone, supervised)
 int RunNetlab(int argc, char** argv);    ///< swarmtrack netlab (a swarm in network namespaces, faults)
 int RunCompose(int argc, char** argv);   ///< swarmtrack compose (prints a docker-compose file)
+int RunSecurity(int argc, char** argv);  ///< swarmtrack security init (DDS Security material)
 
 }  // namespace swarmtrack::cli

@@ -17,7 +17,8 @@ void Usage(std::ostream& out) {
          "  vehicle SCENARIO    one vehicle's processes on this host, supervised (--id N)\n"
          "  world SCENARIO      the world alone on this host, supervised\n"
          "  netlab SCENARIO     a swarm with every vehicle in its own network namespace, network faults (root)\n"
-         "  compose SCENARIO    print a docker-compose file of a swarm (--vehicles N)\n\n"
+         "  compose SCENARIO    print a docker-compose file of a swarm (--vehicles N)\n"
+         "  security init DIR   make DDS Security material (CA, identities, permissions) for a swarm\n\n"
          "Run 'swarmtrack <command> --help' for a command's options.\n";
 }
 }  // namespace
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
   if (command == "world") return swarmtrack::cli::RunWorld(argc - 1, argv + 1);
   if (command == "netlab") return swarmtrack::cli::RunNetlab(argc - 1, argv + 1);
   if (command == "compose") return swarmtrack::cli::RunCompose(argc - 1, argv + 1);
+  if (command == "security") return swarmtrack::cli::RunSecurity(argc - 1, argv + 1);
 #endif
   std::cerr << "swarmtrack: unknown command '" << command << "'\n";
   Usage(std::cerr);

@@ -41,6 +41,8 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
                  "unicast discovery: IPv4 addresses of the other hosts of the swarm (comma-separated; this host's "
                  "127.0.0.1 is always a peer)")
       ->delimiter(',');
+  app.add_option("--security", out->security_dir,
+                 "DDS Security: a directory made by 'swarmtrack security init' (this process uses its own identity)");
   if (extra) extra(&app);
   try {
     app.parse(argc, argv);
@@ -159,6 +161,12 @@ transport::LossModel<protocol::VehicleStatePacket> StateLoss(const scenario::Sce
   return m;
 }
 
+std::string SecurityRole(const std::string& service_name, int vehicle) {
+  std::string role = service_name;
+  if (role.rfind("swarmtrack-", 0) == 0) role.erase(0, std::string("swarmtrack-").size());
+  return transport::SecurityIdentity(role, vehicle);
+}
+
 namespace {
 std::unique_ptr<transport::Transport> MakeTransportWith(const std::string& name, const ServiceArgs& args, int vehicles,
                                                         std::optional<transport::RadioEmulation> radio) {
@@ -174,6 +182,13 @@ std::unique_ptr<transport::Transport> MakeTransportWith(const std::string& name,
   for (const auto& p : args.peers) o.peers.push_back(p);
   o.topic_prefix = args.prefix;
   o.name = name;
+  if (!args.security_dir.empty()) {
+    const std::string role = SecurityRole(name, args.vehicle);
+    o.security = transport::SecurityOptions{
+        .files = transport::SecurityFilesIn(args.security_dir, role, args.vendor),
+        .writer_partition = args.vehicle >= 0 ? "v" + std::to_string(args.vehicle) : role,
+        .bind_senders = true};
+  }
   auto t = transport::MakeTransport(args.vendor, o);
   if (!t) {
     std::cerr << name << ": " << t.error().ToString() << "\n";

@@ -43,7 +43,12 @@ struct ServiceArgs {
   /// --peers A.B.C.D,...: unicast discovery peers on other hosts, added to 127.0.0.1 (this host's
   /// other processes). Empty: this host only.
   std::vector<std::string> peers;
+  std::string security_dir;         ///< --security DIR: DDS Security material (`swarmtrack security init`)
 };
+
+/// The DDS Security identity of a process: "v<vehicle>-<role>" for a vehicle's process, "<role>"
+/// otherwise, where role is the service name without "swarmtrack-" ("world", "estimator", ...).
+std::string SecurityRole(const std::string& service_name, int vehicle);
 
 /// Parses the common options (plus `extra` hook to add more). Returns -1 to continue, else an exit
 /// status (0 for --help, 2 for bad arguments) with the message printed.
