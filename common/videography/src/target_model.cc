@@ -78,7 +78,6 @@ Vec2 LapPoint(const LapModelParams& p, double sigma) { return Gerono(p, UAt(ArcT
 Trajectory DriveLap(const LapModelParams& p, std::uint64_t seed, std::uint64_t index, bool nominal) {
   Rng rng(DeriveSeed(seed, {kLapTag, index}));
   const std::vector<double> table = ArcTable(p);
-  const double length = table.back();
   // Relative speed profile over the arc: slower in the turns. Its time integral fixes the nominal
   // speed so that the nominal lap (with nominal stops) takes lap_s.
   auto relative_speed = [&](double sigma) {
@@ -133,7 +132,6 @@ Trajectory DriveLap(const LapModelParams& p, std::uint64_t seed, std::uint64_t i
       sigma = next;
     }
   }
-  (void)length;
   return out;
 }
 

@@ -99,6 +99,30 @@ TEST(Assignment, IlpSolutionsAreTimeOrderedAndComplete) {
   }
 }
 
+// A time limit far too short for the instance: whatever CBC reached, the report is consistent (a
+// time-limited solution is a valid assignment whose bound does not exceed its cost). Which status is
+// reached depends on the host's speed, so each is checked on its own terms.
+TEST(Assignment, TimeLimitReportsBoundAndValidIncumbent) {
+  const AssignmentProblem p = RandomProblem(11, 15, 8, 3, 90.0);
+  IlpOptions o;
+  o.time_limit_s = 1e-3;
+  const AssignmentResult r = SolveIlp(p, o);
+  std::cout << "status " << ToString(r.status) << " after " << r.solve_time_s << " s\n";
+  std::string why;
+  switch (r.status) {
+    case AssignmentStatus::kTimeLimit:
+    case AssignmentStatus::kOptimal:
+      EXPECT_TRUE(CheckAssignment(p, r.assignment, &why)) << why;
+      EXPECT_LE(r.best_bound, r.objective + 1e-9);
+      break;
+    case AssignmentStatus::kTimeLimitNoSolution:
+      EXPECT_TRUE(r.assignment.empty());
+      break;
+    default:
+      ADD_FAILURE() << "unexpected status " << ToString(r.status) << ": " << r.diagnosis;
+  }
+}
+
 TEST(Assignment, OverlappingShotsNeedTwoDrones) {
   AssignmentProblem p;
   p.drones = 1;
