@@ -406,9 +406,21 @@ TEST(HostCommands, WorldAndVehiclesSupervisedWithRestart) {
   for (pid_t v : vehicles) EXPECT_EQ(WaitExit(v), 0) << "see " << dir;
   const json res = swarmtrack::report::ReadJsonFile(dir + "/world/result.json");
   EXPECT_EQ(res.value("steps", 0), res.value("total_steps", 1));
-  bool back = false;
+  // The restarted estimator took part again: either the world dropped it (the restart outlasted the
+  // lease) and it rejoined, or the new instance answered before the lease ran out (not dropped).
+  bool dropped = false, back = false;
+  for (const auto& d : res["dropped"]) dropped = dropped || d.value("process", "") == "estimator-1";
   for (const auto& b : res["rejoined"]) back = back || b.value("process", "") == "estimator-1";
-  EXPECT_TRUE(back) << res["rejoined"];
+  EXPECT_EQ(dropped, back) << res["dropped"] << res["rejoined"];
+  // ... and estimated to the end: the world has its estimate of the last step.
+  const std::string last = ",1,1,";
+  std::ifstream csv(dir + "/world/estimates.csv");
+  std::string line;
+  long last1 = -1;
+  while (std::getline(csv, line)) {
+    if (line.find(last) != std::string::npos) last1 = std::max(last1, std::stol(line.substr(0, line.find(','))));
+  }
+  EXPECT_EQ(last1 + 1, res.value("steps", 0L));
   const json s = swarmtrack::report::ReadJsonFile(sup_json);
   for (const auto& c : s["children"]) {
     if (c.value("name", "") == "estimator-1") {
