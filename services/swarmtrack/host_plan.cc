@@ -44,7 +44,7 @@ std::vector<std::string> ServiceCommon(const HostOptions& o) {
   if (!o.peers.empty()) {
     std::string joined;
     for (const auto& p : o.peers) joined += (joined.empty() ? "" : ",") + p;
-    a.push_back("--peers");
+    a.push_back("--dds-peers");
     a.push_back(joined);
   }
   for (const auto& s : o.sets) {

@@ -35,7 +35,8 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
   std::string discovery = "unicast";
   app.add_option("--discovery", discovery, "unicast | multicast | server (Fast DDS discovery server)");
   app.add_option("--discovery-server", out->discovery_server, "--discovery server: its address, A.B.C.D:PORT");
-  app.add_option("--peers", out->peers,
+  // Not --peers: swarmtrack-chameleon-control has that option (the vehicles whose estimates it fuses).
+  app.add_option("--dds-peers", out->peers,
                  "unicast discovery: IPv4 addresses of the other hosts of the swarm (comma-separated; this host's "
                  "127.0.0.1 is always a peer)")
       ->delimiter(',');
@@ -77,12 +78,12 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
     std::string host, why;
     std::uint16_t port = 0;
     if (!transport::ParseUdpAddress(peer + ":7400", &host, &port, &why)) {
-      std::cerr << name << ": --peers: '" << peer << "': " << why << "\n";
+      std::cerr << name << ": --dds-peers: '" << peer << "': " << why << "\n";
       return 2;
     }
   }
   if (!out->peers.empty() && out->discovery != transport::Discovery::kUnicast) {
-    std::cerr << name << ": --peers is for --discovery unicast\n";
+    std::cerr << name << ": --dds-peers is for --discovery unicast\n";
     return 2;
   }
   if (!(out->lease_s > 0.0 && out->lease_s < 600.0)) {

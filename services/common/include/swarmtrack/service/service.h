@@ -40,7 +40,7 @@ struct ServiceArgs {
   double loss = -1.0;               ///< --loss P: emulated loss on every received link (<0: scenario's)
   transport::Discovery discovery = transport::Discovery::kUnicast;  ///< --discovery
   std::string discovery_server;     ///< --discovery-server A.B.C.D:PORT (--discovery server)
-  /// --peers A.B.C.D,...: unicast discovery peers on other hosts, added to 127.0.0.1 (this host's
+  /// --dds-peers A.B.C.D,...: unicast discovery peers on other hosts, added to 127.0.0.1 (this host's
   /// other processes). Empty: this host only.
   std::vector<std::string> peers;
 };
