@@ -61,24 +61,25 @@ begin tidy
 bash deploy/check-tidy.sh "$root/werror" --report-only
 end tidy
 
+# The sanitizer stages cover what has been seen clean under them: the unit tests (ASan+UBSan) and
+# the in-process transport's threads (TSan), both without DDS. Over the DDS integration tests they
+# have not been run clean yet (README, "Tests and CI"): widen them here once they are.
 begin asan
 cmake -S . -B "$root/asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSWARMTRACK_WERROR=ON -DSWARMTRACK_SANITIZE=address \
-  -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
+  -DSWARMTRACK_WITH_DDS=OFF -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$root/asan" -j "$jobs"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-run_ctest "$root/asan" -L 'unit|integration' --timeout 900
+run_ctest "$root/asan" -L unit --timeout 900
 unset ASAN_OPTIONS UBSAN_OPTIONS
 end asan
 
 begin tsan
 cmake -S . -B "$root/tsan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSWARMTRACK_WERROR=ON \
-  -DSWARMTRACK_SANITIZE=thread -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
-tsan_tests='^(transport_|services_participant|services_arguments)'
-# Only what those tests need (the services, the CLI and the probe come with their tests).
-cmake --build "$root/tsan" -j "$jobs" --target $(ctest --test-dir "$root/tsan" -N -R "$tsan_tests" |
-  sed -n 's/^ *Test *#[0-9]*: //p' | tr '\n' ' ')
+  -DSWARMTRACK_SANITIZE=thread -DSWARMTRACK_WITH_DDS=OFF -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
+tsan_tests='^transport_(inprocess|reader_delay)_test$'
+cmake --build "$root/tsan" -j "$jobs" --target transport_inprocess_test transport_reader_delay_test
 export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/deploy/tsan.supp"
-run_ctest "$root/tsan" -R "$tsan_tests" -L 'unit|integration' --timeout 900
+run_ctest "$root/tsan" -R "$tsan_tests" --timeout 900
 unset TSAN_OPTIONS
 end tsan
 

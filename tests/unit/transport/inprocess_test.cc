@@ -240,7 +240,7 @@ std::vector<std::uint64_t> LossPattern(std::uint64_t seed, int n) {
                                              History::kKeepAll, 0}));
   auto r = R<StepDonePacket>(*t, WithQos(Qos{Reliability::kReliable, Durability::kVolatile,
                                              History::kKeepAll, 0}));
-  r->SetLoss(LossModel<StepDonePacket>{seed, 42, 0.3, {}});
+  r->SetLoss(LossModel<StepDonePacket>{seed, 42, 0.3, {}, {}, 0});
   for (int i = 0; i < n; ++i) {
     auto m = testing::MakeStepDone(1 + static_cast<VehicleId>(i % 2), static_cast<std::uint64_t>(i));
     EXPECT_TRUE(w->Write(m).ok());
@@ -269,7 +269,7 @@ TEST(ReaderPipeline, LossDrawsMatchTheCoreStream) {
                                               History::kKeepAll, 0}));
   auto r = R<ClockTickPacket>(*t, WithQos(Qos{Reliability::kReliable, Durability::kVolatile,
                                               History::kKeepAll, 0}));
-  r->SetLoss(LossModel<ClockTickPacket>{99, 3, 0.5, {}});
+  r->SetLoss(LossModel<ClockTickPacket>{99, 3, 0.5, {}, {}, 0});
   Rng expect = Rng::Stream(99, StreamPurpose::kRadioLoss, {protocol::kWorldSender, 3});
   std::vector<bool> expected_kept;
   for (std::uint64_t i = 0; i < 64; ++i) {

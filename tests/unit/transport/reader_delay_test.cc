@@ -269,7 +269,7 @@ double LossRateAt(std::uint32_t domain, std::uint64_t seed, double distance_m, i
   auto w = W<ConsensusPacket>(*t);
   auto r = R<ConsensusPacket>(*t);
   r->SetRadioRange(std::make_shared<RadioRange>(1e6, Vec3(0, 0, 0)));
-  r->SetLoss(LossModel<ConsensusPacket>{seed, 0, 0.1, {}});
+  r->SetLoss(LossModel<ConsensusPacket>{seed, 0, 0.1, {}, {}, 0});
   r->SetLossPerMetre(0.004);  // + 0.4 % per metre
   for (int i = 0; i < n; ++i) EXPECT_TRUE(w->Write(From(1, static_cast<std::uint64_t>(i), Vec3(distance_m, 0, 0))).ok());
   const auto got = r->Take().value();
