@@ -426,6 +426,9 @@ TEST(ServicesFault, LauncherKilledChildrenStop) {
   for (int i = 0; i < 12; ++i) {  // whatever is left (normally nothing): do not leave it to fly
     const pid_t p = FindProcess({"swarmtrack-", run.prefix});
     if (p <= 0) break;
+    // The other children got the same PDEATHSIG: one may still be on its way out when the four
+    // above are gone. Only one still there after the wait is left running.
+    if (WaitGone(p, 30000ms)) continue;
     ADD_FAILURE() << "left running: " << p;
     kill(p, SIGKILL);
     WaitGone(p, 5000ms);
