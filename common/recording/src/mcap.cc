@@ -86,6 +86,30 @@ class Cursor {
   bool ok_ = true;
 };
 
+/// Schema and Channel record bodies: the same bytes in the data section and in the summary.
+std::string SchemaBody(const Schema& s) {
+  std::string body;
+  PutU16(&body, s.id);
+  PutString(&body, s.name);
+  PutString(&body, s.encoding);
+  PutString(&body, s.data);
+  return body;
+}
+std::string ChannelBody(const Channel& c) {
+  std::string body;
+  PutU16(&body, c.id);
+  PutU16(&body, c.schema_id);
+  PutString(&body, c.topic);
+  PutString(&body, c.message_encoding);
+  std::string map;
+  for (const auto& [k, v] : c.metadata) {
+    PutString(&map, k);
+    PutString(&map, v);
+  }
+  PutString(&body, map);
+  return body;
+}
+
 std::string Hex(std::uint64_t v) {
   std::ostringstream o;
   o << "0x" << std::hex << v;
@@ -310,12 +334,7 @@ std::uint16_t McapWriter::AddSchema(std::string_view name, std::string_view enco
   s.name = name;
   s.encoding = encoding;
   s.data = data;
-  std::string body;
-  PutU16(&body, s.id);
-  PutString(&body, s.name);
-  PutString(&body, s.encoding);
-  PutString(&body, s.data);
-  if (!WriteRecord(kSchema, body, why)) return 0;
+  if (!WriteRecord(kSchema, SchemaBody(s), why)) return 0;
   schemas_.push_back(std::move(s));
   stats_.schema_count = static_cast<std::uint16_t>(schemas_.size());
   return schemas_.back().id;
@@ -341,18 +360,7 @@ std::uint16_t McapWriter::AddChannel(std::string_view topic, std::string_view me
   c.topic = topic;
   c.message_encoding = message_encoding;
   c.metadata = metadata;
-  std::string body;
-  PutU16(&body, c.id);
-  PutU16(&body, c.schema_id);
-  PutString(&body, c.topic);
-  PutString(&body, c.message_encoding);
-  std::string map;
-  for (const auto& [k, v] : c.metadata) {
-    PutString(&map, k);
-    PutString(&map, v);
-  }
-  PutString(&body, map);
-  if (!WriteRecord(kChannel, body, why)) return 0xFFFF;
+  if (!WriteRecord(kChannel, ChannelBody(c), why)) return 0xFFFF;
   channels_.push_back(std::move(c));
   next_sequence_.push_back(1);
   stats_.channel_count = static_cast<std::uint32_t>(channels_.size());
@@ -493,30 +501,10 @@ bool McapWriter::Close(std::string* why) {
     return true;
   };
   std::vector<std::string> bodies;
-  for (const auto& s : schemas_) {
-    std::string body;
-    PutU16(&body, s.id);
-    PutString(&body, s.name);
-    PutString(&body, s.encoding);
-    PutString(&body, s.data);
-    bodies.push_back(std::move(body));
-  }
+  for (const auto& s : schemas_) bodies.push_back(SchemaBody(s));
   if (!group(kSchema, bodies)) return false;
   bodies.clear();
-  for (const auto& c : channels_) {
-    std::string body;
-    PutU16(&body, c.id);
-    PutU16(&body, c.schema_id);
-    PutString(&body, c.topic);
-    PutString(&body, c.message_encoding);
-    std::string map;
-    for (const auto& [k, v] : c.metadata) {
-      PutString(&map, k);
-      PutString(&map, v);
-    }
-    PutString(&body, map);
-    bodies.push_back(std::move(body));
-  }
+  for (const auto& c : channels_) bodies.push_back(ChannelBody(c));
   if (!group(kChannel, bodies)) return false;
   bodies.clear();
   for (const auto& e : chunk_indexes_) {
