@@ -1,10 +1,12 @@
 // Soak benchmark (issue 13, bounded memory): one long lockstep `swarmtrack launch` while the
 // resident memory (VmRSS, /proc/PID/status) of every process of the run is sampled against the
 // world's step; after the warm-up, a least-squares slope per process in bytes per step and its
-// growth per hour of flight at the scenario's dt. Prints a table and JSON; --strict asserts that
-// every vehicle process (sensing, estimator, control) stays flat: slope below --max-bytes-per-step.
-// The world is reported but not judged: it keeps the per-step error series the report is made of
-// (RMSE over the run, steady-state time), n + 3 doubles a step by design.
+// growth per hour of flight at the scenario's dt, and the RSS at the end of the warm-up and at the
+// end of the run. Prints a table and JSON; --strict asserts that every process stays within its
+// bound after the warm-up: every vehicle process (sensing, estimator, control) and a discovery
+// server flat, slope <= --max-bytes-per-step; the world, which keeps by design the per-step error
+// series its report is made of (4 doubles and an int for the team, a double per vehicle: 36 + 8n B),
+// <= twice that (vector capacity doubling) plus --max-bytes-per-step.
 //
 //   swarmtrack_soak_bench [--steps N | --hour] [--dds fastdds|cyclonedds|mixed] [--vehicles N]
 //                         [--warmup-fraction F] [--max-bytes-per-step B] [--domain D] [--json FILE]
@@ -252,12 +254,17 @@ int main(int argc, char** argv) {
   out["launch_exit"] = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   out["steps_done"] = report.is_object() ? report.value("steps", json(nullptr)) : json(nullptr);
   out["max_bytes_per_step"] = max_bytes_per_step;
+  // The world's per-step report series (sim::ErrorSeries: 4 doubles + 1 int; one double per vehicle).
+  const double world_series_bytes = 36.0 + 8.0 * vehicles;
+  const double world_bound = 2.0 * world_series_bytes + max_bytes_per_step;
+  out["world_max_bytes_per_step"] = world_bound;
   out["processes"] = json::object();
   bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
   std::printf("soak: %s, %d vehicles, %ld steps (%.0f s of flight) in %.1f s, warm-up %.0f steps, launch exit %d\n",
               dds.c_str(), vehicles, steps, static_cast<double>(steps) * dt, wall_s, from,
               out["launch_exit"].get<int>());
-  std::printf("%-14s %10s %10s %12s %12s %s\n", "process", "rss@warm", "rss@end", "B/step", "MB/hour", "");
+  std::printf("%-14s %10s %10s %10s %10s %10s %10s %s\n", "process", "rss@warm", "rss@end", "growth", "B/step",
+              "MB/hour", "bound", "");
   for (const auto& [name, s] : series) {
     double at_warm = 0.0;
     for (std::size_t i = 0; i < s.step.size(); ++i) {
@@ -267,31 +274,37 @@ int main(int argc, char** argv) {
       }
     }
     const double slope = Slope(s, from);
-    const bool judged = name != "world" && name != "discovery";
-    const bool flat = std::isfinite(slope) && slope <= max_bytes_per_step;
-    if (judged && !flat) ok = false;
+    const bool world = name == "world";
+    const double bound = world ? world_bound : max_bytes_per_step;
+    const bool within = std::isfinite(slope) && slope <= bound;
+    if (!within) ok = false;
+    const double end = s.rss.empty() ? 0.0 : s.rss.back();
     out["processes"][name] = {
         {"rss_at_warmup_kb", at_warm / 1024.0},
-        {"rss_end_kb", s.rss.empty() ? 0.0 : s.rss.back() / 1024.0},
+        {"rss_end_kb", end / 1024.0},
+        {"growth_after_warmup_kb", (end - at_warm) / 1024.0},
         {"bytes_per_step", std::isfinite(slope) ? json(slope) : json(nullptr)},
         {"mb_per_hour", std::isfinite(slope) ? json(slope * steps_per_hour / 1e6) : json(nullptr)},
+        {"max_bytes_per_step", bound},
         {"samples", s.step.size()},
-        {"judged", judged}};
-    std::printf("%-14s %8.0f kB %8.0f kB %12.2f %12.2f %s\n", name.c_str(), at_warm / 1024.0,
-                s.rss.empty() ? 0.0 : s.rss.back() / 1024.0, slope, slope * steps_per_hour / 1e6,
-                !judged ? "(not judged: keeps the per-step report series)"
-                : flat  ? "flat"
-                        : "GROWS");
+        {"within_bound", within}};
+    std::printf("%-14s %7.0f kB %7.0f kB %7.0f kB %10.2f %10.3f %10.0f %s\n", name.c_str(), at_warm / 1024.0,
+                end / 1024.0, (end - at_warm) / 1024.0, slope, slope * steps_per_hour / 1e6, bound,
+                !within ? "GROWS"
+                : world ? "within (keeps the per-step report series)"
+                        : "flat");
   }
   if (series.empty()) ok = false;
   out["ok"] = ok;
   std::printf(
-      "target: every vehicle process <= %.1f B/step after the warm-up (issue 13: the estimator grew ~200 B/step)\n",
-      max_bytes_per_step);
+      "target: every vehicle process <= %.1f B/step after the warm-up (issue 13: the estimator grew ~200 B/step); "
+      "the world <= %.0f B/step (2 x its %.0f B/step report series + %.1f)\n",
+      max_bytes_per_step, world_bound, world_series_bytes, max_bytes_per_step);
   std::cout << out.dump(2) << "\n";
   if (!json_path.empty()) std::ofstream(json_path) << out.dump(2) << "\n";
   if (strict && !ok) {
-    std::cerr << "swarmtrack_soak_bench: --strict: a vehicle process grew, or the run failed (see " << dir << ")\n";
+    std::cerr << "swarmtrack_soak_bench: --strict: a process grew beyond its bound, or the run failed (see " << dir
+              << ")\n";
     return 1;
   }
   return 0;

@@ -52,6 +52,10 @@ std::vector<std::string> ServiceCommon(const HostOptions& o) {
     a.push_back(s);
   }
   if (o.realtime) a.push_back("--realtime");
+  if (!o.security_dir.empty()) {
+    a.push_back("--security");
+    a.push_back(o.security_dir);
+  }
   return a;
 }
 

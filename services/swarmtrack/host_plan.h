@@ -36,6 +36,7 @@ struct HostOptions {
   int max_restarts = 10;               ///< consecutive restarts before giving up (-1: never)
   double backoff_s = 0.5;              ///< first restart delay, s (doubles up to max_backoff_s)
   double max_backoff_s = 10.0;         ///< s
+  std::string security_dir;            ///< DDS Security directory (swarmtrack security init); empty: none
   /// Checks values and cross-field rules (server discovery is Fast DDS only, peers are unicast
   /// only, addresses parse). False with *why naming the option.
   bool IsValid(std::string* why) const;

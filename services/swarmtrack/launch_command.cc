@@ -2,15 +2,16 @@
 //                            [--runs N] [--seed S]
 //                            [--json FILE] [--run-dir DIR] [--domain D] [--prefix P]
 //                            [--discovery auto|unicast|multicast|server]
+//                            [--restart never|on-failure|always] [--max-restarts N] [--backoff S]
 //                            [--vehicle N] [--peers LIST]   (chameleon scenarios)
-// Starts swarmtrack-world and sensing/estimator/control per vehicle on localhost, each with its
-// stdout/stderr in DIR/<process>.log; shows progress; forwards SIGINT/SIGTERM; reports processes
-// that die; prints the same report as `swarmtrack simulate` plus per-link radio counters.
+// Starts swarmtrack-world and sensing/estimator/control per vehicle on localhost under the same
+// supervisor as `swarmtrack vehicle` / `swarmtrack world` (services/supervisor; the processes'
+// command lines from host_plan.h): each with its stdout/stderr in DIR/<process>.log, the exact
+// command lines in DIR/commands.sh, restart with bounded back-off under --restart; shows progress;
+// forwards SIGINT/SIGTERM; reports processes that die; prints the same report as `swarmtrack
+// simulate` plus per-link radio counters and the restarts.
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,10 +25,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
-#include <thread>
 
 #include "commands.h"
+#include "host_plan.h"
 #include "swarmtrack/report/progress.h"
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/scenario/scenario.h"
@@ -39,14 +41,6 @@ namespace {
 
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void OnLaunchSignal(int sig) { g_signal = sig; }
-
-struct ChildProc {
-  std::string name;
-  pid_t pid = -1;
-  std::string log;
-  bool running = false;
-  int status = 0;
-};
 
 std::string LastLines(const std::string& path, std::size_t n) {
   std::ifstream in(path);
@@ -61,69 +55,59 @@ std::string LastLines(const std::string& path, std::size_t n) {
   return out;
 }
 
-std::string Describe(int status) {
-  if (WIFEXITED(status)) return "exit status " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
-  return "stopped";
+/// How launch runs its children under the supervisor (the one of `swarmtrack vehicle`): logs and
+/// commands.sh in the run directory; a child gets SIGTERM when the launcher dies (PDEATHSIG), so
+/// even a launcher killed with -9 takes its swarm down, each process leaving DDS cleanly.
+supervisor::SupervisorOptions LaunchSupervisorOptions(const std::string& run_dir, std::ostream* log) {
+  supervisor::SupervisorOptions o;
+  o.run_dir = run_dir;
+  o.stop_timeout_s = 5.0;
+  o.death_signal = SIGTERM;
+  o.log = log;
+  o.log_name = "swarmtrack launch";
+  return o;
 }
 
-/// The command line as one line an operator can paste into a shell (single-quoted where needed).
-std::string ShellLine(const std::vector<std::string>& argv) {
-  std::string out;
-  for (const auto& a : argv) {
-    if (!out.empty()) out += ' ';
-    if (!a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,+@%") ==
-                          std::string::npos) {
-      out += a;
-      continue;
+/// True when the child's last end was bad: a non-zero exit or a signal, except the SIGTERM of the
+/// launcher's own stop. A child restarted after a crash and ending cleanly is not (it recovered).
+bool EndedBadly(const supervisor::ChildState& c) {
+  if (c.running || !c.has_exited) return false;
+  if (WIFEXITED(c.last_status) && WEXITSTATUS(c.last_status) == 0) return false;
+  return !(c.ended_in_stop && WIFSIGNALED(c.last_status) && WTERMSIG(c.last_status) == SIGTERM);
+}
+
+/// Prints every crash of a supervised child once (pid, exit status, last log lines, the restart).
+class CrashReporter {
+ public:
+  explicit CrashReporter(std::string run_dir) : run_dir_(std::move(run_dir)) {}
+  void Report(const supervisor::Supervisor& s) {
+    for (const auto& c : s.States()) {
+      auto& [failures, starts] = seen_[c.name];
+      if (c.failures > failures) {
+        failures = c.failures;
+        ++total_;
+        const std::string log = run_dir_ + "/" + c.name + ".log";
+        std::cerr << "\nswarmtrack launch: " << c.name << " (pid " << c.last_pid
+                  << ") died: " << supervisor::DescribeStatus(c.last_status)
+                  << (c.restart_at ? "; restarting it (restart " + std::to_string(c.consecutive_restarts) + ")"
+                                   : std::string(c.gave_up ? "; given up" : ""))
+                  << "; last lines of " << log << ":\n"
+                  << LastLines(log, 8);
+      }
+      if (c.starts > starts) {
+        if (starts > 0) std::cerr << "swarmtrack launch: " << c.name << " restarted (pid " << c.last_pid << ")\n";
+        starts = c.starts;
+      }
     }
-    out += '\'';
-    for (char ch : a) out += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-    out += '\'';
   }
-  return out;
-}
+  /// Crashes reported so far.
+  int total() const { return total_; }
 
-/// Where Spawn records every child's exact command line (run_dir/commands.txt), so that an operator
-/// can restart one process by hand.
-std::string g_commands_file;
-
-bool Spawn(ChildProc* c, const std::vector<std::string>& argv) {
-  if (!g_commands_file.empty()) {
-    std::ofstream cmds(g_commands_file, std::ios::app);
-    cmds << "# " << c->name << " (log " << c->log << ")\n" << ShellLine(argv) << "\n";
-  }
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) return false;
-  if (pid == 0) {
-    // If the launcher dies (even by SIGKILL) its children stop instead of flying on headless; the
-    // getppid check closes the race of a launcher that died before prctl.
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(1);
-    const int fd = open(c->log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, STDOUT_FILENO);
-      dup2(fd, STDERR_FILENO);
-      close(fd);
-    }
-    setpgid(0, 0);  // Ctrl-C on the terminal goes to the launcher only; it forwards
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));  // NOLINT
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  c->pid = pid;
-  c->running = true;
-  return true;
-}
-
-std::string SelfDir() {
-  std::error_code ec;
-  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string(".") : p.parent_path().string();
-}
+ private:
+  std::string run_dir_;
+  std::map<std::string, std::pair<int, int>> seen_;  ///< per child: failures and starts reported
+  int total_ = 0;
+};
 
 /// A flying-chameleons scenario (scenarios/chameleon/*.toml) has a [chameleon] table.
 bool IsChameleonScenario(const std::string& path) {
@@ -181,8 +165,6 @@ int PrepareRun(std::initializer_list<const char*> binaries, const std::string& b
     }
   }
   if (prefix->empty()) *prefix = "run" + std::to_string(getpid()) + "/";
-  g_commands_file = *run_dir + "/commands.txt";
-  std::filesystem::remove(g_commands_file);
   std::cerr << "swarmtrack launch: run directory " << *run_dir << ", domain " << *domain << "\n";
   struct sigaction sa {};
   sa.sa_handler = OnLaunchSignal;
@@ -231,67 +213,64 @@ int LaunchChameleon(const std::string& scenario_path, const std::string& dds, in
       rc != 0) {
     return rc;
   }
-  std::vector<ChildProc> children;
+  std::ofstream sup_log(run_dir + "/supervisor.log");
+  supervisor::Supervisor s(LaunchSupervisorOptions(run_dir, &sup_log));
   const std::string v = std::to_string(role.vehicle);
+  std::string why;
   for (const std::string kind : {"control", "sensing"}) {
-    ChildProc c{"chameleon-" + kind, -1, run_dir + "/chameleon-" + kind + "-" + v + ".log"};
-    std::vector<std::string> a{bin_dir + "/swarmtrack-chameleon-" + kind, "--vehicle", v, "--scenario",
-                               scenario_path, "--dds", dds, "--domain", std::to_string(domain), "--prefix", prefix,
-                               "--run-dir", run_dir, "--lease", std::to_string(lease_s)};
+    supervisor::ChildSpec c;
+    c.name = "chameleon-" + kind + "-" + v;
+    c.argv = {bin_dir + "/swarmtrack-chameleon-" + kind,
+              "--vehicle",
+              v,
+              "--scenario",
+              scenario_path,
+              "--dds",
+              dds,
+              "--domain",
+              std::to_string(domain),
+              "--prefix",
+              prefix,
+              "--run-dir",
+              run_dir,
+              "--lease",
+              std::to_string(lease_s)};
     if (kind == "control" && !role.peers.empty()) {
       for (const auto& x : {std::string("--peers"), role.peers, std::string("--peer-lease"), std::to_string(lease_s)}) {
-        a.push_back(x);
+        c.argv.push_back(x);
       }
     }
-    children.push_back(c);
-    if (!Spawn(&children.back(), a)) {
-      std::cerr << "swarmtrack launch: fork failed\n";
-      g_signal = SIGTERM;
-      break;
+    c.restart.when = supervisor::Restart::kNever;  // the pair paces each other: a lone restart would wait in vain
+    std::filesystem::remove(run_dir + "/" + c.name + ".log");
+    if (!s.Add(std::move(c), &why)) {
+      std::cerr << "swarmtrack launch: " << why << "\n";
+      return 1;
     }
   }
+  if (!s.Start(&why)) {
+    std::cerr << "swarmtrack launch: " << why << "\n";
+    return 1;
+  }
+  CrashReporter crashes(run_dir);
+  while (s.Step(std::chrono::milliseconds(200))) {
+    crashes.Report(s);
+    // Ctrl-C, or one of the pair ended badly: its partner would wait for it in vain.
+    if ((g_signal != 0 || crashes.total() > 0) && !s.stopping()) s.BeginStop();
+  }
+  crashes.Report(s);
   int failures = 0;
-  bool forwarded = false;
-  for (;;) {
-    int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
-    if (pid < 0) {
-      if (errno == EINTR) {
-        if (g_signal != 0 && !forwarded) {
-          for (auto& c : children) {
-            if (c.running) kill(-c.pid, SIGTERM);
-          }
-          forwarded = true;
-        }
-        continue;
-      }
-      break;  // no children left
-    }
-    for (auto& c : children) {
-      if (c.pid != pid) continue;
-      c.running = false;
-      c.status = status;
-      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        ++failures;
-        std::cerr << "swarmtrack launch: " << c.name << " (pid " << c.pid << ") ended: " << Describe(status)
-                  << "; last lines of " << c.log << ":\n"
-                  << LastLines(c.log, 8);
-        for (auto& other : children) {
-          if (other.running) kill(-other.pid, SIGTERM);  // its partner would wait for it in vain
-        }
-      }
-    }
-  }
+  for (const auto& c : s.States()) failures += EndedBadly(c) || c.failures > 0 ? 1 : 0;
   nlohmann::json j;
   j["scenario"] = scenario_path;
   j["mode"] = "launch";
   j["dds"] = dds;
   j["run_dir"] = run_dir;
   j["processes"] = nlohmann::json::array();
-  for (const auto& c : children) {
-    nlohmann::json summary = LastJsonLine(c.log);
+  for (const auto& c : s.States()) {
+    nlohmann::json summary = LastJsonLine(run_dir + "/" + c.name + ".log");
     std::cout << c.name << ": " << (summary.is_null() ? std::string("(no summary)") : summary.dump()) << "\n";
-    j["processes"].push_back({{"name", c.name}, {"status", Describe(c.status)}, {"summary", summary}});
+    j["processes"].push_back(
+        {{"name", c.name}, {"status", supervisor::DescribeStatus(c.last_status)}, {"summary", summary}});
   }
   // Time averages of the §5 index over the run, from the sensing process's per-step record.
   {
@@ -327,7 +306,6 @@ int LaunchChameleon(const std::string& scenario_path, const std::string& dds, in
   }
   j["ok"] = failures == 0 && g_signal == 0;
   if (!json_path.empty()) {
-    std::string why;
     if (!report::WriteJsonFile(json_path, j, &why)) {
       std::cerr << "swarmtrack launch: " << why << "\n";
       return 1;
@@ -381,8 +359,8 @@ int LaunchRuns(int argc, char** argv, int runs, std::uint64_t seed, std::string 
     }
     std::vector<char*> av;
     for (auto& a : args) av.push_back(a.data());
-    std::cerr << "swarmtrack launch: run " << k + 1 << " of " << runs << " (seed " << seed + static_cast<std::uint64_t>(k)
-              << ")\n";
+    std::cerr << "swarmtrack launch: run " << k + 1 << " of " << runs << " (seed "
+              << seed + static_cast<std::uint64_t>(k) << ")\n";
     const int rc = RunLaunch(static_cast<int>(av.size()), av.data());
     worst = std::max(worst, rc);
     const nlohmann::json j = report::ReadJsonFile(dir + ".json");
@@ -429,7 +407,8 @@ int LaunchRuns(int argc, char** argv, int runs, std::uint64_t seed, std::string 
   total.convergence_time_s = sim::Median(convergence);
   total.steady_state_time_s = sim::Median(steady);
   total.speed_x_realtime = total.wall_s > 0 ? simulated_s / total.wall_s : 0.0;
-  std::cout << "\n" << total.runs << " launches (seeds " << seed << ".." << seed + static_cast<std::uint64_t>(runs - 1)
+  std::cout << "\n"
+            << total.runs << " launches (seeds " << seed << ".." << seed + static_cast<std::uint64_t>(runs - 1)
             << "), runs in " << run_dir << "\n";
   report::PrintTable(std::cout, total);
   if (!json_path.empty()) {
@@ -449,9 +428,10 @@ int LaunchRuns(int argc, char** argv, int runs, std::uint64_t seed, std::string 
 }  // namespace
 
 int RunLaunch(int argc, char** argv) {
-  CLI::App app{"Run a scenario distributed: the world plus sensing, estimator and control processes per vehicle, "
-               "talking over DDS on localhost.",
-               "swarmtrack launch"};
+  CLI::App app{
+      "Run a scenario distributed: the world plus sensing, estimator and control processes per vehicle, "
+      "talking over DDS on localhost.",
+      "swarmtrack launch"};
   std::string scenario_path;
   std::string dds = "fastdds";
   bool realtime = false;
@@ -465,7 +445,8 @@ int RunLaunch(int argc, char** argv) {
   int runs = 1;
   std::uint64_t seed = 0;
   app.add_option("scenario", scenario_path, "scenario file (TOML)")->required();
-  app.add_option("--runs", runs, "runs, one launch each, run k with seed S + k (default 1)")->check(CLI::Range(1, 100000));
+  app.add_option("--runs", runs, "runs, one launch each, run k with seed S + k (default 1)")
+      ->check(CLI::Range(1, 100000));
   auto* seed_opt = app.add_option("--seed", seed, "scenario seed S (default: the scenario's); as `simulate --seed S`");
   app.add_option("--dds", dds, "fastdds | cyclonedds | mixed (odd vehicles Fast DDS, even Cyclone DDS)");
   app.add_flag("--realtime", realtime, "wall clock at dt instead of lockstep");
@@ -473,9 +454,10 @@ int RunLaunch(int argc, char** argv) {
   app.add_option("--json", json_path, "write the report as one JSON object to FILE");
   app.add_option("--run-dir", run_dir, "directory for logs and result files (default: a fresh one in /tmp)");
   app.add_option("--domain", domain, "DDS domain id (default: derived from the process id)")->check(CLI::Range(0, 232));
-  auto* lease_opt = app.add_option("--lease", lease_s,
-                                   "seconds after which a silent process is dropped (default: 2, or 0.2 per vehicle if more)")
-                        ->check(CLI::Range(0.1, 60.0));
+  auto* lease_opt =
+      app.add_option("--lease", lease_s,
+                     "seconds after which a silent process is dropped (default: 2, or 0.2 per vehicle if more)")
+          ->check(CLI::Range(0.1, 60.0));
   double discovery_timeout_s = 0.0;
   app.add_option("--discovery-timeout", discovery_timeout_s,
                  "seconds every process waits for all its peers at start (default: 60, or 4 per vehicle if more)")
@@ -492,6 +474,17 @@ int RunLaunch(int argc, char** argv) {
   app.add_option("--security", security_dir,
                  "DDS Security for every process: a directory made by 'swarmtrack security init' (authenticated, "
                  "access-controlled, encrypted)");
+  std::string restart = "never";
+  int max_restarts = 10;
+  double backoff_s = 0.5;
+  double max_backoff_s = 10.0;
+  app.add_option("--restart", restart,
+                 "never (default) | on-failure | always: restart a vehicle process that ended (the same "
+                 "supervisor as `swarmtrack vehicle`; the world is never restarted)");
+  app.add_option("--max-restarts", max_restarts,
+                 "consecutive restarts of one process before giving up (default 10; -1 never)");
+  app.add_option("--backoff", backoff_s, "first restart delay in s (default 0.5; doubles per consecutive restart)");
+  app.add_option("--max-backoff", max_backoff_s, "bound of the restart delay in s (default 10)");
   ChameleonRole role;
   auto* vehicle_opt = app.add_option("--vehicle", role.vehicle, "chameleon scenarios: the vehicle id (default 0)")
                           ->check(CLI::Range(0, 0xFFFF));
@@ -535,6 +528,23 @@ int RunLaunch(int argc, char** argv) {
     std::cerr << "swarmtrack launch: --discovery-timeout: expected a number of seconds in [1, 3600]\n";
     return 2;
   }
+  {
+    HostOptions h;
+    h.restart = restart;
+    h.max_restarts = max_restarts;
+    h.backoff_s = backoff_s;
+    h.max_backoff_s = max_backoff_s;
+    std::string why;
+    supervisor::Restart when;
+    if (!supervisor::ParseRestart(restart, &when)) {
+      std::cerr << "swarmtrack launch: --restart: expected never, on-failure or always, got '" << restart << "'\n";
+      return 2;
+    }
+    if (!PolicyOf(h).IsValid(&why)) {
+      std::cerr << "swarmtrack launch: " << why << " (--max-restarts, --backoff, --max-backoff)\n";
+      return 2;
+    }
+  }
   if (discovery != "auto" && discovery != "unicast" && discovery != "multicast" && discovery != "server") {
     std::cerr << "swarmtrack launch: --discovery: expected auto, unicast, multicast or server, got '" << discovery
               << "'\n";
@@ -555,8 +565,8 @@ int RunLaunch(int argc, char** argv) {
       std::cerr << "swarmtrack launch: a chameleon scenario (2 processes) uses unicast discovery\n";
       return 2;
     }
-    if (!sets.empty() || realtime || dds == "mixed") {
-      std::cerr << "swarmtrack launch: a chameleon scenario takes no --set, --realtime or --dds mixed\n";
+    if (!sets.empty() || realtime || dds == "mixed" || restart != "never") {
+      std::cerr << "swarmtrack launch: a chameleon scenario takes no --set, --realtime, --dds mixed or --restart\n";
       return 2;
     }
     return LaunchChameleon(scenario_path, dds, domain, prefix, run_dir, lease_s, bin_dir, json_path, role);
@@ -586,8 +596,9 @@ int RunLaunch(int argc, char** argv) {
   // processes, the first consensus rounds, reliable repairs at the large-swarm heartbeat of 1 s);
   // seen in CI: 30 vehicles, three estimators past a 2 s lease at step 0.
   if (lease_opt->count() == 0) lease_s = std::max(lease_s, 0.2 * sc.vehicles);
-  if (const int rc = PrepareRun({"swarmtrack-world", "swarmtrack-sensing", "swarmtrack-estimator", "swarmtrack-control"},
-                                bin_dir, &domain, &run_dir, &prefix);
+  if (const int rc =
+          PrepareRun({"swarmtrack-world", "swarmtrack-sensing", "swarmtrack-estimator", "swarmtrack-control"}, bin_dir,
+                     &domain, &run_dir, &prefix);
       rc != 0) {
     return rc;
   }
@@ -604,11 +615,29 @@ int RunLaunch(int argc, char** argv) {
     }
   }
   if (discovery == "auto") {
-    discovery = dds == "fastdds" && sc.vehicles > kAutoServerAboveVehicles && security_dir.empty() ? "server"
-                                                                                                 : "unicast";
+    discovery =
+        dds == "fastdds" && sc.vehicles > kAutoServerAboveVehicles && security_dir.empty() ? "server" : "unicast";
   }
   std::string discovery_server;
-  std::vector<ChildProc> children;
+  // Every process of the swarm as `swarmtrack vehicle` / `swarmtrack world` would start it on its
+  // own host (host_plan.h), here all on localhost under one supervisor.
+  HostOptions host;
+  host.scenario_path = scenario_path;
+  host.sets = sets;
+  host.domain = domain;
+  host.prefix = prefix;
+  host.discovery = discovery;
+  host.run_dir = run_dir;
+  host.lease_s = lease_s;
+  host.discovery_timeout_s = discovery_timeout_s;
+  host.realtime = realtime;
+  host.bin_dir = bin_dir;
+  host.restart = restart;
+  host.max_restarts = max_restarts;
+  host.backoff_s = backoff_s;
+  host.max_backoff_s = max_backoff_s;
+  host.security_dir = security_dir;
+  std::vector<supervisor::ChildSpec> specs;
   if (discovery == "server") {
     const std::uint16_t port = transport::FreeLoopbackUdpPort();
     if (port == 0) {
@@ -616,125 +645,89 @@ int RunLaunch(int argc, char** argv) {
       return 1;
     }
     discovery_server = "127.0.0.1:" + std::to_string(port);
-    ChildProc d{"discovery", -1, run_dir + "/discovery.log"};
-    children.push_back(d);
-    if (access((bin_dir + "/swarmtrack-discovery").c_str(), X_OK) != 0 ||
-        !Spawn(&children.back(), {bin_dir + "/swarmtrack-discovery", "--listen", discovery_server, "--domain",
-                                  std::to_string(domain)})) {
+    if (access((bin_dir + "/swarmtrack-discovery").c_str(), X_OK) != 0) {
       std::cerr << "swarmtrack launch: cannot start " << bin_dir << "/swarmtrack-discovery\n";
       return 1;
     }
+    specs.push_back(DiscoveryProcess(host, discovery_server));
+    host.discovery_server = discovery_server;
   }
   std::cerr << "swarmtrack launch: " << 3 * sc.vehicles + 1 << " processes, " << discovery << " discovery"
-            << (discovery_server.empty() ? "" : " (server " + discovery_server + ")") << "\n";
-  auto common = [&](const std::string& vendor) {
-    std::vector<std::string> a{"--scenario", scenario_path, "--dds", vendor, "--domain", std::to_string(domain),
-                               "--prefix", prefix, "--run-dir", run_dir, "--lease", std::to_string(lease_s),
-                               "--discovery-timeout", std::to_string(discovery_timeout_s), "--discovery", discovery};
-    if (!discovery_server.empty()) {
-      a.push_back("--discovery-server");
-      a.push_back(discovery_server);
-    }
-    for (const auto& s : sets) {
-      a.push_back("--set");
-      a.push_back(s);
-    }
-    if (realtime) a.push_back("--realtime");
-    if (!security_dir.empty()) {
-      a.push_back("--security");
-      a.push_back(security_dir);
-    }
-    return a;
-  };
+            << (discovery_server.empty() ? "" : " (server " + discovery_server + ")")
+            << (restart == "never" ? "" : ", restart " + restart) << "\n";
   const std::string result_path = run_dir + "/result.json";
   std::filesystem::remove(result_path);
   std::filesystem::remove(run_dir + "/progress");
   {
-    ChildProc w{"world", -1, run_dir + "/world.log"};
-    std::vector<std::string> a{bin_dir + "/swarmtrack-world"};
-    for (auto& s : common(dds == "cyclonedds" ? "cyclonedds" : "fastdds")) a.push_back(s);
-    a.push_back("--result");
-    a.push_back(result_path);
-    children.push_back(w);
-    if (!Spawn(&children.back(), a)) {
-      std::cerr << "swarmtrack launch: fork failed\n";
-      return 1;
-    }
+    HostOptions w = host;
+    w.dds = dds == "cyclonedds" ? "cyclonedds" : "fastdds";
+    specs.push_back(WorldProcess(w));
+    specs.back().restart.when = supervisor::Restart::kNever;  // a new world would start the run over
   }
   for (int i = 0; i < sc.vehicles; ++i) {
     // Vehicles are numbered from 1 for "odd/even": vehicle index 0 is vehicle 1 (odd: Fast DDS).
-    const std::string vendor = dds == "mixed" ? ((i % 2 == 0) ? "fastdds" : "cyclonedds") : dds;
-    for (const char* kind : {"sensing", "estimator", "control"}) {
-      ChildProc c{std::string(kind) + "-" + std::to_string(i), -1, run_dir + "/" + kind + "-" + std::to_string(i) + ".log"};
-      std::vector<std::string> a{bin_dir + "/swarmtrack-" + kind, "--vehicle", std::to_string(i)};
-      for (auto& s : common(vendor)) a.push_back(s);
-      children.push_back(c);
-      if (!Spawn(&children.back(), a)) {
-        std::cerr << "swarmtrack launch: fork failed\n";
-        g_signal = SIGTERM;
-        break;
-      }
+    HostOptions v = host;
+    v.dds = dds == "mixed" ? ((i % 2 == 0) ? "fastdds" : "cyclonedds") : dds;
+    for (auto& c : VehicleProcesses(v, i)) specs.push_back(std::move(c));
+  }
+  std::ofstream sup_log(run_dir + "/supervisor.log");
+  supervisor::Supervisor sup(LaunchSupervisorOptions(run_dir, &sup_log));
+  std::string why;
+  for (auto& c : specs) {
+    std::filesystem::remove(run_dir + "/" + c.name + ".log");  // a reused run directory: this run's logs only
+    if (!sup.Add(std::move(c), &why)) {
+      std::cerr << "swarmtrack launch: " << why << "\n";
+      return 1;
     }
+  }
+  if (!sup.Start(&why)) {
+    std::cerr << "swarmtrack launch: " << why << "\n";
+    return 1;
   }
 
   report::ProgressBar bar("launch " + sc.name, static_cast<int>(sc.steps()), !quiet);
   bool world_done = false;
   int world_status = 0;
-  bool forwarded = false;
-  int failures = 0;
-  auto stop_at = std::chrono::steady_clock::time_point::max();
-  for (;;) {
-    // Reap whatever exited.
-    for (;;) {
-      int status = 0;
-      const pid_t pid = waitpid(-1, &status, WNOHANG);
-      if (pid <= 0) break;
-      for (auto& c : children) {
-        if (c.pid != pid) continue;
-        c.running = false;
-        c.status = status;
-        const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-        if (c.name == "world") {
-          world_done = true;
-          world_status = status;
-        }
-        if (!clean && !(forwarded && WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM)) {
-          ++failures;
-          std::cerr << "\nswarmtrack launch: " << c.name << " (pid " << pid << ") died: " << Describe(status)
-                    << "; last lines of " << c.log << ":\n"
-                    << LastLines(c.log, 8);
-        }
+  CrashReporter crashes(run_dir);
+  // Wakes on every child event (the supervisor's SIGCHLD pipe) and on a signal; at most every
+  // 100 ms for the progress display.
+  while (sup.Step(std::chrono::milliseconds(100))) {
+    crashes.Report(sup);
+    for (const auto& c : sup.States()) {
+      if (c.name == "world" && c.has_exited && !c.running && !c.restart_at) {
+        world_done = true;
+        world_status = c.last_status;
       }
     }
-    bool any = false;
-    for (const auto& c : children) any = any || c.running;
-    if (!any) break;
-    if ((g_signal != 0 || world_done) && !forwarded) {
-      // Ctrl-C / SIGTERM or the end of the run: every process gets SIGTERM (a clean stop).
-      forwarded = true;
-      for (const auto& c : children) {
-        if (c.running) kill(c.pid, SIGTERM);
-      }
-      stop_at = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-    }
-    if (forwarded && std::chrono::steady_clock::now() > stop_at) {
-      for (const auto& c : children) {
-        if (c.running) {
-          std::cerr << "swarmtrack launch: " << c.name << " did not stop: SIGKILL\n";
-          kill(c.pid, SIGKILL);
-        }
-      }
-      stop_at = std::chrono::steady_clock::time_point::max();
-    }
-    {
-      std::ifstream p(run_dir + "/progress");
-      int done = 0;
-      if (p >> done) bar.Update(done);
-    }
-    // Display refresh and reaping cadence only (children's exits are checked every pass).
-    std::this_thread::sleep_for(std::chrono::milliseconds(world_done ? 20 : 100));
+    // Ctrl-C / SIGTERM or the end of the run: every process gets SIGTERM (a clean stop), SIGKILL
+    // after 5 s.
+    if ((g_signal != 0 || world_done) && !sup.stopping()) sup.BeginStop();
+    std::ifstream p(run_dir + "/progress");
+    int done = 0;
+    if (p >> done) bar.Update(done);
   }
+  crashes.Report(sup);
   bar.Finish();
+  for (const auto& c : sup.States()) {
+    if (c.name == "world" && c.has_exited) world_status = c.last_status;
+  }
+  // A crash that a restart recovered (the child ran on and ended cleanly) is a restart, not a
+  // failure; a child whose last end was bad is a failure.
+  int failures = 0;
+  int restarts = 0;
+  int crash_count = 0;
+  nlohmann::json restarted = nlohmann::json::object();
+  std::string restart_list;
+  for (const auto& c : sup.States()) {
+    failures += EndedBadly(c) ? 1 : 0;
+    crash_count += c.failures;
+    if (c.starts > 1) {
+      restarts += c.starts - 1;
+      restarted[c.name] = c.starts - 1;
+      restart_list += (restart_list.empty() ? " (" : ", ") + c.name + " " + std::to_string(c.starts - 1);
+    }
+  }
+  if (!restart_list.empty()) restart_list += ")";
   const bool interrupted = g_signal != 0;
   // 130 for Ctrl-C / SIGTERM (the shell's 128 + SIGINT), whether or not the world still wrote a result.
   const int interrupted_status = 130;
@@ -744,7 +737,7 @@ int RunLaunch(int argc, char** argv) {
     in >> result;
   } catch (const std::exception&) {
     std::cerr << "swarmtrack launch: " << (interrupted ? "interrupted; " : "") << "no result from the world ("
-              << Describe(world_status) << "); logs in " << run_dir << "\n"
+              << supervisor::DescribeStatus(world_status) << "); logs in " << run_dir << "\n"
               << LastLines(run_dir + "/world.log", 8);
     return interrupted ? interrupted_status : 1;
   }
@@ -809,6 +802,17 @@ int RunLaunch(int argc, char** argv) {
     }
     if (!late_list.empty()) late_list += ")";
   }
+  // With --restart, a process the world dropped that came back later (restarted, it rejoined) is
+  // recovered; without, every drop makes the run incomplete.
+  std::size_t unrecovered_drops = 0;
+  for (const auto& d : result["dropped"]) {
+    bool back = false;
+    for (const auto& b : result["rejoined"]) {
+      back = back || (b.value("process", "") == d.value("process", "?") &&
+                      b.value("step", std::uint64_t{0}) >= d.value("step", std::uint64_t{0}));
+    }
+    if (!(back && restart != "never")) ++unrecovered_drops;
+  }
   report::PrintTable(std::cout, r);
   std::cout << "dds                 " << dds << (realtime ? " (real time)" : " (lockstep)") << ", " << discovery
             << " discovery\n"
@@ -816,9 +820,12 @@ int RunLaunch(int argc, char** argv) {
             << "\n"
             << "interrupted         " << (interrupted ? "yes" : "no") << "\n"
             << "process failures    " << failures << "\n"
-            << "dropped processes   " << result["dropped"].size() << "\n";
+            << "restarts            " << restarts << restart_list << (restart == "never" ? " (--restart never)" : "")
+            << "\n"
+            << "dropped processes   " << result["dropped"].size()
+            << (result["rejoined"].empty() ? "" : ", rejoined " + std::to_string(result["rejoined"].size())) << "\n";
   if (realtime) std::cout << "late steps          " << late_total << late_list << "\n";
-  std::cout << "run directory       " << run_dir << " (exact command lines in commands.txt)\n";
+  std::cout << "run directory       " << run_dir << " (exact command lines in commands.sh)\n";
   // Delay columns only when the run emulated a delay (every link then has `delayed` > 0).
   bool delayed = false;
   for (const auto& l : links) delayed = delayed || l.value("delayed", std::uint64_t{0}) > 0;
@@ -829,8 +836,8 @@ int RunLaunch(int argc, char** argv) {
     std::cout << "  " << l["receiver"] << " <- " << l["sender"] << ": " << l["accepted"] << " / " << l["dropped_range"]
               << " / " << l["dropped_loss"] << " / " << l["rejected"];
     if (delayed) {
-      std::cout << " / " << l.value("delayed", std::uint64_t{0}) << ", " << 1e3 * l.value("delay_mean_s", 0.0)
-                << ", " << 1e3 * l.value("delay_max_s", 0.0);
+      std::cout << " / " << l.value("delayed", std::uint64_t{0}) << ", " << 1e3 * l.value("delay_mean_s", 0.0) << ", "
+                << 1e3 * l.value("delay_max_s", 0.0);
     }
     std::cout << "\n";
   }
@@ -845,12 +852,15 @@ int RunLaunch(int argc, char** argv) {
     j["dropped"] = result["dropped"];
     j["rejoined"] = result["rejoined"];
     j["process_failures"] = failures;
+    j["crashes"] = crash_count;
+    j["restart"] = restart;
+    j["restarts"] = restarts;
+    j["restarted"] = restarted;
     j["steps"] = result["steps"];
     j["total_steps"] = result["total_steps"];
     j["interrupted"] = interrupted;
     j["late_steps"] = result["late_steps"];
-    j["commands"] = run_dir + "/commands.txt";
-    std::string why;
+    j["commands"] = run_dir + "/commands.sh";
     if (!report::WriteJsonFile(json_path, j, &why)) {
       std::cerr << "swarmtrack launch: " << why << "\n";
       return 1;
@@ -860,11 +870,12 @@ int RunLaunch(int argc, char** argv) {
   if (interrupted) return interrupted_status;
   // Anything short of a whole run with every process to the end is a failure an operator (or a
   // script) must see in the exit status, not only in the table.
-  const bool ok = world_ok && failures == 0 && result["dropped"].empty() && !early_stop;
+  const bool ok = world_ok && failures == 0 && unrecovered_drops == 0 && !early_stop;
   if (!ok) {
-    std::cerr << "swarmtrack launch: run incomplete:" << (world_ok ? "" : " world " + Describe(world_status) + ";")
+    std::cerr << "swarmtrack launch: run incomplete:"
+              << (world_ok ? "" : " world " + supervisor::DescribeStatus(world_status) + ";")
               << (failures > 0 ? " " + std::to_string(failures) + " process(es) died;" : "")
-              << (result["dropped"].empty() ? "" : " " + std::to_string(result["dropped"].size()) + " dropped;")
+              << (unrecovered_drops == 0 ? "" : " " + std::to_string(unrecovered_drops) + " dropped;")
               << (early_stop ? " stopped after " + std::to_string(steps_done) + " of " + std::to_string(total_steps) +
                                    " steps;"
                              : "")

@@ -307,6 +307,7 @@ bool Supervisor::Spawn(Child* c) {
   setpgid(pid, pid);  // also from the parent: no window in which a stop misses the group
   close(fd);
   c->state.pid = pid;
+  c->state.last_pid = pid;
   c->state.running = true;
   c->state.restart_at.reset();
   ++c->state.starts;
@@ -321,7 +322,9 @@ void Supervisor::OnEnded(Child* c, int status) {
   c->state.pid = -1;
   c->state.has_exited = true;
   c->state.last_status = status;
+  c->state.ended_in_stop = stopping_;
   const bool failed = !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  if (failed && !stopping_) ++c->state.failures;
   const double ran_s = std::chrono::duration<double>(Clock::now() - c->started_at).count();
   Say(c->spec.name + " ended after " + std::to_string(ran_s) + " s: " + DescribeStatus(status));
   if (stopping_) return;

@@ -20,7 +20,7 @@ add_dependencies(services_fault_test swarmtrack_hostile_writer swarmtrack swarmt
   swarmtrack-estimator swarmtrack-control)
 foreach(case HostileWriter AttackStateFarFuture AttackConsensusAhead AttackRestamp AttackStop LaunchInterrupted LauncherKilledChildrenStop
     LossyEquivalenceFastDds LossyEquivalenceCycloneDds LossyEquivalenceMixed
-    EstimatorCrashAndRejoin RendezvousRange Loss20Percent RealtimeConverges RealtimeWithRadioDelay)
+    EstimatorCrashAndRejoin LaunchRestartsCrashedEstimator RendezvousRange Loss20Percent RealtimeConverges RealtimeWithRadioDelay)
   add_test(NAME services_fault_${case} COMMAND services_fault_test --gtest_filter=ServicesFault.${case})
   set_tests_properties(services_fault_${case} PROPERTIES TIMEOUT 90 LABELS fault
     ENVIRONMENT "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin")

@@ -4,6 +4,8 @@
 //                            estimates are exactly those of a clean run (nothing bogus was used).
 //   EstimatorCrashAndRejoin  SIGKILL one estimator mid-run: the others keep tracking; restarted, it
 //                            rejoins and re-converges.
+//   LaunchRestartsCrashedEstimator  the same kill under `launch --restart on-failure`: restarted by
+//                            launch's supervisor, it rejoins and re-converges; exit 0, the restart counted.
 //   RendezvousRange          rendezvous-static (shortened): no estimator accepts a packet from beyond
 //                            C_r, and every vehicle reaches the circle.
 //   Loss20Percent            20 % emulated loss on every link still converges.
@@ -116,13 +118,13 @@ pid_t FindProcess(const std::vector<std::string>& needles) {
   return -1;
 }
 
-/// The command line recorded for process `name` in a run folder's commands.txt ("# name (log ...)"
-/// followed by the line).
+/// The command line recorded for process `name` in a run folder's commands.sh (the supervisor's:
+/// "# name" followed by the line).
 std::string CommandOf(const std::string& file, const std::string& name) {
   std::istringstream in(ReadFile(file));
   std::string line;
   while (std::getline(in, line)) {
-    if (line.rfind("# " + name + " ", 0) == 0 && std::getline(in, line)) return line;
+    if (line == "# " + name && std::getline(in, line)) return line;
   }
   return "";
 }
@@ -515,15 +517,18 @@ TEST(ServicesFault, EstimatorCrashAndRejoin) {
   const std::vector<std::string> argv = Cmdline(victim);
   ASSERT_FALSE(argv.empty());
   // The run folder has the exact command line of every child, for an operator to paste.
-  const std::string line = CommandOf(run.dir + "/commands.txt", "estimator-2");
-  ASSERT_FALSE(line.empty()) << ReadFile(run.dir + "/commands.txt");
+  const std::string line = CommandOf(run.dir + "/commands.sh", "estimator-2");
+  ASSERT_FALSE(line.empty()) << ReadFile(run.dir + "/commands.sh");
   ASSERT_EQ(kill(victim, SIGKILL), 0);
   // The world drops it after the lease and goes on: the clock keeps advancing.
   ASSERT_TRUE(clock.WaitStep(200, 40s)) << "the run stalled after the crash; " << run.Where();
   const pid_t restarted = Spawn({"/bin/sh", "-c", "exec " + line}, run.dir + "/estimator-2-restarted.log");
-  // A process died and was dropped: the run is not a clean one, and launch says so.
+  // A process died and was dropped: the run is not a clean one, and launch says so. Without
+  // --restart, launch does not restart it (LaunchRestartsCrashedEstimator is the same kill with it).
   EXPECT_EQ(run.Wait(), 1) << run.Where();
   EXPECT_EQ(run.Report().value("process_failures", -1), 1) << run.Where();
+  EXPECT_EQ(run.Report().value("restarts", -1), 0) << run.Where();
+  EXPECT_EQ(run.Report().value("restart", ""), "never") << run.Where();
   kill(restarted, SIGTERM);  // normally gone already: it acknowledged the stop tick
   WaitExit(restarted);
 
@@ -555,6 +560,61 @@ TEST(ServicesFault, EstimatorCrashAndRejoin) {
   }
   const json c = run.Counters("", 2);  // written by the restarted estimator
   EXPECT_GT(c.value("steps", 0), 50);
+}
+
+TEST(ServicesFault, LaunchRestartsCrashedEstimator) {
+  // The kill of EstimatorCrashAndRejoin under `launch --restart on-failure`: launch's supervisor
+  // (the one of `swarmtrack vehicle`) restarts the estimator after its back-off, it rejoins and
+  // re-converges, the run completes with exit 0 and the report counts the restart.
+  const std::vector<std::string> sets{"vehicles=5", "duration_s=30", "metrics.steady_after_s=10"};
+  LaunchRun run("restart", "cyclonedds", 151, "paper/tracking-eight.toml", sets,
+                {"--lease", "1.0", "--restart", "on-failure", "--backoff", "0.5"});
+  ClockWatch clock(st::Vendor::kCycloneDds, 151, run.prefix);
+  ASSERT_TRUE(clock.WaitStep(100, 40s)) << run.Where();
+  const pid_t victim = FindProcess({"swarmtrack-estimator", "--vehicle 2 ", run.prefix});
+  ASSERT_GT(victim, 0);
+  ASSERT_EQ(kill(victim, SIGKILL), 0);
+  EXPECT_EQ(run.Wait(), 0) << run.Where();
+
+  const json r = run.Report();
+  ASSERT_TRUE(r.is_object()) << run.Where();
+  EXPECT_EQ(r.value("restart", ""), "on-failure");
+  EXPECT_EQ(r.value("restarts", -1), 1) << r.dump();
+  EXPECT_EQ(r["restarted"].value("estimator-2", 0), 1) << r.dump();
+  EXPECT_EQ(r.value("crashes", -1), 1) << r.dump();
+  EXPECT_EQ(r.value("process_failures", -1), 0) << r.dump();
+  const std::string out = ReadFile(run.dir + ".out");
+  EXPECT_NE(out.find("estimator-2 (pid " + std::to_string(victim) + ") died: killed by signal KILL; restarting it"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("restarts            1 (estimator-2 1)"), std::string::npos) << out;
+  // The supervisor's own record: the second start of estimator-2, headed in its log.
+  EXPECT_NE(ReadFile(run.dir + "/estimator-2.log").find("start 2 of estimator-2"), std::string::npos);
+
+  const json res = run.Result();
+  EXPECT_EQ(res.value("steps", 0), res.value("total_steps", 1));
+  EXPECT_EQ(res.value("nan_estimates", 1), 0);
+  // Dropped after the lease or not (a fast restart may answer in time), it is back to the end.
+  for (const auto& d : res["dropped"]) {
+    bool back = false;
+    for (const auto& b : res["rejoined"]) back = back || b.value("process", "") == d.value("process", "?");
+    EXPECT_TRUE(back) << d.dump() << " never rejoined";
+  }
+  const json c = run.Counters("", 2);  // written by the restarted estimator
+  EXPECT_GT(c.value("steps", 0), 50);
+  // Re-converged: in the last quarter of the run every vehicle tracks as in a clean run (0.21-0.23 m
+  // measured), and the restarted one's error is near that of the four that were never killed.
+  const json err = res["vehicle_error_end_m"];
+  ASSERT_EQ(err.size(), 5U);
+  double others = 0.0;
+  for (std::size_t v = 0; v < 5; ++v) {
+    ASSERT_TRUE(err[v].is_number()) << "vehicle " << v << " has no estimate at the end; " << run.Where();
+    EXPECT_LT(err[v].get<double>(), 0.35) << "vehicle " << v << "; " << run.Where();
+    if (v != 2) others += err[v].get<double>() / 4.0;
+  }
+  EXPECT_NEAR(err[2].get<double>(), others, 0.1) << "restarted estimator vs the unkilled ones; " << run.Where();
+  std::cout << "restarted estimator-2: end error " << err[2].get<double>() << " m, unkilled mean " << others
+            << " m; dropped " << res["dropped"] << ", rejoined " << res["rejoined"] << "\n";
 }
 
 TEST(ServicesFault, RendezvousRange) {

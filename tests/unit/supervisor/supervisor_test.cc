@@ -166,6 +166,33 @@ TEST(Supervisor, KilledBySignalCountsAsFailureAndAlwaysRestartsCleanExits) {
   EXPECT_EQ(o.gave_up, 2);
 }
 
+TEST(Supervisor, CrashesAreCountedAndAStopEndIsNotACrash) {
+  // What `launch --restart` reports: crashes (ends outside a stop) and whether the last end came from
+  // the supervisor's own stop, begun without blocking from the caller's loop.
+  const std::string dir = FreshDir("count");
+  Supervisor s({.run_dir = dir, .stop_timeout_s = 5.0});
+  std::string why;
+  // Crashes twice (the marker files count its starts), then stays up until stopped.
+  const std::string script = "n=$(ls " + dir + "/mark.* 2>/dev/null | wc -l); touch " + dir +
+                             "/mark.$$; [ \"$n\" -ge 2 ] || exit 5; echo third-start-is-up; exec sleep 100";
+  ASSERT_TRUE(s.Add({"flaky", {"/bin/sh", "-c", script}, {}, Fast(Restart::kOnFailure, -1)}, &why));
+  ASSERT_TRUE(s.Start(&why)) << why;
+  const auto deadline = Clock::now() + 30s;
+  while (Clock::now() < deadline && ReadFile(dir + "/flaky.log").find("third-start-is-up") == std::string::npos)
+    s.Step(50ms);
+  ASSERT_NE(ReadFile(dir + "/flaky.log").find("third-start-is-up"), std::string::npos);
+  EXPECT_FALSE(s.stopping());
+  s.BeginStop();
+  EXPECT_TRUE(s.stopping());
+  while (s.Step(100ms)) {
+  }
+  const auto st = s.States()[0];
+  EXPECT_EQ(st.starts, 3);
+  EXPECT_EQ(st.failures, 2);  // the two exits 5, not the SIGTERM of the stop
+  EXPECT_TRUE(st.ended_in_stop);
+  EXPECT_TRUE(WIFSIGNALED(st.last_status) && WTERMSIG(st.last_status) == SIGTERM) << DescribeStatus(st.last_status);
+}
+
 TEST(Supervisor, StartAgainAfterGivingUp) {
   const std::string dir = FreshDir("again");
   Supervisor s({.run_dir = dir});

@@ -4,8 +4,8 @@
 /// process group, a grace period, then SIGKILL) and makes them die with the supervisor
 /// (PR_SET_PDEATHSIG). The exact command line of every child is written to the run directory.
 ///
-/// Used by `swarmtrack vehicle` / `swarmtrack world` (one host's processes) and meant for
-/// `swarmtrack launch --restart`. Single-threaded: create, Add(), Start(), then either Run() (blocks
+/// Used by `swarmtrack vehicle` / `swarmtrack world` (one host's processes) and by `swarmtrack
+/// launch` (the whole swarm on one machine, `--restart`). Single-threaded: create, Add(), Start(), then either Run() (blocks
 /// until every child ended for good or a stop was requested) or call Step() from your own loop.
 /// Fork from a thread that lives as long as the supervisor: PR_SET_PDEATHSIG fires when the forking
 /// *thread* ends.
@@ -90,9 +90,15 @@ struct SupervisorOptions {
 struct ChildState {
   std::string name;
   pid_t pid = -1;  ///< running: its pid (= its process group id); else -1
+  pid_t last_pid = -1;  ///< pid of the last start, also after it ended (-1: never started)
   bool running = false;
   int starts = 0;  ///< successful fork+exec attempts
   int consecutive_restarts = 0;
+  /// Ends that were failures (non-zero exit or a signal) while no stop was in progress: crashes.
+  int failures = 0;
+  /// The last end came while a stop was in progress (the supervisor's SIGTERM, or SIGKILL after the
+  /// grace period).
+  bool ended_in_stop = false;
   bool gave_up = false;                         ///< exceeded max_restarts; not started again
   bool has_exited = false;                      ///< `last_status` is valid
   int last_status = 0;                          ///< waitpid status of the last end
@@ -147,6 +153,12 @@ class Supervisor {
 
   /// Stops every child now (blocking, at most stop_timeout_s + the time to reap after SIGKILL).
   void Stop();
+  /// Begins the same stop without blocking (SIGTERM now; Step() reaps, sends SIGKILL after
+  /// stop_timeout_s and returns false once every child ended); no restarts after it. For a caller
+  /// that ends a run for its own reasons (e.g. `launch` when the world finished) while its loop
+  /// keeps calling Step().
+  void BeginStop();
+  bool stopping() const { return stopping_; }
   /// Sends `sig` to the child's process group (fault injection, tests). False if not running.
   bool Signal(const std::string& name, int sig);
   /// Starts a child that is not running now (ended, given up or waiting for its back-off), with
@@ -167,7 +179,6 @@ class Supervisor {
   bool Spawn(Child* c);
   void Reap();
   void OnEnded(Child* c, int status);
-  void BeginStop();
   void WriteState() const;
   void Say(const std::string& line) const;
 
