@@ -54,6 +54,7 @@ class WorldService {
         return;
       }
       done_readers_.push_back(std::move(dr).value());
+      done_pins_.emplace_back(kRebindAfterSteps);
     }
     for (std::size_t i = 0; i < n_; ++i) {
       const auto v = static_cast<VehicleId>(i);
@@ -67,6 +68,11 @@ class WorldService {
         if (!protocol::IsValid(p, why)) return false;
         if (p.header.sender != v) return (*why = "wrong sender for this vehicle's topic", false);
         if (p.step != current_step_) return (*why = "estimate for another step", false);
+        return true;
+      });
+      er.value()->SetWriterCheck([this](const TargetEstimatePacket& p, std::uint64_t writer, std::string* why) {
+        if (est_pin_.Check(p.header.sender, writer, current_step_) == protocol::WriterPin::Verdict::kForeign)
+          return (*why = "not from the writer that speaks for this vehicle", false);
         return true;
       });
       est_.push_back(std::move(er).value());
@@ -85,6 +91,11 @@ class WorldService {
       if (p.step != current_step_) return (*why = "setpoint for another step", false);
       return true;
     });
+    sp_->SetWriterCheck([this](const SetpointPacket& p, std::uint64_t writer, std::string* why) {
+      if (sp_pin_.Check(p.vehicle, writer, current_step_) == protocol::WriterPin::Verdict::kForeign)
+        return (*why = "not from the writer that speaks for this vehicle", false);
+      return true;
+    });
     for (auto& done : done_readers_) done->SetValidator([this](const StepDonePacket& p, std::string* why) {
       if (p.vehicle >= n_ || p.header.sender != p.vehicle) return (*why = "wrong vehicle or sender", false);
       if (p.process != ProcessKind::kSensing && p.process != ProcessKind::kEstimator &&
@@ -92,6 +103,13 @@ class WorldService {
         return (*why = "not a vehicle process", false);
       return true;
     });
+    for (std::size_t i = 0; i < done_readers_.size(); ++i) {
+      done_readers_[i]->SetWriterCheck([this, i](const StepDonePacket& p, std::uint64_t writer, std::string* why) {
+        if (done_pins_[i].Check(p.vehicle, writer, current_step_) == protocol::WriterPin::Verdict::kForeign)
+          return (*why = "not from the writer that speaks for this process", false);
+        return true;
+      });
+    }
     for (std::size_t i = 0; i < n_; ++i) {
       for (auto k : {ProcessKind::kSensing, ProcessKind::kEstimator, ProcessKind::kControl}) {
         all_.insert({static_cast<VehicleId>(i), k});
@@ -417,6 +435,18 @@ class WorldService {
     j["estimates_rejected"] = est_rejected;
     j["setpoints_rejected"] = sp_->Total().rejected;
     j["step_done_rejected"] = done_readers_[0]->Total().rejected + done_readers_[1]->Total().rejected + done_readers_[2]->Total().rejected;
+    auto pin_json = [](const protocol::WriterPin& pin) {
+      return nlohmann::json{{"foreign_writer", pin.foreign()}, {"rebound", pin.rebound()}};
+    };
+    std::uint64_t done_foreign = 0;
+    std::uint64_t done_rebound = 0;
+    for (const auto& pin : done_pins_) {
+      done_foreign += pin.foreign();
+      done_rebound += pin.rebound();
+    }
+    j["admission"] = {{"estimate", pin_json(est_pin_)},
+                      {"setpoint", pin_json(sp_pin_)},
+                      {"step_done", {{"foreign_writer", done_foreign}, {"rebound", done_rebound}}}};
     nlohmann::json drops = nlohmann::json::array();
     for (const auto& [k, who] : dropped_) drops.push_back({{"step", k}, {"process", who}});
     j["dropped"] = drops;
@@ -456,6 +486,16 @@ class WorldService {
     }
     return out;
   }
+  /// Admission (protocol::WriterPin, like every other reader): each vehicle's estimates, setpoints
+  /// and each of its processes' step-done bound to the DDS writer that first spoke for it (at
+  /// start-up: the ready announcement; step 0: the first estimate and setpoint); a sample for it
+  /// from any other writer is ignored and counted. The binding moves after the bound writer was
+  /// silent this many of the world's steps: a restarted process (a new writer) comes back, a second
+  /// writer beside a live one never.
+  static constexpr std::uint64_t kRebindAfterSteps = 2;
+  protocol::WriterPin est_pin_{kRebindAfterSteps};
+  protocol::WriterPin sp_pin_{kRebindAfterSteps};
+  std::vector<protocol::WriterPin> done_pins_;  ///< per step-done reader (sensing, estimator, control)
   std::unique_ptr<transport::Reader<SetpointPacket>> sp_;
   std::vector<std::unique_ptr<transport::Reader<TargetEstimatePacket>>> est_;  ///< one per vehicle topic
   std::set<ProcessId> all_;

@@ -18,7 +18,7 @@ target_compile_definitions(services_fault_test PRIVATE
   SWARMTRACK_HOSTILE_PATH="$<TARGET_FILE:swarmtrack_hostile_writer>")
 add_dependencies(services_fault_test swarmtrack_hostile_writer swarmtrack swarmtrack-world swarmtrack-sensing
   swarmtrack-estimator swarmtrack-control)
-foreach(case HostileWriter AttackStateFarFuture AttackConsensusAhead AttackRestamp AttackStop LaunchInterrupted LauncherKilledChildrenStop
+foreach(case HostileWriter AttackStateFarFuture AttackConsensusAhead AttackRestamp AttackStop AttackImpersonate LaunchInterrupted LauncherKilledChildrenStop
     LossyEquivalenceFastDds LossyEquivalenceCycloneDds LossyEquivalenceMixed
     EstimatorCrashAndRejoin LaunchRestartsCrashedEstimator RendezvousRange Loss20Percent RealtimeConverges RealtimeWithRadioDelay)
   add_test(NAME services_fault_${case} COMMAND services_fault_test --gtest_filter=ServicesFault.${case})

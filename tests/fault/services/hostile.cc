@@ -12,11 +12,16 @@
 //   restamp          per tick, the victim's consensus packets of the previous step re-stamped for this
 //                    step, sent on the tick (so before the genuine ones)
 //   stop             one ClockTick with stop = true and the world's sender id (at --stop-at-step)
+//   impersonate      per tick from --from-step on, what the world takes from the victim, well-formed
+//                    and for the current step, sent on the tick (so before the genuine samples): its
+//                    estimate (20 m off), its setpoint (hold at the origin) and the step-done of its
+//                    three processes
 //
 //   swarmtrack_hostile_writer --dds fastdds|cyclonedds --domain D --prefix P --vehicles N [--timeout-s S]
-//                             [--attack LIST] [--victim V] [--stop-at-step K]
+//                             [--attack LIST] [--victim V] [--stop-at-step K] [--from-step K]
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -52,6 +57,11 @@ std::unique_ptr<st::Writer<T>> W(st::Transport& t, const std::string& topic = ""
 
 std::string VehicleTopic(std::string_view base, VehicleId v) { return std::string(base) + "/v" + std::to_string(v); }
 
+// SIGTERM ends the attack with its count printed as at the stop tick (a test that ends the hostile
+// writer after the run, before it saw the stop tick, still learns how much it sent).
+volatile std::sig_atomic_t g_term = 0;
+extern "C" void OnTerm(int /*sig*/) { g_term = 1; }
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -63,10 +73,11 @@ int main(int argc, char** argv) {
   std::string attacks = "flood";
   VehicleId fixed_victim = 2;
   std::uint64_t stop_at = 50;
+  std::uint64_t from_step = 20;
   static const char* const kUsage =
       "usage: swarmtrack_hostile_writer --dds fastdds|cyclonedds --domain D --prefix P --vehicles N\n"
-      "         [--timeout-s S] [--attack flood,state-future,consensus-ahead,restamp,stop] [--victim V]\n"
-      "         [--stop-at-step K]\n"
+      "         [--timeout-s S] [--attack flood,state-future,consensus-ahead,restamp,stop,impersonate]\n"
+      "         [--victim V] [--stop-at-step K] [--from-step K]\n"
       "Joins a running swarm (same domain and topic prefix) and attacks it on every clock tick; prints\n"
       "SENT <count> at the end. Test tool of tests/fault (see the comment at the top of hostile.cc).\n";
   auto number = [](const std::string& k, const std::string& v, double lo, double hi, double* out) {
@@ -115,6 +126,9 @@ int main(int argc, char** argv) {
     } else if (k == "--stop-at-step") {
       if (!number(k, v, 0, 1e15, &x)) return 2;
       stop_at = static_cast<std::uint64_t>(x);
+    } else if (k == "--from-step") {
+      if (!number(k, v, 0, 1e15, &x)) return 2;
+      from_step = static_cast<std::uint64_t>(x);
     } else {
       std::fprintf(stderr, "hostile: unknown option %s\n%s", k.c_str(), kUsage);
       return 2;
@@ -126,7 +140,8 @@ int main(int argc, char** argv) {
   for (std::size_t from = 0; from <= attacks.size();) {
     const std::size_t to = std::min(attacks.find(',', from), attacks.size());
     const std::string a = attacks.substr(from, to - from);
-    if (a != "flood" && a != "state-future" && a != "consensus-ahead" && a != "restamp" && a != "stop") {
+    if (a != "flood" && a != "state-future" && a != "consensus-ahead" && a != "restamp" && a != "stop" &&
+        a != "impersonate") {
       std::fprintf(stderr, "hostile: --attack: unknown attack '%s'\n%s", a.c_str(), kUsage);
       return 2;
     }
@@ -192,7 +207,8 @@ int main(int argc, char** argv) {
   bool stop_sent = false;
   std::map<std::pair<int, int>, st::ConsensusPacket> victim_last_step;  // (exchange, round) -> newest
   std::optional<st::VehicleStatePacket> victim_state;
-  while (!stop && std::chrono::steady_clock::now() < deadline) {
+  std::signal(SIGTERM, OnTerm);
+  while (!stop && g_term == 0 && std::chrono::steady_clock::now() < deadline) {
     auto got = (*clock)->WaitTake(std::chrono::milliseconds(200));
     std::vector<st::ConsensusPacket> now;
     if (auto c = (*real_consensus)->Take(); c.ok()) now = c.value();
@@ -272,6 +288,38 @@ int main(int argc, char** argv) {
       tk.stop = true;
       count(ticks->Write(tk));
       stop_sent = true;
+    }
+    if (has("impersonate") && k >= from_step) {
+      // What the world waits for from the victim at step k, all of it well-formed: before the
+      // world bound these to the victim's own writers, it completed the step on them and flew the
+      // victim to the forged setpoint.
+      st::TargetEstimatePacket e;
+      e.header.sender = fixed_victim;
+      e.header.sequence = ++seq;
+      e.step = k;
+      e.valid = true;
+      e.position = Vec2(20.0, 20.0);
+      e.velocity = Vec2::Zero();
+      e.covariance.setIdentity();
+      count(est[fixed_victim]->Write(e));
+      st::SetpointPacket sp;
+      sp.header.sender = fixed_victim;
+      sp.header.sequence = ++seq;
+      sp.vehicle = fixed_victim;
+      sp.step = k;
+      sp.position = Vec3(0, 0, 30);
+      sp.velocity = Vec3::Zero();
+      sp.look_at = Vec2::Zero();
+      count(setpoints->Write(sp));
+      for (int kind = 1; kind <= 3; ++kind) {
+        st::StepDonePacket d;
+        d.header.sender = fixed_victim;
+        d.header.sequence = ++seq;
+        d.vehicle = fixed_victim;
+        d.process = static_cast<st::ProcessKind>(kind);
+        d.step = k;
+        count(done[static_cast<std::size_t>(kind - 1)]->Write(d));
+      }
     }
     if (!has("flood")) continue;
     const VehicleId victim = static_cast<VehicleId>(k % n);

@@ -4,6 +4,8 @@
 //                            estimates are exactly those of a clean run (nothing bogus was used).
 //   EstimatorCrashAndRejoin  SIGKILL one estimator mid-run: the others keep tracking; restarted, it
 //                            rejoins and re-converges.
+//   AttackImpersonate        a participant sending vehicle 2's estimate, setpoint and step-done: the
+//                            world takes them only from vehicle 2's own writers.
 //   LaunchRestartsCrashedEstimator  the same kill under `launch --restart on-failure`: restarted by
 //                            launch's supervisor, it rejoins and re-converges; exit 0, the restart counted.
 //   RendezvousRange          rendezvous-static (shortened): no estimator accepts a packet from beyond
@@ -380,6 +382,20 @@ TEST(ServicesFault, AttackStop) {
     ignored += a.sensings[v]["admission"].value("clock_foreign_writer", std::uint64_t{0});
   }
   EXPECT_GE(ignored, 15U) << "every process saw and ignored the forged stop; " << a.where;
+}
+
+TEST(ServicesFault, AttackImpersonate) {
+  // From step 20, per tick, vehicle 2's estimate, setpoint and the step-done of its three processes,
+  // well-formed and for the current step, sent on the tick (so before the genuine ones): the world
+  // takes each of them only from the writer bound to vehicle 2 since start-up / step 0 (before:
+  // RMSE 1.338 m against 0.2397 m clean, the world having flown vehicle 2 to the forged setpoint).
+  const AttackRun a = RunAttack("impersonate", "cyclonedds", 152, "impersonate", kAttackSets);
+  ExpectUndisturbed(a);
+  for (const char* what : {"estimate", "setpoint", "step_done"}) {
+    const json pin = a.res.value("admission", json::object()).value(what, json::object());
+    EXPECT_GT(pin.value("foreign_writer", std::uint64_t{0}), 100U)
+        << what << ": the forged samples were not counted as foreign; " << a.where;
+  }
 }
 
 TEST(ServicesFault, LaunchInterrupted) {
