@@ -88,6 +88,9 @@ TEST_F(BadInput, LimitsAndNumbers) {
   ExpectLaunchRefused(eight + " --set vehicles=65", "at most 64");
   ExpectLaunchRefused(eight + " --lease nan", "--lease");
   ExpectLaunchRefused(eight + " --discovery-timeout nan", "--discovery-timeout");
+  ExpectLaunchRefused(eight + " --restart sometimes", "--restart");
+  ExpectLaunchRefused(eight + " --restart on-failure --backoff nan", "back-off");
+  ExpectLaunchRefused(eight + " --restart on-failure --max-restarts -5", "max restarts");
   const Outcome e = RunCommand(bin_ + "/swarmtrack-estimator --vehicle 0 --scenario " + eight + " --set vehicles=65");
   EXPECT_EQ(e.status, 2) << e.output;
   EXPECT_NE(e.output.find("field 'vehicles'"), std::string::npos) << e.output;

@@ -388,7 +388,7 @@ TEST(ServicesFault, AttackImpersonate) {
   // From step 20, per tick, vehicle 2's estimate, setpoint and the step-done of its three processes,
   // well-formed and for the current step, sent on the tick (so before the genuine ones): the world
   // takes each of them only from the writer bound to vehicle 2 since start-up / step 0 (before:
-  // RMSE 1.338 m against 0.2397 m clean, the world having flown vehicle 2 to the forged setpoint).
+  // the world took the forged samples for vehicle 2's: RMSE 1.338 m against 0.2397 m clean).
   const AttackRun a = RunAttack("impersonate", "cyclonedds", 152, "impersonate", kAttackSets);
   ExpectUndisturbed(a);
   for (const char* what : {"estimate", "setpoint", "step_done"}) {
