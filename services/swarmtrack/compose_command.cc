@@ -101,6 +101,17 @@ int RunCompose(int argc, char** argv) {
   }
   o.sets.insert(o.sets.begin(), "vehicles=" + std::to_string(vehicles));
   o.scenario_path = container_scenario;
+  // The security material is checked here, on the host that writes the file, and mounted read-only.
+  const std::string container_security = "/etc/swarmtrack/security";
+  std::string host_security;
+  if (!o.security_dir.empty()) {
+    host_security = std::filesystem::absolute(o.security_dir).string();
+    if (const std::string bad = CheckSwarmSecurity(host_security, mixed ? "mixed" : o.dds, vehicles); !bad.empty()) {
+      std::cerr << "swarmtrack compose: --security: " << bad << "\n";
+      return 2;
+    }
+    o.security_dir = container_security;
+  }
   if (!o.IsValid(&why)) {
     std::cerr << "swarmtrack compose: " << why << "\n";
     return 2;
@@ -124,6 +135,9 @@ int RunCompose(int argc, char** argv) {
         << "    volumes:\n"
         << "      - " << nlohmann::json(host_scenario + ":" + container_scenario + ":ro").dump() << "\n"
         << "      - run:" << l.run_root << "\n";
+    if (!host_security.empty()) {
+      out << "      - " << nlohmann::json(host_security + ":" + container_security + ":ro").dump() << "\n";
+    }
   };
   // The world ends with the run (restart "no"); a vehicle host that failed as a whole comes back.
   service("world", l.world_address, WorldHostCommand(o, l), "\"no\"");

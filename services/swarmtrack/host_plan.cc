@@ -52,6 +52,10 @@ std::vector<std::string> ServiceCommon(const HostOptions& o) {
     a.push_back(s);
   }
   if (o.realtime) a.push_back("--realtime");
+  if (!o.security_dir.empty()) {
+    a.push_back("--security");
+    a.push_back(o.security_dir);
+  }
   return a;
 }
 
@@ -100,6 +104,10 @@ std::vector<std::string> HostCommon(const HostOptions& o, const std::string& dds
     a.push_back("--bin-dir");
     a.push_back(o.bin_dir);
   }
+  if (!o.security_dir.empty()) {
+    a.push_back("--security");
+    a.push_back(o.security_dir);
+  }
   return a;
 }
 
@@ -147,6 +155,9 @@ bool HostOptions::IsValid(std::string* why) const {
     return (*why = "--restart: expected never, on-failure or always, got '" + restart + "'", false);
   }
   if (!PolicyOf(*this).IsValid(&w)) return (*why = w, false);
+  if (!security_dir.empty() && d == transport::Discovery::kServer) {
+    return (*why = "--security with --discovery server is not supported (use unicast or multicast)", false);
+  }
   return true;
 }
 
@@ -176,6 +187,9 @@ void AddHostOptions(CLI::App* app, HostOptions* o) {
                   "consecutive restarts before giving up on a process (default 10; -1 never)");
   app->add_option("--backoff", o->backoff_s, "first restart delay in s (default 0.5; doubles per consecutive restart)");
   app->add_option("--max-backoff", o->max_backoff_s, "bound of the restart delay in s (default 10)");
+  app->add_option("--security", o->security_dir,
+                  "DDS Security: a directory made by 'swarmtrack security init' (the same material on every "
+                  "host; each process uses its own identity); checked before anything starts");
 }
 
 /// Fills in the defaults that depend on the host (run dir, bin dir); false with a message.
@@ -201,6 +215,41 @@ bool PrepareHost(const char* who, HostOptions* o, std::initializer_list<const ch
     o->run_dir = tmpl;
   }
   return true;
+}
+
+std::string CheckSwarmSecurity(const std::string& dir, const std::string& dds, int vehicles, bool world) {
+  auto vendor_of = [&](int i) {
+    if (dds == "mixed") return i % 2 == 0 ? transport::Vendor::kFastDds : transport::Vendor::kCycloneDds;
+    return dds == "cyclonedds" ? transport::Vendor::kCycloneDds : transport::Vendor::kFastDds;
+  };
+  std::vector<std::pair<std::string, transport::Vendor>> ids;
+  if (world) ids.emplace_back("world", dds == "cyclonedds" ? transport::Vendor::kCycloneDds : transport::Vendor::kFastDds);
+  for (int i = 0; i < vehicles; ++i) {
+    for (const char* kind : {"sensing", "estimator", "control"}) {
+      ids.emplace_back(transport::SecurityIdentity(kind, i), vendor_of(i));
+    }
+  }
+  for (const auto& [role, vendor] : ids) {
+    const transport::Status st = transport::CheckSecurityFiles(transport::SecurityFilesIn(dir, role, vendor));
+    if (!st.ok()) return "identity " + role + " (" + transport::ToString(vendor) + "): " + st.error().message;
+  }
+  return {};
+}
+
+std::string CheckHostSecurity(const HostOptions& o, int id) {
+  if (o.security_dir.empty()) return {};
+  const transport::Vendor v = o.dds == "cyclonedds" ? transport::Vendor::kCycloneDds : transport::Vendor::kFastDds;
+  std::vector<std::string> roles;
+  if (id < 0) {
+    roles.push_back("world");
+  } else {
+    for (const char* kind : {"sensing", "estimator", "control"}) roles.push_back(transport::SecurityIdentity(kind, id));
+  }
+  for (const auto& role : roles) {
+    const transport::Status st = transport::CheckSecurityFiles(transport::SecurityFilesIn(o.security_dir, role, v));
+    if (!st.ok()) return "identity " + role + " (" + transport::ToString(v) + "): " + st.error().message;
+  }
+  return {};
 }
 
 std::string SelfDir() {

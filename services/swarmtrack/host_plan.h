@@ -36,6 +36,9 @@ struct HostOptions {
   int max_restarts = 10;               ///< consecutive restarts before giving up (-1: never)
   double backoff_s = 0.5;              ///< first restart delay, s (doubles up to max_backoff_s)
   double max_backoff_s = 10.0;         ///< s
+  /// DDS Security: a directory made by `swarmtrack security init` ("" = none). Every process of
+  /// this host takes its own identity from it; not with --discovery server.
+  std::string security_dir;
   /// Checks values and cross-field rules (server discovery is Fast DDS only, peers are unicast
   /// only, addresses parse). False with *why naming the option.
   bool IsValid(std::string* why) const;
@@ -47,6 +50,14 @@ void AddHostOptions(CLI::App* app, HostOptions* o);
 /// Validates `o` and fills in the host defaults (bin dir: SelfDir(); run dir: a fresh one in /tmp);
 /// checks that `binaries` exist in the bin dir. False with a message on stderr naming `who`.
 bool PrepareHost(const char* who, HostOptions* o, std::initializer_list<const char*> binaries);
+
+/// Checks, before anything starts, the DDS Security identity of every process of `vehicles`
+/// vehicles on `dds` (fastdds | cyclonedds | mixed: even indices Fast DDS) and, with `world`, the
+/// world's (on `dds`, Fast DDS for mixed) in `dir` (transport::CheckSecurityFiles). "" if all are
+/// good, else which identity and file is wrong.
+std::string CheckSwarmSecurity(const std::string& dir, const std::string& dds, int vehicles, bool world = true);
+/// The same for the processes of one host: vehicle `id`, or the world with id < 0.
+std::string CheckHostSecurity(const HostOptions& o, int id);
 
 /// The directory of this executable (the default --bin-dir).
 std::string SelfDir();

@@ -28,6 +28,7 @@
 #include <thread>
 
 #include "commands.h"
+#include "host_plan.h"
 #include "swarmtrack/report/progress.h"
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/scenario/scenario.h"
@@ -119,12 +120,6 @@ bool Spawn(ChildProc* c, const std::vector<std::string>& argv) {
   return true;
 }
 
-std::string SelfDir() {
-  std::error_code ec;
-  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string(".") : p.parent_path().string();
-}
-
 /// A flying-chameleons scenario (scenarios/chameleon/*.toml) has a [chameleon] table.
 bool IsChameleonScenario(const std::string& path) {
   std::ifstream in(path);
@@ -200,27 +195,6 @@ struct ChameleonRole {
 
 /// Flies the chameleon vehicle of a §5 experiment: its sensing and control processes on one
 /// domain; they pace each other by messages (no world process: the sensing process simulates the
-/// Checks, before anything starts, the identity of every process of a `vehicles`-vehicle swarm on
-/// `dds` in `dir` (transport::CheckSecurityFiles); "" if all are good, else what is wrong.
-std::string CheckSwarmSecurity(const std::string& dir, const std::string& dds, int vehicles) {
-  auto vendor_of = [&](int i) {
-    if (dds == "mixed") return i % 2 == 0 ? transport::Vendor::kFastDds : transport::Vendor::kCycloneDds;
-    return dds == "cyclonedds" ? transport::Vendor::kCycloneDds : transport::Vendor::kFastDds;
-  };
-  std::vector<std::pair<std::string, transport::Vendor>> ids{
-      {"world", dds == "cyclonedds" ? transport::Vendor::kCycloneDds : transport::Vendor::kFastDds}};
-  for (int i = 0; i < vehicles; ++i) {
-    for (const char* kind : {"sensing", "estimator", "control"}) {
-      ids.emplace_back(transport::SecurityIdentity(kind, i), vendor_of(i));
-    }
-  }
-  for (const auto& [role, vendor] : ids) {
-    const transport::Status st = transport::CheckSecurityFiles(transport::SecurityFilesIn(dir, role, vendor));
-    if (!st.ok()) return "identity " + role + " (" + transport::ToString(vendor) + "): " + st.error().message;
-  }
-  return {};
-}
-
 /// targets and cameras, see services/chameleon_sensing). With peers, it joins the vehicles on the
 /// same domain and prefix (another launch: a bearing-only swarm, other chameleons).
 int LaunchChameleon(const std::string& scenario_path, const std::string& dds, int domain, std::string prefix,

@@ -37,6 +37,10 @@ int RunVehicle(int argc, char** argv) {
     return 2;
   }
   if (!PrepareHost("vehicle", &o, {"swarmtrack-sensing", "swarmtrack-estimator", "swarmtrack-control"})) return 2;
+  if (const std::string why = CheckHostSecurity(o, id); !why.empty()) {
+    std::cerr << "swarmtrack vehicle: --security: " << why << "\n";
+    return 2;
+  }
   supervisor::Supervisor::InstallStopSignals();
   supervisor::Supervisor s(
       {.run_dir = o.run_dir, .log = &std::cerr, .log_name = "swarmtrack vehicle " + std::to_string(id)});

@@ -43,6 +43,10 @@ int RunWorld(int argc, char** argv) {
     }
   }
   if (!PrepareHost("world", &o, {"swarmtrack-world"})) return 2;
+  if (const std::string why = CheckHostSecurity(o, -1); !why.empty()) {
+    std::cerr << "swarmtrack world: --security: " << why << "\n";
+    return 2;
+  }
   if (!serve.empty() && access((o.bin_dir + "/swarmtrack-discovery").c_str(), X_OK) != 0) {
     std::cerr << "swarmtrack world: " << o.bin_dir << "/swarmtrack-discovery not found\n";
     return 2;

@@ -15,8 +15,16 @@
 //
 //   swarmtrack_hostile_writer --dds fastdds|cyclonedds --domain D --prefix P --vehicles N [--timeout-s S]
 //                             [--attack LIST] [--victim V] [--stop-at-step K]
+//                             [--security DIR --identity ROLE]
+//
+// --security makes it an insider: a participant with identity ROLE (e.g. v3-estimator) of a swarm's
+// DDS Security directory, writing in that identity's partition. Writers its permissions refuse are
+// skipped (and counted as REFUSED); what it sends under another vehicle's id must be rejected by the
+// receivers' sender binding. At the end it prints "HEARD <n>" (genuine clock ticks, consensus
+// packets and vehicle states it read: 0 for an outsider of a secured swarm) and "SENT <count>".
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -36,6 +44,13 @@ using swarmtrack::VehicleId;
 
 namespace {
 
+volatile std::sig_atomic_t g_term = 0;
+extern "C" void OnTerm(int /*sig*/) { g_term = 1; }
+
+/// Writers refused by DDS Security permissions (an insider may write only what its role may).
+int g_refused = 0;
+bool g_secured = false;
+
 template <typename T>
 std::unique_ptr<st::Writer<T>> W(st::Transport& t, const std::string& topic = "",
                                  std::optional<st::Qos> qos = std::nullopt) {
@@ -45,7 +60,9 @@ std::unique_ptr<st::Writer<T>> W(st::Transport& t, const std::string& topic = ""
   auto w = t.CreateWriter<T>(o);
   if (!w.ok()) {
     std::fprintf(stderr, "hostile: %s\n", w.error().ToString().c_str());
-    std::exit(1);
+    if (!g_secured) std::exit(1);
+    ++g_refused;
+    return nullptr;
   }
   return std::move(w).value();
 }
@@ -63,10 +80,11 @@ int main(int argc, char** argv) {
   std::string attacks = "flood";
   VehicleId fixed_victim = 2;
   std::uint64_t stop_at = 50;
+  std::string security_dir, identity;
   static const char* const kUsage =
       "usage: swarmtrack_hostile_writer --dds fastdds|cyclonedds --domain D --prefix P --vehicles N\n"
       "         [--timeout-s S] [--attack flood,state-future,consensus-ahead,restamp,stop] [--victim V]\n"
-      "         [--stop-at-step K]\n"
+      "         [--stop-at-step K] [--security DIR --identity ROLE]\n"
       "Joins a running swarm (same domain and topic prefix) and attacks it on every clock tick; prints\n"
       "SENT <count> at the end. Test tool of tests/fault (see the comment at the top of hostile.cc).\n";
   auto number = [](const std::string& k, const std::string& v, double lo, double hi, double* out) {
@@ -112,6 +130,10 @@ int main(int argc, char** argv) {
     } else if (k == "--victim") {
       if (!number(k, v, 0, 63, &x)) return 2;
       fixed_victim = static_cast<VehicleId>(x);
+    } else if (k == "--security") {
+      security_dir = v;
+    } else if (k == "--identity") {
+      identity = v;
     } else if (k == "--stop-at-step") {
       if (!number(k, v, 0, 1e15, &x)) return 2;
       stop_at = static_cast<std::uint64_t>(x);
@@ -140,10 +162,24 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "hostile: --victim must be below --vehicles\n");
     return 2;
   }
+  if (security_dir.empty() != identity.empty()) {
+    std::fprintf(stderr, "hostile: --security and --identity go together\n%s", kUsage);
+    return 2;
+  }
   st::TransportOptions o;
   o.domain_id = domain;
   o.topic_prefix = prefix;
   o.name = "hostile";
+  if (!security_dir.empty()) {
+    // A vehicle's identity vN-role writes in partition vN; the world in partition "world".
+    const std::size_t dash = identity.find('-');
+    const std::string partition = identity[0] == 'v' && dash != std::string::npos ? identity.substr(0, dash) : identity;
+    o.security = st::SecurityOptions{.files = st::SecurityFilesIn(security_dir, identity, vendor),
+                                     .writer_partition = partition,
+                                     .bind_senders = true,
+                                     .check_files = true};
+    g_secured = true;
+  }
   auto made = st::MakeTransport(vendor, o);
   if (!made.ok()) {
     std::fprintf(stderr, "hostile: %s\n", made.error().ToString().c_str());
@@ -179,12 +215,21 @@ int main(int argc, char** argv) {
   auto real_consensus = t.CreateReader<st::ConsensusPacket>(real);
   auto real_states = t.CreateReader<st::VehicleStatePacket>(data);
   auto clock = t.CreateReader<st::ClockTickPacket>();
-  if (!real_consensus.ok() || !real_states.ok() || !clock.ok()) return 1;
+  if (!real_consensus.ok() || !real_states.ok() || !clock.ok()) {
+    std::fprintf(stderr, "hostile: no readers: %s\n",
+                 (!clock.ok() ? clock.error() : !real_states.ok() ? real_states.error() : real_consensus.error())
+                     .ToString()
+                     .c_str());
+    return 1;
+  }
 
   std::deque<std::vector<st::ConsensusPacket>> history;  // real consensus per tick seen
   std::vector<st::VehicleStatePacket> old_states;
   std::uint64_t sent = 0;
-  auto count = [&](const st::Status& s) { sent += s.ok() ? 1U : 0U; };
+  auto send = [&](auto& writer, const auto& msg) {
+    if (writer) sent += writer->Write(msg).ok() ? 1U : 0U;
+  };
+  std::uint64_t heard = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   std::uint64_t last_tick = ~std::uint64_t{0};
   std::uint64_t seq = 1U << 30;
@@ -192,17 +237,22 @@ int main(int argc, char** argv) {
   bool stop_sent = false;
   std::map<std::pair<int, int>, st::ConsensusPacket> victim_last_step;  // (exchange, round) -> newest
   std::optional<st::VehicleStatePacket> victim_state;
-  while (!stop && std::chrono::steady_clock::now() < deadline) {
+  // SIGTERM ends the attack with its figures printed (an outsider of a secured swarm never sees the
+  // stop tick that otherwise ends it).
+  std::signal(SIGTERM, OnTerm);
+  while (!stop && g_term == 0 && std::chrono::steady_clock::now() < deadline) {
     auto got = (*clock)->WaitTake(std::chrono::milliseconds(200));
     std::vector<st::ConsensusPacket> now;
     if (auto c = (*real_consensus)->Take(); c.ok()) now = c.value();
     std::vector<st::VehicleStatePacket> st_now;
     if (auto s = (*real_states)->Take(); s.ok()) st_now = s.value();
+    heard += now.size() + st_now.size();
     if (!got.ok() || got.value().empty()) continue;
     std::uint64_t k = last_tick;
     for (const auto& tick : got.value()) {
       if (tick.header.sender != swarmtrack::protocol::kWorldSender) continue;
       if (tick.header.sequence >= (1U << 30)) continue;  // our own forged tick
+      ++heard;
       if (tick.stop) stop = true;
       if (tick.step == ~std::uint64_t{0}) continue;  // standby: the run has not started
       k = tick.step;
@@ -227,7 +277,7 @@ int main(int argc, char** argv) {
         if (c.step >= k) continue;
         c.step = k;
         c.header.sequence = ++seq;
-        count(consensus->Write(c));
+        send(consensus, c);
       }
     }
     if (has("consensus-ahead")) {
@@ -246,7 +296,7 @@ int main(int argc, char** argv) {
         c.mass[0] = 1.0;
         c.mass[1] = 1.0;
         c.mass[2] = 1.0;
-        count(consensus->Write(c));
+        send(consensus, c);
       }
     }
     if (has("state-future") && first_tick) {
@@ -260,7 +310,7 @@ int main(int argc, char** argv) {
       s.step = std::uint64_t{1} << 62;
       for (int i = 0; i < 5; ++i) {
         s.header.sequence = ++seq;
-        count(states->Write(s));
+        send(states, s);
       }
     }
     if (has("stop") && k >= stop_at && !stop_sent) {
@@ -270,7 +320,7 @@ int main(int argc, char** argv) {
       tk.step = k;
       tk.step_period_ns = 50000000;
       tk.stop = true;
-      count(ticks->Write(tk));
+      send(ticks, tk);
       stop_sent = true;
     }
     if (!has("flood")) continue;
@@ -285,23 +335,23 @@ int main(int argc, char** argv) {
     c.sender_position = Vec3(0, 0, 30);
     c.mass_size = 3;
     c.mass[0] = kNaN;
-    count(consensus->Write(c));
+    send(consensus, c);
     c.mass[0] = 1.0;
     c.sender_position = Vec3(1e12, 0, 0);
-    count(consensus->Write(c));
+    send(consensus, c);
     c.sender_position = Vec3(0, 0, 30);
     c.mass_size = 0;
-    count(consensus->Write(c));
+    send(consensus, c);
     c.mass_size = 3;
     c.header.sender = 200;  // no such vehicle
-    count(consensus->Write(c));
+    send(consensus, c);
     c.header.sender = victim;
     c.step = k + 1000000;  // forged far-future key: must not poison the replay check
-    count(consensus->Write(c));
+    send(consensus, c);
     if (history.size() >= 3) {
-      for (const auto& p : history.front()) count(consensus->Write(p));  // replayed (two ticks old)
+      for (const auto& p : history.front()) send(consensus, p);  // replayed (two ticks old)
     }
-    for (const auto& p : now) count(consensus->Write(p));  // duplicates of fresh packets
+    for (const auto& p : now) send(consensus, p);  // duplicates of fresh packets
 
     // Vehicle state: NaN, out of range, unknown sender, replays and duplicates.
     st::VehicleStatePacket s;
@@ -310,15 +360,15 @@ int main(int argc, char** argv) {
     s.position = Vec3(kNaN, 0, 30);
     s.velocity = Vec3::Zero();
     s.yaw_rad = 0.0;
-    count(states->Write(s));
+    send(states, s);
     s.position = Vec3(0, 0, 30);
     s.yaw_rad = 99.0;
-    count(states->Write(s));
+    send(states, s);
     s.yaw_rad = 0.0;
     s.header.sender = 201;
-    count(states->Write(s));
-    for (const auto& p : old_states) count(states->Write(p));
-    for (const auto& p : st_now) count(states->Write(p));
+    send(states, s);
+    for (const auto& p : old_states) send(states, p);
+    for (const auto& p : st_now) send(states, p);
     old_states = st_now;
 
     // Observation / estimate on the victim's own topics: NaN, wrong sender, out of range.
@@ -326,10 +376,10 @@ int main(int argc, char** argv) {
     ob.header.sender = victim;
     ob.step = k;
     ob.gps_position = Vec3(kNaN, kNaN, kNaN);
-    count(obs[victim]->Write(ob));
+    send(obs[victim], ob);
     ob.gps_position = Vec3(0, 0, 30);
     ob.header.sender = (victim + 1) % n;
-    count(obs[victim]->Write(ob));
+    send(obs[victim], ob);
     st::TargetEstimatePacket e;
     e.header.sender = victim;
     e.step = k;
@@ -337,13 +387,13 @@ int main(int argc, char** argv) {
     e.position = Vec2(kNaN, 0);
     e.velocity = Vec2::Zero();
     e.covariance.setIdentity();
-    count(est[victim]->Write(e));
+    send(est[victim], e);
     e.position = Vec2(0, 0);
     e.covariance(0, 0) = -1.0;
-    count(est[victim]->Write(e));
+    send(est[victim], e);
     e.covariance.setIdentity();
     e.header.sender = (victim + 1) % n;
-    count(est[victim]->Write(e));
+    send(est[victim], e);
 
     // Setpoint: NaN, wrong sender, out of range.
     st::SetpointPacket sp;
@@ -353,13 +403,13 @@ int main(int argc, char** argv) {
     sp.position = Vec3(kNaN, 0, 0);
     sp.velocity = Vec3::Zero();
     sp.look_at = Vec2::Zero();
-    count(setpoints->Write(sp));
+    send(setpoints, sp);
     sp.position = Vec3(0, 0, 30);
     sp.header.sender = (victim + 1) % n;
-    count(setpoints->Write(sp));
+    send(setpoints, sp);
     sp.header.sender = victim;
     sp.look_at = Vec2(1e12, 0);
-    count(setpoints->Write(sp));
+    send(setpoints, sp);
 
     // Ground truth and clock from a sender that is not the world; truth with NaN.
     st::GroundTruthPacket g;
@@ -367,17 +417,17 @@ int main(int argc, char** argv) {
     g.step = k;
     g.target_count = 1;
     g.vehicle_count = static_cast<std::uint8_t>(n);
-    count(truth->Write(g));
+    send(truth, g);
     if (k >= 2) {  // a replay of an older step (never the current one: that would be impersonation)
       g.header.sender = swarmtrack::protocol::kWorldSender;
       g.step = k - 2;
-      count(truth->Write(g));
+      send(truth, g);
     }
     st::ClockTickPacket tk;
     tk.header.sender = victim;
     tk.step = k + 5;
     tk.step_period_ns = 1;
-    count(ticks->Write(tk));
+    send(ticks, tk);
 
     // StepDone with a key that disagrees with the sender, and an unknown process kind.
     st::StepDonePacket d;
@@ -385,11 +435,12 @@ int main(int argc, char** argv) {
     d.vehicle = (victim + 1) % n;
     d.process = st::ProcessKind::kEstimator;
     d.step = k;
-    count(done[1]->Write(d));
+    send(done[1], d);
     d.vehicle = victim;
     d.process = st::ProcessKind::kTool;
-    count(done[0]->Write(d));
+    send(done[0], d);
   }
-  std::printf("SENT %llu\n", static_cast<unsigned long long>(sent));
+  std::printf("REFUSED %d\nHEARD %llu\nSENT %llu\n", g_refused, static_cast<unsigned long long>(heard),
+              static_cast<unsigned long long>(sent));
   return 0;
 }

@@ -13,3 +13,15 @@ swarmtrack_add_test(NAME security_test
   LABELS security integration TIMEOUT 900)
 target_compile_definitions(security_test PRIVATE SWARMTRACK_ATTACKER_PATH="$<TARGET_FILE:security_attacker>")
 add_dependencies(security_test swarmtrack security_attacker)  # bin/swarmtrack-security-init is copied with swarmtrack
+
+# What the wire shows across two network namespaces (labels security, network; root, else skipped):
+# the marker written in the clear is in a capture, never when secured.
+add_executable(wire_capture wire_capture.cc)
+swarmtrack_target_defaults(wire_capture)
+swarmtrack_add_test(NAME security_wire_test
+  SOURCES wire_test.cc
+  DEPS swarmtrack::transport
+  LABELS security network TIMEOUT 600)
+target_compile_definitions(security_wire_test PRIVATE SWARMTRACK_ATTACKER_PATH="$<TARGET_FILE:security_attacker>"
+  SWARMTRACK_WIRE_CAPTURE_PATH="$<TARGET_FILE:wire_capture>")
+add_dependencies(security_wire_test swarmtrack security_attacker wire_capture)

@@ -2,17 +2,23 @@
 // context per domain and process, so an attacker must not share the test's process):
 //
 //   security_attacker --vendor V --domain D --prefix P [--dir DIR --role ROLE --partition P [--no-check]]
+//                     [--sender S] [--count-sender C] [--peers A,B,...] [--marker]
 //
-// Without --dir it has no credentials. It reads the consensus topic and writes forged consensus
-// packets (sender 0) every 20 ms until SIGTERM. Prints "READY" once its endpoints exist (or "REFUSED
-// <why>" if DDS Security refused them: it then has nothing to read or write with), and on SIGTERM
-// "FINAL stolen=N" with N the genuine packets (sender 1) it read.
+// Without --dir it has no credentials. It reads the consensus topic and writes consensus packets
+// claiming sender S (default 0: forged) every 20 ms until SIGTERM. Prints "READY" once its
+// endpoints exist (or "REFUSED <why>" if DDS Security refused them: it then has nothing to read or
+// write with), "RECEIVED 20" once it has read 20 packets of sender C (default 1), and on SIGTERM
+// "FINAL stolen=N" with N the packets of sender C it read. --peers: unicast discovery peers
+// (default loopback). --marker: every mass entry it writes is kWireMarker (wire_capture_test looks
+// for those bytes on the wire). --no-write: a reader only. It never counts its own samples.
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "../../unit/transport/samples.h"
 #include "swarmtrack/transport/transport.h"
@@ -27,16 +33,28 @@ int main(int argc, char** argv) {
   std::string vendor_name, dir, role, partition, prefix;
   std::uint32_t domain = 0;
   bool check = true;
+  bool marker = false;
+  bool no_write = false;
+  unsigned sender = 0, count_sender = 1;
+  std::vector<std::string> peers;
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
     if (k == "--help") {
       std::printf(
           "usage: security_attacker --vendor V --domain D --prefix P [--dir DIR --role R --partition P "
-          "[--no-check]]\n");
+          "[--no-check]] [--sender S] [--count-sender C] [--peers A,B,...] [--marker] [--no-write]\n");
       return 0;
     }
     if (k == "--no-check") {
       check = false;
+      continue;
+    }
+    if (k == "--marker") {
+      marker = true;
+      continue;
+    }
+    if (k == "--no-write") {
+      no_write = true;
       continue;
     }
     if (i + 1 >= argc) {
@@ -56,6 +74,17 @@ int main(int argc, char** argv) {
       role = v;
     else if (k == "--partition")
       partition = v;
+    else if (k == "--sender")
+      sender = static_cast<unsigned>(std::stoul(v));
+    else if (k == "--count-sender")
+      count_sender = static_cast<unsigned>(std::stoul(v));
+    else if (k == "--peers") {
+      for (std::size_t from = 0; from <= v.size();) {
+        const std::size_t to = std::min(v.find(',', from), v.size());
+        if (to > from) peers.push_back(v.substr(from, to - from));
+        from = to + 1;
+      }
+    }
     else {
       std::fprintf(stderr, "security_attacker: unknown option %s\n", k.c_str());
       return 2;
@@ -71,6 +100,7 @@ int main(int argc, char** argv) {
   o.domain_id = domain;
   o.topic_prefix = prefix;
   o.name = "attacker";
+  if (!peers.empty()) o.peers = peers;
   if (!dir.empty()) {
     o.security = SecurityOptions{.files = SecurityFilesIn(dir, role, vendor),
                                  .writer_partition = partition,
@@ -84,8 +114,11 @@ int main(int argc, char** argv) {
   if (!t.ok()) {
     std::printf("REFUSED %s\n", t.error().ToString().c_str());
   } else {
-    auto w1 = (*t)->CreateWriter<ConsensusPacket>();
-    auto r1 = (*t)->CreateReader<ConsensusPacket>();
+    Result<std::unique_ptr<Writer<ConsensusPacket>>> w1 = TransportError{vendor, "--no-write", -1, "a reader only"};
+    if (!no_write) w1 = (*t)->CreateWriter<ConsensusPacket>();
+    EndpointOptions others;
+    others.ignore_own_participant = true;  // what it counts came over the network
+    auto r1 = (*t)->CreateReader<ConsensusPacket>(others);
     if (w1.ok()) w = std::move(w1).value();
     if (r1.ok()) r = std::move(r1).value();
     if (!w && !r)
@@ -95,11 +128,20 @@ int main(int argc, char** argv) {
   }
   std::fflush(stdout);
   for (std::uint64_t k = 1; g_stop == 0; ++k) {
-    if (w) (void)w->Write(swarmtrack::transport::testing::MakeConsensus(0, k));
+    if (w) {
+      ConsensusPacket p = swarmtrack::transport::testing::MakeConsensus(static_cast<swarmtrack::VehicleId>(sender), k);
+      if (marker) std::fill(p.mass.begin(), p.mass.begin() + p.mass_size, swarmtrack::transport::testing::kWireMarker);
+      (void)w->Write(p);
+    }
     if (r) {
       auto got = r->WaitTake(std::chrono::milliseconds(20));
       if (got.ok()) {
-        for (const auto& p : got.value()) stolen += p.header.sender == 1 ? 1 : 0;
+        const std::size_t before = stolen;
+        for (const auto& p : got.value()) stolen += p.header.sender == count_sender ? 1 : 0;
+        if (before < 20 && stolen >= 20) {
+          std::printf("RECEIVED 20\n");
+          std::fflush(stdout);
+        }
       }
     } else {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));  // pacing of the forged writes, not a sync

@@ -115,6 +115,10 @@ inline ObservationPacket MakeObservation(VehicleId v = 4, std::uint64_t seed = 2
   m.gps_position = Vec3(1e6, -1e-6, kNaN);
   return m;
 }
+/// A value with a distinctive 8-byte pattern, written into messages whose bytes are looked for on
+/// the wire (the DDS Security capture test): found in plaintext, never in an encrypted capture.
+inline constexpr double kWireMarker = 4321.123456789012;
+
 inline ConsensusPacket MakeConsensus(VehicleId v = 5, std::uint64_t seed = 3) {
   ConsensusPacket m;
   m.header = MakeHeader(v, seed);
