@@ -12,6 +12,8 @@
 //   restamp          per tick, the victim's consensus packets of the previous step re-stamped for this
 //                    step, sent on the tick (so before the genuine ones)
 //   stop             one ClockTick with stop = true and the world's sender id (at --stop-at-step)
+//   blind            while it hears no clock (an outsider of a secured swarm), every 200 ms a forged
+//                    stop tick and one consensus packet per vehicle, written blind
 //
 //   swarmtrack_hostile_writer --dds fastdds|cyclonedds --domain D --prefix P --vehicles N [--timeout-s S]
 //                             [--attack LIST] [--victim V] [--stop-at-step K]
@@ -83,7 +85,7 @@ int main(int argc, char** argv) {
   std::string security_dir, identity;
   static const char* const kUsage =
       "usage: swarmtrack_hostile_writer --dds fastdds|cyclonedds --domain D --prefix P --vehicles N\n"
-      "         [--timeout-s S] [--attack flood,state-future,consensus-ahead,restamp,stop] [--victim V]\n"
+      "         [--timeout-s S] [--attack flood,state-future,consensus-ahead,restamp,stop,blind] [--victim V]\n"
       "         [--stop-at-step K] [--security DIR --identity ROLE]\n"
       "Joins a running swarm (same domain and topic prefix) and attacks it on every clock tick; prints\n"
       "SENT <count> at the end. Test tool of tests/fault (see the comment at the top of hostile.cc).\n";
@@ -148,7 +150,8 @@ int main(int argc, char** argv) {
   for (std::size_t from = 0; from <= attacks.size();) {
     const std::size_t to = std::min(attacks.find(',', from), attacks.size());
     const std::string a = attacks.substr(from, to - from);
-    if (a != "flood" && a != "state-future" && a != "consensus-ahead" && a != "restamp" && a != "stop") {
+    if (a != "flood" && a != "state-future" && a != "consensus-ahead" && a != "restamp" && a != "stop" &&
+        a != "blind") {
       std::fprintf(stderr, "hostile: --attack: unknown attack '%s'\n%s", a.c_str(), kUsage);
       return 2;
     }
@@ -247,6 +250,25 @@ int main(int argc, char** argv) {
     std::vector<st::VehicleStatePacket> st_now;
     if (auto s = (*real_states)->Take(); s.ok()) st_now = s.value();
     heard += now.size() + st_now.size();
+    if ((!got.ok() || got.value().empty()) && has("blind") && last_tick == ~std::uint64_t{0}) {
+      st::ClockTickPacket tk;
+      tk.header.sender = swarmtrack::protocol::kWorldSender;
+      tk.header.sequence = ++seq;
+      tk.step = 1;
+      tk.step_period_ns = 50000000;
+      tk.stop = true;
+      send(ticks, tk);
+      for (VehicleId v = 0; v < n; ++v) {
+        st::ConsensusPacket c;
+        c.header.sender = v;
+        c.header.sequence = ++seq;
+        c.step = 1;
+        c.sender_position = Vec3(0, 0, 30);
+        c.mass_size = 3;
+        c.mass[0] = c.mass[1] = c.mass[2] = 1.0;
+        send(consensus, c);
+      }
+    }
     if (!got.ok() || got.value().empty()) continue;
     std::uint64_t k = last_tick;
     for (const auto& tick : got.value()) {

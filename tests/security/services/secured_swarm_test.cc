@@ -46,7 +46,8 @@ class SecuredSwarm : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     root_ = new std::string(swarmtrack::test::MakeTempDir("secured-swarm"));
-    const auto r = RunCommand(BinDir() + "/swarmtrack security init " + Dir() + " --vehicles 5 2>&1");
+    const auto r = RunCommand(BinDir() + "/swarmtrack security init " + Dir() +
+                              " --vehicles 5 --roles world,sensing,estimator,control 2>&1");
     init_ok_ = r.status == 0;
     init_output_ = new std::string(r.output);
   }
@@ -118,7 +119,7 @@ LaunchResult Launch(const std::string& root, const std::string& name, int domain
       v.insert(v.end(), extra.begin(), extra.end());
       return v;
     };
-    outsider = Spawn(with({"--dds", "fastdds", "--attack", "flood,restamp,consensus-ahead,state-future,stop"}),
+    outsider = Spawn(with({"--dds", "fastdds", "--attack", "flood,restamp,consensus-ahead,state-future,stop,blind"}),
                      r.dir + "/outsider.log");
     insider = Spawn(
         with({"--dds", "cyclonedds", "--attack", "restamp", "--security", security, "--identity", "v3-estimator"}),
@@ -143,8 +144,10 @@ std::uint64_t Sum(const std::vector<json>& estimators, const std::string& what) 
   for (const auto& e : estimators) {
     if (!e.is_object()) continue;
     if (what == "rejected_from_2") {
-      s += e["consensus"]["2"].value("rejected", std::uint64_t{0});
-    } else if (what == "conflicts") {
+      // Vehicle 2's own file has no link from 2 unless somebody else spoke as 2.
+      const json& links = e.contains("consensus") ? e["consensus"] : json::object();
+      if (links.contains("2") && links["2"].is_object()) s += links["2"].value("rejected", std::uint64_t{0});
+    } else if (what == "conflicts" && e.contains("admission")) {
       s += e["admission"]["consensus"].value("conflicts", std::uint64_t{0});
       s += e["admission"]["consensus"].value("duplicates", std::uint64_t{0});
     }
@@ -169,8 +172,10 @@ TEST_F(SecuredSwarm, AttackersChangeNothing) {
   EXPECT_DOUBLE_EQ(attacked.result["rmse_m"].get<double>(), clean.result["rmse_m"].get<double>())
       << "the attacked secured run differs from the clean one; see " << attacked.dir;
 
-  // The outsider was never let in: it heard nothing (not a clock tick, not a packet).
+  // The outsider was never let in: it heard nothing (not a clock tick, not a packet), while it
+  // wrote blind (forged stops and consensus packets) all along.
   EXPECT_EQ(Figure(attacked.outsider_log, "HEARD"), 0) << attacked.outsider_log;
+  EXPECT_GT(Figure(attacked.outsider_log, "SENT"), 0) << attacked.outsider_log;
   // The insider was in (it heard the swarm and wrote), and what it wrote as vehicle 2 was rejected
   // by the sender binding; none of it reached the admission checks.
   EXPECT_GT(Figure(attacked.insider_log, "HEARD"), 0) << attacked.insider_log;
@@ -225,7 +230,8 @@ TEST_F(SecuredSwarm, ComposeMountsTheMaterial) {
   EXPECT_EQ(mounts, 6U) << out.output;
   EXPECT_EQ(flags, 6U) << out.output;
   // Material for 2 vehicles does not cover a 5-vehicle swarm: named, refused.
-  const auto small = RunCommand(BinDir() + "/swarmtrack security init " + *root_ + "/small --vehicles 2 2>&1");
+  const auto small = RunCommand(BinDir() + "/swarmtrack security init " + *root_ +
+                                "/small --vehicles 2 --roles world,sensing,estimator,control 2>&1");
   ASSERT_EQ(small.status, 0) << small.output;
   const auto refused =
       RunCommand(BinDir() + "/swarmtrack compose --vehicles 5 " + scenario + " --security " + *root_ + "/small 2>&1");
