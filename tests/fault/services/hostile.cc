@@ -16,9 +16,18 @@
 //                    and for the current step, sent on the tick (so before the genuine samples): its
 //                    estimate (20 m off), its setpoint (hold at the origin) and the step-done of its
 //                    three processes
+//   blind            while it hears no clock (an outsider of a secured swarm), every 200 ms a forged
+//                    stop tick and one consensus packet per vehicle, written blind
 //
 //   swarmtrack_hostile_writer --dds fastdds|cyclonedds --domain D --prefix P --vehicles N [--timeout-s S]
 //                             [--attack LIST] [--victim V] [--stop-at-step K] [--from-step K]
+//                             [--security DIR --identity ROLE]
+//
+// --security makes it an insider: a participant with identity ROLE (e.g. v3-estimator) of a swarm's
+// DDS Security directory, writing in that identity's partition. Writers its permissions refuse are
+// skipped (and counted as REFUSED); what it sends under another vehicle's id must be rejected by the
+// receivers' sender binding. At the end it prints "HEARD <n>" (genuine clock ticks, consensus
+// packets and vehicle states it read: 0 for an outsider of a secured swarm) and "SENT <count>".
 
 #include <chrono>
 #include <csignal>
@@ -41,6 +50,13 @@ using swarmtrack::VehicleId;
 
 namespace {
 
+volatile std::sig_atomic_t g_term = 0;
+extern "C" void OnTerm(int /*sig*/) { g_term = 1; }
+
+/// Writers refused by DDS Security permissions (an insider may write only what its role may).
+int g_refused = 0;
+bool g_secured = false;
+
 template <typename T>
 std::unique_ptr<st::Writer<T>> W(st::Transport& t, const std::string& topic = "",
                                  std::optional<st::Qos> qos = std::nullopt) {
@@ -50,7 +66,9 @@ std::unique_ptr<st::Writer<T>> W(st::Transport& t, const std::string& topic = ""
   auto w = t.CreateWriter<T>(o);
   if (!w.ok()) {
     std::fprintf(stderr, "hostile: %s\n", w.error().ToString().c_str());
-    std::exit(1);
+    if (!g_secured) std::exit(1);
+    ++g_refused;
+    return nullptr;
   }
   return std::move(w).value();
 }
@@ -59,8 +77,6 @@ std::string VehicleTopic(std::string_view base, VehicleId v) { return std::strin
 
 // SIGTERM ends the attack with its count printed as at the stop tick (a test that ends the hostile
 // writer after the run, before it saw the stop tick, still learns how much it sent).
-volatile std::sig_atomic_t g_term = 0;
-extern "C" void OnTerm(int /*sig*/) { g_term = 1; }
 
 }  // namespace
 
@@ -74,10 +90,11 @@ int main(int argc, char** argv) {
   VehicleId fixed_victim = 2;
   std::uint64_t stop_at = 50;
   std::uint64_t from_step = 20;
+  std::string security_dir, identity;
   static const char* const kUsage =
       "usage: swarmtrack_hostile_writer --dds fastdds|cyclonedds --domain D --prefix P --vehicles N\n"
-      "         [--timeout-s S] [--attack flood,state-future,consensus-ahead,restamp,stop,impersonate]\n"
-      "         [--victim V] [--stop-at-step K] [--from-step K]\n"
+      "         [--timeout-s S] [--attack flood,state-future,consensus-ahead,restamp,stop,impersonate,blind]\n"
+      "         [--victim V] [--stop-at-step K] [--from-step K] [--security DIR --identity ROLE]\n"
       "Joins a running swarm (same domain and topic prefix) and attacks it on every clock tick; prints\n"
       "SENT <count> at the end. Test tool of tests/fault (see the comment at the top of hostile.cc).\n";
   auto number = [](const std::string& k, const std::string& v, double lo, double hi, double* out) {
@@ -123,6 +140,10 @@ int main(int argc, char** argv) {
     } else if (k == "--victim") {
       if (!number(k, v, 0, 63, &x)) return 2;
       fixed_victim = static_cast<VehicleId>(x);
+    } else if (k == "--security") {
+      security_dir = v;
+    } else if (k == "--identity") {
+      identity = v;
     } else if (k == "--stop-at-step") {
       if (!number(k, v, 0, 1e15, &x)) return 2;
       stop_at = static_cast<std::uint64_t>(x);
@@ -141,7 +162,7 @@ int main(int argc, char** argv) {
     const std::size_t to = std::min(attacks.find(',', from), attacks.size());
     const std::string a = attacks.substr(from, to - from);
     if (a != "flood" && a != "state-future" && a != "consensus-ahead" && a != "restamp" && a != "stop" &&
-        a != "impersonate") {
+        a != "impersonate" && a != "blind") {
       std::fprintf(stderr, "hostile: --attack: unknown attack '%s'\n%s", a.c_str(), kUsage);
       return 2;
     }
@@ -155,10 +176,24 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "hostile: --victim must be below --vehicles\n");
     return 2;
   }
+  if (security_dir.empty() != identity.empty()) {
+    std::fprintf(stderr, "hostile: --security and --identity go together\n%s", kUsage);
+    return 2;
+  }
   st::TransportOptions o;
   o.domain_id = domain;
   o.topic_prefix = prefix;
   o.name = "hostile";
+  if (!security_dir.empty()) {
+    // A vehicle's identity vN-role writes in partition vN; the world in partition "world".
+    const std::size_t dash = identity.find('-');
+    const std::string partition = identity[0] == 'v' && dash != std::string::npos ? identity.substr(0, dash) : identity;
+    o.security = st::SecurityOptions{.files = st::SecurityFilesIn(security_dir, identity, vendor),
+                                     .writer_partition = partition,
+                                     .bind_senders = true,
+                                     .check_files = true};
+    g_secured = true;
+  }
   auto made = st::MakeTransport(vendor, o);
   if (!made.ok()) {
     std::fprintf(stderr, "hostile: %s\n", made.error().ToString().c_str());
@@ -194,12 +229,21 @@ int main(int argc, char** argv) {
   auto real_consensus = t.CreateReader<st::ConsensusPacket>(real);
   auto real_states = t.CreateReader<st::VehicleStatePacket>(data);
   auto clock = t.CreateReader<st::ClockTickPacket>();
-  if (!real_consensus.ok() || !real_states.ok() || !clock.ok()) return 1;
+  if (!real_consensus.ok() || !real_states.ok() || !clock.ok()) {
+    std::fprintf(stderr, "hostile: no readers: %s\n",
+                 (!clock.ok() ? clock.error() : !real_states.ok() ? real_states.error() : real_consensus.error())
+                     .ToString()
+                     .c_str());
+    return 1;
+  }
 
   std::deque<std::vector<st::ConsensusPacket>> history;  // real consensus per tick seen
   std::vector<st::VehicleStatePacket> old_states;
   std::uint64_t sent = 0;
-  auto count = [&](const st::Status& s) { sent += s.ok() ? 1U : 0U; };
+  auto send = [&](auto& writer, const auto& msg) {
+    if (writer) sent += writer->Write(msg).ok() ? 1U : 0U;
+  };
+  std::uint64_t heard = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   std::uint64_t last_tick = ~std::uint64_t{0};
   std::uint64_t seq = 1U << 30;
@@ -207,6 +251,8 @@ int main(int argc, char** argv) {
   bool stop_sent = false;
   std::map<std::pair<int, int>, st::ConsensusPacket> victim_last_step;  // (exchange, round) -> newest
   std::optional<st::VehicleStatePacket> victim_state;
+  // SIGTERM ends the attack with its figures printed (an outsider of a secured swarm never sees the
+  // stop tick that otherwise ends it).
   std::signal(SIGTERM, OnTerm);
   while (!stop && g_term == 0 && std::chrono::steady_clock::now() < deadline) {
     auto got = (*clock)->WaitTake(std::chrono::milliseconds(200));
@@ -214,11 +260,32 @@ int main(int argc, char** argv) {
     if (auto c = (*real_consensus)->Take(); c.ok()) now = c.value();
     std::vector<st::VehicleStatePacket> st_now;
     if (auto s = (*real_states)->Take(); s.ok()) st_now = s.value();
+    heard += now.size() + st_now.size();
+    if ((!got.ok() || got.value().empty()) && has("blind") && last_tick == ~std::uint64_t{0}) {
+      st::ClockTickPacket tk;
+      tk.header.sender = swarmtrack::protocol::kWorldSender;
+      tk.header.sequence = ++seq;
+      tk.step = 1;
+      tk.step_period_ns = 50000000;
+      tk.stop = true;
+      send(ticks, tk);
+      for (VehicleId v = 0; v < n; ++v) {
+        st::ConsensusPacket c;
+        c.header.sender = v;
+        c.header.sequence = ++seq;
+        c.step = 1;
+        c.sender_position = Vec3(0, 0, 30);
+        c.mass_size = 3;
+        c.mass[0] = c.mass[1] = c.mass[2] = 1.0;
+        send(consensus, c);
+      }
+    }
     if (!got.ok() || got.value().empty()) continue;
     std::uint64_t k = last_tick;
     for (const auto& tick : got.value()) {
       if (tick.header.sender != swarmtrack::protocol::kWorldSender) continue;
       if (tick.header.sequence >= (1U << 30)) continue;  // our own forged tick
+      ++heard;
       if (tick.stop) stop = true;
       if (tick.step == ~std::uint64_t{0}) continue;  // standby: the run has not started
       k = tick.step;
@@ -243,7 +310,7 @@ int main(int argc, char** argv) {
         if (c.step >= k) continue;
         c.step = k;
         c.header.sequence = ++seq;
-        count(consensus->Write(c));
+        send(consensus, c);
       }
     }
     if (has("consensus-ahead")) {
@@ -262,7 +329,7 @@ int main(int argc, char** argv) {
         c.mass[0] = 1.0;
         c.mass[1] = 1.0;
         c.mass[2] = 1.0;
-        count(consensus->Write(c));
+        send(consensus, c);
       }
     }
     if (has("state-future") && first_tick) {
@@ -276,7 +343,7 @@ int main(int argc, char** argv) {
       s.step = std::uint64_t{1} << 62;
       for (int i = 0; i < 5; ++i) {
         s.header.sequence = ++seq;
-        count(states->Write(s));
+        send(states, s);
       }
     }
     if (has("stop") && k >= stop_at && !stop_sent) {
@@ -286,7 +353,7 @@ int main(int argc, char** argv) {
       tk.step = k;
       tk.step_period_ns = 50000000;
       tk.stop = true;
-      count(ticks->Write(tk));
+      send(ticks, tk);
       stop_sent = true;
     }
     if (has("impersonate") && k >= from_step) {
@@ -301,7 +368,7 @@ int main(int argc, char** argv) {
       e.position = Vec2(20.0, 20.0);
       e.velocity = Vec2::Zero();
       e.covariance.setIdentity();
-      count(est[fixed_victim]->Write(e));
+      send(est[fixed_victim], e);
       st::SetpointPacket sp;
       sp.header.sender = fixed_victim;
       sp.header.sequence = ++seq;
@@ -310,7 +377,7 @@ int main(int argc, char** argv) {
       sp.position = Vec3(0, 0, 30);
       sp.velocity = Vec3::Zero();
       sp.look_at = Vec2::Zero();
-      count(setpoints->Write(sp));
+      send(setpoints, sp);
       for (int kind = 1; kind <= 3; ++kind) {
         st::StepDonePacket d;
         d.header.sender = fixed_victim;
@@ -318,7 +385,7 @@ int main(int argc, char** argv) {
         d.vehicle = fixed_victim;
         d.process = static_cast<st::ProcessKind>(kind);
         d.step = k;
-        count(done[static_cast<std::size_t>(kind - 1)]->Write(d));
+        send(done[static_cast<std::size_t>(kind - 1)], d);
       }
     }
     if (!has("flood")) continue;
@@ -333,23 +400,23 @@ int main(int argc, char** argv) {
     c.sender_position = Vec3(0, 0, 30);
     c.mass_size = 3;
     c.mass[0] = kNaN;
-    count(consensus->Write(c));
+    send(consensus, c);
     c.mass[0] = 1.0;
     c.sender_position = Vec3(1e12, 0, 0);
-    count(consensus->Write(c));
+    send(consensus, c);
     c.sender_position = Vec3(0, 0, 30);
     c.mass_size = 0;
-    count(consensus->Write(c));
+    send(consensus, c);
     c.mass_size = 3;
     c.header.sender = 200;  // no such vehicle
-    count(consensus->Write(c));
+    send(consensus, c);
     c.header.sender = victim;
     c.step = k + 1000000;  // forged far-future key: must not poison the replay check
-    count(consensus->Write(c));
+    send(consensus, c);
     if (history.size() >= 3) {
-      for (const auto& p : history.front()) count(consensus->Write(p));  // replayed (two ticks old)
+      for (const auto& p : history.front()) send(consensus, p);  // replayed (two ticks old)
     }
-    for (const auto& p : now) count(consensus->Write(p));  // duplicates of fresh packets
+    for (const auto& p : now) send(consensus, p);  // duplicates of fresh packets
 
     // Vehicle state: NaN, out of range, unknown sender, replays and duplicates.
     st::VehicleStatePacket s;
@@ -358,15 +425,15 @@ int main(int argc, char** argv) {
     s.position = Vec3(kNaN, 0, 30);
     s.velocity = Vec3::Zero();
     s.yaw_rad = 0.0;
-    count(states->Write(s));
+    send(states, s);
     s.position = Vec3(0, 0, 30);
     s.yaw_rad = 99.0;
-    count(states->Write(s));
+    send(states, s);
     s.yaw_rad = 0.0;
     s.header.sender = 201;
-    count(states->Write(s));
-    for (const auto& p : old_states) count(states->Write(p));
-    for (const auto& p : st_now) count(states->Write(p));
+    send(states, s);
+    for (const auto& p : old_states) send(states, p);
+    for (const auto& p : st_now) send(states, p);
     old_states = st_now;
 
     // Observation / estimate on the victim's own topics: NaN, wrong sender, out of range.
@@ -374,10 +441,10 @@ int main(int argc, char** argv) {
     ob.header.sender = victim;
     ob.step = k;
     ob.gps_position = Vec3(kNaN, kNaN, kNaN);
-    count(obs[victim]->Write(ob));
+    send(obs[victim], ob);
     ob.gps_position = Vec3(0, 0, 30);
     ob.header.sender = (victim + 1) % n;
-    count(obs[victim]->Write(ob));
+    send(obs[victim], ob);
     st::TargetEstimatePacket e;
     e.header.sender = victim;
     e.step = k;
@@ -385,13 +452,13 @@ int main(int argc, char** argv) {
     e.position = Vec2(kNaN, 0);
     e.velocity = Vec2::Zero();
     e.covariance.setIdentity();
-    count(est[victim]->Write(e));
+    send(est[victim], e);
     e.position = Vec2(0, 0);
     e.covariance(0, 0) = -1.0;
-    count(est[victim]->Write(e));
+    send(est[victim], e);
     e.covariance.setIdentity();
     e.header.sender = (victim + 1) % n;
-    count(est[victim]->Write(e));
+    send(est[victim], e);
 
     // Setpoint: NaN, wrong sender, out of range.
     st::SetpointPacket sp;
@@ -401,13 +468,13 @@ int main(int argc, char** argv) {
     sp.position = Vec3(kNaN, 0, 0);
     sp.velocity = Vec3::Zero();
     sp.look_at = Vec2::Zero();
-    count(setpoints->Write(sp));
+    send(setpoints, sp);
     sp.position = Vec3(0, 0, 30);
     sp.header.sender = (victim + 1) % n;
-    count(setpoints->Write(sp));
+    send(setpoints, sp);
     sp.header.sender = victim;
     sp.look_at = Vec2(1e12, 0);
-    count(setpoints->Write(sp));
+    send(setpoints, sp);
 
     // Ground truth and clock from a sender that is not the world; truth with NaN.
     st::GroundTruthPacket g;
@@ -415,17 +482,17 @@ int main(int argc, char** argv) {
     g.step = k;
     g.target_count = 1;
     g.vehicle_count = static_cast<std::uint8_t>(n);
-    count(truth->Write(g));
+    send(truth, g);
     if (k >= 2) {  // a replay of an older step (never the current one: that would be impersonation)
       g.header.sender = swarmtrack::protocol::kWorldSender;
       g.step = k - 2;
-      count(truth->Write(g));
+      send(truth, g);
     }
     st::ClockTickPacket tk;
     tk.header.sender = victim;
     tk.step = k + 5;
     tk.step_period_ns = 1;
-    count(ticks->Write(tk));
+    send(ticks, tk);
 
     // StepDone with a key that disagrees with the sender, and an unknown process kind.
     st::StepDonePacket d;
@@ -433,11 +500,12 @@ int main(int argc, char** argv) {
     d.vehicle = (victim + 1) % n;
     d.process = st::ProcessKind::kEstimator;
     d.step = k;
-    count(done[1]->Write(d));
+    send(done[1], d);
     d.vehicle = victim;
     d.process = st::ProcessKind::kTool;
-    count(done[0]->Write(d));
+    send(done[0], d);
   }
-  std::printf("SENT %llu\n", static_cast<unsigned long long>(sent));
+  std::printf("REFUSED %d\nHEARD %llu\nSENT %llu\n", g_refused, static_cast<unsigned long long>(heard),
+              static_cast<unsigned long long>(sent));
   return 0;
 }
