@@ -50,15 +50,23 @@ bash deploy/check-format.sh --report-only | head -3
 end format
 
 begin werror
-cmake -S . -B "$root/werror" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSWARMTRACK_WERROR=ON >/dev/null
+# -O2 without -g: the same code as RelWithDebInfo, a third less build time on 2 cores.
+cmake -S . -B "$root/werror" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -DNDEBUG" \
+  -DSWARMTRACK_WERROR=ON >/dev/null
 cmake --build "$root/werror" -j "$jobs"
 # Not here: the scale label, and the network loss sweeps (minutes each): ctest -L 'scale|loss_sweep'.
 run_ctest "$root/werror" --timeout 600 -LE 'scale|loss_sweep'
 end werror
 
-# Report only for now: the findings are listed in the README ("CI stages") for their owners.
+# Report only for now: the findings are listed in the README ("CI stages") for their owners. Over
+# the whole tree clang-tidy takes longer than the build on 2 cores; CI checks the files the last
+# 30 commits touched (TIDY=all: every file).
 begin tidy
-bash deploy/check-tidy.sh "$root/werror" --report-only
+if [[ "${TIDY:-recent}" == all ]]; then
+  bash deploy/check-tidy.sh "$root/werror" --report-only
+else
+  bash deploy/check-tidy.sh "$root/werror" --report-only --recent 30
+fi
 end tidy
 
 # The sanitizer stages cover what has been seen clean under them: the unit tests (ASan+UBSan) and
