@@ -24,16 +24,20 @@ class ControlService {
   ControlService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t)
       : args_(args), sc_(sc), id_(static_cast<VehicleId>(args.vehicle)), n_(static_cast<std::size_t>(sc.vehicles)),
         controller_(id_, sim::RunSeed(sc.seed, 0), sc.orbit, sc.patrol),
-        table_(id_, sc.radio.range_m,
-               static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
+        // --radio-range network: the network applies C_r; the neighbours are those heard this step
+        // (the lockstep step waits for every reachable one), not those heard within the timeout: a
+        // stale entry of a vehicle now out of range would count in the consensus degree.
+        table_(id_, args.radio_in_network ? kNoRange : sc.radio.range_m,
+               args.radio_in_network ? 0U : static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
         range_(sc.radio.range_m),
         lockstep_(t, {id_, transport::ProcessKind::kControl}) {
+    if (args.radio_in_network) network_range_.emplace(t, id_, sc.radio.range_m);
     transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
     auto er = t.CreateReader<TargetEstimatePacket>(
         {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, id_), .qos = std::nullopt});
     auto sr = t.CreateReader<VehicleStatePacket>(data);
     auto sw = t.CreateWriter<SetpointPacket>();
-    if (!er || !sr || !sw || !lockstep_.ok()) {
+    if (!er || !sr || !sw || !lockstep_.ok() || (network_range_ && !network_range_->ok())) {
       error_ = "endpoint creation failed";
       return;
     }
@@ -62,7 +66,9 @@ class ControlService {
   int Run() {
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(args_.discovery_timeout_s));
-    if (!WaitMatched("swarmtrack-control", Concat(lockstep_.Checks(), {Writers("target_estimate", *estimates_, 1),
+    std::vector<MatchCheck> extra;
+    if (network_range_) extra.push_back(network_range_->Check());
+    if (!WaitMatched("swarmtrack-control", Concat(Concat(lockstep_.Checks(), std::move(extra)), {Writers("target_estimate", *estimates_, 1),
                                             Writers("vehicle_state", *states_, n_), Readers("setpoint", *setpoints_, 1)}),
                      deadline)) {
       return StopRequested() ? 0 : 1;
@@ -72,6 +78,8 @@ class ControlService {
     j["vehicle"] = id_;
     j["vehicle_state"] = CountersJson(states_->Counters());
     j["target_estimate"] = CountersJson(estimates_->Counters());
+    j["radio_range"] = network_range_ ? "network" : "app";
+    j["accepted_beyond_range"] = accepted_beyond_range_;
     j["admission"] = {{"vehicle_state", state_admission_.Json()},
                       {"target_estimate", estimate_admission_.Json()},
                       {"clock_foreign_writer", lockstep_.foreign_ticks()}};
@@ -85,6 +93,12 @@ class ControlService {
   void StepOnce(const transport::ClockTickPacket& tick) {
     const std::uint64_t k = tick.step;
     current_step_ = k;
+    if (network_range_ && !network_range_->Update(k, Deadline())) {
+      std::cerr << "swarmtrack-control: no ground truth for step " << k << ": waiting for every live vehicle\n";
+    }
+    // Whom this step waits for: itself and every live vehicle, or with the range in the network
+    // those the truth puts within C_r (the others' states are dropped by the network).
+    auto expected = [&](VehicleId j) { return j == id_ || !network_range_ || network_range_->Reachable(j); };
     std::map<VehicleId, VehicleStatePacket> states;
     std::optional<TargetEstimatePacket> estimate;
     {
@@ -98,7 +112,7 @@ class ControlService {
     auto complete = [&] {
       if (estimator_alive_ && !estimate) return false;
       for (VehicleId j : alive_) {
-        if (state_seen_[j] < k + 1) return false;
+        if (expected(j) && state_seen_[j] < k + 1) return false;
       }
       return true;
     };
@@ -129,7 +143,7 @@ class ControlService {
     if (!all) {
       if (!estimate) estimator_alive_ = false;
       for (auto it = alive_.begin(); it != alive_.end();) {
-        if (state_seen_[*it] < k + 1) {
+        if (expected(*it) && state_seen_[*it] < k + 1) {
           it = alive_.erase(it);
         } else {
           ++it;
@@ -148,7 +162,14 @@ class ControlService {
     const Vec3 gps = own->second.position;
     range_.SetOwnPosition(gps);
     for (const auto& [j, s] : states) {
-      if (j != id_ && range_.InRange(s.position)) table_.Update(s, k);
+      if (j == id_) continue;
+      if (network_range_) {
+        // No filter here: the network applied C_r; a state that crossed it from beyond is counted.
+        if (!network_range_->Reachable(j)) ++accepted_beyond_range_;
+        table_.Update(s, k);
+      } else if (range_.InRange(s.position)) {
+        table_.Update(s, k);
+      }
     }
     control::GuidanceInput in;
     in.position = gps.head<2>();
@@ -176,6 +197,9 @@ class ControlService {
   control::VehicleController controller_;
   protocol::NeighbourTable table_;
   transport::RadioRange range_;
+  static constexpr double kNoRange = 1e300;   ///< table range with --radio-range network
+  std::optional<NetworkRange> network_range_;  ///< --radio-range network: whom to wait for
+  std::uint64_t accepted_beyond_range_ = 0;    ///< --radio-range network: states used from beyond C_r
   Participant lockstep_;
   std::unique_ptr<transport::Reader<TargetEstimatePacket>> estimates_;
   std::unique_ptr<transport::Reader<VehicleStatePacket>> states_;

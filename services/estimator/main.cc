@@ -71,10 +71,14 @@ class EstimatorService {
   EstimatorService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t)
       : args_(args), sc_(sc), id_(static_cast<VehicleId>(args.vehicle)), n_(static_cast<std::size_t>(sc.vehicles)),
         estimator_(id_, sc.estimator),
-        table_(id_, sc.radio.range_m,
-               static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
+        // --radio-range network: the network applies C_r; the neighbours are those heard this step
+        // (the lockstep step waits for every reachable one), not those heard within the timeout: a
+        // stale entry of a vehicle now out of range would count in the consensus degree.
+        table_(id_, args.radio_in_network ? kNoRange : sc.radio.range_m,
+               args.radio_in_network ? 0U : static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
         range_(std::make_shared<transport::RadioRange>(sc.radio.range_m)),
         lockstep_(t, {id_, transport::ProcessKind::kEstimator}) {
+    if (args.radio_in_network) network_range_.emplace(t, id_, sc.radio.range_m);
     const auto placement = sim::InitialPlacement(sc, sim::RunSeed(sc.seed, 0));
     if (placement[id_].has_centre) estimator_.SetInitialCentre(placement[id_].centre);
     transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
@@ -89,7 +93,7 @@ class EstimatorService {
     // The same estimate on the shared topic, for vehicles of other kinds (chameleons) that track
     // this target too; DDS sends nothing while no reader matched.
     auto shw = t.CreateWriter<TargetEstimatePacket>({.topic = std::nullopt, .qos = SharedEstimateQos()});
-    if (!orr || !sr || !cr || !cw || !ew || !shw || !lockstep_.ok()) {
+    if (!orr || !sr || !cr || !cw || !ew || !shw || !lockstep_.ok() || (network_range_ && !network_range_->ok())) {
       error_ = "endpoint creation failed";
       return;
     }
@@ -109,7 +113,7 @@ class EstimatorService {
     states_->SetFilter([this](const VehicleStatePacket& p) {
       if (p.header.sender == id_) return false;
       state_seen_[p.header.sender] = std::max(state_seen_[p.header.sender], p.step + 1);
-      const bool in_range = range_->InRange(p.position);
+      const bool in_range = network_range_ || range_->InRange(p.position);
       if (in_range) state_in_range_[p.header.sender] = std::max(state_in_range_[p.header.sender], p.step + 1);
       return in_range;
     });
@@ -146,7 +150,7 @@ class EstimatorService {
                 << static_cast<int>(p.round) << ": neither is used\n";
       return (*why = "conflicting packet for this round", false);
     });
-    consensus_->SetRadioRange(range_);
+    if (!network_range_) consensus_->SetRadioRange(range_);
     consensus_->SetFilter([this](const ConsensusPacket& p) {  // in range: arrived (loss may still drop it)
       seen_.insert({p.header.sender, KeyOf(p)});
       alive_.insert(p.header.sender);
@@ -163,8 +167,10 @@ class EstimatorService {
   int Run() {
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(args_.discovery_timeout_s));
+    std::vector<MatchCheck> extra;
+    if (network_range_) extra.push_back(network_range_->Check());
     if (!WaitMatched("swarmtrack-estimator",
-                     Concat(lockstep_.Checks(), {Writers("observation", *obs_, 1), Writers("vehicle_state", *states_, n_),
+                     Concat(Concat(lockstep_.Checks(), std::move(extra)), {Writers("observation", *obs_, 1), Writers("vehicle_state", *states_, n_),
                       Readers("consensus", *out_, n_), Writers("consensus", *consensus_, n_),
                       Readers("target_estimate", *est_, 3)}),
                      deadline)) {
@@ -180,6 +186,8 @@ class EstimatorService {
     j["nan_estimates"] = nan_estimates_;
     j["round_timeouts"] = round_timeouts_;
     j["accepted_beyond_range"] = accepted_beyond_range_;
+    j["radio_range"] = network_range_ ? "network" : "app";
+    j["states_used_beyond_range"] = states_beyond_range_;
     j["steps"] = steps_;
     // Own write -> last expected packet (includes the skew of neighbours that started later).
     j["round_latency_us"] = round_us_.Json();
@@ -227,12 +235,23 @@ class EstimatorService {
     }
     Trace(who_, "obs", k);
     range_->SetOwnPosition(obs->gps_position);
+    if (network_range_ && !network_range_->Update(k, Deadline())) {
+      std::cerr << "swarmtrack-estimator: no ground truth for step " << k << ": waiting for every live vehicle\n";
+    }
+    // Whom this step waits for: every live vehicle, or with the range in the network those the
+    // truth puts within C_r (the others' packets are dropped by the network).
+    auto expected = [&](VehicleId j) { return !network_range_ || network_range_->Reachable(j); };
+    // A used message from a sender beyond C_r: by the reported positions (app), by the truth (network).
+    auto beyond = [&](VehicleId j, const Vec3& sender_position) {
+      return network_range_ ? !network_range_->Reachable(j) : !range_->InRange(sender_position);
+    };
     // States of step k from every other live vehicle (in range or not).
     std::set<VehicleId> fresh;
     {
       std::vector<VehicleStatePacket> later;
       for (auto& s : early_states_) {
         if (s.step == k) {
+          if (network_range_ && beyond(s.header.sender, s.position)) ++states_beyond_range_;
           table_.Update(s, k);
           fresh.insert(s.header.sender);
         } else if (s.step > k) {
@@ -249,19 +268,20 @@ class EstimatorService {
           for (auto& s : got.value()) {
             if (s.step > k) early_states_.push_back(s);  // a sample of a later step (e.g. a duplicate) is kept for it
             if (s.step != k) continue;
+            if (network_range_ && beyond(s.header.sender, s.position)) ++states_beyond_range_;
             table_.Update(s, k);
             fresh.insert(s.header.sender);
           }
         },
         [&] {
           for (VehicleId j : alive_) {
-            if (state_seen_[j] < k + 1) return false;
+            if (expected(j) && state_seen_[j] < k + 1) return false;
           }
           return true;
         });
     if (!all) {
       for (auto it = alive_.begin(); it != alive_.end();) {
-        if (state_seen_[*it] < k + 1) {
+        if (expected(*it) && state_seen_[*it] < k + 1) {
           it = alive_.erase(it);
         } else {
           ++it;
@@ -338,7 +358,7 @@ class EstimatorService {
           ++conflicted_unused_;  // a second, different copy came: neither is trusted (as if lost)
         } else if (pk == key) {
           // Independent check of the radio filter: nothing accepted may come from beyond C_r.
-          if (!range_->InRange(p.sender_position)) ++accepted_beyond_range_;
+          if (beyond(p.header.sender, p.sender_position)) ++accepted_beyond_range_;
           inbox.push_back(p);
         } else if (std::get<0>(pk) >= k) {
           keep.push_back(p);
@@ -383,6 +403,8 @@ class EstimatorService {
   estimation::VehicleEstimator estimator_;
   protocol::NeighbourTable table_;
   std::shared_ptr<transport::RadioRange> range_;
+  static constexpr double kNoRange = 1e300;   ///< table range with --radio-range network
+  std::optional<NetworkRange> network_range_;  ///< --radio-range network: whom to wait for
   Participant lockstep_;
   std::unique_ptr<transport::Reader<ObservationPacket>> obs_;
   std::unique_ptr<transport::Reader<VehicleStatePacket>> states_;
@@ -412,6 +434,7 @@ class EstimatorService {
   std::uint64_t nan_estimates_ = 0;
   std::uint64_t round_timeouts_ = 0;
   std::uint64_t accepted_beyond_range_ = 0;
+  std::uint64_t states_beyond_range_ = 0;  ///< --radio-range network: states used from beyond C_r
   std::uint64_t steps_ = 0;
   Clock::time_point step_deadline_{};
   LatencySamples round_us_;                   ///< wall time of each complete round: own write -> last expected packet

@@ -52,6 +52,10 @@ std::vector<std::string> ServiceCommon(const HostOptions& o) {
     a.push_back(s);
   }
   if (o.realtime) a.push_back("--realtime");
+  if (o.radio_range != "app") {
+    a.push_back("--radio-range");
+    a.push_back(o.radio_range);
+  }
   return a;
 }
 
@@ -96,6 +100,10 @@ std::vector<std::string> HostCommon(const HostOptions& o, const std::string& dds
     a.push_back(s);
   }
   if (o.realtime) a.push_back("--realtime");
+  if (o.radio_range != "app") {
+    a.push_back("--radio-range");
+    a.push_back(o.radio_range);
+  }
   if (!o.bin_dir.empty()) {
     a.push_back("--bin-dir");
     a.push_back(o.bin_dir);
@@ -142,6 +150,10 @@ bool HostOptions::IsValid(std::string* why) const {
   if (!(discovery_timeout_s > 0.0 && discovery_timeout_s < 3600.0)) {
     return (*why = "--discovery-timeout: expected (0, 3600) s", false);
   }
+  if (radio_range != "app" && radio_range != "network")
+    return (*why = "--radio-range: expected app or network, got '" + radio_range + "'", false);
+  if (!radio_control.empty() && radio_range != "network")
+    return (*why = "--radio-control needs --radio-range network", false);
   supervisor::Restart r;
   if (!supervisor::ParseRestart(restart, &r)) {
     return (*why = "--restart: expected never, on-failure or always, got '" + restart + "'", false);
@@ -176,6 +188,9 @@ void AddHostOptions(CLI::App* app, HostOptions* o) {
                   "consecutive restarts before giving up on a process (default 10; -1 never)");
   app->add_option("--backoff", o->backoff_s, "first restart delay in s (default 0.5; doubles per consecutive restart)");
   app->add_option("--max-backoff", o->max_backoff_s, "bound of the restart delay in s (default 10)");
+  app->add_option("--radio-range", o->radio_range,
+                  "app (default: each vehicle's readers drop what comes from beyond C_r) | network (the network "
+                  "does, e.g. swarmtrack netlab's range controller; the same on every host)");
 }
 
 /// Fills in the defaults that depend on the host (run dir, bin dir); false with a message.
@@ -240,6 +255,10 @@ supervisor::ChildSpec WorldProcess(const HostOptions& o) {
   for (auto& a : ServiceCommon(o)) c.argv.push_back(a);
   c.argv.push_back("--result");
   c.argv.push_back(o.run_dir + "/result.json");
+  if (!o.radio_control.empty()) {
+    c.argv.push_back("--radio-control");
+    c.argv.push_back(o.radio_control);
+  }
   c.restart = PolicyOf(o);
   return c;
 }
@@ -263,6 +282,10 @@ std::vector<std::string> WorldHostCommand(const HostOptions& swarm, const SwarmL
   for (auto& x : HostCommon(shared, dds, unicast ? OthersThan(l, l.world_address) : std::vector<std::string>{},
                             l.run_root + "/world")) {
     a.push_back(x);
+  }
+  if (!l.radio_control.empty()) {
+    a.push_back("--radio-control");
+    a.push_back(l.radio_control);
   }
   if (!l.serve_discovery.empty()) {
     a.push_back("--serve-discovery");

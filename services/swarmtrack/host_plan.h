@@ -36,6 +36,8 @@ struct HostOptions {
   int max_restarts = 10;               ///< consecutive restarts before giving up (-1: never)
   double backoff_s = 0.5;              ///< first restart delay, s (doubles up to max_backoff_s)
   double max_backoff_s = 10.0;         ///< s
+  std::string radio_range = "app";     ///< app | network: who applies C_r (the same on every host)
+  std::string radio_control;           ///< world host: Unix socket of the range controller (network)
   /// Checks values and cross-field rules (server discovery is Fast DDS only, peers are unicast
   /// only, addresses parse). False with *why naming the option.
   bool IsValid(std::string* why) const;
@@ -70,6 +72,7 @@ struct SwarmLayout {
   std::string serve_discovery;       ///< --discovery server: the world host serves it at this A.B.C.D:PORT
   std::vector<std::string> vendors;  ///< per vehicle (empty: HostOptions::dds for all)
   std::string run_root;              ///< each host's run dir is run_root/<host name>
+  std::string radio_control;         ///< the world host's --radio-control (Unix socket), if any
 };
 /// `swarmtrack world ...` for the world host of `layout` (run dir run_root/world).
 std::vector<std::string> WorldHostCommand(const HostOptions& shared, const SwarmLayout& layout);

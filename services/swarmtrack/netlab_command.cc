@@ -18,25 +18,34 @@
 
 #include <arpa/inet.h>
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "commands.h"
 #include "host_plan.h"
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/scenario/scenario.h"
+#include "swarmtrack/transport/transport.h"
 
 namespace swarmtrack::cli {
 namespace {
@@ -132,11 +141,14 @@ std::string NftTable(const std::vector<std::string>& radio, double loss, const s
     t << " }; ";
   }
   t << "}\n  set blocked { type ipv4_addr; }\n"
+    // Senders beyond C_r of this host at the current step (--radio-range network: the range controller).
+    << "  set range_out { type ipv4_addr; }\n"
     << "  chain input {\n    type filter hook input priority 0; policy accept;\n"
     // lo exempt: the processes of one host talk over it (Cyclone's shutdown blocks if it drops).
     << "    iif \"lo\" accept\n"
     << "    ip saddr @radio counter comment \"radio_in\"\n"
-    << "    ip saddr @blocked counter drop comment \"blocked\"\n";
+    << "    ip saddr @blocked counter drop comment \"blocked\"\n"
+    << "    ip saddr @range_out counter drop comment \"range\"\n";
   for (const auto& [from, p] : link_loss) {
     t << "    ip saddr " << from << " numgen random mod 1000 < " << std::lround(p * 1000)
       << " counter drop comment \"loss_link_" << from << "\"\n";
@@ -172,6 +184,163 @@ std::map<std::string, std::uint64_t> NftCounters(const std::string& ns) {
   }
   return c;
 }
+
+/// --radio-range network: the radio range in the network. The world (--radio-control) sends each
+/// step's vehicle positions over a Unix socket before it publishes anything of the step; this
+/// controller puts, in every vehicle host, the senders beyond C_r of it (transport::RadioRange::
+/// Within on those positions, the test the readers use in app mode) into the host's `range_out` set
+/// (one nft transaction per host whose set changed), and only then acknowledges the step. So every
+/// packet of step k crosses the kernel under step k's reachability; the `range` rule's counters
+/// prove the drops.
+class RangeController {
+ public:
+  RangeController(int n, double range_m, std::function<std::string(int)> ns_of, bool dry_run)
+      : n_(n), range_m_(range_m), ns_of_(std::move(ns_of)), dry_run_(dry_run), out_(static_cast<std::size_t>(n)) {}
+  ~RangeController() { Stop(); }
+  RangeController(const RangeController&) = delete;
+  RangeController& operator=(const RangeController&) = delete;
+
+  bool Listen(const std::string& path, std::string* why) {
+    sockaddr_un a{};
+    if (path.size() >= sizeof a.sun_path) return (*why = "radio control socket path too long: " + path, false);
+    a.sun_family = AF_UNIX;
+    std::memcpy(a.sun_path, path.c_str(), path.size() + 1);
+    unlink(path.c_str());
+    listen_fd_ = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (listen_fd_ < 0 || bind(listen_fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0 ||  // NOLINT
+        listen(listen_fd_, 1) != 0) {
+      return (*why = "radio control socket " + path + ": " + std::strerror(errno), false);
+    }
+    path_ = path;
+    thread_ = std::thread([this] { Loop(); });
+    return true;
+  }
+  void Stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+    if (listen_fd_ >= 0) close(listen_fd_);
+    listen_fd_ = -1;
+    if (!path_.empty()) unlink(path_.c_str());
+    path_.clear();
+  }
+  json Report() const {
+    std::lock_guard lock(mu_);
+    return {{"steps_applied", steps_},
+            {"rule_updates", updates_},
+            {"update_errors", errors_},
+            {"protocol_errors", protocol_errors_},
+            {"out_of_range_link_steps", link_steps_out_},
+            {"in_range_link_steps", link_steps_in_},
+            {"max_apply_ms", max_apply_ms_},
+            {"dry_run", dry_run_},
+            {"transitions", transitions_}};
+  }
+
+ private:
+  void Loop() {
+    int fd = -1;
+    while (!stop_ && fd < 0) {
+      pollfd pf{listen_fd_, POLLIN, 0};
+      if (poll(&pf, 1, 100) > 0) fd = accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
+    }
+    std::string in;
+    char buf[8192];
+    while (!stop_ && fd >= 0) {
+      pollfd pf{fd, POLLIN, 0};
+      if (poll(&pf, 1, 100) <= 0) continue;
+      const ssize_t r = recv(fd, buf, sizeof buf, 0);
+      if (r <= 0) break;  // the world ended
+      in.append(buf, static_cast<std::size_t>(r));
+      for (auto nl = in.find('\n'); nl != std::string::npos; nl = in.find('\n')) {
+        const std::string line = in.substr(0, nl);
+        in.erase(0, nl + 1);
+        std::string reply = Handle(line) + "\n";
+        (void)send(fd, reply.data(), reply.size(), MSG_NOSIGNAL);
+      }
+    }
+    if (fd >= 0) close(fd);
+  }
+  /// One step: "step K N x y z ..." -> "ok K" once the rules are in place, else "error: ...".
+  std::string Handle(const std::string& line) {
+    std::istringstream ss(line);
+    std::string word;
+    std::uint64_t k = 0;
+    int count = 0;
+    if (!(ss >> word >> k >> count) || word != "step" || count != n_) {
+      std::lock_guard lock(mu_);
+      ++protocol_errors_;
+      return "error: expected 'step K " + std::to_string(n_) + " x y z ...'";
+    }
+    std::vector<Vec3> p(static_cast<std::size_t>(n_));
+    for (auto& v : p) {
+      if (!(ss >> v.x() >> v.y() >> v.z())) {
+        std::lock_guard lock(mu_);
+        ++protocol_errors_;
+        return "error: step " + std::to_string(k) + ": expected " + std::to_string(n_) + " positions";
+      }
+    }
+    const auto t0 = Clock::now();
+    int errors = 0, updates = 0;
+    std::uint64_t in_steps = 0, out_steps = 0;
+    json changes = json::array();
+    for (int i = 0; i < n_; ++i) {
+      std::set<int> out;
+      for (int j = 0; j < n_; ++j) {
+        if (j == i) continue;
+        if (transport::RadioRange::Within(p[static_cast<std::size_t>(i)], p[static_cast<std::size_t>(j)], range_m_)) {
+          ++in_steps;
+        } else {
+          out.insert(j);
+          ++out_steps;
+        }
+      }
+      auto& cur = out_[static_cast<std::size_t>(i)];
+      if (out == cur && steps_ > 0) continue;
+      for (int j = 0; j < n_; ++j) {
+        if (out.count(j) != cur.count(j)) changes.push_back({k, i, j, out.count(j) ? "out" : "in"});
+      }
+      std::string batch = "flush set inet netlab range_out\n";
+      if (!out.empty()) {
+        batch += "add element inet netlab range_out { ";
+        bool first = true;
+        for (int j : out) batch += (first ? "" : ", ") + HostAddress(j), first = false;
+        batch += " }\n";
+      }
+      // One transaction per host: the set never passes through a state between the two steps'.
+      if (!dry_run_ && Exec({"ip", "netns", "exec", ns_of_(i), "nft", "-f", "-"}, batch) != 0) ++errors;
+      cur = std::move(out);
+      ++updates;
+    }
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    std::lock_guard lock(mu_);
+    ++steps_;
+    updates_ += static_cast<std::uint64_t>(updates);
+    errors_ += static_cast<std::uint64_t>(errors);
+    link_steps_in_ += in_steps;
+    link_steps_out_ += out_steps;
+    max_apply_ms_ = std::max(max_apply_ms_, ms);
+    for (auto& c : changes) {
+      if (transitions_.size() < 2000) transitions_.push_back(std::move(c));
+    }
+    if (errors > 0) return "error: step " + std::to_string(k) + ": nft failed on " + std::to_string(errors) + " hosts";
+    return "ok " + std::to_string(k);
+  }
+
+  int n_;
+  double range_m_;
+  std::function<std::string(int)> ns_of_;
+  bool dry_run_;
+  std::vector<std::set<int>> out_;  ///< per host: the senders now in its range_out set
+  int listen_fd_ = -1;
+  std::string path_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+  mutable std::mutex mu_;
+  std::uint64_t steps_ = 0, updates_ = 0, errors_ = 0, protocol_errors_ = 0;
+  std::uint64_t link_steps_in_ = 0, link_steps_out_ = 0;
+  double max_apply_ms_ = 0.0;
+  json transitions_ = json::array();  ///< [step, hearer, sender, "out"|"in"], the first 2000
+};
 
 struct Fault {
   std::uint64_t step = 0;
@@ -313,6 +482,10 @@ int RunNetlab(int argc, char** argv) {
                  "sensing|estimator|control), stop:I:PROCESS:S (SIGSTOP for S s, then SIGCONT), restart:I (the whole "
                  "vehicle host: SIGTERM, then started again)");
   app.add_option("--late", late_text, "I:S start vehicle I's host S seconds after the others");
+  bool range_dry_run = false;
+  app.add_flag("--range-dry-run", range_dry_run,
+               "with --radio-range network: the range controller acknowledges every step but installs no rule (a "
+               "negative control: out-of-range packets then get through and the receivers count them)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -427,6 +600,11 @@ int RunNetlab(int argc, char** argv) {
     layout.vehicle_addresses.push_back(HostAddress(i));
     if (mixed) layout.vendors.push_back(i % 2 == 0 ? "fastdds" : "cyclonedds");
   }
+  if (o.radio_range == "network") layout.radio_control = o.run_dir + "/radio-control.sock";
+  if (range_dry_run && o.radio_range != "network") {
+    std::cerr << "swarmtrack netlab: --range-dry-run needs --radio-range network\n";
+    return 2;
+  }
   if (o.discovery == "server") {
     layout.serve_discovery = layout.world_address + ":11811";
     o.discovery_server = layout.serve_discovery;
@@ -478,6 +656,14 @@ int RunNetlab(int argc, char** argv) {
   std::cerr << "swarmtrack netlab: " << n + 1 << " hosts in namespaces " << ns_prefix << "-*, run directory "
             << o.run_dir << "\n";
 
+  RangeController range_ctl(
+      n, sc.radio.range_m, [&lab](int i) { return lab.Name("v" + std::to_string(i)); }, range_dry_run);
+  std::error_code mkdir_ec;
+  std::filesystem::create_directories(o.run_dir, mkdir_ec);
+  if (!layout.radio_control.empty() && !range_ctl.Listen(layout.radio_control, &why)) {
+    std::cerr << "swarmtrack netlab: " << why << "\n";
+    return 1;
+  }
   supervisor::Supervisor sup(
       {.run_dir = o.run_dir, .stop_timeout_s = 10.0, .log = &std::cerr, .log_name = "swarmtrack netlab"});
   auto host_spec = [&](const std::string& name, const std::string& ns, std::vector<std::string> cmd) {
@@ -662,7 +848,7 @@ int RunNetlab(int argc, char** argv) {
   for (const auto& [i, pid] : stopped_pid) kill(pid, SIGCONT);  // never leave a stopped process
   // Counters of every vehicle host before the namespaces go.
   json nft = json::object();
-  std::uint64_t radio_in = 0, loss_drops = 0, burst_drops = 0, blocked_drops = 0;
+  std::uint64_t radio_in = 0, loss_drops = 0, burst_drops = 0, blocked_drops = 0, range_drops = 0;
   for (int i = 0; i < n; ++i) {
     const auto c = NftCounters(vns(i));
     nft[std::to_string(i)] = c;
@@ -671,9 +857,11 @@ int RunNetlab(int argc, char** argv) {
       if (k == "loss" || k.rfind("loss_link_", 0) == 0) loss_drops += v;
       if (k == "burst") burst_drops += v;
       if (k == "blocked") blocked_drops += v;
+      if (k == "range") range_drops += v;
     }
   }
   sup.Stop();
+  range_ctl.Stop();
   const bool interrupted = supervisor::Supervisor::StopRequested();
   std::vector<supervisor::ChildState> hosts = sup.States();
   lab.Remove();
@@ -693,6 +881,9 @@ int RunNetlab(int argc, char** argv) {
   r["loss_drops"] = loss_drops;
   r["burst_drops"] = burst_drops;
   r["blocked_drops"] = blocked_drops;
+  r["radio_range"] = o.radio_range;
+  r["range_drops"] = range_drops;  // kernel drops of packets from beyond C_r (--radio-range network)
+  if (o.radio_range == "network") r["range_controller"] = range_ctl.Report();
   r["measured_loss"] =
       radio_in > 0 ? static_cast<double>(loss_drops + burst_drops + blocked_drops) / static_cast<double>(radio_in)
                    : 0.0;
@@ -701,6 +892,7 @@ int RunNetlab(int argc, char** argv) {
   r["rmse_m"] = res.is_object() && res["rmse_m"].is_number() ? res["rmse_m"] : json(nullptr);
   std::uint64_t nan = res.is_object() ? res.value("nan_estimates", std::uint64_t{0}) : 0;
   std::uint64_t beyond = 0, state_lost = 0, state_received = 0;
+  std::uint64_t beyond_consensus = 0, beyond_states_estimator = 0, beyond_states_control = 0;
   const std::uint64_t steps = res.is_object() ? res.value("steps", std::uint64_t{0}) : 0;
   json per_vehicle = json::array();
   std::vector<json> counters;
@@ -720,7 +912,8 @@ int RunNetlab(int argc, char** argv) {
     }
     if (c.is_object()) {
       nan += c.value("nan_estimates", std::uint64_t{0});
-      beyond += c.value("accepted_beyond_range", std::uint64_t{0});
+      beyond_consensus += c.value("accepted_beyond_range", std::uint64_t{0});
+      beyond_states_estimator += c.value("states_used_beyond_range", std::uint64_t{0});
       v["round_timeouts"] = c.value("round_timeouts", 0);
       // vehicle_state is reliable, one sample per sender and step, the same on every link: what a
       // link got fewer of than the best-served link was lost.
@@ -730,13 +923,24 @@ int RunNetlab(int argc, char** argv) {
         state_lost += per_link - std::min(per_link, got);
       }
     }
+    const json cc = report::ReadJsonFile(vdir(i) + "/counters-control-v" + std::to_string(i) + ".json");
+    if (cc.is_object()) beyond_states_control += cc.value("accepted_beyond_range", std::uint64_t{0});
     per_vehicle.push_back(v);
   }
+  // Messages used from beyond C_r, counted by the receivers: consensus packets the estimators used,
+  // vehicle states the estimators and controls used (app: by the reported positions; network: by the
+  // truth of the step, the positions the range controller applied).
+  beyond = beyond_consensus + beyond_states_estimator + beyond_states_control;
+  r["beyond_range_used"] = {{"consensus", beyond_consensus},
+                            {"states_estimator", beyond_states_estimator},
+                            {"states_control", beyond_states_control}};
   r["per_vehicle"] = per_vehicle;
   r["nan_estimates"] = nan;
   r["accepted_beyond_range"] = beyond;
   r["reliable_vehicle_state_received"] = state_received;
-  r["reliable_vehicle_state_lost"] = state_lost;
+  // With the range in the network a link carries only the steps it was in range (plus repairs of
+  // older ones): the best-served-link count is no reference there, so no figure.
+  r["reliable_vehicle_state_lost"] = o.radio_range == "network" ? json(nullptr) : json(state_lost);
   // Agreement: the spread of the vehicles' estimates per step (world's estimates.csv).
   const auto spread = Spread(world_dir + "/estimates.csv");
   json sp = json::array();
@@ -758,7 +962,7 @@ int RunNetlab(int argc, char** argv) {
             << "rmse                " << (r["rmse_m"].is_number() ? std::to_string(r["rmse_m"].get<double>()) : "n/a")
             << " m\n"
             << "radio packets in    " << radio_in << " (kernel drops: loss " << loss_drops << ", burst " << burst_drops
-            << ", blocked " << blocked_drops << ")\n"
+            << ", blocked " << blocked_drops << ", range " << range_drops << ")\n"
             << "nan estimates       " << nan << "\n"
             << "beyond range used   " << beyond << "\n"
             << "reliable lost       " << state_lost << " of " << state_received + state_lost << " vehicle states\n"

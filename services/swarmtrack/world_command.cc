@@ -25,6 +25,9 @@ int RunWorld(int argc, char** argv) {
   HostOptions o;
   o.restart = "never";  // a restarted world would start the run again from step 0
   AddHostOptions(&app, &o);
+  app.add_option("--radio-control", o.radio_control,
+                 "with --radio-range network: Unix socket of the range controller that applies each step's "
+                 "reachability to the network before the step (swarmtrack netlab sets it)");
   std::string serve;
   app.add_option("--serve-discovery", serve,
                  "also run a Fast DDS discovery server on this host at A.B.C.D:PORT (for hosts with "

@@ -9,8 +9,14 @@
 // does not answer; records the errors exactly like sim::Simulation; steps the plants with the
 // setpoints and advances the target. At the end: a stop tick and the run's result file.
 
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <set>
@@ -33,10 +39,75 @@ using transport::StepDonePacket;
 
 namespace {
 
+/// --radio-control SOCKET: the link to a range controller (swarmtrack netlab --radio-range network)
+/// that turns the world's vehicle positions into the network's reachability. Per step, before
+/// anything of the step is published, the world sends `step K N x0 y0 z0 ...` (one line, positions
+/// in m, exact to the bit) and waits for `ok K`: the controller has applied step K's reachability,
+/// so every message of step K crosses the network under step K's rules.
+class RadioControl {
+ public:
+  ~RadioControl() {
+    if (fd_ >= 0) close(fd_);
+  }
+  bool Connect(const std::string& path, std::string* why) {
+    sockaddr_un a{};
+    if (path.size() >= sizeof a.sun_path) return (*why = "--radio-control: path too long", false);
+    a.sun_family = AF_UNIX;
+    std::memcpy(a.sun_path, path.c_str(), path.size() + 1);
+    fd_ = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (fd_ < 0 || connect(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {  // NOLINT
+      return (*why = "--radio-control " + path + ": " + std::strerror(errno), false);
+    }
+    return true;
+  }
+  bool active() const { return fd_ >= 0; }
+  /// Sends the positions of step k and waits up to `timeout_s` for the controller's ack.
+  bool Apply(std::uint64_t k, const std::vector<control::MultirotorState>& plants, double timeout_s, std::string* why) {
+    std::string line = "step " + std::to_string(k) + " " + std::to_string(plants.size());
+    char buf[64];
+    for (const auto& p : plants) {
+      for (int c = 0; c < 3; ++c) {
+        std::snprintf(buf, sizeof buf, " %.17g", p.position[c]);
+        line += buf;
+      }
+    }
+    line += "\n";
+    for (std::size_t off = 0; off < line.size();) {
+      const ssize_t w = send(fd_, line.data() + off, line.size() - off, MSG_NOSIGNAL);
+      if (w <= 0) return (*why = std::string("radio controller: ") + std::strerror(errno), false);
+      off += static_cast<std::size_t>(w);
+    }
+    const std::string want = "ok " + std::to_string(k);
+    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+    for (;;) {
+      const auto nl = in_.find('\n');
+      if (nl != std::string::npos) {
+        const std::string got = in_.substr(0, nl);
+        in_.erase(0, nl + 1);
+        if (got == want) return true;
+        return (*why = "radio controller answered '" + got + "' to step " + std::to_string(k), false);
+      }
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now()).count();
+      if (left <= 0 || StopRequested()) return (*why = "radio controller did not answer step " + std::to_string(k), false);
+      pollfd pf{fd_, POLLIN, 0};
+      if (poll(&pf, 1, static_cast<int>(std::min<long>(left, 100))) <= 0) continue;
+      char rb[256];
+      const ssize_t r = recv(fd_, rb, sizeof rb, 0);
+      if (r <= 0) return (*why = "radio controller closed the link", false);
+      in_.append(rb, static_cast<std::size_t>(r));
+    }
+  }
+
+ private:
+  int fd_ = -1;
+  std::string in_;
+};
+
 class WorldService {
  public:
-  WorldService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t, std::string result)
-      : args_(args), sc_(sc), n_(static_cast<std::size_t>(sc.vehicles)), result_path_(std::move(result)),
+  WorldService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t, std::string result,
+               RadioControl* radio)
+      : args_(args), radio_(radio), sc_(sc), n_(static_cast<std::size_t>(sc.vehicles)), result_path_(std::move(result)),
         run_seed_(sim::RunSeed(sc.seed, 0)), target_(target::Initial(sc.target)),
         target_rng_(Rng::Stream(run_seed_, StreamPurpose::kTargetMotion)) {
     for (const auto& p : sim::InitialPlacement(sc, run_seed_)) {
@@ -151,6 +222,14 @@ class WorldService {
     for (std::uint64_t k = 0; k < total && !StopRequested(); ++k) {
       const auto tick_time = wall0 + period * static_cast<long>(k);
       current_step_ = k;
+      if (radio_ != nullptr && radio_->active()) {
+        std::string why;
+        if (!radio_->Apply(k, plants_, 30.0, &why)) {
+          std::cerr << "swarmtrack-world: step " << k << ": " << why << ": stopping\n";
+          radio_failed_ = true;
+          break;
+        }
+      }
       PublishTruth(k);
       ClockTickPacket tick;
       tick.header.sender = protocol::kWorldSender;
@@ -267,6 +346,7 @@ class WorldService {
     stop.stop = true;
     (void)clock_->Write(stop);
     WriteResult(wall_s);
+    if (radio_failed_) return 1;
     // Every live process acknowledges the stop tick (then writes its files and exits).
     std::set<ProcessId> acked;
     WaitUntil(
@@ -434,6 +514,8 @@ class WorldService {
   }
 
   ServiceArgs args_;
+  RadioControl* radio_ = nullptr;
+  bool radio_failed_ = false;
   scenario::Scenario sc_;
   std::size_t n_;
   std::string result_path_;
@@ -478,10 +560,14 @@ class WorldService {
 
 int main(int argc, char** argv) {
   ServiceArgs args;
-  std::string result;
+  std::string result, radio_control;
   if (const int rc = ParseArgs(argc, argv, "swarmtrack-world", false, &args,
                                [&](void* app) {
                                  static_cast<CLI::App*>(app)->add_option("--result", result, "write the run's result JSON here");
+                                 static_cast<CLI::App*>(app)->add_option(
+                                     "--radio-control", radio_control,
+                                     "Unix socket of a range controller (swarmtrack netlab --radio-range network): "
+                                     "each step's positions are applied to the network before the step");
                                });
       rc >= 0) {
     return rc;
@@ -491,7 +577,15 @@ int main(int argc, char** argv) {
   InstallStopHandler();
   auto t = MakeTransport("swarmtrack-world", args, sc.vehicles);
   if (!t) return 1;
-  WorldService w(args, sc, *t, result);
+  RadioControl radio;
+  if (!radio_control.empty()) {
+    std::string why;
+    if (!radio.Connect(radio_control, &why)) {
+      std::cerr << "swarmtrack-world: " << why << "\n";
+      return 1;
+    }
+  }
+  WorldService w(args, sc, *t, result, &radio);
   if (!w.error().empty()) {
     std::cerr << "swarmtrack-world: " << w.error() << "\n";
     return 1;

@@ -44,6 +44,10 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
       ->delimiter(',');
   app.add_option("--security", out->security_dir,
                  "DDS Security: a directory made by 'swarmtrack security init' (this process uses its own identity)");
+  std::string radio_range = "app";
+  app.add_option("--radio-range", radio_range,
+                 "app (default: the readers drop what comes from beyond C_r) | network (the network does: swarmtrack "
+                 "netlab --radio-range network)");
   if (extra) extra(&app);
   try {
     app.parse(argc, argv);
@@ -59,6 +63,11 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
     return 2;
   }
   out->domain = static_cast<std::uint32_t>(domain);
+  if (radio_range != "app" && radio_range != "network") {
+    std::cerr << name << ": --radio-range: expected app or network, got '" << radio_range << "'\n";
+    return 2;
+  }
+  out->radio_in_network = radio_range == "network";
   if (!transport::ParseDiscovery(discovery, &out->discovery)) {
     std::cerr << name << ": --discovery: expected unicast, multicast or server, got '" << discovery << "'\n";
     return 2;
@@ -408,6 +417,50 @@ void WriteRunFile(const ServiceArgs& args, const std::string& file, const std::s
   if (args.run_dir.empty()) return;
   std::ofstream out(args.run_dir + "/" + file);
   out << text;
+}
+
+
+NetworkRange::NetworkRange(transport::Transport& t, VehicleId self, double range_m) : self_(self), range_m_(range_m) {
+  auto r = t.CreateReader<transport::GroundTruthPacket>();
+  if (!r) return;
+  reader_ = std::move(r).value();
+  reader_->SetValidator([](const transport::GroundTruthPacket& p, std::string* why) {
+    if (p.header.sender != protocol::kWorldSender) return (*why = "not from the world", false);
+    if (p.vehicle_count > transport::kMaxTruthVehicles) return (*why = "bad vehicle count", false);
+    for (std::size_t i = 0; i < p.vehicle_count; ++i) {
+      if (!p.vehicles[i].position.allFinite()) return (*why = "vehicle position not finite", false);
+    }
+    return true;
+  });
+}
+
+MatchCheck NetworkRange::Check() { return Writers("ground_truth", *reader_, 1); }
+
+bool NetworkRange::Update(std::uint64_t k, Clock::time_point deadline) {
+  std::optional<transport::GroundTruthPacket> truth;
+  if (early_ && early_->step == k) truth = early_;
+  if (early_ && early_->step <= k) early_.reset();
+  WaitUntil(
+      deadline,
+      [&](std::chrono::nanoseconds t) {
+        auto got = reader_->WaitTake(t);
+        if (!got.ok()) return;
+        for (auto& p : got.value()) {
+          if (p.step == k) truth = p;
+          if (p.step > k) early_ = p;
+        }
+      },
+      [&] { return truth.has_value(); });
+  if (!truth || self_ >= truth->vehicle_count) {
+    reach_.clear();
+    return false;
+  }
+  reach_.assign(truth->vehicle_count, 0);
+  const Vec3& own = truth->vehicles[self_].position;
+  for (std::size_t j = 0; j < truth->vehicle_count; ++j) {
+    reach_[j] = transport::RadioRange::Within(own, truth->vehicles[j].position, range_m_) ? 1 : 0;
+  }
+  return true;
 }
 
 }  // namespace swarmtrack::service

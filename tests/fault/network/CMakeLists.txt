@@ -13,7 +13,7 @@ set_target_properties(network_fault_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${P
 add_dependencies(network_fault_test swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator
   swarmtrack-control swarmtrack-discovery)
 set(network_env "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin")
-foreach(case BurstCutOneway PartitionHeal ProcessFaults LateJoin MulticastAndServer)
+foreach(case RadioRangeInNetwork BurstCutOneway PartitionHeal ProcessFaults LateJoin MulticastAndServer)
   add_test(NAME network_${case} COMMAND network_fault_test --gtest_filter=Network.${case})
   set_tests_properties(network_${case} PROPERTIES TIMEOUT 240 LABELS network ENVIRONMENT "${network_env}"
     SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

@@ -3,6 +3,9 @@
 //   LossSweepLow / High  tracking RMSE under 10 % and 30 % / 50 % random loss against the loss-free
 //                        run of the same seed; measured loss = configured (counters); no NaN; no
 //                        reliable vehicle state lost; nothing used from beyond the radio range.
+//   RadioRangeInNetwork  C_r applied by the kernel, updated every step from the world's positions:
+//                        nothing used from beyond C_r (receivers' count), kernel range drops > 0,
+//                        and a negative control without rules that must count leaks.
 //   BurstCutOneway       burst loss (20 % in bursts of 5), a cut link healed, a one-way link.
 //   PartitionHeal        vehicles in halves for 10 s (simulated), then healed: re-agreement time.
 //   ProcessFaults        kill -9 of an estimator, SIGSTOP of a control longer than the lease then
@@ -176,6 +179,44 @@ void LossSweep(const std::string& tag, int domain, const std::vector<double>& lo
 
 TEST(Network, LossSweepLow) { LossSweep("ll", 121, {0.1}); }
 TEST(Network, LossSweepHigh) { LossSweep("lh", 123, {0.3, 0.5}); }
+
+// The radio range in the network: netlab's range controller updates nftables every step from the
+// world's positions (applied before the step's messages flow), the readers' range filter is off,
+// and the receivers count what they used from beyond C_r by the truth of the step. C_r = 45 m on a
+// 30 m orbit: neighbours on the circle are ~35 m apart, the others ~57 m, and the random start
+// brings links in and out of range.
+TEST(Network, RadioRangeInNetwork) {
+  if (!CanNetAdmin()) GTEST_SKIP() << "needs root (CAP_NET_ADMIN) for network namespaces";
+  const std::vector<std::string> ranged =
+      With(kShort, {"--set", "radio.range_m=45", "--dds", "cyclonedds", "--lease", "1", "--radio-range", "network"});
+  Netlab r("rr", 139, ranged);
+  SKIP_IF_NO_NETNS(r);
+  ExpectSound(r);  // includes: messages used from beyond the radio range == 0 (receivers' count)
+  ASSERT_TRUE(r.report.is_object());
+  const auto& ctl = r.report["range_controller"];
+  EXPECT_EQ(ctl.value("steps_applied", 0), r.report["result"].value("total_steps", -1)) << ctl;
+  EXPECT_EQ(ctl.value("update_errors", 1), 0) << ctl;
+  EXPECT_GT(ctl.value("out_of_range_link_steps", 0), 0) << "no link was ever out of range: the test is void";
+  EXPECT_GT(ctl["transitions"].size(), 0U) << ctl;
+  // Proven applied: the kernel dropped packets from beyond C_r (the `range` rules' counters).
+  EXPECT_GT(r.report.value("range_drops", 0), 0) << r.Where();
+  EXPECT_EQ(r.report["beyond_range_used"], (json{{"consensus", 0}, {"states_estimator", 0}, {"states_control", 0}}));
+  std::cout << "FIGURE radio range in the network: kernel dropped " << r.report.value("range_drops", 0)
+            << " packets from beyond C_r, " << ctl.value("out_of_range_link_steps", 0) << " of "
+            << ctl.value("out_of_range_link_steps", 0) + ctl.value("in_range_link_steps", 0)
+            << " link-steps out of range, " << ctl["transitions"].size() << " link transitions, rmse " << r.Rmse()
+            << " m, messages used from beyond C_r " << r.report.value("accepted_beyond_range", -1) << "\n";
+  // Negative control: the same run with the controller installing no rule. Out-of-range packets
+  // then reach the receivers, which count those they used: the count above is not blind.
+  Netlab dry("rd", 141,
+             With(ranged, {"--range-dry-run", "--set", "duration_s=6", "--set", "metrics.steady_after_s=2"}));
+  SKIP_IF_NO_NETNS(dry);
+  ASSERT_TRUE(dry.report.is_object()) << dry.Where();
+  EXPECT_EQ(dry.report.value("range_drops", 1), 0) << dry.Where();
+  EXPECT_GT(dry.report.value("accepted_beyond_range", 0), 0) << "leaks went uncounted; " << dry.Where();
+  std::cout << "FIGURE negative control (no rules): messages used from beyond C_r "
+            << dry.report.value("accepted_beyond_range", 0) << " " << dry.report["beyond_range_used"] << "\n";
+}
 
 TEST(Network, BurstCutOneway) {
   if (!CanNetAdmin()) GTEST_SKIP() << "needs root (CAP_NET_ADMIN) for network namespaces";

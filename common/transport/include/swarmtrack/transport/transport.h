@@ -163,8 +163,14 @@ class RadioRange {
   /// is not finite: a message whose origin cannot be placed is never used.
   bool InRange(const Vec3& sender) const {
     std::lock_guard lock(mu_);
-    if (!sender.allFinite() || !own_.allFinite()) return false;
-    return (sender - own_).norm() <= range_m_;
+    return Within(own_, sender, range_m_);
+  }
+  /// The range test itself: |a - b| <= range_m (3D), false when either is not finite. One function
+  /// for the readers' filter and for the network's range controller (swarmtrack netlab), so both
+  /// decide alike on the same positions.
+  static bool Within(const Vec3& a, const Vec3& b, double range_m) {
+    if (!a.allFinite() || !b.allFinite()) return false;
+    return (a - b).norm() <= range_m;
   }
 
  private:

@@ -44,6 +44,10 @@ struct ServiceArgs {
   /// other processes). Empty: this host only.
   std::vector<std::string> peers;
   std::string security_dir;         ///< --security DIR: DDS Security material (`swarmtrack security init`)
+  /// --radio-range network: the radio range C_r is applied by the network (`swarmtrack netlab
+  /// --radio-range network`: nftables rules updated every step from the world's positions), not by
+  /// the readers. Default (app): the readers drop what comes from beyond C_r.
+  bool radio_in_network = false;
 };
 
 /// The DDS Security identity of a process: "v<vehicle>-<role>" for a vehicle's process, "<role>"
@@ -182,6 +186,32 @@ MatchCheck Writers(const std::string& what, transport::Reader<T>& rd, std::size_
             return r.ok() ? r.value() : std::size_t{0};
           }};
 }
+
+/// With --radio-range network: whom a vehicle's process waits for in lockstep. The network drops
+/// what comes from beyond C_r, so a lockstep step cannot wait for every live vehicle; it waits for
+/// those the world's ground truth of the step puts within C_r (the same positions and the same test,
+/// transport::RadioRange::Within, as netlab's range controller, which applied them before the step
+/// began). This is the lockstep's oracle of which links exist, never a filter: whatever arrives is
+/// used, and counted by the receiver if the truth puts its sender beyond C_r (must stay 0).
+class NetworkRange {
+ public:
+  NetworkRange(transport::Transport& t, VehicleId self, double range_m);
+  bool ok() const { return reader_ != nullptr; }
+  /// The world's ground-truth writer must be matched before the run.
+  MatchCheck Check();
+  /// Takes the truth of step `k` (waiting for it up to `deadline`). False if it did not come: then
+  /// every vehicle counts as reachable (the lease drops who does not answer).
+  bool Update(std::uint64_t k, Clock::time_point deadline);
+  /// Vehicle `j` is within C_r of this vehicle at the step of the last Update (true ones only).
+  bool Reachable(VehicleId j) const { return j < reach_.size() ? reach_[j] != 0 : true; }
+
+ private:
+  std::unique_ptr<transport::Reader<transport::GroundTruthPacket>> reader_;
+  VehicleId self_;
+  double range_m_;
+  std::vector<char> reach_;
+  std::optional<transport::GroundTruthPacket> early_;  ///< a truth of a later step taken early
+};
 inline std::vector<MatchCheck> Concat(std::vector<MatchCheck> a, std::vector<MatchCheck> b) {
   for (auto& c : b) a.push_back(std::move(c));
   return a;
