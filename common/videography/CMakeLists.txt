@@ -1,7 +1,8 @@
 # Shot assignment and viewpoint costs for a team of videography drones (Ray et al., IROS 2021).
-# Pure: Eigen and CBC (the ILP), never DDS. GLOBAL so that consumers in other directories resolve
+# Pure: Eigen, CBC (the ILP) and Ceres (the viewpoint MPC), never DDS. GLOBAL so that consumers in other directories resolve
 # the imported target carried in this static library's link interface.
 find_package(PkgConfig REQUIRED)
+find_package(Ceres 2.1 REQUIRED GLOBAL)
 pkg_check_modules(CBC REQUIRED IMPORTED_TARGET GLOBAL cbc osi-clp)
 
 swarmtrack_add_library(NAME videography
@@ -12,8 +13,9 @@ swarmtrack_add_library(NAME videography
     src/heuristic.cc
     src/assignment.cc
     src/planner.cc
+    src/mpc.cc
   DEPS Eigen3::Eigen swarmtrack::core
-  PRIVATE_DEPS PkgConfig::CBC)
+  PRIVATE_DEPS PkgConfig::CBC Ceres::ceres)
 
 # The scenario file loader (TOML): a separate target so that the planner keeps its dependencies.
 swarmtrack_add_library(NAME videography_scenario

@@ -15,3 +15,5 @@ swarmtrack_add_test(NAME videography_plan_shots_cli_test
   SOURCES plan_shots_cli_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/../../../services/swarmtrack/plan_shots_command.cc
   DEPS swarmtrack::videography_scenario swarmtrack::report CLI11::CLI11 nlohmann_json::nlohmann_json LABELS unit)
 target_include_directories(videography_plan_shots_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../../services/swarmtrack)
+
+swarmtrack_add_test(NAME videography_mpc_test SOURCES mpc_test.cc DEPS swarmtrack::videography LABELS unit)

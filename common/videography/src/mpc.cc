@@ -1,0 +1,417 @@
+#include "swarmtrack/videography/mpc.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace swarmtrack::videography {
+
+namespace {
+
+bool Fail(std::string* why, const std::string& text) {
+  if (why != nullptr) *why = text;
+  return false;
+}
+bool Finite(double v) { return std::isfinite(v); }
+std::string Range(const char* field, double lo, double hi, double got) {
+  std::ostringstream s;
+  s << field << ": must be in [" << lo << ", " << hi << "] (got " << got << ")";
+  return s.str();
+}
+
+// Jets of this many derivatives: N = 20 steps x 6 inputs in one pass (a longer horizon takes
+// ceil(6N / 120) passes of the functor).
+constexpr int kStride = 120;
+
+// max(0, x) on doubles and jets (the derivative is that of x where x > 0, else 0).
+template <typename T>
+T Hinge(const T& x) {
+  return x > T(0.0) ? x : T(0.0);
+}
+// |v| with a floor that keeps the derivative finite at 0.
+template <typename T>
+T SafeNorm(const T& x, const T& y, const T& z) {
+  using std::sqrt;
+  return sqrt(x * x + y * y + z * z + T(1e-12));
+}
+
+// Per obstacle: M = diag(1/a) R^T and the centre (the unit-coordinate map), and the clearance level.
+struct ObstacleMap {
+  Eigen::Matrix3d m;
+  Vec3 centre;
+  double clear_level;  // 1 + margin / min(a)
+};
+
+int ResidualsPerStep(std::size_t obstacles, std::size_t others) {
+  // image 3, scale 1, angle 3, occlusion n_o, reference 3, inputs 4, input change 4, speed 1,
+  // altitude 2, clearance n_o, collision n_d
+  return 21 + 2 * static_cast<int>(obstacles) + static_cast<int>(others);
+}
+
+class HorizonCost {
+ public:
+  HorizonCost(const MpcParams& p, const MpcRequest& r) : p_(p), r_(r) {
+    if (r.obstacles != nullptr) {
+      for (const Ellipsoid& o : *r.obstacles) {
+        ObstacleMap om;
+        om.m = o.semi_axes.cwiseInverse().asDiagonal() * o.rotation.transpose();
+        om.centre = o.centre;
+        om.clear_level = 1.0 + p.obstacle_margin_m / o.semi_axes.minCoeff();
+        maps_.push_back(om);
+      }
+    }
+    for (const MpcStepReference& s : r.steps) {
+      Vec3 d(s.shot.cx, s.shot.cy, 1.0);
+      desired_image_.push_back(d.normalized());
+      alpha_.push_back(DesiredDirection(s.shot, s.target_heading_rad));
+    }
+  }
+  int residuals() const { return p_.horizon * ResidualsPerStep(maps_.size(), r_.others.size()); }
+
+  template <typename T>
+  bool operator()(T const* const* params, T* out) const {
+    return Evaluate(params[0], out);
+  }
+
+  template <typename T>
+  bool Evaluate(const T* u, T* out) const {
+    const MpcWeights& w = p_.weights;
+    T x[kDroneStates];
+    for (int i = 0; i < kDroneStates; ++i) x[i] = T(r_.x0[static_cast<std::size_t>(i)]);
+    T prev[4];
+    for (int i = 0; i < 4; ++i) prev[i] = T(r_.u_prev[static_cast<std::size_t>(i)]);
+    const double hmin = p_.model.min_altitude_m, hmax = p_.model.max_altitude_m;
+    int o = 0;
+    for (int k = 0; k < p_.horizon; ++k) {
+      const T* uk = u + kDroneInputs * k;
+      T next[kDroneStates];
+      DroneStep(p_.model, x, uk, p_.dt_s, next);
+      for (int i = 0; i < kDroneStates; ++i) x[i] = next[i];
+      const auto ks = static_cast<std::size_t>(k);
+      const MpcStepReference& s = r_.steps[ks];
+      const double f = k + 1 == p_.horizon ? w.terminal_factor : 1.0;
+      const T tgt[3] = {T(s.target.x()), T(s.target.y()), T(s.target.z())};
+      // c_image: camera frame with this step's gimbal angles.
+      T rc[3];
+      CameraFrameVector(x, x[5], uk[4], uk[5], tgt, rc);
+      const T nc = SafeNorm(rc[0], rc[1], rc[2]);
+      for (int i = 0; i < 3; ++i) out[o++] = f * w.image * (T(desired_image_[ks][i]) - rc[i] / nc);
+      const T rw[3] = {tgt[0] - x[0], tgt[1] - x[1], tgt[2] - x[2]};
+      const T nw = SafeNorm(rw[0], rw[1], rw[2]);
+      const double shot_w = s.in_shot ? f : 0.0, ref_w = s.in_shot ? 0.0 : f;
+      out[o++] = shot_w * w.scale * (nw - T(s.shot.rho_m));
+      for (int i = 0; i < 3; ++i) out[o++] = shot_w * w.angle * (-rw[i] / nw - T(alpha_[ks][i]));
+      for (const ObstacleMap& m : maps_) {
+        out[o++] = s.in_shot ? shot_w * w.occlusion * Hinge(OcclusionDvT(m, x, tgt)) : T(0.0);
+      }
+      for (int i = 0; i < 3; ++i) out[o++] = ref_w * w.reference * (T(s.reference[i]) - x[i]);
+      const double wu[4] = {w.tilt, w.tilt, w.yaw_rate, w.vz};
+      for (int i = 0; i < 4; ++i) out[o++] = wu[i] * uk[i];
+      for (int i = 0; i < 4; ++i) {
+        out[o++] = w.input_change * (uk[i] - prev[i]);
+        prev[i] = uk[i];
+      }
+      using std::sqrt;
+      const T speed = sqrt(x[3] * x[3] + x[4] * x[4] + T(1e-12));
+      out[o++] = w.speed_limit * Hinge(speed - T(p_.model.max_speed_mps));
+      out[o++] = w.altitude * Hinge(T(hmin) - x[2]);
+      out[o++] = w.altitude * Hinge(x[2] - T(hmax));
+      for (const ObstacleMap& m : maps_) {
+        T e[3];
+        for (int i = 0; i < 3; ++i) {
+          e[i] = m.m(i, 0) * (x[0] - T(m.centre.x())) + m.m(i, 1) * (x[1] - T(m.centre.y())) +
+                 m.m(i, 2) * (x[2] - T(m.centre.z()));
+        }
+        out[o++] = w.obstacle * Hinge(T(m.clear_level) - SafeNorm(e[0], e[1], e[2]));
+      }
+      for (const std::vector<Vec3>& other : r_.others) {
+        const Vec3& q = other[ks];
+        const T d = SafeNorm(x[0] - T(q.x()), x[1] - T(q.y()), x[2] - T(q.z()));
+        out[o++] = w.collision * Hinge(T(p_.safety_radius_m) - d);
+      }
+    }
+    return true;
+  }
+
+ private:
+  // The paper's d_v (shot.cc: OcclusionDv) on jets: a = r_co^o, b = r_ct^o in unit coordinates.
+  template <typename T>
+  static T OcclusionDvT(const ObstacleMap& m, const T* cam, const T* tgt) {
+    using std::sqrt;
+    T a[3], b[3];
+    for (int i = 0; i < 3; ++i) {
+      a[i] = m.m(i, 0) * (T(m.centre.x()) - cam[0]) + m.m(i, 1) * (T(m.centre.y()) - cam[1]) +
+             m.m(i, 2) * (T(m.centre.z()) - cam[2]);
+      b[i] = m.m(i, 0) * (tgt[0] - cam[0]) + m.m(i, 1) * (tgt[1] - cam[1]) + m.m(i, 2) * (tgt[2] - cam[2]);
+    }
+    const T na2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+    if (na2 <= T(1.0)) return T(1.0);  // camera inside: no cone (the clearance slack acts)
+    const T na = sqrt(na2);
+    const T ab = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    if (!(ab / na > na - T(1.0))) return T(0.0);  // the guard: target nearer than the obstacle
+    const T perp2 = b[0] * b[0] + b[1] * b[1] + b[2] * b[2] - ab * ab / na2;
+    const T perp = perp2 > T(1e-12) ? sqrt(perp2) : T(0.0);
+    return ab / sqrt(na2 * na2 - na2) - perp;
+  }
+
+  const MpcParams& p_;
+  const MpcRequest& r_;
+  std::vector<ObstacleMap> maps_;
+  std::vector<Vec3> desired_image_, alpha_;
+};
+
+DroneInput Hover(const DroneInput& u_prev) { return {0.0, 0.0, 0.0, 0.0, u_prev[4], u_prev[5]}; }
+
+void Rollout(const MpcParams& p, const DroneState& x0, const std::vector<DroneInput>& u, std::vector<DroneState>* xs) {
+  xs->assign(1, x0);
+  for (const DroneInput& uk : u) {
+    DroneState next{};
+    DroneStep(p.model, xs->back().data(), uk.data(), p.dt_s, next.data());
+    xs->push_back(next);
+  }
+}
+
+}  // namespace
+
+bool MpcWeights::IsValid(std::string* why) const {
+  const std::pair<const char*, double> all[] = {
+      {"image", image},       {"scale", scale},        {"angle", angle},           {"occlusion", occlusion},
+      {"reference", reference}, {"tilt", tilt},        {"yaw_rate", yaw_rate},     {"vz", vz},
+      {"input_change", input_change}, {"speed_limit", speed_limit}, {"altitude", altitude},
+      {"obstacle", obstacle}, {"collision", collision}, {"terminal_factor", terminal_factor}};
+  for (const auto& [name, v] : all) {
+    if (!Finite(v) || v < 0.0 || v > 1e6) return Fail(why, std::string("weights.") + Range(name, 0, 1e6, v));
+  }
+  return true;
+}
+
+bool DroneModelParams::IsValid(std::string* why) const {
+  if (!Finite(gravity_mps2) || gravity_mps2 <= 0 || gravity_mps2 > 100)
+    return Fail(why, Range("gravity_mps2", 0, 100, gravity_mps2));
+  if (!Finite(drag_per_s) || drag_per_s < 0 || drag_per_s > 100) return Fail(why, Range("drag_per_s", 0, 100, drag_per_s));
+  if (!Finite(max_tilt_rad) || max_tilt_rad <= 0 || max_tilt_rad > DegToRad(60))
+    return Fail(why, Range("max_tilt_deg", 0, 60, RadToDeg(max_tilt_rad)));
+  if (!Finite(max_yaw_rate_rps) || max_yaw_rate_rps <= 0 || max_yaw_rate_rps > 20)
+    return Fail(why, Range("max_yaw_rate_rps", 0, 20, max_yaw_rate_rps));
+  if (!Finite(max_vz_mps) || max_vz_mps <= 0 || max_vz_mps > 20) return Fail(why, Range("max_vz_mps", 0, 20, max_vz_mps));
+  if (!Finite(min_gimbal_tilt_rad) || !Finite(max_gimbal_tilt_rad) || min_gimbal_tilt_rad >= max_gimbal_tilt_rad ||
+      min_gimbal_tilt_rad < -kPi / 2 || max_gimbal_tilt_rad > kPi / 2)
+    return Fail(why, "gimbal tilt limits: need -90 <= min < max <= 90 deg (got " +
+                         std::to_string(RadToDeg(min_gimbal_tilt_rad)) + ", " +
+                         std::to_string(RadToDeg(max_gimbal_tilt_rad)) + ")");
+  if (!Finite(max_gimbal_pan_rad) || max_gimbal_pan_rad < 0 || max_gimbal_pan_rad > kPi / 2)
+    return Fail(why, Range("max_gimbal_pan_deg", 0, 90, RadToDeg(max_gimbal_pan_rad)));
+  if (!Finite(max_speed_mps) || max_speed_mps <= 0 || max_speed_mps > 100)
+    return Fail(why, Range("max_speed_mps", 0, 100, max_speed_mps));
+  if (!Finite(min_altitude_m) || !Finite(max_altitude_m) || min_altitude_m >= max_altitude_m)
+    return Fail(why, "altitude band: need min_altitude_m < max_altitude_m (got " + std::to_string(min_altitude_m) +
+                         ", " + std::to_string(max_altitude_m) + ")");
+  return true;
+}
+
+std::array<double, kDroneInputs> DroneModelParams::InputLower() const {
+  return {-max_tilt_rad, -max_tilt_rad, -max_yaw_rate_rps, -max_vz_mps, min_gimbal_tilt_rad, -max_gimbal_pan_rad};
+}
+std::array<double, kDroneInputs> DroneModelParams::InputUpper() const {
+  return {max_tilt_rad, max_tilt_rad, max_yaw_rate_rps, max_vz_mps, max_gimbal_tilt_rad, max_gimbal_pan_rad};
+}
+
+bool MpcParams::IsValid(std::string* why) const {
+  if (horizon < 2 || horizon > 60) return Fail(why, Range("horizon", 2, 60, horizon));
+  if (!Finite(dt_s) || dt_s <= 0 || dt_s > 1) return Fail(why, Range("dt_s", 0, 1, dt_s));
+  if (!model.IsValid(why)) return false;
+  if (!weights.IsValid(why)) return false;
+  if (!Finite(obstacle_margin_m) || obstacle_margin_m < 0 || obstacle_margin_m > 100)
+    return Fail(why, Range("obstacle_margin_m", 0, 100, obstacle_margin_m));
+  if (!Finite(safety_radius_m) || safety_radius_m < 0 || safety_radius_m > 100)
+    return Fail(why, Range("safety_radius_m", 0, 100, safety_radius_m));
+  if (max_iterations < 1 || max_iterations > 10000) return Fail(why, Range("max_iterations", 1, 10000, max_iterations));
+  if (!Finite(max_wall_s) || max_wall_s < 0 || max_wall_s > 60) return Fail(why, Range("max_wall_s", 0, 60, max_wall_s));
+  return true;
+}
+
+bool MpcRequest::IsValid(int horizon, std::string* why) const {
+  for (std::size_t i = 0; i < x0.size(); ++i) {
+    if (!Finite(x0[i])) return Fail(why, "x0[" + std::to_string(i) + "]: not finite");
+  }
+  for (std::size_t i = 0; i < u_prev.size(); ++i) {
+    if (!Finite(u_prev[i])) return Fail(why, "u_prev[" + std::to_string(i) + "]: not finite");
+  }
+  if (steps.size() != static_cast<std::size_t>(horizon)) {
+    return Fail(why, "steps: need " + std::to_string(horizon) + " (the horizon), got " + std::to_string(steps.size()));
+  }
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const MpcStepReference& s = steps[k];
+    const std::string at = "steps[" + std::to_string(k) + "].";
+    std::string w;
+    if (!s.shot.IsValid(&w)) return Fail(why, at + "shot." + w);
+    if (!AllFinite(s.reference)) return Fail(why, at + "reference: not finite");
+    if (!AllFinite(s.target)) return Fail(why, at + "target: not finite");
+    if (!Finite(s.target_heading_rad)) return Fail(why, at + "target_heading_rad: not finite");
+  }
+  if (obstacles != nullptr) {
+    for (std::size_t i = 0; i < obstacles->size(); ++i) {
+      std::string w;
+      if (!(*obstacles)[i].IsValid(&w)) return Fail(why, "obstacles[" + std::to_string(i) + "]: " + w);
+    }
+  }
+  for (std::size_t d = 0; d < others.size(); ++d) {
+    if (others[d].size() != steps.size()) {
+      return Fail(why, "others[" + std::to_string(d) + "]: need " + std::to_string(steps.size()) + " positions, got " +
+                           std::to_string(others[d].size()));
+    }
+    for (const Vec3& q : others[d]) {
+      if (!AllFinite(q)) return Fail(why, "others[" + std::to_string(d) + "]: a position is not finite");
+    }
+  }
+  return true;
+}
+
+const char* ToString(MpcStatus s) {
+  switch (s) {
+    case MpcStatus::kConverged:
+      return "converged";
+    case MpcStatus::kBudgetCut:
+      return "budget_cut";
+    case MpcStatus::kFailed:
+      return "failed";
+    case MpcStatus::kInvalidInput:
+      return "invalid_input";
+  }
+  return "?";
+}
+
+double MpcCost(const MpcParams& params, const MpcRequest& request, const std::vector<DroneInput>& inputs) {
+  HorizonCost cost(params, request);
+  std::vector<double> u;
+  for (const DroneInput& uk : inputs) u.insert(u.end(), uk.begin(), uk.end());
+  std::vector<double> r(static_cast<std::size_t>(cost.residuals()));
+  cost.Evaluate(u.data(), r.data());
+  double sum = 0.0;
+  for (double v : r) sum += v * v;
+  return 0.5 * sum;  // Ceres' convention: half the sum of squares
+}
+
+void PredictTarget(const Vec3& position, double heading_rad, double speed_mps, double yaw_rate_rps, int n, double dt_s,
+                   std::vector<Vec3>* positions, std::vector<double>* headings) {
+  positions->clear();
+  headings->clear();
+  Vec3 p = position;
+  double h = heading_rad;
+  for (int k = 0; k < n; ++k) {
+    // Midpoint heading over the step: exact enough for the car's turn rates at Δt = 0.1 s.
+    const double hm = h + 0.5 * yaw_rate_rps * dt_s;
+    p += dt_s * speed_mps * Vec3(std::cos(hm), std::sin(hm), 0.0);
+    h += yaw_rate_rps * dt_s;
+    positions->push_back(p);
+    headings->push_back(h);
+  }
+}
+
+std::vector<DroneInput> ViewpointMpc::InitialGuess(const MpcRequest& r) const {
+  const auto n = static_cast<std::size_t>(params_.horizon);
+  std::vector<DroneInput> u;
+  if (params_.warm_start && previous_.size() == n) {
+    // The previous solution shifted by one step, its last input repeated.
+    u.assign(previous_.begin() + 1, previous_.end());
+    u.push_back(previous_.back());
+  } else {
+    // Cold: hover, the gimbal aimed at the target from the current position and yaw.
+    const Vec3 p(r.x0[0], r.x0[1], r.x0[2]);
+    const Vec3 d = r.steps.front().target - p;
+    const double bearing = std::atan2(d.y(), d.x());
+    const double tilt = std::atan2(-d.z(), std::hypot(d.x(), d.y()));
+    const DroneModelParams& m = params_.model;
+    const double pan = std::clamp(WrapPi(bearing - r.x0[5]), -m.max_gimbal_pan_rad, m.max_gimbal_pan_rad);
+    const double turn = WrapPi(bearing - r.x0[5] - pan);
+    const double rate = std::clamp(turn / (params_.dt_s * static_cast<double>(n)), -m.max_yaw_rate_rps, m.max_yaw_rate_rps);
+    u.assign(n, DroneInput{0.0, 0.0, rate, 0.0, std::clamp(tilt, m.min_gimbal_tilt_rad, m.max_gimbal_tilt_rad), pan});
+  }
+  const auto lo = params_.model.InputLower(), hi = params_.model.InputUpper();
+  for (DroneInput& uk : u) {
+    for (int i = 0; i < kDroneInputs; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      uk[ii] = std::clamp(uk[ii], lo[ii], hi[ii]);
+    }
+  }
+  return u;
+}
+
+MpcResult ViewpointMpc::Solve(const MpcRequest& request) {
+  const auto t0 = std::chrono::steady_clock::now();
+  MpcResult out;
+  const auto n = static_cast<std::size_t>(std::max(params_.horizon, 1));
+  std::string why;
+  if (!params_.IsValid(&why) || !request.IsValid(params_.horizon, &why)) {
+    out.status = MpcStatus::kInvalidInput;
+    out.message = why;
+    out.inputs.assign(n, Hover(request.u_prev));
+    Rollout(params_, request.x0, out.inputs, &out.states);
+    return out;
+  }
+  const std::vector<DroneInput> guess = InitialGuess(request);
+  std::vector<double> u;
+  u.reserve(n * kDroneInputs);
+  for (const DroneInput& uk : guess) u.insert(u.end(), uk.begin(), uk.end());
+
+  auto* functor = new HorizonCost(params_, request);
+  auto* cost = new ceres::DynamicAutoDiffCostFunction<HorizonCost, kStride>(functor);
+  cost->AddParameterBlock(static_cast<int>(u.size()));
+  cost->SetNumResiduals(functor->residuals());
+  ceres::Problem problem;
+  problem.AddResidualBlock(cost, nullptr, u.data());
+  const auto lo = params_.model.InputLower(), hi = params_.model.InputUpper();
+  for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t i = 0; i < static_cast<std::size_t>(kDroneInputs); ++i) {
+      problem.SetParameterLowerBound(u.data(), static_cast<int>(k * kDroneInputs + i), lo[i]);
+      problem.SetParameterUpperBound(u.data(), static_cast<int>(k * kDroneInputs + i), hi[i]);
+    }
+  }
+  ceres::Solver::Options so;
+  so.minimizer_type = ceres::TRUST_REGION;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = params_.max_iterations;
+  if (params_.max_wall_s > 0.0) so.max_solver_time_in_seconds = params_.max_wall_s;
+  so.function_tolerance = 1e-6;
+  so.gradient_tolerance = 1e-8;
+  so.parameter_tolerance = 1e-8;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+
+  out.iterations = static_cast<int>(summary.iterations.size()) - 1;  // iteration 0 is the start
+  out.initial_cost = summary.initial_cost;
+  out.message = summary.message;
+  bool finite = std::all_of(u.begin(), u.end(), [](double v) { return std::isfinite(v); });
+  if (summary.termination_type == ceres::CONVERGENCE && finite) {
+    out.status = MpcStatus::kConverged;
+  } else if (summary.termination_type == ceres::NO_CONVERGENCE && finite) {
+    out.status = MpcStatus::kBudgetCut;
+  } else {
+    out.status = MpcStatus::kFailed;
+  }
+  if (out.status == MpcStatus::kFailed) {
+    out.inputs = guess;
+    out.cost = summary.initial_cost;
+  } else {
+    out.inputs.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      for (std::size_t i = 0; i < static_cast<std::size_t>(kDroneInputs); ++i) {
+        out.inputs[k][i] = u[k * kDroneInputs + i];  // within bounds: Ceres projects onto them
+      }
+    }
+    out.cost = summary.final_cost;
+  }
+  Rollout(params_, request.x0, out.inputs, &out.states);
+  previous_ = out.inputs;
+  out.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace swarmtrack::videography
