@@ -14,6 +14,7 @@ swarmtrack_add_library(NAME videography
     src/assignment.cc
     src/planner.cc
     src/mpc.cc
+    src/flight.cc
   DEPS Eigen3::Eigen swarmtrack::core
   PRIVATE_DEPS PkgConfig::CBC Ceres::ceres)
 

@@ -8,7 +8,8 @@ int RunSimulate(int argc, char** argv);  ///< swarmtrack simulate (in-process si
 int RunPosition(int argc, char** argv);  ///< swarmtrack position (multi-camera positioning)
 int RunLaunch(int argc, char** argv);    ///< swarmtrack launch (DDS services on localhost)
 int RunReport(int argc, char** argv);    ///< swarmtrack report (run report from a recording)
-int RunPlanShots(int argc, char** argv);  ///< swarmtrack plan-shots (videography shot assignment)
+int RunPlanShots(int argc, char** argv);
+int RunSimulateVideography(int argc, char** argv);  ///< swarmtrack simulate on a videography scenario  ///< swarmtrack plan-shots (videography shot assignment)
 int RunVehicle(int argc, char** argv);   ///< swarmtrack vehicle (one vehicle's processes, supervised)
 int RunWorld(int argc, char** argv);     ///< swarmtrack world (the world alone, supervised)
 int RunNetlab(int argc, char** argv);    ///< swarmtrack netlab (a swarm in network namespaces, faults)

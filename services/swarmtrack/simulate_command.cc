@@ -12,10 +12,15 @@
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/sim/monte_carlo.h"
+#include "swarmtrack/videography/scenario.h"
 
 namespace swarmtrack::cli {
 
 int RunSimulate(int argc, char** argv) {
+  // A videography scenario (a `shots` array) is flown by its own loop (simulate_videography_command.cc).
+  for (int i = 1; i < argc; ++i) {
+    if (argv[i][0] != '-' && videography::IsVideographyScenarioFile(argv[i])) return RunSimulateVideography(argc, argv);
+  }
   CLI::App app{"Run a scenario in one process: every vehicle has its own estimator and controller objects and "
                "they talk only through a simulated radio.",
                "swarmtrack simulate"};

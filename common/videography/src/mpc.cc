@@ -22,9 +22,12 @@ std::string Range(const char* field, double lo, double hi, double got) {
   return s.str();
 }
 
-// Jets of this many derivatives: N = 20 steps x 6 inputs in one pass (a longer horizon takes
-// ceil(6N / 120) passes of the functor).
-constexpr int kStride = 120;
+// Jets of this many derivatives: N = 20 steps with a knot every 2 steps (11 knots x 6 inputs) in
+// one pass; more unknowns take ceil(unknowns / 66) passes of the functor.
+constexpr int kStride = 66;
+
+// Knots of the piecewise-linear inputs: knot j at step j s, K = ceil((N - 1) / s) + 1 of them.
+int KnotCount(int horizon, int s) { return (horizon - 1 + s - 1) / s + 1; }
 
 // max(0, x) on doubles and jets (the derivative is that of x where x > 0, else 0).
 template <typename T>
@@ -71,13 +74,36 @@ class HorizonCost {
   }
   int residuals() const { return p_.horizon * ResidualsPerStep(maps_.size(), r_.others.size()); }
 
+  /// Residuals of the knots `knots` (K x 6).
   template <typename T>
-  bool operator()(T const* const* params, T* out) const {
-    return Evaluate(params[0], out);
+  bool Evaluate(const T* knots, T* out) const {
+    const int s = p_.input_knot_steps;
+    return EvaluateWith(
+        [&](int k, T* uk) {
+          const int j = k / s;
+          const int rem = k - j * s;
+          const T* a = knots + kDroneInputs * j;
+          if (rem == 0) {
+            for (int i = 0; i < kDroneInputs; ++i) uk[i] = a[i];
+            return;
+          }
+          const double f = static_cast<double>(rem) / s;
+          const T* b = a + kDroneInputs;
+          for (int i = 0; i < kDroneInputs; ++i) uk[i] = (1.0 - f) * a[i] + f * b[i];
+        },
+        out);
+  }
+  /// Residuals of per-step inputs (N x 6).
+  bool EvaluateSteps(const double* u, double* out) const {
+    return EvaluateWith(
+        [&](int k, double* uk) {
+          for (int i = 0; i < kDroneInputs; ++i) uk[i] = u[kDroneInputs * k + i];
+        },
+        out);
   }
 
-  template <typename T>
-  bool Evaluate(const T* u, T* out) const {
+  template <typename T, typename Input>
+  bool EvaluateWith(const Input& input, T* out) const {
     const MpcWeights& w = p_.weights;
     T x[kDroneStates];
     for (int i = 0; i < kDroneStates; ++i) x[i] = T(r_.x0[static_cast<std::size_t>(i)]);
@@ -86,7 +112,8 @@ class HorizonCost {
     const double hmin = p_.model.min_altitude_m, hmax = p_.model.max_altitude_m;
     int o = 0;
     for (int k = 0; k < p_.horizon; ++k) {
-      const T* uk = u + kDroneInputs * k;
+      T uk[kDroneInputs];
+      input(k, uk);
       T next[kDroneStates];
       DroneStep(p_.model, x, uk, p_.dt_s, next);
       for (int i = 0; i < kDroneStates; ++i) x[i] = next[i];
@@ -163,6 +190,47 @@ class HorizonCost {
   std::vector<Vec3> desired_image_, alpha_;
 };
 
+// The cost as a Ceres cost function: one residual block over all 6N inputs, its Jacobian from
+// jets of kStride derivatives (ceil(6N / kStride) passes), in scratch kept between evaluations
+// (DynamicAutoDiffCostFunction allocates ~0.5 MB of jets per evaluation at N = 20; the page
+// faults cost more than the arithmetic).
+class HorizonCostFunction final : public ceres::CostFunction {
+ public:
+  using J = ceres::Jet<double, kStride>;
+  HorizonCostFunction(const MpcParams& p, const MpcRequest& r, int n_params) : cost_(p, r), n_(n_params) {
+    mutable_parameter_block_sizes()->push_back(n_params);
+    set_num_residuals(cost_.residuals());
+    x_.resize(static_cast<std::size_t>(n_params));
+    r_.resize(static_cast<std::size_t>(cost_.residuals()));
+  }
+  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
+    if (jacobians == nullptr || jacobians[0] == nullptr) return cost_.Evaluate(params[0], residuals);
+    const int m = num_residuals();
+    for (int start = 0; start < n_; start += kStride) {
+      for (int i = 0; i < n_; ++i) {
+        J& xi = x_[static_cast<std::size_t>(i)];
+        xi.a = params[0][i];
+        xi.v.setZero();
+        if (i >= start && i < start + kStride) xi.v[i - start] = 1.0;
+      }
+      if (!cost_.Evaluate(x_.data(), r_.data())) return false;
+      const int width = std::min(kStride, n_ - start);
+      for (int row = 0; row < m; ++row) {
+        const J& ri = r_[static_cast<std::size_t>(row)];
+        if (start == 0) residuals[row] = ri.a;
+        double* jrow = jacobians[0] + static_cast<std::ptrdiff_t>(row) * n_ + start;
+        for (int c = 0; c < width; ++c) jrow[c] = ri.v[c];
+      }
+    }
+    return true;
+  }
+
+ private:
+  HorizonCost cost_;
+  int n_;
+  mutable std::vector<J> x_, r_;
+};
+
 DroneInput Hover(const DroneInput& u_prev) { return {0.0, 0.0, 0.0, 0.0, u_prev[4], u_prev[5]}; }
 
 void Rollout(const MpcParams& p, const DroneState& x0, const std::vector<DroneInput>& u, std::vector<DroneState>* xs) {
@@ -177,11 +245,20 @@ void Rollout(const MpcParams& p, const DroneState& x0, const std::vector<DroneIn
 }  // namespace
 
 bool MpcWeights::IsValid(std::string* why) const {
-  const std::pair<const char*, double> all[] = {
-      {"image", image},       {"scale", scale},        {"angle", angle},           {"occlusion", occlusion},
-      {"reference", reference}, {"tilt", tilt},        {"yaw_rate", yaw_rate},     {"vz", vz},
-      {"input_change", input_change}, {"speed_limit", speed_limit}, {"altitude", altitude},
-      {"obstacle", obstacle}, {"collision", collision}, {"terminal_factor", terminal_factor}};
+  const std::pair<const char*, double> all[] = {{"image", image},
+                                                {"scale", scale},
+                                                {"angle", angle},
+                                                {"occlusion", occlusion},
+                                                {"reference", reference},
+                                                {"tilt", tilt},
+                                                {"yaw_rate", yaw_rate},
+                                                {"vz", vz},
+                                                {"input_change", input_change},
+                                                {"speed_limit", speed_limit},
+                                                {"altitude", altitude},
+                                                {"obstacle", obstacle},
+                                                {"collision", collision},
+                                                {"terminal_factor", terminal_factor}};
   for (const auto& [name, v] : all) {
     if (!Finite(v) || v < 0.0 || v > 1e6) return Fail(why, std::string("weights.") + Range(name, 0, 1e6, v));
   }
@@ -191,12 +268,14 @@ bool MpcWeights::IsValid(std::string* why) const {
 bool DroneModelParams::IsValid(std::string* why) const {
   if (!Finite(gravity_mps2) || gravity_mps2 <= 0 || gravity_mps2 > 100)
     return Fail(why, Range("gravity_mps2", 0, 100, gravity_mps2));
-  if (!Finite(drag_per_s) || drag_per_s < 0 || drag_per_s > 100) return Fail(why, Range("drag_per_s", 0, 100, drag_per_s));
+  if (!Finite(drag_per_s) || drag_per_s < 0 || drag_per_s > 100)
+    return Fail(why, Range("drag_per_s", 0, 100, drag_per_s));
   if (!Finite(max_tilt_rad) || max_tilt_rad <= 0 || max_tilt_rad > DegToRad(60))
     return Fail(why, Range("max_tilt_deg", 0, 60, RadToDeg(max_tilt_rad)));
   if (!Finite(max_yaw_rate_rps) || max_yaw_rate_rps <= 0 || max_yaw_rate_rps > 20)
     return Fail(why, Range("max_yaw_rate_rps", 0, 20, max_yaw_rate_rps));
-  if (!Finite(max_vz_mps) || max_vz_mps <= 0 || max_vz_mps > 20) return Fail(why, Range("max_vz_mps", 0, 20, max_vz_mps));
+  if (!Finite(max_vz_mps) || max_vz_mps <= 0 || max_vz_mps > 20)
+    return Fail(why, Range("max_vz_mps", 0, 20, max_vz_mps));
   if (!Finite(min_gimbal_tilt_rad) || !Finite(max_gimbal_tilt_rad) || min_gimbal_tilt_rad >= max_gimbal_tilt_rad ||
       min_gimbal_tilt_rad < -kPi / 2 || max_gimbal_tilt_rad > kPi / 2)
     return Fail(why, "gimbal tilt limits: need -90 <= min < max <= 90 deg (got " +
@@ -228,8 +307,11 @@ bool MpcParams::IsValid(std::string* why) const {
     return Fail(why, Range("obstacle_margin_m", 0, 100, obstacle_margin_m));
   if (!Finite(safety_radius_m) || safety_radius_m < 0 || safety_radius_m > 100)
     return Fail(why, Range("safety_radius_m", 0, 100, safety_radius_m));
+  if (input_knot_steps < 1 || input_knot_steps > horizon)
+    return Fail(why, Range("input_knot_steps", 1, horizon, input_knot_steps));
   if (max_iterations < 1 || max_iterations > 10000) return Fail(why, Range("max_iterations", 1, 10000, max_iterations));
-  if (!Finite(max_wall_s) || max_wall_s < 0 || max_wall_s > 60) return Fail(why, Range("max_wall_s", 0, 60, max_wall_s));
+  if (!Finite(max_wall_s) || max_wall_s < 0 || max_wall_s > 60)
+    return Fail(why, Range("max_wall_s", 0, 60, max_wall_s));
   return true;
 }
 
@@ -289,7 +371,7 @@ double MpcCost(const MpcParams& params, const MpcRequest& request, const std::ve
   std::vector<double> u;
   for (const DroneInput& uk : inputs) u.insert(u.end(), uk.begin(), uk.end());
   std::vector<double> r(static_cast<std::size_t>(cost.residuals()));
-  cost.Evaluate(u.data(), r.data());
+  cost.EvaluateSteps(u.data(), r.data());
   double sum = 0.0;
   for (double v : r) sum += v * v;
   return 0.5 * sum;  // Ceres' convention: half the sum of squares
@@ -327,7 +409,8 @@ std::vector<DroneInput> ViewpointMpc::InitialGuess(const MpcRequest& r) const {
     const DroneModelParams& m = params_.model;
     const double pan = std::clamp(WrapPi(bearing - r.x0[5]), -m.max_gimbal_pan_rad, m.max_gimbal_pan_rad);
     const double turn = WrapPi(bearing - r.x0[5] - pan);
-    const double rate = std::clamp(turn / (params_.dt_s * static_cast<double>(n)), -m.max_yaw_rate_rps, m.max_yaw_rate_rps);
+    const double rate =
+        std::clamp(turn / (params_.dt_s * static_cast<double>(n)), -m.max_yaw_rate_rps, m.max_yaw_rate_rps);
     u.assign(n, DroneInput{0.0, 0.0, rate, 0.0, std::clamp(tilt, m.min_gimbal_tilt_rad, m.max_gimbal_tilt_rad), pan});
   }
   const auto lo = params_.model.InputLower(), hi = params_.model.InputUpper();
@@ -352,19 +435,21 @@ MpcResult ViewpointMpc::Solve(const MpcRequest& request) {
     Rollout(params_, request.x0, out.inputs, &out.states);
     return out;
   }
-  const std::vector<DroneInput> guess = InitialGuess(request);
-  std::vector<double> u;
-  u.reserve(n * kDroneInputs);
-  for (const DroneInput& uk : guess) u.insert(u.end(), uk.begin(), uk.end());
+  const std::vector<DroneInput> guess = InitialGuess(request);  // per step
+  const int ks = params_.input_knot_steps;
+  const auto knots = static_cast<std::size_t>(KnotCount(params_.horizon, ks));
+  std::vector<double> u;  // the unknowns: the knots, each the per-step guess at its step
+  u.reserve(knots * kDroneInputs);
+  for (std::size_t j = 0; j < knots; ++j) {
+    const DroneInput& g = guess[std::min(n - 1, j * static_cast<std::size_t>(ks))];
+    u.insert(u.end(), g.begin(), g.end());
+  }
 
-  auto* functor = new HorizonCost(params_, request);
-  auto* cost = new ceres::DynamicAutoDiffCostFunction<HorizonCost, kStride>(functor);
-  cost->AddParameterBlock(static_cast<int>(u.size()));
-  cost->SetNumResiduals(functor->residuals());
+  auto* cost = new HorizonCostFunction(params_, request, static_cast<int>(u.size()));
   ceres::Problem problem;
   problem.AddResidualBlock(cost, nullptr, u.data());
   const auto lo = params_.model.InputLower(), hi = params_.model.InputUpper();
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t k = 0; k < knots; ++k) {
     for (std::size_t i = 0; i < static_cast<std::size_t>(kDroneInputs); ++i) {
       problem.SetParameterLowerBound(u.data(), static_cast<int>(k * kDroneInputs + i), lo[i]);
       problem.SetParameterUpperBound(u.data(), static_cast<int>(k * kDroneInputs + i), hi[i]);
@@ -374,6 +459,7 @@ MpcResult ViewpointMpc::Solve(const MpcRequest& request) {
   so.minimizer_type = ceres::TRUST_REGION;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  so.dense_linear_algebra_library_type = ceres::LAPACK;
   so.max_num_iterations = params_.max_iterations;
   if (params_.max_wall_s > 0.0) so.max_solver_time_in_seconds = params_.max_wall_s;
   so.function_tolerance = 1e-6;
@@ -400,10 +486,15 @@ MpcResult ViewpointMpc::Solve(const MpcRequest& request) {
     out.inputs = guess;
     out.cost = summary.initial_cost;
   } else {
+    // Per-step inputs from the knots: convex combinations of knots within the bounds (Ceres
+    // projects the knots onto them), so within the bounds too.
     out.inputs.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t j = k / static_cast<std::size_t>(ks), rem = k % static_cast<std::size_t>(ks);
+      const double f = static_cast<double>(rem) / ks;
       for (std::size_t i = 0; i < static_cast<std::size_t>(kDroneInputs); ++i) {
-        out.inputs[k][i] = u[k * kDroneInputs + i];  // within bounds: Ceres projects onto them
+        const double a = u[j * kDroneInputs + i];
+        out.inputs[k][i] = rem == 0 ? a : (1.0 - f) * a + f * u[(j + 1) * kDroneInputs + i];
       }
     }
     out.cost = summary.final_cost;

@@ -19,6 +19,7 @@ bool VideographyScenario::IsValid(std::string* why) const {
   std::string w;
   if (drones < 1 || drones > 100) return fail("drones: must be in [1, 100] (got " + std::to_string(drones) + ")");
   if (!target.IsValid(&w)) return fail("target." + w);
+  if (!mpc.IsValid(&w)) return fail("mpc." + w);
   const PlannerParams& p = planner;
   if (p.warmup_laps < 2 || p.warmup_laps > 1000) return fail("planner.warmup_laps: must be in [2, 1000]");
   if (p.trajectory_samples < 1 || p.trajectory_samples > 10000)

@@ -192,7 +192,7 @@ void ReadScenario(const toml::table& root, Reader& r, VideographyScenario* s) {
   r.Int(root, "", "seed", &seed, 0, 2147483647);
   s->seed = static_cast<std::uint64_t>(seed);
   r.Int(root, "", "drones", &s->drones, 1, 100);
-  r.Unknown(root, "", {"name", "description", "seed", "drones", "target", "planner", "obstacles", "shots"});
+  r.Unknown(root, "", {"name", "description", "seed", "drones", "target", "planner", "mpc", "obstacles", "shots"});
   if (const toml::table* t = r.Table(root, "target")) {
     LapModelParams& p = s->target;
     std::vector<double> centre{p.centre.x(), p.centre.y()};
@@ -228,6 +228,23 @@ void ReadScenario(const toml::table& root, Reader& r, VideographyScenario* s) {
     r.Unknown(*t, "planner.",
               {"warmup_laps", "trajectory_samples", "reg_std_m", "samples_per_shot", "q_dis", "q_infeasible",
                "q_distance", "drone_speed_mps", "time_limit_s", "path_clearance_m"});
+  }
+  if (const toml::table* t = r.Table(root, "mpc")) {
+    MpcParams& p = s->mpc;
+    r.Int(*t, "mpc.", "horizon", &p.horizon, 2, 60);
+    r.Real(*t, "mpc.", "dt_s", &p.dt_s, 0, 1, true);
+    r.Int(*t, "mpc.", "input_knot_steps", &p.input_knot_steps, 1, 60);
+    r.Int(*t, "mpc.", "max_iterations", &p.max_iterations, 1, 10000);
+    r.Real(*t, "mpc.", "max_wall_s", &p.max_wall_s, 0, 60);
+    r.Real(*t, "mpc.", "obstacle_margin_m", &p.obstacle_margin_m, 0, 100);
+    r.Real(*t, "mpc.", "safety_radius_m", &p.safety_radius_m, 0, 100);
+    r.Real(*t, "mpc.", "max_speed_mps", &p.model.max_speed_mps, 0, 100, true);
+    r.Real(*t, "mpc.", "min_altitude_m", &p.model.min_altitude_m, -100, 1e4);
+    r.Real(*t, "mpc.", "max_altitude_m", &p.model.max_altitude_m, -100, 1e4);
+    r.Degrees(*t, "mpc.", "max_tilt_deg", &p.model.max_tilt_rad, 0.1, 60);
+    r.Unknown(*t, "mpc.",
+              {"horizon", "dt_s", "input_knot_steps", "max_iterations", "max_wall_s", "obstacle_margin_m",
+               "safety_radius_m", "max_speed_mps", "min_altitude_m", "max_altitude_m", "max_tilt_deg"});
   }
   auto tables = [&](const char* key, auto&& each) {
     const toml::node* n = root.get(key);
@@ -309,6 +326,15 @@ bool ParseVideographyScenario(const std::string& toml_text, const std::string& s
   if (!errors->empty()) return false;
   *out = s;
   return true;
+}
+
+bool IsVideographyScenarioFile(const std::string& path) {
+  try {
+    const toml::table root = toml::parse_file(path);
+    return root.contains("shots");
+  } catch (const toml::parse_error&) {
+    return false;
+  }
 }
 
 bool LoadVideographyScenario(const std::string& path, const std::vector<std::string>& sets, VideographyScenario* out,

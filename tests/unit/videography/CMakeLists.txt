@@ -17,3 +17,7 @@ swarmtrack_add_test(NAME videography_plan_shots_cli_test
 target_include_directories(videography_plan_shots_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../../services/swarmtrack)
 
 swarmtrack_add_test(NAME videography_mpc_test SOURCES mpc_test.cc DEPS swarmtrack::videography LABELS unit)
+
+# The in-process flight on the overlap scenario (its first 40 s).
+swarmtrack_add_test(NAME videography_flight_test SOURCES flight_test.cc DEPS swarmtrack::videography_scenario
+  LABELS unit)

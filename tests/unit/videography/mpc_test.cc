@@ -88,7 +88,7 @@ Vec3 Position(const DroneState& x) { return {x[0], x[1], x[2]}; }
 TEST(DroneModel, StepMatchesHandComputedValues) {
   DroneModelParams m;
   m.drag_per_s = 0.0;
-  const DroneState x{1, 2, 3, 0, 0, kPi / 2};  // facing +y (north)
+  const DroneState x{1, 2, 3, 0, 0, kPi / 2};            // facing +y (north)
   const DroneInput u{0, DegToRad(10), 0.5, -0.4, 0, 0};  // nose down 10°: accelerate forward
   DroneState n{};
   DroneStep(m, x.data(), u.data(), 0.1, n.data());
@@ -170,7 +170,7 @@ TEST(ViewpointMpc, RespectsTheSpeedLimitOnALongTransit) {
     x = n;
     vmax = std::max(vmax, std::hypot(x[3], x[4]));
   }
-  EXPECT_GT(vmax, 0.8 * q.model.max_speed_mps);  // it does hurry
+  EXPECT_GT(vmax, 0.8 * q.model.max_speed_mps);   // it does hurry
   EXPECT_LT(vmax, q.model.max_speed_mps + 0.15);  // soft limit: the hinge lets it over by little
 }
 
@@ -228,8 +228,7 @@ TEST(ViewpointMpc, AWallClockBudgetCutIsReported) {
   p.max_iterations = 1000;
   p.max_wall_s = 1e-6;  // shorter than one iteration on any host
   ViewpointMpc mpc(p);
-  const MpcResult res =
-      mpc.Solve(StaticRequest(p, DroneState{-3, 3, 1.5, 0, 0, 0.0}, DroneInput{}, FrontShot(), true));
+  const MpcResult res = mpc.Solve(StaticRequest(p, DroneState{-3, 3, 1.5, 0, 0, 0.0}, DroneInput{}, FrontShot(), true));
   EXPECT_EQ(res.status, MpcStatus::kBudgetCut) << res.message;
 }
 

@@ -29,16 +29,16 @@ inline constexpr int kDroneInputs = 6;  ///< roll, pitch, yaw rate, vz, tilt, pa
 /// Parameters and input/state limits (defaults: a Bebop 2 indoors).
 struct DroneModelParams {
   double gravity_mps2 = 9.81;
-  double drag_per_s = 0.5;                   ///< k_d, 1/s, >= 0
-  double max_tilt_rad = DegToRad(20.0);      ///< |φ|, |ϑ| <= this, rad, in (0, 60°]
-  double max_yaw_rate_rps = DegToRad(100.0); ///< |r| <= this, rad/s, > 0
-  double max_vz_mps = 1.0;                   ///< |w| <= this, m/s, > 0
+  double drag_per_s = 0.5;                       ///< k_d, 1/s, >= 0
+  double max_tilt_rad = DegToRad(20.0);          ///< |φ|, |ϑ| <= this, rad, in (0, 60°]
+  double max_yaw_rate_rps = DegToRad(100.0);     ///< |r| <= this, rad/s, > 0
+  double max_vz_mps = 1.0;                       ///< |w| <= this, m/s, > 0
   double min_gimbal_tilt_rad = DegToRad(-20.0);  ///< γ >= this (looking up), rad
   double max_gimbal_tilt_rad = DegToRad(80.0);   ///< γ <= this (looking down), rad
   double max_gimbal_pan_rad = DegToRad(35.0);    ///< |β| <= this, rad, in [0, 90°]
-  double max_speed_mps = 2.0;                ///< state limit: horizontal speed, m/s (a soft limit in the MPC)
-  double min_altitude_m = 0.5;               ///< state limit: z >= this, m
-  double max_altitude_m = 5.0;               ///< state limit: z <= this, m
+  double max_speed_mps = 2.0;                    ///< state limit: horizontal speed, m/s (a soft limit in the MPC)
+  double min_altitude_m = 0.5;                   ///< state limit: z >= this, m
+  double max_altitude_m = 5.0;                   ///< state limit: z <= this, m
 
   /// False with the offending field named.
   bool IsValid(std::string* why) const;

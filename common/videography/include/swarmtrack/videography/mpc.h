@@ -1,7 +1,8 @@
 #pragma once
 /// The viewpoint MPC of §IV on Ceres: one drone, horizon N steps of Δt, single shooting (the inputs
-/// u_0..u_{N-1} are the unknowns and the states follow from the model in drone_model.h, so the
-/// dynamics (7c) hold exactly), input bounds (7e) as Ceres parameter bounds, and the cost (7a) as
+/// u_0..u_{N-1}, piecewise linear between knots, are the unknowns and the states follow from the
+/// model in drone_model.h, so the dynamics (7c) hold exactly), input bounds (7e) as Ceres parameter
+/// bounds on the knots, and the cost (7a) as
 /// the weighted sum of squares of Ĵ^k = [J, u, x_ref - x, S] at k = 1..N (Q_f = terminal_factor² Q at
 /// k = N), differentiated by Ceres' automatic differentiation.
 ///
@@ -37,27 +38,30 @@ using DroneInput = std::array<double, kDroneInputs>;  ///< see drone_model.h
 
 /// Weights w of Ĵ (Q = diag(w²)); units make each w r dimensionless.
 struct MpcWeights {
-  double image = 3.0;          ///< c_image (dimensionless)
-  double scale = 1.0;          ///< c_scale, 1/m
-  double angle = 3.0;          ///< c_angle (dimensionless)
-  double occlusion = 10.0;     ///< max(0, d_v) (unit-sphere units)
-  double reference = 1.0;      ///< reference-path error between shots, 1/m
-  double tilt = 0.5;           ///< roll and pitch, 1/rad
-  double yaw_rate = 0.2;       ///< s/rad
-  double vz = 0.3;             ///< s/m
-  double input_change = 1.0;   ///< on the change of the four inputs above per step (same units)
-  double speed_limit = 30.0;   ///< hinge of the horizontal speed over its limit, s/m
-  double altitude = 30.0;      ///< hinge of the altitude outside its band, 1/m
-  double obstacle = 60.0;      ///< hinge of the obstacle clearance (level units)
-  double collision = 60.0;     ///< hinge of the drone-drone distance below the safety radius, 1/m
+  double image = 3.0;            ///< c_image (dimensionless)
+  double scale = 1.0;            ///< c_scale, 1/m
+  double angle = 3.0;            ///< c_angle (dimensionless)
+  double occlusion = 10.0;       ///< max(0, d_v) (unit-sphere units)
+  double reference = 1.0;        ///< reference-path error between shots, 1/m
+  double tilt = 0.5;             ///< roll and pitch, 1/rad
+  double yaw_rate = 0.2;         ///< s/rad
+  double vz = 0.3;               ///< s/m
+  double input_change = 1.0;     ///< on the change of the four inputs above per step (same units)
+  double speed_limit = 30.0;     ///< hinge of the horizontal speed over its limit, s/m
+  double altitude = 30.0;        ///< hinge of the altitude outside its band, 1/m
+  double obstacle = 60.0;        ///< hinge of the obstacle clearance (level units)
+  double collision = 60.0;       ///< hinge of the drone-drone distance below the safety radius, 1/m
   double terminal_factor = 2.0;  ///< Q_f = terminal_factor² Q at k = N
 
   bool IsValid(std::string* why) const;
 };
 
 struct MpcParams {
-  int horizon = 20;               ///< N, in [2, 60]
-  double dt_s = 0.1;              ///< Δt, s, in (0, 1]
+  int horizon = 20;   ///< N, in [2, 60]
+  double dt_s = 0.1;  ///< Δt, s, in (0, 1]
+  /// The inputs are piecewise linear in time (as the paper's collocation, [29]) with a knot every
+  /// this many steps, in [1, N]: N = 20 with 2 has 11 knots x 6 = 66 unknowns instead of 120.
+  int input_knot_steps = 2;
   DroneModelParams model;
   MpcWeights weights;
   double obstacle_margin_m = 0.5;  ///< clearance kept from each ellipsoid, m, >= 0
@@ -71,17 +75,17 @@ struct MpcParams {
 
 /// What the MPC needs to know at step k = 1..N (time k Δt after now).
 struct MpcStepReference {
-  bool in_shot = false;            ///< shot costs (true) or reference-path error (false)
-  Shot shot;                       ///< θ, ψ, ρ, C_x, C_y (C_x, C_y also between shots, for c_image)
-  Vec3 reference = Vec3::Zero();   ///< x_ref between shots, world, m
-  Vec3 target = Vec3::Zero();      ///< predicted target position, world, m
-  double target_heading_rad = 0.0; ///< predicted target heading ψ_t, rad
+  bool in_shot = false;             ///< shot costs (true) or reference-path error (false)
+  Shot shot;                        ///< θ, ψ, ρ, C_x, C_y (C_x, C_y also between shots, for c_image)
+  Vec3 reference = Vec3::Zero();    ///< x_ref between shots, world, m
+  Vec3 target = Vec3::Zero();       ///< predicted target position, world, m
+  double target_heading_rad = 0.0;  ///< predicted target heading ψ_t, rad
 };
 
 struct MpcRequest {
-  DroneState x0{};                           ///< current state (7b)
-  DroneInput u_prev{};                       ///< input applied last (for the input-change cost)
-  std::vector<MpcStepReference> steps;       ///< size N
+  DroneState x0{};                                    ///< current state (7b)
+  DroneInput u_prev{};                                ///< input applied last (for the input-change cost)
+  std::vector<MpcStepReference> steps;                ///< size N
   const std::vector<Ellipsoid>* obstacles = nullptr;  ///< may be null (no obstacles)
   /// Other drones' predicted positions, each of size N and aligned with `steps` (the caller shifts
   /// a prediction received late and holds its last point).
@@ -106,8 +110,8 @@ struct MpcResult {
   double initial_cost = 0.0;       ///< (7a) at the warm start
   double cost = 0.0;               ///< (7a) at the result
   int iterations = 0;
-  double solve_time_s = 0.0;       ///< wall time of the solve, s
-  std::string message;             ///< Ceres' or the validation's message
+  double solve_time_s = 0.0;  ///< wall time of the solve, s
+  std::string message;        ///< Ceres' or the validation's message
 };
 
 /// Σ of the squared weighted residuals (7a) of `inputs` (size N) for `request`: the tests' check.

@@ -11,6 +11,7 @@
 #include "swarmtrack/videography/assignment.h"
 #include "swarmtrack/videography/ellipsoid.h"
 #include "swarmtrack/videography/heuristic.h"
+#include "swarmtrack/videography/mpc.h"
 #include "swarmtrack/videography/shot.h"
 #include "swarmtrack/videography/target_model.h"
 
@@ -36,6 +37,7 @@ struct VideographyScenario {
   int drones = 2;
   LapModelParams target;
   PlannerParams planner;
+  MpcParams mpc;  ///< the viewpoint MPC of every drone (flight.h), [mpc] in the file
   std::vector<Ellipsoid> obstacles;
   std::vector<Shot> shots;
 

@@ -19,6 +19,10 @@ namespace swarmtrack::videography {
 bool LoadVideographyScenario(const std::string& path, const std::vector<std::string>& sets, VideographyScenario* out,
                              std::vector<std::string>* errors);
 
+/// True when `path` is a TOML file with a `shots` array: a videography scenario (what `swarmtrack
+/// simulate` dispatches on). False for anything else, unreadable files included.
+bool IsVideographyScenarioFile(const std::string& path);
+
 /// Same from TOML text (tests); `source_name` appears in the messages.
 bool ParseVideographyScenario(const std::string& toml_text, const std::string& source_name,
                               const std::vector<std::string>& sets, VideographyScenario* out,

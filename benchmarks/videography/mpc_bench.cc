@@ -1,0 +1,130 @@
+// videography_mpc_bench: the viewpoint MPC (§IV) per control step, N = 20, on the paper's flight.
+// Flies scenarios/videography/paper-nine-shots.toml in process (plan-shots' assignment, then each
+// drone's MPC in closed loop, the car driving a fresh lap) and reports per MPC solve: wall and
+// thread-CPU time (median, p90, max), iterations budget cuts and failures; and the flight's speed
+// against real time. Targets: median solve <= 10 ms (the paper cuts its iterate at 40 ms), flight
+// >= 50x real time. On a shared host wall time includes waiting for a core: the CPU figures are the
+// solver's own cost. Prints a table and one JSON object (also to --json FILE); --strict asserts the
+// median target (wall time) and reports the speed target.
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "swarmtrack/videography/flight.h"
+#include "swarmtrack/videography/scenario.h"
+
+namespace vg = swarmtrack::videography;
+
+namespace {
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(
+      std::min<double>(static_cast<double>(v.size() - 1), std::round(q * static_cast<double>(v.size() - 1))));
+  return v[i];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Viewpoint MPC benchmark (Ray et al. 2021, §IV) on Ceres: per-step solve time, N = 20",
+               "videography_mpc_bench"};
+  std::string scenario = std::string(SWARMTRACK_SOURCE_DIR) + "/scenarios/videography/paper-nine-shots.toml";
+  std::string json_path;
+  bool strict = false;
+  int trials = 1, max_iterations = 0;
+  double lap_s = 0.0;
+  app.add_option("--scenario", scenario, "videography scenario (default: the paper's set-up)");
+  app.add_option("--json", json_path, "also write the JSON object to FILE");
+  app.add_option("--trials", trials, "flights (laps) to time")->check(CLI::Range(1, 100));
+  app.add_option("--iterations", max_iterations, "MPC iteration budget per step (default: the library's)")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--lap-s", lap_s, "fly only the first S seconds of the lap (smoke runs)")->check(CLI::Range(1.0, 1e4));
+  app.add_flag("--strict", strict, "fail unless the median solve is <= 10 ms");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  vg::VideographyScenario s;
+  std::vector<std::string> errors;
+  if (!vg::LoadVideographyScenario(scenario, {}, &s, &errors)) {
+    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+    return 2;
+  }
+  vg::Plan plan;
+  std::string why;
+  vg::IlpOptions io;
+  io.time_limit_s = s.planner.time_limit_s;
+  if (!vg::PlanShots(s, io, &plan, &why) || plan.result.assignment.empty()) {
+    std::cerr << "error: planning " << scenario << ": " << (why.empty() ? vg::ToString(plan.result.status) : why)
+              << "\n";
+    return 2;
+  }
+  vg::FlightParams fp;
+  fp.mpc = s.mpc;
+  if (max_iterations > 0) fp.mpc.max_iterations = max_iterations;
+  if (lap_s > 0.0) fp.duration_s = std::min(lap_s, s.target.lap_s);
+  const double flown_each_s = lap_s > 0.0 ? fp.duration_s : s.target.lap_s;
+  std::vector<double> wall, cpu;
+  int cuts = 0, failures = 0, solves = 0;
+  double flight_wall = 0.0, flown_s = 0.0;
+  for (int k = 0; k < trials; ++k) {
+    vg::TrialResult r;
+    if (!vg::FlyTrial(s, plan, fp, k, false, &r, &why)) {
+      std::cerr << "error: " << why << "\n";
+      return 1;
+    }
+    wall.insert(wall.end(), r.solve_ms.begin(), r.solve_ms.end());
+    cpu.insert(cpu.end(), r.solve_cpu_ms.begin(), r.solve_cpu_ms.end());
+    cuts += r.budget_cuts;
+    failures += r.failures;
+    solves += r.solves;
+    flight_wall += r.wall_s;
+    flown_s += flown_each_s;
+  }
+  const double speed = flown_s / std::max(1e-9, flight_wall);
+  nlohmann::json j;
+  j["scenario"] = s.name;
+  j["horizon"] = fp.mpc.horizon;
+  j["dt_s"] = fp.mpc.dt_s;
+  j["unknowns"] = 6 * ((fp.mpc.horizon - 1 + fp.mpc.input_knot_steps - 1) / fp.mpc.input_knot_steps + 1);
+  j["max_iterations"] = fp.mpc.max_iterations;
+  j["drones"] = s.drones;
+  j["solves"] = solves;
+  j["solve_ms_median"] = Quantile(wall, 0.5);
+  j["solve_ms_p90"] = Quantile(wall, 0.9);
+  j["solve_ms_max"] = Quantile(wall, 1.0);
+  j["solve_cpu_ms_median"] = Quantile(cpu, 0.5);
+  j["solve_cpu_ms_p90"] = Quantile(cpu, 0.9);
+  j["solve_cpu_ms_max"] = Quantile(cpu, 1.0);
+  j["budget_cuts"] = cuts;
+  j["failures"] = failures;
+  j["flight_s"] = flown_s;
+  j["flight_wall_s"] = flight_wall;
+  j["speed_x_realtime"] = speed;
+  j["target_solve_ms_median"] = 10.0;
+  j["target_speed_x_realtime"] = 50.0;
+  j["paper_budget_ms"] = 40.0;
+  std::cout << std::fixed << std::setprecision(2) << "MPC per step, N = " << fp.mpc.horizon << " x " << fp.mpc.dt_s
+            << " s, " << j["unknowns"].get<int>() << " unknowns, budget " << fp.mpc.max_iterations << " iterations, "
+            << solves << " solves (" << s.drones << " drones, " << trials << " x " << flown_each_s << " s)\n"
+            << "                 median      p90      max\n"
+            << "solve wall ms " << std::setw(9) << Quantile(wall, 0.5) << std::setw(9) << Quantile(wall, 0.9)
+            << std::setw(9) << Quantile(wall, 1.0) << "   (target median <= 10 ms; paper: iterate cut at 40 ms)\n"
+            << "solve CPU ms  " << std::setw(9) << Quantile(cpu, 0.5) << std::setw(9) << Quantile(cpu, 0.9)
+            << std::setw(9) << Quantile(cpu, 1.0) << "\n"
+            << "budget cuts   " << cuts << " of " << solves << ", failures " << failures << "\n"
+            << "flight        " << speed << "x real time (target >= 50x)\n";
+  std::cout << j.dump(2) << "\n";
+  if (!json_path.empty()) std::ofstream(json_path) << j.dump(2) << "\n";
+  if (speed < 50.0) std::cerr << "videography_mpc_bench: flight " << speed << "x real time, below the 50x target\n";
+  if (strict && Quantile(wall, 0.5) > 10.0) {
+    std::cerr << "videography_mpc_bench --strict: median solve " << Quantile(wall, 0.5) << " ms > 10 ms\n";
+    return 1;
+  }
+  return 0;
+}
