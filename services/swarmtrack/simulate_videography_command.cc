@@ -80,14 +80,21 @@ bool WriteFig5(const std::string& dir, const vg::VideographyScenario& s, const s
       << "set multiplot layout 3,1 title 'Fig. 5: drone " << d + 1 << " viewpoint (mean ± std over " << runs.size()
       << " runs), reference in shots (orange), shots shaded'\nset grid\nset xrange [0:" << s.target.lap_s << "]\n"
       << "set style fill transparent solid 0.25 noborder\n";
+    // Shot windows of this drone (from run 1's trace: the same schedule in every run), shaded.
+    int objects = 0;
+    for (std::size_t k = 0; k < r0.size(); ++k) {
+      if (r0[k].shot < 0 || (k > 0 && r0[k - 1].shot == r0[k].shot)) continue;
+      std::size_t e = k;
+      while (e + 1 < r0.size() && r0[e + 1].shot == r0[k].shot) ++e;
+      g << "set object " << ++objects << " rect from " << r0[k].t_s << ", graph 0 to " << r0[e].t_s
+        << ", graph 1 fc rgb '#a0e0a0' fs solid 0.4 noborder behind\n";
+    }
     const char* names[3] = {"psi (deg)", "theta (deg)", "rho (m)"};
     for (int p = 0; p < 3; ++p) {
       const int m = 2 + 2 * p, sd = 3 + 2 * p, ref = 8 + p;
       g << "set ylabel '" << names[p] << "'\n"
-        << (p == 2 ? "set xlabel 't (s)'\n" : "unset xlabel\n") << "plot '" << base
-        << ".dat' using 1:($11 > 0 ? 1e9 : 1/0):(-1e9) with filledcurves lc rgb '#a0e0a0' notitle, "
-        << "'' using 1:($" << m << "-$" << sd << "):($" << m << "+$" << sd
-        << ") with filledcurves lc rgb '#4060ff' notitle, '' using 1:" << m
+        << (p == 2 ? "set xlabel 't (s)'\n" : "unset xlabel\n") << "plot '" << base << ".dat' using 1:($" << m << "-$"
+        << sd << "):($" << m << "+$" << sd << ") with filledcurves lc rgb '#4060ff' notitle, '' using 1:" << m
         << " with lines lw 2 lc rgb '#2040c0' title 'achieved', '' using 1:" << ref
         << " with lines lw 4 lc rgb '#ff8000' title 'reference'\n";
     }
