@@ -73,11 +73,15 @@ end tidy
 # the in-process transport's threads (TSan), both without DDS. Over the DDS integration tests they
 # have not been run clean yet (README, "Tests and CI"): widen them here once they are.
 begin asan
-cmake -S . -B "$root/asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSWARMTRACK_WERROR=ON -DSWARMTRACK_SANITIZE=address \
+# -O1: the usual sanitizer build (the checks are the same; the tests run several times faster than -O0).
+cmake -S . -B "$root/asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DSWARMTRACK_WERROR=ON \
+  -DSWARMTRACK_SANITIZE=address \
   -DSWARMTRACK_WITH_DDS=OFF -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$root/asan" -j "$jobs"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-run_ctest "$root/asan" -L unit --timeout 900
+# Not the `heavy` label (the MPC and the in-process videography flight: Ceres solves by the
+# thousand, minutes each under ASan on 2 cores): ctest --test-dir build-ci/asan -L heavy by hand.
+run_ctest "$root/asan" -L unit -LE heavy --timeout 900
 unset ASAN_OPTIONS UBSAN_OPTIONS
 end asan
 

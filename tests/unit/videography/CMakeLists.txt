@@ -16,8 +16,9 @@ swarmtrack_add_test(NAME videography_plan_shots_cli_test
   DEPS swarmtrack::videography_scenario swarmtrack::report CLI11::CLI11 nlohmann_json::nlohmann_json LABELS unit)
 target_include_directories(videography_plan_shots_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../../services/swarmtrack)
 
-swarmtrack_add_test(NAME videography_mpc_test SOURCES mpc_test.cc DEPS swarmtrack::videography LABELS unit)
+# heavy: Ceres solves by the hundred; at -O0 under ASan they take minutes (deploy/test.sh skips them there).
+swarmtrack_add_test(NAME videography_mpc_test SOURCES mpc_test.cc DEPS swarmtrack::videography LABELS unit heavy)
 
 # The in-process flight on the overlap scenario (its first 40 s).
 swarmtrack_add_test(NAME videography_flight_test SOURCES flight_test.cc DEPS swarmtrack::videography_scenario
-  LABELS unit)
+  LABELS unit heavy)
