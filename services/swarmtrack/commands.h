@@ -13,6 +13,7 @@ int RunVehicle(int argc, char** argv);   ///< swarmtrack vehicle (one vehicle's 
 int RunWorld(int argc, char** argv);     ///< swarmtrack world (the world alone, supervised)
 int RunNetlab(int argc, char** argv);    ///< swarmtrack netlab (a swarm in network namespaces, faults)
 int RunCompose(int argc, char** argv);   ///< swarmtrack compose (prints a docker-compose file)
-int RunSecurity(int argc, char** argv);  ///< swarmtrack security init (DDS Security material)
+int RunSecurity(int argc, char** argv);
+int RunRecord(int argc, char** argv);    ///< swarmtrack record (a swarm's topics into an MCAP file)  ///< swarmtrack security init (DDS Security material)
 
 }  // namespace swarmtrack::cli

@@ -499,10 +499,18 @@ int RunLaunch(int argc, char** argv) {
                                    "chameleon scenarios: vehicles whose estimates to fuse (\"V\" or \"V:j+j\", "
                                    "comma-separated), on the same --domain and --prefix, e.g. \"0:0\" for a "
                                    "bearing-only swarm's target 0");
+  std::string record_path;
+  app.add_option("--record", record_path,
+                 "record the run as an MCAP file (every topic, plus the channels of `simulate --record`): "
+                 "`swarmtrack record`, started by launch, in lockstep with the world");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (!record_path.empty() && (runs > 1 || !security_dir.empty() || IsChameleonScenario(scenario_path))) {
+    std::cerr << "swarmtrack launch: --record takes one run of a bearing-only scenario without --security\n";
+    return 2;
   }
   if ((runs > 1 || seed_opt->count() > 0) && IsChameleonScenario(scenario_path)) {
     std::cerr << "swarmtrack launch: a chameleon scenario takes no --runs or --seed (its seed is in the file)\n";
@@ -649,10 +657,30 @@ int RunLaunch(int argc, char** argv) {
   const std::string result_path = run_dir + "/result.json";
   std::filesystem::remove(result_path);
   std::filesystem::remove(run_dir + "/progress");
+  if (!record_path.empty()) {
+    // The recorder first: the world waits for it (--recorder) like for any process of the swarm.
+    ChildProc r{"record", -1, run_dir + "/record.log"};
+    std::vector<std::string> a{bin_dir + "/swarmtrack", "record", record_path, "--command", "launch", "--stats",
+                               run_dir + "/record-stats.json"};
+    for (auto& s : common(dds == "cyclonedds" ? "cyclonedds" : "fastdds")) {
+      if (s != "--realtime") a.push_back(s);
+    }
+    // `record` takes the services' options it needs; drop the ones it does not know.
+    for (const char* o : {"--run-dir", "--lease", "--discovery-timeout"}) {
+      const auto it = std::find(a.begin(), a.end(), o);
+      if (it != a.end()) a.erase(it, it + 2);
+    }
+    children.push_back(r);
+    if (!Spawn(&children.back(), a)) {
+      std::cerr << "swarmtrack launch: fork failed\n";
+      return 1;
+    }
+  }
   {
     ChildProc w{"world", -1, run_dir + "/world.log"};
     std::vector<std::string> a{bin_dir + "/swarmtrack-world"};
     for (auto& s : common(dds == "cyclonedds" ? "cyclonedds" : "fastdds")) a.push_back(s);
+    if (!record_path.empty()) a.push_back("--recorder");
     a.push_back("--result");
     a.push_back(result_path);
     children.push_back(w);

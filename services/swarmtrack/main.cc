@@ -18,7 +18,8 @@ void Usage(std::ostream& out) {
          "  world SCENARIO      the world alone on this host, supervised\n"
          "  netlab SCENARIO     a swarm with every vehicle in its own network namespace, network faults (root)\n"
          "  compose SCENARIO    print a docker-compose file of a swarm (--vehicles N)\n"
-         "  security init DIR   make DDS Security material (CA, identities, permissions) for a swarm\n\n"
+         "  security init DIR   make DDS Security material (CA, identities, permissions) for a swarm\n"
+         "  record OUT.mcap     record every topic of a running swarm (--domain D --prefix P)\n\n"
          "Run 'swarmtrack <command> --help' for a command's options.\n";
 }
 }  // namespace
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
   if (command == "netlab") return swarmtrack::cli::RunNetlab(argc - 1, argv + 1);
   if (command == "compose") return swarmtrack::cli::RunCompose(argc - 1, argv + 1);
   if (command == "security") return swarmtrack::cli::RunSecurity(argc - 1, argv + 1);
+  if (command == "record") return swarmtrack::cli::RunRecord(argc - 1, argv + 1);
 #endif
   std::cerr << "swarmtrack: unknown command '" << command << "'\n";
   Usage(std::cerr);

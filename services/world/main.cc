@@ -35,7 +35,8 @@ namespace {
 
 class WorldService {
  public:
-  WorldService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t, std::string result)
+  WorldService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t, std::string result,
+               bool recorder = false)
       : args_(args), sc_(sc), n_(static_cast<std::size_t>(sc.vehicles)), result_path_(std::move(result)),
         run_seed_(sim::RunSeed(sc.seed, 0)), target_(target::Initial(sc.target)),
         target_rng_(Rng::Stream(run_seed_, StreamPurpose::kTargetMotion)) {
@@ -96,6 +97,24 @@ class WorldService {
       for (auto k : {ProcessKind::kSensing, ProcessKind::kEstimator, ProcessKind::kControl}) {
         all_.insert({static_cast<VehicleId>(i), k});
       }
+    }
+    if (recorder) {
+      // `swarmtrack record` as one more lockstep participant ("tool"): waited for at start-up and
+      // acknowledging every step, so it never falls behind the writers' keep-last histories.
+      auto dr = t.CreateReader<StepDonePacket>(
+          {.topic = StepDoneTopic(ProcessKind::kTool), .qos = DeepReaderQos(transport::QosClass::kClock)});
+      if (!dr) {
+        error_ = dr.error().ToString();
+        return;
+      }
+      dr.value()->SetValidator([](const StepDonePacket& p, std::string* why) {
+        if (p.vehicle != protocol::kWorldSender || p.header.sender != protocol::kWorldSender ||
+            p.process != ProcessKind::kTool)
+          return (*why = "not the recorder", false);
+        return true;
+      });
+      done_readers_.push_back(std::move(dr).value());
+      all_.insert({protocol::kWorldSender, ProcessKind::kTool});
     }
   }
   const std::string& error() const { return error_; }
@@ -295,6 +314,7 @@ class WorldService {
   }
 
   transport::Reader<StepDonePacket>& DoneReader(ProcessKind kind) {
+    if (kind == ProcessKind::kTool && done_readers_.size() > 3) return *done_readers_[3];
     return *done_readers_[kind == ProcessKind::kSensing ? 0U : kind == ProcessKind::kEstimator ? 1U : 2U];
   }
   /// Blocks up to `t` on the StepDone reader of the first process of `want` not in `have`.
@@ -479,9 +499,13 @@ class WorldService {
 int main(int argc, char** argv) {
   ServiceArgs args;
   std::string result;
+  bool recorder = false;
   if (const int rc = ParseArgs(argc, argv, "swarmtrack-world", false, &args,
                                [&](void* app) {
                                  static_cast<CLI::App*>(app)->add_option("--result", result, "write the run's result JSON here");
+                                 static_cast<CLI::App*>(app)->add_flag(
+                                     "--recorder", recorder,
+                                     "wait for `swarmtrack record` at start-up and at every step (lockstep)");
                                });
       rc >= 0) {
     return rc;
@@ -491,7 +515,7 @@ int main(int argc, char** argv) {
   InstallStopHandler();
   auto t = MakeTransport("swarmtrack-world", args, sc.vehicles);
   if (!t) return 1;
-  WorldService w(args, sc, *t, result);
+  WorldService w(args, sc, *t, result, recorder);
   if (!w.error().empty()) {
     std::cerr << "swarmtrack-world: " << w.error() << "\n";
     return 1;

@@ -24,6 +24,7 @@ struct RunRecorder::Channels {
 namespace {
 
 constexpr const char* kWorldFrame = "world";
+constexpr std::uint16_t kNoChannel = 0xFFFF;
 
 void SetTime(std::uint64_t ns, google::protobuf::Timestamp* t) {
   t->set_seconds(static_cast<std::int64_t>(ns / 1000000000u));
@@ -97,7 +98,8 @@ bool RunRecorder::Open(const std::string& path, const scenario::Scenario& scenar
                        const WriterOptions& options, std::string* why) {
   scenario_ = scenario;
   if (!writer_.Open(path, options, why)) return false;
-  std::map<std::string, std::uint16_t> schema_ids;
+  command_ = "swarmtrack " + info.command;
+  std::map<std::string, std::uint16_t>& schema_ids = schema_ids_;
   auto schema = [&](const google::protobuf::Descriptor* d) -> std::uint16_t {
     auto it = schema_ids.find(d->full_name());
     if (it != schema_ids.end()) return it->second;
@@ -118,12 +120,17 @@ bool RunRecorder::Open(const std::string& path, const scenario::Scenario& scenar
   };
   ch_->run_info = writer_.AddChannel(kRunInfoTopic, "json", 0, {}, why);
   if (ch_->run_info == 0xFFFF) return false;
-  ch_->vehicle_state = channel("/swarmtrack/vehicle_state", wire::VehicleState::descriptor());
-  ch_->observation = channel("/swarmtrack/observation", wire::Observation::descriptor());
-  ch_->consensus = channel("/swarmtrack/consensus", wire::Consensus::descriptor());
-  ch_->target_estimate = channel(kTargetEstimateTopic, wire::TargetEstimate::descriptor());
-  ch_->setpoint = channel("/swarmtrack/setpoint", wire::Setpoint::descriptor());
-  ch_->ground_truth = channel(kGroundTruthTopic, wire::GroundTruth::descriptor());
+  if (wire_channels_) {
+    ch_->vehicle_state = channel("/swarmtrack/vehicle_state", wire::VehicleState::descriptor());
+    ch_->observation = channel("/swarmtrack/observation", wire::Observation::descriptor());
+    ch_->consensus = channel("/swarmtrack/consensus", wire::Consensus::descriptor());
+    ch_->target_estimate = channel(kTargetEstimateTopic, wire::TargetEstimate::descriptor());
+    ch_->setpoint = channel("/swarmtrack/setpoint", wire::Setpoint::descriptor());
+    ch_->ground_truth = channel(kGroundTruthTopic, wire::GroundTruth::descriptor());
+  } else {
+    ch_->vehicle_state = ch_->observation = ch_->consensus = ch_->target_estimate = ch_->setpoint =
+        ch_->ground_truth = kNoChannel;
+  }
   ch_->scene = channel("/scene", foxglove::SceneUpdate::descriptor());
   ch_->tf = channel("/tf", foxglove::FrameTransforms::descriptor());
   ch_->estimates = channel("/target/estimates", foxglove::PosesInFrame::descriptor());
@@ -149,8 +156,48 @@ bool RunRecorder::Open(const std::string& path, const scenario::Scenario& scenar
   return error_.empty();
 }
 
+void RunRecorder::PutWire(const std::string& topic, const google::protobuf::Descriptor* schema,
+                          const std::string& bytes, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
+                          const std::map<std::string, std::string>& metadata) {
+  if (!error_.empty() || !writer_.is_open()) return;
+  std::string why;
+  auto it = wire_topics_.find(topic);
+  if (it == wire_topics_.end()) {
+    auto s = schema_ids_.find(schema->full_name());
+    if (s == schema_ids_.end()) {
+      const std::uint16_t id = writer_.AddSchema(schema->full_name(), "protobuf", FileDescriptorSetOf(schema), &why);
+      if (id == 0) {
+        error_ = why;
+        return;
+      }
+      s = schema_ids_.emplace(schema->full_name(), id).first;
+    }
+    const std::uint16_t c = writer_.AddChannel(topic, "protobuf", s->second, metadata, &why);
+    if (c == 0xFFFF) {
+      error_ = why;
+      return;
+    }
+    it = wire_topics_.emplace(topic, c).first;
+  }
+  if (!writer_.Write(it->second, log_time_ns, publish_time_ns, bytes, &why)) error_ = why;
+}
+
+void RunRecorder::EndRun(std::uint64_t steps, double wall_s, const std::string& extra) {
+  nlohmann::json j;
+  if (!extra.empty()) {
+    j = nlohmann::json::parse(extra, nullptr, /*allow_exceptions=*/false);
+    if (!j.is_object()) j = nlohmann::json::object();
+  }
+  j["kind"] = "end";
+  j["steps"] = steps;
+  j["wall_s"] = wall_s;
+  end_json_ = j.dump();
+  Log(foxglove::INFO, "run ended after " + std::to_string(steps) + " steps");
+}
+
 void RunRecorder::Put(std::uint16_t channel, const std::string& bytes) {
   if (!error_.empty() || !writer_.is_open()) return;
+  if (channel == kNoChannel) return;  // a wire channel that was not opened (PutWire mode)
   std::string why;
   if (!writer_.Write(channel, log_time_ns_, log_time_ns_, bytes, &why)) error_ = why;
 }
@@ -160,7 +207,7 @@ void RunRecorder::Log(int level, const std::string& text) {
   SetTime(log_time_ns_, l.mutable_timestamp());
   l.set_level(static_cast<foxglove::LogLevel>(level));
   l.set_message(text);
-  l.set_name("swarmtrack simulate");
+  l.set_name(command_);
   Put(ch_->log, l.SerializeAsString());
 }
 

@@ -209,21 +209,28 @@ class CddsReader final : public ReaderBackend<T> {
   }
   Status TakeWithWriters(std::vector<T>& out, std::vector<std::uint64_t>& writers,
                          std::vector<Rejection>& rejected) override {
+    std::vector<SampleMeta> meta(out.size());
+    Status st = TakeWithMeta(out, meta, rejected);
+    writers.resize(0);
+    for (const auto& m : meta) writers.push_back(m.writer);
+    return st;
+  }
+  Status TakeWithMeta(std::vector<T>& out, std::vector<SampleMeta>& meta, std::vector<Rejection>& rejected) override {
     std::lock_guard lock(mu_);
     Status st = DrainLocked(reader_);  // whatever the listener has not drained yet
-    writers.resize(out.size(), 0);
+    meta.resize(out.size());
     if (out.empty() && rejected.empty()) {
       out.swap(queue_);
-      writers.swap(queue_writers_);
+      meta.swap(queue_meta_);
       rejected.swap(rejected_);
     } else {
       for (auto& s : queue_) out.push_back(std::move(s));
-      for (auto w : queue_writers_) writers.push_back(w);
+      for (const auto& m : queue_meta_) meta.push_back(m);
       for (auto& r : rejected_) rejected.push_back(std::move(r));
       queue_.clear();
       rejected_.clear();
     }
-    queue_writers_.clear();
+    queue_meta_.clear();
     if (!st.ok()) return st;
     if (!drain_status_.ok()) {
       const TransportError e = drain_status_.error();
@@ -289,7 +296,8 @@ class CddsReader final : public ReaderBackend<T> {
         if (cyclone::FromWire(*wire, neutral, &why) &&
             SenderAuthenticated(reader, info[idx].publication_handle, neutral, &why)) {
           queue_.push_back(std::move(neutral));
-          queue_writers_.push_back(static_cast<std::uint64_t>(info[idx].publication_handle));
+          queue_meta_.push_back({static_cast<std::uint64_t>(info[idx].publication_handle),
+                                 static_cast<std::int64_t>(info[idx].source_timestamp)});
         } else {
           rejected_.push_back({wire->header.sender, why});
         }
@@ -348,7 +356,7 @@ class CddsReader final : public ReaderBackend<T> {
   std::condition_variable cv_;    ///< with mu_: the listener queued at least want_ samples
   std::size_t want_ = 1;          ///< samples a waiting WaitFor() needs before it is woken
   std::vector<T> queue_;          ///< drained and converted, not taken yet
-  std::vector<std::uint64_t> queue_writers_;  ///< publication handle of each queue_ sample
+  std::vector<SampleMeta> queue_meta_;  ///< publication handle and source timestamp of each queue_ sample
   std::vector<Rejection> rejected_;
   Status drain_status_;           ///< the listener's last vendor error (reported by Take())
   std::map<dds_instance_handle_t, WriterInfo> writers_;

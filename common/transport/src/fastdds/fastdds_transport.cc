@@ -315,7 +315,14 @@ class FdsReader final : public ReaderBackend<T> {
   }
   Status TakeWithWriters(std::vector<T>& out, std::vector<std::uint64_t>& writers,
                          std::vector<Rejection>& rejected) override {
-    writers.resize(out.size(), 0);
+    std::vector<SampleMeta> meta(out.size());
+    Status st = TakeWithMeta(out, meta, rejected);
+    writers.resize(0);
+    for (const auto& m : meta) writers.push_back(m.writer);
+    return st;
+  }
+  Status TakeWithMeta(std::vector<T>& out, std::vector<SampleMeta>& meta, std::vector<Rejection>& rejected) override {
+    meta.resize(out.size());
     {
       std::lock_guard lock(signals_.mu);
       signals_.data = false;
@@ -333,7 +340,7 @@ class FdsReader final : public ReaderBackend<T> {
       std::string why;
       if (fastdds::FromWire(wire, neutral, &why) && SenderAuthenticated(info, neutral, &why)) {
         out.push_back(std::move(neutral));
-        writers.push_back(WriterIdOf(info.sample_identity.writer_guid()));
+        meta.push_back({WriterIdOf(info.sample_identity.writer_guid()), info.source_timestamp.to_ns()});
       } else {
         rejected.push_back({wire.header().sender(), why});
       }

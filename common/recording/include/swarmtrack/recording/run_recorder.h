@@ -22,6 +22,8 @@
 #include <string>
 #include <vector>
 
+#include <google/protobuf/descriptor.h>
+
 #include "swarmtrack/recording/mcap.h"
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/sim/step_observer.h"
@@ -51,8 +53,25 @@ class RunRecorder : public sim::StepObserver {
   RunRecorder(const RunRecorder&) = delete;
   RunRecorder& operator=(const RunRecorder&) = delete;
 
+  /// With `wire_channels` false the On* calls write only the derived channels (/scene, /tf,
+  /// /target/estimates, /metrics, /log, /run_info) and the wire messages come through PutWire() as
+  /// they were received (a DDS recorder: `swarmtrack record`). Call before Open().
+  void SetWireChannels(bool wire_channels) { wire_channels_ = wire_channels; }
   bool Open(const std::string& path, const scenario::Scenario& scenario, const RunInfo& info,
             const WriterOptions& options, std::string* why);
+  /// One received wire message on `topic` (its channel is added on first use, with `schema` and
+  /// `metadata`). Log time = `log_time_ns`, publish time = `publish_time_ns` (e.g. the DDS source
+  /// timestamp). Errors are kept for Close().
+  void PutWire(const std::string& topic, const google::protobuf::Descriptor* schema, const std::string& bytes,
+               std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
+               const std::map<std::string, std::string>& metadata);
+  /// Simulation time the derived channels and Log() use until the next OnStepBegin(), ns.
+  void SetLogTime(std::uint64_t log_time_ns) { log_time_ns_ = log_time_ns; }
+  /// A line on /log at the current log time (foxglove.LogLevel value: 1 debug .. 5 fatal).
+  void Log(int level, const std::string& text);
+  /// The end-of-run record for a run without an in-process Simulation (no radio totals): steps
+  /// done and wall time, plus `extra` (a JSON object's text, "" none) merged into it.
+  void EndRun(std::uint64_t steps, double wall_s, const std::string& extra);
   /// Writes the end-of-run record and the summary. False with `why` if any write failed during
   /// the run (the first error) or now.
   bool Close(std::string* why);
@@ -72,7 +91,6 @@ class RunRecorder : public sim::StepObserver {
  private:
   struct Channels;
   void Put(std::uint16_t channel, const std::string& bytes);
-  void Log(int level, const std::string& text);
   void WriteScene();
 
   McapWriter writer_;
@@ -91,6 +109,10 @@ class RunRecorder : public sim::StepObserver {
   std::uint64_t world_sequence_ = 0;
   std::string end_json_;
   std::int64_t wall_start_ns_ = 0;  ///< steady clock at step 0
+  bool wire_channels_ = true;
+  std::string command_ = "swarmtrack simulate";               ///< /log name
+  std::map<std::string, std::uint16_t> wire_topics_;         ///< PutWire channels by topic
+  std::map<std::string, std::uint16_t> schema_ids_;          ///< schemas by full name
 };
 
 }  // namespace swarmtrack::recording

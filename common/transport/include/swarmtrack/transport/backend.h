@@ -23,6 +23,14 @@ struct Rejection {
   std::string reason;
 };
 
+/// Where one taken sample came from: its DDS writer (ReaderBackend::TakeWithWriters identity, 0
+/// unknown) and the writer's source timestamp (ns since the Unix epoch, the writer's wall clock at
+/// write; -1 unknown).
+struct SampleMeta {
+  std::uint64_t writer = 0;
+  std::int64_t source_timestamp_ns = -1;
+};
+
 struct EndpointSpec {
   std::string topic;  ///< full topic name (prefix applied)
   Qos qos;
@@ -59,6 +67,17 @@ class ReaderBackend : public EndpointBackend {
                                  std::vector<Rejection>& rejected) {
     Status st = Take(out, rejected);
     writers.resize(out.size(), 0);
+    return st;
+  }
+  /// TakeWithWriters() plus each sample's source timestamp (`meta` grows with `out`). This default
+  /// knows no timestamps.
+  virtual Status TakeWithMeta(std::vector<T>& out, std::vector<SampleMeta>& meta, std::vector<Rejection>& rejected) {
+    const std::size_t before = out.size();
+    std::vector<std::uint64_t> writers(before, 0);
+    Status st = TakeWithWriters(out, writers, rejected);
+    writers.resize(out.size(), 0);
+    meta.resize(before);
+    for (std::size_t i = before; i < out.size(); ++i) meta.push_back({writers[i], -1});
     return st;
   }
   /// Blocks until at least one sample is available or the timeout; true if data is available.

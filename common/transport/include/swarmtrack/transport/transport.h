@@ -262,7 +262,24 @@ class Reader {
       pump_status_ = Status::Ok();
       return e;
     }
-    return ReleaseDue(Clock::now());
+    return ReleaseDue(Clock::now(), nullptr);
+  }
+
+  /// Take() plus, per sample, its DDS writer and source timestamp (detail::SampleMeta; `meta` is
+  /// replaced and has one entry per returned sample): for tools that record what they read.
+  Result<std::vector<T>> TakeWithMeta(std::vector<detail::SampleMeta>* meta) {
+    if (!pumped_.load()) {
+      Status st = Pull();
+      if (!st.ok()) return st.error();
+    }
+    std::lock_guard lock(mu_);
+    if (!pump_status_.ok()) {
+      const TransportError e = pump_status_.error();
+      pump_status_ = Status::Ok();
+      return e;
+    }
+    meta->clear();
+    return ReleaseDue(Clock::now(), meta);
   }
 
   /// Blocks (no polling) until data is available or the timeout; true if available. With an
@@ -449,10 +466,10 @@ class Reader {
   /// thread only while it runs (one drainer keeps the arrival order).
   Status Pull() {
     std::vector<T> raw;
-    std::vector<std::uint64_t> writers;
+    std::vector<detail::SampleMeta> writers;
     std::vector<detail::Rejection> rejected;
-    Status st = backend_->TakeWithWriters(raw, writers, rejected);
-    writers.resize(raw.size(), 0);
+    Status st = backend_->TakeWithMeta(raw, writers, rejected);
+    writers.resize(raw.size());
     if (!st.ok()) return st;
     if (raw.empty() && rejected.empty()) return {};
     const auto now = Clock::now();
@@ -469,7 +486,7 @@ class Reader {
   }
 
   /// Schedules one arrived sample (mu_ held).
-  void Admit(T&& s, std::uint64_t writer, Clock::time_point now) {
+  void Admit(T&& s, const detail::SampleMeta& writer, Clock::time_point now) {
     const VehicleId sender = s.header.sender;
     LinkCounters& c = counters_[sender];
     ++c.received;
@@ -505,11 +522,12 @@ class Reader {
   }
 
   /// Runs every held sample due at `now` through validation, range, filter and loss (mu_ held).
-  std::vector<T> ReleaseDue(Clock::time_point now) {
+  std::vector<T> ReleaseDue(Clock::time_point now, std::vector<detail::SampleMeta>* meta) {
     std::vector<T> out;
     while (!held_.empty() && held_.begin()->first <= now) {
       T s = std::move(held_.begin()->second.sample);
-      const std::uint64_t writer = held_.begin()->second.writer;
+      const detail::SampleMeta sample_meta = held_.begin()->second.meta;
+      const std::uint64_t writer = sample_meta.writer;
       held_.erase(held_.begin());
       const VehicleId sender = s.header.sender;
       LinkCounters& c = counters_[sender];
@@ -537,6 +555,7 @@ class Reader {
       }
       ++c.accepted;
       out.push_back(std::move(s));
+      if (meta != nullptr) meta->push_back(sample_meta);
     }
     if (held_.empty()) last_due_.clear();
     return out;
@@ -594,7 +613,7 @@ class Reader {
   std::map<VehicleId, Rng> delay_rng_;
   struct HeldSample {
     T sample;
-    std::uint64_t writer = 0;  ///< ReaderBackend::TakeWithWriters identity, 0 unknown
+    detail::SampleMeta meta;  ///< writer (ReaderBackend::TakeWithWriters identity, 0 unknown), source time
   };
   WriterCheck writer_check_;
   std::multimap<Clock::time_point, HeldSample> held_;  ///< the delay line, by due time

@@ -1,0 +1,682 @@
+// swarmtrack record --domain D [--prefix P] [--dds fastdds|cyclonedds] (--vehicles N | --scenario F [--set k=v]...)
+//                   [--compression zstd|lz4|none] [--stats FILE] [--discovery ...] OUT.mcap
+// A DDS participant that records every topic of a running bearing-only swarm into an MCAP file:
+// each sample as its Protobuf mirror (swarmtrack.wire.*) on "/<topic>" (the topic without the run's
+// prefix), with the writer's source timestamp as publish time and the simulation time as log time,
+// plus (with --scenario) the derived channels of `simulate --record` (/scene, /tf, /metrics, ...).
+// Each reader is reliable where the topic is reliable and keeps every sample (keep-all); per DDS
+// writer the header sequence numbers are checked and every gap is counted as missed.
+// With the world started with --recorder (launch --record does that) the recorder is one more
+// lockstep participant: the world waits for it at start-up and at every step, so it can never fall
+// so far behind that a writer's keep-last history drops a sample before it was delivered.
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "commands.h"
+#include "swarmtrack/msg/Estimation.pb.h"
+#include "swarmtrack/msg/System.pb.h"
+#include "swarmtrack/msg/Vehicle.pb.h"
+#include "swarmtrack/recording/run_recorder.h"
+#include "swarmtrack/recording/wire_proto.h"
+#include "swarmtrack/report/report.h"
+#include "swarmtrack/scenario/scenario.h"
+#include "swarmtrack/service/service.h"
+#include "swarmtrack/transport/transport.h"
+
+namespace swarmtrack::cli {
+namespace {
+
+using transport::ClockTickPacket;
+using transport::GroundTruthPacket;
+using transport::HeartbeatPacket;
+using transport::ProcessKind;
+using transport::SetpointPacket;
+using transport::StepDonePacket;
+
+template <typename Vec, typename Repeated>
+void PutVec(const Vec& v, Repeated* out) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) out->Add(v(i));
+}
+
+// Protobuf mirrors of the transport's own messages (transport/messages.h; the protocol packets are
+// converted by recording/wire_proto.h).
+void ToProto(const GroundTruthPacket& in, wire::GroundTruth* out) {
+  recording::ToProto(in.header, out->mutable_header());
+  out->set_step(in.step);
+  out->set_sim_time_s(in.sim_time_s);
+  out->set_target_count(in.target_count);
+  for (std::size_t i = 0; i < std::min<std::size_t>(in.target_count, in.targets.size()); ++i) {
+    auto* t = out->add_targets();
+    t->set_id(in.targets[i].id);
+    PutVec(in.targets[i].position, t->mutable_position());
+    PutVec(in.targets[i].velocity, t->mutable_velocity());
+  }
+  out->set_vehicle_count(in.vehicle_count);
+  for (std::size_t i = 0; i < std::min<std::size_t>(in.vehicle_count, in.vehicles.size()); ++i) {
+    auto* v = out->add_vehicles();
+    v->set_vehicle(in.vehicles[i].vehicle);
+    PutVec(in.vehicles[i].position, v->mutable_position());
+    PutVec(in.vehicles[i].velocity, v->mutable_velocity());
+    v->set_yaw_rad(in.vehicles[i].yaw_rad);
+  }
+}
+void ToProto(const SetpointPacket& in, wire::Setpoint* out) {
+  out->set_vehicle(in.vehicle);
+  recording::ToProto(in.header, out->mutable_header());
+  out->set_step(in.step);
+  PutVec(in.position, out->mutable_position());
+  PutVec(in.velocity, out->mutable_velocity());
+  out->set_yaw_rad(in.yaw_rad);
+  out->set_yaw_rate_rad_s(in.yaw_rate_rad_s);
+  PutVec(in.look_at, out->mutable_look_at());
+}
+void ToProto(const ClockTickPacket& in, wire::ClockTick* out) {
+  recording::ToProto(in.header, out->mutable_header());
+  out->set_step(in.step);
+  out->set_sim_time_ns(in.sim_time_ns);
+  out->set_step_period_ns(in.step_period_ns);
+  out->set_realtime(in.realtime);
+  out->set_stop(in.stop);
+}
+void ToProto(const StepDonePacket& in, wire::StepDone* out) {
+  out->set_vehicle(in.vehicle);
+  out->set_process(static_cast<std::uint32_t>(in.process));
+  recording::ToProto(in.header, out->mutable_header());
+  out->set_step(in.step);
+  out->set_compute_ns(in.compute_ns);
+}
+void ToProto(const HeartbeatPacket& in, wire::Heartbeat* out) {
+  out->set_vehicle(in.vehicle);
+  out->set_process(static_cast<std::uint32_t>(in.process));
+  recording::ToProto(in.header, out->mutable_header());
+  out->set_state(static_cast<std::uint32_t>(in.state));
+  out->set_uptime_ns(in.uptime_ns);
+  out->set_last_step(in.last_step);
+  out->set_messages_sent(in.messages_sent);
+  out->set_messages_received(in.messages_received);
+  out->set_messages_rejected(in.messages_rejected);
+  out->set_messages_dropped(in.messages_dropped);
+}
+
+template <typename T>
+struct ProtoOf;
+template <>
+struct ProtoOf<protocol::VehicleStatePacket> {
+  using Type = wire::VehicleState;
+};
+template <>
+struct ProtoOf<protocol::ObservationPacket> {
+  using Type = wire::Observation;
+};
+template <>
+struct ProtoOf<protocol::ConsensusPacket> {
+  using Type = wire::Consensus;
+};
+template <>
+struct ProtoOf<protocol::TargetEstimatePacket> {
+  using Type = wire::TargetEstimate;
+};
+template <>
+struct ProtoOf<GroundTruthPacket> {
+  using Type = wire::GroundTruth;
+};
+template <>
+struct ProtoOf<SetpointPacket> {
+  using Type = wire::Setpoint;
+};
+template <>
+struct ProtoOf<ClockTickPacket> {
+  using Type = wire::ClockTick;
+};
+template <>
+struct ProtoOf<StepDonePacket> {
+  using Type = wire::StepDone;
+};
+template <>
+struct ProtoOf<HeartbeatPacket> {
+  using Type = wire::Heartbeat;
+};
+
+/// Per DDS writer of one topic: what its header sequence numbers say about what we missed.
+struct WriterCount {
+  VehicleId sender = kInvalidVehicle;
+  std::uint64_t received = 0;
+  std::uint64_t first_sequence = 0;
+  std::uint64_t last_sequence = 0;
+  std::uint64_t missed = 0;        ///< gaps between the first and the last sequence seen
+  std::uint64_t out_of_order = 0;  ///< a sequence not above the last one (duplicate or late)
+};
+
+/// What the recorder does with one sample besides writing it (the derived channels, the clock).
+struct Hooks {
+  std::function<void(const GroundTruthPacket&)> truth;
+  std::function<void(const protocol::TargetEstimatePacket&)> estimate;
+  std::function<void(const protocol::ConsensusPacket&)> consensus;
+  std::function<void(const ClockTickPacket&)> tick;
+  std::function<void(const StepDonePacket&)> done;
+};
+
+class TopicRecorder {
+ public:
+  virtual ~TopicRecorder() = default;
+  /// Takes every sample there is and writes it. Returns the number taken.
+  virtual std::size_t Drain(recording::RunRecorder& rec, std::uint64_t log_time_ns, bool use_stamps) = 0;
+  virtual std::size_t Matched() = 0;
+  virtual bool Wait(std::chrono::nanoseconds t) = 0;
+  std::string topic;  ///< without the run's prefix
+  std::size_t expected_writers = 0;
+  bool reliable = true;
+  std::map<std::uint64_t, WriterCount> writers;
+  std::uint64_t rejected = 0;
+};
+
+template <typename T>
+class TypedRecorder final : public TopicRecorder {
+ public:
+  TypedRecorder(std::unique_ptr<transport::Reader<T>> reader, std::string dds_topic, const transport::Qos& qos,
+                const Hooks* hooks)
+      : reader_(std::move(reader)), hooks_(hooks) {
+    meta_ = {{"dds_topic", std::move(dds_topic)},
+             {"reliability", qos.reliability == transport::Reliability::kReliable ? "reliable" : "best_effort"},
+             {"durability", qos.durability == transport::Durability::kTransientLocal ? "transient_local" : "volatile"}};
+    reliable = qos.reliability == transport::Reliability::kReliable;
+  }
+  std::size_t Drain(recording::RunRecorder& rec, std::uint64_t log_time_ns, bool use_stamps) override {
+    std::vector<transport::detail::SampleMeta> meta;
+    auto got = reader_->TakeWithMeta(&meta);
+    if (!got.ok()) return 0;
+    rejected = reader_->Total().rejected;
+    const std::string channel = "/" + topic;
+    for (std::size_t i = 0; i < got.value().size(); ++i) {
+      const T& s = got.value()[i];
+      const auto m = i < meta.size() ? meta[i] : transport::detail::SampleMeta{};
+      Count(s, m.writer);
+      if constexpr (std::is_same_v<T, ClockTickPacket>) {
+        if (hooks_->tick) hooks_->tick(s);
+        if (s.step != service::kStandbyStep && !s.stop)
+          log_time_ns = static_cast<std::uint64_t>(std::max<std::int64_t>(0, s.sim_time_ns));
+      }
+      typename ProtoOf<T>::Type p;
+      if constexpr (std::is_same_v<T, protocol::VehicleStatePacket> || std::is_same_v<T, protocol::ObservationPacket> ||
+                    std::is_same_v<T, protocol::ConsensusPacket> || std::is_same_v<T, protocol::TargetEstimatePacket>) {
+        recording::ToProto(s, &p);
+      } else {
+        ToProto(s, &p);
+      }
+      // In lockstep every data sample is stamped with the simulation time of its step: the time
+      // base of the derived channels and of `simulate --record`.
+      const std::uint64_t t =
+          use_stamps && s.header.stamp_ns > 0 ? static_cast<std::uint64_t>(s.header.stamp_ns) : log_time_ns;
+      rec.PutWire(channel, ProtoOf<T>::Type::descriptor(), p.SerializeAsString(), t,
+                  m.source_timestamp_ns > 0 ? static_cast<std::uint64_t>(m.source_timestamp_ns) : 0, meta_);
+      if constexpr (std::is_same_v<T, GroundTruthPacket>) {
+        if (hooks_->truth) hooks_->truth(s);
+      } else if constexpr (std::is_same_v<T, protocol::TargetEstimatePacket>) {
+        if (hooks_->estimate) hooks_->estimate(s);
+      } else if constexpr (std::is_same_v<T, protocol::ConsensusPacket>) {
+        if (hooks_->consensus) hooks_->consensus(s);
+      } else if constexpr (std::is_same_v<T, StepDonePacket>) {
+        if (hooks_->done) hooks_->done(s);
+      }
+    }
+    return got.value().size();
+  }
+  std::size_t Matched() override {
+    auto m = reader_->MatchedWriters();
+    return m.ok() ? m.value() : 0;
+  }
+  bool Wait(std::chrono::nanoseconds t) override {
+    auto w = reader_->Wait(t);
+    return w.ok() && w.value();
+  }
+
+ private:
+  void Count(const T& s, std::uint64_t writer) {
+    WriterCount& c = writers[writer];
+    const std::uint64_t q = s.header.sequence;
+    c.sender = s.header.sender;
+    if (c.received++ == 0) {
+      c.first_sequence = q;
+      c.last_sequence = q;
+      return;
+    }
+    if (q <= c.last_sequence) {
+      ++c.out_of_order;
+      return;
+    }
+    c.missed += q - c.last_sequence - 1;
+    c.last_sequence = q;
+  }
+
+  std::unique_ptr<transport::Reader<T>> reader_;
+  const Hooks* hooks_;
+  std::map<std::string, std::string> meta_;
+};
+
+/// The recorder's reader QoS for a topic whose writers use `writer_qos`: the same reliability and
+/// durability (so it matches exactly those writers and gets what they keep for late joiners) and
+/// keep-all, so nothing that arrived is pushed out before it is taken.
+transport::Qos RecorderQos(transport::Qos writer_qos) {
+  writer_qos.history = transport::History::kKeepAll;
+  return writer_qos;
+}
+
+// The services' topic names and QoS (services/common/src/service.cc; the same strings and classes).
+std::string StepDoneTopic(ProcessKind kind) { return "swarmtrack/step_done/" + std::to_string(static_cast<int>(kind)); }
+std::string VehicleTopic(std::string_view base, VehicleId vehicle) {
+  return std::string(base) + "/v" + std::to_string(vehicle);
+}
+transport::Qos LockstepDataQos() { return transport::QosFor(transport::QosClass::kExchange); }
+transport::Qos SharedEstimateQos() {
+  transport::Qos q = LockstepDataQos();
+  q.durability = transport::Durability::kTransientLocal;
+  return q;
+}
+
+volatile std::sig_atomic_t g_record_signal = 0;
+extern "C" void OnRecordSignal(int sig) { g_record_signal = sig; }
+
+}  // namespace
+
+int RunRecord(int argc, char** argv) {
+  CLI::App app{"Record every topic of a running swarm (a DDS participant) into an MCAP file.", "swarmtrack record"};
+  std::string out_path;
+  std::string dds = "fastdds";
+  int domain = -1;
+  std::string prefix;
+  int vehicles = 0;
+  std::string scenario_path;
+  std::vector<std::string> sets;
+  std::string compression = "zstd";
+  std::string stats_path;
+  std::string discovery = "unicast";
+  std::string discovery_server;
+  std::vector<std::string> peers;
+  std::string command = "record";
+  double ready_timeout_s = 120.0;
+  app.add_option("out", out_path, "MCAP file to write")->required();
+  app.add_option("--domain", domain, "DDS domain id of the swarm")->required()->check(CLI::Range(0, 232));
+  app.add_option("--prefix", prefix, "topic prefix of the swarm's run (launch --prefix)");
+  app.add_option("--dds", dds, "fastdds | cyclonedds: the recorder's own vendor (it records either)");
+  app.add_option("--vehicles", vehicles, "vehicles of the swarm (per-vehicle topics); default: the scenario's")
+      ->check(CLI::Range(1, static_cast<int>(transport::kMaxTruthVehicles)));
+  app.add_option("--scenario", scenario_path,
+                 "the swarm's scenario: written to /run_info (so `swarmtrack report` works) and used for the derived "
+                 "channels (/scene, /tf, /metrics, ...)");
+  app.add_option("--set", sets, "the swarm's scenario overrides, key=value");
+  app.add_option("--compression", compression, "zstd | lz4 | none (default zstd)");
+  app.add_option("--stats", stats_path, "write per-topic, per-writer counts (received, missed) as JSON to FILE");
+  app.add_option("--discovery", discovery, "unicast | multicast | server");
+  app.add_option("--discovery-server", discovery_server, "--discovery server: A.B.C.D:PORT");
+  app.add_option("--dds-peers", peers, "unicast discovery peers on other hosts")->delimiter(',');
+  app.add_option("--ready-timeout", ready_timeout_s,
+                 "seconds to wait for every expected writer before announcing "
+                 "ready to a world started with --recorder (default 120)")
+      ->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--command", command, "what /run_info names as the recording's source (default record)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  transport::Vendor vendor = transport::Vendor::kFastDds;
+  transport::TransportOptions topts;
+  if (!transport::ParseVendor(dds, &vendor) || vendor == transport::Vendor::kInProcess) {
+    std::cerr << "swarmtrack record: --dds: expected fastdds or cyclonedds, got '" << dds << "'\n";
+    return 2;
+  }
+  if (!transport::ParseDiscovery(discovery, &topts.discovery)) {
+    std::cerr << "swarmtrack record: --discovery: expected unicast, multicast or server, got '" << discovery << "'\n";
+    return 2;
+  }
+  recording::WriterOptions wopts;
+  if (!recording::ParseCompression(compression, &wopts.compression)) {
+    std::cerr << "swarmtrack record: --compression: expected zstd, lz4 or none, got '" << compression << "'\n";
+    return 2;
+  }
+  if (!std::isfinite(ready_timeout_s)) {
+    std::cerr << "swarmtrack record: --ready-timeout: expected seconds in [0.1, 3600]\n";
+    return 2;
+  }
+  scenario::Scenario sc;
+  recording::RunInfo info;
+  info.command = command;
+  if (!scenario_path.empty()) {
+    std::vector<std::string> errors;
+    if (!scenario::LoadScenarioWithSets(scenario_path, sets, &sc, &errors)) {
+      for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+      return 2;
+    }
+    std::ifstream in(scenario_path);
+    std::stringstream text;
+    text << in.rdbuf();
+    info.scenario_path = scenario_path;
+    info.scenario_toml = text.str();
+    info.sets = sets;
+    info.seed = sc.seed;
+    if (vehicles > 0 && vehicles != sc.vehicles) {
+      std::cerr << "swarmtrack record: --vehicles " << vehicles << " but the scenario has " << sc.vehicles << "\n";
+      return 2;
+    }
+    vehicles = sc.vehicles;
+  } else if (!sets.empty()) {
+    std::cerr << "swarmtrack record: --set needs --scenario\n";
+    return 2;
+  } else if (vehicles <= 0) {
+    std::cerr << "swarmtrack record: give --vehicles N or --scenario FILE (the per-vehicle topics depend on it)\n";
+    return 2;
+  } else {
+    sc.vehicles = vehicles;
+    sc.name = "recorded swarm";
+  }
+  if (vehicles > static_cast<int>(transport::kMaxTruthVehicles)) {
+    std::cerr << "swarmtrack record: at most " << transport::kMaxTruthVehicles << " vehicles (got " << vehicles
+              << ")\n";
+    return 2;
+  }
+  const bool derived = !scenario_path.empty();
+  topts.domain_id = static_cast<std::uint32_t>(domain);
+  topts.topic_prefix = prefix;
+  topts.discovery_server = discovery_server;
+  for (const auto& p : peers) topts.peers.push_back(p);
+  // As the services size it: 3 n + 1 swarm processes plus 16 tools per host.
+  topts.max_participants_per_host =
+      std::max(topts.max_participants_per_host, static_cast<std::uint32_t>(3 * vehicles + 17));
+  topts.name = "swarmtrack-record";
+  {
+    struct sigaction sa {};
+    sa.sa_handler = OnRecordSignal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+  }
+  auto made = transport::MakeTransport(vendor, topts);
+  if (!made) {
+    std::cerr << "swarmtrack record: " << made.error().ToString() << "\n";
+    return 1;
+  }
+  std::unique_ptr<transport::Transport> t = std::move(made).value();
+
+  recording::RunRecorder rec;
+  rec.SetWireChannels(false);
+  std::string why;
+  if (!rec.Open(out_path, sc, info, wopts, &why)) {
+    std::cerr << "swarmtrack record: " << why << "\n";
+    return 1;
+  }
+
+  // Derived channels: a step opens with its ground truth and closes with the next one (or the end).
+  const auto n = static_cast<std::size_t>(vehicles);
+  bool step_open = false;
+  std::uint64_t step = 0;
+  std::uint64_t steps_seen = 0;
+  std::vector<Vec3> truth_positions(n, Vec3::Constant(kNaN));
+  Hooks hooks;
+  std::uint64_t tick_step = ~std::uint64_t{0};  // newest step tick
+  bool stop_tick = false;
+  bool standby = false;
+  bool realtime = false;
+  std::map<std::uint64_t, std::set<std::pair<VehicleId, int>>> done_by_step;
+  hooks.tick = [&](const ClockTickPacket& p) {
+    if (p.header.sender != protocol::kWorldSender) return;
+    realtime = p.realtime;
+    if (p.stop)
+      stop_tick = true;
+    else if (p.step == service::kStandbyStep)
+      standby = true;
+    else if (tick_step == ~std::uint64_t{0} || p.step > tick_step)
+      tick_step = p.step;
+  };
+  hooks.done = [&](const StepDonePacket& p) {
+    if (p.vehicle < n) done_by_step[p.step].insert({p.vehicle, static_cast<int>(p.process)});
+  };
+  if (derived) {
+    hooks.truth = [&](const GroundTruthPacket& g) {
+      if (g.target_count < 1 || g.vehicle_count > g.vehicles.size()) return;
+      if (step_open) rec.OnStepEnd(step);
+      step = g.step;
+      step_open = true;
+      ++steps_seen;
+      target::TargetState target;
+      target.position = g.targets[0].position;
+      target.velocity = g.targets[0].velocity;
+      std::vector<sim::VehicleTruthView> views;
+      for (std::size_t i = 0; i < g.vehicle_count; ++i) {
+        sim::VehicleTruthView v;
+        v.id = g.vehicles[i].vehicle;
+        v.position = g.vehicles[i].position;
+        v.velocity = g.vehicles[i].velocity;
+        v.camera_yaw_rad = g.vehicles[i].yaw_rad;
+        if (v.id < n) truth_positions[v.id] = v.position;
+        views.push_back(v);
+      }
+      rec.OnStepBegin(g.step, g.sim_time_s, target, views);
+    };
+    hooks.estimate = [&](const protocol::TargetEstimatePacket& p) {
+      if (p.target != 0 || p.header.sender >= n) return;
+      estimation::TargetEstimate e;
+      e.valid = p.valid;
+      e.stage = p.stage;
+      e.position = p.position;
+      e.velocity = p.velocity;
+      e.covariance = p.covariance;
+      rec.OnEstimate(p.header.sender, e);
+    };
+    // The links a consensus packet could be heard on: every vehicle within radio range of where it
+    // was sent from (emulated loss is the receivers' and not seen here).
+    hooks.consensus = [&](const protocol::ConsensusPacket& p) {
+      if (p.header.sender >= n || !p.sender_position.allFinite()) return;
+      for (std::size_t j = 0; j < n; ++j) {
+        if (j == p.header.sender || !truth_positions[j].allFinite()) continue;
+        if ((truth_positions[j] - p.sender_position).norm() <= sc.radio.range_m) {
+          rec.OnDelivered(sim::Channel::kConsensus, p.header.sender, static_cast<VehicleId>(j));
+        }
+      }
+    };
+  }
+
+  // Every topic of a bearing-only swarm (services/*/main.cc), with the writers' QoS.
+  using transport::MessageTraits;
+  std::vector<std::unique_ptr<TopicRecorder>> topics;
+  bool endpoints_ok = true;
+  // Only the shared estimate topic feeds the derived channels (the per-vehicle copies are the same
+  // samples).
+  Hooks per_vehicle_hooks = hooks;
+  per_vehicle_hooks.estimate = nullptr;
+  auto add = [&]<typename T>(std::type_identity<T>, const std::string& topic, transport::Qos writer_qos,
+                             std::size_t expected, const Hooks* h) {
+    const transport::Qos q = RecorderQos(writer_qos);
+    auto r = t->CreateReader<T>({.topic = topic, .qos = q, .ignore_own_participant = true});
+    if (!r) {
+      std::cerr << "swarmtrack record: " << topic << ": " << r.error().ToString() << "\n";
+      endpoints_ok = false;
+      return;
+    }
+    auto rec_topic = std::make_unique<TypedRecorder<T>>(std::move(r).value(), prefix + topic, q, h);
+    rec_topic->topic = topic;
+    rec_topic->expected_writers = expected;
+    topics.push_back(std::move(rec_topic));
+  };
+  const transport::Qos data = LockstepDataQos();
+  // The clock first: a step's tick is taken before the data of that step in each pass.
+  add(std::type_identity<ClockTickPacket>{}, std::string(MessageTraits<ClockTickPacket>::kTopic),
+      transport::QosFor(transport::QosClass::kClock), 1, &hooks);
+  add(std::type_identity<GroundTruthPacket>{}, std::string(MessageTraits<GroundTruthPacket>::kTopic),
+      transport::QosFor(transport::QosClass::kExchange), 1, &hooks);
+  add(std::type_identity<protocol::VehicleStatePacket>{},
+      std::string(MessageTraits<protocol::VehicleStatePacket>::kTopic), data, n, &hooks);
+  for (std::size_t i = 0; i < n; ++i) {
+    add(std::type_identity<protocol::ObservationPacket>{},
+        VehicleTopic(MessageTraits<protocol::ObservationPacket>::kTopic, static_cast<VehicleId>(i)),
+        transport::QosFor(transport::QosClass::kExchange), 1, &hooks);
+  }
+  add(std::type_identity<protocol::ConsensusPacket>{}, std::string(MessageTraits<protocol::ConsensusPacket>::kTopic),
+      transport::QosFor(transport::QosClass::kExchange), n, &hooks);
+  for (std::size_t i = 0; i < n; ++i) {
+    add(std::type_identity<protocol::TargetEstimatePacket>{},
+        VehicleTopic(MessageTraits<protocol::TargetEstimatePacket>::kTopic, static_cast<VehicleId>(i)),
+        transport::QosFor(transport::QosClass::kExchange), 1, &per_vehicle_hooks);
+  }
+  // The shared estimate topic carries the same estimates for every vehicle: the derived channels
+  // and `swarmtrack report` read it (/swarmtrack/target_estimate, as in `simulate --record`).
+  add(std::type_identity<protocol::TargetEstimatePacket>{},
+      std::string(MessageTraits<protocol::TargetEstimatePacket>::kTopic), SharedEstimateQos(), n, &hooks);
+  add(std::type_identity<SetpointPacket>{}, std::string(MessageTraits<SetpointPacket>::kTopic),
+      transport::QosFor(transport::QosClass::kCommand), n, &hooks);
+  for (auto k : {ProcessKind::kSensing, ProcessKind::kEstimator, ProcessKind::kControl}) {
+    add(std::type_identity<StepDonePacket>{}, StepDoneTopic(k), transport::QosFor(transport::QosClass::kClock), n,
+        &hooks);
+  }
+  add(std::type_identity<HeartbeatPacket>{}, std::string(MessageTraits<HeartbeatPacket>::kTopic),
+      transport::QosFor(transport::QosClass::kState), 0, &hooks);
+  if (!endpoints_ok) return 1;
+
+  // The recorder's own lockstep acknowledgements (read by a world started with --recorder).
+  auto done_w = t->CreateWriter<StepDonePacket>({.topic = StepDoneTopic(ProcessKind::kTool), .qos = std::nullopt});
+  if (!done_w) {
+    std::cerr << "swarmtrack record: " << done_w.error().ToString() << "\n";
+    return 1;
+  }
+  std::uint64_t done_sequence = 0;
+  auto announce = [&](std::uint64_t s) {
+    StepDonePacket d;
+    d.header.sender = protocol::kWorldSender;
+    d.header.sequence = ++done_sequence;
+    d.vehicle = protocol::kWorldSender;
+    d.process = ProcessKind::kTool;
+    d.step = s;
+    (void)done_w.value()->Write(d);
+  };
+
+  std::cerr << "swarmtrack record: recording domain " << domain << ", prefix '" << prefix << "', " << vehicles
+            << " vehicles, " << topics.size() << " topics -> " << out_path << "\n";
+  using Clock = std::chrono::steady_clock;
+  const auto started = Clock::now();
+  const auto ready_deadline =
+      started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ready_timeout_s));
+  bool ready = false;
+  auto next_ready = Clock::now();
+  std::uint64_t acked = ~std::uint64_t{0};
+  auto stop_seen_at = Clock::time_point::max();
+  auto signal_at = Clock::time_point::max();
+  auto last_data = Clock::now();
+  std::uint64_t log_time_ns = 0;
+  std::uint64_t total = 0;
+  // Acknowledgements a step needs before the recorder acknowledges it: every process at first, then
+  // as many as acknowledged the previous step (a dropped process does not stall the recorder).
+  std::size_t expected_done = 3 * n;
+  for (;;) {
+    std::size_t got = 0;
+    for (std::size_t i = 0; i < topics.size(); ++i) {
+      got += topics[i]->Drain(rec, log_time_ns, !realtime);
+      if (tick_step != ~std::uint64_t{0}) {
+        log_time_ns = static_cast<std::uint64_t>(std::llround(static_cast<double>(tick_step) * sc.dt_s * 1e9));
+      }
+    }
+    total += got;
+    const auto now = Clock::now();
+    if (got > 0) last_data = now;
+    if (!ready) {
+      bool all = true;
+      for (const auto& tr : topics) all = all && tr->Matched() >= tr->expected_writers;
+      if ((all && standby) || now >= ready_deadline) {
+        if (!all) std::cerr << "swarmtrack record: not every expected writer matched; announcing ready anyway\n";
+        ready = true;
+      }
+    }
+    // Ready until the first step tick (repeated: the world may match this writer late), then one
+    // acknowledgement per step once every process's own acknowledgement of it has been recorded.
+    if (ready && tick_step == ~std::uint64_t{0} && now >= next_ready) {
+      announce(service::kReadyStep);
+      next_ready = now + std::chrono::milliseconds(500);
+    }
+    if (tick_step != ~std::uint64_t{0} && acked != tick_step) {
+      if (done_by_step[tick_step].size() >= expected_done || stop_tick) {
+        announce(tick_step);
+        acked = tick_step;
+        expected_done = std::max<std::size_t>(1, std::min(expected_done, done_by_step[tick_step].size()));
+        done_by_step.erase(done_by_step.begin(), done_by_step.upper_bound(tick_step));
+      }
+    }
+    if (stop_tick && stop_seen_at == Clock::time_point::max()) {
+      stop_seen_at = now;
+      announce(service::kStopAckStep);
+    }
+    if (g_record_signal != 0 && signal_at == Clock::time_point::max()) signal_at = now;
+    // After the stop tick or a signal: what is still in flight (the last step's samples) is taken
+    // until nothing came for 300 ms, at most 3 s.
+    const auto end_from = std::min(stop_seen_at, signal_at);
+    if (end_from != Clock::time_point::max() &&
+        ((now - last_data > std::chrono::milliseconds(300) && now - end_from > std::chrono::milliseconds(300)) ||
+         now - end_from > std::chrono::seconds(3))) {
+      break;
+    }
+    if (got == 0) {
+      // Block on the topic that closes a step (the controls' acknowledgements), bounded so that
+      // the other topics are drained at least every 5 ms.
+      (void)topics[topics.size() - 2]->Wait(std::chrono::milliseconds(5));
+    }
+  }
+  if (derived && step_open) rec.OnStepEnd(step);
+  const double wall_s = std::chrono::duration<double>(Clock::now() - started).count();
+  // Per-writer counts: the evidence that nothing was lost.
+  nlohmann::json stats;
+  std::uint64_t missed_total = 0;
+  std::uint64_t late_start_total = 0;
+  stats["topics"] = nlohmann::json::array();
+  for (const auto& tr : topics) {
+    nlohmann::json tj{{"topic", tr->topic},
+                      {"reliable", tr->reliable},
+                      {"rejected", tr->rejected},
+                      {"writers", nlohmann::json::array()}};
+    for (const auto& [id, c] : tr->writers) {
+      const std::uint64_t before_first = c.first_sequence > 0 ? c.first_sequence - 1 : 0;
+      missed_total += c.missed;
+      late_start_total += before_first;
+      tj["writers"].push_back({{"sender", c.sender},
+                               {"received", c.received},
+                               {"first_sequence", c.first_sequence},
+                               {"last_sequence", c.last_sequence},
+                               {"missed", c.missed},
+                               {"missed_before_first", before_first},
+                               {"out_of_order", c.out_of_order}});
+    }
+    stats["topics"].push_back(tj);
+  }
+  stats["messages"] = total;
+  stats["missed"] = missed_total;
+  stats["missed_before_first"] = late_start_total;
+  stats["steps"] = steps_seen;
+  stats["wall_s"] = wall_s;
+  stats["stop_tick"] = stop_tick;
+  nlohmann::json end{
+      {"recorder", {{"messages", total}, {"missed", missed_total}, {"missed_before_first", late_start_total}}}};
+  rec.EndRun(steps_seen, wall_s, end.dump());
+  if (!rec.Close(&why)) {
+    std::cerr << "swarmtrack record: " << why << "\n";
+    return 1;
+  }
+  std::cerr << "swarmtrack record: " << total << " messages, " << steps_seen << " steps, missed " << missed_total
+            << " (before the first sample of a writer: " << late_start_total << "), " << out_path << "\n";
+  if (!stats_path.empty() && !report::WriteJsonFile(stats_path, stats, &why)) {
+    std::cerr << "swarmtrack record: " << why << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace swarmtrack::cli

@@ -1,0 +1,17 @@
+if(NOT SWARMTRACK_WITH_DDS OR NOT TARGET swarmtrack-world)
+  return()
+endif()
+# `swarmtrack record` through `launch --record` (domains 190, 191): every sample of every writer
+# recorded (sequence numbers without gaps), the report from the file equal to the live one. 10 s of
+# simulated time here; the issue's 60 s run is the same binary under the `scale` label.
+swarmtrack_add_test(NAME recording_launch_record_test
+  SOURCES launch_record_test.cc
+  DEPS swarmtrack::recording swarmtrack::proto swarmtrack::report nlohmann_json::nlohmann_json
+  LABELS integration
+  TIMEOUT 400)
+add_dependencies(recording_launch_record_test swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator
+  swarmtrack-control)
+add_test(NAME recording_launch_record_60s COMMAND recording_launch_record_test --gtest_filter=*CycloneDds*)
+set_tests_properties(recording_launch_record_60s PROPERTIES TIMEOUT 1800 LABELS "scale"
+  SKIP_REGULAR_EXPRESSION "${SWARMTRACK_TEST_SKIPPED_REGEX}"
+  ENVIRONMENT "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin;SWARMTRACK_RECORD_DURATION_S=60;SWARMTRACK_RECORD_DOMAIN_OFFSET=2")
