@@ -10,11 +10,14 @@
 // lockstep participant: the world waits for it at start-up and at every step, so it can never fall
 // so far behind that a writer's keep-last history drops a sample before it was delivered.
 
+#include <sys/resource.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -663,6 +666,14 @@ int RunRecord(int argc, char** argv) {
   stats["steps"] = steps_seen;
   stats["wall_s"] = wall_s;
   stats["stop_tick"] = stop_tick;
+  // The recorder's own CPU (user + system), for its share of a swarm's CPU.
+  rusage ru{};
+  if (getrusage(RUSAGE_SELF, &ru) == 0) {
+    stats["cpu_s"] = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                     1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+  }
+  std::error_code size_ec;
+  stats["file_bytes"] = 0;
   nlohmann::json end{
       {"recorder", {{"messages", total}, {"missed", missed_total}, {"missed_before_first", late_start_total}}}};
   rec.EndRun(steps_seen, wall_s, end.dump());
@@ -672,6 +683,8 @@ int RunRecord(int argc, char** argv) {
   }
   std::cerr << "swarmtrack record: " << total << " messages, " << steps_seen << " steps, missed " << missed_total
             << " (before the first sample of a writer: " << late_start_total << "), " << out_path << "\n";
+  const auto bytes = std::filesystem::file_size(out_path, size_ec);
+  if (!size_ec) stats["file_bytes"] = bytes;
   if (!stats_path.empty() && !report::WriteJsonFile(stats_path, stats, &why)) {
     std::cerr << "swarmtrack record: " << why << "\n";
     return 1;
