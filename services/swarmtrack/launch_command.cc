@@ -471,10 +471,18 @@ int RunLaunch(int argc, char** argv) {
                                    "chameleon scenarios: vehicles whose estimates to fuse (\"V\" or \"V:j+j\", "
                                    "comma-separated), on the same --domain and --prefix, e.g. \"0:0\" for a "
                                    "bearing-only swarm's target 0");
+  std::string record_path;
+  app.add_option("--record", record_path,
+                 "record the run as an MCAP file (every topic, plus the channels of `simulate --record`): "
+                 "`swarmtrack record`, started by launch, in lockstep with the world");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (!record_path.empty() && (runs > 1 || !security_dir.empty() || IsChameleonScenario(scenario_path))) {
+    std::cerr << "swarmtrack launch: --record takes one run of a bearing-only scenario without --security\n";
+    return 2;
   }
   if ((runs > 1 || seed_opt->count() > 0) && IsChameleonScenario(scenario_path)) {
     std::cerr << "swarmtrack launch: a chameleon scenario takes no --runs or --seed (its seed is in the file)\n";
@@ -637,17 +645,31 @@ int RunLaunch(int argc, char** argv) {
   const std::string result_path = run_dir + "/result.json";
   std::filesystem::remove(result_path);
   std::filesystem::remove(run_dir + "/progress");
+  if (!record_path.empty()) {
+    // The recorder first: the world waits for it (--recorder) like for any process of the swarm.
+    supervisor::ChildSpec r;
+    r.name = "record";
+    r.argv = {bin_dir + "/swarmtrack", "record", record_path, "--command", "launch", "--stats",
+              run_dir + "/record-stats.json", "--scenario", scenario_path, "--dds",
+              dds == "cyclonedds" ? "cyclonedds" : "fastdds", "--domain", std::to_string(domain), "--prefix", prefix,
+              "--discovery", discovery};
+    if (!host.discovery_server.empty()) {
+      r.argv.push_back("--discovery-server");
+      r.argv.push_back(host.discovery_server);
+    }
+    for (const auto& s : sets) {
+      r.argv.push_back("--set");
+      r.argv.push_back(s);
+    }
+    r.restart.when = supervisor::Restart::kNever;  // a restarted recorder would miss what the swarm wrote meanwhile
+    specs.push_back(std::move(r));
+  }
   {
     HostOptions w = host;
     w.dds = dds == "cyclonedds" ? "cyclonedds" : "fastdds";
     specs.push_back(WorldProcess(w));
     specs.back().restart.when = supervisor::Restart::kNever;  // a new world would start the run over
-  }
-  for (int i = 0; i < sc.vehicles; ++i) {
-    // Vehicles are numbered from 1 for "odd/even": vehicle index 0 is vehicle 1 (odd: Fast DDS).
-    HostOptions v = host;
-    v.dds = dds == "mixed" ? ((i % 2 == 0) ? "fastdds" : "cyclonedds") : dds;
-    for (auto& c : VehicleProcesses(v, i)) specs.push_back(std::move(c));
+    if (!record_path.empty()) specs.back().argv.push_back("--recorder");
   }
   std::ofstream sup_log(run_dir + "/supervisor.log");
   supervisor::Supervisor sup(LaunchSupervisorOptions(run_dir, &sup_log));

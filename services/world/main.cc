@@ -106,7 +106,7 @@ class RadioControl {
 class WorldService {
  public:
   WorldService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t, std::string result,
-               RadioControl* radio)
+               RadioControl* radio, bool recorder = false)
       : args_(args), radio_(radio), sc_(sc), n_(static_cast<std::size_t>(sc.vehicles)), result_path_(std::move(result)),
         run_seed_(sim::RunSeed(sc.seed, 0)), target_(target::Initial(sc.target)),
         target_rng_(Rng::Stream(run_seed_, StreamPurpose::kTargetMotion)) {
@@ -185,6 +185,24 @@ class WorldService {
       for (auto k : {ProcessKind::kSensing, ProcessKind::kEstimator, ProcessKind::kControl}) {
         all_.insert({static_cast<VehicleId>(i), k});
       }
+    }
+    if (recorder) {
+      // `swarmtrack record` as one more lockstep participant ("tool"): waited for at start-up and
+      // acknowledging every step, so it never falls behind the writers' keep-last histories.
+      auto dr = t.CreateReader<StepDonePacket>(
+          {.topic = StepDoneTopic(ProcessKind::kTool), .qos = DeepReaderQos(transport::QosClass::kClock)});
+      if (!dr) {
+        error_ = dr.error().ToString();
+        return;
+      }
+      dr.value()->SetValidator([](const StepDonePacket& p, std::string* why) {
+        if (p.vehicle != protocol::kWorldSender || p.header.sender != protocol::kWorldSender ||
+            p.process != ProcessKind::kTool)
+          return (*why = "not the recorder", false);
+        return true;
+      });
+      done_readers_.push_back(std::move(dr).value());
+      all_.insert({protocol::kWorldSender, ProcessKind::kTool});
     }
   }
   const std::string& error() const { return error_; }
@@ -393,6 +411,7 @@ class WorldService {
   }
 
   transport::Reader<StepDonePacket>& DoneReader(ProcessKind kind) {
+    if (kind == ProcessKind::kTool && done_readers_.size() > 3) return *done_readers_[3];
     return *done_readers_[kind == ProcessKind::kSensing ? 0U : kind == ProcessKind::kEstimator ? 1U : 2U];
   }
   /// Blocks up to `t` on the StepDone reader of the first process of `want` not in `have`.
@@ -601,6 +620,7 @@ class WorldService {
 int main(int argc, char** argv) {
   ServiceArgs args;
   std::string result, radio_control;
+  bool recorder = false;
   if (const int rc = ParseArgs(argc, argv, "swarmtrack-world", false, &args,
                                [&](void* app) {
                                  static_cast<CLI::App*>(app)->add_option("--result", result, "write the run's result JSON here");
@@ -608,6 +628,9 @@ int main(int argc, char** argv) {
                                      "--radio-control", radio_control,
                                      "Unix socket of a range controller (swarmtrack netlab --radio-range network): "
                                      "each step's positions are applied to the network before the step");
+                                 static_cast<CLI::App*>(app)->add_flag(
+                                     "--recorder", recorder,
+                                     "wait for `swarmtrack record` at start-up and at every step (lockstep)");
                                });
       rc >= 0) {
     return rc;
@@ -625,7 +648,7 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  WorldService w(args, sc, *t, result, &radio);
+  WorldService w(args, sc, *t, result, &radio, recorder);
   if (!w.error().empty()) {
     std::cerr << "swarmtrack-world: " << w.error() << "\n";
     return 1;
