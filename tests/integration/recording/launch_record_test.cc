@@ -143,10 +143,17 @@ TEST(LaunchRecord, CycloneDdsSwarmRecordedWholeAndReportEqualsLive) {
 }
 
 // The world and so the recorder on Fast DDS, odd vehicles on Cyclone DDS: a recorder reads both vendors.
-// Disabled: passed once, then failed once (18:30 UTC, loaded host) with one StepDone sample of a
-// Cyclone sensing writer never received by the Fast DDS recorder (sequence gap of 1): the mixed-vendor
-// start-up loss described in the README ("Mixed-vendor rounds often lose a packet"). Open finding.
-TEST(LaunchRecord, DISABLED_MixedSwarmRecordedWholeAndReportEqualsLive) { LaunchRecordsEverything("mixed", 191); }
+// Skipped (its own CTest entry, recording_launch_record_mixed, so the skip shows): passed once, then
+// failed once on a loaded host with one StepDone sample of a Cyclone sensing writer never received
+// by the Fast DDS recorder (a sequence gap of 1): the mixed-vendor start-up loss the README describes
+// ("Mixed-vendor rounds often lose a packet"). Open finding; SWARMTRACK_RUN_KNOWN_FAILURES=1 runs it.
+TEST(LaunchRecord, MixedSwarmRecordedWholeAndReportEqualsLive) {
+  const char* run = std::getenv("SWARMTRACK_RUN_KNOWN_FAILURES");
+  if (run == nullptr || std::string(run) != "1") {
+    GTEST_SKIP() << "known failure: a mixed-vendor recorder once missed one StepDone sample (open finding, README)";
+  }
+  LaunchRecordsEverything("mixed", 191);
+}
 
 }  // namespace
 }  // namespace swarmtrack
