@@ -671,6 +671,12 @@ int RunLaunch(int argc, char** argv) {
     specs.back().restart.when = supervisor::Restart::kNever;  // a new world would start the run over
     if (!record_path.empty()) specs.back().argv.push_back("--recorder");
   }
+  for (int i = 0; i < sc.vehicles; ++i) {
+    // Vehicles are numbered from 1 for "odd/even": vehicle index 0 is vehicle 1 (odd: Fast DDS).
+    HostOptions v = host;
+    v.dds = dds == "mixed" ? ((i % 2 == 0) ? "fastdds" : "cyclonedds") : dds;
+    for (auto& c : VehicleProcesses(v, i)) specs.push_back(std::move(c));
+  }
   std::ofstream sup_log(run_dir + "/supervisor.log");
   supervisor::Supervisor sup(LaunchSupervisorOptions(run_dir, &sup_log));
   std::string why;
