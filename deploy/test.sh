@@ -46,7 +46,11 @@ skips_total=0
 # Report only until the tree has been formatted once (clang-format -i over every tracked file):
 # then drop --report-only and a badly formatted file fails CI.
 begin format
-bash deploy/check-format.sh --report-only | head -3
+# (Into a file, then its head: `| head` closing the pipe early would kill it with SIGPIPE, and
+# pipefail would end CI here.)
+mkdir -p "$root"
+bash deploy/check-format.sh --report-only >"$root/format.log" 2>&1
+head -3 "$root/format.log"
 end format
 
 begin werror
