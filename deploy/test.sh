@@ -77,8 +77,9 @@ end tidy
 # the in-process transport's threads (TSan), both without DDS. Over the DDS integration tests they
 # have not been run clean yet (README, "Tests and CI"): widen them here once they are.
 begin asan
-# -O1: the usual sanitizer build (the checks are the same; the tests run several times faster than -O0).
-cmake -S . -B "$root/asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DSWARMTRACK_WERROR=ON \
+# -O0 (Debug): at -O1, GCC 12 reports a false maybe-uninitialized inside std::regex under ASan, and
+# -Werror makes it fatal.
+cmake -S . -B "$root/asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSWARMTRACK_WERROR=ON \
   -DSWARMTRACK_SANITIZE=address \
   -DSWARMTRACK_WITH_DDS=OFF -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$root/asan" -j "$jobs"
