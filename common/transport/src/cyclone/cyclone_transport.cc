@@ -204,16 +204,8 @@ class CddsReader final : public ReaderBackend<T> {
   }
 
   Status Take(std::vector<T>& out, std::vector<Rejection>& rejected) override {
-    std::vector<std::uint64_t> writers;
-    return TakeWithWriters(out, writers, rejected);
-  }
-  Status TakeWithWriters(std::vector<T>& out, std::vector<std::uint64_t>& writers,
-                         std::vector<Rejection>& rejected) override {
-    std::vector<SampleMeta> meta(out.size());
-    Status st = TakeWithMeta(out, meta, rejected);
-    writers.resize(0);
-    for (const auto& m : meta) writers.push_back(m.writer);
-    return st;
+    std::vector<SampleMeta> meta;
+    return TakeWithMeta(out, meta, rejected);
   }
   Status TakeWithMeta(std::vector<T>& out, std::vector<SampleMeta>& meta, std::vector<Rejection>& rejected) override {
     std::lock_guard lock(mu_);

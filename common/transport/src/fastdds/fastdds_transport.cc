@@ -49,7 +49,7 @@ TransportError FdsError(std::string op, std::int32_t code, std::string msg) {
 }
 std::int32_t Code(const ReturnCode_t& rc) { return static_cast<std::int32_t>(rc()); }
 
-/// A writer's identity for ReaderBackend::TakeWithWriters: FNV-1a of its 16-byte GUID (never 0).
+/// A writer's identity for ReaderBackend::TakeWithMeta: FNV-1a of its 16-byte GUID (never 0).
 std::uint64_t WriterIdOf(const eprosima::fastrtps::rtps::GUID_t& g) {
   std::uint64_t h = 1469598103934665603ULL;
   auto mix = [&h](const eprosima::fastrtps::rtps::octet* b, std::size_t n) {
@@ -310,16 +310,8 @@ class FdsReader final : public ReaderBackend<T> {
   }
 
   Status Take(std::vector<T>& out, std::vector<Rejection>& rejected) override {
-    std::vector<std::uint64_t> writers;
-    return TakeWithWriters(out, writers, rejected);
-  }
-  Status TakeWithWriters(std::vector<T>& out, std::vector<std::uint64_t>& writers,
-                         std::vector<Rejection>& rejected) override {
-    std::vector<SampleMeta> meta(out.size());
-    Status st = TakeWithMeta(out, meta, rejected);
-    writers.resize(0);
-    for (const auto& m : meta) writers.push_back(m.writer);
-    return st;
+    std::vector<SampleMeta> meta;
+    return TakeWithMeta(out, meta, rejected);
   }
   Status TakeWithMeta(std::vector<T>& out, std::vector<SampleMeta>& meta, std::vector<Rejection>& rejected) override {
     meta.resize(out.size());

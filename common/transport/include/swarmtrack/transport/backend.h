@@ -23,7 +23,7 @@ struct Rejection {
   std::string reason;
 };
 
-/// Where one taken sample came from: its DDS writer (ReaderBackend::TakeWithWriters identity, 0
+/// Where one taken sample came from: its DDS writer (ReaderBackend::TakeWithMeta identity, 0
 /// unknown) and the writer's source timestamp (ns since the Unix epoch, the writer's wall clock at
 /// write; -1 unknown).
 struct SampleMeta {
@@ -60,24 +60,12 @@ class ReaderBackend : public EndpointBackend {
   /// Non-blocking: appends every sample not taken yet to `out` (converted), and every sample that
   /// failed conversion to `rejected`.
   virtual Status Take(std::vector<T>& out, std::vector<Rejection>& rejected) = 0;
-  /// Take() plus, per sample appended to `out`, the identity of the DDS writer it came from
-  /// (`writers` grows with `out`): vendor-local, the same for every sample of one writer and
-  /// different between writers; 0 = unknown. This default knows no writers.
-  virtual Status TakeWithWriters(std::vector<T>& out, std::vector<std::uint64_t>& writers,
-                                 std::vector<Rejection>& rejected) {
-    Status st = Take(out, rejected);
-    writers.resize(out.size(), 0);
-    return st;
-  }
-  /// TakeWithWriters() plus each sample's source timestamp (`meta` grows with `out`). This default
-  /// knows no timestamps.
+  /// Take() plus, per sample appended to `out`, where it came from (`meta` grows with `out`): the
+  /// DDS writer's identity (vendor-local, the same for every sample of one writer and different
+  /// between writers; 0 = unknown) and its source timestamp. This default knows neither.
   virtual Status TakeWithMeta(std::vector<T>& out, std::vector<SampleMeta>& meta, std::vector<Rejection>& rejected) {
-    const std::size_t before = out.size();
-    std::vector<std::uint64_t> writers(before, 0);
-    Status st = TakeWithWriters(out, writers, rejected);
-    writers.resize(out.size(), 0);
-    meta.resize(before);
-    for (std::size_t i = before; i < out.size(); ++i) meta.push_back({writers[i], -1});
+    Status st = Take(out, rejected);
+    meta.resize(out.size());
     return st;
   }
   /// Blocks until at least one sample is available or the timeout; true if data is available.

@@ -257,35 +257,13 @@ class Reader {
 
   /// Non-blocking: every new sample that is due (emulated delay) and passed validation, filter and
   /// loss, in arrival order per link (across links: in due order).
-  Result<std::vector<T>> Take() {
-    if (!pumped_.load()) {
-      Status st = Pull();
-      if (!st.ok()) return st.error();
-    }
-    std::lock_guard lock(mu_);
-    if (!pump_status_.ok()) {
-      const TransportError e = pump_status_.error();
-      pump_status_ = Status::Ok();
-      return e;
-    }
-    return ReleaseDue(Clock::now(), nullptr);
-  }
+  Result<std::vector<T>> Take() { return TakeDue(nullptr); }
 
   /// Take() plus, per sample, its DDS writer and source timestamp (detail::SampleMeta; `meta` is
   /// replaced and has one entry per returned sample): for tools that record what they read.
   Result<std::vector<T>> TakeWithMeta(std::vector<detail::SampleMeta>* meta) {
-    if (!pumped_.load()) {
-      Status st = Pull();
-      if (!st.ok()) return st.error();
-    }
-    std::lock_guard lock(mu_);
-    if (!pump_status_.ok()) {
-      const TransportError e = pump_status_.error();
-      pump_status_ = Status::Ok();
-      return e;
-    }
     meta->clear();
-    return ReleaseDue(Clock::now(), meta);
+    return TakeDue(meta);
   }
 
   /// Blocks (no polling) until data is available or the timeout; true if available. With an
@@ -468,14 +446,30 @@ class Reader {
     }
   }
 
+  /// Take() and TakeWithMeta(): pulls when no pump thread does, reports the pump's last error once,
+  /// then releases what is due (with `meta`, where each sample came from).
+  Result<std::vector<T>> TakeDue(std::vector<detail::SampleMeta>* meta) {
+    if (!pumped_.load()) {
+      Status st = Pull();
+      if (!st.ok()) return st.error();
+    }
+    std::lock_guard lock(mu_);
+    if (!pump_status_.ok()) {
+      const TransportError e = pump_status_.error();
+      pump_status_ = Status::Ok();
+      return e;
+    }
+    return ReleaseDue(Clock::now(), meta);
+  }
+
   /// Drains the vendor (non-blocking) into the delay line; arrival time = now. Called by the pump
   /// thread only while it runs (one drainer keeps the arrival order).
   Status Pull() {
     std::vector<T> raw;
-    std::vector<detail::SampleMeta> writers;
+    std::vector<detail::SampleMeta> meta;
     std::vector<detail::Rejection> rejected;
-    Status st = backend_->TakeWithMeta(raw, writers, rejected);
-    writers.resize(raw.size());
+    Status st = backend_->TakeWithMeta(raw, meta, rejected);
+    meta.resize(raw.size());
     if (!st.ok()) return st;
     if (raw.empty() && rejected.empty()) return {};
     const auto now = Clock::now();
@@ -486,7 +480,7 @@ class Reader {
       ++c.rejected;
       last_rejection_ = r.reason;
     }
-    for (std::size_t i = 0; i < raw.size(); ++i) Admit(std::move(raw[i]), writers[i], now);
+    for (std::size_t i = 0; i < raw.size(); ++i) Admit(std::move(raw[i]), meta[i], now);
     held_cv_.notify_all();
     return {};
   }
@@ -619,7 +613,7 @@ class Reader {
   std::map<VehicleId, Rng> delay_rng_;
   struct HeldSample {
     T sample;
-    detail::SampleMeta meta;  ///< writer (ReaderBackend::TakeWithWriters identity, 0 unknown), source time
+    detail::SampleMeta meta;  ///< writer (ReaderBackend::TakeWithMeta identity, 0 unknown), source time
   };
   WriterCheck writer_check_;
   std::multimap<Clock::time_point, HeldSample> held_;  ///< the delay line, by due time
