@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -25,6 +26,8 @@ extern char** environ;
 
 namespace swarmtrack::supervisor {
 namespace {
+
+double Seconds(const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); }
 
 std::atomic<bool> g_stop{false};
 int g_wake[2] = {-1, -1};  // self-pipe: SIGCHLD and RequestStop wake the loop
@@ -317,7 +320,7 @@ bool Supervisor::Spawn(Child* c) {
   return true;
 }
 
-void Supervisor::OnEnded(Child* c, int status) {
+void Supervisor::OnEnded(Child* c, int status, double cpu_s) {
   c->state.running = false;
   c->state.pid = -1;
   c->state.has_exited = true;
@@ -326,7 +329,10 @@ void Supervisor::OnEnded(Child* c, int status) {
   const bool failed = !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   if (failed && !stopping_) ++c->state.failures;
   const double ran_s = std::chrono::duration<double>(Clock::now() - c->started_at).count();
-  Say(c->spec.name + " ended after " + std::to_string(ran_s) + " s: " + DescribeStatus(status));
+  c->state.cpu_s += cpu_s;
+  c->state.ran_s += ran_s;
+  Say(c->spec.name + " ended after " + std::to_string(ran_s) + " s (" + std::to_string(cpu_s) +
+      " s of CPU): " + DescribeStatus(status));
   if (stopping_) return;
   const auto& p = c->spec.restart;
   const bool again = p.when == Restart::kAlways || (p.when == Restart::kOnFailure && failed);
@@ -350,12 +356,13 @@ void Supervisor::Reap() {
   for (auto& c : children_) {
     if (!c.state.running) continue;
     int status = 0;
-    const pid_t r = waitpid(c.state.pid, &status, WNOHANG);
+    rusage used{};
+    const pid_t r = wait4(c.state.pid, &status, WNOHANG, &used);
     if (r == c.state.pid) {
-      OnEnded(&c, status);
+      OnEnded(&c, status, Seconds(used.ru_utime) + Seconds(used.ru_stime));
       changed = true;
     } else if (r < 0 && errno == ECHILD) {  // reaped by someone else: its status is lost
-      OnEnded(&c, 0x7f00);                  // "exit status 127"
+      OnEnded(&c, 0x7f00, 0.0);             // "exit status 127"
       changed = true;
     }
   }
@@ -491,7 +498,9 @@ void Supervisor::WriteState() const {
                      {"running", c.state.running},
                      {"starts", c.state.starts},
                      {"consecutive_restarts", c.state.consecutive_restarts},
-                     {"gave_up", c.state.gave_up}};
+                     {"gave_up", c.state.gave_up},
+                     {"cpu_s", c.state.cpu_s},
+                     {"ran_s", c.state.ran_s}};
     if (c.state.has_exited) k["last_end"] = DescribeStatus(c.state.last_status);
     j["children"].push_back(k);
   }

@@ -140,16 +140,26 @@ struct LaunchRun {
   pid_t pid = -1;
 
   LaunchRun(const std::string& name, std::string vendor, int dom, const std::string& scenario,
-      const std::vector<std::string>& sets, const std::vector<std::string>& extra = {})
+            const std::vector<std::string>& sets, const std::vector<std::string>& extra = {})
       : dds(std::move(vendor)), domain(dom) {
     prefix = "fault" + std::to_string(getpid()) + name + "/";
     dir = "/tmp/swarmtrack-fault-" + name + "-" + std::to_string(getpid());
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
-    std::vector<std::string> a{Env("SWARMTRACK_BIN_DIR") + "/swarmtrack", "launch",
-                               Env("SWARMTRACK_SOURCE_DIR") + "/scenarios/" + scenario, "--quiet", "--dds", dds,
-                               "--domain", std::to_string(domain), "--prefix", prefix, "--run-dir", dir,
-                               "--json", dir + "/report.json"};
+    std::vector<std::string> a{Env("SWARMTRACK_BIN_DIR") + "/swarmtrack",
+                               "launch",
+                               Env("SWARMTRACK_SOURCE_DIR") + "/scenarios/" + scenario,
+                               "--quiet",
+                               "--dds",
+                               dds,
+                               "--domain",
+                               std::to_string(domain),
+                               "--prefix",
+                               prefix,
+                               "--run-dir",
+                               dir,
+                               "--json",
+                               dir + "/report.json"};
     for (const auto& s : sets) {
       a.push_back("--set");
       a.push_back(s);
@@ -217,8 +227,8 @@ double Num(const json& j, const char* key) {
 }
 
 double ReferenceRmse(const std::string& scenario, const std::vector<std::string>& sets, const std::string& dir) {
-  std::string cmd = Env("SWARMTRACK_BIN_DIR") + "/swarmtrack simulate " + Env("SWARMTRACK_SOURCE_DIR") +
-                    "/scenarios/" + scenario + " --runs 1 --quiet --json " + dir + "/reference.json";
+  std::string cmd = Env("SWARMTRACK_BIN_DIR") + "/swarmtrack simulate " + Env("SWARMTRACK_SOURCE_DIR") + "/scenarios/" +
+                    scenario + " --runs 1 --quiet --json " + dir + "/reference.json";
   for (const auto& s : sets) cmd += " --set " + s;
   cmd += " > /dev/null 2>&1";
   if (std::system(cmd.c_str()) != 0) return kNaN;
@@ -729,31 +739,40 @@ class SchedulerProbe {
 std::string LoadAverage() { return ReadFile("/proc/loadavg"); }
 
 /// CPU seconds (user + system) of the waited-for descendants so far.
-double ChildrenCpuS() {
-  rusage u{};
-  getrusage(RUSAGE_CHILDREN, &u);
-  auto s = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
-  return s(u.ru_utime) + s(u.ru_stime);
+/// Every process of the run must have waited rather than spun: a busy wait takes the core it
+/// runs on (CPU time close to its wall time), an idle service a few percent of it (2-4 % here at dt 0.05 s).
+/// Per process, from the supervisor's wait4 accounting: the sum over 16 processes grows with their
+/// number and with the host's contention, one process's share does not.
+void ExpectNoProcessSpun(const LaunchRun& run) {
+  const json sup = swarmtrack::report::ReadJsonFile(run.dir + "/supervisor.json");
+  ASSERT_TRUE(sup.contains("children")) << run.Where();
+  double total = 0.0;
+  for (const auto& c : sup["children"]) {
+    const double cpu = c.value("cpu_s", -1.0);
+    const double ran = c.value("ran_s", 0.0);
+    ASSERT_GE(cpu, 0.0) << c;
+    ASSERT_GT(ran, 0.0) << c;
+    total += cpu;
+    EXPECT_LT(cpu / ran, 0.5) << c.value("name", "?") << " used " << cpu << " s of CPU in " << ran
+                              << " s: it kept a core busy instead of waiting";
+  }
+  std::cerr << "run: " << total << " s of CPU over " << sup["children"].size() << " processes\n";
 }
 
-// Runs a real-time launch and waits for it. The run itself must stay well below one core on average
-// (a spinning wait would take a whole one): checked first, so that the overload skip below can never
-// hide a run that overloads the host itself. Then the test is skipped (with the figures) when the host
-// could not schedule in time during the run: 5 % of 5 ms timed waits woke more than 5 ms late.
-#define SWARMTRACK_RUN_REALTIME(run)                                                                     \
-  do {                                                                                                   \
-    const double cpu0 = ChildrenCpuS();                                                                  \
-    const auto wall0 = std::chrono::steady_clock::now();                                                 \
-    SchedulerProbe probe;                                                                                \
-    ASSERT_EQ((run).Wait(), 0) << (run).Where();                                                         \
-    const double late = probe.LateMs(0.95);                                                              \
-    const double cpu = ChildrenCpuS() - cpu0;                                                            \
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); \
-    std::cerr << "run: " << cpu << " s of CPU in " << wall << " s; host: timed-wait lateness p95 " << late \
-              << " ms; load " << LoadAverage();                                                          \
-    EXPECT_LT(cpu / wall, 0.8) << "the run itself kept a core busy (normally ~0.2-0.35)";                \
-    if (late > 5.0) GTEST_SKIP() << "host overloaded during the real-time run (wake-ups " << late        \
-                                 << " ms late at p95, load " << LoadAverage() << "): not judged";        \
+// Runs a real-time launch and waits for it. No process may spin (checked first, so that the
+// overload skip below can never hide a run that overloads the host itself). Then the test is
+// skipped (with the figures) when the host could not schedule in time during the run: 5 % of 5 ms
+// timed waits woke more than 5 ms late.
+#define SWARMTRACK_RUN_REALTIME(run)                                                                            \
+  do {                                                                                                          \
+    SchedulerProbe probe;                                                                                       \
+    ASSERT_EQ((run).Wait(), 0) << (run).Where();                                                                \
+    const double late = probe.LateMs(0.95);                                                                     \
+    std::cerr << "host: timed-wait lateness p95 " << late << " ms; load " << LoadAverage();                     \
+    ExpectNoProcessSpun(run);                                                                                   \
+    if (late > 5.0)                                                                                             \
+      GTEST_SKIP() << "host overloaded during the real-time run (wake-ups " << late << " ms late at p95, load " \
+                   << LoadAverage() << "): not judged";                                                         \
   } while (false)
 
 // Real-time runs: the checks shared by both. Returns the launch report.
@@ -802,9 +821,9 @@ TEST(ServicesFault, RealtimeWithRadioDelay) {
   constexpr double kBase = 0.020;
   constexpr double kJitter = 0.005;
   constexpr double kPerM = 1e-5;
-  const std::vector<std::string> sets{"vehicles=5", "duration_s=12", "metrics.steady_after_s=6", "dt_s=0.25",
-                                      "dkf.approach_steps=4", "radio.delay_s=0.02", "radio.delay_jitter_s=0.005",
-                                      "radio.delay_per_m_s=1e-5"};
+  const std::vector<std::string> sets{
+      "vehicles=5",           "duration_s=12",      "metrics.steady_after_s=6",   "dt_s=0.25",
+      "dkf.approach_steps=4", "radio.delay_s=0.02", "radio.delay_jitter_s=0.005", "radio.delay_per_m_s=1e-5"};
   LaunchRun run("realtime-delay", "fastdds", 181, "paper/tracking-eight.toml", sets, {"--realtime"});
   SWARMTRACK_RUN_REALTIME(run);
   const json r = CheckRealtimeRun(run, 0.25);

@@ -5,10 +5,9 @@
 /// (PR_SET_PDEATHSIG). The exact command line of every child is written to the run directory.
 ///
 /// Used by `swarmtrack vehicle` / `swarmtrack world` (one host's processes) and by `swarmtrack
-/// launch` (the whole swarm on one machine, `--restart`). Single-threaded: create, Add(), Start(), then either Run() (blocks
-/// until every child ended for good or a stop was requested) or call Step() from your own loop.
-/// Fork from a thread that lives as long as the supervisor: PR_SET_PDEATHSIG fires when the forking
-/// *thread* ends.
+/// launch` (the whole swarm on one machine, `--restart`). Single-threaded: create, Add(), Start(), then either Run()
+/// (blocks until every child ended for good or a stop was requested) or call Step() from your own loop. Fork from a
+/// thread that lives as long as the supervisor: PR_SET_PDEATHSIG fires when the forking *thread* ends.
 ///
 /// Files in `SupervisorOptions::run_dir`:
 ///   <name>.log      the child's stdout+stderr; appended across restarts, each start headed by a
@@ -89,7 +88,7 @@ struct SupervisorOptions {
 /// What happened to one child so far.
 struct ChildState {
   std::string name;
-  pid_t pid = -1;  ///< running: its pid (= its process group id); else -1
+  pid_t pid = -1;       ///< running: its pid (= its process group id); else -1
   pid_t last_pid = -1;  ///< pid of the last start, also after it ended (-1: never started)
   bool running = false;
   int starts = 0;  ///< successful fork+exec attempts
@@ -99,9 +98,13 @@ struct ChildState {
   /// The last end came while a stop was in progress (the supervisor's SIGTERM, or SIGKILL after the
   /// grace period).
   bool ended_in_stop = false;
-  bool gave_up = false;                         ///< exceeded max_restarts; not started again
-  bool has_exited = false;                      ///< `last_status` is valid
-  int last_status = 0;                          ///< waitpid status of the last end
+  bool gave_up = false;     ///< exceeded max_restarts; not started again
+  bool has_exited = false;  ///< `last_status` is valid
+  int last_status = 0;      ///< waitpid status of the last end
+  /// CPU time (user + system, s) and wall time (s) of every start that ended, summed: a process
+  /// that spins instead of waiting shows cpu_s close to ran_s (an idle one a few percent).
+  double cpu_s = 0.0;
+  double ran_s = 0.0;
   std::optional<Clock::time_point> restart_at;  ///< scheduled restart, if any
 };
 
@@ -178,7 +181,7 @@ class Supervisor {
   };
   bool Spawn(Child* c);
   void Reap();
-  void OnEnded(Child* c, int status);
+  void OnEnded(Child* c, int status, double cpu_s);
   void WriteState() const;
   void Say(const std::string& line) const;
 
