@@ -223,6 +223,12 @@ std::string CycloneConfigXml(const TransportOptions& options) {
       << "<MaxAutoParticipantIndex>" << options.max_participants_per_host << "</MaxAutoParticipantIndex>";
   }
   if (large) x << "<LeaseDuration>60s</LeaseDuration>";
+  // A peer silent for longer than the lease (10 s: a partition, a radio shadow) is forgotten, and
+  // is found again only by its next participant announcement: by default every 80 % of the lease
+  // (8 s), so after a 10.3 s partition the halves of a 6-vehicle swarm had not rediscovered each
+  // other 7 s after the heal. Announce every second (one datagram per peer port per second); large
+  // swarms keep the default, their discovery traffic is what limits them.
+  if (!large) x << "<SPDPInterval>1s</SPDPInterval>";
   if (!multicast && !options.peers.empty()) {
     x << "<Peers>";
     for (const auto& p : options.peers) x << "<Peer Address=\"" << p << "\"/>";

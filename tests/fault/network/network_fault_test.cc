@@ -244,12 +244,14 @@ TEST(Network, BurstCutOneway) {
 
 TEST(Network, PartitionHeal) {
   if (!CanNetAdmin()) GTEST_SKIP() << "needs root (CAP_NET_ADMIN) for network namespaces";
-  // 6 vehicles in halves {0,1,2} | {3,4,5} from step 200 to 400: 10 s at dt = 0.05 s. (With 4,
-  // halves of 2 lost the target during the partition and flew out of each other's radio range:
-  // they never re-agreed.)
+  // 6 vehicles in halves {0,1,2} | {3,4,5} from step 200 to 600: 20 s at dt = 0.05 s, and in wall
+  // time longer than Cyclone's 10 s participant lease on any host that runs lockstep at most ~35
+  // steps/s (this one: ~30 quiet), so the halves forget each other and must rediscover after the
+  // heal. (With 4 vehicles, halves of 2 lost the target during the partition and flew out of each
+  // other's radio range: they never re-agreed.)
   Netlab r("ph", 127,
-           {"--set", "vehicles=6", "--set", "duration_s=30", "--set", "metrics.steady_after_s=5", "--dds", "cyclonedds",
-            "--fault", "200:partition", "--fault", "400:heal-all"});
+           {"--set", "vehicles=6", "--set", "duration_s=50", "--set", "metrics.steady_after_s=5", "--dds", "cyclonedds",
+            "--fault", "200:partition", "--fault", "600:heal-all"});
   SKIP_IF_NO_NETNS(r);
   ExpectSound(r);
   ASSERT_TRUE(r.report.is_object());
@@ -279,12 +281,20 @@ TEST(Network, PartitionHeal) {
       break;
     }
   }
-  ASSERT_LT(agreed, spread.size()) << "never re-agreed (threshold " << threshold << " m); " << r.Where();
+  // In wall time the partition lasts as long as the host takes for 200 lockstep steps: 6-7 s on a
+  // quiet host, longer than Cyclone's 10 s participant lease under load (the peers are then
+  // forgotten and must be rediscovered after the heal: transport.cc, SPDPInterval).
+  const double partition_wall_s = f[1].value("wall_s", 0.0) - f[0].value("wall_s", 0.0);
+  ASSERT_LT(agreed, spread.size()) << "never re-agreed (threshold " << threshold << " m, partition "
+                                   << partition_wall_s << " s of wall time); " << r.Where();
   const double reagree_s = static_cast<double>(agreed - heal) * dt;
-  std::cout << "FIGURE partition 10 s: re-agreement " << reagree_s << " s after the heal (spread threshold "
-            << threshold << " m, max spread during the partition " << during << " m)\n";
-  // Measured 6.05 s (threshold 5 cm): within the partition's own length.
-  EXPECT_LE(reagree_s, 10.0);
+  std::cout << "FIGURE partition 20 s: re-agreement " << reagree_s << " s after the heal (spread threshold "
+            << threshold << " m, max spread during the partition " << during << " m, partition "
+            << partition_wall_s << " s of wall time)\n";
+  // Measured (partition 12-14 s of wall time, so every lease expired): 8.6 s with Cyclone
+  // announcing every second, 14.05 s with its default (every 8 s; SWARMTRACK_CYCLONE_CONFIG with
+  // SPDPInterval 8s): the bound fails if the halves wait for the default announcement again.
+  EXPECT_LE(reagree_s, 12.0);
 }
 
 TEST(Network, ProcessFaults) {

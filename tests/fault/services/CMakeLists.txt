@@ -11,7 +11,7 @@ swarmtrack_target_defaults(swarmtrack_hostile_writer)
 
 add_executable(services_fault_test services_fault_test.cc)
 target_link_libraries(services_fault_test PRIVATE swarmtrack::service swarmtrack::report swarmtrack::sim swarmtrack::scenario nlohmann_json::nlohmann_json
-  GTest::gtest GTest::gtest_main)
+  swarmtrack_test_main GTest::gtest)
 swarmtrack_target_defaults(services_fault_test)
 set_target_properties(services_fault_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 target_compile_definitions(services_fault_test PRIVATE
@@ -22,7 +22,10 @@ foreach(case HostileWriter AttackStateFarFuture AttackConsensusAhead AttackResta
     LossyEquivalenceFastDds LossyEquivalenceCycloneDds LossyEquivalenceMixed
     EstimatorCrashAndRejoin LaunchRestartsCrashedEstimator RendezvousRange Loss20Percent RealtimeConverges RealtimeWithRadioDelay)
   add_test(NAME services_fault_${case} COMMAND services_fault_test --gtest_filter=ServicesFault.${case})
+  # A case that skips itself (the real-time ones on a host that cannot keep real time) shows as
+  # skipped, never passed.
   set_tests_properties(services_fault_${case} PROPERTIES TIMEOUT 90 LABELS fault
+    SKIP_REGULAR_EXPRESSION "${SWARMTRACK_TEST_SKIPPED_REGEX}"
     ENVIRONMENT "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin")
 endforeach()
 # Real time is paced by the wall clock: not alongside other runs on a 2-core host.
@@ -30,11 +33,12 @@ set_tests_properties(services_fault_RealtimeConverges services_fault_RealtimeWit
 
 # Bad input refused at the door (scenario files, limits, numbers, the hostile writer's own --help).
 add_executable(bad_input_test bad_input_test.cc)
-target_link_libraries(bad_input_test PRIVATE GTest::gtest GTest::gtest_main)
+target_link_libraries(bad_input_test PRIVATE swarmtrack_test_main GTest::gtest)
 swarmtrack_target_defaults(bad_input_test)
 set_target_properties(bad_input_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 target_compile_definitions(bad_input_test PRIVATE SWARMTRACK_HOSTILE_PATH="$<TARGET_FILE:swarmtrack_hostile_writer>")
 add_dependencies(bad_input_test swarmtrack_hostile_writer swarmtrack swarmtrack-estimator)
 add_test(NAME services_bad_input COMMAND bad_input_test)
 set_tests_properties(services_bad_input PROPERTIES TIMEOUT 120 LABELS integration
+  SKIP_REGULAR_EXPRESSION "${SWARMTRACK_TEST_SKIPPED_REGEX}"
   ENVIRONMENT "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin")

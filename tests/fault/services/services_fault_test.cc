@@ -759,6 +759,19 @@ void ExpectNoProcessSpun(const LaunchRun& run) {
   std::cerr << "run: " << total << " s of CPU over " << sup["children"].size() << " processes\n";
 }
 
+/// The share of the processes' steps that finished after the next tick (result.json late_steps
+/// over processes x steps). A host that cannot keep real time makes them (at load 15-22, 2 % of
+/// them gave RMSE 5.1 m in one run, README "Open"); on this host, quiet, there are none.
+double LateStepShare(const LaunchRun& run) {
+  const json res = run.Result();
+  if (!res.contains("late_steps") || !res["late_steps"].is_object()) return 0.0;
+  double late = 0.0;
+  for (const auto& [name, n] : res["late_steps"].items()) late += n.get<double>();
+  // Three processes per vehicle (sensing, estimator, control) each step.
+  const double process_steps = 3.0 * res.value("vehicles", 1.0) * std::max(1.0, res.value("total_steps", 1.0));
+  return late / process_steps;
+}
+
 // Runs a real-time launch and waits for it. No process may spin (checked first, so that the
 // overload skip below can never hide a run that overloads the host itself). Then the test is
 // skipped (with the figures) when the host could not schedule in time during the run: 5 % of 5 ms
@@ -773,6 +786,11 @@ void ExpectNoProcessSpun(const LaunchRun& run) {
     if (late > 5.0)                                                                                             \
       GTEST_SKIP() << "host overloaded during the real-time run (wake-ups " << late << " ms late at p95, load " \
                    << LoadAverage() << "): not judged";                                                         \
+    const double late_share = LateStepShare(run);                                                               \
+    if (late_share > 0.01)                                                                                      \
+      GTEST_SKIP() << "host could not keep real time: " << 100.0 * late_share                                   \
+                   << " % of the processes' steps finished after the next tick (load " << LoadAverage()         \
+                   << "): not judged";                                                                          \
   } while (false)
 
 // Real-time runs: the checks shared by both. Returns the launch report.

@@ -95,7 +95,14 @@ LaunchResult Launch(const std::string& root, const std::string& name, int domain
                              "--run-dir",
                              r.dir + "/run",
                              "--security",
-                             security};
+                             security,
+                             // A lockstep round waits up to half the lease for a live neighbour:
+                             // at load 15-22 (encrypted, beside a flooding attacker) 1 s was
+                             // sometimes too short (1-2 round timeouts per estimator, RMSE
+                             // 0.27402 against 0.27337 m). Nobody is killed here, so a long
+                             // lease costs nothing and keeps the comparison about the attackers.
+                             "--lease",
+                             "10"};
   for (const auto& s : kSets) {
     a.push_back("--set");
     a.push_back(s);
