@@ -22,6 +22,6 @@ swarmtrack_add_library(NAME chameleon
 # its scenario loader: the in-process reference of services/chameleon_{sensing,control}. A separate
 # target so that the core library keeps its dependencies.
 swarmtrack_add_library(NAME chameleon_vehicle
-  SOURCES src/vehicle_model.cc src/wire.cc
+  SOURCES src/vehicle_model.cc src/wire.cc src/peer_leases.cc
   DEPS swarmtrack::chameleon swarmtrack::core swarmtrack::protocol swarmtrack::target
   PRIVATE_DEPS tomlplusplus::tomlplusplus)

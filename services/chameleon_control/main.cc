@@ -10,7 +10,8 @@
 // form), solves the positioning problem with the strategy, warm-started from the previous
 // setpoint, and publishes SetpointPacket(step k+1) on SetpointTopic(N). A peer that has not
 // reached t_k within --peer-lease seconds is dropped (reported) until it catches up, so a dead
-// peer does not stall the vehicle. With live peers the run is deterministic for a seed.
+// peer does not stall the vehicle (chameleon::PeerLeases, unit tested with a fake clock). With live
+// peers the run is deterministic for a seed.
 // Exit: 0 done, 1 runtime failure, 2 bad arguments.
 
 #include <algorithm>
@@ -28,6 +29,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "swarmtrack/chameleon/peer_leases.h"
 #include "swarmtrack/chameleon/vehicle_model.h"
 #include "swarmtrack/chameleon/wire.h"
 #include "swarmtrack/service/chameleon_args.h"
@@ -55,8 +57,7 @@ std::string Fmt(double v) {
   return buf;
 }
 
-/// Peer vehicle -> the target ids it shares with us.
-using PeerTargets = std::map<VehicleId, std::vector<std::uint32_t>>;
+using ch::PeerTargets;
 
 /// "V" (every target of the scenario) or "V:j+j+..." (only those ids), comma-separated, e.g.
 /// "1,2" (two chameleons flying the same scenario) or "0:0" (a bearing-only UAV: world target 0).
@@ -134,8 +135,9 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
     csv << "step,sx,sy,sz,index,targets_used,peer_reports,status\n";
   }
   ch::ControlState state;
-  std::uint64_t seq = 0, stale = 0, peer_used = 0, failures = 0, peer_drops = 0, ignored = 0;
-  std::set<VehicleId> dropped;
+  std::uint64_t seq = 0, stale = 0, peer_used = 0, failures = 0, ignored = 0;
+  ch::PeerLeases leases(peers, core::Seconds(opt.peer_lease_s));
+  core::Clock& clock = core::SteadyClock::Instance();
   ch::PeerReports peer_reports;
   std::vector<TargetEstimatePacket> pending;  // own packets of a later step (bounded)
   for (int k = 0; k < sc.steps; ++k) {
@@ -180,28 +182,15 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
       early.swap(pending);
       for (const auto& p : early) absorb(p);
     }
-    auto peer_reached = [&](VehicleId v) {
-      for (auto j : peers.at(v)) {
-        if (!peer_reports.Reached(v, j, t_k)) return false;
-      }
-      return true;
-    };
     auto own_complete = [&] { return std::all_of(own.begin(), own.end(), [](bool b) { return b; }); };
-    auto complete = [&] {
-      if (!own_complete()) return false;
-      for (const auto& [v, ids] : peers) {
-        if (!dropped.count(v) && !peer_reached(v)) return false;
-      }
-      return true;
-    };
+    auto complete = [&] { return own_complete() && leases.Complete(peer_reports, t_k); };
     auto poll = [&](std::chrono::nanoseconds timeout) {
       auto got = reader.WaitTake(timeout);
       if (got) {
         for (const auto& p : got.value()) absorb(p);
       }
     };
-    const auto deadline = service::Clock::now() + std::chrono::duration_cast<service::Clock::duration>(
-                                                      std::chrono::duration<double>(opt.step_timeout_s));
+    const auto deadline = clock.Now() + core::Seconds(opt.step_timeout_s);
     service::WaitUntil(deadline, poll, own_complete);
     if (!own_complete()) {
       if (service::StopRequested()) return 0;
@@ -209,28 +198,19 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
       return 1;
     }
     // Peers: dropped ones rejoin once they caught up; live ones get the lease to reach t_k.
-    for (auto it = dropped.begin(); it != dropped.end();) {
-      if (peer_reached(*it)) {
-        std::cerr << kName << ": step " << k << ": peer " << *it << " is back\n";
-        it = dropped.erase(it);
-      } else {
-        ++it;
-      }
-    }
-    const auto lease = service::Clock::now() + std::chrono::duration_cast<service::Clock::duration>(
-                                                   std::chrono::duration<double>(opt.peer_lease_s));
-    service::WaitUntil(lease, poll, complete);
+    for (VehicleId v : leases.Rejoin(peer_reports, t_k))
+      std::cerr << kName << ": step " << k << ": peer " << v << " is back\n";
+    leases.BeginLease(clock.Now());
+    service::WaitUntil(leases.lease_deadline(), poll, complete);
     if (service::StopRequested()) return 0;
-    for (const auto& [v, ids] : peers) {
-      if (dropped.count(v) || peer_reached(v)) continue;
-      std::cerr << kName << ": step " << k << ": peer " << v << " has not reached t = " << Fmt(static_cast<double>(t_k) * 1e-9)
-                << " s within " << opt.peer_lease_s << " s: dropped until it catches up\n";
-      dropped.insert(v);
-      ++peer_drops;
+    for (VehicleId v : leases.Expire(peer_reports, t_k)) {
+      std::cerr << kName << ": step " << k << ": peer " << v
+                << " has not reached t = " << Fmt(static_cast<double>(t_k) * 1e-9) << " s within " << opt.peer_lease_s
+                << " s: dropped until it catches up\n";
     }
     std::size_t from_peers = 0;
     for (const auto& [v, ids] : peers) {
-      if (dropped.count(v)) continue;
+      if (leases.Dropped(v)) continue;
       for (auto j : ids) {
         const auto r = peer_reports.At(v, j, t_k);
         if (r && r->position.allFinite()) {
@@ -267,7 +247,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
             << ch::StrategyName(cfg.strategy) << "\", \"steps\": " << sc.steps << ", \"estimates_received\": " << tot.received
             << ", \"estimates_rejected\": " << tot.rejected << ", \"estimates_ignored\": " << ignored
             << ", \"stale\": " << stale << ", \"peer_estimates_used\": "
-            << peer_used << ", \"peer_drops\": " << peer_drops << ", \"solver_failures\": " << failures << "}\n";
+            << peer_used << ", \"peer_drops\": " << leases.drops() << ", \"solver_failures\": " << failures << "}\n";
   if (tot.rejected > 0) std::cerr << kName << ": last rejection: " << reader.LastRejection() << "\n";
   return 0;
 }

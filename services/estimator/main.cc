@@ -2,7 +2,9 @@
 // Per step k: own ObservationPacket(k); the others' VehicleStatePacket(k) through the radio ->
 // NeighbourTable; BeginStep; rounds_per_step() rounds of ConsensusPacket exchange (each round:
 // publish, wait until the packets of every expected neighbour arrived or the lease, Advance);
-// publishes TargetEstimatePacket(k). The algorithm is estimation::VehicleEstimator, unchanged.
+// publishes TargetEstimatePacket(k). The algorithm is estimation::VehicleEstimator, unchanged; what
+// each wait waits for, when it gives up, who is alive and which packets a round uses is
+// estimation::ConsensusRounds (unit tested with a fake clock): this file only feeds it.
 
 #include <algorithm>
 #include <fstream>
@@ -10,6 +12,8 @@
 #include <set>
 #include <tuple>
 
+#include "swarmtrack/core/clock.h"
+#include "swarmtrack/estimation/consensus_rounds.h"
 #include "swarmtrack/estimation/vehicle_estimator.h"
 #include "swarmtrack/protocol/neighbour_table.h"
 #include "swarmtrack/service/service.h"
@@ -24,10 +28,8 @@ using protocol::VehicleStatePacket;
 
 namespace {
 
-using RoundKey = std::tuple<std::uint64_t, std::uint8_t, std::uint8_t>;  // step, exchange, round
 /// The id of the world's (single) target: GroundTruth targets[0].id, TargetEstimate.target.
 constexpr std::uint32_t kWorldTarget = 0;
-RoundKey KeyOf(const ConsensusPacket& p) { return {p.step, static_cast<std::uint8_t>(p.exchange), p.round}; }
 
 /// Round latencies of a whole run in bounded memory: every round counted, at most kCap samples kept
 /// (uniform reservoir, fixed seed: the same rounds for the same count). Unbounded, the samples were
@@ -71,6 +73,10 @@ class EstimatorService {
   EstimatorService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t)
       : args_(args), sc_(sc), id_(static_cast<VehicleId>(args.vehicle)), n_(static_cast<std::size_t>(sc.vehicles)),
         estimator_(id_, sc.estimator),
+        rounds_({.self = id_,
+                 .vehicles = n_,
+                 .rounds_per_step = estimator_.rounds_per_step(),
+                 .step_budget = core::Seconds(0.5 * (args.realtime ? sc.dt_s : args.lease_s))}),
         // --radio-range network: the network applies C_r; the neighbours are those heard this step
         // (the lockstep step waits for every reachable one), not those heard within the timeout: a
         // stale entry of a vehicle now out of range would count in the consensus degree.
@@ -103,46 +109,29 @@ class EstimatorService {
     out_ = std::move(cw).value();
     est_ = std::move(ew).value();
     shared_ = std::move(shw).value();
-    for (std::size_t j = 0; j < n_; ++j) {
-      if (j != id_) alive_.insert(static_cast<VehicleId>(j));
-    }
     obs_admission_.Install(*obs_);
     state_admission_.Install(*states_);
     // Range filter on states done here (not SetRadioRange) so that an out-of-range state still
     // tells us the sender is alive; the transport counts the false as dropped_range.
     states_->SetFilter([this](const VehicleStatePacket& p) {
       if (p.header.sender == id_) return false;
-      state_seen_[p.header.sender] = std::max(state_seen_[p.header.sender], p.step + 1);
       const bool in_range = network_range_ || range_->InRange(p.position);
-      if (in_range) state_in_range_[p.header.sender] = std::max(state_in_range_[p.header.sender], p.step + 1);
+      rounds_.StateArrived(p.header.sender, p.step, in_range);
       return in_range;
     });
-    consensus_->SetValidator([this](const ConsensusPacket& p, std::string* why) {
-      if (!protocol::IsValid(p, why)) return false;
-      if (p.header.sender >= n_ || p.header.sender == id_) return (*why = "unknown or own sender", false);
-      // Only the step being computed (or the next one, from a faster neighbour) is usable.
-      if (!kConsensusWindow.Contains(p.step, current_step_, why)) {
-        ++consensus_outside_window_;
-        return false;
-      }
-      if (p.round >= estimator_.rounds_per_step()) return (*why = "round beyond the rounds of a step", false);
-      return true;
-    });
+    consensus_->SetValidator([this](const ConsensusPacket& p, std::string* why) { return rounds_.Validate(p, why); });
     // Stateful checks only for what passed the stateless ones: the writer that speaks for the
-    // sender (a second writer with the same sender id is foreign: a forged or re-stamped copy never
-    // competes with the genuine packet, whichever arrives first); then one packet per key: the same
-    // again is a duplicate, a different one from that writer a conflict (neither copy is used).
-    // Keys are not required to grow, so no packet (e.g. round 255 of the next step) can make the
-    // sender's genuine packets look like replays.
+    // sender, then one packet per key (the same again is a duplicate, a different one from that
+    // writer a conflict: neither copy is used).
     consensus_->SetWriterCheck([this](const ConsensusPacket& p, std::uint64_t writer, std::string* why) {
-      if (consensus_pin_.Check(p.header.sender, writer, current_step_) == protocol::WriterPin::Verdict::kForeign)
-        return (*why = "not from the writer that speaks for this sender", false);
-      switch (ledger_.Check(p.header.sender, p.step, SubKey(p), protocol::Fingerprint(p))) {
-        case protocol::KeyLedger::Verdict::kNew:
+      switch (rounds_.CheckWriter(p, writer)) {
+        case estimation::ConsensusRounds::WriterVerdict::kNew:
           return true;
-        case protocol::KeyLedger::Verdict::kDuplicate:
+        case estimation::ConsensusRounds::WriterVerdict::kForeign:
+          return (*why = "not from the writer that speaks for this sender", false);
+        case estimation::ConsensusRounds::WriterVerdict::kDuplicate:
           return (*why = "duplicate round", false);
-        case protocol::KeyLedger::Verdict::kConflict:
+        case estimation::ConsensusRounds::WriterVerdict::kConflict:
           break;
       }
       std::cerr << "swarmtrack-estimator: vehicle " << id_ << ": two different packets from vehicle " << p.header.sender
@@ -152,8 +141,7 @@ class EstimatorService {
     });
     if (!network_range_) consensus_->SetRadioRange(range_);
     consensus_->SetFilter([this](const ConsensusPacket& p) {  // in range: arrived (loss may still drop it)
-      seen_.insert({p.header.sender, KeyOf(p)});
-      alive_.insert(p.header.sender);
+      rounds_.ConsensusArrived(p);
       return true;
     });
     const double loss = args.loss >= 0.0 ? args.loss : sc.radio.loss;
@@ -184,7 +172,7 @@ class EstimatorService {
     j["vehicle_state"] = CountersJson(states_->Counters());
     j["observation"] = CountersJson(obs_->Counters());
     j["nan_estimates"] = nan_estimates_;
-    j["round_timeouts"] = round_timeouts_;
+    j["round_timeouts"] = rounds_.round_timeouts();
     j["accepted_beyond_range"] = accepted_beyond_range_;
     j["radio_range"] = network_range_ ? "network" : "app";
     j["states_used_beyond_range"] = states_beyond_range_;
@@ -196,12 +184,12 @@ class EstimatorService {
     j["admission"] = {{"observation", obs_admission_.Json()},
                       {"vehicle_state", state_admission_.Json()},
                       {"consensus",
-                       {{"outside_window", consensus_outside_window_},
-                        {"foreign_writer", consensus_pin_.foreign()},
-                        {"rebound", consensus_pin_.rebound()},
-                        {"duplicates", ledger_.duplicates()},
-                        {"conflicts", ledger_.conflicts()},
-                        {"conflicted_unused", conflicted_unused_}}},
+                       {{"outside_window", rounds_.outside_window()},
+                        {"foreign_writer", rounds_.foreign_writer()},
+                        {"rebound", rounds_.rebound()},
+                        {"duplicates", rounds_.duplicates()},
+                        {"conflicts", rounds_.conflicts()},
+                        {"conflicted_unused", rounds_.conflicted_unused()}}},
                       {"clock_foreign_writer", lockstep_.foreign_ticks()}};
     j["estimator_counters"] = {{"other_epoch", estimator_.counters().other_epoch},
                                {"stale_round", estimator_.counters().stale_round},
@@ -211,13 +199,12 @@ class EstimatorService {
   }
 
  private:
-  Clock::time_point Deadline() const { return step_deadline_; }
+  Clock::time_point Deadline() const { return rounds_.deadline(); }
 
   void StepOnce(const transport::ClockTickPacket& tick) {
     const std::uint64_t k = tick.step;
     ++steps_;
-    current_step_ = k;
-    step_deadline_ = StepDeadline(args_, sc_.dt_s, 0.5);  // every wait of this step shares it
+    rounds_.BeginStep(k, clock_.Now());  // every wait of this step shares its deadline
     std::optional<ObservationPacket> obs;
     WaitUntil(
         Deadline(),
@@ -260,7 +247,7 @@ class EstimatorService {
       }
       early_states_.swap(later);
     }
-    const bool all = WaitUntil(
+    WaitUntil(
         Deadline(),
         [&](std::chrono::nanoseconds t) {
           auto got = states_->WaitTake(t);
@@ -273,21 +260,8 @@ class EstimatorService {
             fresh.insert(s.header.sender);
           }
         },
-        [&] {
-          for (VehicleId j : alive_) {
-            if (expected(j) && state_seen_[j] < k + 1) return false;
-          }
-          return true;
-        });
-    if (!all) {
-      for (auto it = alive_.begin(); it != alive_.end();) {
-        if (expected(*it) && state_seen_[*it] < k + 1) {
-          it = alive_.erase(it);
-        } else {
-          ++it;
-        }
-      }
-    }
+        [&] { return rounds_.StatesMissing(expected) == 0; });
+    rounds_.EndStateWait(expected);  // whoever sent no state is dropped until it is heard again
     Trace(who_, "states", k);
     sensing::SensorReading reading;
     reading.target_visible = obs->target_visible;
@@ -296,87 +270,32 @@ class EstimatorService {
     reading.gps_position = obs->gps_position;
     ConsensusPacket packet = estimator_.BeginStep(k, reading, table_.Degree(reading.gps_position, k));
     const int rounds = estimator_.rounds_per_step();
-    std::vector<ConsensusPacket> inbox;
     for (int round = 0; round < rounds; ++round) {
-      const auto round_start = Clock::now();
+      const auto round_start = clock_.Now();
       packet.send_mono_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(round_start.time_since_epoch()).count();
       (void)out_->Write(packet);
-      const RoundKey key = KeyOf(packet);
-      inbox.clear();
-      // Expected: every live neighbour whose state of step k arrived in range, whether or not the
-      // emulated loss then dropped that state (as in sim::Simulation, a consensus packet does not
-      // depend on the state packet): what the round waits for must not depend on the loss draw, or
-      // a packet that arrives after the round completed would be used or not by timing.
-      auto missing = [&] {
-        std::size_t m = 0;
-        for (VehicleId j : alive_) {
-          if (state_in_range_[j] == k + 1 && !seen_.count({j, key})) ++m;
-        }
-        return m;
-      };
+      rounds_.BeginRound(packet, round_start);
       // Wake when every missing packet can have arrived: one wake-up per round, not one per packet
       // (each a context switch; with 3n+1 processes on 2 cores they were much of a round's time).
       // Nothing completes the round before that many samples arrived, so this never waits longer.
       auto poll = [&](std::chrono::nanoseconds t) {
-        auto got = consensus_->WaitTake(std::max<std::size_t>(missing(), 1), t);
+        auto got = consensus_->WaitTake(std::max<std::size_t>(rounds_.Missing(), 1), t);
         if (!got.ok()) return;
-        for (auto& p : got.value()) buffer_.push_back(p);
+        for (auto& p : got.value()) rounds_.Deliver(p);
       };
-      auto expected_done = [&] { return missing() == 0; };
-      const bool round_complete = WaitUntil(Deadline(), poll, expected_done);
-      if (round_complete &&
-          std::any_of(alive_.begin(), alive_.end(), [&](VehicleId j) { return state_in_range_[j] == k + 1; })) {
-        const auto done = Clock::now();
-        round_us_.Add(std::chrono::duration<double, std::micro>(done - round_start).count());
-        // The same round from the latest write among the expected packets and the own one (the
-        // senders' steady_clock = CLOCK_MONOTONIC, shared by the processes of one host): without
-        // the skew of neighbours that started the round later.
-        std::int64_t last_write_ns = packet.send_mono_ns;
-        bool stamped = true;
-        for (const auto& p : buffer_) {
-          if (KeyOf(p) != key || state_in_range_[p.header.sender] != k + 1) continue;
-          stamped = stamped && p.send_mono_ns > 0;
-          last_write_ns = std::max(last_write_ns, p.send_mono_ns);
-        }
-        const auto done_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(done.time_since_epoch()).count();
-        if (stamped) round_after_last_write_us_.Add(static_cast<double>(done_ns - last_write_ns) / 1e3);
+      WaitUntil(Deadline(), poll, [&] { return rounds_.Missing() == 0; });
+      const auto result = rounds_.EndRound(clock_.Now());
+      if (result.latency_us) round_us_.Add(*result.latency_us);
+      if (result.after_last_write_us) round_after_last_write_us_.Add(*result.after_last_write_us);
+      // Independent check of the radio filter: nothing accepted may come from beyond C_r.
+      for (const auto& p : result.inbox) {
+        if (beyond(p.header.sender, p.sender_position)) ++accepted_beyond_range_;
       }
-      if (!round_complete) {
-        ++round_timeouts_;
-        for (auto it = alive_.begin(); it != alive_.end();) {
-          if (state_in_range_[*it] == k + 1 && !seen_.count({*it, key})) {
-            it = alive_.erase(it);
-          } else {
-            ++it;
-          }
-        }
-      }
-      std::vector<ConsensusPacket> keep;
-      for (auto& p : buffer_) {
-        const RoundKey pk = KeyOf(p);
-        if (pk == key && ledger_.Conflicted(p.header.sender, p.step, SubKey(p))) {
-          ++conflicted_unused_;  // a second, different copy came: neither is trusted (as if lost)
-        } else if (pk == key) {
-          // Independent check of the radio filter: nothing accepted may come from beyond C_r.
-          if (beyond(p.header.sender, p.sender_position)) ++accepted_beyond_range_;
-          inbox.push_back(p);
-        } else if (std::get<0>(pk) >= k) {
-          keep.push_back(p);
-        }
-      }
-      buffer_.swap(keep);
       Trace(who_, "round", k);
-      auto next = estimator_.Advance(inbox);
+      auto next = estimator_.Advance(result.inbox);
       if (next) packet = *next;
     }
-    ledger_.Forget(k);  // keys of earlier steps can no longer be admitted (window)
-    for (auto it = seen_.begin(); it != seen_.end();) {
-      if (std::get<0>(it->second) < k) {
-        it = seen_.erase(it);
-      } else {
-        ++it;
-      }
-    }
+    rounds_.EndStep();
     const auto& e = estimator_.estimate();
     TargetEstimatePacket out;
     out.header.sender = id_;
@@ -401,6 +320,8 @@ class EstimatorService {
   VehicleId id_;
   std::size_t n_;
   estimation::VehicleEstimator estimator_;
+  estimation::ConsensusRounds rounds_;  ///< timing, liveness and admission of the consensus rounds
+  core::SteadyClock& clock_ = core::SteadyClock::Instance();
   protocol::NeighbourTable table_;
   std::shared_ptr<transport::RadioRange> range_;
   static constexpr double kNoRange = 1e300;   ///< table range with --radio-range network
@@ -412,31 +333,15 @@ class EstimatorService {
   std::unique_ptr<transport::Writer<ConsensusPacket>> out_;
   std::unique_ptr<transport::Writer<TargetEstimatePacket>> est_;
   std::unique_ptr<transport::Writer<TargetEstimatePacket>> shared_;  ///< swarmtrack/target_estimate
-  std::set<VehicleId> alive_;                 // estimators believed alive
-  std::map<VehicleId, std::uint64_t> state_seen_;  // 1 + newest step of a state that arrived
-  std::map<VehicleId, std::uint64_t> state_in_range_;  // 1 + newest step of a state that arrived in range
-  std::set<std::pair<VehicleId, RoundKey>> seen_;  // consensus packets that arrived in range
-  static constexpr protocol::StepWindow kConsensusWindow{.behind = 1, .ahead = 1};
-  static std::uint64_t SubKey(const ConsensusPacket& p) {
-    return static_cast<std::uint64_t>(p.exchange) * 256U + p.round;
-  }
-  std::uint64_t current_step_ = 0;  // declared before the admissions that point to it
-  service::StepAdmission<ObservationPacket> obs_admission_{id_, 0, {.behind = 0, .ahead = 1}, &current_step_};
+  service::StepAdmission<ObservationPacket> obs_admission_{id_, 0, {.behind = 0, .ahead = 1}, &rounds_.step()};
   service::StepAdmission<VehicleStatePacket> state_admission_{
-      kInvalidVehicle, n_, {.behind = 0, .ahead = 1}, &current_step_};
-  protocol::WriterPin consensus_pin_{2};
-  protocol::KeyLedger ledger_;
-  std::uint64_t consensus_outside_window_ = 0;
-  std::uint64_t conflicted_unused_ = 0;
-  std::vector<ConsensusPacket> buffer_;
+      kInvalidVehicle, n_, {.behind = 0, .ahead = 1}, &rounds_.step()};
   std::vector<VehicleStatePacket> early_states_;  // taken during an earlier step
   std::uint64_t est_sequence_ = 0;
   std::uint64_t nan_estimates_ = 0;
-  std::uint64_t round_timeouts_ = 0;
   std::uint64_t accepted_beyond_range_ = 0;
   std::uint64_t states_beyond_range_ = 0;  ///< --radio-range network: states used from beyond C_r
   std::uint64_t steps_ = 0;
-  Clock::time_point step_deadline_{};
   LatencySamples round_us_;                   ///< wall time of each complete round: own write -> last expected packet
   LatencySamples round_after_last_write_us_;  ///< latest write of the round -> last expected packet
   std::ofstream dump_;

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "swarmtrack/core/clock.h"
 #include "swarmtrack/sim/radio.h"
 #include "swarmtrack/sim/simulation.h"
 
@@ -246,15 +247,7 @@ std::chrono::nanoseconds Remaining(Clock::time_point deadline) {
 
 bool WaitUntil(Clock::time_point deadline, const std::function<void(std::chrono::nanoseconds)>& poll,
                const std::function<bool()>& done) {
-  constexpr std::chrono::nanoseconds kSlice = std::chrono::milliseconds(100);  // stop-request latency only
-  poll(std::chrono::nanoseconds(0));
-  while (!done()) {
-    if (StopRequested()) return false;
-    const auto left = Remaining(deadline);
-    if (left.count() == 0) return false;
-    poll(std::min(left, kSlice));
-  }
-  return true;
+  return core::WaitUntil(core::SteadyClock::Instance(), deadline, poll, done, StopRequested);
 }
 
 std::string StepDoneTopic(transport::ProcessKind kind) {

@@ -13,3 +13,7 @@ target_include_directories(chameleon_position_cli_test PRIVATE ${CMAKE_CURRENT_S
 # The simulated chameleon vehicle (common/chameleon/vehicle_model.h).
 swarmtrack_add_test(NAME chameleon_vehicle_model_test SOURCES vehicle_model_test.cc
   DEPS swarmtrack::chameleon_vehicle LABELS unit)
+
+# The peer lease of the chameleon's positioning process (common/chameleon/peer_leases.h).
+swarmtrack_add_test(NAME chameleon_peer_leases_test SOURCES peer_leases_test.cc
+  DEPS swarmtrack::chameleon_vehicle LABELS unit)

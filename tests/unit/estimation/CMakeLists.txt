@@ -2,3 +2,4 @@ swarmtrack_add_test(NAME estimation_centre_measurement_test SOURCES centre_measu
 swarmtrack_add_test(NAME estimation_consensus_test SOURCES consensus_test.cc DEPS swarmtrack::estimation)
 swarmtrack_add_test(NAME estimation_kalman_test SOURCES kalman_test.cc DEPS swarmtrack::estimation)
 swarmtrack_add_test(NAME estimation_vehicle_estimator_test SOURCES vehicle_estimator_test.cc DEPS swarmtrack::estimation)
+swarmtrack_add_test(NAME estimation_consensus_rounds_test SOURCES consensus_rounds_test.cc DEPS swarmtrack::estimation)
