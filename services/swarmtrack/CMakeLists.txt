@@ -6,7 +6,8 @@ set(swarmtrack_cli_sources main.cc simulate_command.cc position_command.cc repor
 list(APPEND swarmtrack_cli_deps swarmtrack::videography_scenario)
 if(SWARMTRACK_WITH_DDS)
   list(APPEND swarmtrack_cli_sources launch_command.cc host_plan.cc vehicle_command.cc world_command.cc
-       netlab_command.cc compose_command.cc security_command.cc record_command.cc)
+       netlab_command.cc compose_command.cc security_command.cc record_command.cc
+       wire_messages.cc replay_command.cc)
   list(APPEND swarmtrack_cli_deps swarmtrack::transport swarmtrack::supervisor)  # discovery modes (LoopbackHasMulticast)
 endif()
 swarmtrack_add_executable(NAME swarmtrack

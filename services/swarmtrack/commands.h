@@ -15,6 +15,7 @@ int RunWorld(int argc, char** argv);     ///< swarmtrack world (the world alone,
 int RunNetlab(int argc, char** argv);    ///< swarmtrack netlab (a swarm in network namespaces, faults)
 int RunCompose(int argc, char** argv);   ///< swarmtrack compose (prints a docker-compose file)
 int RunSecurity(int argc, char** argv);
+int RunReplay(int argc, char** argv);    ///< swarmtrack replay (a recording back on DDS)
 int RunRecord(int argc, char** argv);    ///< swarmtrack record (a swarm's topics into an MCAP file)  ///< swarmtrack security init (DDS Security material)
 
 }  // namespace swarmtrack::cli

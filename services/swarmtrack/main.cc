@@ -19,7 +19,8 @@ void Usage(std::ostream& out) {
          "  netlab SCENARIO     a swarm with every vehicle in its own network namespace, network faults (root)\n"
          "  compose SCENARIO    print a docker-compose file of a swarm (--vehicles N)\n"
          "  security init DIR   make DDS Security material (CA, identities, permissions) for a swarm\n"
-         "  record OUT.mcap     record every topic of a running swarm (--domain D --prefix P)\n\n"
+         "  record OUT.mcap     record every topic of a running swarm (--domain D --prefix P)\n"
+         "  replay FILE.mcap    publish a recording back on DDS (--lockstep: the world of fresh processes)\n\n"
          "Run 'swarmtrack <command> --help' for a command's options.\n";
 }
 }  // namespace
@@ -42,6 +43,7 @@ int main(int argc, char** argv) {
   if (command == "compose") return swarmtrack::cli::RunCompose(argc - 1, argv + 1);
   if (command == "security") return swarmtrack::cli::RunSecurity(argc - 1, argv + 1);
   if (command == "record") return swarmtrack::cli::RunRecord(argc - 1, argv + 1);
+  if (command == "replay") return swarmtrack::cli::RunReplay(argc - 1, argv + 1);
 #endif
   std::cerr << "swarmtrack: unknown command '" << command << "'\n";
   Usage(std::cerr);

@@ -39,6 +39,7 @@
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/service/service.h"
 #include "swarmtrack/transport/transport.h"
+#include "wire_messages.h"
 
 namespace swarmtrack::cli {
 namespace {
@@ -49,110 +50,6 @@ using transport::HeartbeatPacket;
 using transport::ProcessKind;
 using transport::SetpointPacket;
 using transport::StepDonePacket;
-
-template <typename Vec, typename Repeated>
-void PutVec(const Vec& v, Repeated* out) {
-  for (Eigen::Index i = 0; i < v.size(); ++i) out->Add(v(i));
-}
-
-// Protobuf mirrors of the transport's own messages (transport/messages.h; the protocol packets are
-// converted by recording/wire_proto.h).
-void ToProto(const GroundTruthPacket& in, wire::GroundTruth* out) {
-  recording::ToProto(in.header, out->mutable_header());
-  out->set_step(in.step);
-  out->set_sim_time_s(in.sim_time_s);
-  out->set_target_count(in.target_count);
-  for (std::size_t i = 0; i < std::min<std::size_t>(in.target_count, in.targets.size()); ++i) {
-    auto* t = out->add_targets();
-    t->set_id(in.targets[i].id);
-    PutVec(in.targets[i].position, t->mutable_position());
-    PutVec(in.targets[i].velocity, t->mutable_velocity());
-  }
-  out->set_vehicle_count(in.vehicle_count);
-  for (std::size_t i = 0; i < std::min<std::size_t>(in.vehicle_count, in.vehicles.size()); ++i) {
-    auto* v = out->add_vehicles();
-    v->set_vehicle(in.vehicles[i].vehicle);
-    PutVec(in.vehicles[i].position, v->mutable_position());
-    PutVec(in.vehicles[i].velocity, v->mutable_velocity());
-    v->set_yaw_rad(in.vehicles[i].yaw_rad);
-  }
-}
-void ToProto(const SetpointPacket& in, wire::Setpoint* out) {
-  out->set_vehicle(in.vehicle);
-  recording::ToProto(in.header, out->mutable_header());
-  out->set_step(in.step);
-  PutVec(in.position, out->mutable_position());
-  PutVec(in.velocity, out->mutable_velocity());
-  out->set_yaw_rad(in.yaw_rad);
-  out->set_yaw_rate_rad_s(in.yaw_rate_rad_s);
-  PutVec(in.look_at, out->mutable_look_at());
-}
-void ToProto(const ClockTickPacket& in, wire::ClockTick* out) {
-  recording::ToProto(in.header, out->mutable_header());
-  out->set_step(in.step);
-  out->set_sim_time_ns(in.sim_time_ns);
-  out->set_step_period_ns(in.step_period_ns);
-  out->set_realtime(in.realtime);
-  out->set_stop(in.stop);
-}
-void ToProto(const StepDonePacket& in, wire::StepDone* out) {
-  out->set_vehicle(in.vehicle);
-  out->set_process(static_cast<std::uint32_t>(in.process));
-  recording::ToProto(in.header, out->mutable_header());
-  out->set_step(in.step);
-  out->set_compute_ns(in.compute_ns);
-}
-void ToProto(const HeartbeatPacket& in, wire::Heartbeat* out) {
-  out->set_vehicle(in.vehicle);
-  out->set_process(static_cast<std::uint32_t>(in.process));
-  recording::ToProto(in.header, out->mutable_header());
-  out->set_state(static_cast<std::uint32_t>(in.state));
-  out->set_uptime_ns(in.uptime_ns);
-  out->set_last_step(in.last_step);
-  out->set_messages_sent(in.messages_sent);
-  out->set_messages_received(in.messages_received);
-  out->set_messages_rejected(in.messages_rejected);
-  out->set_messages_dropped(in.messages_dropped);
-}
-
-template <typename T>
-struct ProtoOf;
-template <>
-struct ProtoOf<protocol::VehicleStatePacket> {
-  using Type = wire::VehicleState;
-};
-template <>
-struct ProtoOf<protocol::ObservationPacket> {
-  using Type = wire::Observation;
-};
-template <>
-struct ProtoOf<protocol::ConsensusPacket> {
-  using Type = wire::Consensus;
-};
-template <>
-struct ProtoOf<protocol::TargetEstimatePacket> {
-  using Type = wire::TargetEstimate;
-};
-template <>
-struct ProtoOf<GroundTruthPacket> {
-  using Type = wire::GroundTruth;
-};
-template <>
-struct ProtoOf<SetpointPacket> {
-  using Type = wire::Setpoint;
-};
-template <>
-struct ProtoOf<ClockTickPacket> {
-  using Type = wire::ClockTick;
-};
-template <>
-struct ProtoOf<StepDonePacket> {
-  using Type = wire::StepDone;
-};
-template <>
-struct ProtoOf<HeartbeatPacket> {
-  using Type = wire::Heartbeat;
-};
 
 /// Per DDS writer of one topic: what its header sequence numbers say about what we missed.
 struct WriterCount {
@@ -214,12 +111,7 @@ class TypedRecorder final : public TopicRecorder {
           log_time_ns = static_cast<std::uint64_t>(std::max<std::int64_t>(0, s.sim_time_ns));
       }
       typename ProtoOf<T>::Type p;
-      if constexpr (std::is_same_v<T, protocol::VehicleStatePacket> || std::is_same_v<T, protocol::ObservationPacket> ||
-                    std::is_same_v<T, protocol::ConsensusPacket> || std::is_same_v<T, protocol::TargetEstimatePacket>) {
-        recording::ToProto(s, &p);
-      } else {
-        ToProto(s, &p);
-      }
+      AnyToProto(s, &p);
       // In lockstep every data sample is stamped with the simulation time of its step: the time
       // base of the derived channels and of `simulate --record`.
       const std::uint64_t t =

@@ -1,5 +1,7 @@
 #include "swarmtrack/recording/wire_proto.h"
 
+#include <limits>
+
 namespace swarmtrack::recording {
 namespace {
 
@@ -66,6 +68,100 @@ void ToProto(const protocol::TargetEstimatePacket& in, wire::TargetEstimate* out
   for (int r = 0; r < 4; ++r) {
     for (int c = 0; c < 4; ++c) out->add_covariance(in.covariance(r, c));
   }
+}
+
+namespace {
+template <typename T>
+bool Narrow(std::uint64_t v, const char* field, T* out, std::string* why) {
+  if (v > std::numeric_limits<T>::max()) {
+    *why = std::string(field) + ": " + std::to_string(v) + " is beyond its wire type";
+    return false;
+  }
+  *out = static_cast<T>(v);
+  return true;
+}
+bool SameVehicle(std::uint32_t vehicle, const protocol::Header& h, std::string* why) {
+  if (vehicle == h.sender) return true;
+  *why = "vehicle " + std::to_string(vehicle) + " differs from header.sender " + std::to_string(h.sender);
+  return false;
+}
+}  // namespace
+
+bool FromProto(const wire::MessageHeader& in, protocol::Header* out, std::string* why) {
+  out->sender = in.sender();
+  out->sequence = in.sequence();
+  out->stamp_ns = in.stamp_ns();
+  (void)why;
+  return true;
+}
+
+bool FromProto(const wire::VehicleState& in, protocol::VehicleStatePacket* out, std::string* why) {
+  if (!in.has_header()) return (*why = "no header", false);
+  FromProto(in.header(), &out->header, why);
+  out->step = in.step();
+  out->yaw_rad = in.yaw_rad();
+  out->has_centre = in.has_centre();
+  std::uint8_t mode = 0;
+  if (!SameVehicle(in.vehicle(), out->header, why) || !GetFixed(in.position(), "position", &out->position, why) ||
+      !GetFixed(in.velocity(), "velocity", &out->velocity, why) ||
+      !GetFixed(in.orbit_centre(), "orbit_centre", &out->orbit_centre, why) || !Narrow(in.mode(), "mode", &mode, why))
+    return false;
+  out->mode = static_cast<protocol::FlightMode>(mode);
+  return true;
+}
+
+bool FromProto(const wire::Consensus& in, protocol::ConsensusPacket* out, std::string* why) {
+  if (!in.has_header()) return (*why = "no header", false);
+  FromProto(in.header(), &out->header, why);
+  out->step = in.step();
+  std::uint8_t exchange = 0;
+  if (!SameVehicle(in.vehicle(), out->header, why) || !Narrow(in.exchange(), "exchange", &exchange, why) ||
+      !Narrow(in.round(), "round", &out->round, why) || !Narrow(in.degree(), "degree", &out->degree, why) ||
+      !GetFixed(in.sender_position(), "sender_position", &out->sender_position, why))
+    return false;
+  out->exchange = static_cast<protocol::Exchange>(exchange);
+  if (static_cast<std::size_t>(in.mass_size()) > out->mass.size()) {
+    *why = "mass: " + std::to_string(in.mass_size()) + " values, at most " + std::to_string(out->mass.size());
+    return false;
+  }
+  out->mass_size = static_cast<std::uint8_t>(in.mass_size());
+  out->mass.fill(0.0);
+  for (int i = 0; i < in.mass_size(); ++i) out->mass[static_cast<std::size_t>(i)] = in.mass(i);
+  out->send_mono_ns = in.send_mono_ns();
+  return true;
+}
+
+bool FromProto(const wire::Observation& in, protocol::ObservationPacket* out, std::string* why) {
+  if (!in.has_header()) return (*why = "no header", false);
+  FromProto(in.header(), &out->header, why);
+  out->step = in.step();
+  out->target_visible = in.target_visible();
+  out->bearing_rad = in.bearing_rad();
+  out->yaw_rad = in.yaw_rad();
+  return SameVehicle(in.vehicle(), out->header, why) &&
+         GetFixed(in.gps_position(), "gps_position", &out->gps_position, why);
+}
+
+bool FromProto(const wire::TargetEstimate& in, protocol::TargetEstimatePacket* out, std::string* why) {
+  if (!in.has_header()) return (*why = "no header", false);
+  FromProto(in.header(), &out->header, why);
+  out->target = in.target();
+  out->step = in.step();
+  out->valid = in.valid();
+  std::uint8_t stage = 0;
+  if (!SameVehicle(in.vehicle(), out->header, why) || !Narrow(in.stage(), "stage", &stage, why) ||
+      !GetFixed(in.position(), "position", &out->position, why) ||
+      !GetFixed(in.velocity(), "velocity", &out->velocity, why))
+    return false;
+  out->stage = static_cast<protocol::FlightMode>(stage);
+  if (in.covariance_size() != 16) {
+    *why = "covariance: " + std::to_string(in.covariance_size()) + " values, expected 16";
+    return false;
+  }
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) out->covariance(r, c) = in.covariance(r * 4 + c);
+  }
+  return true;
 }
 
 }  // namespace swarmtrack::recording

@@ -21,3 +21,13 @@ add_test(NAME recording_launch_record_mixed COMMAND recording_launch_record_test
 set_tests_properties(recording_launch_record_mixed PROPERTIES TIMEOUT 400 LABELS "integration"
   SKIP_REGULAR_EXPRESSION "${SWARMTRACK_TEST_SKIPPED_REGEX}"
   ENVIRONMENT "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin")
+# `swarmtrack replay --lockstep estimator` (domains 60-66): a recorded lockstep run's clock and sensing
+# topics replayed into fresh estimator processes give the recorded estimates, bit for bit, on each
+# vendor; one vehicle's observations left out, they do not; bad input is a clear error.
+swarmtrack_add_test(NAME recording_replay_test
+  SOURCES replay_test.cc
+  DEPS swarmtrack::recording swarmtrack::proto swarmtrack::report nlohmann_json::nlohmann_json
+  LABELS integration
+  TIMEOUT 900)
+add_dependencies(recording_replay_test swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator
+  swarmtrack-control)
