@@ -320,7 +320,7 @@ int RunReplay(int argc, char** argv) {
   app.add_option("--stats", stats_path, "write what was replayed (per topic) and the estimate comparison as JSON");
   app.add_flag("--allow-incomplete", allow_incomplete,
                "replay a file cut by a crash up to its last complete chunk (default: refuse it)");
-  app.add_flag("--list", list, "print the replayable topics of the file (samples, senders) and exit");
+  app.add_flag("--list", list, "print the replayable topics of the file (schema, samples) and exit");
   app.add_flag("--quiet", quiet, "no progress lines");
   app.add_option("--discovery", discovery, "unicast | multicast | server");
   app.add_option("--discovery-server", discovery_server, "--discovery server: A.B.C.D:PORT");
