@@ -202,6 +202,7 @@ int RunRecord(int argc, char** argv) {
   std::string discovery_server;
   std::vector<std::string> peers;
   std::string command = "record";
+  std::string security_dir;
   double ready_timeout_s = 120.0;
   app.add_option("out", out_path, "MCAP file to write")->required();
   app.add_option("--domain", domain, "DDS domain id of the swarm")->required()->check(CLI::Range(0, 232));
@@ -222,6 +223,10 @@ int RunRecord(int argc, char** argv) {
                  "seconds to wait for every expected writer before announcing "
                  "ready to a world started with --recorder (default 120)")
       ->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--security", security_dir,
+                 "DDS Security: a directory made by 'swarmtrack security init'; the recorder's identity `recorder` "
+                 "may read every topic and write none (so no lockstep acknowledgements: a world with --recorder "
+                 "would wait for them)");
   app.add_option("--command", command, "what /run_info names as the recording's source (default record)");
   try {
     app.parse(argc, argv);
@@ -287,6 +292,16 @@ int RunRecord(int argc, char** argv) {
   topts.domain_id = static_cast<std::uint32_t>(domain);
   topts.topic_prefix = prefix;
   topts.discovery_server = discovery_server;
+  if (!security_dir.empty()) {
+    if (topts.discovery == transport::Discovery::kServer) {
+      std::cerr << "swarmtrack record: --security with --discovery server is not supported (use unicast or "
+                   "multicast)\n";
+      return 2;
+    }
+    // MakeTransport checks every file first and names the one that is wrong.
+    topts.security = transport::SecurityOptions{.files = transport::SecurityFilesIn(security_dir, "recorder", vendor),
+                                                .writer_partition = "recorder"};
+  }
   for (const auto& p : peers) topts.peers.push_back(p);
   // As the services size it: 3 n + 1 swarm processes plus 16 tools per host.
   topts.max_participants_per_host =
@@ -440,21 +455,27 @@ int RunRecord(int argc, char** argv) {
       transport::QosFor(transport::QosClass::kState), 0, &hooks);
   if (!endpoints_ok) return 1;
 
-  // The recorder's own lockstep acknowledgements (read by a world started with --recorder).
-  auto done_w = t->CreateWriter<StepDonePacket>({.topic = StepDoneTopic(ProcessKind::kTool), .qos = std::nullopt});
-  if (!done_w) {
-    std::cerr << "swarmtrack record: " << done_w.error().ToString() << "\n";
-    return 1;
+  // The recorder's own lockstep acknowledgements (read by a world started with --recorder). Not
+  // with --security: the recorder identity may write nothing, and a refused writer is an error.
+  std::unique_ptr<transport::Writer<StepDonePacket>> done_w;
+  if (security_dir.empty()) {
+    auto w = t->CreateWriter<StepDonePacket>({.topic = StepDoneTopic(ProcessKind::kTool), .qos = std::nullopt});
+    if (!w) {
+      std::cerr << "swarmtrack record: " << w.error().ToString() << "\n";
+      return 1;
+    }
+    done_w = std::move(w).value();
   }
   std::uint64_t done_sequence = 0;
   auto announce = [&](std::uint64_t s) {
+    if (!done_w) return;
     StepDonePacket d;
     d.header.sender = protocol::kWorldSender;
     d.header.sequence = ++done_sequence;
     d.vehicle = protocol::kWorldSender;
     d.process = ProcessKind::kTool;
     d.step = s;
-    (void)done_w.value()->Write(d);
+    (void)done_w->Write(d);
   };
 
   std::cerr << "swarmtrack record: recording domain " << domain << ", prefix '" << prefix << "', " << vehicles

@@ -81,6 +81,16 @@ transport::Qos DeepClockQos() {
 }
 const std::string kEstimatePrefix = EstimateTopic(0).substr(0, EstimateTopic(0).size() - 1);  // ".../v"
 
+/// What the `replay` identity of `swarmtrack security init` may publish (its signed permissions):
+/// the world's clock and truth and the sensing topics. Topic, or a prefix ending in '/'.
+const std::vector<std::string> kSecuredReplayTopics = {
+    "swarmtrack/clock",         "swarmtrack/ground_truth",      "swarmtrack/observation/",
+    "swarmtrack/vehicle_state", "swarmtrack/chameleon/camera/", "swarmtrack/chameleon/vehicle_state"};
+bool SecuredReplayMayPublish(const std::string& topic) {
+  return std::any_of(kSecuredReplayTopics.begin(), kSecuredReplayTopics.end(),
+                     [&](const std::string& t) { return t.back() == '/' ? topic.rfind(t, 0) == 0 : topic == t; });
+}
+
 template <typename T>
 constexpr bool kHasStep = requires(const T& t) {
   t.step;
@@ -292,6 +302,7 @@ int RunReplay(int argc, char** argv) {
   std::string discovery = "unicast";
   std::string discovery_server;
   std::vector<std::string> peers;
+  std::string security_dir;
   app.add_option("file", path, "MCAP recording (swarmtrack record, launch --record, simulate --record)")->required();
   auto* rate_opt = app.add_option("--rate", rate, "recorded pace times X (default 1: the recorded pace)");
   auto* fast_opt = app.add_flag("--fast", fast, "no pacing: as fast as the receivers take the samples");
@@ -325,6 +336,9 @@ int RunReplay(int argc, char** argv) {
   app.add_option("--discovery", discovery, "unicast | multicast | server");
   app.add_option("--discovery-server", discovery_server, "--discovery server: A.B.C.D:PORT");
   app.add_option("--dds-peers", peers, "unicast discovery peers on other hosts")->delimiter(',');
+  app.add_option("--security", security_dir,
+                 "DDS Security: a directory made by 'swarmtrack security init'; the identity `replay` may publish the "
+                 "clock, the ground truth and the sensing topics (the default selection then)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -424,7 +438,32 @@ int RunReplay(int argc, char** argv) {
     }
   }
   if (topic_args.empty()) {
-    for (const auto& [id, topic] : wire_channels) selected.insert(id);
+    for (const auto& [id, topic] : wire_channels) {
+      if (security_dir.empty() || SecuredReplayMayPublish(topic)) selected.insert(id);
+    }
+  }
+  if (!security_dir.empty()) {
+    std::string refused;
+    for (std::uint16_t id : selected) {
+      if (!SecuredReplayMayPublish(wire_channels[id])) refused += " " + wire_channels[id];
+    }
+    if (!refused.empty()) {
+      std::cerr << me << "--security: the replay identity may not publish" << refused
+                << " (its permissions: the clock, the ground truth and the sensing topics)\n";
+      return 2;
+    }
+    if (selected.empty()) {
+      std::cerr << me << "--security: " << path << " has none of the topics the replay identity may publish\n";
+      return 2;
+    }
+    if (topts.discovery == transport::Discovery::kServer) {
+      std::cerr << me << "--security with --discovery server is not supported (use unicast or multicast)\n";
+      return 2;
+    }
+    // MakeTransport checks every file first and names the one that is wrong. Partition "replay":
+    // receivers let it speak as any sender (it re-publishes what they said).
+    topts.security = transport::SecurityOptions{.files = transport::SecurityFilesIn(security_dir, "replay", vendor),
+                                                .writer_partition = "replay"};
   }
 
   std::vector<std::unique_ptr<Player>> players;

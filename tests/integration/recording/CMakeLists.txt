@@ -26,8 +26,14 @@ set_tests_properties(recording_launch_record_mixed PROPERTIES TIMEOUT 400 LABELS
 # vendor; one vehicle's observations left out, they do not; bad input is a clear error.
 swarmtrack_add_test(NAME recording_replay_test
   SOURCES replay_test.cc
-  DEPS swarmtrack::recording swarmtrack::proto swarmtrack::report nlohmann_json::nlohmann_json
+  DEPS swarmtrack::recording swarmtrack::proto swarmtrack::report swarmtrack::transport nlohmann_json::nlohmann_json
   LABELS integration
   TIMEOUT 900)
 add_dependencies(recording_replay_test swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator
   swarmtrack-control)
+# The secured case alone, under label security: record and replay with their own identities.
+set_property(TEST recording_replay_test APPEND PROPERTY ENVIRONMENT "GTEST_FILTER=-SecuredReplay.*")
+add_test(NAME recording_replay_security COMMAND recording_replay_test --gtest_filter=SecuredReplay.*)
+set_tests_properties(recording_replay_security PROPERTIES TIMEOUT 600 LABELS "security"
+  SKIP_REGULAR_EXPRESSION "${SWARMTRACK_TEST_SKIPPED_REGEX}"
+  ENVIRONMENT "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin")

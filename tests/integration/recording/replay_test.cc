@@ -1,4 +1,4 @@
-// `swarmtrack replay --lockstep estimator` (domains 60-64): a 5-vehicle lockstep tracking-eight run
+// `swarmtrack replay --lockstep estimator` (domains 60-66; secured, 67-69): a 5-vehicle lockstep tracking-eight run
 // recorded with `launch --record`, then fresh estimator processes alone (no world, no sensing, no
 // control) on another domain and prefix, fed the recorded clock and sensing topics by replay acting
 // as their world, compute exactly the recorded estimates for every vehicle and step. Exact, because
@@ -23,6 +23,7 @@
 #include "swarmtrack/recording/mcap.h"
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/test_support/support.h"
+#include "swarmtrack/transport/transport.h"
 
 namespace swarmtrack {
 namespace {
@@ -89,11 +90,17 @@ struct ReplayRun {
   std::vector<int> estimator_status;
 };
 
-/// Fresh estimators on `domain`/`prefix`, fed by `swarmtrack replay ... --topics topics`.
+std::string PrefixOf(const std::string& tag) { return "replay" + std::to_string(::getpid()) + tag + "/"; }
+
+/// Fresh estimators on `domain` and PrefixOf(tag), fed by `swarmtrack replay ... --topics topics`;
+/// with `security` (a `security init` directory) every one of them with its own identity.
 ReplayRun ReplayIntoEstimators(const std::string& dir, const std::string& mcap, const std::string& dds, int domain,
-                               const std::string& topics, const std::string& lease, const std::string& tag) {
+                               const std::string& topics, const std::string& lease, const std::string& tag,
+                               const std::string& security = "") {
   ReplayRun run;
-  const std::string prefix = "replay" + std::to_string(::getpid()) + tag + "/";
+  const std::string prefix = PrefixOf(tag);
+  // Secured discovery is a PKI-DH handshake per pair of participants: slower on a loaded host.
+  const std::string discovery = security.empty() ? "20" : "90";
   const std::string run_dir = dir + "/" + tag;
   std::filesystem::create_directories(run_dir);
   std::vector<pid_t> estimators;
@@ -112,15 +119,20 @@ ReplayRun ReplayIntoEstimators(const std::string& dir, const std::string& mcap, 
                                   "--lease",
                                   lease,
                                   "--discovery-timeout",
-                                  "20",
+                                  discovery,
                                   "--run-dir",
                                   run_dir};
     for (const auto& s : Sets()) argv.push_back(s);
+    if (!security.empty()) {
+      argv.push_back("--security");
+      argv.push_back(security);
+    }
     estimators.push_back(test::Spawn(argv, run_dir + "/estimator-" + std::to_string(v) + ".log"));
   }
   const auto r = test::RunCommand(test::BinDir() + "/swarmtrack replay " + mcap + " --lockstep estimator --topics " +
                                   topics + " --dds " + dds + " --domain " + std::to_string(domain) + " --prefix " +
-                                  prefix + " --lease " + lease + " --discovery-timeout 20 --estimates " + run_dir +
+                                  prefix + " --lease " + lease + (security.empty() ? "" : " --security " + security) +
+                                  " --discovery-timeout " + discovery + " --estimates " + run_dir +
                                   "/estimates.csv --stats " + run_dir + "/replay.json 2>&1");
   run.status = r.status;
   run.output = r.output;
@@ -130,28 +142,52 @@ ReplayRun ReplayIntoEstimators(const std::string& dir, const std::string& mcap, 
   return run;
 }
 
-void RecordThenReplay(const std::string& dds, int record_domain, int replay_domain, int negative_domain) {
-  ASSERT_FALSE(test::BinDir().empty());
-  const std::string dir = test::MakeTempDir("replay");
-  ASSERT_FALSE(dir.empty());
-  SCOPED_TRACE(dds + ", files in " + dir);
+/// A 5-vehicle lockstep run recorded by `launch --record` into dir/run.mcap; its estimates.
+void Record(const std::string& dir, const std::string& dds, int domain, Estimates* recorded) {
   const std::string mcap = dir + "/run.mcap";
   std::string sets;
   for (const auto& s : Sets()) sets += " " + s;
   // A generous lease: a step of the recorded run must never time out under load (a timed-out round
   // is the one thing a replay cannot reproduce).
   const auto rec = test::RunCommand(test::BinDir() + "/swarmtrack launch " + Scenario() + " --quiet --dds " + dds +
-                                    " --domain " + std::to_string(record_domain) + sets + " --lease 20 --record " +
-                                    mcap + " --run-dir " + dir + "/run --json " + dir + "/launch.json 2>&1");
+                                    " --domain " + std::to_string(domain) + sets + " --lease 20 --record " + mcap +
+                                    " --run-dir " + dir + "/run --json " + dir + "/launch.json 2>&1");
   ASSERT_EQ(rec.status, 0) << rec.output;
   recording::McapReader reader;
   std::string why;
   ASSERT_TRUE(reader.Open(mcap, &why)) << why;
-  const Estimates recorded = RecordedEstimates(reader);
-  ASSERT_EQ(recorded.size(), static_cast<std::size_t>(kVehicles * kSteps));
+  *recorded = RecordedEstimates(reader);
+  ASSERT_EQ(recorded->size(), static_cast<std::size_t>(kVehicles * kSteps));
+}
 
-  const std::string sensing = "swarmtrack/clock,swarmtrack/observation/*,swarmtrack/vehicle_state";
-  const ReplayRun ok = ReplayIntoEstimators(dir, mcap, dds, replay_domain, sensing, "20", "whole");
+const char* const kSensing = "swarmtrack/clock,swarmtrack/observation/*,swarmtrack/vehicle_state";
+
+/// All the fresh estimates, and each equal to the recorded one.
+void ExpectSameEstimates(const ReplayRun& run, const Estimates& recorded) {
+  ASSERT_EQ(run.estimates.size(), recorded.size()) << run.output;
+  int differing = 0;
+  for (const auto& [key, numbers] : recorded) {
+    auto it = run.estimates.find(key);
+    ASSERT_NE(it, run.estimates.end()) << "vehicle " << key.first << " step " << key.second;
+    if (!Same(it->second, numbers) && ++differing <= 5) {
+      ADD_FAILURE() << "vehicle " << key.first << " step " << key.second << ": replayed estimate differs";
+    }
+  }
+  EXPECT_EQ(differing, 0);
+  EXPECT_EQ(run.stats["estimates"].value("identical", 0), kVehicles * kSteps);
+}
+
+void RecordThenReplay(const std::string& dds, int record_domain, int replay_domain, int negative_domain) {
+  ASSERT_FALSE(test::BinDir().empty());
+  const std::string dir = test::MakeTempDir("replay");
+  ASSERT_FALSE(dir.empty());
+  SCOPED_TRACE(dds + ", files in " + dir);
+  const std::string mcap = dir + "/run.mcap";
+  Estimates recorded;
+  Record(dir, dds, record_domain, &recorded);
+  if (::testing::Test::HasFatalFailure()) return;
+
+  const ReplayRun ok = ReplayIntoEstimators(dir, mcap, dds, replay_domain, kSensing, "20", "whole");
   ASSERT_EQ(ok.status, 0) << ok.output;
   for (int s : ok.estimator_status) EXPECT_EQ(s, 0) << "an estimator failed; logs in " << dir << "/whole";
   ASSERT_TRUE(ok.stats.is_object()) << ok.output;
@@ -164,17 +200,7 @@ void RecordThenReplay(const std::string& dds, int record_domain, int replay_doma
   EXPECT_EQ(ok.stats.value("steps", 0), kSteps);
   EXPECT_TRUE(ok.stats["dropped"].empty()) << ok.output;
   // Every vehicle and step: the fresh estimate equals the recorded one, to the bit.
-  ASSERT_EQ(ok.estimates.size(), recorded.size()) << ok.output;
-  int differing = 0;
-  for (const auto& [key, numbers] : recorded) {
-    auto it = ok.estimates.find(key);
-    ASSERT_NE(it, ok.estimates.end()) << "vehicle " << key.first << " step " << key.second;
-    if (!Same(it->second, numbers) && ++differing <= 5) {
-      ADD_FAILURE() << "vehicle " << key.first << " step " << key.second << ": replayed estimate differs";
-    }
-  }
-  EXPECT_EQ(differing, 0);
-  EXPECT_EQ(ok.stats["estimates"].value("identical", 0), kVehicles * kSteps);
+  ExpectSameEstimates(ok, recorded);
   // The recorded run did converge (the comparison is of a real tracking run, not of empty estimates).
   int valid = 0;
   for (const auto& [key, numbers] : recorded) valid += numbers[0] == 1.0 ? 1 : 0;
@@ -201,6 +227,91 @@ void RecordThenReplay(const std::string& dds, int record_domain, int replay_doma
 
 TEST(Replay, FastDdsFreshEstimatorsReproduceTheRecordedEstimates) { RecordThenReplay("fastdds", 60, 61, 62); }
 TEST(Replay, CycloneDdsFreshEstimatorsReproduceTheRecordedEstimates) { RecordThenReplay("cyclonedds", 63, 64, 65); }
+
+// With --security (label security, Cyclone DDS; domains 67-69): `record` with the recorder identity records a
+// secured swarm, `replay` with the replay identity is the lockstep world of secured estimators (the
+// same estimates, bit for bit), and the recorder identity cannot write: DDS Security refuses its
+// writers, where an estimator identity's is accepted (so the refusal is the permissions', not a
+// broken set-up).
+TEST(SecuredReplay, RecordAndReplayWithTheirOwnIdentities) {
+  ASSERT_FALSE(test::BinDir().empty());
+  const std::string dir = test::MakeTempDir("replay-secured");
+  ASSERT_FALSE(dir.empty());
+  SCOPED_TRACE("files in " + dir);
+  const std::string security = dir + "/security";
+  const auto init = test::RunCommand(test::BinDir() + "/swarmtrack security init " + security +
+                                     " --vehicles 5 --roles estimator,recorder,replay 2>&1");
+  ASSERT_EQ(init.status, 0) << init.output;
+  Estimates recorded;
+  Record(dir, "fastdds", 67, &recorded);
+  if (::testing::Test::HasFatalFailure()) return;
+
+  // Replay's identity may publish the clock and the sensing topics, not what estimators publish.
+  const auto forbidden = test::RunCommand(test::BinDir() + "/swarmtrack replay " + dir + "/run.mcap --security " +
+                                          security + " --topics swarmtrack/consensus --domain 68 2>&1");
+  EXPECT_EQ(forbidden.status, 2) << forbidden.output;
+  EXPECT_NE(forbidden.output.find("swarmtrack/consensus"), std::string::npos) << forbidden.output;
+
+  // The secured recorder first (it joins the secured swarm of replay and estimators), then the replay.
+  const std::string secured_mcap = dir + "/secured.mcap";
+  const pid_t recorder = test::Spawn({test::BinDir() + "/swarmtrack", "record", secured_mcap, "--security", security,
+                                      "--dds", "cyclonedds", "--domain", "68", "--prefix", PrefixOf("secured"),
+                                      "--vehicles", std::to_string(kVehicles), "--stats", dir + "/record-stats.json"},
+                                     dir + "/record.log");
+  ASSERT_GT(recorder, 0);
+  const ReplayRun run =
+      ReplayIntoEstimators(dir, dir + "/run.mcap", "cyclonedds", 68, kSensing, "20", "secured", security);
+  EXPECT_EQ(test::WaitExit(recorder), 0) << test::ReadFile(dir + "/record.log");
+  ASSERT_EQ(run.status, 0) << run.output;
+  for (int s : run.estimator_status) EXPECT_EQ(s, 0) << "an estimator failed; logs in " << dir << "/secured";
+  ExpectSameEstimates(run, recorded);
+
+  // What the secured recorder got of the secured swarm: the ticks and estimates (all that came after
+  // it matched; each equal to the original run's).
+  recording::McapReader reader;
+  std::string why;
+  ASSERT_TRUE(reader.Open(secured_mcap, &why)) << why;
+  EXPECT_TRUE(reader.info().complete) << reader.info().incomplete_reason;
+  const Estimates heard = RecordedEstimates(reader);
+  EXPECT_GT(heard.size(), 0U) << test::ReadFile(dir + "/record.log");
+  for (const auto& [key, numbers] : heard) {
+    auto it = recorded.find(key);
+    ASSERT_NE(it, recorded.end());
+    EXPECT_TRUE(Same(numbers, it->second)) << "vehicle " << key.first << " step " << key.second;
+  }
+  const int clock = reader.ChannelId("/swarmtrack/clock");
+  ASSERT_GE(clock, 0);
+  EXPECT_GT(reader.statistics().channel_message_counts.at(static_cast<std::uint16_t>(clock)), 0U);
+
+  // The recorder identity writes nothing: DDS Security refuses its writers (its would-be lockstep
+  // acknowledgement, the clock); an estimator identity's consensus writer is accepted.
+  auto secured = [&](const std::string& role, const std::string& partition, std::uint32_t domain) {
+    transport::TransportOptions o;
+    o.domain_id = domain;
+    o.topic_prefix = "refused/";
+    o.name = "replay-test";
+    o.security =
+        transport::SecurityOptions{.files = transport::SecurityFilesIn(security, role, transport::Vendor::kCycloneDds),
+                                   .writer_partition = partition};
+    return transport::MakeTransport(transport::Vendor::kCycloneDds, o);
+  };
+  {
+    auto recorder_t = secured("recorder", "recorder", 69);
+    ASSERT_TRUE(recorder_t.ok()) << recorder_t.error().ToString();
+    EXPECT_FALSE((*recorder_t)
+                     ->CreateWriter<transport::StepDonePacket>({.topic = "swarmtrack/step_done/5", .qos = std::nullopt})
+                     .ok())
+        << "the recorder identity got a writer";
+    EXPECT_FALSE((*recorder_t)->CreateWriter<transport::ClockTickPacket>().ok())
+        << "the recorder identity got a writer";
+    auto clock_reader = (*recorder_t)->CreateReader<transport::ClockTickPacket>();
+    EXPECT_TRUE(clock_reader.ok()) << "the recorder identity may read: " << clock_reader.error().ToString();
+  }
+  auto estimator_t = secured("v0-estimator", "v0", 66);
+  ASSERT_TRUE(estimator_t.ok()) << estimator_t.error().ToString();
+  auto w = (*estimator_t)->CreateWriter<protocol::ConsensusPacket>();
+  EXPECT_TRUE(w.ok()) << "an estimator identity must get its consensus writer: " << w.error().ToString();
+}
 
 // Bad input: a clear error naming what is wrong, before anything is published.
 TEST(Replay, BadInputIsAClearError) {
