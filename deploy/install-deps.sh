@@ -13,6 +13,9 @@ PACKAGES=(
   libprotobuf-dev protobuf-compiler
   # recordings: MCAP chunk compression (zstd, lz4); Node runs the MCAP reference reader in tests
   libzstd-dev liblz4-dev nodejs
+  # live view (--foxglove): the Foxglove WebSocket protocol server is websocketpp (header-only) on
+  # standalone asio
+  libwebsocketpp-dev libasio-dev
   # configuration, command line, output
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   # testing and benchmarking
@@ -46,6 +49,7 @@ else
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-# The MCAP reference reader (@mcap/core), a zstd decoder and protobufjs from the npm registry, at
-# the versions of tests/tools/mcap-check/package-lock.json (recording_reference_reader_test).
+# The MCAP reference reader (@mcap/core), a zstd decoder, protobufjs, and the Foxglove WebSocket
+# reference client (@foxglove/ws-protocol, with ws) from the npm registry, at the versions of
+# tests/tools/mcap-check/package-lock.json (recording_reference_reader_test, live_view_test).
 bash "$(dirname "$0")/../tests/tools/mcap-check/install.sh"

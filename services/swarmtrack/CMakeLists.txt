@@ -1,8 +1,8 @@
-set(swarmtrack_cli_deps swarmtrack::sim swarmtrack::report swarmtrack::scenario swarmtrack::run_recording CLI11::CLI11 nlohmann_json::nlohmann_json)
+set(swarmtrack_cli_deps swarmtrack::sim swarmtrack::report swarmtrack::scenario swarmtrack::run_recording swarmtrack::live CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(TARGET swarmtrack_chameleon)
   list(APPEND swarmtrack_cli_deps swarmtrack::chameleon)
 endif()
-set(swarmtrack_cli_sources main.cc simulate_command.cc position_command.cc report_command.cc plan_shots_command.cc simulate_videography_command.cc)
+set(swarmtrack_cli_sources main.cc simulate_command.cc position_command.cc report_command.cc plan_shots_command.cc simulate_videography_command.cc live_view.cc)
 list(APPEND swarmtrack_cli_deps swarmtrack::videography_scenario)
 if(SWARMTRACK_WITH_DDS)
   list(APPEND swarmtrack_cli_sources launch_command.cc host_plan.cc vehicle_command.cc world_command.cc

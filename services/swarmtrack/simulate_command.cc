@@ -1,11 +1,16 @@
 // swarmtrack simulate SCENARIO [--runs N] [--seed S] [--set key=value]... [--json FILE] [--plot DIR]
+//                   [--record FILE.mcap] [--foxglove PORT [--foxglove-address A] [--foxglove-wait S]] [--pace X]
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
+#include <thread>
 
 #include "commands.h"
+#include "live_view.h"
 #include "swarmtrack/recording/run_recorder.h"
 #include "swarmtrack/report/plots.h"
 #include "swarmtrack/report/progress.h"
@@ -15,15 +20,71 @@
 #include "swarmtrack/videography/scenario.h"
 
 namespace swarmtrack::cli {
+namespace {
+
+/// Forwards every call to `inner` (if not null) and holds each step back until the wall clock reaches its
+/// simulation time divided by `pace` (1: real time), so a live viewer sees the swarm fly at the
+/// speed it would. A step that runs late is not made up for by skipping: the run just lags.
+class PacedObserver final : public sim::StepObserver {
+ public:
+  PacedObserver(sim::StepObserver* inner, double pace) : inner_(inner), pace_(pace) {}
+  void OnStepBegin(std::uint64_t step, double time_s, const target::TargetState& target,
+                   const std::vector<sim::VehicleTruthView>& vehicles) override {
+    const auto now = std::chrono::steady_clock::now();
+    if (!started_) {
+      started_ = true;
+      t0_ = now;
+      time0_s_ = time_s;
+    } else if (pace_ > 0.0) {
+      std::this_thread::sleep_until(t0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                              std::chrono::duration<double>((time_s - time0_s_) / pace_)));
+    }
+    if (inner_ != nullptr) inner_->OnStepBegin(step, time_s, target, vehicles);
+  }
+  void OnObservation(VehicleId id, const sensing::SensorReading& r) override {
+    if (inner_ != nullptr) inner_->OnObservation(id, r);
+  }
+  void OnVehicleState(const protocol::VehicleStatePacket& p) override {
+    if (inner_ != nullptr) inner_->OnVehicleState(p);
+  }
+  void OnConsensus(const protocol::ConsensusPacket& p) override {
+    if (inner_ != nullptr) inner_->OnConsensus(p);
+  }
+  void OnDelivered(sim::Channel c, VehicleId from, VehicleId to) override {
+    if (inner_ != nullptr) inner_->OnDelivered(c, from, to);
+  }
+  void OnEstimate(VehicleId id, const estimation::TargetEstimate& e) override {
+    if (inner_ != nullptr) inner_->OnEstimate(id, e);
+  }
+  void OnSetpoint(VehicleId id, const control::Setpoint& s) override {
+    if (inner_ != nullptr) inner_->OnSetpoint(id, s);
+  }
+  void OnStepEnd(std::uint64_t step) override {
+    if (inner_ != nullptr) inner_->OnStepEnd(step);
+  }
+  void OnRunEnd(const sim::Simulation& simulation) override {
+    if (inner_ != nullptr) inner_->OnRunEnd(simulation);
+  }
+
+ private:
+  sim::StepObserver* inner_;
+  double pace_;
+  bool started_ = false;
+  std::chrono::steady_clock::time_point t0_;
+  double time0_s_ = 0.0;
+};
+
+}  // namespace
 
 int RunSimulate(int argc, char** argv) {
   // A videography scenario (a `shots` array) is flown by its own loop (simulate_videography_command.cc).
   for (int i = 1; i < argc; ++i) {
     if (argv[i][0] != '-' && videography::IsVideographyScenarioFile(argv[i])) return RunSimulateVideography(argc, argv);
   }
-  CLI::App app{"Run a scenario in one process: every vehicle has its own estimator and controller objects and "
-               "they talk only through a simulated radio.",
-               "swarmtrack simulate"};
+  CLI::App app{
+      "Run a scenario in one process: every vehicle has its own estimator and controller objects and "
+      "they talk only through a simulated radio.",
+      "swarmtrack simulate"};
   std::string scenario_path;
   int runs = 0;
   std::uint64_t seed = 0;
@@ -57,6 +118,13 @@ int RunSimulate(int argc, char** argv) {
                  "plots, log lines");
   app.add_option("--record-compression", record_compression, "chunk compression of --record: zstd, lz4 or none")
       ->check(CLI::IsMember({"zstd", "lz4", "none"}));
+  LiveViewOptions live_view;
+  AddLiveViewOptions(app, &live_view, /*with_wait=*/true);
+  double pace = -1.0;
+  app.add_option("--pace", pace,
+                 "run the first run at X times real time (1: real time; 0: as fast as it computes); default 1 "
+                 "with --foxglove, else 0")
+      ->check(CLI::Range(0.0, 1e6));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -76,7 +144,12 @@ int RunSimulate(int argc, char** argv) {
   report::ProgressBar bar("simulate " + sc.name, options.runs, !quiet);
   options.progress = [&bar](int done, int) { bar.Update(done); };
   recording::RunRecorder recorder;
-  if (!record_path.empty()) {
+  std::unique_ptr<live::FoxgloveServer> server;
+  std::unique_ptr<recording::McapWriter> file;
+  std::unique_ptr<recording::TeeSink> tee;
+  std::unique_ptr<PacedObserver> paced;
+  if (pace < 0.0) pace = live_view.enabled() ? 1.0 : 0.0;
+  if (!record_path.empty() || live_view.enabled()) {
     std::ifstream in(scenario_path);
     std::ostringstream text;
     text << in.rdbuf();
@@ -87,14 +160,40 @@ int RunSimulate(int argc, char** argv) {
     info.seed = options.seed;
     info.run_index = options.first_run;
     info.command = "simulate";
-    recording::WriterOptions wo;
-    recording::ParseCompression(record_compression, &wo.compression);
     std::string why;
-    if (!recorder.Open(record_path, sc, info, wo, &why)) {
+    std::vector<recording::MessageSink*> sinks;
+    if (!record_path.empty()) {
+      recording::WriterOptions wo;
+      recording::ParseCompression(record_compression, &wo.compression);
+      file = std::make_unique<recording::McapWriter>();
+      if (!file->Open(record_path, wo, &why)) {
+        std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+        return 1;
+      }
+      sinks.push_back(file.get());
+    }
+    if (live_view.enabled()) {
+      server = StartLiveView("simulate", live_view);
+      if (!server) return 1;
+      sinks.push_back(server.get());
+    }
+    // One sink or both: the live view advertises exactly the channels and schemas of the file.
+    recording::MessageSink* sink = sinks.front();
+    if (sinks.size() > 1) {
+      tee = std::make_unique<recording::TeeSink>(sinks);
+      sink = tee.get();
+    }
+    if (!recorder.Open(sink, sc, info, &why)) {
       std::cerr << "swarmtrack simulate: --record: " << why << "\n";
       return 1;
     }
     options.first_run_observer = &recorder;
+    if (server) WaitForLiveViewer("simulate", live_view, *server);
+  }
+  if (pace > 0.0) {
+    // Pacing needs an observer even without a recording; it forwards to the recorder if there is one.
+    paced = std::make_unique<PacedObserver>(options.first_run_observer, pace);
+    options.first_run_observer = paced.get();
   }
   sim::Trace trace;
   sim::ErrorSeries series;
@@ -102,13 +201,20 @@ int RunSimulate(int argc, char** argv) {
   const sim::BatchReport r = sim::RunBatch(sc, options, want_plots ? &trace : nullptr, want_plots ? &series : nullptr);
   bar.Finish();
   report::PrintTable(std::cout, r);
-  if (!record_path.empty()) {
+  if (!record_path.empty() || server) {
     std::string why;
     if (!recorder.Close(&why)) {
       std::cerr << "swarmtrack simulate: --record: " << why << "\n";
       return 1;
     }
-    const recording::Statistics& st = recorder.statistics();
+  }
+  if (server) {
+    const live::ServerStats st = server->stats();
+    std::cout << "live view           " << st.messages_sent << " messages to " << st.clients_connected << " clients ("
+              << st.messages_dropped << " dropped to slow clients) of " << st.messages_in << " produced\n";
+  }
+  if (!record_path.empty()) {
+    const recording::Statistics& st = file->statistics();
     std::cout << "recording           " << record_path << " (run " << options.first_run << ", " << st.message_count
               << " messages on " << st.channel_count << " channels, " << st.chunk_count << " chunks)\n";
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "foxglove/FrameTransforms.pb.h"
@@ -96,14 +97,20 @@ RunRecorder::~RunRecorder() { delete ch_; }
 
 bool RunRecorder::Open(const std::string& path, const scenario::Scenario& scenario, const RunInfo& info,
                        const WriterOptions& options, std::string* why) {
+  own_writer_ = std::make_unique<McapWriter>();
+  if (!own_writer_->Open(path, options, why)) return false;
+  return Open(own_writer_.get(), scenario, info, why);
+}
+
+bool RunRecorder::Open(MessageSink* sink, const scenario::Scenario& scenario, const RunInfo& info, std::string* why) {
   scenario_ = scenario;
-  if (!writer_.Open(path, options, why)) return false;
+  sink_ = sink;
   command_ = "swarmtrack " + info.command;
   std::map<std::string, std::uint16_t>& schema_ids = schema_ids_;
   auto schema = [&](const google::protobuf::Descriptor* d) -> std::uint16_t {
     auto it = schema_ids.find(d->full_name());
     if (it != schema_ids.end()) return it->second;
-    const std::uint16_t id = writer_.AddSchema(d->full_name(), "protobuf", FileDescriptorSetOf(d), why);
+    const std::uint16_t id = sink_->AddSchema(d->full_name(), "protobuf", FileDescriptorSetOf(d), why);
     schema_ids[d->full_name()] = id;
     return id;
   };
@@ -114,12 +121,12 @@ bool RunRecorder::Open(const std::string& path, const scenario::Scenario& scenar
       ok = false;
       return 0;
     }
-    const std::uint16_t c = writer_.AddChannel(topic, "protobuf", s, {}, why);
-    if (c == 0xFFFF) ok = false;
+    const std::uint16_t c = sink_->AddChannel(topic, "protobuf", s, {}, why);
+    if (c == kInvalidChannel) ok = false;
     return c;
   };
-  ch_->run_info = writer_.AddChannel(kRunInfoTopic, "json", 0, {}, why);
-  if (ch_->run_info == 0xFFFF) return false;
+  ch_->run_info = sink_->AddChannel(kRunInfoTopic, "json", 0, {}, why);
+  if (ch_->run_info == kInvalidChannel) return false;
   if (wire_channels_) {
     ch_->vehicle_state = channel("/swarmtrack/vehicle_state", wire::VehicleState::descriptor());
     ch_->observation = channel("/swarmtrack/observation", wire::Observation::descriptor());
@@ -128,8 +135,8 @@ bool RunRecorder::Open(const std::string& path, const scenario::Scenario& scenar
     ch_->setpoint = channel("/swarmtrack/setpoint", wire::Setpoint::descriptor());
     ch_->ground_truth = channel(kGroundTruthTopic, wire::GroundTruth::descriptor());
   } else {
-    ch_->vehicle_state = ch_->observation = ch_->consensus = ch_->target_estimate = ch_->setpoint =
-        ch_->ground_truth = kNoChannel;
+    ch_->vehicle_state = ch_->observation = ch_->consensus = ch_->target_estimate = ch_->setpoint = ch_->ground_truth =
+        kNoChannel;
   }
   ch_->scene = channel("/scene", foxglove::SceneUpdate::descriptor());
   ch_->tf = channel("/tf", foxglove::FrameTransforms::descriptor());
@@ -148,7 +155,7 @@ bool RunRecorder::Open(const std::string& path, const scenario::Scenario& scenar
   j["scenario"] = scenario.name;
   j["vehicles"] = scenario.vehicles;
   j["dt_s"] = scenario.dt_s;
-  if (!writer_.Write(ch_->run_info, 0, 0, j.dump(), why)) return false;
+  if (!sink_->Write(ch_->run_info, 0, 0, j.dump(), why)) return false;
   last_mode_.assign(static_cast<std::size_t>(scenario.vehicles), -1);
   estimates_.assign(static_cast<std::size_t>(scenario.vehicles), estimation::TargetEstimate{});
   Log(foxglove::INFO, "run of '" + scenario.name + "' (" + std::to_string(scenario.vehicles) + " vehicles, seed " +
@@ -159,27 +166,27 @@ bool RunRecorder::Open(const std::string& path, const scenario::Scenario& scenar
 void RunRecorder::PutWire(const std::string& topic, const google::protobuf::Descriptor* schema,
                           const std::string& bytes, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
                           const std::map<std::string, std::string>& metadata) {
-  if (!error_.empty() || !writer_.is_open()) return;
+  if (!error_.empty() || sink_ == nullptr) return;
   std::string why;
   auto it = wire_topics_.find(topic);
   if (it == wire_topics_.end()) {
     auto s = schema_ids_.find(schema->full_name());
     if (s == schema_ids_.end()) {
-      const std::uint16_t id = writer_.AddSchema(schema->full_name(), "protobuf", FileDescriptorSetOf(schema), &why);
+      const std::uint16_t id = sink_->AddSchema(schema->full_name(), "protobuf", FileDescriptorSetOf(schema), &why);
       if (id == 0) {
         error_ = why;
         return;
       }
       s = schema_ids_.emplace(schema->full_name(), id).first;
     }
-    const std::uint16_t c = writer_.AddChannel(topic, "protobuf", s->second, metadata, &why);
-    if (c == 0xFFFF) {
+    const std::uint16_t c = sink_->AddChannel(topic, "protobuf", s->second, metadata, &why);
+    if (c == kInvalidChannel) {
       error_ = why;
       return;
     }
     it = wire_topics_.emplace(topic, c).first;
   }
-  if (!writer_.Write(it->second, log_time_ns, publish_time_ns, bytes, &why)) error_ = why;
+  if (!sink_->Write(it->second, log_time_ns, publish_time_ns, bytes, &why)) error_ = why;
 }
 
 void RunRecorder::EndRun(std::uint64_t steps, double wall_s, const std::string& extra) {
@@ -196,10 +203,10 @@ void RunRecorder::EndRun(std::uint64_t steps, double wall_s, const std::string& 
 }
 
 void RunRecorder::Put(std::uint16_t channel, const std::string& bytes) {
-  if (!error_.empty() || !writer_.is_open()) return;
+  if (!error_.empty() || sink_ == nullptr) return;
   if (channel == kNoChannel) return;  // a wire channel that was not opened (PutWire mode)
   std::string why;
-  if (!writer_.Write(channel, log_time_ns_, log_time_ns_, bytes, &why)) error_ = why;
+  if (!sink_->Write(channel, log_time_ns_, log_time_ns_, bytes, &why)) error_ = why;
 }
 
 void RunRecorder::Log(int level, const std::string& text) {
@@ -482,18 +489,20 @@ void RunRecorder::OnRunEnd(const sim::Simulation& simulation) {
 }
 
 bool RunRecorder::Close(std::string* why) {
-  if (!writer_.is_open()) {
+  if (sink_ == nullptr) {
     *why = error_.empty() ? "recorder is not open" : error_;
     return false;
   }
   if (!end_json_.empty()) Put(ch_->run_info, end_json_);
+  MessageSink* sink = sink_;
+  sink_ = nullptr;
   if (!error_.empty()) {
     *why = error_;
     std::string ignored;
-    writer_.Close(&ignored);
+    sink->Close(&ignored);
     return false;
   }
-  return writer_.Close(why);
+  return sink->Close(why);
 }
 
 }  // namespace swarmtrack::recording

@@ -20,6 +20,8 @@
 #include <string_view>
 #include <vector>
 
+#include "swarmtrack/recording/sink.h"
+
 namespace swarmtrack::recording {
 
 /// Chunk compression; the names on disk are "", "zstd" and "lz4" (LZ4 frame format).
@@ -76,10 +78,10 @@ struct WriterOptions {
 
 /// Writes one MCAP file. Not thread-safe. Every method returns false with `why` on an I/O or
 /// usage error (unknown channel, writer closed); the writer is then unusable.
-class McapWriter {
+class McapWriter final : public MessageSink {
  public:
   McapWriter() = default;
-  ~McapWriter();  ///< Close()s if still open (errors then are lost: call Close() yourself)
+  ~McapWriter() override;  ///< Close()s if still open (errors then are lost: call Close() yourself)
   McapWriter(const McapWriter&) = delete;
   McapWriter& operator=(const McapWriter&) = delete;
 
@@ -87,21 +89,22 @@ class McapWriter {
   bool is_open() const { return file_ != nullptr; }
 
   /// Registers a schema and writes its record; returns its id (1, 2, ...), 0 on error.
-  std::uint16_t AddSchema(std::string_view name, std::string_view encoding, std::string_view data, std::string* why);
+  std::uint16_t AddSchema(std::string_view name, std::string_view encoding, std::string_view data,
+                          std::string* why) override;
   /// Registers a channel (schema_id from AddSchema, or 0) and writes its record; returns its id
   /// (0, 1, ...), or 0xFFFF on error.
   std::uint16_t AddChannel(std::string_view topic, std::string_view message_encoding, std::uint16_t schema_id,
-                           const std::map<std::string, std::string>& metadata, std::string* why);
+                           const std::map<std::string, std::string>& metadata, std::string* why) override;
   /// Appends a message to the open chunk (sequence numbered per channel from 1).
   bool Write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uint64_t publish_time_ns, std::string_view data,
-             std::string* why);
+             std::string* why) override;
   /// Same with the caller's sequence number (e.g. the DDS writer's).
   bool WriteWithSequence(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,
                          std::uint64_t publish_time_ns, std::string_view data, std::string* why);
   /// Closes the open chunk now and flushes it to the kernel (it survives a crash from here on).
   bool Flush(std::string* why);
   /// Writes the last chunk, DataEnd, the summary and the footer, and closes the file.
-  bool Close(std::string* why);
+  bool Close(std::string* why) override;
 
   const Statistics& statistics() const { return stats_; }
   std::uint64_t bytes_written() const { return offset_; }

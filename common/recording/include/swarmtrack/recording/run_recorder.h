@@ -17,14 +17,16 @@
 ///
 /// Log time of every message = simulation time of its step (ns since the run started).
 
+#include <google/protobuf/descriptor.h>
+
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
-#include <google/protobuf/descriptor.h>
-
 #include "swarmtrack/recording/mcap.h"
+#include "swarmtrack/recording/sink.h"
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/sim/step_observer.h"
 
@@ -57,8 +59,12 @@ class RunRecorder : public sim::StepObserver {
   /// /target/estimates, /metrics, /log, /run_info) and the wire messages come through PutWire() as
   /// they were received (a DDS recorder: `swarmtrack record`). Call before Open().
   void SetWireChannels(bool wire_channels) { wire_channels_ = wire_channels; }
+  /// Records into a new MCAP file at `path`.
   bool Open(const std::string& path, const scenario::Scenario& scenario, const RunInfo& info,
             const WriterOptions& options, std::string* why);
+  /// Records into `sink` (not owned; e.g. a TeeSink of a file and a live server), which Close()
+  /// closes.
+  bool Open(MessageSink* sink, const scenario::Scenario& scenario, const RunInfo& info, std::string* why);
   /// One received wire message on `topic` (its channel is added on first use, with `schema` and
   /// `metadata`). Log time = `log_time_ns`, publish time = `publish_time_ns` (e.g. the DDS source
   /// timestamp). Errors are kept for Close().
@@ -75,7 +81,8 @@ class RunRecorder : public sim::StepObserver {
   /// Writes the end-of-run record and the summary. False with `why` if any write failed during
   /// the run (the first error) or now.
   bool Close(std::string* why);
-  const Statistics& statistics() const { return writer_.statistics(); }
+  /// The file's statistics when opened with a path (empty otherwise).
+  const Statistics& statistics() const { return own_writer_ ? own_writer_->statistics() : no_statistics_; }
 
   void OnStepBegin(std::uint64_t step, double time_s, const target::TargetState& target,
                    const std::vector<sim::VehicleTruthView>& vehicles) override;
@@ -93,7 +100,9 @@ class RunRecorder : public sim::StepObserver {
   void Put(std::uint16_t channel, const std::string& bytes);
   void WriteScene();
 
-  McapWriter writer_;
+  std::unique_ptr<McapWriter> own_writer_;  ///< Open(path): the file
+  MessageSink* sink_ = nullptr;             ///< where messages go; null when not open
+  Statistics no_statistics_;
   std::string error_;
   scenario::Scenario scenario_;
   Channels* ch_ = nullptr;
@@ -110,9 +119,9 @@ class RunRecorder : public sim::StepObserver {
   std::string end_json_;
   std::int64_t wall_start_ns_ = 0;  ///< steady clock at step 0
   bool wire_channels_ = true;
-  std::string command_ = "swarmtrack simulate";               ///< /log name
-  std::map<std::string, std::uint16_t> wire_topics_;         ///< PutWire channels by topic
-  std::map<std::string, std::uint16_t> schema_ids_;          ///< schemas by full name
+  std::string command_ = "swarmtrack simulate";       ///< /log name
+  std::map<std::string, std::uint16_t> wire_topics_;  ///< PutWire channels by topic
+  std::map<std::string, std::uint16_t> schema_ids_;   ///< schemas by full name
 };
 
 }  // namespace swarmtrack::recording

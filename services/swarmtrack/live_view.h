@@ -1,0 +1,30 @@
+#pragma once
+/// `--foxglove PORT` / `--foxglove-address A` of the commands that serve a run live
+/// (simulate, record, launch): the options and starting the server with clear errors.
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+
+#include "swarmtrack/live/foxglove_server.h"
+
+namespace swarmtrack::cli {
+
+struct LiveViewOptions {
+  int port = -1;                      ///< -1: no live view
+  std::string address = "127.0.0.1";  ///< loopback unless asked: the protocol has no authentication
+  double wait_s = 0.0;                ///< wait this long for a client's first subscription, s
+  bool enabled() const { return port >= 0; }
+};
+
+/// Adds --foxglove, --foxglove-address and (with `with_wait`) --foxglove-wait to `app`.
+void AddLiveViewOptions(CLI::App& app, LiveViewOptions* options, bool with_wait);
+
+/// Starts the server and prints "CMD: live view on ws://A:P ..." to standard error (the line a
+/// script or test waits for). Null with a message on standard error ("port in use", ...).
+std::unique_ptr<live::FoxgloveServer> StartLiveView(const std::string& command, const LiveViewOptions& options);
+
+/// With --foxglove-wait: blocks until a client subscribed (or the wait ran out), saying so.
+void WaitForLiveViewer(const std::string& command, const LiveViewOptions& options, live::FoxgloveServer& server);
+
+}  // namespace swarmtrack::cli
