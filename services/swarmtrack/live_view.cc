@@ -14,6 +14,10 @@ void AddLiveViewOptions(CLI::App& app, LiveViewOptions* o, bool with_wait) {
   app.add_option("--foxglove-address", o->address,
                  "address the live view binds to (default 127.0.0.1; 0.0.0.0 for every interface: anyone who "
                  "can reach it can watch)");
+  app.add_option("--foxglove-queue", o->queue,
+                 "messages queued per viewer before a viewer that reads too slowly loses messages (default 4096; "
+                 "the run never waits for a viewer)")
+      ->check(CLI::Range(1, 1000000));
   if (with_wait) {
     app.add_option("--foxglove-wait", o->wait_s,
                    "wait up to S seconds for a viewer to subscribe before the run starts (default 0: start at once)")
@@ -26,6 +30,7 @@ std::unique_ptr<live::FoxgloveServer> StartLiveView(const std::string& command, 
   so.address = o.address;
   so.port = o.port;
   so.name = "swarmtrack " + command;
+  so.max_queued_messages = static_cast<std::size_t>(o.queue);
   so.log = [command](const std::string& line) {
     std::cerr << "swarmtrack " << command << ": live view: " << line << "\n";
   };

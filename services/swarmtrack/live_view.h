@@ -14,10 +14,11 @@ struct LiveViewOptions {
   int port = -1;                      ///< -1: no live view
   std::string address = "127.0.0.1";  ///< loopback unless asked: the protocol has no authentication
   double wait_s = 0.0;                ///< wait this long for a client's first subscription, s
+  int queue = 4096;                   ///< per-client queue, messages (a slower reader loses the excess)
   bool enabled() const { return port >= 0; }
 };
 
-/// Adds --foxglove, --foxglove-address and (with `with_wait`) --foxglove-wait to `app`.
+/// Adds --foxglove, --foxglove-address, --foxglove-queue and (with `with_wait`) --foxglove-wait to `app`.
 void AddLiveViewOptions(CLI::App& app, LiveViewOptions* options, bool with_wait);
 
 /// Starts the server and prints "CMD: live view on ws://A:P ..." to standard error (the line a

@@ -72,22 +72,27 @@ function mcapChannels(path) {
   return out;
 }
 
-function connectWithRetry(url, deadline) {
-  // The server printed its "listening" line before we were started; a refused connection is still
-  // retried until the deadline (a server under load may accept late).
+// Creates the socket and the reference client together: the client must own the socket's handlers
+// before the first frame arrives (serverInfo comes in the same read as the handshake). A refused
+// connection is retried until the deadline (a server under load may accept late). Resolves with
+// {ws, client} once open; `attach(client, ws)` registers the caller's handlers first.
+function connectWithRetry(url, deadline, attach) {
   return new Promise((resolve, reject) => {
     const attempt = () => {
       const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
-      const onError = (e) => {
-        ws.removeAllListeners();
+      const client = new FoxgloveClient({ ws });
+      let opened = false;
+      ws.on("error", (e) => {
+        if (opened) return;
+        ws.removeAllListeners("close");
         if (Date.now() > deadline) reject(new Error(`cannot connect to ${url}: ${e.message}`));
         else setTimeout(attempt, 100);
-      };
-      ws.once("error", onError);
-      ws.once("open", () => {
-        ws.off("error", onError);
-        resolve(ws);
       });
+      ws.once("open", () => {
+        opened = true;
+        resolve({ ws, client });
+      });
+      attach(client, ws);
     };
     attempt();
   });
@@ -96,10 +101,6 @@ function connectWithRetry(url, deadline) {
 async function main() {
   const args = parseArgs(process.argv.slice(2));
   const deadline = Date.now() + args.deadlineS * 1000;
-  const ws = await connectWithRetry(args.url, deadline);
-  if (ws.protocol !== FoxgloveClient.SUPPORTED_SUBPROTOCOL) fail(`server chose subprotocol '${ws.protocol}'`);
-  // The reference client takes over the socket (it sets onmessage/onclose itself).
-  const client = new FoxgloveClient({ ws });
   const problems = [];
   let serverInfo = null;
   const channels = new Map(); // id -> channel
@@ -117,130 +118,148 @@ async function main() {
   let sceneChecked = 0;
   const estimateSenders = new Set();
 
-  client.on("error", (e) => problems.push(`client error: ${e && e.message ? e.message : e}`));
-  client.on("serverInfo", (info) => {
-    serverInfo = info;
-  });
-  client.on("status", (s) => statuses.push(s));
-  client.on("time", (t) => {
-    times++;
-    if (t.timestamp < lastServerTime) problems.push(`time went back: ${t.timestamp} < ${lastServerTime}`);
-    lastServerTime = t.timestamp;
-  });
-  client.on("advertise", (list) => {
-    if (!serverInfo) problems.push("advertise before serverInfo");
-    for (const c of list) channels.set(c.id, c);
-    if (args.stall) {
-      for (const c of list) client.subscribe(c.id);
-      ws._socket.pause(); // stop reading: the server's queue for us fills up
-      return;
-    }
-    for (const c of list) {
-      if (!args.subscribe.includes(c.topic)) continue;
-      if (c.encoding !== "protobuf" || c.schemaEncoding !== "protobuf") {
-        problems.push(`${c.topic}: encoding ${c.encoding}/${c.schemaEncoding}, expected protobuf/protobuf`);
-        continue;
+  let closed = null;
+  let onClosed = null;
+  const attach = (client, ws) => {
+    let wasOpen = false;
+    client.on("open", () => {
+      wasOpen = true;
+    });
+    client.on("close", (event) => {
+      if (!wasOpen) return; // a refused attempt, retried
+      closed = { code: event.code, reason: String(event.reason) };
+      if (onClosed) onClosed();
+    });
+    client.on("error", (e) => problems.push(`client error: ${e && e.message ? e.message : e}`));
+    client.on("serverInfo", (info) => {
+      serverInfo = info;
+    });
+    client.on("status", (s) => statuses.push(s));
+    client.on("time", (t) => {
+      times++;
+      if (t.timestamp < lastServerTime) problems.push(`time went back: ${t.timestamp} < ${lastServerTime}`);
+      lastServerTime = t.timestamp;
+    });
+    client.on("advertise", (list) => {
+      if (!serverInfo) problems.push("advertise before serverInfo");
+      for (const c of list) channels.set(c.id, c);
+      if (args.stall) {
+        for (const c of list) client.subscribe(c.id);
+        ws._socket.pause(); // stop reading: the server's queue for us fills up
+        return;
       }
-      let type;
+      for (const c of list) {
+        if (!args.subscribe.includes(c.topic)) continue;
+        if (c.encoding !== "protobuf" || c.schemaEncoding !== "protobuf") {
+          problems.push(`${c.topic}: encoding ${c.encoding}/${c.schemaEncoding}, expected protobuf/protobuf`);
+          continue;
+        }
+        let type;
+        try {
+          const set = descriptor.FileDescriptorSet.decode(Buffer.from(c.schema, "base64"));
+          type = protobuf.Root.fromDescriptor(set).lookupType(c.schemaName);
+        } catch (e) {
+          problems.push(`${c.topic}: advertised schema ${c.schemaName} does not load: ${e.message}`);
+          continue;
+        }
+        const id = client.subscribe(c.id);
+        subs.set(id, { channel: c, type, count: 0, lastTime: -1n });
+      }
+      if (!bogusSubscription) {
+        // A bad request gets an error status and the connection stays usable.
+        bogusSubscription = true;
+        ws.send(JSON.stringify({ op: "subscribe", subscriptions: [{ id: 9999, channelId: 65000 }] }));
+      }
+    });
+    client.on("message", ({ subscriptionId, timestamp, data }) => {
+      const now = Date.now();
+      if (!firstMessageAt) firstMessageAt = now;
+      lastMessageAt = now;
+      messages++;
+      bytes += data.byteLength;
+      const s = subs.get(subscriptionId);
+      if (!s) {
+        problems.push(`message for subscription ${subscriptionId} we never made`);
+        return;
+      }
+      s.count++;
+      if (timestamp < s.lastTime) problems.push(`${s.channel.topic}: receive time went back`);
+      s.lastTime = timestamp;
+      let m;
       try {
-        const set = descriptor.FileDescriptorSet.decode(Buffer.from(c.schema, "base64"));
-        type = protobuf.Root.fromDescriptor(set).lookupType(c.schemaName);
+        m = s.type.toObject(s.type.decode(new Uint8Array(data.buffer, data.byteOffset, data.byteLength)), {
+          longs: Number,
+          defaults: true,
+        });
       } catch (e) {
-        problems.push(`${c.topic}: advertised schema ${c.schemaName} does not load: ${e.message}`);
-        continue;
+        problems.push(`${s.channel.topic}: does not decode as ${s.channel.schemaName}: ${e.message}`);
+        return;
       }
-      const id = client.subscribe(c.id);
-      subs.set(id, { channel: c, type, count: 0, lastTime: -1n });
-    }
-    if (!bogusSubscription) {
-      // A bad request gets an error status and the connection stays usable.
-      bogusSubscription = true;
-      ws.send(JSON.stringify({ op: "subscribe", subscriptions: [{ id: 9999, channelId: 65000 }] }));
-    }
-  });
-  client.on("message", ({ subscriptionId, timestamp, data }) => {
-    const now = Date.now();
-    if (!firstMessageAt) firstMessageAt = now;
-    lastMessageAt = now;
-    messages++;
-    bytes += data.byteLength;
-    const s = subs.get(subscriptionId);
-    if (!s) {
-      problems.push(`message for subscription ${subscriptionId} we never made`);
-      return;
-    }
-    s.count++;
-    if (timestamp < s.lastTime) problems.push(`${s.channel.topic}: receive time went back`);
-    s.lastTime = timestamp;
-    let m;
-    try {
-      m = s.type.toObject(s.type.decode(new Uint8Array(data.buffer, data.byteOffset, data.byteLength)), {
-        longs: Number,
-        defaults: true,
-      });
-    } catch (e) {
-      problems.push(`${s.channel.topic}: does not decode as ${s.channel.schemaName}: ${e.message}`);
-      return;
-    }
-    const n = args.vehicles;
-    switch (s.channel.topic) {
-      case "/swarmtrack/ground_truth": {
-        if (m.vehicle_count !== n || m.vehicles.length !== n) problems.push(`ground truth: ${m.vehicles.length} vehicles, expected ${n}`);
-        for (const v of m.vehicles) {
-          if (!(v.vehicle >= 0 && v.vehicle < n)) problems.push(`ground truth: vehicle id ${v.vehicle} out of [0, ${n})`);
-          if (v.position.length !== 3 || !v.position.every(Number.isFinite)) problems.push("ground truth: bad position");
-        }
-        // The frame's time is the run's log time: the simulation time of the step.
-        if (Math.abs(Number(timestamp) - m.sim_time_s * 1e9) > 1e3) problems.push(`ground truth: frame time ${timestamp} != sim time ${m.sim_time_s} s`);
-        truthSteps.push(m.step);
-        break;
-      }
-      case "/swarmtrack/target_estimate":
-        if (!(m.header.sender >= 0 && m.header.sender < n)) problems.push(`estimate: sender ${m.header.sender} out of range`);
-        estimateSenders.add(m.header.sender);
-        break;
-      case "/metrics":
-        metricSteps.push(m.step);
-        if (m.vehicle_error_m.length !== n) problems.push(`metrics: ${m.vehicle_error_m.length} vehicle errors, expected ${n}`);
-        break;
-      case "/scene": {
-        const ids = new Set(m.entities.map((e) => e.id));
-        for (let i = 0; i < n; i++) if (!ids.has(`vehicle/${i}`)) problems.push(`scene: no entity vehicle/${i}`);
-        for (const e of m.entities) {
-          if (e.frame_id !== "world") problems.push(`scene: entity ${e.id} in frame '${e.frame_id}'`);
-          for (const sp of e.spheres) {
-            const p = sp.pose.position;
-            if (![p.x, p.y, p.z].every(Number.isFinite)) problems.push(`scene: ${e.id}: non-finite position`);
+      const n = args.vehicles;
+      switch (s.channel.topic) {
+        case "/swarmtrack/ground_truth": {
+          if (m.vehicle_count !== n || m.vehicles.length !== n) problems.push(`ground truth: ${m.vehicles.length} vehicles, expected ${n}`);
+          for (const v of m.vehicles) {
+            if (!(v.vehicle >= 0 && v.vehicle < n)) problems.push(`ground truth: vehicle id ${v.vehicle} out of [0, ${n})`);
+            if (v.position.length !== 3 || !v.position.every(Number.isFinite)) problems.push("ground truth: bad position");
           }
+          // The frame's time is the run's log time: the simulation time of the step.
+          if (Math.abs(Number(timestamp) - m.sim_time_s * 1e9) > 1e3) problems.push(`ground truth: frame time ${timestamp} != sim time ${m.sim_time_s} s`);
+          truthSteps.push(m.step);
+          break;
         }
-        sceneChecked++;
-        break;
+        case "/swarmtrack/target_estimate":
+          if (!(m.header.sender >= 0 && m.header.sender < n)) problems.push(`estimate: sender ${m.header.sender} out of range`);
+          estimateSenders.add(m.header.sender);
+          break;
+        case "/metrics":
+          metricSteps.push(m.step);
+          if (m.vehicle_error_m.length !== n) problems.push(`metrics: ${m.vehicle_error_m.length} vehicle errors, expected ${n}`);
+          break;
+        case "/scene": {
+          const ids = new Set(m.entities.map((e) => e.id));
+          for (let i = 0; i < n; i++) if (!ids.has(`vehicle/${i}`)) problems.push(`scene: no entity vehicle/${i}`);
+          for (const e of m.entities) {
+            if (e.frame_id !== "world") problems.push(`scene: entity ${e.id} in frame '${e.frame_id}'`);
+            for (const sp of e.spheres) {
+              const p = sp.pose.position;
+              if (![p.x, p.y, p.z].every(Number.isFinite)) problems.push(`scene: ${e.id}: non-finite position`);
+            }
+          }
+          sceneChecked++;
+          break;
+        }
+        case "/tf":
+          if (m.transforms.length !== n) problems.push(`tf: ${m.transforms.length} transforms, expected ${n}`);
+          break;
+        case "/log":
+          if (typeof m.message !== "string" || m.message.length === 0) problems.push("log: empty line");
+          break;
+        default:
+          break;
       }
-      case "/tf":
-        if (m.transforms.length !== n) problems.push(`tf: ${m.transforms.length} transforms, expected ${n}`);
-        break;
-      case "/log":
-        if (typeof m.message !== "string" || m.message.length === 0) problems.push("log: empty line");
-        break;
-      default:
-        break;
-    }
-  });
+    });
+
+  };
+  const { ws } = await connectWithRetry(args.url, deadline, attach);
+  if (ws.protocol !== FoxgloveClient.SUPPORTED_SUBPROTOCOL) fail(`server chose subprotocol '${ws.protocol}'`);
 
   if (args.stall) {
     // Stay connected, never reading, until the server gives up on us (or the deadline).
     await new Promise((resolve) => {
-      ws.once("close", resolve);
+      onClosed = resolve;
       setTimeout(resolve, args.deadlineS * 1000).unref();
     });
     console.log(JSON.stringify({ ok: true, stalled: true, channels: channels.size }));
     process.exit(0);
   }
 
-  const closed = await new Promise((resolve) => {
-    ws.once("close", (code, reason) => resolve({ code, reason: String(reason) }));
-    setTimeout(() => resolve(null), Math.max(0, deadline - Date.now())).unref();
-  });
+  if (!closed) {
+    await new Promise((resolve) => {
+      onClosed = resolve;
+      setTimeout(resolve, Math.max(0, deadline - Date.now())).unref();
+    });
+  }
   if (!closed) fail("deadline passed before the server ended the run");
 
   if (!serverInfo) problems.push("no serverInfo");

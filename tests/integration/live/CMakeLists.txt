@@ -1,0 +1,8 @@
+# simulate --foxglove watched by the Foxglove WebSocket reference client (@foxglove/ws-protocol,
+# Node; installed by deploy/install-deps.sh into tests/tools/mcap-check). Without node or those
+# modules the test is skipped (exit 77) and says why. Loopback TCP only, no DDS.
+if(TARGET swarmtrack)
+  add_test(NAME live_view_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live_view_test.sh $<TARGET_FILE:swarmtrack> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(live_view_test PROPERTIES LABELS integration TIMEOUT 600 SKIP_RETURN_CODE 77)
+endif()

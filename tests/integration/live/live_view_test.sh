@@ -1,0 +1,122 @@
+#!/usr/bin/env bash
+# swarmtrack simulate --foxglove: the live view watched by the Foxglove WebSocket protocol's
+# reference client (@foxglove/ws-protocol, Node), which subscribes to some channels and decodes
+# every frame with the advertised schemas; the advertised channels equal the recording's; a bad
+# port, a bad address and a port in use are clear errors; a client that stops reading loses
+# messages (counted, logged) and does not hold the run back.
+# Usage: live_view_test.sh SWARMTRACK_BINARY SOURCE_DIR
+set -euo pipefail
+bin=$1
+src=$2
+check=$src/tests/tools/mcap-check
+if ! command -v node >/dev/null; then
+  echo "SKIPPED: node is not installed (deploy/install-deps.sh installs Debian's nodejs)"
+  exit 77
+fi
+for m in @foxglove/ws-protocol ws protobufjs @mcap/core fzstd; do
+  if [ ! -d "$check/node_modules/$m" ]; then
+    echo "SKIPPED: $check/node_modules lacks $m (run: bash $check/install.sh, as deploy/install-deps.sh does)"
+    exit 77
+  fi
+done
+work=$(mktemp -d)
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  rm -rf "$work"
+}
+trap cleanup EXIT
+scenario=$src/scenarios/paper/tracking-eight.toml
+short=(--runs 1 --quiet --set duration_s=6 --set metrics.steady_after_s=3)
+
+fail() {
+  echo "FAILED: $*"
+  exit 1
+}
+
+# Starts `swarmtrack simulate ARGS...` in the background (stdout to NAME.out, stderr to NAME.err)
+# and returns once it printed its "listening" line (read from its stderr through a FIFO: no
+# polling); sets SIM_PID and URL.
+start_sim() {
+  local name=$1
+  shift
+  mkfifo "$work/$name.fifo"
+  "$bin" simulate "$@" >"$work/$name.out" 2>"$work/$name.fifo" &
+  SIM_PID=$!
+  pids+=("$SIM_PID")
+  exec {fd}<"$work/$name.fifo"
+  URL=""
+  local line
+  while IFS= read -r -t 120 line <&"$fd"; do
+    echo "$line" >>"$work/$name.err"
+    if [[ $line =~ listening\ on\ (ws://[0-9.]+:[0-9]+) ]]; then
+      URL=${BASH_REMATCH[1]}
+      break
+    fi
+  done
+  [ -n "$URL" ] || { cat "$work/$name.err"; fail "$name: no 'listening on ws://...' line"; }
+  cat <&"$fd" >>"$work/$name.err" &  # keep draining stderr until the process ends
+  DRAIN_PID=$!
+  exec {fd}<&-
+}
+
+# Waits for the simulate started last by start_sim with pid $1 and its stderr drain; fails unless
+# it exited 0.
+wait_sim() {
+  local rc=0
+  wait "$1" || rc=$?
+  wait "$2" || true
+  [ "$rc" -eq 0 ] || { cat "$work/$3.err"; fail "$3: simulate exited $rc"; }
+}
+
+# 1. Bad input is a clear error.
+if "$bin" simulate "$scenario" "${short[@]}" --foxglove 70000 >"$work/bad-port.log" 2>&1; then fail "--foxglove 70000 accepted"; fi
+grep -q "foxglove.*65535" "$work/bad-port.log" || { cat "$work/bad-port.log"; fail "no range in the bad-port message"; }
+echo "bad port: $(grep -m1 foxglove "$work/bad-port.log")"
+if "$bin" simulate "$scenario" "${short[@]}" --foxglove 0 --foxglove-address not-an-ip >"$work/bad-addr.log" 2>&1; then
+  fail "--foxglove-address not-an-ip accepted"
+fi
+grep -q "not an IPv4 or IPv6 address" "$work/bad-addr.log" || { cat "$work/bad-addr.log"; fail "unclear bad-address message"; }
+echo "bad address: $(cat "$work/bad-addr.log")"
+
+# 2. A run that waits for its viewer (port 0: any free port, from the listening line).
+start_sim live "$scenario" "${short[@]}" --foxglove 0 --foxglove-wait 120 --pace 4 --record "$work/run.mcap"
+live_pid=$SIM_PID
+live_drain=$DRAIN_PID
+echo "live view at $URL"
+# While it waits, its port is taken: a second server on it is a clear error.
+port=${URL##*:}
+if "$bin" simulate "$scenario" "${short[@]}" --foxglove "$port" >"$work/in-use.log" 2>&1; then fail "a second server bound port $port"; fi
+grep -q "in use" "$work/in-use.log" || { cat "$work/in-use.log"; fail "unclear port-in-use message"; }
+echo "port in use: $(grep -m1 foxglove "$work/in-use.log")"
+
+node "$check/live-check.js" --url "$URL" --vehicles 5 --mcap "$work/run.mcap" --deadline-s 240 >"$work/live.json" || {
+  cat "$work/live.json"
+  fail "live-check"
+}
+wait_sim "$live_pid" "$live_drain" live
+cat "$work/live.err"
+node -e '
+const r = JSON.parse(require("fs").readFileSync(process.argv[1], "utf8"));
+console.log(`reference client: ${r.messages} messages (${r.bytes} bytes) on ${Object.keys(r.topics).length} subscribed of ${r.channels_advertised} advertised channels, ${r.messages_per_s} messages/s, ${r.steps_seen} steps, estimates from vehicles ${r.estimate_senders}, channels equal to the file: ${r.same_channels_as_file}`);
+for (const [t, n] of Object.entries(r.topics)) console.log(`  ${t}: ${n}`);
+' "$work/live.json"
+grep -q "^live view .* messages to 1 clients (0 dropped" "$work/live.out" || { cat "$work/live.out"; fail "no live view summary"; }
+
+# 3. A viewer that stops reading: the run goes on at full speed and the excess is dropped, counted
+# and logged.
+start_sim slow "$scenario" --runs 1 --quiet --set duration_s=40 --foxglove 0 --foxglove-wait 120 --pace 0 \
+  --foxglove-queue 16
+slow_pid=$SIM_PID
+slow_drain=$DRAIN_PID
+node "$check/live-check.js" --url "$URL" --stall --deadline-s 300 >"$work/stall.json" &
+stall_pid=$!
+pids+=("$stall_pid")
+wait_sim "$slow_pid" "$slow_drain" slow
+kill "$stall_pid" 2>/dev/null || true
+cat "$work/slow.err"
+grep -q "reads too slowly: dropping messages" "$work/slow.err" || fail "no log line for the slow viewer"
+dropped=$(sed -n 's/^live view .*(\([0-9]*\) dropped.*/\1/p' "$work/slow.out")
+[ "${dropped:-0}" -gt 0 ] || { cat "$work/slow.out"; fail "a stalled viewer lost nothing"; }
+echo "stalled viewer: $(grep '^live view' "$work/slow.out"); run: $(grep '^speed' "$work/slow.out")"
+echo "live_view_test: OK"
