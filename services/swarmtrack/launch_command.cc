@@ -30,6 +30,7 @@
 
 #include "commands.h"
 #include "host_plan.h"
+#include "live_view.h"
 #include "swarmtrack/report/progress.h"
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/scenario/scenario.h"
@@ -475,6 +476,8 @@ int RunLaunch(int argc, char** argv) {
   app.add_option("--record", record_path,
                  "record the run as an MCAP file (every topic, plus the channels of `simulate --record`): "
                  "`swarmtrack record`, started by launch, in lockstep with the world");
+  LiveViewOptions live_view;
+  AddLiveViewOptions(app, &live_view, /*with_wait=*/false);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -483,6 +486,18 @@ int RunLaunch(int argc, char** argv) {
   if (!record_path.empty() && (runs > 1 || !security_dir.empty() || IsChameleonScenario(scenario_path))) {
     std::cerr << "swarmtrack launch: --record takes one run of a bearing-only scenario without --security\n";
     return 2;
+  }
+  // The live view is served by the recorder process (it taps every topic already): the same limits.
+  if (live_view.enabled() && (runs > 1 || !security_dir.empty() || IsChameleonScenario(scenario_path))) {
+    std::cerr << "swarmtrack launch: --foxglove takes one run of a bearing-only scenario without --security\n";
+    return 2;
+  }
+  if (live_view.enabled()) {
+    std::string why;
+    if (!ProbeLiveViewPort(&live_view, &why)) {
+      std::cerr << "swarmtrack launch: " << why << "\n";
+      return 1;
+    }
   }
   if ((runs > 1 || seed_opt->count() > 0) && IsChameleonScenario(scenario_path)) {
     std::cerr << "swarmtrack launch: a chameleon scenario takes no --runs or --seed (its seed is in the file)\n";
@@ -645,14 +660,28 @@ int RunLaunch(int argc, char** argv) {
   const std::string result_path = run_dir + "/result.json";
   std::filesystem::remove(result_path);
   std::filesystem::remove(run_dir + "/progress");
-  if (!record_path.empty()) {
+  const bool recorder = !record_path.empty() || live_view.enabled();
+  if (recorder) {
     // The recorder first: the world waits for it (--recorder) like for any process of the swarm.
+    // With --foxglove it also serves every channel live, with or without a file.
     supervisor::ChildSpec r;
     r.name = "record";
-    r.argv = {bin_dir + "/swarmtrack", "record", record_path, "--command", "launch", "--stats",
-              run_dir + "/record-stats.json", "--scenario", scenario_path, "--dds",
-              dds == "cyclonedds" ? "cyclonedds" : "fastdds", "--domain", std::to_string(domain), "--prefix", prefix,
-              "--discovery", discovery};
+    r.argv = {bin_dir + "/swarmtrack", "record"};
+    if (!record_path.empty()) r.argv.push_back(record_path);
+    for (const char* a : {"--command", "launch", "--stats"}) r.argv.push_back(a);
+    for (const std::string& a :
+         {run_dir + "/record-stats.json", std::string("--scenario"), scenario_path, std::string("--dds"),
+          std::string(dds == "cyclonedds" ? "cyclonedds" : "fastdds"), std::string("--domain"), std::to_string(domain),
+          std::string("--prefix"), prefix, std::string("--discovery"), discovery}) {
+      r.argv.push_back(a);
+    }
+    if (live_view.enabled()) {
+      for (const std::string& a :
+           {std::string("--foxglove"), std::to_string(live_view.port), std::string("--foxglove-address"),
+            live_view.address, std::string("--foxglove-queue"), std::to_string(live_view.queue)}) {
+        r.argv.push_back(a);
+      }
+    }
     if (!host.discovery_server.empty()) {
       r.argv.push_back("--discovery-server");
       r.argv.push_back(host.discovery_server);
@@ -669,7 +698,7 @@ int RunLaunch(int argc, char** argv) {
     w.dds = dds == "cyclonedds" ? "cyclonedds" : "fastdds";
     specs.push_back(WorldProcess(w));
     specs.back().restart.when = supervisor::Restart::kNever;  // a new world would start the run over
-    if (!record_path.empty()) specs.back().argv.push_back("--recorder");
+    if (recorder) specs.back().argv.push_back("--recorder");
   }
   for (int i = 0; i < sc.vehicles; ++i) {
     // Vehicles are numbered from 1 for "odd/even": vehicle index 0 is vehicle 1 (odd: Fast DDS).
@@ -690,6 +719,11 @@ int RunLaunch(int argc, char** argv) {
   if (!sup.Start(&why)) {
     std::cerr << "swarmtrack launch: " << why << "\n";
     return 1;
+  }
+  if (live_view.enabled()) {
+    std::cerr << "swarmtrack launch: live view on ws://" << live_view.address << ":" << live_view.port
+              << " (served by the recorder, log " << run_dir << "/record.log; Foxglove: Open connection > Foxglove "
+              << "WebSocket)" << std::endl;
   }
 
   report::ProgressBar bar("launch " + sc.name, static_cast<int>(sc.steps()), !quiet);

@@ -1,7 +1,14 @@
 #include "live_view.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <iostream>
 
 namespace swarmtrack::cli {
@@ -31,6 +38,7 @@ std::unique_ptr<live::FoxgloveServer> StartLiveView(const std::string& command, 
   so.port = o.port;
   so.name = "swarmtrack " + command;
   so.max_queued_messages = static_cast<std::size_t>(o.queue);
+  so.flush_timeout_s = o.flush_timeout_s;
   so.log = [command](const std::string& line) {
     std::cerr << "swarmtrack " << command << ": live view: " << line << "\n";
   };
@@ -47,6 +55,54 @@ std::unique_ptr<live::FoxgloveServer> StartLiveView(const std::string& command, 
   std::cerr << "swarmtrack " << command << ": live view listening on " << server->url()
             << " (Foxglove: Open connection > Foxglove WebSocket)" << std::endl;
   return server;
+}
+
+bool ProbeLiveViewPort(LiveViewOptions* o, std::string* why) {
+  const std::string where = o->address + ":" + std::to_string(o->port);
+  sockaddr_in a4{};
+  sockaddr_in6 a6{};
+  sockaddr* addr = nullptr;
+  socklen_t len = 0;
+  int family = AF_INET;
+  if (inet_pton(AF_INET, o->address.c_str(), &a4.sin_addr) == 1) {
+    a4.sin_family = AF_INET;
+    a4.sin_port = htons(static_cast<std::uint16_t>(o->port));
+    addr = reinterpret_cast<sockaddr*>(&a4);
+    len = sizeof a4;
+  } else if (inet_pton(AF_INET6, o->address.c_str(), &a6.sin6_addr) == 1) {
+    family = AF_INET6;
+    a6.sin6_family = AF_INET6;
+    a6.sin6_port = htons(static_cast<std::uint16_t>(o->port));
+    addr = reinterpret_cast<sockaddr*>(&a6);
+    len = sizeof a6;
+  } else {
+    *why = "--foxglove-address: '" + o->address + "' is not an IPv4 or IPv6 address";
+    return false;
+  }
+  const int fd = socket(family, SOCK_STREAM, 0);
+  if (fd < 0) {
+    *why = std::string("socket: ") + std::strerror(errno);
+    return false;
+  }
+  const int one = 1;
+  (void)setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);  // as the server binds
+  bool ok = bind(fd, addr, len) == 0 && listen(fd, 1) == 0;
+  if (!ok) {
+    *why = "--foxglove: cannot serve on " + where + ": " + std::strerror(errno) +
+           (errno == EADDRINUSE ? " (another process listens there: pick another port, or 0 for any free one)" : "");
+  } else if (o->port == 0) {
+    sockaddr_storage got{};
+    socklen_t got_len = sizeof got;
+    ok = getsockname(fd, reinterpret_cast<sockaddr*>(&got), &got_len) == 0;
+    if (ok) {
+      o->port = ntohs(family == AF_INET ? reinterpret_cast<sockaddr_in*>(&got)->sin_port
+                                        : reinterpret_cast<sockaddr_in6*>(&got)->sin6_port);
+    } else {
+      *why = std::string("getsockname: ") + std::strerror(errno);
+    }
+  }
+  close(fd);
+  return ok;
 }
 
 void WaitForLiveViewer(const std::string& command, const LiveViewOptions& o, live::FoxgloveServer& server) {

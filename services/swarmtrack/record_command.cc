@@ -1,5 +1,5 @@
 // swarmtrack record --domain D [--prefix P] [--dds fastdds|cyclonedds] (--vehicles N | --scenario F [--set k=v]...)
-//                   [--compression zstd|lz4|none] [--stats FILE] [--discovery ...] OUT.mcap
+//                   [--compression zstd|lz4|none] [--stats FILE] [--discovery ...] [--foxglove PORT] [OUT.mcap]
 // A DDS participant that records every topic of a running bearing-only swarm into an MCAP file:
 // each sample as its Protobuf mirror (swarmtrack.wire.*) on "/<topic>" (the topic without the run's
 // prefix), with the writer's source timestamp as publish time and the simulation time as log time,
@@ -9,6 +9,8 @@
 // With the world started with --recorder (launch --record does that) the recorder is one more
 // lockstep participant: the world waits for it at start-up and at every step, so it can never fall
 // so far behind that a writer's keep-last history drops a sample before it was delivered.
+// With --foxglove PORT the same channels are also served live (Foxglove WebSocket protocol), with or
+// without a file: the live view of a distributed run (`launch --foxglove`).
 
 #include <sys/resource.h>
 
@@ -30,6 +32,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "live_view.h"
 #include "swarmtrack/msg/Estimation.pb.h"
 #include "swarmtrack/msg/System.pb.h"
 #include "swarmtrack/msg/Vehicle.pb.h"
@@ -311,7 +314,7 @@ int RunRecord(int argc, char** argv) {
   std::vector<std::string> peers;
   std::string command = "record";
   double ready_timeout_s = 120.0;
-  app.add_option("out", out_path, "MCAP file to write")->required();
+  app.add_option("out", out_path, "MCAP file to write (optional with --foxglove)");
   app.add_option("--domain", domain, "DDS domain id of the swarm")->required()->check(CLI::Range(0, 232));
   app.add_option("--prefix", prefix, "topic prefix of the swarm's run (launch --prefix)");
   app.add_option("--dds", dds, "fastdds | cyclonedds: the recorder's own vendor (it records either)");
@@ -331,10 +334,16 @@ int RunRecord(int argc, char** argv) {
                  "ready to a world started with --recorder (default 120)")
       ->check(CLI::Range(0.1, 3600.0));
   app.add_option("--command", command, "what /run_info names as the recording's source (default record)");
+  LiveViewOptions live_view;
+  AddLiveViewOptions(app, &live_view, /*with_wait=*/false);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (out_path.empty() && !live_view.enabled()) {
+    std::cerr << "swarmtrack record: give OUT.mcap, --foxglove PORT or both\n";
+    return 2;
   }
   transport::Vendor vendor = transport::Vendor::kFastDds;
   transport::TransportOptions topts;
@@ -417,7 +426,27 @@ int RunRecord(int argc, char** argv) {
   recording::RunRecorder rec;
   rec.SetWireChannels(false);
   std::string why;
-  if (!rec.Open(out_path, sc, info, wopts, &why)) {
+  // The file, the live view or both, fed by the same calls (the same channels and schemas).
+  std::vector<recording::MessageSink*> sinks;
+  recording::McapWriter file;
+  if (!out_path.empty()) {
+    if (!file.Open(out_path, wopts, &why)) {
+      std::cerr << "swarmtrack record: " << why << "\n";
+      return 1;
+    }
+    sinks.push_back(&file);
+  }
+  std::unique_ptr<live::FoxgloveServer> server;
+  if (live_view.enabled()) {
+    // launch stops the recorder with SIGTERM and kills it 5 s later: the file is closed first
+    // (TeeSink order) and the viewers get at most 1 s more.
+    live_view.flush_timeout_s = 1.0;
+    server = StartLiveView("record", live_view);
+    if (!server) return 1;
+    sinks.push_back(server.get());
+  }
+  recording::TeeSink tee(sinks);
+  if (!rec.Open(sinks.size() > 1 ? static_cast<recording::MessageSink*>(&tee) : sinks.front(), sc, info, &why)) {
     std::cerr << "swarmtrack record: " << why << "\n";
     return 1;
   }
@@ -566,7 +595,8 @@ int RunRecord(int argc, char** argv) {
   };
 
   std::cerr << "swarmtrack record: recording domain " << domain << ", prefix '" << prefix << "', " << vehicles
-            << " vehicles, " << topics.size() << " topics -> " << out_path << "\n";
+            << " vehicles, " << topics.size() << " topics -> " << (out_path.empty() ? "live view only" : out_path)
+            << "\n";
   using Clock = std::chrono::steady_clock;
   const auto started = Clock::now();
   const auto ready_deadline =
@@ -682,9 +712,19 @@ int RunRecord(int argc, char** argv) {
     return 1;
   }
   std::cerr << "swarmtrack record: " << total << " messages, " << steps_seen << " steps, missed " << missed_total
-            << " (before the first sample of a writer: " << late_start_total << "), " << out_path << "\n";
-  const auto bytes = std::filesystem::file_size(out_path, size_ec);
-  if (!size_ec) stats["file_bytes"] = bytes;
+            << " (before the first sample of a writer: " << late_start_total << "), "
+            << (out_path.empty() ? "no file" : out_path) << "\n";
+  if (server) {
+    const live::ServerStats ls = server->stats();
+    stats["live_view"] = {{"messages_sent", ls.messages_sent},
+                          {"bytes_sent", ls.bytes_sent},
+                          {"messages_dropped", ls.messages_dropped},
+                          {"clients", ls.clients_connected}};
+  }
+  if (!out_path.empty()) {
+    const auto bytes = std::filesystem::file_size(out_path, size_ec);
+    if (!size_ec) stats["file_bytes"] = bytes;
+  }
   if (!stats_path.empty() && !report::WriteJsonFile(stats_path, stats, &why)) {
     std::cerr << "swarmtrack record: " << why << "\n";
     return 1;
