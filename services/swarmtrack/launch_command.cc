@@ -477,7 +477,7 @@ int RunLaunch(int argc, char** argv) {
                  "record the run as an MCAP file (every topic, plus the channels of `simulate --record`): "
                  "`swarmtrack record`, started by launch, in lockstep with the world");
   LiveViewOptions live_view;
-  AddLiveViewOptions(app, &live_view, /*with_wait=*/false);
+  AddLiveViewOptions(app, &live_view, /*with_wait=*/true);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -680,6 +680,10 @@ int RunLaunch(int argc, char** argv) {
            {std::string("--foxglove"), std::to_string(live_view.port), std::string("--foxglove-address"),
             live_view.address, std::string("--foxglove-queue"), std::to_string(live_view.queue)}) {
         r.argv.push_back(a);
+      }
+      if (live_view.wait_s > 0.0) {
+        r.argv.push_back("--foxglove-wait");
+        r.argv.push_back(std::to_string(live_view.wait_s));
       }
     }
     if (!host.discovery_server.empty()) {

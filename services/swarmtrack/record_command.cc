@@ -335,7 +335,7 @@ int RunRecord(int argc, char** argv) {
       ->check(CLI::Range(0.1, 3600.0));
   app.add_option("--command", command, "what /run_info names as the recording's source (default record)");
   LiveViewOptions live_view;
-  AddLiveViewOptions(app, &live_view, /*with_wait=*/false);
+  AddLiveViewOptions(app, &live_view, /*with_wait=*/true);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -602,6 +602,11 @@ int RunRecord(int argc, char** argv) {
   const auto ready_deadline =
       started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ready_timeout_s));
   bool ready = false;
+  const auto viewer_deadline =
+      started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(live_view.wait_s));
+  if (server && live_view.wait_s > 0.0) {
+    std::cerr << "swarmtrack record: waiting up to " << live_view.wait_s << " s for a viewer to subscribe" << std::endl;
+  }
   auto next_ready = Clock::now();
   std::uint64_t acked = ~std::uint64_t{0};
   auto stop_seen_at = Clock::time_point::max();
@@ -626,7 +631,11 @@ int RunRecord(int argc, char** argv) {
     if (!ready) {
       bool all = true;
       for (const auto& tr : topics) all = all && tr->Matched() >= tr->expected_writers;
-      if ((all && standby) || now >= ready_deadline) {
+      // --foxglove-wait: not ready (the world does not start) until a viewer subscribed, within
+      // the wait and the ready timeout (and the world's own start-up timeout).
+      const bool viewer = !server || live_view.wait_s <= 0.0 || now >= viewer_deadline ||
+                          server->WaitForSubscriber(std::chrono::milliseconds(0));
+      if ((all && standby && viewer) || now >= ready_deadline) {
         if (!all) std::cerr << "swarmtrack record: not every expected writer matched; announcing ready anyway\n";
         ready = true;
       }

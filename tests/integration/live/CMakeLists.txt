@@ -6,3 +6,9 @@ if(TARGET swarmtrack)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live_view_test.sh $<TARGET_FILE:swarmtrack> ${PROJECT_SOURCE_DIR})
   set_tests_properties(live_view_test PROPERTIES LABELS integration TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
+# The same through `launch --foxglove` (the recorder serves it; DDS domain 71).
+if(TARGET swarmtrack AND TARGET swarmtrack-world)
+  add_test(NAME live_view_launch_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live_view_test.sh $<TARGET_FILE:swarmtrack> ${PROJECT_SOURCE_DIR} launch 71)
+  set_tests_properties(live_view_launch_test PROPERTIES LABELS integration TIMEOUT 600 SKIP_RETURN_CODE 77)
+endif()

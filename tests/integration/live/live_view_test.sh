@@ -4,10 +4,14 @@
 # every frame with the advertised schemas; the advertised channels equal the recording's; a bad
 # port, a bad address and a port in use are clear errors; a client that stops reading loses
 # messages (counted, logged) and does not hold the run back.
-# Usage: live_view_test.sh SWARMTRACK_BINARY SOURCE_DIR
+# With a third argument `launch DOMAIN`: the distributed run instead (`launch --foxglove`, the live
+# view served by the recorder), watched the same way.
+# Usage: live_view_test.sh SWARMTRACK_BINARY SOURCE_DIR [launch DOMAIN]
 set -euo pipefail
 bin=$1
 src=$2
+mode=${3:-simulate}
+domain=${4:-}
 check=$src/tests/tools/mcap-check
 if ! command -v node >/dev/null; then
   echo "SKIPPED: node is not installed (deploy/install-deps.sh installs Debian's nodejs)"
@@ -34,14 +38,14 @@ fail() {
   exit 1
 }
 
-# Starts `swarmtrack simulate ARGS...` in the background (stdout to NAME.out, stderr to NAME.err)
+# Starts `swarmtrack COMMAND ARGS...` in the background (stdout to NAME.out, stderr to NAME.err)
 # and returns once it printed its "listening" line (read from its stderr through a FIFO: no
 # polling); sets SIM_PID and URL.
-start_sim() {
+start_cmd() {
   local name=$1
   shift
   mkfifo "$work/$name.fifo"
-  "$bin" simulate "$@" >"$work/$name.out" 2>"$work/$name.fifo" &
+  "$bin" "$@" >"$work/$name.out" 2>"$work/$name.fifo" &
   SIM_PID=$!
   pids+=("$SIM_PID")
   exec {fd}<"$work/$name.fifo"
@@ -49,8 +53,8 @@ start_sim() {
   local line
   while IFS= read -r -t 120 line <&"$fd"; do
     echo "$line" >>"$work/$name.err"
-    if [[ $line =~ listening\ on\ (ws://[0-9.]+:[0-9]+) ]]; then
-      URL=${BASH_REMATCH[1]}
+    if [[ $line =~ (listening|live\ view)\ on\ (ws://[0-9.]+:[0-9]+) ]]; then
+      URL=${BASH_REMATCH[2]}
       break
     fi
   done
@@ -58,6 +62,11 @@ start_sim() {
   cat <&"$fd" >>"$work/$name.err" &  # keep draining stderr until the process ends
   DRAIN_PID=$!
   exec {fd}<&-
+}
+start_sim() {
+  local name=$1
+  shift
+  start_cmd "$name" simulate "$@"
 }
 
 # Waits for the simulate started last by start_sim with pid $1 and its stderr drain; fails unless
@@ -68,6 +77,30 @@ wait_sim() {
   wait "$2" || true
   [ "$rc" -eq 0 ] || { cat "$work/$3.err"; fail "$3: simulate exited $rc"; }
 }
+
+if [ "$mode" = launch ]; then
+  # A distributed run (3 vehicles, 3 processes each, plus the world and the recorder that serves the
+  # live view), started once the viewer subscribed (--foxglove-wait), recorded to compare channels.
+  # `launch` prints the URL before the recorder listens: the client retries until it accepts.
+  start_cmd launch launch "$scenario" --quiet --set vehicles=3 --set duration_s=6 --set metrics.steady_after_s=3 \
+    --domain "$domain" --run-dir "$work/run" --foxglove 0 --foxglove-wait 120 --record "$work/run.mcap"
+  launch_pid=$SIM_PID
+  launch_drain=$DRAIN_PID
+  node "$check/live-check.js" --url "$URL" --vehicles 3 --mcap "$work/run.mcap" --deadline-s 400 >"$work/live.json" || {
+    cat "$work/live.json"
+    cat "$work/run/record.log" || true
+    fail "live-check (launch)"
+  }
+  wait_sim "$launch_pid" "$launch_drain" launch
+  grep "live view" "$work/run/record.log"
+  grep -q "0 dropped to slow clients" "$work/run/record.log" || fail "the recorder's live view dropped messages"
+  node -e '
+const r = JSON.parse(require("fs").readFileSync(process.argv[1], "utf8"));
+console.log(`reference client (launch): ${r.messages} messages on ${Object.keys(r.topics).length} subscribed of ${r.channels_advertised} advertised channels, ${r.steps_seen} steps, estimates from vehicles ${r.estimate_senders}, channels equal to the file: ${r.same_channels_as_file}`);
+' "$work/live.json"
+  echo "live_view_test (launch): OK"
+  exit 0
+fi
 
 # 1. Bad input is a clear error.
 if "$bin" simulate "$scenario" "${short[@]}" --foxglove 70000 >"$work/bad-port.log" 2>&1; then fail "--foxglove 70000 accepted"; fi
