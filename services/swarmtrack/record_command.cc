@@ -1,5 +1,5 @@
 // swarmtrack record --domain D [--prefix P] [--dds fastdds|cyclonedds] (--vehicles N | --scenario F [--set k=v]...)
-//                   [--compression zstd|lz4|none] [--stats FILE] [--discovery ...] OUT.mcap
+//                   [--compression zstd|lz4|none] [--stats FILE] [--discovery ...] [--foxglove PORT] [OUT.mcap]
 // A DDS participant that records every topic of a running bearing-only swarm into an MCAP file:
 // each sample as its Protobuf mirror (swarmtrack.wire.*) on "/<topic>" (the topic without the run's
 // prefix), with the writer's source timestamp as publish time and the simulation time as log time,
@@ -9,6 +9,8 @@
 // With the world started with --recorder (launch --record does that) the recorder is one more
 // lockstep participant: the world waits for it at start-up and at every step, so it can never fall
 // so far behind that a writer's keep-last history drops a sample before it was delivered.
+// With --foxglove PORT the same channels are also served live (Foxglove WebSocket protocol), with or
+// without a file: the live view of a distributed run (`launch --foxglove`).
 
 #include <sys/resource.h>
 
@@ -30,6 +32,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "live_view.h"
 #include "swarmtrack/msg/Estimation.pb.h"
 #include "swarmtrack/msg/System.pb.h"
 #include "swarmtrack/msg/Vehicle.pb.h"
@@ -204,7 +207,7 @@ int RunRecord(int argc, char** argv) {
   std::string command = "record";
   std::string security_dir;
   double ready_timeout_s = 120.0;
-  app.add_option("out", out_path, "MCAP file to write")->required();
+  app.add_option("out", out_path, "MCAP file to write (optional with --foxglove)");
   app.add_option("--domain", domain, "DDS domain id of the swarm")->required()->check(CLI::Range(0, 232));
   app.add_option("--prefix", prefix, "topic prefix of the swarm's run (launch --prefix)");
   app.add_option("--dds", dds, "fastdds | cyclonedds: the recorder's own vendor (it records either)");
@@ -228,10 +231,16 @@ int RunRecord(int argc, char** argv) {
                  "may read every topic and write none (so no lockstep acknowledgements: a world with --recorder "
                  "would wait for them)");
   app.add_option("--command", command, "what /run_info names as the recording's source (default record)");
+  LiveViewOptions live_view;
+  AddLiveViewOptions(app, &live_view, /*with_wait=*/true);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (out_path.empty() && !live_view.enabled()) {
+    std::cerr << "swarmtrack record: give OUT.mcap, --foxglove PORT or both\n";
+    return 2;
   }
   transport::Vendor vendor = transport::Vendor::kFastDds;
   transport::TransportOptions topts;
@@ -324,7 +333,27 @@ int RunRecord(int argc, char** argv) {
   recording::RunRecorder rec;
   rec.SetWireChannels(false);
   std::string why;
-  if (!rec.Open(out_path, sc, info, wopts, &why)) {
+  // The file, the live view or both, fed by the same calls (the same channels and schemas).
+  std::vector<recording::MessageSink*> sinks;
+  recording::McapWriter file;
+  if (!out_path.empty()) {
+    if (!file.Open(out_path, wopts, &why)) {
+      std::cerr << "swarmtrack record: " << why << "\n";
+      return 1;
+    }
+    sinks.push_back(&file);
+  }
+  std::unique_ptr<live::FoxgloveServer> server;
+  if (live_view.enabled()) {
+    // launch stops the recorder with SIGTERM and kills it 5 s later: the file is closed first
+    // (TeeSink order) and the viewers get at most 1 s more.
+    live_view.flush_timeout_s = 1.0;
+    server = StartLiveView("record", live_view);
+    if (!server) return 1;
+    sinks.push_back(server.get());
+  }
+  recording::TeeSink tee(sinks);
+  if (!rec.Open(sinks.size() > 1 ? static_cast<recording::MessageSink*>(&tee) : sinks.front(), sc, info, &why)) {
     std::cerr << "swarmtrack record: " << why << "\n";
     return 1;
   }
@@ -479,12 +508,18 @@ int RunRecord(int argc, char** argv) {
   };
 
   std::cerr << "swarmtrack record: recording domain " << domain << ", prefix '" << prefix << "', " << vehicles
-            << " vehicles, " << topics.size() << " topics -> " << out_path << "\n";
+            << " vehicles, " << topics.size() << " topics -> " << (out_path.empty() ? "live view only" : out_path)
+            << "\n";
   using Clock = std::chrono::steady_clock;
   const auto started = Clock::now();
   const auto ready_deadline =
       started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ready_timeout_s));
   bool ready = false;
+  const auto viewer_deadline =
+      started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(live_view.wait_s));
+  if (server && live_view.wait_s > 0.0) {
+    std::cerr << "swarmtrack record: waiting up to " << live_view.wait_s << " s for a viewer to subscribe" << std::endl;
+  }
   auto next_ready = Clock::now();
   std::uint64_t acked = ~std::uint64_t{0};
   auto stop_seen_at = Clock::time_point::max();
@@ -509,7 +544,11 @@ int RunRecord(int argc, char** argv) {
     if (!ready) {
       bool all = true;
       for (const auto& tr : topics) all = all && tr->Matched() >= tr->expected_writers;
-      if ((all && standby) || now >= ready_deadline) {
+      // --foxglove-wait: not ready (the world does not start) until a viewer subscribed, within
+      // the wait and the ready timeout (and the world's own start-up timeout).
+      const bool viewer = !server || live_view.wait_s <= 0.0 || now >= viewer_deadline ||
+                          server->WaitForSubscriber(std::chrono::milliseconds(0));
+      if ((all && standby && viewer) || now >= ready_deadline) {
         if (!all) std::cerr << "swarmtrack record: not every expected writer matched; announcing ready anyway\n";
         ready = true;
       }
@@ -595,9 +634,19 @@ int RunRecord(int argc, char** argv) {
     return 1;
   }
   std::cerr << "swarmtrack record: " << total << " messages, " << steps_seen << " steps, missed " << missed_total
-            << " (before the first sample of a writer: " << late_start_total << "), " << out_path << "\n";
-  const auto bytes = std::filesystem::file_size(out_path, size_ec);
-  if (!size_ec) stats["file_bytes"] = bytes;
+            << " (before the first sample of a writer: " << late_start_total << "), "
+            << (out_path.empty() ? "no file" : out_path) << "\n";
+  if (server) {
+    const live::ServerStats ls = server->stats();
+    stats["live_view"] = {{"messages_sent", ls.messages_sent},
+                          {"bytes_sent", ls.bytes_sent},
+                          {"messages_dropped", ls.messages_dropped},
+                          {"clients", ls.clients_connected}};
+  }
+  if (!out_path.empty()) {
+    const auto bytes = std::filesystem::file_size(out_path, size_ec);
+    if (!size_ec) stats["file_bytes"] = bytes;
+  }
   if (!stats_path.empty() && !report::WriteJsonFile(stats_path, stats, &why)) {
     std::cerr << "swarmtrack record: " << why << "\n";
     return 1;
