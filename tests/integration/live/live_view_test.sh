@@ -82,8 +82,12 @@ if [ "$mode" = launch ]; then
   # A distributed run (3 vehicles, 3 processes each, plus the world and the recorder that serves the
   # live view), started once the viewer subscribed (--foxglove-wait), recorded to compare channels.
   # `launch` prints the URL before the recorder listens: the client retries until it accepts.
+  # A queue that holds the whole run: the lockstep swarm never waits for the viewer, and a client
+  # starved of CPU by parallel tests must not lose messages here (losing them is tested in the
+  # simulate mode of this script, with a viewer that stops reading).
   start_cmd launch launch "$scenario" --quiet --set vehicles=3 --set duration_s=6 --set metrics.steady_after_s=3 \
-    --domain "$domain" --run-dir "$work/run" --foxglove 0 --foxglove-wait 120 --record "$work/run.mcap"
+    --domain "$domain" --run-dir "$work/run" --foxglove 0 --foxglove-wait 120 --foxglove-queue 100000 \
+    --record "$work/run.mcap"
   launch_pid=$SIM_PID
   launch_drain=$DRAIN_PID
   node "$check/live-check.js" --url "$URL" --vehicles 3 --mcap "$work/run.mcap" --deadline-s 400 >"$work/live.json" || {
