@@ -8,16 +8,13 @@ if(SWARMTRACK_WITH_DDS)
   list(APPEND swarmtrack_cli_sources launch_command.cc host_plan.cc vehicle_command.cc world_command.cc
        netlab_command.cc compose_command.cc security_command.cc record_command.cc
        wire_messages.cc replay_command.cc)
-  list(APPEND swarmtrack_cli_deps swarmtrack::transport swarmtrack::supervisor)  # discovery modes (LoopbackHasMulticast)
+  list(APPEND swarmtrack_cli_deps swarmtrack::transport swarmtrack::supervisor swarmtrack::service)  # discovery modes (LoopbackHasMulticast)
 endif()
 swarmtrack_add_executable(NAME swarmtrack
   SOURCES ${swarmtrack_cli_sources}
   DEPS ${swarmtrack_cli_deps})
 if(SWARMTRACK_WITH_DDS)
   target_compile_definitions(swarmtrack PRIVATE SWARMTRACK_HAVE_LAUNCH)
-  # `record` uses the services' topic names and QoS (inline in service.h); not the library, whose
-  # stop handler clashes with the supervisor's.
-  target_include_directories(swarmtrack PRIVATE ${PROJECT_SOURCE_DIR}/services/common/include)
 endif()
 if(SWARMTRACK_WITH_DDS)
   # `swarmtrack security init` runs this script from its own directory (build tree and install alike).

@@ -173,20 +173,11 @@ transport::Qos RecorderQos(transport::Qos writer_qos) {
   return writer_qos;
 }
 
-// The services' topic names and QoS (services/common/src/service.cc; the same strings and classes).
-std::string StepDoneTopic(ProcessKind kind) { return "swarmtrack/step_done/" + std::to_string(static_cast<int>(kind)); }
-std::string VehicleTopic(std::string_view base, VehicleId vehicle) {
-  return std::string(base) + "/v" + std::to_string(vehicle);
-}
-transport::Qos LockstepDataQos() { return transport::QosFor(transport::QosClass::kExchange); }
-transport::Qos SharedEstimateQos() {
-  transport::Qos q = LockstepDataQos();
-  q.durability = transport::Durability::kTransientLocal;
-  return q;
-}
-
-volatile std::sig_atomic_t g_record_signal = 0;
-extern "C" void OnRecordSignal(int sig) { g_record_signal = sig; }
+// The services' own topic names and QoS: the recorder matches exactly what they write.
+using service::LockstepDataQos;
+using service::SharedEstimateQos;
+using service::StepDoneTopic;
+using service::VehicleTopic;
 
 }  // namespace
 
@@ -316,13 +307,7 @@ int RunRecord(int argc, char** argv) {
   topts.max_participants_per_host =
       std::max(topts.max_participants_per_host, static_cast<std::uint32_t>(3 * vehicles + 17));
   topts.name = "swarmtrack-record";
-  {
-    struct sigaction sa {};
-    sa.sa_handler = OnRecordSignal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
-  }
+  service::InstallStopHandler();
   auto made = transport::MakeTransport(vendor, topts);
   if (!made) {
     std::cerr << "swarmtrack record: " << made.error().ToString() << "\n";
@@ -571,7 +556,7 @@ int RunRecord(int argc, char** argv) {
       stop_seen_at = now;
       announce(service::kStopAckStep);
     }
-    if (g_record_signal != 0 && signal_at == Clock::time_point::max()) signal_at = now;
+    if (service::StopRequested() && signal_at == Clock::time_point::max()) signal_at = now;
     // After the stop tick or a signal: what is still in flight (the last step's samples) is taken
     // until nothing came for 300 ms, at most 3 s.
     const auto end_from = std::min(stop_seen_at, signal_at);

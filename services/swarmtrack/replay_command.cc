@@ -52,33 +52,22 @@ using transport::ProcessKind;
 using transport::SetpointPacket;
 using transport::StepDonePacket;
 
-volatile std::sig_atomic_t g_replay_signal = 0;
-extern "C" void OnReplaySignal(int sig) { g_replay_signal = sig; }
-
-// The services' topic names and writer QoS (services/*/main.cc; as `swarmtrack record` has them).
-std::string StepDoneTopic(ProcessKind kind) { return "swarmtrack/step_done/" + std::to_string(static_cast<int>(kind)); }
+// The services' own topic names and writer QoS.
+using service::StepDoneTopic;
 std::string EstimateTopic(VehicleId v) {
-  return std::string(transport::MessageTraits<protocol::TargetEstimatePacket>::kTopic) + "/v" + std::to_string(v);
+  return service::VehicleTopic(transport::MessageTraits<protocol::TargetEstimatePacket>::kTopic, v);
 }
 /// The QoS the swarm's writers of `topic` use (nullopt: the type's default class).
 std::optional<transport::Qos> WriterQos(const std::string& topic) {
   if (topic == transport::MessageTraits<protocol::VehicleStatePacket>::kTopic) {
-    return transport::QosFor(transport::QosClass::kExchange);  // service::LockstepDataQos
+    return service::LockstepDataQos();
   }
   if (topic == transport::MessageTraits<protocol::TargetEstimatePacket>::kTopic) {
-    transport::Qos q = transport::QosFor(transport::QosClass::kExchange);  // service::SharedEstimateQos
-    q.durability = transport::Durability::kTransientLocal;
-    return q;
+    return service::SharedEstimateQos();
   }
   return std::nullopt;
 }
 
-/// Reader QoS of the acknowledgements: the clock class, deeper (as the world's readers).
-transport::Qos DeepClockQos() {
-  transport::Qos q = transport::QosFor(transport::QosClass::kClock);
-  q.depth = 32;
-  return q;
-}
 const std::string kEstimatePrefix = EstimateTopic(0).substr(0, EstimateTopic(0).size() - 1);  // ".../v"
 
 /// What the `replay` identity of `swarmtrack security init` may publish (its signed permissions):
@@ -178,7 +167,7 @@ class TypedPlayer final : public Player {
         ++written;
         return true;
       }
-      if (Clock::now() >= give_up || g_replay_signal != 0) {
+      if (Clock::now() >= give_up || service::StopRequested()) {
         return (*why = topic + ": write failed: " + s.error().ToString(), false);
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(1));  // a full keep-all history: back-pressure
@@ -599,13 +588,7 @@ int RunReplay(int argc, char** argv) {
   for (const auto& p : peers) topts.peers.push_back(p);
   topts.max_participants_per_host = std::max<std::uint32_t>(topts.max_participants_per_host, 3 * 64 + 17);
   topts.name = "swarmtrack-replay";
-  {
-    struct sigaction sa {};
-    sa.sa_handler = OnReplaySignal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
-  }
+  service::InstallStopHandler();
   auto made = transport::MakeTransport(vendor, topts);
   if (!made) {
     std::cerr << me << made.error().ToString() << "\n";
@@ -627,8 +610,9 @@ int RunReplay(int argc, char** argv) {
   std::map<VehicleId, std::vector<std::unique_ptr<transport::Reader<protocol::TargetEstimatePacket>>>> est_readers;
   protocol::WriterPin est_pin{2};
   for (ProcessKind k : kinds) {
-    auto r = t->CreateReader<StepDonePacket>(
-        {.topic = StepDoneTopic(k), .qos = DeepClockQos(), .ignore_own_participant = true});
+    auto r = t->CreateReader<StepDonePacket>({.topic = StepDoneTopic(k),
+                                              .qos = service::DeepReaderQos(transport::QosClass::kClock),
+                                              .ignore_own_participant = true});
     if (!r) {
       std::cerr << me << r.error().ToString() << "\n";
       return 1;
@@ -709,14 +693,14 @@ int RunReplay(int argc, char** argv) {
     for (;;) {
       unmatched = 0;
       for (auto& p : players) unmatched += p->Unmatched();
-      if (unmatched == 0 || Clock::now() >= until || g_replay_signal != 0) break;
+      if (unmatched == 0 || Clock::now() >= until || service::StopRequested()) break;
       // Discovery has no event to wait on across all writers: poll it (start-up only).
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     if (unmatched > 0) std::cerr << me << unmatched << " writers have no reader yet; replaying anyway\n";
     const auto t0 = Clock::now();
     const std::uint64_t first = items.front().time_ns;
-    for (std::size_t i = 0; i < items.size() && g_replay_signal == 0; ++i) {
+    for (std::size_t i = 0; i < items.size() && !service::StopRequested(); ++i) {
       if (!fast && items[i].time_ns > first) {
         // Pacing to the recording's clock (not synchronisation): sleep until the sample is due.
         const auto due = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
@@ -775,7 +759,7 @@ int RunReplay(int argc, char** argv) {
     };
     const auto ready_until = Clock::now() + seconds(discovery_s);
     auto next_ready_report = Clock::now() + std::chrono::seconds(10);
-    while (g_replay_signal == 0 && Clock::now() < ready_until) {
+    while (!service::StopRequested() && Clock::now() < ready_until) {
       take_done(&ready, service::kReadyStep);
       if (std::includes(ready.begin(), ready.end(), expected.begin(), expected.end())) break;
       if (!quiet && Clock::now() >= next_ready_report) {
@@ -800,7 +784,7 @@ int RunReplay(int argc, char** argv) {
     }
     const auto t0 = Clock::now();
     const std::uint64_t first_time = items[step_items.front()].time_ns;
-    for (std::size_t s = 0; s < step_items.size() && g_replay_signal == 0; ++s) {
+    for (std::size_t s = 0; s < step_items.size() && !service::StopRequested(); ++s) {
       const std::size_t tick_item = step_items[s];
       const std::uint64_t k = clock.Tick(items[tick_item].index)->step;
       current_step = k;
@@ -840,7 +824,7 @@ int RunReplay(int argc, char** argv) {
             }
           }
         }
-        if (std::all_of(live.begin(), live.end(), answered) || g_replay_signal != 0) break;
+        if (std::all_of(live.begin(), live.end(), answered) || service::StopRequested()) break;
         const auto left = deadline - Clock::now();
         if (left <= Clock::duration::zero()) break;
         const auto slice = std::min<std::chrono::nanoseconds>(left, std::chrono::milliseconds(100));
@@ -857,7 +841,7 @@ int RunReplay(int argc, char** argv) {
         }
       }
       for (auto it = live.begin(); it != live.end();) {
-        if (!answered(*it) && g_replay_signal == 0) {
+        if (!answered(*it) && !service::StopRequested()) {
           std::cerr << me << "step " << k << ": " << KindName(it->second) << "-" << it->first
                     << " did not answer within the lease (" << lease_s << " s): dropped\n";
           dropped.push_back({k, std::string(KindName(it->second)) + "-" + std::to_string(it->first)});
@@ -924,7 +908,7 @@ int RunReplay(int argc, char** argv) {
   stats["dropped"] = nlohmann::json::array();
   for (const auto& [k, who] : dropped) stats["dropped"].push_back({{"step", k}, {"process", who}});
   std::cerr << me << samples << " samples" << (lockstep ? ", " + std::to_string(steps_done) + " steps" : "") << " in "
-            << run_wall_s << " s" << (g_replay_signal != 0 ? " (interrupted)" : "") << "\n";
+            << run_wall_s << " s" << (service::StopRequested() ? " (interrupted)" : "") << "\n";
   if (kinds.count(ProcessKind::kEstimator)) {
     // The fresh estimates against the recorded ones, per vehicle and step.
     std::uint64_t compared = 0, identical = 0, missing = 0;

@@ -46,7 +46,7 @@ extern "C" void OnSigchld(int /*sig*/) {
   errno = saved;
 }
 
-extern "C" void OnStopSignal(int /*sig*/) {
+extern "C" void OnSupervisorStopSignal(int /*sig*/) {
   const int saved = errno;
   g_stop.store(true);
   Wake();
@@ -195,7 +195,7 @@ void Supervisor::ClearStopRequest() { g_stop.store(false); }
 void Supervisor::InstallStopSignals() {
   EnsureWakePipe();
   struct sigaction sa {};
-  sa.sa_handler = OnStopSignal;
+  sa.sa_handler = OnSupervisorStopSignal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
