@@ -1,5 +1,5 @@
 // swarmtrack replay FILE.mcap [--rate X | --fast] [--topics T,...] [--lockstep KINDS] [--dds V] [--domain D]
-//                  [--prefix P] [--estimates F.csv] [--stats F.json] ...
+//                  [--prefix P] [--estimates F.csv] [--stats F.json] [--foxglove PORT [--no-dds]] ...
 // Publishes a recording (`swarmtrack record`, `launch --record`, `simulate --record`) back on DDS:
 // every selected wire channel (/swarmtrack/...) decoded from its Protobuf mirror into the wire
 // struct, checked as a receiver would check it, and written by a transport writer per recorded
@@ -15,6 +15,12 @@
 // estimator's estimate of step k) before step k+1; at the end the recorded stop tick. So fresh
 // estimator processes fed the recorded sensing compute exactly what the recorded ones computed, and
 // --estimates writes what they computed; the comparison with the recorded estimates is printed.
+//
+// With --foxglove PORT every channel of the file (the wire topics and the derived /scene, /tf,
+// /metrics, /log, /run_info) is also served live over the Foxglove WebSocket protocol, the same
+// server and options as `record` / `launch` / `simulate --foxglove`, at the replay's pace: each
+// file message goes out when the DDS sample at or before it in the file was published. With
+// --no-dds the replay publishes nothing on DDS and only paces the file to the live view.
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -34,6 +40,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "live_view.h"
 #include "swarmtrack/protocol/admission.h"
 #include "swarmtrack/recording/mcap.h"
 #include "swarmtrack/report/report.h"
@@ -228,6 +235,7 @@ struct Item {
   std::size_t index = 0;
   std::optional<std::uint64_t> step;
   std::uint64_t time_ns = 0;  ///< publish time (source timestamp), else log time
+  std::size_t message = 0;    ///< index in the file's messages (file order)
 };
 
 bool ParseKind(const std::string& s, ProcessKind* k) {
@@ -292,6 +300,8 @@ int RunReplay(int argc, char** argv) {
   std::string discovery_server;
   std::vector<std::string> peers;
   std::string security_dir;
+  LiveViewOptions live_view;
+  bool no_dds = false;
   app.add_option("file", path, "MCAP recording (swarmtrack record, launch --record, simulate --record)")->required();
   auto* rate_opt = app.add_option("--rate", rate, "recorded pace times X (default 1: the recorded pace)");
   auto* fast_opt = app.add_flag("--fast", fast, "no pacing: as fast as the receivers take the samples");
@@ -328,6 +338,10 @@ int RunReplay(int argc, char** argv) {
   app.add_option("--security", security_dir,
                  "DDS Security: a directory made by 'swarmtrack security init'; the identity `replay` may publish the "
                  "clock, the ground truth and the sensing topics (the default selection then)");
+  AddLiveViewOptions(app, &live_view, /*with_wait=*/true);
+  app.add_flag("--no-dds", no_dds,
+               "with --foxglove: publish nothing on DDS, only serve the file live at the replay's pace (a viewer "
+               "of a recording; no participant is created)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -362,6 +376,20 @@ int RunReplay(int argc, char** argv) {
     kinds.insert(kind);
   }
   const bool lockstep = !kinds.empty();
+  if (no_dds) {
+    // Without DDS there is nobody to wait for or to secure, and nothing but the viewer to feed.
+    std::string why_not;
+    if (!live_view.enabled())
+      why_not = "--no-dds without --foxglove PORT would replay to nobody";
+    else if (lockstep)
+      why_not = "--no-dds with --lockstep: the lockstep processes are on DDS";
+    else if (!security_dir.empty())
+      why_not = "--no-dds with --security: DDS Security secures DDS";
+    if (!why_not.empty()) {
+      std::cerr << me << why_not << "\n";
+      return 2;
+    }
+  }
   if (!estimates_path.empty() && !kinds.count(ProcessKind::kEstimator)) {
     std::cerr << me << "--estimates needs --lockstep estimator (the estimates come from the estimator processes)\n";
     return 2;
@@ -510,6 +538,7 @@ int RunReplay(int argc, char** argv) {
     it.index = players[pl->second]->Size();
     if (!players[pl->second]->Add(m.data, &it.step, &why)) return fail(why);
     it.time_ns = publish_times ? m.publish_time_ns : m.log_time_ns;
+    it.message = static_cast<std::size_t>(&m - reader.messages().data());
     items.push_back(it);
   }
   if (items.empty()) {
@@ -581,6 +610,50 @@ int RunReplay(int argc, char** argv) {
     }
   }
 
+  // --foxglove: every channel of the file, registered before anything is published, with the
+  // file's schemas as they are (so a viewer decodes exactly what a file viewer would).
+  std::unique_ptr<live::FoxgloveServer> server;
+  std::map<std::uint16_t, std::uint16_t> live_channel;  // file channel id -> server channel id
+  if (live_view.enabled()) {
+    server = StartLiveView("replay", live_view);
+    if (!server) return 1;
+    std::map<std::uint16_t, std::uint16_t> live_schema;
+    for (const auto& [id, sc] : reader.schemas()) {
+      const std::uint16_t got = server->AddSchema(sc.name, sc.encoding, sc.data, &why);
+      if (got == 0) {
+        std::cerr << me << "--foxglove: schema " << sc.name << ": " << why << "\n";
+        return 1;
+      }
+      live_schema[id] = got;
+    }
+    for (const auto& [id, ch] : reader.channels()) {
+      const std::uint16_t schema = ch.schema_id == 0 ? 0 : live_schema[ch.schema_id];
+      const std::uint16_t got = server->AddChannel(ch.topic, ch.message_encoding, schema, ch.metadata, &why);
+      if (got == recording::kInvalidChannel) {
+        std::cerr << me << "--foxglove: channel " << ch.topic << ": " << why << "\n";
+        return 1;
+      }
+      live_channel[id] = got;
+    }
+  }
+  const auto& file_messages = reader.messages();
+  std::size_t served = 0;  // file messages before this one went to the live view
+  bool live_failed = false;
+  // Serves the file's messages [served, end) live (nothing without --foxglove).
+  auto serve_until = [&](std::size_t end) {
+    if (!server || live_failed) return;
+    for (; served < end && served < file_messages.size(); ++served) {
+      const auto& m = file_messages[served];
+      auto c = live_channel.find(m.channel_id);
+      if (c == live_channel.end()) continue;
+      if (!server->Write(c->second, m.log_time_ns, m.publish_time_ns, m.data, &why)) {
+        std::cerr << me << "--foxglove: " << why << "\n";
+        live_failed = true;
+        return;
+      }
+    }
+  };
+
   // The participant and its endpoints.
   topts.domain_id = static_cast<std::uint32_t>(domain);
   topts.topic_prefix = prefix;
@@ -589,16 +662,19 @@ int RunReplay(int argc, char** argv) {
   topts.max_participants_per_host = std::max<std::uint32_t>(topts.max_participants_per_host, 3 * 64 + 17);
   topts.name = "swarmtrack-replay";
   service::InstallStopHandler();
-  auto made = transport::MakeTransport(vendor, topts);
-  if (!made) {
-    std::cerr << me << made.error().ToString() << "\n";
-    return 1;
-  }
-  std::unique_ptr<transport::Transport> t = std::move(made).value();
-  for (auto& p : players) {
-    if (!p->CreateWriters(*t, fast && !lockstep, &why)) {
-      std::cerr << me << why << "\n";
+  std::unique_ptr<transport::Transport> t;
+  if (!no_dds) {
+    auto made = transport::MakeTransport(vendor, topts);
+    if (!made) {
+      std::cerr << me << made.error().ToString() << "\n";
       return 1;
+    }
+    t = std::move(made).value();
+    for (auto& p : players) {
+      if (!p->CreateWriters(*t, fast && !lockstep, &why)) {
+        std::cerr << me << why << "\n";
+        return 1;
+      }
     }
   }
   // --lockstep: the world's readers of what the processes answer (validated and pinned as the world
@@ -658,19 +734,26 @@ int RunReplay(int argc, char** argv) {
     }
   }
 
+  if (server) WaitForLiveViewer("replay", live_view, *server);
   const auto started = Clock::now();
-  std::cerr << me << path << ": " << items.size() << " samples on " << players.size() << " topics -> domain " << domain
-            << ", prefix '" << prefix << "' (" << dds << "), "
+  std::cerr << me << path << ": " << items.size() << " samples on " << players.size() << " topics -> "
+            << (no_dds ? std::string("no DDS (live view only)")
+                       : "domain " + std::to_string(domain) + ", prefix '" + prefix + "' (" + dds + ")")
+            << ", "
             << (lockstep ? "lockstep world"
                 : fast   ? "fast"
                          : "recorded pace x " + std::to_string(rate))
             << "\n";
   auto seconds = [](double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); };
   const double discovery_s = discovery_timeout_s >= 0.0 ? discovery_timeout_s : lockstep ? 60.0 : 5.0;
+  // Publishes item i on DDS, then serves the file up to and including it live.
   auto write = [&](std::size_t i) {
-    if (players[items[i].player]->Write(items[i].index, Clock::now() + seconds(lease_s), &why)) return true;
-    std::cerr << me << why << "\n";
-    return false;
+    if (!no_dds && !players[items[i].player]->Write(items[i].index, Clock::now() + seconds(lease_s), &why)) {
+      std::cerr << me << why << "\n";
+      return false;
+    }
+    serve_until(items[i].message + 1);
+    return !live_failed;
   };
   auto next_progress = Clock::now() + std::chrono::seconds(5);
   auto progress = [&](const std::string& what) {
@@ -688,9 +771,9 @@ int RunReplay(int argc, char** argv) {
 
   if (!lockstep) {
     // Every writer matched by a reader (volatile writers send nothing to a reader that is not there yet).
-    const auto until = Clock::now() + seconds(discovery_s);
+    const auto until = Clock::now() + seconds(no_dds ? 0.0 : discovery_s);
     std::size_t unmatched = 0;
-    for (;;) {
+    for (; !no_dds;) {
       unmatched = 0;
       for (auto& p : players) unmatched += p->Unmatched();
       if (unmatched == 0 || Clock::now() >= until || service::StopRequested()) break;
@@ -700,6 +783,7 @@ int RunReplay(int argc, char** argv) {
     if (unmatched > 0) std::cerr << me << unmatched << " writers have no reader yet; replaying anyway\n";
     const auto t0 = Clock::now();
     const std::uint64_t first = items.front().time_ns;
+    serve_until(items.front().message);  // what the file has before its first sample (/run_info)
     for (std::size_t i = 0; i < items.size() && !service::StopRequested(); ++i) {
       if (!fast && items[i].time_ns > first) {
         // Pacing to the recording's clock (not synchronisation): sleep until the sample is due.
@@ -711,6 +795,9 @@ int RunReplay(int argc, char** argv) {
         failed = true;
         break;
       }
+      // The file's other messages up to the next sample go out with this one (the derived channels
+      // of a step follow its samples in the file).
+      serve_until(i + 1 < items.size() ? items[i + 1].message : file_messages.size());
       progress(std::to_string(i + 1) + " of " + std::to_string(items.size()) + " samples");
     }
     run_wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -893,6 +980,21 @@ int RunReplay(int argc, char** argv) {
     }
   }
 
+  if (!failed && !service::StopRequested()) serve_until(file_messages.size());  // the file's tail (/run_info's end)
+  if (server) {
+    // The queued frames go out (up to the flush timeout), then every viewer is told the replay ended.
+    if (!server->Close(&why)) std::cerr << me << "--foxglove: " << why << "\n";
+    const live::ServerStats ls = server->stats();
+    stats["live_view"] = {{"messages_in", ls.messages_in},
+                          {"messages_sent", ls.messages_sent},
+                          {"bytes_sent", ls.bytes_sent},
+                          {"messages_dropped", ls.messages_dropped},
+                          {"clients", ls.clients_connected}};
+    std::cerr << me << "live view: " << ls.messages_sent << " messages to " << ls.clients_connected << " clients ("
+              << ls.messages_dropped << " dropped to slow clients) of " << ls.messages_in << " served of "
+              << file_messages.size() << " in the file\n";
+    if (live_failed) failed = true;
+  }
   const double wall_s = std::chrono::duration<double>(Clock::now() - started).count();
   std::uint64_t samples = 0;
   stats["topics"] = nlohmann::json::array();
@@ -905,10 +1007,12 @@ int RunReplay(int argc, char** argv) {
   stats["wall_s"] = wall_s;
   stats["run_wall_s"] = run_wall_s;
   stats["mode"] = lockstep ? "lockstep" : fast ? "fast" : "rate";
+  stats["dds"] = !no_dds;
   stats["dropped"] = nlohmann::json::array();
   for (const auto& [k, who] : dropped) stats["dropped"].push_back({{"step", k}, {"process", who}});
-  std::cerr << me << samples << " samples" << (lockstep ? ", " + std::to_string(steps_done) + " steps" : "") << " in "
-            << run_wall_s << " s" << (service::StopRequested() ? " (interrupted)" : "") << "\n";
+  std::cerr << me << samples << (no_dds ? " samples on DDS (--no-dds)" : " samples")
+            << (lockstep ? ", " + std::to_string(steps_done) + " steps" : "") << " in " << run_wall_s << " s"
+            << (service::StopRequested() ? " (interrupted)" : "") << "\n";
   if (kinds.count(ProcessKind::kEstimator)) {
     // The fresh estimates against the recorded ones, per vehicle and step.
     std::uint64_t compared = 0, identical = 0, missing = 0;

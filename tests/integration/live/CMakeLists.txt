@@ -12,3 +12,10 @@ if(TARGET swarmtrack AND TARGET swarmtrack-world)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live_view_test.sh $<TARGET_FILE:swarmtrack> ${PROJECT_SOURCE_DIR} launch 71)
   set_tests_properties(live_view_launch_test PROPERTIES LABELS integration TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
+# `replay FILE --foxglove`: a recorded run replayed live, without DDS and while publishing on DDS
+# (Fast DDS, domain 205); every frame compared with the file's message.
+if(TARGET swarmtrack AND TARGET swarmtrack-world)
+  add_test(NAME live_view_replay_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live_view_test.sh $<TARGET_FILE:swarmtrack> ${PROJECT_SOURCE_DIR} replay 205)
+  set_tests_properties(live_view_replay_test PROPERTIES LABELS integration TIMEOUT 600 SKIP_RETURN_CODE 77)
+endif()

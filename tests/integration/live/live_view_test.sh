@@ -6,7 +6,10 @@
 # messages (counted, logged) and does not hold the run back.
 # With a third argument `launch DOMAIN`: the distributed run instead (`launch --foxglove`, the live
 # view served by the recorder), watched the same way.
-# Usage: live_view_test.sh SWARMTRACK_BINARY SOURCE_DIR [launch DOMAIN]
+# With `replay DOMAIN`: `swarmtrack replay FILE --foxglove` of a recorded run, without DDS
+# (--no-dds) and while publishing on DDS (Fast DDS, domain DOMAIN); every frame the client gets must
+# be the file's message, unaltered and in order.
+# Usage: live_view_test.sh SWARMTRACK_BINARY SOURCE_DIR [launch|replay DOMAIN]
 set -euo pipefail
 bin=$1
 src=$2
@@ -77,6 +80,62 @@ wait_sim() {
   wait "$2" || true
   [ "$rc" -eq 0 ] || { cat "$work/$3.err"; fail "$3: simulate exited $rc"; }
 }
+
+if [ "$mode" = replay ]; then
+  # The recording: an in-process run (its wire channels and the derived ones).
+  "$bin" simulate "$scenario" "${short[@]}" --record "$work/run.mcap" >"$work/sim.out" 2>&1 || {
+    cat "$work/sim.out"
+    fail "simulate --record"
+  }
+  file_messages=$(sed -n 's/^recording .*(run [0-9]*, \([0-9]*\) messages.*/\1/p' "$work/sim.out")
+  [ "${file_messages:-0}" -gt 0 ] || { cat "$work/sim.out"; fail "no message count in simulate's output"; }
+  # Bad combinations are clear errors.
+  rc=0
+  "$bin" replay "$work/run.mcap" --no-dds >"$work/no-viewer.log" 2>&1 || rc=$?
+  [ "$rc" -eq 2 ] && grep -q "without --foxglove" "$work/no-viewer.log" || { cat "$work/no-viewer.log"; fail "--no-dds without --foxglove: exit $rc"; }
+  rc=0
+  "$bin" replay "$work/run.mcap" --no-dds --foxglove 0 --lockstep estimator >"$work/no-dds-lockstep.log" 2>&1 || rc=$?
+  [ "$rc" -eq 2 ] && grep -q "lockstep" "$work/no-dds-lockstep.log" || { cat "$work/no-dds-lockstep.log"; fail "--no-dds --lockstep: exit $rc"; }
+  rc=0
+  "$bin" replay "$work/run.mcap" --no-dds --foxglove 70000 >"$work/bad-port.log" 2>&1 || rc=$?
+  [ "$rc" -ne 0 ] && grep -q "foxglove.*65535" "$work/bad-port.log" || { cat "$work/bad-port.log"; fail "replay --foxglove 70000: exit $rc"; }
+  echo "errors: $(cat "$work/no-viewer.log"); $(cat "$work/no-dds-lockstep.log")"
+  # Each variant: replayed at 4x the recorded pace, watched from the first subscription on; a queue
+  # that holds the whole file (losing messages to a slow viewer is tested in the simulate mode).
+  for variant in no-dds dds; do
+    if [ "$variant" = no-dds ]; then dds_args=(--no-dds); else dds_args=(--dds fastdds --domain "$domain" --discovery-timeout 0); fi
+    start_cmd "replay-$variant" replay "$work/run.mcap" "${dds_args[@]}" --rate 4 --foxglove 0 --foxglove-wait 120 \
+      --foxglove-queue 100000 --quiet --stats "$work/replay-$variant.json"
+    replay_pid=$SIM_PID
+    replay_drain=$DRAIN_PID
+    node "$check/live-check.js" --url "$URL" --vehicles 5 --mcap "$work/run.mcap" --compare-messages --deadline-s 300 \
+      >"$work/live-$variant.json" || {
+      cat "$work/live-$variant.json"
+      cat "$work/replay-$variant.err"
+      fail "live-check (replay, $variant)"
+    }
+    wait_sim "$replay_pid" "$replay_drain" "replay-$variant"
+    grep "live view:" "$work/replay-$variant.err"
+    grep -q "(0 dropped to slow clients) of $file_messages served of $file_messages in the file" "$work/replay-$variant.err" ||
+      fail "replay ($variant) did not serve every one of the file's $file_messages messages"
+    node -e '
+const r = JSON.parse(require("fs").readFileSync(process.argv[1], "utf8"));
+const st = JSON.parse(require("fs").readFileSync(process.argv[2], "utf8"));
+const variant = process.argv[3];
+const dds = st.samples;
+if (variant === "no-dds" ? dds !== 0 || st.dds !== false : !(dds > 0) || st.dds !== true) {
+  console.log(`FAILED: replay (${variant}) published ${dds} samples on DDS (dds: ${st.dds})`);
+  process.exit(1);
+}
+let frames = 0, before = 0;
+for (const c of Object.values(r.compared_with_file)) { frames += c.equal; before += c.before_subscription; }
+console.log(`reference client (replay, ${variant}): ${r.messages} frames on ${Object.keys(r.topics).length} subscribed of ${r.channels_advertised} advertised channels, ${frames} equal to the messages in the file (${before} before the subscription), channels equal to the file: ${r.same_channels_as_file}; ${dds} samples published on DDS`);
+for (const [t, c] of Object.entries(r.compared_with_file)) console.log(`  ${t}: ${c.equal} of ${c.file} (${c.before_subscription} before the subscription)`);
+' "$work/live-$variant.json" "$work/replay-$variant.json" "$variant" || fail "replay ($variant) stats"
+  done
+  echo "live_view_test (replay): OK"
+  exit 0
+fi
 
 if [ "$mode" = launch ]; then
   # A distributed run (3 vehicles, 3 processes each, plus the world and the recorder that serves the

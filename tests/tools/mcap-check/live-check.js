@@ -9,6 +9,13 @@
 //   node live-check.js --url ws://127.0.0.1:PORT --vehicles N [--mcap FILE] [--subscribe TOPIC]...
 //                      [--deadline-s S]
 //   node live-check.js --url ws://... --stall   (subscribes to everything and never reads again)
+//
+// With --compare-messages (and --mcap FILE: a replay of that file, `swarmtrack replay FILE
+// --foxglove`), every subscribed channel's frames must be the file's messages on that channel, in
+// order and unaltered: the same log times, the same bytes and the same values decoded (the frame
+// with the advertised schema, the file's message with the file's schema), from the first frame to
+// the file's last message (a channel subscribed after the replay started misses the messages before
+// its subscription, counted in `before_subscription`; nothing may be missing after the first frame).
 "use strict";
 
 const fs = require("fs");
@@ -23,7 +30,7 @@ function fail(message, extra) {
 }
 
 function parseArgs(argv) {
-  const a = { url: "", vehicles: 0, mcap: "", subscribe: [], deadlineS: 120, stall: false };
+  const a = { url: "", vehicles: 0, mcap: "", subscribe: [], deadlineS: 120, stall: false, compare: false };
   for (let i = 0; i < argv.length; i++) {
     const k = argv[i];
     const v = () => {
@@ -36,18 +43,21 @@ function parseArgs(argv) {
     else if (k === "--subscribe") a.subscribe.push(v());
     else if (k === "--deadline-s") a.deadlineS = Number(v());
     else if (k === "--stall") a.stall = true;
+    else if (k === "--compare-messages") a.compare = true;
     else fail(`unknown option ${k}`);
   }
   if (!a.url) fail("--url is required");
   if (!a.stall && !(a.vehicles > 0)) fail("--vehicles N (> 0) is required");
+  if (a.compare && !a.mcap) fail("--compare-messages needs --mcap FILE");
   if (a.subscribe.length === 0) {
     a.subscribe = ["/scene", "/tf", "/swarmtrack/ground_truth", "/swarmtrack/target_estimate", "/metrics", "/log"];
   }
   return a;
 }
 
-// The MCAP file's channels as {topic: {encoding, schemaName, schemaEncoding, schema(base64)}}.
-function mcapChannels(path) {
+// The MCAP file's channels as {topic: {encoding, schemaName, schemaEncoding, schema(base64)}},
+// and (with `messages`) every message per topic in file order: {logTime, data}.
+function mcapChannels(path, messages) {
   const { McapStreamReader } = require("@mcap/core");
   const fzstd = require("fzstd");
   const stream = new McapStreamReader({
@@ -56,10 +66,16 @@ function mcapChannels(path) {
   });
   stream.append(new Uint8Array(fs.readFileSync(path)));
   const schemas = new Map();
+  const topicOf = new Map();
   const out = {};
   for (let r; (r = stream.nextRecord()); ) {
     if (r.type === "Schema") schemas.set(r.id, r);
-    else if (r.type === "Channel") {
+    else if (r.type === "Message" && messages) {
+      const t = topicOf.get(r.channelId);
+      if (!messages[t]) messages[t] = [];
+      messages[t].push({ logTime: r.logTime, data: Buffer.from(r.data) });
+    } else if (r.type === "Channel") {
+      topicOf.set(r.id, r.topic);
       const s = schemas.get(r.schemaId);
       out[r.topic] = {
         encoding: r.messageEncoding,
@@ -163,7 +179,7 @@ async function main() {
           continue;
         }
         const id = client.subscribe(c.id);
-        subs.set(id, { channel: c, type, count: 0, lastTime: -1n });
+        subs.set(id, { channel: c, type, count: 0, lastTime: -1n, frames: [] });
       }
       if (!bogusSubscription) {
         // A bad request gets an error status and the connection stays usable.
@@ -183,6 +199,7 @@ async function main() {
         return;
       }
       s.count++;
+      if (args.compare) s.frames.push({ timestamp, data: Buffer.from(data.buffer, data.byteOffset, data.byteLength) });
       if (timestamp < s.lastTime) problems.push(`${s.channel.topic}: receive time went back`);
       s.lastTime = timestamp;
       let m;
@@ -279,8 +296,10 @@ async function main() {
   }
   // One source for the file and the live view: the same channels with the same schemas.
   let sameAsFile = null;
+  const fileMessages = args.compare ? {} : null;
+  const compared = {};
   if (args.mcap) {
-    const file = mcapChannels(args.mcap);
+    const file = mcapChannels(args.mcap, fileMessages);
     const live = {};
     for (const c of channels.values()) {
       live[c.topic] = {
@@ -301,6 +320,45 @@ async function main() {
     }
     sameAsFile = problems.length === 0 ? a.length : false;
   }
+  if (args.compare) {
+    // Decoded with the file's own schema (not the advertised one), so equal values mean the live
+    // view carried the file's messages, not merely something that decodes.
+    const fileChannels = mcapChannels(args.mcap);
+    const asJson = (type, bytes) =>
+      JSON.stringify(type.toObject(type.decode(new Uint8Array(bytes)), { longs: String, bytes: String, defaults: true }));
+    for (const s of subs.values()) {
+      const t = s.channel.topic;
+      const want = fileMessages[t] || [];
+      const got = s.frames;
+      const fc = fileChannels[t];
+      const fileType = protobuf.Root.fromDescriptor(descriptor.FileDescriptorSet.decode(Buffer.from(fc.schema, "base64"))).lookupType(fc.schemaName);
+      const skip = want.length - got.length;
+      const c = { file: want.length, received: got.length, before_subscription: skip, equal: 0 };
+      compared[t] = c;
+      if (got.length === 0) continue; // reported above
+      if (skip < 0) {
+        problems.push(`${t}: ${got.length} frames, the file has ${want.length} messages`);
+        continue;
+      }
+      for (let i = 0; i < got.length; i++) {
+        const f = want[skip + i];
+        const g = got[i];
+        if (g.timestamp !== f.logTime) {
+          problems.push(`${t}: frame ${i}: time ${g.timestamp} != the file's message ${skip + i}: ${f.logTime} (lost, reordered or extra frames)`);
+          break;
+        }
+        if (!g.data.equals(f.data)) {
+          problems.push(`${t}: frame ${i}: bytes differ from the file's message ${skip + i}`);
+          break;
+        }
+        if (asJson(s.type, g.data) !== asJson(fileType, f.data)) {
+          problems.push(`${t}: frame ${i}: decoded values differ from the file's message ${skip + i}`);
+          break;
+        }
+        c.equal++;
+      }
+    }
+  }
   const seconds = lastMessageAt > firstMessageAt ? (lastMessageAt - firstMessageAt) / 1000 : 0;
   const result = {
     ok: problems.length === 0,
@@ -316,6 +374,7 @@ async function main() {
     estimate_senders: [...estimateSenders].sort((x, y) => x - y),
     scenes_checked: sceneChecked,
     same_channels_as_file: sameAsFile,
+    compared_with_file: args.compare ? compared : undefined,
     problems: problems.slice(0, 20),
   };
   console.log(JSON.stringify(result));
