@@ -104,6 +104,8 @@ begin bench
 "$root/werror/bin/tracking_benchmarks" --runs 3 --no-plots --out "$root/benchmark-smoke" >/dev/null
 "$root/werror/bin/videography_bench" --quick --repeats 1 >/dev/null
 "$root/werror/bin/chameleon_experiments" "$root/chameleon-smoke" --strict >/dev/null
+# Recorder cost at 12 vehicles (issue 10): 0 missed, MB per vehicle-minute, CPU share (~25 s).
+"$root/werror/bin/swarmtrack_recorder_bench" --strict --json "$root/recorder-bench.json" >/dev/null
 end bench
 
 echo "== stage times (this host, $jobs cores)"

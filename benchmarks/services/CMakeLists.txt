@@ -19,3 +19,12 @@ target_compile_definitions(swarmtrack_soak_bench PRIVATE
   SWARMTRACK_BENCH_BIN_DIR="${PROJECT_BINARY_DIR}/bin" SWARMTRACK_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(swarmtrack_soak_bench swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator
   swarmtrack-control)
+
+# Recorder cost (issue 10): file size per vehicle-minute and the recorder's CPU share at 12 vehicles.
+add_executable(swarmtrack_recorder_bench recorder_bench.cc)
+target_link_libraries(swarmtrack_recorder_bench PRIVATE swarmtrack::report CLI11::CLI11 nlohmann_json::nlohmann_json)
+swarmtrack_target_defaults(swarmtrack_recorder_bench)
+target_compile_definitions(swarmtrack_recorder_bench PRIVATE
+  SWARMTRACK_BENCH_BIN_DIR="${PROJECT_BINARY_DIR}/bin" SWARMTRACK_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(swarmtrack_recorder_bench swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator
+  swarmtrack-control)
