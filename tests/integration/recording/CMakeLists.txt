@@ -15,7 +15,7 @@ add_test(NAME recording_launch_record_60s COMMAND recording_launch_record_test -
 set_tests_properties(recording_launch_record_60s PROPERTIES TIMEOUT 1800 LABELS "scale"
   SKIP_REGULAR_EXPRESSION "${SWARMTRACK_TEST_SKIPPED_REGEX}"
   ENVIRONMENT "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin;SWARMTRACK_RECORD_DURATION_S=60;SWARMTRACK_RECORD_DOMAIN_OFFSET=2")
-# The mixed-vendor case alone, so that its skip (a known failure, see the test) shows as skipped.
+# The mixed-vendor case alone (Fast DDS world and recorder, odd vehicles on Cyclone DDS).
 set_property(TEST recording_launch_record_test APPEND PROPERTY ENVIRONMENT "GTEST_FILTER=-*Mixed*")
 add_test(NAME recording_launch_record_mixed COMMAND recording_launch_record_test --gtest_filter=*Mixed*)
 set_tests_properties(recording_launch_record_mixed PROPERTIES TIMEOUT 400 LABELS "integration"

@@ -143,15 +143,12 @@ TEST(LaunchRecord, CycloneDdsSwarmRecordedWholeAndReportEqualsLive) {
 }
 
 // The world and so the recorder on Fast DDS, odd vehicles on Cyclone DDS: a recorder reads both vendors.
-// Skipped (its own CTest entry, recording_launch_record_mixed, so the skip shows): passed once, then
-// failed once on a loaded host with one StepDone sample of a Cyclone sensing writer never received
-// by the Fast DDS recorder (a sequence gap of 1): the mixed-vendor start-up loss the README describes
-// ("Mixed-vendor rounds often lose a packet"). Open finding; SWARMTRACK_RUN_KNOWN_FAILURES=1 runs it.
+// Once skipped as a known failure (one StepDone sample of a Cyclone writer never reached the Fast
+// DDS recorder). A capture showed Cyclone writers giving a late-matched reader only their last
+// sample (Cyclone's durability-service history, keep-last 1 by default, not the writer's history);
+// the transport now sets it to the writer's history (transport_endpoint_options_test,
+// LateReaderGetsTheTransientLocalHistory).
 TEST(LaunchRecord, MixedSwarmRecordedWholeAndReportEqualsLive) {
-  const char* run = std::getenv("SWARMTRACK_RUN_KNOWN_FAILURES");
-  if (run == nullptr || std::string(run) != "1") {
-    GTEST_SKIP() << "known failure: a mixed-vendor recorder once missed one StepDone sample (open finding, README)";
-  }
   LaunchRecordsEverything("mixed", 191);
 }
 

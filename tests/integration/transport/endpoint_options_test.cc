@@ -151,6 +151,31 @@ TEST_P(EndpointOptionsTest, WaitForWakesOnceCountArrived) {
   EXPECT_EQ(two.value().size() + rest.size(), 2U);
 }
 
+// A reader that matches a transient-local keep-last-4 writer after it wrote 6 samples of one
+// instance gets the last 4, as a recorder or a restarted process joining a swarm does. Cyclone
+// keeps for late joiners its durability-service history (keep-last 1 unless set), not the writer's
+// history; before the transport set it, a Cyclone writer gave a late reader the last sample only.
+TEST_P(EndpointOptionsTest, LateReaderGetsTheTransientLocalHistory) {
+  auto a = Make(GetParam(), "a");
+  auto b = Make(GetParam(), "b");
+  ASSERT_TRUE(a && b);
+  EndpointOptions wo;
+  wo.topic = "late_reader";
+  wo.qos = Qos{Reliability::kReliable, Durability::kTransientLocal, History::kKeepLast, 4};
+  auto w = a->CreateWriter<ConsensusPacket>(wo);
+  ASSERT_TRUE(w.ok());
+  for (std::uint64_t k = 0; k < 6; ++k) ASSERT_TRUE((*w)->Write(Packet(1, k)).ok());
+  EndpointOptions ro = wo;
+  ro.qos->history = History::kKeepAll;  // as the recorder reads
+  auto r = b->CreateReader<ConsensusPacket>(ro);
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE((*r)->WaitForWriters(1, 10s).value());
+  const auto got = TakeAtLeast(**r, 4);
+  std::vector<std::uint64_t> steps;
+  for (const auto& p : got) steps.push_back(p.step);
+  EXPECT_EQ(steps, (std::vector<std::uint64_t>{2, 3, 4, 5}));
+}
+
 INSTANTIATE_TEST_SUITE_P(Vendors, EndpointOptionsTest,
                          ::testing::Values(Case{Vendor::kInProcess, 0}, Case{Vendor::kFastDds, 181},
                                            Case{Vendor::kCycloneDds, 182}),

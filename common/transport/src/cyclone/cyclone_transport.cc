@@ -75,6 +75,18 @@ QosPtr MakeQos(const Qos& qos) {
                                    : DDS_DURABILITY_VOLATILE);
   dds_qset_history(q.get(), qos.history == History::kKeepAll ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
                    qos.depth > 0 ? qos.depth : 1);
+  if (qos.durability == Durability::kTransientLocal) {
+    // What a transient-local writer keeps for a reader that joins (or re-matches) later is the
+    // durability-service history in Cyclone (default keep-last 1), not the writer's history as in
+    // Fast DDS. Cyclone also counts a newly matched reader as having acknowledged everything written
+    // so far, so with depth 1 it answers such a reader's request for the samples before the last
+    // with a GAP: a Fast DDS recorder matched late lost every StepDone sample of a Cyclone writer
+    // but the last (seen in a capture: heartbeat first = last - 1). The same depth as the history:
+    // a late reader gets what the history holds, on either vendor.
+    dds_qset_durability_service(
+        q.get(), 0, qos.history == History::kKeepAll ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
+        qos.depth > 0 ? qos.depth : 1, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  }
   // Explicit (the Cyclone default is already unlimited; Fast DDS's is 10 instances, see there).
   dds_qset_resource_limits(q.get(), DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   return q;
