@@ -148,9 +148,7 @@ TEST(LaunchRecord, CycloneDdsSwarmRecordedWholeAndReportEqualsLive) {
 // sample (Cyclone's durability-service history, keep-last 1 by default, not the writer's history);
 // the transport now sets it to the writer's history (transport_endpoint_options_test,
 // LateReaderGetsTheTransientLocalHistory).
-TEST(LaunchRecord, MixedSwarmRecordedWholeAndReportEqualsLive) {
-  LaunchRecordsEverything("mixed", 191);
-}
+TEST(LaunchRecord, MixedSwarmRecordedWholeAndReportEqualsLive) { LaunchRecordsEverything("mixed", 191); }
 
 }  // namespace
 }  // namespace swarmtrack
