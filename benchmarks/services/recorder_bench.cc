@@ -61,7 +61,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1.0));
   app.add_option("--bin-dir", bin_dir, "directory of swarmtrack and the services");
   app.add_option("--source-dir", source_dir, "source tree (scenarios/)");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // --help is not an error; every bad argument exits 2
+  }
 
   const std::string dir = keep.empty() ? "/tmp/swarmtrack-recorder-bench-" + std::to_string(getpid())
                                        : std::filesystem::absolute(keep).string();
