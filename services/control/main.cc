@@ -6,9 +6,8 @@
 #include <iostream>
 #include <set>
 
-#include "swarmtrack/control/vehicle_controller.h"
-#include "swarmtrack/protocol/neighbour_table.h"
 #include "swarmtrack/service/service.h"
+#include "swarmtrack/sim/process_steps.h"
 #include "swarmtrack/sim/simulation.h"
 
 using namespace swarmtrack;            // NOLINT
@@ -23,12 +22,11 @@ class ControlService {
  public:
   ControlService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t)
       : args_(args), sc_(sc), id_(static_cast<VehicleId>(args.vehicle)), n_(static_cast<std::size_t>(sc.vehicles)),
-        controller_(id_, sim::RunSeed(sc.seed, 0), sc.orbit, sc.patrol),
         // --radio-range network: the network applies C_r; the neighbours are those heard this step
         // (the lockstep step waits for every reachable one), not those heard within the timeout: a
         // stale entry of a vehicle now out of range would count in the consensus degree.
-        table_(id_, args.radio_in_network ? kNoRange : sc.radio.range_m,
-               args.radio_in_network ? 0U : static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
+        control_(sc, sim::RunSeed(sc.seed, 0), id_, args.radio_in_network ? kNoRange : sc.radio.range_m,
+                 args.radio_in_network ? 0U : static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
         range_(sc.radio.range_m),
         lockstep_(t, {id_, transport::ProcessKind::kControl}) {
     if (args.radio_in_network) network_range_.emplace(t, id_, sc.radio.range_m);
@@ -166,21 +164,14 @@ class ControlService {
       if (network_range_) {
         // No filter here: the network applied C_r; a state that crossed it from beyond is counted.
         if (!network_range_->Reachable(j)) ++accepted_beyond_range_;
-        table_.Update(s, k);
+        control_.Hear(s, k);
       } else if (range_.InRange(s.position)) {
-        table_.Update(s, k);
+        control_.Hear(s, k);
       }
     }
-    control::GuidanceInput in;
-    in.position = gps.head<2>();
-    in.has_estimate = estimate && estimate->valid;
-    if (in.has_estimate) {
-      in.centre = estimate->position;
-      in.centre_velocity = estimate->velocity;
-    }
-    std::vector<control::Neighbour> neighbours;
-    for (const auto* s : table_.Current(gps, k)) neighbours.push_back({s->header.sender, s->position.head<2>()});
-    const control::Setpoint sp = controller_.Compute(in, neighbours, sc_.dt_s);
+    estimation::TargetEstimate own_estimate;
+    if (estimate) own_estimate = sim::EstimateFromPacket(*estimate);
+    const control::Setpoint sp = control_.Compute(k, gps, own_estimate, sc_.dt_s);
     SetpointPacket p = EncodeSetpoint(sp);
     p.header.sender = id_;
     p.header.sequence = ++sequence_;
@@ -194,8 +185,7 @@ class ControlService {
   scenario::Scenario sc_;
   VehicleId id_;
   std::size_t n_;
-  control::VehicleController controller_;
-  protocol::NeighbourTable table_;
+  sim::ControlProcess control_;
   transport::RadioRange range_;
   static constexpr double kNoRange = 1e300;   ///< table range with --radio-range network
   std::optional<NetworkRange> network_range_;  ///< --radio-range network: whom to wait for

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <iostream>
 
-#include "swarmtrack/sensing/bearing_camera.h"
 #include "swarmtrack/service/service.h"
+#include "swarmtrack/sim/process_steps.h"
 #include "swarmtrack/sim/simulation.h"
 
 using namespace swarmtrack;            // NOLINT
@@ -22,7 +22,7 @@ class SensingService {
  public:
   SensingService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t)
       : args_(args), sc_(sc), id_(static_cast<VehicleId>(args.vehicle)),
-        noise_(sensing::SensorNoiseStreams::ForVehicle(sim::RunSeed(sc.seed, 0), id_)),
+        sensing_(sc_, sim::RunSeed(sc.seed, 0), id_),
         lockstep_(t, {id_, transport::ProcessKind::kSensing}) {
     transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
     auto tr = t.CreateReader<GroundTruthPacket>();
@@ -113,32 +113,13 @@ class SensingService {
       TakeEstimates(std::chrono::nanoseconds(0));
     }
     const auto& v = truth->vehicles[id_];
-    const sensing::SensorReading r =
-        sensing::Sense(sc_.camera, sc_.navigation, v.position, v.yaw_rad, truth->targets[0].position, noise_);
-    ObservationPacket o;
-    o.header.sender = id_;
-    o.header.sequence = ++obs_sequence_;
-    o.header.stamp_ns = tick.sim_time_ns;
-    o.step = k;
-    o.target_visible = r.target_visible;
-    o.bearing_rad = r.bearing_rad;
-    o.yaw_rad = r.yaw_rad;
-    o.gps_position = r.gps_position;
-    (void)obs_->Write(o);
-
-    VehicleStatePacket s;
-    s.header.sender = id_;
-    s.header.sequence = ++state_sequence_;
-    s.header.stamp_ns = tick.sim_time_ns;
-    s.step = k;
-    s.position = r.gps_position;
-    s.velocity = v.velocity;
-    s.yaw_rad = r.yaw_rad;
-    const bool valid = last_estimate_ && last_estimate_->valid && last_estimate_->step + 1 == k;
-    s.mode = valid ? last_estimate_->stage : protocol::FlightMode::kPatrol;
-    s.has_centre = valid;
-    if (valid) s.orbit_centre = last_estimate_->position;
-    (void)state_->Write(s);
+    // The estimate after step k - 1, or none (the estimator is late, dead or not started).
+    estimation::TargetEstimate previous;
+    if (last_estimate_ && last_estimate_->step + 1 == k) previous = sim::EstimateFromPacket(*last_estimate_);
+    const auto out = sensing_.Step(k, tick.sim_time_ns, control::MultirotorState{v.position, v.velocity, v.yaw_rad},
+                                   truth->targets[0].position, previous);
+    (void)obs_->Write(out.observation);
+    (void)state_->Write(out.state);
   }
 
   void TakeEstimates(std::chrono::nanoseconds t) {
@@ -155,7 +136,7 @@ class SensingService {
   ServiceArgs args_;
   scenario::Scenario sc_;
   VehicleId id_;
-  sensing::SensorNoiseStreams noise_;
+  sim::SensingProcess sensing_;
   Participant lockstep_;
   std::unique_ptr<transport::Reader<GroundTruthPacket>> truth_;
   std::unique_ptr<transport::Reader<TargetEstimatePacket>> estimates_;
@@ -167,8 +148,6 @@ class SensingService {
   std::uint64_t current_step_ = 0;
   // The estimate of step k - 1 is read at step k (and a slow step may leave one older still).
   service::StepAdmission<TargetEstimatePacket> estimate_admission_{id_, 0, {.behind = 2, .ahead = 1}, &current_step_};
-  std::uint64_t obs_sequence_ = 0;
-  std::uint64_t state_sequence_ = 0;
   std::string error_;
 };
 

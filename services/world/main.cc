@@ -22,11 +22,10 @@
 #include <set>
 #include <thread>
 
-#include "swarmtrack/control/multirotor.h"
 #include "swarmtrack/service/service.h"
 #include "swarmtrack/sim/metrics.h"
+#include "swarmtrack/sim/process_steps.h"
 #include "swarmtrack/sim/simulation.h"
-#include "swarmtrack/target/target_motion.h"
 
 using namespace swarmtrack;            // NOLINT
 using namespace swarmtrack::service;   // NOLINT
@@ -108,13 +107,7 @@ class WorldService {
   WorldService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t, std::string result,
                RadioControl* radio, bool recorder = false)
       : args_(args), radio_(radio), sc_(sc), n_(static_cast<std::size_t>(sc.vehicles)), result_path_(std::move(result)),
-        run_seed_(sim::RunSeed(sc.seed, 0)), target_(target::Initial(sc.target)),
-        target_rng_(Rng::Stream(run_seed_, StreamPurpose::kTargetMotion)) {
-    for (const auto& p : sim::InitialPlacement(sc, run_seed_)) {
-      plants_.push_back(control::MultirotorState{p.position, Vec3::Zero(), p.camera_yaw_rad});
-    }
-    setpoints_.resize(n_);
-    have_setpoint_.assign(n_, false);
+        run_seed_(sim::RunSeed(sc.seed, 0)), world_(sc, run_seed_) {
     auto tw = t.CreateWriter<GroundTruthPacket>();
     auto cw = t.CreateWriter<ClockTickPacket>();
     auto sr = t.CreateReader<SetpointPacket>({.topic = std::nullopt, .qos = DeepReaderQos(transport::QosClass::kCommand)});
@@ -260,7 +253,7 @@ class WorldService {
       current_step_ = k;
       if (radio_ != nullptr && radio_->active()) {
         std::string why;
-        if (!radio_->Apply(k, plants_, 30.0, &why)) {
+        if (!radio_->Apply(k, world_.plants(), 30.0, &why)) {
           std::cerr << "swarmtrack-world: step " << k << ": " << why << ": stopping\n";
           radio_failed_ = true;
           break;
@@ -300,8 +293,7 @@ class WorldService {
                 if (p.step != k) continue;
                 control::Setpoint sp;
                 if (DecodeSetpoint(p, &sp)) {
-                  setpoints_[p.vehicle] = sp;
-                  have_setpoint_[p.vehicle] = true;
+                  world_.Command(p.vehicle, sp);
                   sp_now[p.vehicle] = true;
                 }
               }
@@ -352,16 +344,7 @@ class WorldService {
         }
       }
       Record(k, estimates, dump);
-      for (std::size_t i = 0; i < n_; ++i) {
-        if (!have_setpoint_[i]) {  // never commanded: hold position
-          setpoints_[i].position = plants_[i].position;
-          setpoints_[i].velocity = Vec3::Zero();
-          setpoints_[i].look_at = target_.position;
-          have_setpoint_[i] = true;
-        }
-        plants_[i] = control::StepMultirotor(sc_.vehicle, plants_[i], setpoints_[i], sc_.dt_s);
-      }
-      target_ = target::Advance(sc_.target, target_, sc_.dt_s, target_rng_);
+      world_.Advance();
       steps_done_ = k + 1;
       if (!args_.run_dir.empty() && (k % 20 == 0 || k + 1 == total)) {
         WriteRunFile(args_, "progress.tmp", std::to_string(k + 1) + " " + std::to_string(total) + "\n");
@@ -451,14 +434,14 @@ class WorldService {
     g.sim_time_s = static_cast<double>(k) * sc_.dt_s;
     g.target_count = 1;
     g.targets[0].id = 0;
-    g.targets[0].position = target_.position;
-    g.targets[0].velocity = target_.velocity;
+    g.targets[0].position = world_.target().position;
+    g.targets[0].velocity = world_.target().velocity;
     g.vehicle_count = static_cast<std::uint8_t>(n_);
     for (std::size_t i = 0; i < n_; ++i) {
       g.vehicles[i].vehicle = static_cast<VehicleId>(i);
-      g.vehicles[i].position = plants_[i].position;
-      g.vehicles[i].velocity = plants_[i].velocity;
-      g.vehicles[i].yaw_rad = plants_[i].camera_yaw_rad;
+      g.vehicles[i].position = world_.plants()[i].position;
+      g.vehicles[i].velocity = world_.plants()[i].velocity;
+      g.vehicles[i].yaw_rad = world_.plants()[i].camera_yaw_rad;
     }
     (void)truth_->Write(g);
   }
@@ -471,9 +454,9 @@ class WorldService {
       const auto& e = estimates[i];
       const bool valid = e && e->valid;
       if (valid && !e->position.allFinite()) ++nan_estimates_;
-      samples.push_back({valid, valid ? e->position : Vec2::Zero(), plants_[i].position.head<2>()});
+      samples.push_back({valid, valid ? e->position : Vec2::Zero(), world_.plants()[i].position.head<2>()});
       if (valid && e->position.allFinite()) {
-        vehicle_sq_[i].push_back((e->position - target_.position).squaredNorm());
+        vehicle_sq_[i].push_back((e->position - world_.target().position).squaredNorm());
       } else {
         vehicle_sq_[i].push_back(kNaN);
       }
@@ -483,7 +466,7 @@ class WorldService {
       }
     }
     // The same figures as the in-process simulator (sim::AppendStep).
-    sim::AppendStep(t, target_.position, sc_.orbit.radius_m, samples, &errors_);
+    sim::AppendStep(t, world_.target().position, sc_.orbit.radius_m, samples, &errors_);
   }
 
   /// Per vehicle: RMS estimate error over the last quarter of the run (null if it had no estimate).
@@ -569,11 +552,7 @@ class WorldService {
   std::size_t n_;
   std::string result_path_;
   std::uint64_t run_seed_;
-  target::TargetState target_;
-  Rng target_rng_;
-  std::vector<control::MultirotorState> plants_;
-  std::vector<control::Setpoint> setpoints_;
-  std::vector<bool> have_setpoint_;
+  sim::WorldProcess world_;  ///< the target and the plants
   std::unique_ptr<transport::Writer<GroundTruthPacket>> truth_;
   std::unique_ptr<transport::Writer<ClockTickPacket>> clock_;
   std::vector<std::unique_ptr<transport::Reader<StepDonePacket>>> done_readers_;

@@ -40,8 +40,7 @@ Simulation::Simulation(const scenario::Scenario& scenario, std::uint64_t run_see
       record_trace_(record_trace),
       total_steps_(scenario.steps()),
       timeout_steps_(static_cast<std::uint64_t>(std::llround(scenario.radio.neighbour_timeout_s / scenario.dt_s))),
-      target_(target::Initial(scenario.target)),
-      target_rng_(Rng::Stream(run_seed, StreamPurpose::kTargetMotion)),
+      world_(scenario, run_seed),
       radio_(RadioParams{scenario.radio.range_m, scenario.radio.loss, scenario.radio.loss_per_m}, run_seed,
              static_cast<std::size_t>(scenario.vehicles)) {
   const auto placement = InitialPlacement(scenario_, run_seed);
@@ -49,12 +48,9 @@ Simulation::Simulation(const scenario::Scenario& scenario, std::uint64_t run_see
   for (std::size_t i = 0; i < placement.size(); ++i) {
     const auto id = static_cast<VehicleId>(i);
     Vehicle v{id,
-              control::MultirotorState{placement[i].position, Vec3::Zero(), placement[i].camera_yaw_rad},
-              sensing::SensorNoiseStreams::ForVehicle(run_seed, id),
+              SensingProcess(scenario_, run_seed, id),
               estimation::VehicleEstimator(id, scenario_.estimator),
-              control::VehicleController(id, run_seed, scenario_.orbit, scenario_.patrol),
-              protocol::NeighbourTable(id, scenario_.radio.range_m, timeout_steps_),
-              0,
+              ControlProcess(scenario_, run_seed, id, scenario_.radio.range_m, timeout_steps_),
               {},
               placement[i].position};
     if (placement[i].has_centre) v.estimator.SetInitialCentre(placement[i].centre);
@@ -67,46 +63,38 @@ bool Simulation::Step() {
   const double dt = scenario_.dt_s;
   const std::size_t n = vehicles_.size();
 
+  const auto& plants = world_.plants();
+  const Vec2 target = world_.target().position;
+  const auto stamp_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(step_) * dt * 1e9));
   if (observer_ != nullptr) {
     truth_scratch_.clear();
-    for (const auto& v : vehicles_) {
-      truth_scratch_.push_back({v.id, v.plant.position, v.plant.velocity, v.plant.camera_yaw_rad});
+    for (std::size_t i = 0; i < n; ++i) {
+      truth_scratch_.push_back({vehicles_[i].id, plants[i].position, plants[i].velocity, plants[i].camera_yaw_rad});
     }
-    observer_->OnStepBegin(step_, static_cast<double>(step_) * dt, target_, truth_scratch_);
+    observer_->OnStepBegin(step_, static_cast<double>(step_) * dt, world_.target(), truth_scratch_);
   }
 
-  // 1. Sensing from the true world.
-  for (auto& v : vehicles_) {
-    v.true_position = v.plant.position;
-    v.reading = sensing::Sense(scenario_.camera, scenario_.navigation, v.plant.position, v.plant.camera_yaw_rad,
-                               target_.position, v.noise);
-    if (observer_ != nullptr) observer_->OnObservation(v.id, v.reading);
-  }
-
-  // 2. State broadcasts -> neighbour tables.
+  // 1. Sensing from the true world, and 2. state broadcasts -> neighbour tables. The broadcast
+  // carries the estimate of the previous step: estimation has not run yet.
   std::vector<protocol::VehicleStatePacket>& states = states_;
   states.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     auto& v = vehicles_[i];
-    auto& s = states[i];
-    s.header.sender = v.id;
-    s.header.sequence = ++v.state_sequence;
-    s.step = step_;
-    s.position = v.reading.gps_position;
-    s.velocity = v.plant.velocity;
-    s.yaw_rad = v.reading.yaw_rad;
-    const auto& est = v.estimator.estimate();
-    s.mode = est.valid ? est.stage : protocol::FlightMode::kPatrol;
-    s.has_centre = est.valid;
-    if (est.valid) s.orbit_centre = est.position;
-    if (observer_ != nullptr) observer_->OnVehicleState(s);
+    v.true_position = plants[i].position;
+    auto out = v.sensing.Step(step_, stamp_ns, plants[i], target, v.estimator.estimate());
+    v.reading = out.reading;
+    states[i] = out.state;
+    if (observer_ != nullptr) observer_->OnObservation(v.id, v.reading);
+  }
+  if (observer_ != nullptr) {
+    for (const auto& s : states) observer_->OnVehicleState(s);
   }
   for (std::size_t r = 0; r < n; ++r) {
     for (std::size_t i = 0; i < n; ++i) {
       if (i == r) continue;
       if (radio_.Deliver(Channel::kState, states[i].header.sender, states[i].position, vehicles_[r].id,
                          vehicles_[r].reading.gps_position, states[i].header.sequence)) {
-        vehicles_[r].neighbours.Update(states[i], step_);
+        vehicles_[r].control.Hear(states[i], step_);
         if (observer_ != nullptr) observer_->OnDelivered(Channel::kState, states[i].header.sender, vehicles_[r].id);
       }
     }
@@ -117,7 +105,7 @@ bool Simulation::Step() {
   outbox.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     auto& v = vehicles_[i];
-    outbox[i] = v.estimator.BeginStep(step_, v.reading, v.neighbours.Degree(v.reading.gps_position, step_));
+    outbox[i] = v.estimator.BeginStep(step_, v.reading, v.control.neighbours().Degree(v.reading.gps_position, step_));
     if (observer_ != nullptr) observer_->OnConsensus(outbox[i]);
   }
   const int rounds = vehicles_.front().estimator.rounds_per_step();
@@ -147,29 +135,17 @@ bool Simulation::Step() {
     for (const auto& v : vehicles_) observer_->OnEstimate(v.id, v.estimator.estimate());
   }
 
-  // 4. Guidance and 5. plants.
-  for (auto& v : vehicles_) {
-    const auto& est = v.estimator.estimate();
-    control::GuidanceInput in;
-    in.position = v.reading.gps_position.head<2>();
-    in.has_estimate = est.valid;
-    if (est.valid) {
-      in.centre = est.position;
-      in.centre_velocity = est.velocity;
-    }
-    std::vector<control::Neighbour>& neighbours = neighbour_scratch_;
-    neighbours.clear();
-    for (const auto* s : v.neighbours.Current(v.reading.gps_position, step_)) {
-      neighbours.push_back({s->header.sender, s->position.head<2>()});
-    }
-    const control::Setpoint sp = v.controller.Compute(in, neighbours, dt);
+  // 4. Guidance, then 5. the plants and the target move.
+  for (std::size_t i = 0; i < n; ++i) {
+    auto& v = vehicles_[i];
+    const control::Setpoint sp = v.control.Compute(step_, v.reading.gps_position, v.estimator.estimate(), dt);
     if (observer_ != nullptr) observer_->OnSetpoint(v.id, sp);
-    v.plant = control::StepMultirotor(scenario_.vehicle, v.plant, sp, dt);
+    world_.Command(i, sp);
   }
 
   Record();
   if (observer_ != nullptr) observer_->OnStepEnd(step_);
-  target_ = target::Advance(scenario_.target, target_, dt, target_rng_);
+  world_.Advance();
   ++step_;
   return step_ < total_steps_;
 }
@@ -200,10 +176,10 @@ void Simulation::Record() {
     const auto& est = v.estimator.estimate();
     samples_.push_back({est.valid, est.valid ? est.position : Vec2::Zero(), v.true_position.head<2>()});
   }
-  AppendStep(t, target_.position, scenario_.orbit.radius_m, samples_, &errors_);
+  AppendStep(t, world_.target().position, scenario_.orbit.radius_m, samples_, &errors_);
   if (!record_trace_) return;
   trace_.time_s.push_back(t);
-  trace_.target.push_back(target_.position);
+  trace_.target.push_back(world_.target().position);
   std::vector<Vec2> pos;
   std::vector<Vec2> est;
   std::vector<std::uint8_t> mode;

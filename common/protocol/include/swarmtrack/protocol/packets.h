@@ -23,7 +23,7 @@ inline constexpr std::size_t kMaxConsensusMass = 32;
 struct Header {
   VehicleId sender = kInvalidVehicle;  ///< sending vehicle (or kWorldSender for the world process)
   std::uint64_t sequence = 0;          ///< per-writer counter, starts at 1, +1 per sample
-  std::int64_t stamp_ns = 0;           ///< simulation time (lockstep) or wall time (real time), ns
+  std::int64_t stamp_ns = 0;           ///< simulation time of the step, k * dt, ns; in real time too (wall time: the DDS source timestamp)
 };
 
 inline constexpr VehicleId kWorldSender = 0xFFFF0000U;

@@ -15,6 +15,7 @@
 #include "swarmtrack/protocol/neighbour_table.h"
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/sensing/bearing_camera.h"
+#include "swarmtrack/sim/process_steps.h"
 #include "swarmtrack/sim/radio.h"
 #include "swarmtrack/sim/step_observer.h"
 #include "swarmtrack/target/target_motion.h"
@@ -80,21 +81,19 @@ class Simulation {
   const Radio& radio() const { return radio_; }
   const scenario::Scenario& scenario() const { return scenario_; }
   const estimation::VehicleEstimator& estimator(std::size_t i) const { return vehicles_[i].estimator; }
-  const target::TargetState& target() const { return target_; }
+  const target::TargetState& target() const { return world_.target(); }
   /// Reports every step's messages to `observer` (nullptr: none); not owned, must outlive the run.
   void set_observer(StepObserver* observer) { observer_ = observer; }
   /// Consensus packets that the estimators did not use (other epoch, stale, malformed), summed.
   std::uint64_t unused_packets() const;
 
  private:
+  /// One vehicle's processes, as its services hold them; the plant is the world's.
   struct Vehicle {
     VehicleId id;
-    control::MultirotorState plant;
-    sensing::SensorNoiseStreams noise;
+    SensingProcess sensing;
     estimation::VehicleEstimator estimator;
-    control::VehicleController controller;
-    protocol::NeighbourTable neighbours;
-    std::uint64_t state_sequence = 0;
+    ControlProcess control;
     sensing::SensorReading reading;
     Vec3 true_position = Vec3::Zero();  ///< at the current step, before the plant moves
   };
@@ -108,8 +107,7 @@ class Simulation {
   std::uint64_t step_ = 0;
   std::uint64_t total_steps_;
   std::uint64_t timeout_steps_;
-  target::TargetState target_;
-  Rng target_rng_;
+  WorldProcess world_;
   Radio radio_;
   std::vector<Vehicle> vehicles_;
   Trace trace_;
