@@ -3,7 +3,7 @@ if(NOT TARGET swarmtrack_transport_probe)
   return()  # needs the probe from tests/integration/transport (SWARMTRACK_BUILD_TESTS + DDS)
 endif()
 add_executable(swarmtrack_dds_latency latency.cc)
-target_link_libraries(swarmtrack_dds_latency PRIVATE swarmtrack::transport swarmtrack::report Threads::Threads)
+target_link_libraries(swarmtrack_dds_latency PRIVATE swarmtrack::transport swarmtrack::report swarmtrack::test_support Threads::Threads)
 swarmtrack_target_defaults(swarmtrack_dds_latency)
 target_compile_definitions(swarmtrack_dds_latency PRIVATE
   SWARMTRACK_PROBE_PATH="$<TARGET_FILE:swarmtrack_transport_probe>")

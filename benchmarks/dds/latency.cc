@@ -32,7 +32,7 @@
 #include <string>
 #include <vector>
 
-#include "../../tests/integration/transport/child.h"
+#include "swarmtrack/test_support/support.h"
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/transport/transport.h"
 
@@ -67,7 +67,7 @@ Stats Summarise(std::string name, std::vector<double> us) {
 Stats PingPong(st::Vendor vendor, const std::string& probe, std::uint32_t domain, int samples) {
   const std::string name = std::string("swarmtrack ") + st::ToString(vendor);
   const std::string prefix = "bench" + std::to_string(getpid()) + "/";
-  st::testing::Child echo({probe, "echo", "--vendor", st::ToString(vendor), "--domain",
+  swarmtrack::test::Child echo({probe, "echo", "--vendor", st::ToString(vendor), "--domain",
                            std::to_string(domain), "--prefix", prefix, "--timeout-s", "300"});
   Stats fail;
   fail.name = name;
@@ -142,12 +142,12 @@ Stats DdsPerf(std::uint32_t domain, int seconds, int pongs, const std::string& m
   setenv("CYCLONEDDS_URI", st::CycloneConfigXml(o).c_str(), 1);
   const std::string dom = std::to_string(domain);
   const std::string dur = std::to_string(seconds);
-  std::vector<std::unique_ptr<st::testing::Child>> pong;
+  std::vector<std::unique_ptr<swarmtrack::test::Child>> pong;
   for (int i = 0; i < pongs; ++i) {
-    pong.push_back(std::make_unique<st::testing::Child>(
+    pong.push_back(std::make_unique<swarmtrack::test::Child>(
         std::vector<std::string>{"/usr/bin/ddsperf", "-i", dom, "-D", std::to_string(seconds + 5), "pong", mode}));
   }
-  st::testing::Child ping({"/usr/bin/ddsperf", "-i", dom, "-D", dur, "ping", "size", "320", mode});
+  swarmtrack::test::Child ping({"/usr/bin/ddsperf", "-i", dom, "-D", dur, "ping", "size", "320", mode});
   // "[pid] 3.001  vm:... size 320 mean ..us min ..us 50% ..us 90% ..us 99% ..us max ..us cnt N"
   const std::regex re(R"(\] ([0-9.]+) .* 50% ([0-9.]+)us 90% [0-9.]+us 99% ([0-9.]+)us .* cnt ([0-9]+))");
   std::string line, report_time;
@@ -183,8 +183,8 @@ Stats FastDdsRaw(const std::string& raw, std::uint32_t domain, int samples) {
     return s;
   }
   const std::string dom = std::to_string(domain);
-  st::testing::Child pong({raw, "pong", "--domain", dom, "--seconds", "300"});
-  st::testing::Child ping({raw, "ping", "--domain", dom, "--samples", std::to_string(samples)});
+  swarmtrack::test::Child pong({raw, "pong", "--domain", dom, "--seconds", "300"});
+  swarmtrack::test::Child ping({raw, "ping", "--domain", dom, "--samples", std::to_string(samples)});
   const std::string line = ping.ReadLine(std::chrono::seconds(120));
   ping.Terminate();
   pong.Terminate();
@@ -240,12 +240,12 @@ RoundStats Rounds(const std::string& vendor, std::size_t n, const std::string& p
   const std::string prefix = "round" + std::to_string(getpid()) + "_" + vendor + std::to_string(n) + "/";
   const std::string dir = "/tmp/swarmtrack_rounds_" + std::to_string(getpid());
   std::filesystem::create_directories(dir);
-  std::vector<std::unique_ptr<st::testing::Child>> procs;
+  std::vector<std::unique_ptr<swarmtrack::test::Child>> procs;
   std::vector<std::string> files;
   for (std::size_t i = 0; i < n; ++i) {
     const char* v = vendor == "mixed" ? (i % 2 == 0 ? "fastdds" : "cyclonedds") : vendor.c_str();
     files.push_back(dir + "/" + vendor + "-" + std::to_string(n) + "-" + std::to_string(i) + ".txt");
-    procs.push_back(std::make_unique<st::testing::Child>(std::vector<std::string>{
+    procs.push_back(std::make_unique<swarmtrack::test::Child>(std::vector<std::string>{
         probe, "round", "--vendor", v, "--domain", std::to_string(domain), "--prefix", prefix, "--id",
         std::to_string(i), "--expect", std::to_string(n), "--rounds", std::to_string(rounds + warmup), "--out",
         files.back(), "--timeout-s", "60"}));

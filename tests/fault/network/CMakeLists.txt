@@ -7,7 +7,7 @@ if(NOT TARGET swarmtrack OR NOT TARGET swarmtrack-world)
   return()
 endif()
 add_executable(network_fault_test network_fault_test.cc)
-target_link_libraries(network_fault_test PRIVATE swarmtrack::report nlohmann_json::nlohmann_json swarmtrack_test_main GTest::gtest)
+target_link_libraries(network_fault_test PRIVATE swarmtrack::report nlohmann_json::nlohmann_json swarmtrack::test_support swarmtrack_test_main GTest::gtest)
 swarmtrack_target_defaults(network_fault_test)
 set_target_properties(network_fault_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 add_dependencies(network_fault_test swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator

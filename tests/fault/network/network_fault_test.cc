@@ -36,47 +36,18 @@
 #include <vector>
 
 #include "swarmtrack/report/report.h"
+#include "swarmtrack/test_support/support.h"
 
 namespace {
 
 using nlohmann::json;
 
-std::string Env(const char* name, const char* fallback = "") {
-  const char* v = std::getenv(name);
-  return v != nullptr && v[0] != '\0' ? v : fallback;
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
+using swarmtrack::test::Env;
+using swarmtrack::test::ReadFile;
+using swarmtrack::test::WaitExit;
+// A test killed by ctest's timeout takes netlab with it (netlab then removes its namespaces).
 pid_t Spawn(const std::vector<std::string>& argv, const std::string& out) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    // A test killed by ctest's timeout takes netlab with it (netlab then removes its namespaces).
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    const int fd = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, STDOUT_FILENO);
-      dup2(fd, STDERR_FILENO);
-      close(fd);
-    }
-    std::vector<char*> a;
-    for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));  // NOLINT
-    a.push_back(nullptr);
-    execv(a[0], a.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int WaitExit(pid_t pid) {
-  int status = 0;
-  if (waitpid(pid, &status, 0) != pid) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return swarmtrack::test::SpawnTiedToTest(argv, out);
 }
 
 bool CanNetAdmin() { return geteuid() == 0; }

@@ -11,7 +11,7 @@ swarmtrack_target_defaults(swarmtrack_hostile_writer)
 
 add_executable(services_fault_test services_fault_test.cc)
 target_link_libraries(services_fault_test PRIVATE swarmtrack::service swarmtrack::report swarmtrack::sim swarmtrack::scenario nlohmann_json::nlohmann_json
-  swarmtrack_test_main GTest::gtest)
+  swarmtrack::test_support swarmtrack_test_main GTest::gtest)
 swarmtrack_target_defaults(services_fault_test)
 set_target_properties(services_fault_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 target_compile_definitions(services_fault_test PRIVATE
@@ -33,7 +33,7 @@ set_tests_properties(services_fault_RealtimeConverges services_fault_RealtimeWit
 
 # Bad input refused at the door (scenario files, limits, numbers, the hostile writer's own --help).
 add_executable(bad_input_test bad_input_test.cc)
-target_link_libraries(bad_input_test PRIVATE swarmtrack_test_main GTest::gtest)
+target_link_libraries(bad_input_test PRIVATE swarmtrack::test_support swarmtrack_test_main GTest::gtest)
 swarmtrack_target_defaults(bad_input_test)
 set_target_properties(bad_input_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 target_compile_definitions(bad_input_test PRIVATE SWARMTRACK_HOSTILE_PATH="$<TARGET_FILE:swarmtrack_hostile_writer>")

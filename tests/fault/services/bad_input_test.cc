@@ -12,27 +12,13 @@
 #include <string>
 #include <vector>
 
+#include "swarmtrack/test_support/support.h"
+
 namespace {
 
-std::string Env(const char* name) {
-  const char* v = std::getenv(name);
-  return v != nullptr ? v : "";
-}
-
-struct Outcome {
-  int status = -1;
-  std::string output;
-};
-
-Outcome RunCommand(const std::string& command) {
-  const std::string log = "/tmp/swarmtrack-bad-input-" + std::to_string(::getpid()) + ".log";
-  const int rc = std::system((command + " > " + log + " 2>&1").c_str());
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::remove(log.c_str());
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
-}
+using swarmtrack::test::Env;
+using swarmtrack::test::RunCommand;
+using Outcome = swarmtrack::test::CommandResult;
 
 class BadInput : public ::testing::Test {
  protected:

@@ -46,6 +46,7 @@
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/service/service.h"
 #include "swarmtrack/sim/simulation.h"
+#include "swarmtrack/test_support/support.h"
 #include "swarmtrack/transport/transport.h"
 
 namespace swarmtrack {
@@ -55,41 +56,10 @@ namespace st = transport;
 using nlohmann::json;
 using namespace std::chrono_literals;
 
-std::string Env(const char* name) {
-  const char* v = std::getenv(name);
-  return v != nullptr ? v : "";
-}
-
-pid_t Spawn(const std::vector<std::string>& argv, const std::string& out) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int fd = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, STDOUT_FILENO);
-      dup2(fd, STDERR_FILENO);
-      close(fd);
-    }
-    std::vector<char*> a;
-    for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));  // NOLINT
-    a.push_back(nullptr);
-    execv(a[0], a.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int WaitExit(pid_t pid) {
-  int status = 0;
-  if (waitpid(pid, &status, 0) != pid) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::Env;
+using test::ReadFile;
+using test::Spawn;
+using test::WaitExit;
 
 std::vector<std::string> Cmdline(pid_t pid) {
   const std::string raw = ReadFile("/proc/" + std::to_string(pid) + "/cmdline");

@@ -21,7 +21,7 @@
 #include <sstream>
 #include <string>
 
-#include "../../integration/transport/child.h"
+#include "swarmtrack/test_support/support.h"
 #include "../../unit/transport/samples.h"
 #include "swarmtrack/transport/transport.h"
 
@@ -152,7 +152,7 @@ class Attacker {
   }
 
  private:
-  testing::Child child_;
+  swarmtrack::test::Child child_;
   std::string first_line_;
 };
 

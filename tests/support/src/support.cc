@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,6 +19,11 @@ namespace swarmtrack::test {
 std::string Env(const char* name) {
   const char* v = std::getenv(name);
   return v != nullptr ? v : "";
+}
+
+std::string Env(const char* name, const char* fallback) {
+  const char* v = std::getenv(name);
+  return v != nullptr && v[0] != '\0' ? v : fallback;
 }
 
 std::string SourceDir() { return Env("SWARMTRACK_SOURCE_DIR"); }
@@ -75,6 +81,30 @@ pid_t SpawnIn(const std::vector<std::string>& argv, const std::string& log, cons
 }  // namespace
 
 pid_t Spawn(const std::vector<std::string>& argv, const std::string& log) { return SpawnIn(argv, log, ""); }
+
+pid_t SpawnTiedToTest(const std::vector<std::string>& argv, const std::string& log) {
+  if (argv.empty()) return -1;
+  // fork + exec rather than posix_spawn: the death signal must be set in the child.
+  std::vector<std::string> copy = argv;
+  std::vector<char*> args;
+  for (auto& a : copy) args.push_back(a.data());
+  args.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (!log.empty()) {
+      const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        dup2(fd, STDOUT_FILENO);
+        dup2(fd, STDERR_FILENO);
+        close(fd);
+      }
+    }
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  return pid;
+}
 
 int WaitExit(pid_t pid) {
   int status = 0;

@@ -1,7 +1,6 @@
 #pragma once
 // What the tests share: the environment ctest sets, files, temporary directories, and child
 // processes (the services, the CLI, probes). One copy instead of one per test file.
-// tests/fault/ still has its own copies (to be migrated to this library).
 
 #include <sys/types.h>
 
@@ -13,6 +12,8 @@ namespace swarmtrack::test {
 
 /// Value of the environment variable `name`, or "" when it is unset.
 std::string Env(const char* name);
+/// Value of the environment variable `name`, or `fallback` when it is unset or empty.
+std::string Env(const char* name, const char* fallback);
 /// The source tree (SWARMTRACK_SOURCE_DIR, set by swarmtrack_add_test); "" when unset.
 std::string SourceDir();
 /// Where the project's executables are (SWARMTRACK_BIN_DIR, set by swarmtrack_add_test); "" when unset.
@@ -30,6 +31,9 @@ std::string MakeTempDir(const std::string& tag);
 /// Starts `argv` (argv[0] a path, no shell) with stdout and stderr to the file `log` ("" keeps the
 /// test's own); returns its pid, or -1 when it could not be started.
 pid_t Spawn(const std::vector<std::string>& argv, const std::string& log);
+/// As Spawn, and the child gets SIGTERM when the test process dies (PR_SET_PDEATHSIG): a test
+/// killed by ctest's timeout takes e.g. netlab with it, which then removes its namespaces.
+pid_t SpawnTiedToTest(const std::vector<std::string>& argv, const std::string& log);
 /// Waits for `pid`; its exit status, 128 + signal when it was killed, -1 when it is not our child.
 int WaitExit(pid_t pid);
 
