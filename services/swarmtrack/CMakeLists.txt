@@ -18,7 +18,8 @@ if(SWARMTRACK_WITH_DDS)
 endif()
 if(SWARMTRACK_WITH_DDS)
   # `swarmtrack security init` runs this script from its own directory (build tree and install alike).
-  configure_file(${PROJECT_SOURCE_DIR}/deploy/security/swarmtrack-security-init
-    ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/swarmtrack-security-init COPYONLY)
-  install(PROGRAMS ${PROJECT_SOURCE_DIR}/deploy/security/swarmtrack-security-init DESTINATION ${CMAKE_INSTALL_BINDIR})
+  foreach(script swarmtrack-security-init swarmtrack-security-revoke)
+    configure_file(${PROJECT_SOURCE_DIR}/deploy/security/${script} ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/${script} COPYONLY)
+    install(PROGRAMS ${PROJECT_SOURCE_DIR}/deploy/security/${script} DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endforeach()
 endif()

@@ -483,13 +483,13 @@ int RunLaunch(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  if (!record_path.empty() && (runs > 1 || !security_dir.empty() || IsChameleonScenario(scenario_path))) {
-    std::cerr << "swarmtrack launch: --record takes one run of a bearing-only scenario without --security\n";
+  if (!record_path.empty() && (runs > 1 || IsChameleonScenario(scenario_path))) {
+    std::cerr << "swarmtrack launch: --record takes one run of a bearing-only scenario\n";
     return 2;
   }
   // The live view is served by the recorder process (it taps every topic already): the same limits.
-  if (live_view.enabled() && (runs > 1 || !security_dir.empty() || IsChameleonScenario(scenario_path))) {
-    std::cerr << "swarmtrack launch: --foxglove takes one run of a bearing-only scenario without --security\n";
+  if (live_view.enabled() && (runs > 1 || IsChameleonScenario(scenario_path))) {
+    std::cerr << "swarmtrack launch: --foxglove takes one run of a bearing-only scenario\n";
     return 2;
   }
   if (live_view.enabled()) {
@@ -615,6 +615,16 @@ int RunLaunch(int argc, char** argv) {
       std::cerr << "swarmtrack launch: --security: " << why << "\n";
       return 2;
     }
+    if (!record_path.empty() || live_view.enabled()) {
+      const transport::Vendor rv = dds == "cyclonedds" ? transport::Vendor::kCycloneDds : transport::Vendor::kFastDds;
+      if (const transport::Status st =
+              transport::CheckSecurityFiles(transport::SecurityFilesIn(security_dir, "recorder", rv));
+          !st.ok()) {
+        std::cerr << "swarmtrack launch: --security: identity recorder (" << transport::ToString(rv)
+                  << "): " << st.error().message << "\n";
+        return 2;
+      }
+    }
   }
   if (discovery == "auto") {
     discovery =
@@ -689,6 +699,10 @@ int RunLaunch(int argc, char** argv) {
     if (!host.discovery_server.empty()) {
       r.argv.push_back("--discovery-server");
       r.argv.push_back(host.discovery_server);
+    }
+    if (!security_dir.empty()) {
+      r.argv.push_back("--security");
+      r.argv.push_back(security_dir);
     }
     for (const auto& s : sets) {
       r.argv.push_back("--set");

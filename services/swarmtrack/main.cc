@@ -19,6 +19,7 @@ void Usage(std::ostream& out) {
          "  netlab SCENARIO     a swarm with every vehicle in its own network namespace, network faults (root)\n"
          "  compose SCENARIO    print a docker-compose file of a swarm (--vehicles N)\n"
          "  security init DIR   make DDS Security material (CA, identities, permissions) for a swarm\n"
+         "  security revoke DIR revoke an identity (--identity NAME) in the CA's revocation list\n"
          "  record OUT.mcap     record every topic of a running swarm (--domain D --prefix P)\n"
          "  replay FILE.mcap    publish a recording back on DDS (--lockstep: the world of fresh processes)\n\n"
          "Run 'swarmtrack <command> --help' for a command's options.\n";

@@ -219,8 +219,7 @@ int RunRecord(int argc, char** argv) {
       ->check(CLI::Range(0.1, 3600.0));
   app.add_option("--security", security_dir,
                  "DDS Security: a directory made by 'swarmtrack security init'; the recorder's identity `recorder` "
-                 "may read every topic and write none (so no lockstep acknowledgements: a world with --recorder "
-                 "would wait for them)");
+                 "may read every topic and write only its own lockstep acknowledgement");
   app.add_option("--command", command, "what /run_info names as the recording's source (default record)");
   LiveViewOptions live_view;
   AddLiveViewOptions(app, &live_view, /*with_wait=*/true);
@@ -469,13 +468,18 @@ int RunRecord(int argc, char** argv) {
       transport::QosFor(transport::QosClass::kState), 0, &hooks);
   if (!endpoints_ok) return 1;
 
-  // The recorder's own lockstep acknowledgements (read by a world started with --recorder). Not
-  // with --security: the recorder identity may write nothing, and a refused writer is an error.
+  // The recorder's own lockstep acknowledgements (read by a world started with --recorder). With
+  // --security the identity `recorder` may publish this topic and nothing else.
   std::unique_ptr<transport::Writer<StepDonePacket>> done_w;
-  if (security_dir.empty()) {
+  {
     auto w = t->CreateWriter<StepDonePacket>({.topic = StepDoneTopic(ProcessKind::kTool), .qos = std::nullopt});
     if (!w) {
-      std::cerr << "swarmtrack record: " << w.error().ToString() << "\n";
+      std::cerr << "swarmtrack record: " << w.error().ToString()
+                << (security_dir.empty() ? ""
+                                         : " (the recorder identity's permissions must grant " +
+                                               StepDoneTopic(ProcessKind::kTool) +
+                                               ": a directory made by an older `security init`? run it again)")
+                << "\n";
       return 1;
     }
     done_w = std::move(w).value();

@@ -1,7 +1,9 @@
 // swarmtrack security init DIR --vehicles N [--days D] [--force]
+// swarmtrack security revoke DIR --identity NAME[,NAME...] | --none
 //
-// The material itself is made by deploy/security/swarmtrack-security-init (openssl), installed beside
-// this binary; this command finds it and runs it, so that operators have one entry point.
+// The material itself is made by deploy/security/swarmtrack-security-{init,revoke} (openssl),
+// installed beside this binary; this command finds the script and runs it, so that operators have
+// one entry point.
 
 #include <unistd.h>
 
@@ -17,11 +19,15 @@
 namespace swarmtrack::cli {
 namespace {
 void Usage(std::ostream& out) {
-  out << "usage: swarmtrack security init DIR --vehicles N [--days D] [--force]\n\n"
-         "  init   make a CA, one identity per process and vendor, a governance document (no\n"
-         "         unauthenticated participants; discovery, liveliness and data encrypted) and per-role\n"
-         "         permissions, all signed; certificates and grants expire after D days (default 365).\n"
-         "         Then pass --security DIR to launch and to every service.\n";
+  out << "usage: swarmtrack security init DIR --vehicles N [--days D] [--force]\n"
+         "       swarmtrack security revoke DIR --identity NAME[,NAME...] | --none\n\n"
+         "  init    make a CA, one identity per process and vendor, a governance document (no\n"
+         "          unauthenticated participants; discovery, liveliness and data encrypted) and per-role\n"
+         "          permissions, all signed; certificates and grants expire after D days (default 365).\n"
+         "          Then pass --security DIR to launch and to every service.\n"
+         "  revoke  put both certificates of identity NAME (e.g. v3-estimator) into the CA's signed\n"
+         "          revocation list DIR/identity_crl.pem, which every participant loads: its\n"
+         "          handshakes are refused. Copy the CRL to every host and restart the processes.\n";
 }
 }  // namespace
 
@@ -30,14 +36,14 @@ int RunSecurity(int argc, char** argv) {
     Usage(argc < 2 ? std::cerr : std::cout);
     return argc < 2 ? 2 : 0;
   }
-  if (std::strcmp(argv[1], "init") != 0) {
+  if (std::strcmp(argv[1], "init") != 0 && std::strcmp(argv[1], "revoke") != 0) {
     std::cerr << "swarmtrack security: unknown sub-command '" << argv[1] << "'\n";
     Usage(std::cerr);
     return 2;
   }
   std::error_code ec;
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  const std::string script = (self.parent_path() / "swarmtrack-security-init").string();
+  const std::string script = (self.parent_path() / ("swarmtrack-security-" + std::string(argv[1]))).string();
   if (ec || ::access(script.c_str(), X_OK) != 0) {
     std::cerr << "swarmtrack security: cannot find " << script << " (install or build tree incomplete)\n";
     return 1;

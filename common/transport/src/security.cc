@@ -33,6 +33,9 @@ struct Pkcs7Free {
 struct StoreFree {
   void operator()(X509_STORE* s) const { X509_STORE_free(s); }
 };
+struct CrlFree {
+  void operator()(X509_CRL* c) const { X509_CRL_free(c); }
+};
 struct StackFree {
   void operator()(STACK_OF(X509) * s) const { sk_X509_free(s); }
 };
@@ -124,6 +127,30 @@ Status CheckSecurityFiles(const SecurityFiles& f) {
   if (!perm_ca.ok()) return perm_ca.error();
   if (Status st = VerifySigned("governance", f.governance, perm_ca.value().get()); !st.ok()) return st;
   if (Status st = VerifySigned("permissions", f.permissions, perm_ca.value().get()); !st.ok()) return st;
+  if (!f.identity_crl.empty()) {
+    if (Status st = Readable("revocation list", f.identity_crl); !st.ok()) {
+      TransportError e = st.error();
+      e.message += " (made by an older `security init`? `swarmtrack security revoke DIR --none` writes one)";
+      return e;
+    }
+    Bio bio(BIO_new_file(f.identity_crl.c_str(), "r"));
+    std::unique_ptr<X509_CRL, CrlFree> crl(bio ? PEM_read_bio_X509_CRL(bio.get(), nullptr, nullptr, nullptr) : nullptr);
+    if (!crl) return Bad("revocation list", f.identity_crl, "is not a PEM CRL (" + OpenSslReason() + ")");
+    std::unique_ptr<EVP_PKEY, KeyFree> ca_key(X509_get_pubkey(id_ca.value().get()));
+    if (!ca_key || X509_CRL_verify(crl.get(), ca_key.get()) != 1) {
+      ERR_clear_error();
+      return Bad("revocation list", f.identity_crl, "is not signed by the identity CA '" + f.identity_ca + "'");
+    }
+    const ASN1_TIME* next = X509_CRL_get0_nextUpdate(crl.get());
+    if (next != nullptr && X509_cmp_current_time(next) <= 0) {
+      return Bad("revocation list", f.identity_crl,
+                 "has expired (every peer would refuse it): `swarmtrack security revoke DIR --none` renews it");
+    }
+    X509_REVOKED* entry = nullptr;
+    if (X509_CRL_get0_by_cert(crl.get(), &entry, cert.value().get()) == 1) {
+      return Bad("identity certificate", f.identity_certificate, "is revoked (listed in '" + f.identity_crl + "')");
+    }
+  }
   return {};
 }
 
@@ -138,14 +165,17 @@ SecurityFiles SecurityFilesIn(const std::string& dir, const std::string& role, V
                        .private_key = id + "key.pem",
                        .permissions_ca = dir + "/permissions_ca.pem",
                        .governance = dir + "/governance.p7s",
-                       .permissions = id + "permissions.p7s"};
+                       .permissions = id + "permissions.p7s",
+                       .identity_crl = dir + "/identity_crl.pem"};
 }
 
 bool SenderMatchesPartition(VehicleId sender, const std::string& partition, std::string* why) {
   if (partition == "replay") return true;
   std::string bound;
   if (sender == protocol::kWorldSender) {
-    if (partition == "world") return true;
+    // The recorder speaks as the ground (its lockstep acknowledgement, the only topic its
+    // permissions let it publish), like the world.
+    if (partition == "world" || partition == "recorder") return true;
     bound = "the world";
   } else {
     if (partition == "v" + std::to_string(sender)) return true;

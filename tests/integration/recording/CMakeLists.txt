@@ -6,7 +6,7 @@ endif()
 # simulated time here; the issue's 60 s run is the same binary under the `scale` label.
 swarmtrack_add_test(NAME recording_launch_record_test
   SOURCES launch_record_test.cc
-  DEPS swarmtrack::recording swarmtrack::proto swarmtrack::report nlohmann_json::nlohmann_json
+  DEPS swarmtrack::recording swarmtrack::proto swarmtrack::report swarmtrack::transport nlohmann_json::nlohmann_json
   LABELS integration
   TIMEOUT 400)
 add_dependencies(recording_launch_record_test swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator
@@ -16,7 +16,14 @@ set_tests_properties(recording_launch_record_60s PROPERTIES TIMEOUT 1800 LABELS 
   SKIP_REGULAR_EXPRESSION "${SWARMTRACK_TEST_SKIPPED_REGEX}"
   ENVIRONMENT "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin;SWARMTRACK_RECORD_DURATION_S=60;SWARMTRACK_RECORD_DOMAIN_OFFSET=2")
 # The mixed-vendor case alone, so that its skip (a known failure, see the test) shows as skipped.
-set_property(TEST recording_launch_record_test APPEND PROPERTY ENVIRONMENT "GTEST_FILTER=-*Mixed*")
+set_property(TEST recording_launch_record_test APPEND PROPERTY ENVIRONMENT "GTEST_FILTER=-*Mixed*:SecuredLaunchRecord.*")
+# `launch --record --security` (domains 213-215), under label security: the recorder identity is a
+# lockstep participant that may write its acknowledgement alone; the figures equal the unsecured run's.
+add_test(NAME recording_launch_record_security COMMAND recording_launch_record_test
+  --gtest_filter=SecuredLaunchRecord.*)
+set_tests_properties(recording_launch_record_security PROPERTIES TIMEOUT 900 LABELS "security"
+  SKIP_REGULAR_EXPRESSION "${SWARMTRACK_TEST_SKIPPED_REGEX}"
+  ENVIRONMENT "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin")
 add_test(NAME recording_launch_record_mixed COMMAND recording_launch_record_test --gtest_filter=*Mixed*)
 set_tests_properties(recording_launch_record_mixed PROPERTIES TIMEOUT 400 LABELS "integration"
   SKIP_REGULAR_EXPRESSION "${SWARMTRACK_TEST_SKIPPED_REGEX}"

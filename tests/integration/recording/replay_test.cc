@@ -283,8 +283,9 @@ TEST(SecuredReplay, RecordAndReplayWithTheirOwnIdentities) {
   ASSERT_GE(clock, 0);
   EXPECT_GT(reader.statistics().channel_message_counts.at(static_cast<std::uint16_t>(clock)), 0U);
 
-  // The recorder identity writes nothing: DDS Security refuses its writers (its would-be lockstep
-  // acknowledgement, the clock); an estimator identity's consensus writer is accepted.
+  // The recorder identity writes nothing but its lockstep acknowledgement: DDS Security refuses its
+  // other writers (an estimator's acknowledgement, the clock); an estimator identity's consensus
+  // writer is accepted.
   auto secured = [&](const std::string& role, const std::string& partition, std::uint32_t domain) {
     transport::TransportOptions o;
     o.domain_id = domain;
@@ -298,10 +299,14 @@ TEST(SecuredReplay, RecordAndReplayWithTheirOwnIdentities) {
   {
     auto recorder_t = secured("recorder", "recorder", 69);
     ASSERT_TRUE(recorder_t.ok()) << recorder_t.error().ToString();
+    EXPECT_TRUE((*recorder_t)
+                    ->CreateWriter<transport::StepDonePacket>({.topic = "swarmtrack/step_done/5", .qos = std::nullopt})
+                    .ok())
+        << "the recorder identity must get its acknowledgement writer";
     EXPECT_FALSE((*recorder_t)
-                     ->CreateWriter<transport::StepDonePacket>({.topic = "swarmtrack/step_done/5", .qos = std::nullopt})
+                     ->CreateWriter<transport::StepDonePacket>({.topic = "swarmtrack/step_done/2", .qos = std::nullopt})
                      .ok())
-        << "the recorder identity got a writer";
+        << "the recorder identity got an estimator's acknowledgement writer";
     EXPECT_FALSE((*recorder_t)->CreateWriter<transport::ClockTickPacket>().ok())
         << "the recorder identity got a writer";
     auto clock_reader = (*recorder_t)->CreateReader<transport::ClockTickPacket>();

@@ -1,16 +1,17 @@
 // A hostile participant for security_test, in a process of its own (Cyclone DDS keeps one security
 // context per domain and process, so an attacker must not share the test's process):
 //
-//   security_attacker --vendor V --domain D --prefix P [--dir DIR --role ROLE --partition P [--no-check]]
+//   security_attacker --vendor V --domain D --prefix P [--dir DIR --role ROLE --partition P [--no-check] [--no-crl]]
 //                     [--sender S] [--count-sender C] [--peers A,B,...] [--marker]
 //
 // Without --dir it has no credentials. It reads the consensus topic and writes consensus packets
-// claiming sender S (default 0: forged) every 20 ms until SIGTERM. Prints "READY" once its
-// endpoints exist (or "REFUSED <why>" if DDS Security refused them: it then has nothing to read or
-// write with), "RECEIVED 20" once it has read 20 packets of sender C (default 1), and on SIGTERM
-// "FINAL stolen=N" with N the packets of sender C it read. --peers: unicast discovery peers
-// (default loopback). --marker: every mass entry it writes is kWireMarker (wire_capture_test looks
-// for those bytes on the wire). --no-write: a reader only. It never counts its own samples.
+// claiming sender S (default 0: forged) every 20 ms until SIGTERM. Prints "READY" once every endpoint
+// it asked for exists, else "REFUSED <why>" (DDS Security refused the participant or both endpoints),
+// "REFUSED writer (reads only): <why>" or "REFUSED reader (writes only): <why>", "RECEIVED 20" once it has read 20
+// packets of sender C (default 1), and on SIGTERM "FINAL stolen=N" with N the packets of sender C it read. --peers:
+// unicast discovery peers (default loopback). --marker: every mass entry it writes is kWireMarker (wire_capture_test
+// looks for those bytes on the wire). --no-write: a reader only. --no-crl: it ignores the directory's revocation list
+// (a revoked identity does not honour its own revocation). It never counts its own samples.
 
 #include <algorithm>
 #include <csignal>
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
   bool check = true;
   bool marker = false;
   bool no_write = false;
+  bool no_crl = false;
   unsigned sender = 0, count_sender = 1;
   std::vector<std::string> peers;
   for (int i = 1; i < argc; ++i) {
@@ -42,7 +44,7 @@ int main(int argc, char** argv) {
     if (k == "--help") {
       std::printf(
           "usage: security_attacker --vendor V --domain D --prefix P [--dir DIR --role R --partition P "
-          "[--no-check]] [--sender S] [--count-sender C] [--peers A,B,...] [--marker] [--no-write]\n");
+          "[--no-check] [--no-crl]] [--sender S] [--count-sender C] [--peers A,B,...] [--marker] [--no-write]\n");
       return 0;
     }
     if (k == "--no-check") {
@@ -55,6 +57,10 @@ int main(int argc, char** argv) {
     }
     if (k == "--no-write") {
       no_write = true;
+      continue;
+    }
+    if (k == "--no-crl") {
+      no_crl = true;
       continue;
     }
     if (i + 1 >= argc) {
@@ -84,8 +90,7 @@ int main(int argc, char** argv) {
         if (to > from) peers.push_back(v.substr(from, to - from));
         from = to + 1;
       }
-    }
-    else {
+    } else {
       std::fprintf(stderr, "security_attacker: unknown option %s\n", k.c_str());
       return 2;
     }
@@ -106,6 +111,7 @@ int main(int argc, char** argv) {
                                  .writer_partition = partition,
                                  .bind_senders = true,
                                  .check_files = check};
+    if (no_crl) o.security->files.identity_crl.clear();
   }
   std::size_t stolen = 0;
   auto t = MakeTransport(vendor, o);
@@ -121,8 +127,14 @@ int main(int argc, char** argv) {
     auto r1 = (*t)->CreateReader<ConsensusPacket>(others);
     if (w1.ok()) w = std::move(w1).value();
     if (r1.ok()) r = std::move(r1).value();
+    // READY only when it has every endpoint it asked for: a refused writer (or reader) is said, so
+    // that a test expecting an attacker that writes sees that it cannot.
     if (!w && !r)
       std::printf("REFUSED endpoints: %s\n", w1.ok() ? r1.error().ToString().c_str() : w1.error().ToString().c_str());
+    else if (!w && !no_write)
+      std::printf("REFUSED writer (reads only): %s\n", w1.error().ToString().c_str());
+    else if (!r)
+      std::printf("REFUSED reader (writes only): %s\n", r1.error().ToString().c_str());
     else
       std::printf("READY\n");
   }

@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -20,6 +21,8 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "../../integration/transport/child.h"
 #include "../../unit/transport/samples.h"
@@ -58,6 +61,12 @@ class SecurityTest : public ::testing::Test {
     ASSERT_EQ(RunShell(init + " " + Swarm() + " --vehicles 2 --roles world,sensing,estimator,control >/dev/null"), 0)
         << init;
     ASSERT_EQ(RunShell(init + " " + Other() + " --vehicles 1 --roles estimator >/dev/null"), 0) << init;
+    // The swarm's material with v0-estimator revoked (the CA's CRL lists both its certificates).
+    const std::string revoke = Env("SWARMTRACK_BIN_DIR") + "/swarmtrack security revoke";
+    ASSERT_EQ(RunShell("cp -r " + Swarm() + " " + Revoked() + " && " + revoke + " " + Revoked() +
+                       " --identity v0-estimator >/dev/null"),
+              0)
+        << revoke;
   }
   static void TearDownTestSuite() {
     std::error_code ec;
@@ -66,6 +75,7 @@ class SecurityTest : public ::testing::Test {
   }
   static std::string Swarm() { return *root_ + "/swarm"; }
   static std::string Other() { return *root_ + "/other"; }
+  static std::string Revoked() { return *root_ + "/revoked"; }
   static std::string Dir(const std::string& name) { return *root_ + "/" + name; }
 
   /// A participant with identity `role` of `dir` (writers in `partition`).
@@ -141,6 +151,17 @@ class Attacker {
   }
   /// "READY", or "REFUSED ..." when DDS Security refused its participant or endpoints.
   const std::string& state() const { return first_line_; }
+  /// Whether it printed `line` within `timeout` (other lines are skipped).
+  bool Said(const std::string& line, std::chrono::seconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      const std::string got = child_.ReadLine(
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()));
+      if (got.empty()) return false;
+      if (got.rfind(line, 0) == 0) return true;
+    }
+    return false;
+  }
   /// Stops it; the genuine packets it read (-1 if it did not say).
   long Stop() {
     child_.Terminate();
@@ -241,6 +262,60 @@ TEST_P(SecurityPairTest, PublishingOutsideTheOwnPartitionIsRefused) {
   EXPECT_FALSE(w.ok()) << "vehicle 1's identity got a writer in vehicle 0's partition";
 }
 
+/// Revocation (`swarmtrack security revoke --identity v0-estimator`): the genuine pair loads the
+/// CRL (SecurityFilesIn gives it) and exchanges while v0-estimator, with its own certificate and key
+/// (valid, not expired) but ignoring the CRL, tries to read and inject: nothing gets through. The
+/// control first, in the same domain: with the swarm's CRL (nothing revoked) the same attacker reads
+/// the genuine traffic, so what keeps it out afterwards is the revocation.
+TEST_P(SecurityPairTest, RevokedIdentityNeitherReadsNorInjects) {
+  // 216-219, one per vendor pair.
+  const std::uint32_t domain = 216 + 2 * (GetParam().genuine == Vendor::kCycloneDds ? 1U : 0U) +
+                               (GetParam().receiver == Vendor::kCycloneDds ? 1U : 0U);
+  const std::vector<std::string> revoked_identity{"--role", "v0-estimator", "--partition", "v0", "--no-crl"};
+  auto with_dir = [&](const std::string& dir) {
+    std::vector<std::string> a{"--dir", dir};
+    a.insert(a.end(), revoked_identity.begin(), revoked_identity.end());
+    return a;
+  };
+  {
+    SCOPED_TRACE("control: nothing revoked");
+    auto g = Secured(GetParam().genuine, domain, Swarm(), "v1-estimator", "v1");
+    auto r = Secured(GetParam().receiver, domain, Swarm(), "world", "world");
+    ASSERT_TRUE(g.ok() && r.ok());
+    Attacker a(GetParam().genuine, domain, Prefix(), with_dir(Swarm()));
+    ASSERT_EQ(a.state(), "READY");
+    auto w = (*g)->CreateWriter<ConsensusPacket>();
+    ASSERT_TRUE(w.ok()) << w.error().ToString();
+    // The genuine writer keeps writing (in a thread) until the not-yet-revoked identity read 20.
+    std::atomic<bool> done{false};
+    std::thread writer([&] {
+      for (std::uint64_t k = 1; !done; ++k) {
+        (void)(*w)->Write(testing::MakeConsensus(1, k));
+        std::this_thread::sleep_for(20ms);  // pacing of the writes, not a synchronisation
+      }
+    });
+    const bool heard = a.Said("RECEIVED 20", 90s);
+    done = true;
+    writer.join();
+    EXPECT_TRUE(heard) << "the identity, not revoked, never read the genuine traffic: the control failed";
+    EXPECT_GE(a.Stop(), 20);
+  }
+  {
+    SCOPED_TRACE("v0-estimator revoked");
+    auto g = Secured(GetParam().genuine, domain, Revoked(), "v1-estimator", "v1");
+    auto r = Secured(GetParam().receiver, domain, Revoked(), "world", "world");
+    ASSERT_TRUE(g.ok()) << g.error().ToString();
+    ASSERT_TRUE(r.ok()) << r.error().ToString();
+    Attacker a(GetParam().genuine, domain, Prefix(), with_dir(Revoked()));
+    ASSERT_EQ(a.state(), "READY");  // its own participant starts: the peers refuse it
+    ExpectKeptOut(**g, **r, a);
+  }
+  // The revoked identity honouring the CRL is refused at start, naming it.
+  const Status st = CheckSecurityFiles(SecurityFilesIn(Revoked(), "v0-estimator", GetParam().genuine));
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().message.find("is revoked"), std::string::npos) << st.error().message;
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Vendors, SecurityPairTest,
     ::testing::Values(Pair{Vendor::kFastDds, Vendor::kFastDds}, Pair{Vendor::kCycloneDds, Vendor::kCycloneDds},
@@ -334,6 +409,17 @@ TEST_F(SecurityTest, BadFilesAreNamed) {
     auto t = Secured(v, 120, Dir("nowhere"), "world", "world");
     ASSERT_FALSE(t.ok());
     EXPECT_NE(t.error().message.find("identity_ca.pem"), std::string::npos) << t.error().ToString();
+  }
+}
+
+/// An identity whose permissions do not grant the consensus topic (v0-sensing) gets a reader and no
+/// writer: security_attacker says so ("REFUSED writer"), never READY.
+TEST_F(SecurityTest, AttackerSaysWhenItsWriterIsRefused) {
+  for (Vendor v : {Vendor::kFastDds, Vendor::kCycloneDds}) {
+    SCOPED_TRACE(ToString(v));
+    Attacker a(v, 220, Prefix(), {"--dir", Swarm(), "--role", "v0-sensing", "--partition", "v0"});
+    EXPECT_EQ(a.state().rfind("REFUSED writer", 0), 0U) << a.state();
+    a.Stop();
   }
 }
 

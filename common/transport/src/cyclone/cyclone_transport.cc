@@ -366,6 +366,8 @@ void AddSecurityProperties(const SecurityFiles& files, dds_qos_t* q) {
   dds_qset_prop(q, "dds.sec.auth.identity_ca", uri(files.identity_ca).c_str());
   dds_qset_prop(q, "dds.sec.auth.identity_certificate", uri(files.identity_certificate).c_str());
   dds_qset_prop(q, "dds.sec.auth.private_key", uri(files.private_key).c_str());
+  // Cyclone's own name for the CRL (libdds_security_auth reads it; there is no dds.sec.* one).
+  if (!files.identity_crl.empty()) dds_qset_prop(q, "org.eclipse.cyclonedds.sec.auth.crl", uri(files.identity_crl).c_str());
   dds_qset_prop(q, "dds.sec.access.library.path", "dds_security_ac");
   dds_qset_prop(q, "dds.sec.access.library.init", "init_access_control");
   dds_qset_prop(q, "dds.sec.access.library.finalize", "finalize_access_control");

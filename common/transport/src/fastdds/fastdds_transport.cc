@@ -391,6 +391,7 @@ void AddSecurityProperties(const SecurityFiles& files, dds::DomainParticipantQos
   p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(files.identity_ca));
   p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(files.identity_certificate));
   p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", uri(files.private_key));
+  if (!files.identity_crl.empty()) p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_crl", uri(files.identity_crl));
   p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
   p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(files.permissions_ca));
   p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(files.governance));

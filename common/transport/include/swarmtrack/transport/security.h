@@ -19,6 +19,9 @@ struct SecurityFiles {
   std::string permissions_ca;        ///< PEM, the CA that signs governance and permissions
   std::string governance;            ///< S/MIME-signed governance document (.p7s)
   std::string permissions;           ///< S/MIME-signed permissions of this identity (.p7s)
+  /// PEM, the identity CA's certificate revocation list; a peer whose certificate is in it fails
+  /// the handshake (both vendors' PKI-DH). "" = none.
+  std::string identity_crl;
 };
 
 /// Security of one participant.
@@ -29,8 +32,9 @@ struct SecurityOptions {
   /// it alone, so a sample's partition is authenticated. Readers subscribe to every partition.
   std::string writer_partition;
   /// Readers reject (and count as rejected) a sample whose header.sender is not the one its
-  /// writer's partition is bound to: "v<N>" only speaks as vehicle N, "world" only as the world
-  /// (protocol::kWorldSender); "replay" may speak as anyone (it re-publishes a recording).
+  /// writer's partition is bound to: "v<N>" only speaks as vehicle N, "world" and "recorder" only as
+  /// the world (protocol::kWorldSender; the recorder's permissions allow its step acknowledgement
+  /// alone); "replay" may speak as anyone (it re-publishes a recording).
   bool bind_senders = true;
   /// false skips CheckSecurityFiles in MakeTransport: only for tests that play an attacker with bad
   /// files (the vendors still validate them, locally and at the peers).
@@ -41,7 +45,8 @@ struct SecurityOptions {
 /// the file instead of a vendor's generic failure (or, on Fast DDS with a wrong plugin name, an
 /// insecure participant): each file exists and is readable; the certificates parse, are within their
 /// validity period and are signed by the identity CA; the private key belongs to the certificate;
-/// the governance and permissions documents verify against the permissions CA.
+/// the governance and permissions documents verify against the permissions CA; the CRL (if any)
+/// is signed by the identity CA, current, and does not list this participant's certificate.
 Status CheckSecurityFiles(const SecurityFiles& files);
 
 /// The identity of a process in a directory made by `swarmtrack security init`: "v<vehicle>-<role>"
@@ -50,8 +55,9 @@ Status CheckSecurityFiles(const SecurityFiles& files);
 std::string SecurityIdentity(const std::string& role, int vehicle);
 
 /// The files of identity `role` ("world", "v3-estimator", ...) for `vendor` in a directory made by
-/// `swarmtrack security init`: DIR/identity_ca.pem, DIR/permissions_ca.pem, DIR/governance.p7s and
-/// DIR/identities/ROLE/VENDOR/{cert.pem,key.pem,permissions.p7s} (VENDOR "fastdds" | "cyclonedds").
+/// `swarmtrack security init`: DIR/identity_ca.pem, DIR/permissions_ca.pem, DIR/governance.p7s,
+/// DIR/identity_crl.pem and DIR/identities/ROLE/VENDOR/{cert.pem,key.pem,permissions.p7s} (VENDOR
+/// "fastdds" | "cyclonedds").
 SecurityFiles SecurityFilesIn(const std::string& dir, const std::string& role, Vendor vendor);
 
 /// Whether a sample claiming `sender` may come from a writer in `partition` (see bind_senders).
