@@ -12,8 +12,9 @@
 //      complete (a process never ready or dropped) is reported as failed.
 //
 //   e. with --security: lockstep speed, discovery time and RMSE at 5 and 12 vehicles per vendor (and
-//      mixed), DDS Security on (`swarmtrack security init`) beside off, launched one after the
-//      other in one run, instead of a-c.
+//      mixed, or --dds), DDS Security on (`swarmtrack security init`) beside off, launched one after
+//      the other in one run, instead of a-c; --strict: every launch completes and the secured RMSE
+//      equals the unsecured one (speed and discovery time are printed, not asserted).
 //
 //   swarmtrack_services_bench [--json FILE] [--bin-dir DIR] [--source-dir DIR] [--duration-s S]
 //                             [--scale | --security] [--vehicles 12,25,50] [--dds fastdds,cyclonedds,mixed] [--strict]
@@ -65,7 +66,8 @@ struct LaunchResult {
 };
 
 LaunchResult Launch(const std::string& bin, const std::string& scenario, const std::string& dds, int n,
-                    double duration, int domain, const std::string& security_dir = "") {
+                    double duration, int domain, const std::string& security_dir = "",
+                    double discovery_timeout_s = 0.0) {
   LaunchResult r;
   r.dds = dds;
   r.vehicles = n;
@@ -76,7 +78,10 @@ LaunchResult Launch(const std::string& bin, const std::string& scenario, const s
                           std::to_string(domain) + " --run-dir " + dir + " --json " + dir + "/report.json" +
                           " --set vehicles=" + std::to_string(n) + " --set duration_s=" + std::to_string(duration) +
                           " --set metrics.steady_after_s=" + std::to_string(duration / 2) +
-                          (security_dir.empty() ? "" : " --security " + security_dir) + " > " + dir + ".out 2>&1";
+                          (security_dir.empty() ? "" : " --security " + security_dir) +
+                          (discovery_timeout_s > 0.0 ? " --discovery-timeout " + std::to_string(discovery_timeout_s)
+                                                     : std::string()) +
+                          " > " + dir + ".out 2>&1";
   const auto t0 = std::chrono::steady_clock::now();
   const int rc = std::system(cmd.c_str());
   r.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -158,7 +163,7 @@ int RunScale(const std::string& bin, const std::string& scenario, const std::vec
 
 /// e. Secured against unsecured (each pair launched back to back on its own domains, 201..).
 int RunSecurity(const std::string& bin, const std::string& scenario, const std::vector<std::string>& vendors,
-                double duration, const std::string& json_path) {
+                double duration, const std::string& json_path, bool strict) {
   const std::string dir = "/tmp/swarmtrack-services-bench-security-" + std::to_string(getpid());
   std::filesystem::remove_all(dir);
   if (std::system((bin + "/swarmtrack security init " + dir + " --vehicles 12 > /dev/null").c_str()) != 0) {
@@ -172,7 +177,10 @@ int RunSecurity(const std::string& bin, const std::string& scenario, const std::
   int domain = 201;
   for (const auto& dds : vendors) {
     for (int n : {5, 12}) {
-      Pair p{Launch(bin, scenario, dds, n, duration, domain), Launch(bin, scenario, dds, n, duration, domain + 1, dir)};
+      // The secured launch may take its time to discover (secured Fast DDS at 12 vehicles: minutes on
+      // 2 cores): its discovery time is a figure here, not a failure.
+      Pair p{Launch(bin, scenario, dds, n, duration, domain),
+             Launch(bin, scenario, dds, n, duration, domain + 1, dir, 900.0)};
       domain += 2;
       std::fprintf(stderr, "%s %d vehicles: plain %s %.2fx, secured %s %.2fx\n", dds.c_str(), n,
                    p.plain.ok ? "ok" : "FAILED", p.plain.speed, p.secured.ok ? "ok" : "FAILED", p.secured.speed);
@@ -196,11 +204,19 @@ int RunSecurity(const std::string& bin, const std::string& scenario, const std::
                   {"plain_rmse_m", p.plain.rmse_m}, {"secured_rmse_m", p.secured.rmse_m}});
   }
   if (!json_path.empty()) std::ofstream(json_path) << json{{"benchmark", "services-security"}, {"security", je}}.dump(2) << "\n";
-  // Security changes no estimate: lockstep runs are deterministic for a seed.
-  return std::all_of(runs.begin(), runs.end(),
-                     [](const Pair& p) { return p.plain.ok && p.secured.ok && p.plain.rmse_m == p.secured.rmse_m; })
-             ? 0
-             : 1;
+  // --strict asserts what holds: every launch completes and security changes no estimate (lockstep
+  // runs are deterministic for a seed). Speed and discovery time are figures, not targets (the
+  // secured discovery of Fast DDS at 12 vehicles is the open one: README, "Security").
+  bool met = true;
+  for (const auto& p : runs) {
+    const bool same = p.plain.ok && p.secured.ok && p.plain.rmse_m == p.secured.rmse_m;
+    if (!same) {
+      std::printf("%s %d vehicles: %s\n", p.plain.dds.c_str(), p.plain.vehicles,
+                  !p.plain.ok || !p.secured.ok ? "a launch failed" : "secured RMSE differs from unsecured");
+    }
+    met = met && same;
+  }
+  return strict && !met ? 1 : 0;
 }
 
 }  // namespace
@@ -225,7 +241,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 3600.0));
   app.add_flag("--scale", scale, "discovery and speed at --vehicles per vendor instead of a-c");
   app.add_flag("--security", security, "lockstep speed, discovery and RMSE with DDS Security beside without, instead of a-c");
-  app.add_option("--dds", vendor_list, "--scale: vendors, e.g. fastdds,cyclonedds,mixed");
+  app.add_option("--dds", vendor_list, "--scale, --security: vendors, e.g. fastdds,cyclonedds,mixed");
   app.add_option("--vehicles", size_list, "--scale: swarm sizes, e.g. 12,25,50");
   app.add_flag("--strict", strict, "exit 1 when a target the README states is not met (a-c)");
   try {
@@ -246,7 +262,7 @@ int main(int argc, char** argv) {
     }
   }
   const std::string scenario = src + "/scenarios/paper/tracking-eight.toml";
-  if (security) return RunSecurity(bin, scenario, vendors, duration > 0.0 ? duration : 10.0, json_path);
+  if (security) return RunSecurity(bin, scenario, vendors, duration > 0.0 ? duration : 10.0, json_path, strict);
   if (scale) return RunScale(bin, scenario, vendors, sizes, duration > 0.0 ? duration : 3.0, json_path);
   if (duration <= 0.0) duration = 20.0;
 
