@@ -404,6 +404,25 @@ TEST_F(SecurityTest, BadFilesAreNamed) {
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.error().message.find("has expired"), std::string::npos) << st.error().message;
 
+  // The revocation list: missing (an older directory), or signed by another CA.
+  SecurityFiles no_crl = f;
+  no_crl.identity_crl = Dir("nowhere/identity_crl.pem");
+  st = CheckSecurityFiles(no_crl);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().message.find("identity_crl.pem': does not exist"), std::string::npos) << st.error().message;
+  EXPECT_NE(st.error().message.find("security revoke DIR --none"), std::string::npos) << st.error().message;
+  SecurityFiles foreign_crl = f;
+  foreign_crl.identity_crl = Other() + "/identity_crl.pem";
+  st = CheckSecurityFiles(foreign_crl);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().message.find("revocation list"), std::string::npos) << st.error().message;
+  EXPECT_NE(st.error().message.find("not signed by the identity CA"), std::string::npos) << st.error().message;
+  SecurityFiles garbage_crl = f;
+  garbage_crl.identity_crl = f.identity_ca;  // readable PEM, not a CRL
+  st = CheckSecurityFiles(garbage_crl);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().message.find("is not a PEM CRL"), std::string::npos) << st.error().message;
+
   // MakeTransport refuses before creating anything, on both vendors.
   for (Vendor v : {Vendor::kFastDds, Vendor::kCycloneDds}) {
     auto t = Secured(v, 120, Dir("nowhere"), "world", "world");
