@@ -21,6 +21,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -37,6 +38,7 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -410,6 +412,111 @@ pid_t SupervisedPid(const std::string& run_dir, const std::string& name) {
   }
   return -1;
 }
+/// Resident memory of every process in the lab's namespaces, sampled from /proc at the world's
+/// progress steps: the memory of each process over the run (a leak shows as growth after warm-up).
+class MemorySampler {
+ public:
+  /// `hosts`: (host name, namespace name); `baseline_step`: the step after which growth is counted.
+  MemorySampler(const std::vector<std::pair<std::string, std::string>>& hosts, std::uint64_t baseline_step)
+      : baseline_step_(baseline_step) {
+    for (const auto& [host, ns] : hosts) {
+      struct stat st {};
+      if (stat(("/run/netns/" + ns).c_str(), &st) == 0) host_of_inode_[st.st_ino] = host;
+    }
+  }
+  /// One sample of every process whose network namespace is one of the lab's (step: the world's).
+  void Sample(std::uint64_t step) {
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
+      const std::string pid = e.path().filename().string();
+      if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
+      struct stat st {};
+      if (stat((e.path() / "ns/net").c_str(), &st) != 0) continue;
+      const auto host = host_of_inode_.find(st.st_ino);
+      if (host == host_of_inode_.end()) continue;
+      std::ifstream status(e.path() / "status");
+      std::string line, name;
+      std::uint64_t rss_kb = 0, hwm_kb = 0;
+      while (std::getline(status, line)) {
+        if (line.rfind("Name:", 0) == 0) name = Trim(line.substr(5));
+        if (line.rfind("VmRSS:", 0) == 0) rss_kb = std::strtoull(line.c_str() + 6, nullptr, 10);
+        if (line.rfind("VmHWM:", 0) == 0) hwm_kb = std::strtoull(line.c_str() + 6, nullptr, 10);
+      }
+      if (rss_kb == 0) continue;  // a kernel thread or a process that just ended
+      auto& p = procs_[std::stoi(pid)];
+      if (p.samples == 0) {
+        p.host = host->second;
+        p.name = name;
+        p.first_step = step;
+        p.first_kb = rss_kb;
+      }
+      ++p.samples;
+      p.last_step = step;
+      p.last_kb = rss_kb;
+      p.hwm_kb = std::max(p.hwm_kb, hwm_kb);
+      // One sample per baseline interval (a simulated minute): the shape of any growth.
+      if (baseline_step_ > 0 && step >= baseline_step_ * p.series_kb.size()) p.series_kb.push_back(rss_kb);
+      if (step >= baseline_step_) {
+        if (!p.baseline_kb) p.baseline_kb = rss_kb;
+        p.max_after_kb = std::max(p.max_after_kb, rss_kb);
+      }
+    }
+  }
+  /// Per process: first/baseline/last/peak RSS (kB), one per baseline interval (series_kb); growth
+  /// = peak after the baseline - baseline.
+  /// `growth_max_kb` over the processes that lived from before the baseline to `end_step`.
+  json Report(std::uint64_t end_step) const {
+    json procs = json::array();
+    std::int64_t growth_max = 0;
+    std::string worst;
+    for (const auto& [pid, p] : procs_) {
+      json j{{"pid", pid},
+             {"host", p.host},
+             {"name", p.name},
+             {"samples", p.samples},
+             {"first_step", p.first_step},
+             {"last_step", p.last_step},
+             {"first_kb", p.first_kb},
+             {"last_kb", p.last_kb},
+             {"hwm_kb", p.hwm_kb},
+             {"series_kb", p.series_kb}};
+      const bool whole = p.baseline_kb && p.first_step < baseline_step_ && p.last_step + 20 >= end_step;
+      if (p.baseline_kb) {
+        const auto growth = static_cast<std::int64_t>(p.max_after_kb) - static_cast<std::int64_t>(*p.baseline_kb);
+        j["baseline_kb"] = *p.baseline_kb;
+        j["growth_kb"] = growth;
+        if (whole && growth >= growth_max) {
+          growth_max = growth;
+          worst = p.host + "/" + p.name + " (pid " + std::to_string(pid) + ")";
+        }
+      }
+      j["whole_run"] = whole;
+      procs.push_back(j);
+    }
+    return {{"baseline_step", baseline_step_},
+            {"end_step", end_step},
+            {"processes", procs},
+            {"growth_max_kb", growth_max},
+            {"growth_max_process", worst}};
+  }
+
+ private:
+  static std::string Trim(const std::string& s) {
+    const auto b = s.find_first_not_of(" \t");
+    return b == std::string::npos ? "" : s.substr(b, s.find_last_not_of(" \t") - b + 1);
+  }
+  struct Proc {
+    std::string host, name;
+    std::uint64_t first_step = 0, last_step = 0, samples = 0;
+    std::uint64_t first_kb = 0, last_kb = 0, hwm_kb = 0, max_after_kb = 0;
+    std::optional<std::uint64_t> baseline_kb;
+    std::vector<std::uint64_t> series_kb;  ///< RSS at steps 0, baseline, 2 x baseline, ...
+  };
+  std::uint64_t baseline_step_;
+  std::map<ino_t, std::string> host_of_inode_;
+  std::map<int, Proc> procs_;
+};
+
 int SupervisedStarts(const std::string& run_dir, const std::string& name) {
   std::ifstream in(run_dir + "/supervisor.json");
   const json j = json::parse(in, nullptr, false);
@@ -691,6 +798,12 @@ int RunNetlab(int argc, char** argv) {
     return 1;
   }
   const std::string world_dir = o.run_dir + "/world";
+  // Memory growth counts from the end of the first minute (simulated; half the run if shorter):
+  // start-up, discovery and the first history buffers filling are not growth.
+  const auto memory_baseline = static_cast<std::uint64_t>(std::llround(std::min(60.0, 0.5 * sc.duration_s) / sc.dt_s));
+  std::vector<std::pair<std::string, std::string>> mem_hosts{{"w", lab.Name("w")}};
+  for (int i = 0; i < n; ++i) mem_hosts.emplace_back("v" + std::to_string(i), lab.Name("v" + std::to_string(i)));
+  MemorySampler memory(mem_hosts, memory_baseline);
   auto vdir = [&](int i) { return o.run_dir + "/vehicle-" + std::to_string(i); };
   auto vns = [&](int i) { return lab.Name("v" + std::to_string(i)); };
   auto block = [&](int hearer, int sender, bool on) {
@@ -732,6 +845,7 @@ int RunNetlab(int argc, char** argv) {
       if (p >> done && done != progress) {
         progress = done;
         timeline.push_back({std::chrono::duration<double>(Clock::now() - t0).count(), progress});
+        memory.Sample(progress);
       }
     }
     const auto now = Clock::now();
@@ -947,6 +1061,7 @@ int RunNetlab(int argc, char** argv) {
   for (double d : spread) sp.push_back(std::isfinite(d) ? json(d) : json(nullptr));
   r["spread_m"] = sp;
   r["dt_s"] = sc.dt_s;
+  r["memory"] = memory.Report(steps);
   r["interrupted"] = interrupted;
   int host_failures = 0;
   for (const auto& h : hosts) {
@@ -966,6 +1081,8 @@ int RunNetlab(int argc, char** argv) {
             << "nan estimates       " << nan << "\n"
             << "beyond range used   " << beyond << "\n"
             << "reliable lost       " << state_lost << " of " << state_received + state_lost << " vehicle states\n"
+            << "memory growth       " << r["memory"]["growth_max_kb"].get<std::int64_t>() << " kB at most after step "
+            << memory_baseline << " (" << r["memory"]["growth_max_process"].get<std::string>() << ")\n"
             << "faults              " << fault_log.size() << " applied, " << fault_errors << " failed\n"
             << "run directory       " << o.run_dir << "\n";
   if (!json_path.empty() && !report::WriteJsonFile(json_path, r, &why)) {

@@ -25,6 +25,10 @@ foreach(case LossSweepLow LossSweepHigh)
   set_tests_properties(network_${case} PROPERTIES TIMEOUT 1800 LABELS loss_sweep ENVIRONMENT "${network_env}"
     SKIP_REGULAR_EXPRESSION "${SWARMTRACK_TEST_SKIPPED_REGEX}")
 endforeach()
+# The memory of each process over a 10-minute (simulated) run: 2 min of wall time on 2 cores.
+add_test(NAME network_MemoryTenMinutes COMMAND network_fault_test --gtest_filter=Network.MemoryTenMinutes)
+set_tests_properties(network_MemoryTenMinutes PROPERTIES TIMEOUT 900 LABELS network ENVIRONMENT "${network_env}"
+  SKIP_REGULAR_EXPRESSION "${SWARMTRACK_TEST_SKIPPED_REGEX}")
 # Host commands (swarmtrack world / vehicle, supervised) on this host's loopback: no root needed.
 add_test(NAME services_host_commands COMMAND network_fault_test --gtest_filter=HostCommands.*)
 set_tests_properties(services_host_commands PROPERTIES TIMEOUT 180 LABELS integration ENVIRONMENT "${network_env}"

@@ -11,6 +11,7 @@
 //   ProcessFaults        kill -9 of an estimator, SIGSTOP of a control longer than the lease then
 //                        SIGCONT, restart of a whole vehicle host: each rejoins (rejoin time).
 //   LateJoin             a vehicle host that comes up 30 s after the others.
+//   MemoryTenMinutes     10 minutes (simulated): no process's RSS grows after the first minute.
 //   MulticastAndServer   the other discovery modes across hosts: SPDP multicast on the bridge
 //                        (Cyclone) and the Fast DDS discovery server on the world host.
 // HostCommands.* run `swarmtrack world` and `swarmtrack vehicle` on this host's loopback (no root):
@@ -392,6 +393,43 @@ TEST(Network, MulticastAndServer) {
   Netlab s("sv", 135, With(kShort, {"--dds", "fastdds", "--discovery", "server"}));
   SKIP_IF_NO_NETNS(s);
   ExpectSound(s);
+}
+
+// The memory of each process over a 10-minute (simulated) run: netlab samples VmRSS of every
+// process in the lab's namespaces at the world's progress steps. After the first minute (discovery
+// done, DDS pools and history buffers filled) what may still grow is known and small: the
+// estimator's two latency reservoirs (capped at 16384 samples: < 0.3 MB), the world's per-step
+// error series for the run's RMSE (8 B per vehicle and step: 0.43 MB, up to twice that in vector
+// capacity) and allocator/DDS pool noise (measured: ~0.7 MB in every process, sensing and control
+// too). kMaxGrowthKb = 3 MB is ~1.5 x the largest measured (README); a leak of one vehicle state
+// (~100 B) per sender and step (10 800 steps x 4 senders: ~4 MB) fails.
+TEST(Network, MemoryTenMinutes) {
+  if (!CanNetAdmin()) GTEST_SKIP() << "needs root (CAP_NET_ADMIN) for network namespaces";
+  constexpr std::int64_t kMaxGrowthKb = 3072;
+  Netlab r("mm", 229, {"--dds", "cyclonedds", "--set", "vehicles=5", "--set", "duration_s=600"});
+  SKIP_IF_NO_NETNS(r);
+  ExpectSound(r);
+  ASSERT_TRUE(r.report.is_object());
+  const json& m = r.report["memory"];
+  ASSERT_TRUE(m.is_object()) << r.Where();
+  // The sampler saw the world and every vehicle's sensing, estimator and control the whole run.
+  std::map<std::string, int> whole;
+  for (const auto& p : m["processes"]) {
+    if (p.value("whole_run", false)) ++whole[p.value("host", "")];
+  }
+  EXPECT_GE(whole["w"], 1) << m.dump(1);
+  for (int i = 0; i < 5; ++i) EXPECT_GE(whole["v" + std::to_string(i)], 3) << "vehicle " << i << ": " << m.dump(1);
+  for (const auto& p : m["processes"]) {
+    if (!p.value("whole_run", false)) continue;
+    std::cout << p.value("host", "") << "/" << p.value("name", "") << ": baseline " << p.value("baseline_kb", 0)
+              << " kB, last " << p.value("last_kb", 0) << " kB, peak " << p.value("hwm_kb", 0) << " kB, growth "
+              << p.value("growth_kb", 0) << " kB, per minute " << p["series_kb"].dump() << "\n";
+    EXPECT_LE(p.value("growth_kb", std::int64_t{0}), kMaxGrowthKb)
+        << p.value("host", "") << "/" << p.value("name", "") << " grew after step " << m.value("baseline_step", 0)
+        << ": " << r.Where();
+  }
+  std::cout << "largest growth " << m.value("growth_max_kb", 0) << " kB (" << m.value("growth_max_process", "")
+            << ")\n";
 }
 
 // --- no root: the host commands on this host's loopback -------------------------------------
