@@ -15,6 +15,7 @@ swarmtrack_add_library(NAME videography
     src/planner.cc
     src/mpc.cc
     src/flight.cc
+    src/flight_steps.cc
   DEPS Eigen3::Eigen swarmtrack::core
   PRIVATE_DEPS PkgConfig::CBC Ceres::ceres)
 

@@ -22,3 +22,7 @@ swarmtrack_add_test(NAME videography_mpc_test SOURCES mpc_test.cc DEPS swarmtrac
 # The in-process flight on the overlap scenario (its first 40 s).
 swarmtrack_add_test(NAME videography_flight_test SOURCES flight_test.cc DEPS swarmtrack::videography_scenario
   LABELS unit heavy)
+
+# The step classes the in-process flight and the distributed services share.
+swarmtrack_add_test(NAME videography_flight_steps_test SOURCES flight_steps_test.cc
+  DEPS swarmtrack::videography_scenario LABELS unit heavy)

@@ -1,0 +1,165 @@
+#pragma once
+/// The pieces of a videography flight as step classes with explicit state and no I/O, shared by the
+/// in-process flight (flight.h, FlyTrial) and the distributed services (swarmtrack-videography-world,
+/// -drone, -planner), so the two cannot drift:
+/// - TargetTruth: the car's lap as the world knows it, and the state the drones sense (motion
+///   capture, §IV: position, heading, speed and yaw rate);
+/// - DroneSchedule: one drone's assigned shots with the window of x̃ it flies (what the planner
+///   publishes; the rest of the plan stays with the planner);
+/// - DroneControl: one drone's MPC step from the sensed target and the peers' last predictions
+///   (each shifted to the current step: §IV's asynchronous scheme), and its plant (the same model,
+///   drone_model.h);
+/// - FlightMetrics: the report (viewpoint errors per shot, occlusion, separations, MPC statistics)
+///   from what every step produced.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "swarmtrack/videography/flight.h"
+#include "swarmtrack/videography/mpc.h"
+#include "swarmtrack/videography/planner.h"
+
+namespace swarmtrack::videography {
+
+/// The target as the drones sense it at one instant (the paper's motion capture).
+struct TargetState {
+  double t_s = 0.0;              ///< time since the lap start, s
+  Vec3 position = Vec3::Zero();  ///< W, m
+  double heading_rad = 0.0;      ///< ψ_t, W, rad
+  double speed_mps = 0.0;        ///< m/s, >= 0
+  double yaw_rate_rad_s = 0.0;   ///< rad/s, CCW positive
+};
+
+/// The car's ground truth at any time (linear interpolation of its lap), and its sensed state:
+/// speed and yaw rate over the grid interval around the time (the estimate a tracker would give).
+class TargetTruth {
+ public:
+  explicit TargetTruth(Trajectory lap);
+  const Trajectory& lap() const { return lap_; }
+  Vec3 Position(double t_s) const;
+  double Heading(double t_s) const;
+  double Speed(double t_s) const;
+  double YawRate(double t_s) const;
+  TargetState At(double t_s) const;
+
+ private:
+  Trajectory lap_;
+  std::vector<double> heading_;
+  std::vector<Vec3> pos_;
+};
+
+/// One assigned shot of one drone and the part of x̃ (the shot's reference, on the lap's grid) that
+/// the drone needs: grid indices [first, first + reference.size()), which covers the shot's
+/// window [floor(start / dt), floor(end / dt) + 1] (clamped to the grid).
+struct ScheduledShot {
+  std::size_t shot = 0;  ///< 0-based shot index of the scenario
+  double start_s = 0.0, end_s = 0.0;
+  double shot_cost = 0.0, transition_cost = 0.0;  ///< H_shot, H_trans (for the report)
+  std::size_t first = 0;                          ///< grid index of reference[0]
+  std::vector<Vec3> reference;                    ///< x̃, W, m
+};
+
+/// A drone's shots in time order and the lap grid their references live on.
+struct DroneSchedule {
+  int drone = 0;              ///< 0-based
+  double grid_dt_s = 0.5;     ///< the lap grid's period, s
+  std::size_t grid_size = 0;  ///< points on the lap grid
+  std::vector<ScheduledShot> shots;
+  /// False with a reason: grid, windows (start < end, inside the grid, in time order), reference
+  /// windows that do not cover the shot or hold non-finite points.
+  bool IsValid(std::size_t scenario_shots, std::string* why) const;
+};
+
+/// The schedule of `drone` in `plan` (which must hold an assignment): its shots sorted by start.
+DroneSchedule ScheduleOf(const Plan& plan, int drone);
+
+/// What a drone does at time t: film a shot, or fly the reference towards the next one.
+struct ScheduleMode {
+  bool in_shot = false;
+  std::size_t leg = 0;   ///< index into DroneSchedule::shots of `shot`
+  std::size_t shot = 0;  ///< the shot filmed, or the next one (for C_x, C_y) between shots
+  Vec3 reference = Vec3::Zero();
+};
+/// Between shots the reference is the straight segment from x̃ at one shot's end to x̃ at the next
+/// one's start, traversed uniformly in time (before the first: x̃ at its start; after the last: x̃
+/// at its end). Requires a valid schedule with at least one shot.
+ScheduleMode ModeAt(const DroneSchedule& s, double t_s);
+
+/// The latest predicted trajectory heard from another drone: positions x_{step+1}..x_{step+N}.
+struct PeerPrediction {
+  int drone = -1;
+  std::uint64_t step = 0;
+  std::vector<Vec3> positions;  ///< W, m; empty = nothing heard yet
+};
+/// `p` seen from control step `now` (>= p.step + 1): the points from now + 1 on, the last point
+/// held (a prediction `now - p.step` steps old is shifted by that many steps).
+std::vector<Vec3> ShiftedTo(const PeerPrediction& p, std::uint64_t now, std::size_t horizon);
+
+/// What one control step produced (the drone publishes it: state, input, prediction).
+struct DroneStepOutput {
+  std::uint64_t step = 0;
+  DroneState state{};  ///< x_k, before the step's input
+  DroneInput input{};  ///< u_k applied over [t_k, t_k+1)
+  MpcStatus status = MpcStatus::kConverged;
+  int iterations = 0;
+  double solve_ms = 0.0;         ///< wall time of the solve, ms
+  double solve_cpu_ms = 0.0;     ///< thread CPU time of the solve, ms
+  std::vector<Vec3> prediction;  ///< x_{k+1}..x_{k+N}, W, m
+};
+
+/// One drone: its MPC (warm-started step to step), its input memory and its plant. Starts
+/// hovering at x̃ of its first shot at the shot's start (clamped to the altitude band), facing
+/// the target's position at t = 0.
+class DroneControl {
+ public:
+  /// `schedule` must be valid (DroneSchedule::IsValid); `target0` is the target at t = 0.
+  DroneControl(const VideographyScenario& s, const MpcParams& mpc, DroneSchedule schedule, const Vec3& target0);
+  int drone() const { return schedule_.drone; }
+  const DroneSchedule& schedule() const { return schedule_; }
+  const DroneState& state() const { return x_; }
+  /// Control step k at t_k = k dt: the MPC with the sensed target (predicted with constant speed
+  /// and yaw rate, §IV) and `peers` (each ShiftedTo k; peers that sent nothing yet are left out;
+  /// its own entry, if any, is ignored), then the plant advances to t_{k+1}.
+  DroneStepOutput Step(std::uint64_t k, const TargetState& target, const std::vector<PeerPrediction>& peers);
+  /// The output of the last step (no control: only the state x_k is meaningful).
+  DroneStepOutput Final(std::uint64_t k) const;
+
+ private:
+  const VideographyScenario& s_;
+  MpcParams mp_;
+  DroneSchedule schedule_;
+  ViewpointMpc mpc_;
+  DroneState x_{};
+  DroneInput u_{};
+  Vec3 hover_ = Vec3::Zero();  ///< the start point (the reference of a drone without shots)
+};
+
+/// The flight's report, fed once per step with the target's truth and every drone's state x_k
+/// (before control), and with every solve's statistics.
+class FlightMetrics {
+ public:
+  /// `schedules` per drone (index = drone); `assignment` orders the report.
+  FlightMetrics(const VideographyScenario& s, std::vector<DroneSchedule> schedules, bool keep_trace);
+  /// The metrics at t_k: drones[d] is drone d's state x_k.
+  void Observe(double t_s, const Vec3& target, double target_heading_rad, const std::vector<DroneState>& drones);
+  void AddSolve(const DroneStepOutput& o);
+  /// Fills everything of `out` but wall_s and target.
+  void Finish(TrialResult* out) const;
+
+ private:
+  struct Acc {
+    double psi = 0, theta = 0, rho = 0;
+    int occluded = 0, steps = 0;
+  };
+  const VideographyScenario& s_;
+  std::vector<DroneSchedule> schedules_;
+  bool keep_trace_;
+  std::vector<std::vector<Acc>> acc_;  ///< per drone, per scheduled shot
+  double min_sep_, min_clear_;
+  std::vector<double> solve_ms_, solve_cpu_ms_;
+  int cuts_ = 0, failures_ = 0, solves_ = 0;
+  std::vector<std::vector<FlightSample>> trace_;
+};
+
+}  // namespace swarmtrack::videography

@@ -1,0 +1,134 @@
+// The flight's step classes (flight_steps.h): what the in-process flight and the distributed
+// services share. The schedule's reference window gives exactly what the full x̃ gives, a peer's
+// prediction is shifted by its age, a schedule that does not cover its shot is rejected, and
+// DroneControl stepped by hand with one-step-late predictions reproduces FlyTrial exactly.
+
+#include "swarmtrack/videography/flight_steps.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+
+#include "swarmtrack/videography/scenario.h"
+
+namespace swarmtrack::videography {
+namespace {
+
+std::string Scenario(const char* name) {
+  const char* s = std::getenv("SWARMTRACK_SOURCE_DIR");
+  return std::string(s != nullptr ? s : ".") + "/scenarios/videography/" + name;
+}
+
+class FlightSteps : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::vector<std::string> errors;
+    ASSERT_TRUE(LoadVideographyScenario(Scenario("overlap-team.toml"), {"mpc.max_iterations=3"}, &s_, &errors))
+        << (errors.empty() ? "" : errors.front());
+    std::string why;
+    ASSERT_TRUE(PlanShots(s_, IlpOptions{}, &plan_, &why)) << why;
+    ASSERT_EQ(plan_.result.status, AssignmentStatus::kOptimal);
+  }
+  VideographyScenario s_;
+  Plan plan_;
+};
+
+// The full-grid interpolation the flight used before the schedule held only windows.
+Vec3 FullAt(const std::vector<Vec3>& v, double dt, double t) {
+  const double x = std::clamp(t / dt, 0.0, static_cast<double>(v.size() - 1));
+  const auto k = std::min(static_cast<std::size_t>(x), v.size() - 1);
+  if (k + 1 >= v.size()) return v.back();
+  const double f = x - static_cast<double>(k);
+  return v[k] * (1.0 - f) + v[k + 1] * f;
+}
+
+TEST_F(FlightSteps, ScheduleWindowsGiveTheFullReferenceExactly) {
+  for (int d = 0; d < s_.drones; ++d) {
+    const DroneSchedule sc = ScheduleOf(plan_, d);
+    std::string why;
+    ASSERT_TRUE(sc.IsValid(s_.shots.size(), &why)) << why;
+    ASSERT_FALSE(sc.shots.empty());
+    for (std::size_t i = 1; i < sc.shots.size(); ++i) EXPECT_LE(sc.shots[i - 1].end_s, sc.shots[i].start_s);
+    int in_shot = 0;
+    for (double t = 0.0; t <= s_.target.lap_s; t += 0.05) {
+      const ScheduleMode m = ModeAt(sc, t);
+      const ScheduledShot& l = sc.shots[m.leg];
+      EXPECT_EQ(m.shot, l.shot);
+      if (!m.in_shot) continue;
+      ++in_shot;
+      EXPECT_EQ(m.reference, FullAt(plan_.heuristics[l.shot].reference, plan_.mean.dt_s, t)) << "t = " << t;
+    }
+    EXPECT_GT(in_shot, 50);
+  }
+}
+
+TEST_F(FlightSteps, ScheduleThatDoesNotCoverItsShotIsRejected) {
+  DroneSchedule sc = ScheduleOf(plan_, 0);
+  std::string why;
+  ASSERT_TRUE(sc.IsValid(s_.shots.size(), &why)) << why;
+  DroneSchedule short_window = sc;
+  short_window.shots[0].reference.resize(2);
+  EXPECT_FALSE(short_window.IsValid(s_.shots.size(), &why));
+  EXPECT_NE(why.find("shots[0].reference"), std::string::npos) << why;
+  DroneSchedule unknown = sc;
+  unknown.shots[0].shot = 99;
+  EXPECT_FALSE(unknown.IsValid(s_.shots.size(), &why));
+  EXPECT_NE(why.find("shots[0].shot"), std::string::npos) << why;
+  DroneSchedule nan = sc;
+  nan.shots[0].reference[1].x() = kNaN;
+  EXPECT_FALSE(nan.IsValid(s_.shots.size(), &why));
+  DroneSchedule order = ScheduleOf(plan_, 1);
+  if (order.shots.size() >= 2) {
+    std::swap(order.shots[0], order.shots[1]);
+    EXPECT_FALSE(order.IsValid(s_.shots.size(), &why));
+  }
+}
+
+TEST(ShiftedTo, DropsThePointsThatArePastAndHoldsTheLast) {
+  PeerPrediction p{1, 10, {Vec3(11, 0, 0), Vec3(12, 0, 0), Vec3(13, 0, 0), Vec3(14, 0, 0)}};
+  const auto one = ShiftedTo(p, 11, 4);  // one step old: x_12.. x_14, x_14
+  ASSERT_EQ(one.size(), 4u);
+  EXPECT_EQ(one[0].x(), 12);
+  EXPECT_EQ(one[2].x(), 14);
+  EXPECT_EQ(one[3].x(), 14);
+  const auto three = ShiftedTo(p, 13, 4);  // three steps old (two predictions lost)
+  EXPECT_EQ(three[0].x(), 14);
+  EXPECT_EQ(three[3].x(), 14);
+  EXPECT_TRUE(ShiftedTo(PeerPrediction{}, 5, 4).empty());
+}
+
+TEST_F(FlightSteps, DroneControlByHandEqualsFlyTrial) {
+  FlightParams fp;
+  fp.mpc = s_.mpc;
+  fp.duration_s = 3.0;
+  TrialResult r;
+  std::string why;
+  ASSERT_TRUE(FlyTrial(s_, plan_, fp, 0, true, &r, &why)) << why;
+  const TargetTruth truth(DriveLap(s_.target, s_.seed, fp.trial_lap_offset));
+  std::vector<DroneControl> c;
+  c.reserve(2);
+  for (int d = 0; d < 2; ++d) c.emplace_back(s_, fp.mpc, ScheduleOf(plan_, d), truth.Position(0.0));
+  std::vector<PeerPrediction> last(2);
+  const std::uint64_t steps = 30;
+  for (std::uint64_t k = 0; k < steps; ++k) {
+    for (int d = 0; d < 2; ++d) {
+      const auto& tr = r.trace[static_cast<std::size_t>(d)][k];
+      EXPECT_EQ(tr.position, Vec3(c[static_cast<std::size_t>(d)].state()[0], c[static_cast<std::size_t>(d)].state()[1],
+                                  c[static_cast<std::size_t>(d)].state()[2]))
+          << "drone " << d << " step " << k;
+    }
+    std::vector<PeerPrediction> next(2);
+    for (int d = 0; d < 2; ++d) {
+      const DroneStepOutput o =
+          c[static_cast<std::size_t>(d)].Step(k, truth.At(static_cast<double>(k) * fp.mpc.dt_s), last);
+      EXPECT_EQ(o.prediction.size(), static_cast<std::size_t>(fp.mpc.horizon));
+      next[static_cast<std::size_t>(d)] = {d, k, o.prediction};
+    }
+    last = next;
+  }
+  EXPECT_EQ(r.solves, 2 * static_cast<int>(steps));
+}
+
+}  // namespace
+}  // namespace swarmtrack::videography
