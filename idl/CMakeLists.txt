@@ -9,7 +9,7 @@
 # Interop rules (see shared/notes/platform-facts.md): every struct is @final (XCDR1), type names are
 # "swarmtrack::msg::T" on both sides, and fastddsgen runs without -typeobject.
 
-set(SWARMTRACK_IDL_NAMES Header Vehicle Estimation System)
+set(SWARMTRACK_IDL_NAMES Header Vehicle Estimation System Videography)
 set(SWARMTRACK_IDL_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(SWARMTRACK_IDL_FILES)
 foreach(name IN LISTS SWARMTRACK_IDL_NAMES)

@@ -24,3 +24,8 @@ swarmtrack_add_library(NAME videography_scenario
   SOURCES src/scenario.cc
   DEPS swarmtrack::videography
   PRIVATE_DEPS tomlplusplus::tomlplusplus)
+
+# The step classes <-> their messages (protocol/videography_packets.h): the services' codec.
+swarmtrack_add_library(NAME videography_wire
+  SOURCES src/wire.cc
+  DEPS swarmtrack::videography swarmtrack::protocol)

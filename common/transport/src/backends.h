@@ -35,6 +35,9 @@ auto VisitKind(MessageKind kind, Fn&& fn) {
     case MessageKind::kSetpoint: return fn(Tag<SetpointPacket>{});
     case MessageKind::kHeartbeat: return fn(Tag<HeartbeatPacket>{});
     case MessageKind::kClockTick: return fn(Tag<ClockTickPacket>{});
+    case MessageKind::kShotAssignment: return fn(Tag<ShotAssignmentPacket>{});
+    case MessageKind::kPredictedTrajectory: return fn(Tag<PredictedTrajectoryPacket>{});
+    case MessageKind::kFilmedTarget: return fn(Tag<FilmedTargetPacket>{});
     case MessageKind::kStepDone: break;
   }
   return fn(Tag<StepDonePacket>{});

@@ -327,3 +327,131 @@ bool FromWire(const ST_T(GroundTruth)& in, GroundTruthPacket& out, std::string* 
   }
   return true;
 }
+
+// ---- Videography ----------------------------------------------------------------------------------
+// Unused entries go out as zeros (as GroundTruth's); counts are checked both ways.
+bool ToWire(const protocol::ShotAssignmentPacket& in, ST_T(ShotAssignment)& out, std::string* why) {
+  if (in.entry_count > protocol::kMaxAssignedShots) return Fail(why, "ShotAssignment: entry_count > 32");
+  PutHeader(in.header, ST_F(out, header));
+  ST_F(out, drones) = in.drones;
+  ST_F(out, shots) = in.shots;
+  ST_F(out, grid_dt_s) = in.grid_dt_s;
+  ST_F(out, grid_size) = in.grid_size;
+  ST_F(out, status) = in.status;
+  ST_F(out, objective) = in.objective;
+  ST_F(out, entry_count) = in.entry_count;
+  for (std::size_t i = 0; i < protocol::kMaxAssignedShots; ++i) {
+    auto& e = ST_F(out, entries)[i];
+    const protocol::AssignedShotEntry blank{};
+    const protocol::AssignedShotEntry& s = i < in.entry_count ? in.entries[i] : blank;
+    if (s.reference_count > protocol::kMaxReferencePoints) {
+      return Fail(why, "ShotAssignment: entries[" + std::to_string(i) + "].reference_count > 40");
+    }
+    const bool used = i < in.entry_count;
+    ST_F(e, drone) = used ? s.drone : 0U;
+    ST_F(e, shot) = s.shot;
+    ST_F(e, start_s) = used ? s.start_s : 0.0;
+    ST_F(e, end_s) = used ? s.end_s : 0.0;
+    ST_F(e, shot_cost) = s.shot_cost;
+    ST_F(e, transition_cost) = s.transition_cost;
+    ST_F(e, reference_first) = s.reference_first;
+    ST_F(e, reference_count) = s.reference_count;
+    for (std::size_t k = 0; k < protocol::kMaxReferencePoints; ++k) {
+      PutVec(ST_F(ST_F(e, reference)[k], position), k < s.reference_count ? s.reference[k] : Vec3(Vec3::Zero()));
+    }
+  }
+  return true;
+}
+bool FromWire(const ST_T(ShotAssignment)& in, protocol::ShotAssignmentPacket& out, std::string* why) {
+  GetHeader(ST_F(in, header), out.header);
+  if (ST_F(in, entry_count) > protocol::kMaxAssignedShots) return Fail(why, "ShotAssignment: entry_count > 32");
+  out.drones = ST_F(in, drones);
+  out.shots = ST_F(in, shots);
+  out.grid_dt_s = ST_F(in, grid_dt_s);
+  out.grid_size = ST_F(in, grid_size);
+  out.status = ST_F(in, status);
+  out.objective = ST_F(in, objective);
+  out.entry_count = ST_F(in, entry_count);
+  out.entries = {};
+  for (std::size_t i = 0; i < out.entry_count; ++i) {
+    const auto& e = ST_F(in, entries)[i];
+    protocol::AssignedShotEntry& s = out.entries[i];
+    if (ST_F(e, reference_count) > protocol::kMaxReferencePoints) {
+      return Fail(why, "ShotAssignment: entries[" + std::to_string(i) + "].reference_count > 40");
+    }
+    s.drone = ST_F(e, drone);
+    s.shot = ST_F(e, shot);
+    s.start_s = ST_F(e, start_s);
+    s.end_s = ST_F(e, end_s);
+    s.shot_cost = ST_F(e, shot_cost);
+    s.transition_cost = ST_F(e, transition_cost);
+    s.reference_first = ST_F(e, reference_first);
+    s.reference_count = ST_F(e, reference_count);
+    s.reference.fill(Vec3::Zero());
+    for (std::size_t k = 0; k < s.reference_count; ++k) GetVec(ST_F(ST_F(e, reference)[k], position), s.reference[k]);
+  }
+  return true;
+}
+
+bool ToWire(const protocol::PredictedTrajectoryPacket& in, ST_T(PredictedTrajectory)& out, std::string* why) {
+  if (in.point_count > protocol::kMaxPredictionPoints) return Fail(why, "PredictedTrajectory: point_count > 64");
+  ST_F(out, drone) = in.header.sender;
+  PutHeader(in.header, ST_F(out, header));
+  ST_F(out, step) = in.step;
+  ST_F(out, dt_s) = in.dt_s;
+  for (std::size_t i = 0; i < 6; ++i) {
+    ST_F(out, state)[i] = in.state[i];
+    ST_F(out, input)[i] = in.input[i];
+  }
+  ST_F(out, mpc_status) = in.mpc_status;
+  ST_F(out, mpc_iterations) = in.mpc_iterations;
+  ST_F(out, solve_ms) = in.solve_ms;
+  ST_F(out, solve_cpu_ms) = in.solve_cpu_ms;
+  ST_F(out, point_count) = in.point_count;
+  for (std::size_t k = 0; k < protocol::kMaxPredictionPoints; ++k) {
+    PutVec(ST_F(ST_F(out, points)[k], position), k < in.point_count ? in.points[k] : Vec3(Vec3::Zero()));
+  }
+  return true;
+}
+bool FromWire(const ST_T(PredictedTrajectory)& in, protocol::PredictedTrajectoryPacket& out, std::string* why) {
+  GetHeader(ST_F(in, header), out.header);
+  if (!CheckKey(ST_F(in, drone), out.header.sender, "PredictedTrajectory", why)) return false;
+  if (ST_F(in, point_count) > protocol::kMaxPredictionPoints) return Fail(why, "PredictedTrajectory: point_count > 64");
+  out.step = ST_F(in, step);
+  out.dt_s = ST_F(in, dt_s);
+  for (std::size_t i = 0; i < 6; ++i) {
+    out.state[i] = ST_F(in, state)[i];
+    out.input[i] = ST_F(in, input)[i];
+  }
+  out.mpc_status = ST_F(in, mpc_status);
+  out.mpc_iterations = ST_F(in, mpc_iterations);
+  out.solve_ms = ST_F(in, solve_ms);
+  out.solve_cpu_ms = ST_F(in, solve_cpu_ms);
+  out.point_count = ST_F(in, point_count);
+  out.points.fill(Vec3::Zero());  // Eigen's default constructor leaves its coefficients unset
+  for (std::size_t k = 0; k < out.point_count; ++k) GetVec(ST_F(ST_F(in, points)[k], position), out.points[k]);
+  return true;
+}
+
+bool ToWire(const protocol::FilmedTargetPacket& in, ST_T(FilmedTarget)& out, std::string* /*why*/) {
+  PutHeader(in.header, ST_F(out, header));
+  ST_F(out, step) = in.step;
+  ST_F(out, sim_time_s) = in.sim_time_s;
+  PutVec(ST_F(out, position), in.position);
+  ST_F(out, heading_rad) = in.heading_rad;
+  ST_F(out, speed_mps) = in.speed_mps;
+  ST_F(out, yaw_rate_rad_s) = in.yaw_rate_rad_s;
+  ST_F(out, stop) = in.stop;
+  return true;
+}
+bool FromWire(const ST_T(FilmedTarget)& in, protocol::FilmedTargetPacket& out, std::string* /*why*/) {
+  GetHeader(ST_F(in, header), out.header);
+  out.step = ST_F(in, step);
+  out.sim_time_s = ST_F(in, sim_time_s);
+  GetVec(ST_F(in, position), out.position);
+  out.heading_rad = ST_F(in, heading_rad);
+  out.speed_mps = ST_F(in, speed_mps);
+  out.yaw_rate_rad_s = ST_F(in, yaw_rate_rad_s);
+  out.stop = ST_F(in, stop);
+  return true;
+}

@@ -128,6 +128,9 @@ const char* ToString(MessageKind kind) {
     case MessageKind::kHeartbeat: return "Heartbeat";
     case MessageKind::kClockTick: return "ClockTick";
     case MessageKind::kStepDone: return "StepDone";
+    case MessageKind::kShotAssignment: return "ShotAssignment";
+    case MessageKind::kPredictedTrajectory: return "PredictedTrajectory";
+    case MessageKind::kFilmedTarget: return "FilmedTarget";
   }
   return "unknown";
 }
@@ -163,6 +166,9 @@ std::uint64_t InstanceKey(const SetpointPacket& m) { return KeyOf(m.vehicle); }
 std::uint64_t InstanceKey(const HeartbeatPacket& m) { return KeyOf(m.vehicle, m.process); }
 std::uint64_t InstanceKey(const ClockTickPacket& /*m*/) { return 0; }
 std::uint64_t InstanceKey(const StepDonePacket& m) { return KeyOf(m.vehicle, m.process); }
+std::uint64_t InstanceKey(const ShotAssignmentPacket& /*m*/) { return 0; }
+std::uint64_t InstanceKey(const PredictedTrajectoryPacket& m) { return KeyOf(m.header.sender); }
+std::uint64_t InstanceKey(const FilmedTargetPacket& /*m*/) { return 0; }
 
 bool VendorAvailable(Vendor vendor) {
   switch (vendor) {

@@ -1,1 +1,2 @@
 swarmtrack_add_test(NAME protocol_admission_test SOURCES admission_test.cc DEPS swarmtrack::protocol)
+swarmtrack_add_test(NAME protocol_videography_packets_test SOURCES videography_packets_test.cc DEPS swarmtrack::protocol)

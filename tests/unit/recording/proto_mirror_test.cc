@@ -22,6 +22,7 @@
 #include "swarmtrack/msg/Header.pb.h"
 #include "swarmtrack/msg/System.pb.h"
 #include "swarmtrack/msg/Vehicle.pb.h"
+#include "swarmtrack/msg/Videography.pb.h"
 #include "swarmtrack/recording/protobuf_schema.h"
 
 namespace swarmtrack::recording {
@@ -163,6 +164,7 @@ void LinkAll() {
   (void)wire::VehicleState::descriptor();
   (void)wire::Consensus::descriptor();
   (void)wire::GroundTruth::descriptor();
+  (void)wire::ShotAssignment::descriptor();
 }
 
 TEST(ProtoMirror, EveryIdlStructHasAMatchingProtoMessageAndViceVersa) {
@@ -208,7 +210,7 @@ TEST(ProtoMirror, EveryIdlStructHasAMatchingProtoMessageAndViceVersa) {
           << stem << ".proto has message " << file->message_type(i)->name() << " that " << stem << ".idl lacks";
     }
   }
-  EXPECT_EQ(structs, 12);  // keep in step with the IDL: a struct added on one side fails above
+  EXPECT_EQ(structs, 17);  // keep in step with the IDL: a struct added on one side fails above
   for (const auto& [key, why] : kOmitted) EXPECT_EQ(omitted_seen.count(key), 1u) << key << " (" << why << ") is stale";
 }
 

@@ -44,6 +44,9 @@ TEST(ConvertFastDds, CdrRoundTripAndTruncation) {
   CdrRoundTrip(testing::MakeClockTick());
   CdrRoundTrip(testing::MakeStepDone());
   CdrRoundTrip(testing::MakeGroundTruth());
+  CdrRoundTrip(testing::MakeShotAssignment());
+  CdrRoundTrip(testing::MakePredictedTrajectory());
+  CdrRoundTrip(testing::MakeFilmedTarget());
 }
 
 TEST(ConvertFastDds, TypeNamesAreTheInteropNames) {

@@ -29,6 +29,31 @@ TEST(Convert, EveryFieldOfEveryMessageRoundTrips) {
   EXPECT_EQ(Dump(RoundTrip(testing::MakeGroundTruth())), Dump(testing::MakeGroundTruth()));
 }
 
+TEST(Convert, VideographyMessagesRoundTripAndUnusedEntriesAreNotCarried) {
+  EXPECT_EQ(Dump(RoundTrip(testing::MakeShotAssignment())), Dump(testing::MakeShotAssignment()));
+  EXPECT_EQ(Dump(RoundTrip(testing::MakePredictedTrajectory())), Dump(testing::MakePredictedTrajectory()));
+  EXPECT_EQ(Dump(RoundTrip(testing::MakeFilmedTarget())), Dump(testing::MakeFilmedTarget()));
+  auto p = testing::MakePredictedTrajectory();
+  p.point_count = 3;
+  EXPECT_EQ(RoundTrip(p).points[5], Vec3::Zero());
+  // Counts beyond the arrays and a key that is not the sender are rejected both ways.
+  std::string why;
+  p.point_count = 65;
+  typename v::Wire<PredictedTrajectoryPacket>::Type pw{};
+  EXPECT_FALSE(v::ToWire(p, pw, &why));
+  p.point_count = 3;
+  ASSERT_TRUE(v::ToWire(p, pw, &why)) << why;
+  PredictedTrajectoryPacket back;
+  CONSENSUS_FIELD(pw, drone) = 5;
+  EXPECT_FALSE(v::FromWire(pw, back, &why));
+  auto a = testing::MakeShotAssignment();
+  typename v::Wire<ShotAssignmentPacket>::Type aw{};
+  a.entries[3].reference_count = 41;
+  EXPECT_FALSE(v::ToWire(a, aw, &why));
+  a.entry_count = 33;
+  EXPECT_FALSE(v::ToWire(a, aw, &why));
+}
+
 TEST(Convert, FullConsensusAndTruthArraysRoundTrip) {
   auto c = testing::MakeConsensus();
   c.mass_size = 32;

@@ -210,4 +210,91 @@ inline GroundTruthPacket MakeGroundTruth(std::uint64_t seed = 9) {
   return m;
 }
 
+// ---- Videography ----------------------------------------------------------------------------------
+inline std::string Dump(const ShotAssignmentPacket& m) {
+  std::ostringstream s;
+  s << H(m.header) << m.drones << "," << m.shots << F(m.grid_dt_s) << m.grid_size << int{m.status} << F(m.objective)
+    << int{m.entry_count};
+  for (std::size_t i = 0; i < m.entry_count; ++i) {
+    const auto& e = m.entries[i];
+    s << "{" << e.drone << "," << e.shot << F(e.start_s) << F(e.end_s) << F(e.shot_cost) << F(e.transition_cost)
+      << e.reference_first << "," << int{e.reference_count};
+    for (std::size_t k = 0; k < e.reference_count; ++k) s << FV(e.reference[k]);
+    s << "}";
+  }
+  return s.str();
+}
+inline std::string Dump(const PredictedTrajectoryPacket& m) {
+  std::ostringstream s;
+  s << H(m.header) << m.step << F(m.dt_s);
+  for (double v : m.state) s << F(v);
+  for (double v : m.input) s << F(v);
+  s << int{m.mpc_status} << "," << m.mpc_iterations << F(m.solve_ms) << F(m.solve_cpu_ms) << int{m.point_count};
+  for (std::size_t k = 0; k < m.point_count; ++k) s << FV(m.points[k]);
+  return s.str();
+}
+inline std::string Dump(const FilmedTargetPacket& m) {
+  std::ostringstream s;
+  s << H(m.header) << m.step << F(m.sim_time_s) << FV(m.position) << F(m.heading_rad) << F(m.speed_mps)
+    << F(m.yaw_rate_rad_s) << m.stop;
+  return s.str();
+}
+inline ShotAssignmentPacket MakeShotAssignment(std::uint64_t seed = 10) {
+  ShotAssignmentPacket m;
+  m.header = MakeHeader(protocol::kPlannerSender, seed);
+  m.drones = 2;
+  m.shots = 9;
+  m.grid_dt_s = 0.5;
+  m.grid_size = 181;
+  m.status = 0;
+  m.objective = 10.33;
+  m.entry_count = static_cast<std::uint8_t>(protocol::kMaxAssignedShots);
+  for (std::size_t i = 0; i < m.entry_count; ++i) {
+    auto& e = m.entries[i];
+    const double d = static_cast<double>(i);
+    e.drone = static_cast<std::uint32_t>(i % 2);
+    e.shot = static_cast<std::uint32_t>(i % 9);
+    e.start_s = 1.5 * d;
+    e.end_s = 1.5 * d + 1.25;
+    e.shot_cost = 0.1 * d + 1.0 / 3.0;
+    e.transition_cost = -0.0 + 0.01 * d;
+    e.reference_first = static_cast<std::uint32_t>(3 * i);
+    e.reference_count = static_cast<std::uint8_t>(1 + i % protocol::kMaxReferencePoints);
+    for (std::size_t k = 0; k < e.reference_count; ++k) e.reference[k] = Vec3(d, -static_cast<double>(k), 1.0 / (d + 3.0));
+  }
+  m.entries[0].reference_count = static_cast<std::uint8_t>(protocol::kMaxReferencePoints);
+  for (std::size_t k = 0; k < protocol::kMaxReferencePoints; ++k) m.entries[0].reference[k] = Vec3(0.5, 1e-17, -3.0 * static_cast<double>(k));
+  return m;
+}
+inline PredictedTrajectoryPacket MakePredictedTrajectory(std::uint64_t seed = 11) {
+  PredictedTrajectoryPacket m;
+  m.header = MakeHeader(1, seed);
+  m.step = 77 + seed;
+  m.dt_s = 0.1;
+  m.state = {1.0, -2.0, 2.5, 0.25, -0.125, 3.0};
+  m.input = {0.01, -0.02, 0.3, -0.4, 0.5, -0.6};
+  m.mpc_status = 1;
+  m.mpc_iterations = 15;
+  m.solve_ms = 8.7;
+  m.solve_cpu_ms = 5.1;
+  m.point_count = static_cast<std::uint8_t>(protocol::kMaxPredictionPoints);
+  for (std::size_t k = 0; k < m.point_count; ++k) {
+    const double d = static_cast<double>(k);
+    m.points[k] = Vec3(d / 7.0, -d, 2.0 + d / 64.0);
+  }
+  return m;
+}
+inline FilmedTargetPacket MakeFilmedTarget(std::uint64_t seed = 12) {
+  FilmedTargetPacket m;
+  m.header = MakeHeader(protocol::kWorldSender, seed);
+  m.step = 33 + seed;
+  m.sim_time_s = 4.5;
+  m.position = Vec3(-4.0, 1.0 / 3.0, 0.15);
+  m.heading_rad = -2.5;
+  m.speed_mps = 0.7;
+  m.yaw_rate_rad_s = 0.05;
+  m.stop = true;
+  return m;
+}
+
 }  // namespace swarmtrack::transport::testing

@@ -6,6 +6,7 @@
 #include <swarmtrack/msg/Estimation.h>
 #include <swarmtrack/msg/System.h>
 #include <swarmtrack/msg/Vehicle.h>
+#include <swarmtrack/msg/Videography.h>
 
 #include "swarmtrack/transport/messages.h"
 #include "swarmtrack/transport/topics.h"
@@ -33,6 +34,9 @@ SWARMTRACK_CYCLONE_WIRE(SetpointPacket, Setpoint);
 SWARMTRACK_CYCLONE_WIRE(HeartbeatPacket, Heartbeat);
 SWARMTRACK_CYCLONE_WIRE(ClockTickPacket, ClockTick);
 SWARMTRACK_CYCLONE_WIRE(StepDonePacket, StepDone);
+SWARMTRACK_CYCLONE_WIRE(ShotAssignmentPacket, ShotAssignment);
+SWARMTRACK_CYCLONE_WIRE(PredictedTrajectoryPacket, PredictedTrajectory);
+SWARMTRACK_CYCLONE_WIRE(FilmedTargetPacket, FilmedTarget);
 #undef SWARMTRACK_CYCLONE_WIRE
 
 }  // namespace swarmtrack::transport::cyclone

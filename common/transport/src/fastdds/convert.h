@@ -6,6 +6,7 @@
 #include <swarmtrack/msg/EstimationPubSubTypes.h>
 #include <swarmtrack/msg/SystemPubSubTypes.h>
 #include <swarmtrack/msg/VehiclePubSubTypes.h>
+#include <swarmtrack/msg/VideographyPubSubTypes.h>
 
 #include "swarmtrack/transport/messages.h"
 #include "swarmtrack/transport/topics.h"
@@ -27,5 +28,8 @@ template <> struct Wire<SetpointPacket> { using Type = ::swarmtrack::msg::Setpoi
 template <> struct Wire<HeartbeatPacket> { using Type = ::swarmtrack::msg::Heartbeat; using PubSub = ::swarmtrack::msg::HeartbeatPubSubType; };
 template <> struct Wire<ClockTickPacket> { using Type = ::swarmtrack::msg::ClockTick; using PubSub = ::swarmtrack::msg::ClockTickPubSubType; };
 template <> struct Wire<StepDonePacket> { using Type = ::swarmtrack::msg::StepDone; using PubSub = ::swarmtrack::msg::StepDonePubSubType; };
+template <> struct Wire<ShotAssignmentPacket> { using Type = ::swarmtrack::msg::ShotAssignment; using PubSub = ::swarmtrack::msg::ShotAssignmentPubSubType; };
+template <> struct Wire<PredictedTrajectoryPacket> { using Type = ::swarmtrack::msg::PredictedTrajectory; using PubSub = ::swarmtrack::msg::PredictedTrajectoryPubSubType; };
+template <> struct Wire<FilmedTargetPacket> { using Type = ::swarmtrack::msg::FilmedTarget; using PubSub = ::swarmtrack::msg::FilmedTargetPubSubType; };
 
 }  // namespace swarmtrack::transport::fastdds

@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "swarmtrack/protocol/packets.h"
+#include "swarmtrack/protocol/videography_packets.h"
 #include "swarmtrack/transport/messages.h"
 
 namespace swarmtrack::transport {
@@ -15,6 +16,9 @@ using protocol::ConsensusPacket;
 using protocol::ObservationPacket;
 using protocol::TargetEstimatePacket;
 using protocol::VehicleStatePacket;
+using protocol::FilmedTargetPacket;
+using protocol::PredictedTrajectoryPacket;
+using protocol::ShotAssignmentPacket;
 
 /// Every message type the transport carries.
 enum class MessageKind : std::uint8_t {
@@ -27,8 +31,11 @@ enum class MessageKind : std::uint8_t {
   kHeartbeat = 6,
   kClockTick = 7,
   kStepDone = 8,
+  kShotAssignment = 9,
+  kPredictedTrajectory = 10,
+  kFilmedTarget = 11,
 };
-inline constexpr std::size_t kMessageKindCount = 9;
+inline constexpr std::size_t kMessageKindCount = 12;
 const char* ToString(MessageKind kind);
 
 enum class Reliability : std::uint8_t { kBestEffort, kReliable };
@@ -76,6 +83,11 @@ SWARMTRACK_TRANSPORT_MESSAGE(SetpointPacket, kSetpoint, "swarmtrack/setpoint", k
 SWARMTRACK_TRANSPORT_MESSAGE(HeartbeatPacket, kHeartbeat, "swarmtrack/heartbeat", kState);
 SWARMTRACK_TRANSPORT_MESSAGE(ClockTickPacket, kClockTick, "swarmtrack/clock", kClock);
 SWARMTRACK_TRANSPORT_MESSAGE(StepDonePacket, kStepDone, "swarmtrack/step_done", kClock);
+// Videography drones (services/videography_*): the services set the QoS they need per endpoint.
+SWARMTRACK_TRANSPORT_MESSAGE(ShotAssignmentPacket, kShotAssignment, "swarmtrack/videography/assignment", kCommand);
+SWARMTRACK_TRANSPORT_MESSAGE(PredictedTrajectoryPacket, kPredictedTrajectory, "swarmtrack/videography/trajectory",
+                             kExchange);
+SWARMTRACK_TRANSPORT_MESSAGE(FilmedTargetPacket, kFilmedTarget, "swarmtrack/videography/target", kExchange);
 
 #undef SWARMTRACK_TRANSPORT_MESSAGE
 
@@ -90,6 +102,9 @@ std::uint64_t InstanceKey(const SetpointPacket& m);
 std::uint64_t InstanceKey(const HeartbeatPacket& m);
 std::uint64_t InstanceKey(const ClockTickPacket& m);
 std::uint64_t InstanceKey(const StepDonePacket& m);
+std::uint64_t InstanceKey(const ShotAssignmentPacket& m);
+std::uint64_t InstanceKey(const PredictedTrajectoryPacket& m);
+std::uint64_t InstanceKey(const FilmedTargetPacket& m);
 
 /// The sender's position a message carries (for radio-range emulation), if it carries one:
 /// ConsensusPacket::sender_position, VehicleStatePacket::position, else nullopt.

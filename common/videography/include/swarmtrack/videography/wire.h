@@ -1,0 +1,40 @@
+#pragma once
+/// The videography step classes (flight_steps.h) <-> their messages (protocol/videography_packets.h),
+/// exactly: every double is copied, never recomputed, so a distributed lockstep run flies what the
+/// in-process run flies. Pure (no DDS); target swarmtrack::videography_wire.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "swarmtrack/protocol/videography_packets.h"
+#include "swarmtrack/videography/flight_steps.h"
+
+namespace swarmtrack::videography {
+
+/// The plan's assignment as the planner publishes it: every drone's schedule (ScheduleOf). False
+/// with a reason when it does not fit the message (more than 32 shots assigned, a reference window
+/// longer than 40 grid points, more than 16 drones) or the plan has no assignment.
+bool EncodeAssignment(const Plan& plan, int drones, std::size_t shots, std::uint64_t sequence,
+                      protocol::ShotAssignmentPacket* out, std::string* why);
+/// Every drone's schedule from an assignment (which must pass protocol::IsValid) for a scenario with
+/// `drones` drones and `shots` shots; false with a reason when the two disagree or a schedule is
+/// not valid (DroneSchedule::IsValid).
+bool DecodeAssignment(const protocol::ShotAssignmentPacket& p, int drones, std::size_t shots,
+                      std::vector<DroneSchedule>* out, std::string* why);
+
+protocol::PredictedTrajectoryPacket EncodeStep(int drone, const DroneStepOutput& o, bool solved, double dt_s,
+                                               std::uint64_t sequence);
+/// The step output a message carries (`solved` = it holds an MPC solve, not only the final state).
+DroneStepOutput DecodeStep(const protocol::PredictedTrajectoryPacket& p, bool* solved);
+/// The prediction a message carries, as a peer uses it.
+PeerPrediction PredictionOf(const protocol::PredictedTrajectoryPacket& p);
+
+protocol::FilmedTargetPacket EncodeTarget(const TargetState& t, std::uint64_t step, bool stop, std::uint64_t sequence);
+TargetState DecodeTarget(const protocol::FilmedTargetPacket& p);
+
+/// Per control step and drone, the drone's position and viewpoint in full precision (%.17g), one
+/// line per (step, drone): what the equivalence tests compare byte for byte.
+std::string TraceCsv(const TrialResult& r);
+
+}  // namespace swarmtrack::videography
