@@ -36,6 +36,7 @@
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/sim/metrics.h"
 #include "swarmtrack/transport/transport.h"
+#include "swarmtrack/videography/scenario.h"
 
 namespace swarmtrack::cli {
 namespace {
@@ -295,6 +296,166 @@ int LaunchChameleon(const std::string& scenario_path, const std::string& dds, in
   return failures == 0 ? 0 : 1;
 }
 
+/// `swarmtrack launch` of a videography scenario (a file with `shots`): the planner, the world and
+/// one process per drone (services/videography), paced by their messages; its own options (the
+/// bearing-only ones do not apply). The world's report is the launch's, with the same keys as
+/// `swarmtrack simulate --runs 1` of the scenario.
+int LaunchVideography(int argc, char** argv) {
+  CLI::App app{
+      "Fly a videography scenario distributed (Ray et al. 2021): the shot planner, the world (the car and the "
+      "report) and one process per drone (its sensing of the car, its viewpoint MPC and its plant), over DDS.",
+      "swarmtrack launch"};
+  std::string scenario_path, dds = "fastdds", json_path, run_dir, prefix, bin_dir = SelfDir(), trace_path;
+  std::vector<std::string> sets;
+  int domain = -1;
+  double lease_s = 10.0, duration_s = 0.0, discovery_timeout_s = 60.0;
+  std::int64_t seed = -1;
+  bool realtime = false;
+  app.add_option("scenario", scenario_path, "videography scenario file (TOML, scenarios/videography/)")->required();
+  app.add_option("--dds", dds, "fastdds | cyclonedds | mixed (the planner, world and odd drones Fast DDS, even drones "
+                               "Cyclone DDS)");
+  app.add_option("--set", sets, "override a scenario field, e.g. --set mpc.max_iterations=10");
+  app.add_option("--seed", seed, "the scenario's seed, as simulate --seed")->check(CLI::Range(0, 2147483647));
+  app.add_option("--duration", duration_s, "fly only the lap's first S seconds (default: the whole lap)")
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_flag("--realtime", realtime,
+               "wall clock at the MPC's dt instead of lockstep (set a wall-clock budget with --set mpc.max_wall_s=S)");
+  app.add_option("--json", json_path, "write the world's report (as simulate --json) to FILE");
+  app.add_option("--trace", trace_path, "write every step's drone positions and viewpoints (CSV, as simulate --trace)");
+  app.add_option("--run-dir", run_dir, "directory for logs (default: a fresh one in /tmp)");
+  app.add_option("--domain", domain, "DDS domain id (default: derived from the process id)")->check(CLI::Range(0, 232));
+  app.add_option("--prefix", prefix, "topic prefix of this run (default: run<pid>/)");
+  app.add_option("--lease", lease_s, "seconds a lockstep step may wait for a drone (default 10)")
+      ->check(CLI::Range(0.1, 600.0));
+  app.add_option("--discovery-timeout", discovery_timeout_s, "seconds every process waits for its peers at start")
+      ->check(CLI::Range(1.0, 3600.0));
+  app.add_option("--bin-dir", bin_dir, "where the swarmtrack-* service binaries are");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (dds != "fastdds" && dds != "cyclonedds" && dds != "mixed") {
+    std::cerr << "swarmtrack launch: --dds: expected fastdds, cyclonedds or mixed, got '" << dds << "'\n";
+    return 2;
+  }
+  if (!std::isfinite(lease_s) || !std::isfinite(duration_s) || !std::isfinite(discovery_timeout_s)) {
+    std::cerr << "swarmtrack launch: --lease, --duration and --discovery-timeout take finite seconds\n";
+    return 2;
+  }
+  if (seed >= 0) sets.push_back("seed=" + std::to_string(seed));
+  videography::VideographyScenario sc;
+  std::vector<std::string> errors;
+  if (!videography::LoadVideographyScenario(scenario_path, sets, &sc, &errors)) {
+    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+    return 2;
+  }
+  if (const int rc = PrepareRun({"swarmtrack-videography-planner", "swarmtrack-videography-world",
+                                 "swarmtrack-videography-drone"},
+                                bin_dir, &domain, &run_dir, &prefix);
+      rc != 0) {
+    return rc;
+  }
+  const std::string world_json = run_dir + "/videography_world.json";
+  const std::string world_trace = trace_path.empty() ? run_dir + "/videography_trace.csv" : trace_path;
+  std::ofstream sup_log(run_dir + "/supervisor.log");
+  supervisor::Supervisor s(LaunchSupervisorOptions(run_dir, &sup_log));
+  std::string why;
+  const auto add = [&](const std::string& name, const std::string& role, int drone, const std::string& vendor) {
+    supervisor::ChildSpec c;
+    c.name = name;
+    c.argv = {bin_dir + "/swarmtrack-videography-" + role,
+              "--scenario",
+              scenario_path,
+              "--dds",
+              vendor,
+              "--domain",
+              std::to_string(domain),
+              "--prefix",
+              prefix,
+              "--run-dir",
+              run_dir,
+              "--lease",
+              std::to_string(lease_s),
+              "--discovery-timeout",
+              std::to_string(discovery_timeout_s)};
+    if (drone >= 0) {
+      c.argv.push_back("--vehicle");
+      c.argv.push_back(std::to_string(drone));
+    }
+    for (const auto& x : sets) {
+      c.argv.push_back("--set");
+      c.argv.push_back(x);
+    }
+    if (realtime) c.argv.push_back("--realtime");
+    if (role == "world") {
+      for (const auto& x : {std::string("--duration"), std::to_string(duration_s), std::string("--json"), world_json,
+                            std::string("--trace"), world_trace}) {
+        c.argv.push_back(x);
+      }
+    }
+    c.restart.when = supervisor::Restart::kNever;  // lockstep: a restarted drone would have lost its MPC's state
+    std::filesystem::remove(run_dir + "/" + c.name + ".log");
+    return s.Add(std::move(c), &why);
+  };
+  const auto vendor_of = [&](int drone) {
+    if (dds != "mixed") return dds;
+    return drone >= 0 && drone % 2 == 1 ? std::string("cyclonedds") : std::string("fastdds");
+  };
+  bool ok = add("videography-planner", "planner", -1, vendor_of(-1)) &&
+            add("videography-world", "world", -1, dds == "mixed" ? std::string("cyclonedds") : dds);
+  for (int d = 0; ok && d < sc.drones; ++d) ok = add("videography-drone-" + std::to_string(d + 1), "drone", d, vendor_of(d));
+  if (!ok || !s.Start(&why)) {
+    std::cerr << "swarmtrack launch: " << why << "\n";
+    return 1;
+  }
+  CrashReporter crashes(run_dir);
+  while (s.Step(std::chrono::milliseconds(200))) {
+    crashes.Report(s);
+    // The world and the drones end the flight by themselves; the planner serves its assignment
+    // until they have.
+    bool flying = false;
+    for (const auto& c : s.States()) flying = flying || (c.name != "videography-planner" && c.running);
+    if ((!flying || g_signal != 0 || crashes.total() > 0) && !s.stopping()) s.BeginStop();
+  }
+  crashes.Report(s);
+  int failures = 0;
+  nlohmann::json j;
+  std::ifstream in(world_json);
+  if (in) j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) j = nlohmann::json::object();
+  j["source"] = scenario_path;
+  j["dds"] = dds;
+  j["run_dir"] = run_dir;
+  j["processes"] = nlohmann::json::array();
+  for (const auto& c : s.States()) {
+    // The planner is stopped by launch (SIGTERM) once the world is done: that is its normal end.
+    const bool bad = c.name == "videography-planner" ? c.failures > 0 : EndedBadly(c) || c.failures > 0;
+    failures += bad ? 1 : 0;
+    nlohmann::json summary = LastJsonLine(run_dir + "/" + c.name + ".log");
+    std::cout << c.name << ": " << (summary.is_null() ? std::string("(no summary)") : summary.dump()) << "\n";
+    j["processes"].push_back(
+        {{"name", c.name}, {"status", supervisor::DescribeStatus(c.last_status)}, {"summary", summary}});
+  }
+  j["ok"] = failures == 0 && g_signal == 0 && j.contains("shots");
+  if (j.contains("shots")) {
+    std::cout << "shots (drone: shot, start, psi / theta / rho error, occluded):\n";
+    for (const auto& o : j["shots"]) {
+      std::cout << "  " << o["drone"] << ": " << o["shot"] << ", " << o["start_s"] << " s, " << o["psi_error_deg"]
+                << " deg / " << o["theta_error_deg"] << " deg / " << o["rho_error_m"] << " m, "
+                << o["occluded_fraction"] << "\n";
+    }
+    std::cout << "min separation " << j["min_separation_m"] << " m, min clearance " << j["min_obstacle_clearance_m"]
+              << " m, MPC budget cuts " << j["mpc_budget_cuts"] << " of " << j["mpc_solves"] << "\n";
+  }
+  if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
+    std::cerr << "swarmtrack launch: " << why << "\n";
+    return 1;
+  }
+  if (g_signal != 0) return 130;
+  return j["ok"].get<bool>() ? 0 : 1;
+}
+
 // --runs N (N > 1): N launches one after the other, run k exactly `launch --runs 1 --seed S+k` (in
 // DIR/run-k, DIR the --run-dir or a fresh one in /tmp), and one report over the runs. Each run is a
 // separate swarm with the scenario seed S + k: the services take no run index, so run k is
@@ -408,6 +569,10 @@ int LaunchRuns(int argc, char** argv, int runs, std::uint64_t seed, std::string 
 }  // namespace
 
 int RunLaunch(int argc, char** argv) {
+  // A videography scenario (a `shots` array) has its own processes and options.
+  for (int i = 1; i < argc; ++i) {
+    if (argv[i][0] != '-' && videography::IsVideographyScenarioFile(argv[i])) return LaunchVideography(argc, argv);
+  }
   CLI::App app{
       "Run a scenario distributed: the world plus sensing, estimator and control processes per vehicle, "
       "talking over DDS on localhost.",

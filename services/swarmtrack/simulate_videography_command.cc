@@ -17,6 +17,7 @@
 #include "swarmtrack/report/progress.h"
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/videography/flight.h"
+#include "swarmtrack/videography/flight_steps.h"
 #include "swarmtrack/videography/scenario.h"
 
 namespace swarmtrack::cli {
@@ -171,6 +172,13 @@ int RunSimulateVideography(int argc, char** argv) {
   app.add_option("--seed", seed, "the scenario's seed (warm-up and trial laps)")->check(CLI::Range(0, 2147483647));
   app.add_option("--set", sets, "override a scenario field, e.g. --set mpc.max_iterations=10");
   app.add_option("--json", json_path, "write the report as one JSON object to FILE");
+  double duration_s = 0.0;
+  std::string trace_path;
+  app.add_option("--duration", duration_s, "fly only the lap's first S seconds (default: the whole lap)")
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_option("--trace", trace_path,
+                 "write run 1's drone positions and viewpoints per step (CSV, %.17g: what the distributed run is "
+                 "compared with) to FILE");
   app.add_option("--plot", plot_dir, "draw Fig. 5 (viewpoint against reference) and Fig. 6 (flown paths) into DIR");
   app.add_flag("--quiet", quiet, "no progress bar");
   try {
@@ -200,7 +208,8 @@ int RunSimulateVideography(int argc, char** argv) {
   }
   vg::FlightParams fp;
   fp.mpc = sc.mpc;
-  const bool want_plots = !plot_dir.empty();
+  fp.duration_s = duration_s;
+  const bool want_plots = !plot_dir.empty() || !trace_path.empty();
   std::vector<vg::TrialResult> results;
   report::ProgressBar bar("simulate " + sc.name, runs, !quiet);
   for (int k = 0; k < runs; ++k) {
@@ -228,7 +237,8 @@ int RunSimulateVideography(int argc, char** argv) {
     min_clear = std::min(min_clear, r.min_obstacle_clearance_m);
     wall += r.wall_s;
   }
-  const double speed = runs * sc.target.lap_s / std::max(1e-9, wall);
+  const double flown_s = duration_s > 0.0 ? std::min(duration_s, sc.target.lap_s) : sc.target.lap_s;
+  const double speed = runs * flown_s / std::max(1e-9, wall);
   std::cout << "scenario            " << sc.name << " (" << sc.drones << " drones, " << sc.shots.size() << " shots, "
             << runs << " runs of " << sc.target.lap_s << " s)\n"
             << "plan                " << vg::ToString(plan.result.status) << ", objective " << plan.result.objective
@@ -287,11 +297,19 @@ int RunSimulateVideography(int argc, char** argv) {
             << " ms wall (CPU median " << Quantile(solve_cpu_ms, 0.5) << " ms); budget " << sc.mpc.max_iterations
             << " iterations cut " << cuts << " of " << solves << " solves; " << failures << " failed\n"
             << "speed               " << speed << "x real time\n";
+  if (!trace_path.empty()) {
+    std::ofstream f(trace_path);
+    f << vg::TraceCsv(results.front());
+    if (!f) {
+      std::cerr << "swarmtrack simulate: cannot write " << trace_path << "\n";
+      return 1;
+    }
+  }
   if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
     std::cerr << "swarmtrack simulate: " << why << "\n";
     return 1;
   }
-  if (want_plots) {
+  if (!plot_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(plot_dir, ec);
     std::vector<std::string> pngs;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 
@@ -52,6 +53,12 @@ void Viewpoint(const Vec3& drone, const Vec3& target, double heading, double* ps
   *rho_m = d.norm();
   *theta_deg = RadToDeg(std::atan2(d.z(), std::hypot(d.x(), d.y())));
   *psi_deg = RadToDeg(WrapPi(std::atan2(d.y(), d.x()) - heading));
+}
+
+std::string G(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
 }
 
 bool Fail(std::string* why, const std::string& text) {
@@ -342,6 +349,21 @@ void FlightMetrics::Finish(TrialResult* out) const {
   out->failures = failures_;
   out->solves = solves_;
   out->trace = trace_;
+}
+
+std::string TraceCsv(const TrialResult& r) {
+  std::ostringstream s;
+  s << "t_s,drone,x,y,z,psi_deg,theta_deg,rho_m,shot\n";
+  const std::size_t steps = r.trace.empty() ? 0 : r.trace.front().size();
+  for (std::size_t k = 0; k < steps; ++k) {
+    for (std::size_t d = 0; d < r.trace.size(); ++d) {
+      if (k >= r.trace[d].size()) continue;
+      const FlightSample& f = r.trace[d][k];
+      s << G(f.t_s) << "," << d + 1 << "," << G(f.position.x()) << "," << G(f.position.y()) << "," << G(f.position.z())
+        << "," << G(f.psi_deg) << "," << G(f.theta_deg) << "," << G(f.rho_m) << "," << f.shot + 1 << "\n";
+    }
+  }
+  return s.str();
 }
 
 }  // namespace swarmtrack::videography

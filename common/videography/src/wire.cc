@@ -11,11 +11,6 @@ bool Fail(std::string* why, const std::string& text) {
   if (why != nullptr) *why = text;
   return false;
 }
-std::string G(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 }  // namespace
 
 bool EncodeAssignment(const Plan& plan, int drones, std::size_t shots, std::uint64_t sequence,
@@ -154,21 +149,6 @@ protocol::FilmedTargetPacket EncodeTarget(const TargetState& t, std::uint64_t st
 
 TargetState DecodeTarget(const protocol::FilmedTargetPacket& p) {
   return {p.sim_time_s, p.position, p.heading_rad, p.speed_mps, p.yaw_rate_rad_s};
-}
-
-std::string TraceCsv(const TrialResult& r) {
-  std::ostringstream s;
-  s << "t_s,drone,x,y,z,psi_deg,theta_deg,rho_m,shot\n";
-  const std::size_t steps = r.trace.empty() ? 0 : r.trace.front().size();
-  for (std::size_t k = 0; k < steps; ++k) {
-    for (std::size_t d = 0; d < r.trace.size(); ++d) {
-      if (k >= r.trace[d].size()) continue;
-      const FlightSample& f = r.trace[d][k];
-      s << G(f.t_s) << "," << d + 1 << "," << G(f.position.x()) << "," << G(f.position.y()) << "," << G(f.position.z())
-        << "," << G(f.psi_deg) << "," << G(f.theta_deg) << "," << G(f.rho_m) << "," << f.shot + 1 << "\n";
-    }
-  }
-  return s.str();
 }
 
 }  // namespace swarmtrack::videography

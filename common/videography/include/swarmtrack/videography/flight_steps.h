@@ -162,4 +162,8 @@ class FlightMetrics {
   std::vector<std::vector<FlightSample>> trace_;
 };
 
+/// Per control step and drone, the drone's position and viewpoint in full precision (%.17g), one
+/// line per (step, drone): what the equivalence tests compare byte for byte.
+std::string TraceCsv(const TrialResult& r);
+
 }  // namespace swarmtrack::videography

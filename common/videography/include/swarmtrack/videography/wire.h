@@ -33,8 +33,4 @@ PeerPrediction PredictionOf(const protocol::PredictedTrajectoryPacket& p);
 protocol::FilmedTargetPacket EncodeTarget(const TargetState& t, std::uint64_t step, bool stop, std::uint64_t sequence);
 TargetState DecodeTarget(const protocol::FilmedTargetPacket& p);
 
-/// Per control step and drone, the drone's position and viewpoint in full precision (%.17g), one
-/// line per (step, drone): what the equivalence tests compare byte for byte.
-std::string TraceCsv(const TrialResult& r);
-
 }  // namespace swarmtrack::videography

@@ -1,0 +1,84 @@
+#include "common.h"
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+namespace swarmtrack::service::videography {
+
+int Parse(int argc, char** argv, const std::string& name, const std::string& role, ServiceArgs* args,
+          VideographyOptions* opt, vg::VideographyScenario* sc) {
+  const int rc = ParseArgs(argc, argv, name, role == "drone", args, [&](void* app_ptr) {
+    auto* app = static_cast<CLI::App*>(app_ptr);
+    app->add_option("--seed", opt->seed, "the scenario's seed (warm-up and trial laps), as simulate --seed")
+        ->check(CLI::Range(0LL, 2147483647LL));
+    if (role == "world") {
+      app->add_option("--duration", opt->duration_s, "fly only the lap's first S seconds (default: the whole lap)")
+          ->check(CLI::Range(0.0, 1e6));
+      app->add_option("--trial", opt->trial, "trial lap the car drives (0-based: simulate's run K+1)")
+          ->check(CLI::Range(0, 1000000));
+      app->add_option("--json", opt->json, "write the report (as simulate --json) to FILE");
+      app->add_option("--trace", opt->trace, "write every step's drone positions and viewpoints (CSV) to FILE");
+    }
+  });
+  if (rc >= 0) return rc;
+  std::vector<std::string> sets = args->sets;
+  if (opt->seed >= 0) sets.push_back("seed=" + std::to_string(opt->seed));
+  std::vector<std::string> errors;
+  if (!vg::LoadVideographyScenario(args->scenario_path, sets, sc, &errors)) {
+    for (const auto& e : errors) std::cerr << name << ": " << e << "\n";
+    return 2;
+  }
+  if (role == "drone" && args->vehicle >= sc->drones) {
+    std::cerr << name << ": --vehicle " << args->vehicle << ": the scenario has " << sc->drones << " drones\n";
+    return 2;
+  }
+  if (args->vehicle < -1) {
+    std::cerr << name << ": --vehicle: expected >= 0\n";
+    return 2;
+  }
+  return -1;
+}
+
+transport::Qos AssignmentQos() { return transport::QosFor(transport::QosClass::kCommand); }
+transport::Qos TrajectoryQos() { return SharedEstimateQos(); }
+transport::Qos TargetQos() { return LockstepDataQos(); }
+
+std::optional<std::vector<vg::DroneSchedule>> AwaitAssignment(const std::string& name, transport::Transport& t,
+                                                              const vg::VideographyScenario& sc,
+                                                              Clock::time_point deadline) {
+  transport::Qos q = AssignmentQos();
+  q.depth = 32;  // reader side: a stale or hostile writer cannot push the planner's sample out
+  auto r = t.CreateReader<protocol::ShotAssignmentPacket>({.topic = std::nullopt, .qos = q});
+  if (!r) {
+    std::cerr << name << ": " << r.error().ToString() << "\n";
+    return std::nullopt;
+  }
+  r.value()->SetValidator(
+      [](const protocol::ShotAssignmentPacket& p, std::string* why) { return protocol::IsValid(p, why); });
+  std::optional<protocol::ShotAssignmentPacket> got;
+  WaitUntil(
+      deadline,
+      [&](std::chrono::nanoseconds timeout) {
+        auto s = r.value()->WaitTake(timeout);
+        if (s && !s.value().empty()) got = s.value().back();
+      },
+      [&] { return got.has_value(); });
+  if (!got) {
+    if (!StopRequested()) {
+      std::cerr << name << ": no shot assignment from the planner";
+      const auto tot = r.value()->Total();
+      if (tot.rejected > 0) std::cerr << " (" << tot.rejected << " rejected: " << r.value()->LastRejection() << ")";
+      std::cerr << "\n";
+    }
+    return std::nullopt;
+  }
+  std::vector<vg::DroneSchedule> out;
+  std::string why;
+  if (!vg::DecodeAssignment(*got, sc.drones, sc.shots.size(), &out, &why)) {
+    std::cerr << name << ": the planner's assignment does not fit this scenario: " << why << "\n";
+    return std::nullopt;
+  }
+  return out;
+}
+
+}  // namespace swarmtrack::service::videography

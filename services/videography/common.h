@@ -1,0 +1,53 @@
+#pragma once
+// What the three videography services share: arguments, the scenario, the endpoints' QoS, the
+// assignment wait. No algorithm code (that is common/videography).
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "swarmtrack/service/service.h"
+#include "swarmtrack/videography/flight_steps.h"
+#include "swarmtrack/videography/scenario.h"
+#include "swarmtrack/videography/wire.h"
+
+namespace swarmtrack::service::videography {
+
+namespace vg = ::swarmtrack::videography;
+
+/// Options of the videography services beside service::ServiceArgs.
+struct VideographyOptions {
+  double duration_s = 0.0;  ///< --duration S: fly the lap's first S seconds (0: all of it)
+  int trial = 0;            ///< --trial K: which trial lap the car drives (simulate's run K+1)
+  long long seed = -1;      ///< --seed S: the scenario's seed (as simulate --seed)
+  std::string json;         ///< --json FILE (world): the report
+  std::string trace;        ///< --trace FILE (world): every step's drone positions (TraceCsv)
+};
+
+/// ParseArgs plus the options above (those that `role` takes) and the videography scenario (its
+/// --set overrides, --seed). -1 to continue, else the exit status (0 --help, 2 bad input).
+int Parse(int argc, char** argv, const std::string& name, const std::string& role, ServiceArgs* args,
+          VideographyOptions* opt, vg::VideographyScenario* sc);
+
+/// Endpoints' QoS: the assignment is a command (reliable, transient-local: a late drone gets it);
+/// trajectories reliable and transient-local keep-last 32 (a peer that matches late still gets the
+/// step it waits for); targets reliable, volatile, keep-last 32 (the world waits for every drone's
+/// reader before the first step).
+transport::Qos AssignmentQos();
+transport::Qos TrajectoryQos();
+transport::Qos TargetQos();
+
+/// Waits (bounded by `deadline`) for the planner's assignment and decodes every drone's schedule.
+/// nullopt with the reason printed on timeout, stop or a bad assignment.
+std::optional<std::vector<vg::DroneSchedule>> AwaitAssignment(const std::string& name, transport::Transport& t,
+                                                              const vg::VideographyScenario& sc,
+                                                              Clock::time_point deadline);
+
+/// Seconds as a steady-clock deadline from now.
+inline Clock::time_point After(double s) {
+  return Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
+}  // namespace swarmtrack::service::videography

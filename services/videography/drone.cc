@@ -1,0 +1,155 @@
+// swarmtrack-videography-drone --vehicle D --scenario scenarios/videography/F.toml [--realtime]
+//
+// One videography drone (0-based D): waits for the planner's assignment (transient-local: it may
+// start late), then per FilmedTarget of step k (the world's motion capture of the car) runs its
+// DroneControl step (common/videography/flight_steps.h: the same class as `swarmtrack simulate`):
+// the viewpoint MPC with the peers' predictions, then its plant, and publishes its state x_k, input
+// and predicted trajectory x_{k+1..k+N} (PredictedTrajectory, reliable, transient-local).
+// Peers (§IV, asynchronous): step k uses each peer's prediction of step k-1, shifted one step. In
+// lockstep that prediction exists before the world publishes step k (the world waited for it), so
+// the drone waits only for its delivery, at most --lease; in real time it takes whatever it last
+// received (older predictions shifted by their age) and never waits. A prediction that did not
+// come in time is counted (late_peer_predictions) and the last one received is used instead.
+// The target of the last step carries stop: the drone answers with its final state and exits once
+// the world is gone (its acknowledgement: the world exits when it has every final state).
+// Matching counts its own participant's endpoints (its peer reader ignores their samples).
+// Exit: 0 done, 1 transport failure or no assignment, 2 bad arguments or scenario.
+
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "common.h"
+
+using namespace swarmtrack;  // NOLINT
+namespace sv = swarmtrack::service::videography;
+namespace vg = swarmtrack::videography;
+
+namespace {
+constexpr const char* kName = "swarmtrack-videography-drone";
+}
+
+int main(int argc, char** argv) {
+  service::ServiceArgs args;
+  sv::VideographyOptions opt;
+  vg::VideographyScenario sc;
+  if (const int rc = sv::Parse(argc, argv, kName, "drone", &args, &opt, &sc); rc >= 0) return rc;
+  service::InstallStopHandler();
+  auto t = service::MakeTransport(kName, args);
+  if (!t) return 1;
+  const auto self = static_cast<VehicleId>(args.vehicle);
+  const auto drones = static_cast<std::size_t>(sc.drones);
+  auto trr = t->CreateReader<protocol::FilmedTargetPacket>({.topic = std::nullopt, .qos = sv::TargetQos()});
+  auto pw = t->CreateWriter<protocol::PredictedTrajectoryPacket>({.topic = std::nullopt, .qos = sv::TrajectoryQos()});
+  auto pr = t->CreateReader<protocol::PredictedTrajectoryPacket>(
+      {.topic = std::nullopt, .qos = sv::TrajectoryQos(), .ignore_own_participant = true});
+  if (!trr || !pw || !pr) return (std::cerr << kName << ": endpoint creation failed\n", 1);
+  auto& targets = *trr.value();
+  auto& mine = *pw.value();
+  auto& peers_r = *pr.value();
+  targets.SetValidator(
+      [](const protocol::FilmedTargetPacket& p, std::string* why) { return protocol::IsValid(p, why); });
+  peers_r.SetValidator([drones, self](const protocol::PredictedTrajectoryPacket& p, std::string* why) {
+    if (!protocol::IsValid(p, why)) return false;
+    if (p.header.sender >= drones || p.header.sender == self) return (*why = "not a peer drone", false);
+    return true;
+  });
+  auto schedules = sv::AwaitAssignment(kName, *t, sc, sv::After(args.discovery_timeout_s));
+  if (!schedules) return service::StopRequested() ? 0 : 1;
+  std::vector<service::MatchCheck> checks = {service::Writers("target", targets, 1),
+                                             service::Readers("trajectory", mine, drones + 1),
+                                             service::Writers("peer trajectory", peers_r, drones)};
+  if (!service::WaitMatched(kName, checks, sv::After(args.discovery_timeout_s)))
+    return service::StopRequested() ? 0 : 1;
+
+  std::optional<vg::DroneControl> control;
+  // Per peer: its predictions by step (lockstep picks step k-1; real time the newest before k).
+  std::map<int, std::map<std::uint64_t, vg::PeerPrediction>> heard;
+  std::uint64_t seq = 0, late = 0, steps = 0, next_step = 0;
+  const auto take_peers = [&](std::chrono::nanoseconds timeout) {
+    auto got = peers_r.WaitTake(timeout);
+    if (!got) return;
+    for (const auto& p : got.value()) {
+      auto& m = heard[static_cast<int>(p.header.sender)];
+      m[p.step] = vg::PredictionOf(p);
+      while (m.size() > 64) m.erase(m.begin());
+    }
+  };
+  std::vector<protocol::FilmedTargetPacket> pending;
+  bool done = false;
+  while (!done && !service::StopRequested()) {
+    if (pending.empty()) {
+      auto got = targets.WaitTake(std::chrono::milliseconds(100));
+      if (!got) return (std::cerr << kName << ": " << got.error().ToString() << "\n", 1);
+      for (auto& p : got.value()) pending.push_back(p);
+      std::sort(pending.begin(), pending.end(), [](const auto& a, const auto& b) { return a.step < b.step; });
+      continue;
+    }
+    const protocol::FilmedTargetPacket tp = pending.front();
+    pending.erase(pending.begin());
+    if (tp.step < next_step) continue;                            // a duplicate
+    if (args.realtime && !pending.empty() && !tp.stop) continue;  // real time: only the newest target matters
+    const std::uint64_t k = tp.step;
+    next_step = k + 1;
+    const vg::TargetState ts = vg::DecodeTarget(tp);
+    if (!control) control.emplace(sc, sc.mpc, (*schedules)[self], ts.position);
+    if (tp.stop) {
+      if (!mine.Write(vg::EncodeStep(args.vehicle, control->Final(k), false, sc.mpc.dt_s, ++seq)).ok())
+        return (std::cerr << kName << ": write failed at step " << k << "\n", 1);
+      // The final state is the world's acknowledgement: stay until the world has it and is gone
+      // (a sample dies with its writer), at most --lease.
+      (void)service::WaitUntil(
+          sv::After(args.lease_s), [&](std::chrono::nanoseconds timeout) { (void)targets.Wait(timeout); },
+          [&] {
+            auto m = targets.MatchedWriters();
+            return m.ok() && m.value() == 0;
+          });
+      done = true;
+      break;
+    }
+    if (k > 0) {
+      const auto have_all = [&] {
+        for (std::size_t e = 0; e < drones; ++e) {
+          if (e == self) continue;
+          const auto it = heard.find(static_cast<int>(e));
+          if (it == heard.end() || it->second.count(k - 1) == 0) return false;
+        }
+        return true;
+      };
+      take_peers(std::chrono::nanoseconds(0));
+      if (!args.realtime && !have_all()) (void)service::WaitUntil(sv::After(args.lease_s), take_peers, have_all);
+    }
+    std::vector<vg::PeerPrediction> use;
+    for (std::size_t e = 0; e < drones; ++e) {
+      if (e == self) continue;
+      const auto it = heard.find(static_cast<int>(e));
+      if (it == heard.end()) {
+        if (k > 0) ++late;
+        continue;
+      }
+      // The prediction of step k-1 if it came, else the newest one before step k.
+      auto p = it->second.lower_bound(k);
+      if (p == it->second.begin()) {
+        if (k > 0) ++late;
+        continue;
+      }
+      --p;
+      if (p->first + 1 != k) ++late;
+      use.push_back(p->second);
+    }
+    const vg::DroneStepOutput o = control->Step(k, ts, use);
+    if (!mine.Write(vg::EncodeStep(args.vehicle, o, true, sc.mpc.dt_s, ++seq)).ok())
+      return (std::cerr << kName << ": write failed at step " << k << "\n", 1);
+    ++steps;
+  }
+  const auto tt = targets.Total();
+  const auto pt = peers_r.Total();
+  nlohmann::json j = {{"process", kName},
+                      {"drone", args.vehicle + 1},
+                      {"steps", steps},
+                      {"late_peer_predictions", late},
+                      {"targets_rejected", tt.rejected},
+                      {"peer_predictions_rejected", pt.rejected}};
+  std::cout << j.dump() << std::endl;
+  return 0;
+}

@@ -1,0 +1,55 @@
+// swarmtrack-videography-planner --scenario scenarios/videography/F.toml [--set k=v]... [--seed S]
+//
+// The shot planner of a videography team (Ray et al. 2021, Algorithm 1: common/videography's
+// PlanShots): plans once, publishes the assignment (every drone's shots with the window of x̃ it
+// flies) on swarmtrack/videography/assignment, reliable and transient-local, so a drone that starts
+// late still gets it, and keeps it available until stopped (SIGINT/SIGTERM). Exit: 0 stopped after
+// publishing, 1 transport failure, 2 bad arguments or scenario, 3 no assignment (infeasible, or the
+// time limit without a solution: the diagnosis is printed, as plan-shots does).
+
+#include <iostream>
+#include <thread>
+
+#include "common.h"
+
+using namespace swarmtrack;  // NOLINT
+namespace sv = swarmtrack::service::videography;
+namespace vg = swarmtrack::videography;
+
+namespace {
+constexpr const char* kName = "swarmtrack-videography-planner";
+}
+
+int main(int argc, char** argv) {
+  service::ServiceArgs args;
+  sv::VideographyOptions opt;
+  vg::VideographyScenario sc;
+  if (const int rc = sv::Parse(argc, argv, kName, "planner", &args, &opt, &sc); rc >= 0) return rc;
+  service::InstallStopHandler();
+  vg::IlpOptions io;
+  io.time_limit_s = sc.planner.time_limit_s;
+  vg::Plan plan;
+  std::string why;
+  if (!vg::PlanShots(sc, io, &plan, &why)) return (std::cerr << kName << ": " << why << "\n", 2);
+  if (plan.result.assignment.empty()) {
+    std::cerr << kName << ": no shot assignment (" << vg::ToString(plan.result.status) << ")"
+              << (plan.result.diagnosis.empty() ? "" : ": " + plan.result.diagnosis) << "\n";
+    return 3;
+  }
+  protocol::ShotAssignmentPacket packet;
+  if (!vg::EncodeAssignment(plan, sc.drones, sc.shots.size(), 1, &packet, &why)) {
+    return (std::cerr << kName << ": " << why << "\n", 2);
+  }
+  auto t = service::MakeTransport(kName, args);
+  if (!t) return 1;
+  auto w = t->CreateWriter<protocol::ShotAssignmentPacket>({.topic = std::nullopt, .qos = sv::AssignmentQos()});
+  if (!w) return (std::cerr << kName << ": " << w.error().ToString() << "\n", 1);
+  if (auto s = w.value()->Write(packet); !s.ok())
+    return (std::cerr << kName << ": " << s.error().ToString() << "\n", 1);
+  std::cout << "{\"process\": \"" << kName << "\", \"status\": \"" << vg::ToString(plan.result.status)
+            << "\", \"objective\": " << plan.result.objective << ", \"assigned\": " << plan.result.assignment.size()
+            << "}" << std::endl;
+  // Transient-local: the sample lives as long as its writer. Stay until the run is over.
+  while (!service::StopRequested()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  return 0;
+}

@@ -1,0 +1,190 @@
+// swarmtrack-videography-world --scenario scenarios/videography/F.toml [--duration S] [--trial K]
+//     [--json FILE] [--trace FILE] [--realtime] [--lease S]
+//
+// The world of a videography flight: the car drives trial lap K of its model (TargetTruth, as
+// `swarmtrack simulate`), and per control step k the world publishes what the drones sense of it
+// (FilmedTarget: the paper's motion capture) and collects every drone's state x_k from its
+// PredictedTrajectory, feeding the report (FlightMetrics, the in-process flight's own class).
+// Lockstep (default): step k+1 is published once every drone's message of step k arrived (within
+// --lease, else exit 1 naming the drone); that is the only pacing, the drones never wait for each
+// other's current step. The last step's target carries stop: the drones answer with their final
+// state and exit. --realtime: steps at dt on the wall clock; the metrics use each drone's latest
+// state, and the report counts the steps where it was not that step's (late_states).
+// Exit: 0 done, 1 transport failure or a lockstep drone missing, 2 bad arguments or scenario.
+
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "common.h"
+
+using namespace swarmtrack;  // NOLINT
+namespace sv = swarmtrack::service::videography;
+namespace vg = swarmtrack::videography;
+
+namespace {
+constexpr const char* kName = "swarmtrack-videography-world";
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  service::ServiceArgs args;
+  sv::VideographyOptions opt;
+  vg::VideographyScenario sc;
+  if (const int rc = sv::Parse(argc, argv, kName, "world", &args, &opt, &sc); rc >= 0) return rc;
+  service::InstallStopHandler();
+  auto t = service::MakeTransport(kName, args);
+  if (!t) return 1;
+  auto tw = t->CreateWriter<protocol::FilmedTargetPacket>({.topic = std::nullopt, .qos = sv::TargetQos()});
+  auto tr = t->CreateReader<protocol::PredictedTrajectoryPacket>({.topic = std::nullopt, .qos = sv::TrajectoryQos()});
+  if (!tw || !tr) return (std::cerr << kName << ": endpoint creation failed\n", 1);
+  auto& targets = *tw.value();
+  auto& trajectories = *tr.value();
+  const auto drones = static_cast<std::size_t>(sc.drones);
+  trajectories.SetValidator([drones](const protocol::PredictedTrajectoryPacket& p, std::string* why) {
+    if (!protocol::IsValid(p, why)) return false;
+    if (p.header.sender >= drones) return (*why = "not a drone of this scenario", false);
+    return true;
+  });
+  auto schedules = sv::AwaitAssignment(kName, *t, sc, sv::After(args.discovery_timeout_s));
+  if (!schedules) return service::StopRequested() ? 0 : 1;
+  std::vector<service::MatchCheck> checks = {service::Readers("target", targets, drones),
+                                             service::Writers("trajectory", trajectories, drones)};
+  if (!service::WaitMatched(kName, checks, sv::After(args.discovery_timeout_s)))
+    return service::StopRequested() ? 0 : 1;
+
+  const vg::TargetTruth truth(vg::DriveLap(sc.target, sc.seed, 1000 + static_cast<std::uint64_t>(opt.trial)));
+  vg::FlightMetrics metrics(sc, *schedules, true);
+  const double dt = sc.mpc.dt_s;
+  const double duration = opt.duration_s > 0.0 ? std::min(opt.duration_s, sc.target.lap_s) : sc.target.lap_s;
+  const auto steps = static_cast<std::uint64_t>(std::floor(duration / dt + 1e-9));
+  std::map<std::uint64_t, std::map<VehicleId, protocol::PredictedTrajectoryPacket>> by_step;
+  std::vector<std::optional<protocol::PredictedTrajectoryPacket>> latest(drones);
+  std::uint64_t seq = 0, late_states = 0, stale = 0, current = 0;
+  const auto take = [&](std::chrono::nanoseconds timeout) {
+    auto got = trajectories.WaitTake(timeout);
+    if (!got) return;
+    for (auto& p : got.value()) {
+      auto& l = latest[p.header.sender];
+      if (!l || p.step > l->step) l = p;
+      if (p.step >= current) {
+        by_step[p.step][p.header.sender] = p;
+      } else {
+        ++stale;  // a step already accounted for (real time: it came too late)
+      }
+    }
+  };
+  const auto wall0 = service::Clock::now();
+  for (std::uint64_t k = 0; k <= steps; ++k) {
+    if (service::StopRequested()) return 0;
+    current = k;
+    const double tk = static_cast<double>(k) * dt;
+    if (args.realtime)
+      std::this_thread::sleep_until(
+          wall0 + std::chrono::duration_cast<service::Clock::duration>(std::chrono::duration<double>(tk)));
+    const vg::TargetState ts = truth.At(tk);
+    if (!targets.Write(vg::EncodeTarget(ts, k, k == steps, ++seq)).ok())
+      return (std::cerr << kName << ": target write failed at step " << k << "\n", 1);
+    std::vector<vg::DroneState> x(drones);
+    if (!args.realtime) {
+      const bool all = service::WaitUntil(sv::After(args.lease_s), take,
+                                          [&] { return by_step.count(k) != 0 && by_step[k].size() == drones; });
+      if (!all) {
+        if (service::StopRequested()) return 0;
+        for (std::size_t d = 0; d < drones; ++d) {
+          if (by_step[k].count(static_cast<VehicleId>(d)) == 0)
+            std::cerr << kName << ": drone " << d + 1 << " sent no trajectory for step " << k << " within "
+                      << args.lease_s << " s\n";
+        }
+        return 1;
+      }
+      for (const auto& [d, p] : by_step[k]) {
+        bool solved = false;
+        const vg::DroneStepOutput o = vg::DecodeStep(p, &solved);
+        x[d] = o.state;
+        if (solved && k < steps) metrics.AddSolve(o);
+      }
+      by_step.erase(k);
+    } else {
+      // Real time: what has arrived by the next tick (its own step's, or the latest before it).
+      take(std::chrono::nanoseconds(0));
+      (void)service::WaitUntil(
+          wall0 + std::chrono::duration_cast<service::Clock::duration>(std::chrono::duration<double>(tk + 0.9 * dt)),
+          take, [&] { return by_step.count(k) != 0 && by_step[k].size() == drones; });
+      for (std::size_t d = 0; d < drones; ++d) {
+        const auto it = by_step.count(k) != 0 ? by_step[k].find(static_cast<VehicleId>(d)) : by_step[k].end();
+        bool solved = false;
+        if (it != by_step[k].end()) {
+          const vg::DroneStepOutput o = vg::DecodeStep(it->second, &solved);
+          x[d] = o.state;
+          if (solved && k < steps) metrics.AddSolve(o);
+        } else if (latest[d]) {
+          ++late_states;
+          x[d] = vg::DecodeStep(*latest[d], &solved).state;
+        } else {
+          ++late_states;
+        }
+      }
+      by_step.erase(k);
+    }
+    metrics.Observe(tk, ts.position, ts.heading_rad, x);
+  }
+  vg::TrialResult r;
+  metrics.Finish(&r);
+  r.target = truth.lap();
+  r.wall_s = std::chrono::duration<double>(service::Clock::now() - wall0).count();
+  const auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  nlohmann::json j;
+  j["scenario"] = sc.name;
+  j["mode"] = args.realtime ? "launch-realtime" : "launch";
+  j["runs"] = 1;
+  j["seed"] = sc.seed;
+  j["trial"] = opt.trial;
+  j["drones"] = sc.drones;
+  j["steps"] = steps;
+  j["shots"] = nlohmann::json::array();
+  for (const vg::ShotOutcome& o : r.shots) {
+    j["shots"].push_back({{"shot", o.shot + 1},
+                          {"drone", o.drone + 1},
+                          {"start_s", o.start_s},
+                          {"psi_error_deg", o.psi_error_deg},
+                          {"theta_error_deg", o.theta_error_deg},
+                          {"rho_error_m", o.rho_error_m},
+                          {"occluded_fraction", o.occluded_fraction}});
+  }
+  j["min_separation_m"] = finite_or_null(r.min_separation_m);
+  j["min_obstacle_clearance_m"] = finite_or_null(r.min_obstacle_clearance_m);
+  j["mpc_solve_ms_median"] = Quantile(r.solve_ms, 0.5);
+  j["mpc_solve_ms_max"] = Quantile(r.solve_ms, 1.0);
+  j["mpc_solve_cpu_ms_median"] = Quantile(r.solve_cpu_ms, 0.5);
+  j["mpc_budget_cuts"] = r.budget_cuts;
+  j["mpc_budget"] = sc.mpc.max_wall_s > 0.0 ? std::to_string(sc.mpc.max_wall_s) + " s wall"
+                                            : std::to_string(sc.mpc.max_iterations) + " iterations";
+  j["mpc_solves"] = r.solves;
+  j["mpc_failures"] = r.failures;
+  j["late_states"] = late_states;
+  j["stale_states"] = stale;
+  j["speed_x_realtime"] = duration / std::max(1e-9, r.wall_s);
+  const auto rej = trajectories.Total();
+  j["trajectories_rejected"] = rej.rejected;
+  std::cout << j.dump() << std::endl;
+  if (!opt.json.empty()) {
+    std::ofstream f(opt.json);
+    f << j.dump(2) << "\n";
+    if (!f) return (std::cerr << kName << ": cannot write " << opt.json << "\n", 1);
+  }
+  if (!opt.trace.empty()) {
+    std::ofstream f(opt.trace);
+    f << vg::TraceCsv(r);
+    if (!f) return (std::cerr << kName << ": cannot write " << opt.trace << "\n", 1);
+  }
+  return 0;
+}
