@@ -16,7 +16,6 @@
 // Exit: 0 done, 1 transport failure or no assignment, 2 bad arguments or scenario.
 
 #include <iostream>
-#include <map>
 #include <nlohmann/json.hpp>
 
 #include "common.h"
@@ -63,17 +62,12 @@ int main(int argc, char** argv) {
     return service::StopRequested() ? 0 : 1;
 
   std::optional<vg::DroneControl> control;
-  // Per peer: its predictions by step (lockstep picks step k-1; real time the newest before k).
-  std::map<int, std::map<std::uint64_t, vg::PeerPrediction>> heard;
+  vg::PeerPredictions peers(args.vehicle, sc.drones);
   std::uint64_t seq = 0, late = 0, steps = 0, next_step = 0;
   const auto take_peers = [&](std::chrono::nanoseconds timeout) {
     auto got = peers_r.WaitTake(timeout);
     if (!got) return;
-    for (const auto& p : got.value()) {
-      auto& m = heard[static_cast<int>(p.header.sender)];
-      m[p.step] = vg::PredictionOf(p);
-      while (m.size() > 64) m.erase(m.begin());
-    }
+    for (const auto& p : got.value()) peers.Add(vg::PredictionOf(p));
   };
   std::vector<protocol::FilmedTargetPacket> pending;
   bool done = false;
@@ -107,36 +101,11 @@ int main(int argc, char** argv) {
       done = true;
       break;
     }
-    if (k > 0) {
-      const auto have_all = [&] {
-        for (std::size_t e = 0; e < drones; ++e) {
-          if (e == self) continue;
-          const auto it = heard.find(static_cast<int>(e));
-          if (it == heard.end() || it->second.count(k - 1) == 0) return false;
-        }
-        return true;
-      };
-      take_peers(std::chrono::nanoseconds(0));
-      if (!args.realtime && !have_all()) (void)service::WaitUntil(sv::After(args.lease_s), take_peers, have_all);
+    take_peers(std::chrono::nanoseconds(0));
+    if (!args.realtime && !peers.Complete(k)) {
+      (void)service::WaitUntil(sv::After(args.lease_s), take_peers, [&] { return peers.Complete(k); });
     }
-    std::vector<vg::PeerPrediction> use;
-    for (std::size_t e = 0; e < drones; ++e) {
-      if (e == self) continue;
-      const auto it = heard.find(static_cast<int>(e));
-      if (it == heard.end()) {
-        if (k > 0) ++late;
-        continue;
-      }
-      // The prediction of step k-1 if it came, else the newest one before step k.
-      auto p = it->second.lower_bound(k);
-      if (p == it->second.begin()) {
-        if (k > 0) ++late;
-        continue;
-      }
-      --p;
-      if (p->first + 1 != k) ++late;
-      use.push_back(p->second);
-    }
+    const std::vector<vg::PeerPrediction> use = peers.For(k, &late);
     const vg::DroneStepOutput o = control->Step(k, ts, use);
     if (!mine.Write(vg::EncodeStep(args.vehicle, o, true, sc.mpc.dt_s, ++seq)).ok())
       return (std::cerr << kName << ": write failed at step " << k << "\n", 1);

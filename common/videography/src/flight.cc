@@ -44,7 +44,9 @@ bool FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams
 
   const double duration = params.duration_s > 0.0 ? std::min(params.duration_s, s.target.lap_s) : s.target.lap_s;
   const auto steps = static_cast<std::uint64_t>(std::floor(duration / mp.dt_s + 1e-9));
-  std::vector<PeerPrediction> published(drones), next(drones);
+  std::vector<PeerPredictions> peers;
+  for (std::size_t d = 0; d < drones; ++d) peers.emplace_back(static_cast<int>(d), s.drones);
+  std::vector<PeerPrediction> next(drones);
   std::vector<DroneState> x(drones);
   for (std::uint64_t step = 0; step <= steps; ++step) {
     const double t = static_cast<double>(step) * mp.dt_s;
@@ -53,11 +55,14 @@ bool FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams
     if (step == steps) break;
     const TargetState target = truth.At(t);
     for (std::size_t d = 0; d < drones; ++d) {
-      const DroneStepOutput o = control[d].Step(step, target, published);
+      const DroneStepOutput o = control[d].Step(step, target, peers[d].For(step, nullptr));
       metrics.AddSolve(o);
       next[d] = {static_cast<int>(d), step, o.prediction};
     }
-    published = next;
+    // Published now, heard by the others at the next step (as the drones' processes do).
+    for (std::size_t d = 0; d < drones; ++d) {
+      for (std::size_t e = 0; e < drones; ++e) peers[e].Add(next[d]);
+    }
   }
   metrics.Finish(out);
   out->target = truth.lap();

@@ -195,6 +195,49 @@ std::vector<Vec3> ShiftedTo(const PeerPrediction& p, std::uint64_t now, std::siz
   return q;
 }
 
+// ---- PeerPredictions ------------------------------------------------------------------------------
+void PeerPredictions::Add(PeerPrediction p) {
+  if (p.drone < 0 || p.drone == self_ || static_cast<std::size_t>(p.drone) >= heard_.size() || p.positions.empty())
+    return;
+  auto& v = heard_[static_cast<std::size_t>(p.drone)];
+  const auto at =
+      std::lower_bound(v.begin(), v.end(), p.step, [](const PeerPrediction& a, std::uint64_t s) { return a.step < s; });
+  if (at != v.end() && at->step == p.step) {
+    *at = std::move(p);
+  } else {
+    v.insert(at, std::move(p));
+  }
+  if (v.size() > 64) v.erase(v.begin());
+}
+
+bool PeerPredictions::Complete(std::uint64_t k) const {
+  if (k == 0) return true;
+  for (std::size_t d = 0; d < heard_.size(); ++d) {
+    if (static_cast<int>(d) == self_) continue;
+    const auto& v = heard_[d];
+    if (std::none_of(v.begin(), v.end(), [k](const PeerPrediction& p) { return p.step + 1 == k; })) return false;
+  }
+  return true;
+}
+
+std::vector<PeerPrediction> PeerPredictions::For(std::uint64_t k, std::uint64_t* late) const {
+  std::vector<PeerPrediction> out;
+  for (std::size_t d = 0; d < heard_.size(); ++d) {
+    if (static_cast<int>(d) == self_) continue;
+    const auto& v = heard_[d];
+    const auto at =
+        std::lower_bound(v.begin(), v.end(), k, [](const PeerPrediction& a, std::uint64_t s) { return a.step < s; });
+    if (at == v.begin()) {  // nothing before step k
+      if (late != nullptr && k > 0) ++*late;
+      continue;
+    }
+    const PeerPrediction& p = *(at - 1);
+    if (late != nullptr && p.step + 1 != k) ++*late;
+    out.push_back(p);
+  }
+  return out;
+}
+
 // ---- DroneControl ----------------------------------------------------------------------------------
 DroneControl::DroneControl(const VideographyScenario& s, const MpcParams& mpc, DroneSchedule schedule,
                            const Vec3& target0)

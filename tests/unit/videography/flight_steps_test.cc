@@ -98,6 +98,39 @@ TEST(ShiftedTo, DropsThePointsThatArePastAndHoldsTheLast) {
   EXPECT_TRUE(ShiftedTo(PeerPrediction{}, 5, 4).empty());
 }
 
+TEST(PeerPredictions, UsesStepKMinusOneElseTheNewestOlderOneAndCountsTheMiss) {
+  PeerPredictions p(1, 3);  // drone 1 of 3: peers 0 and 2
+  EXPECT_TRUE(p.Complete(0));
+  std::uint64_t late = 0;
+  EXPECT_TRUE(p.For(0, &late).empty());
+  EXPECT_EQ(late, 0u);
+  const auto pred = [](int d, std::uint64_t k) {
+    return PeerPrediction{d, k, {Vec3(static_cast<double>(k), d, 0), Vec3(static_cast<double>(k) + 1, d, 0)}};
+  };
+  p.Add(pred(0, 0));
+  p.Add(pred(1, 0));            // its own: ignored
+  EXPECT_FALSE(p.Complete(1));  // peer 2 not heard yet
+  p.Add(pred(2, 0));
+  EXPECT_TRUE(p.Complete(1));
+  ASSERT_EQ(p.For(1, &late).size(), 2u);
+  EXPECT_EQ(late, 0u);
+  // Peer 0's predictions of steps 1 and 2 are lost, peer 2's of step 3 arrives early (before 4 starts).
+  p.Add(pred(2, 1));
+  p.Add(pred(2, 2));
+  p.Add(pred(2, 3));
+  EXPECT_FALSE(p.Complete(3));
+  late = 0;
+  const auto use = p.For(3, &late);
+  ASSERT_EQ(use.size(), 2u);
+  EXPECT_EQ(use[0].drone, 0);
+  EXPECT_EQ(use[0].step, 0u);  // the newest before step 3: three steps old
+  EXPECT_EQ(use[1].drone, 2);
+  EXPECT_EQ(use[1].step, 2u);  // step 2's, not the early step 3's
+  EXPECT_EQ(late, 1u);
+  // Shifted by its age, the old one gives the points from step 4 on (its last point held).
+  EXPECT_EQ(ShiftedTo(use[0], 3, 2)[0], Vec3(1, 0, 0));
+}
+
 TEST_F(FlightSteps, DroneControlByHandEqualsFlyTrial) {
   FlightParams fp;
   fp.mpc = s_.mpc;

@@ -96,6 +96,26 @@ struct PeerPrediction {
 /// held (a prediction `now - p.step` steps old is shifted by that many steps).
 std::vector<Vec3> ShiftedTo(const PeerPrediction& p, std::uint64_t now, std::size_t horizon);
 
+/// What a drone keeps of its peers' predictions (§IV, asynchronous): per peer the newest 64 steps.
+/// Control step k uses each peer's prediction of step k-1 (in lockstep it always exists before step
+/// k starts), else, when that one is late or lost, the newest one before k (ShiftedTo shifts it by
+/// its age); a peer never heard of is left out.
+class PeerPredictions {
+ public:
+  PeerPredictions(int self, int drones) : self_(self), heard_(static_cast<std::size_t>(std::max(0, drones))) {}
+  /// A peer's prediction (its own, out-of-range drones and empty ones are ignored).
+  void Add(PeerPrediction p);
+  /// Every peer's prediction of step k-1 is here (always true for k = 0).
+  bool Complete(std::uint64_t k) const;
+  /// The predictions control step k uses, in drone order; `late` (if not null) gets the number of
+  /// peers whose prediction of k-1 is missing (k > 0).
+  std::vector<PeerPrediction> For(std::uint64_t k, std::uint64_t* late) const;
+
+ private:
+  int self_;
+  std::vector<std::vector<PeerPrediction>> heard_;  ///< per drone, by step ascending
+};
+
 /// What one control step produced (the drone publishes it: state, input, prediction).
 struct DroneStepOutput {
   std::uint64_t step = 0;
