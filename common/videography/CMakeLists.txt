@@ -15,6 +15,7 @@ swarmtrack_add_library(NAME videography
     src/planner.cc
     src/mpc.cc
     src/flight.cc
+    src/flight_steps.cc
   DEPS Eigen3::Eigen swarmtrack::core
   PRIVATE_DEPS PkgConfig::CBC Ceres::ceres)
 
@@ -23,3 +24,8 @@ swarmtrack_add_library(NAME videography_scenario
   SOURCES src/scenario.cc
   DEPS swarmtrack::videography
   PRIVATE_DEPS tomlplusplus::tomlplusplus)
+
+# The step classes <-> their messages (protocol/videography_packets.h): the services' codec.
+swarmtrack_add_library(NAME videography_wire
+  SOURCES src/wire.cc
+  DEPS swarmtrack::videography swarmtrack::protocol)
