@@ -68,9 +68,13 @@ if(TARGET swarmtrack_chameleon)
 else()
   set(SWARMTRACK_HAS_CHAMELEON OFF)
 endif()
+# swarmtrack_IDL_DIR: the installed IDL files, for programs of other projects that speak to a swarm
+# (deploy/examples/watch-swarm).
+set(SWARMTRACK_INSTALL_IDL_DIR ${CMAKE_INSTALL_DATADIR}/swarmtrack/idl)
 configure_package_config_file(cmake/swarmtrackConfig.cmake.in
   ${PROJECT_BINARY_DIR}/swarmtrackConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/swarmtrack)
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/swarmtrack
+  PATH_VARS SWARMTRACK_INSTALL_IDL_DIR)
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/swarmtrackConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(EXPORT swarmtrackTargets NAMESPACE swarmtrack::

@@ -159,15 +159,17 @@ class EstimatorService {
     if (network_range_) extra.push_back(network_range_->Check());
     if (!WaitMatched("swarmtrack-estimator",
                      Concat(Concat(lockstep_.Checks(), std::move(extra)), {Writers("observation", *obs_, 1), Writers("vehicle_state", *states_, n_),
-                      Readers("consensus", *out_, n_), Writers("consensus", *consensus_, n_),
-                      Readers("target_estimate", *est_, 3)}),
+                      Readers("consensus", *out_, args_.ExpectedReaders(n_)), Writers("consensus", *consensus_, n_),
+                      Readers("target_estimate", *est_, args_.ExpectedReaders(3))}),
                      deadline)) {
       return StopRequested() ? 0 : 1;
     }
     if (!args_.run_dir.empty()) dump_.open(args_.run_dir + "/estimates-v" + std::to_string(id_) + ".csv");
     lockstep_.Run([this](const transport::ClockTickPacket& tick) { StepOnce(tick); });
+    const nlohmann::json drained = DrainStates();
     nlohmann::json j;
     j["vehicle"] = id_;
+    j["vehicle_state_drained_at_exit"] = drained;
     j["consensus"] = CountersJson(consensus_->Counters());
     j["vehicle_state"] = CountersJson(states_->Counters());
     j["observation"] = CountersJson(obs_->Counters());
@@ -200,6 +202,42 @@ class EstimatorService {
 
  private:
   Clock::time_point Deadline() const { return rounds_.deadline(); }
+
+  /// Vehicle states are reliable: a sender this estimator stopped waiting for (out of the live set
+  /// after a timeout) may still have states in repair when the stop tick comes. They are taken here
+  /// (at most kDrainS of wall time, until every sender's count reaches the best-served sender's), so
+  /// the per-link "received" counts what DDS delivered, not how far the reader had drained at exit.
+  /// Returns {"sender": samples that arrived here} (late steps, rejected by admission, count too).
+  /// Not with --radio-range network: there a link carries only the steps it was in range.
+  nlohmann::json DrainStates() {
+    constexpr double kDrainS = 2.0;
+    nlohmann::json drained = nlohmann::json::object();
+    if (network_range_) return drained;
+    const auto before = states_->Counters();
+    const auto until =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kDrainS));
+    auto behind = [&] {
+      const auto c = states_->Counters();
+      if (c.size() + 1 < n_) return true;  // a sender never heard at all
+      std::uint64_t best = 0;
+      for (const auto& [sender, k] : c) best = std::max(best, k.received);
+      for (const auto& [sender, k] : c) {
+        if (k.received < best) return true;
+      }
+      return false;
+    };
+    while (behind() && Clock::now() < until && !StopRequested()) {
+      auto got =
+          states_->WaitTake(std::min<std::chrono::nanoseconds>(Remaining(until), std::chrono::milliseconds(100)));
+      if (!got.ok()) break;
+    }
+    for (const auto& [sender, k] : states_->Counters()) {
+      const auto it = before.find(sender);
+      const std::uint64_t was = it == before.end() ? 0 : it->second.received;
+      if (k.received > was) drained[std::to_string(sender)] = k.received - was;
+    }
+    return drained;
+  }
 
   void StepOnce(const transport::ClockTickPacket& tick) {
     const std::uint64_t k = tick.step;

@@ -882,12 +882,16 @@ int RunLaunch(int argc, char** argv) {
     specs.push_back(WorldProcess(w));
     specs.back().restart.when = supervisor::Restart::kNever;  // a new world would start the run over
     if (recorder) specs.back().argv.push_back("--recorder");
+    if (recorder) specs.back().argv.push_back("--recorded");
   }
   for (int i = 0; i < sc.vehicles; ++i) {
     // Vehicles are numbered from 1 for "odd/even": vehicle index 0 is vehicle 1 (odd: Fast DDS).
     HostOptions v = host;
     v.dds = dds == "mixed" ? ((i % 2 == 0) ? "fastdds" : "cyclonedds") : dds;
-    for (auto& c : VehicleProcesses(v, i)) specs.push_back(std::move(c));
+    for (auto& c : VehicleProcesses(v, i)) {
+      if (recorder) c.argv.push_back("--recorded");  // their writers wait for the recorder's readers too
+      specs.push_back(std::move(c));
+    }
   }
   std::ofstream sup_log(run_dir + "/supervisor.log");
   supervisor::Supervisor sup(LaunchSupervisorOptions(run_dir, &sup_log));

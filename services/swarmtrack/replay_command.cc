@@ -126,6 +126,8 @@ class Player {
   virtual bool Write(std::size_t i, Clock::time_point give_up, std::string* why) = 0;
   /// Writers with no matched reader.
   virtual std::size_t Unmatched() = 0;
+  /// Waits until every writer sees at least `readers` matched readers, or `until`; true if they do.
+  virtual bool WaitReaders(std::size_t readers, Clock::time_point until) = 0;
   virtual std::size_t Writers() const = 0;
   virtual const ClockTickPacket* Tick(std::size_t /*i*/) const { return nullptr; }
   virtual std::size_t Size() const = 0;
@@ -187,6 +189,13 @@ class TypedPlayer final : public Player {
       if (!m.ok() || m.value() == 0) ++u;
     }
     return u;
+  }
+  bool WaitReaders(std::size_t readers, Clock::time_point until) override {
+    for (auto& w : writers_) {
+      auto r = w->WaitForReaders(readers, service::Remaining(until));
+      if (!r.ok() || !r.value()) return false;
+    }
+    return true;
   }
   std::size_t Writers() const override { return writers_.size(); }
   std::size_t Size() const override { return samples_.size(); }
@@ -861,6 +870,35 @@ int RunReplay(int argc, char** argv) {
         live.insert(p);
       } else {
         std::cerr << me << KindName(p.second) << "-" << p.first << " never became ready\n";
+      }
+    }
+    // "Ready" proves a process's readers matched our writers, not that our writers matched its
+    // readers, and the replayed data is volatile: a writer that has not seen a reader yet sends it
+    // nothing, and that process would wait out its lease at step 0. So each replayed writer also
+    // waits for the readers the live processes have on its topic.
+    auto readers_of = [&](const std::string& topic) {
+      std::size_t n = 0;
+      for (const auto& [v, k] : live) {
+        const bool sensing = k == ProcessKind::kSensing, estimator = k == ProcessKind::kEstimator,
+                   control = k == ProcessKind::kControl;
+        if (topic == transport::MessageTraits<protocol::VehicleStatePacket>::kTopic) {
+          n += (estimator || control) ? 1 : 0;
+        } else if (topic == transport::MessageTraits<GroundTruthPacket>::kTopic) {
+          n += sensing ? 1 : 0;
+        } else if (topic == service::VehicleTopic(transport::MessageTraits<protocol::ObservationPacket>::kTopic, v)) {
+          n += estimator ? 1 : 0;
+        } else if (topic ==
+                   service::VehicleTopic(transport::MessageTraits<protocol::TargetEstimatePacket>::kTopic, v)) {
+          n += (sensing || control) ? 1 : 0;
+        }
+      }
+      return n;
+    };
+    for (auto& p : players) {
+      const std::size_t want = readers_of(p->topic);
+      if (want > 0 && !p->WaitReaders(want, ready_until)) {
+        std::cerr << me << p->topic << ": a writer sees fewer than the " << want
+                  << " readers of the lockstep processes; replaying anyway\n";
       }
     }
     if (live.empty()) {

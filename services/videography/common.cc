@@ -7,8 +7,8 @@ namespace swarmtrack::service::videography {
 
 int Parse(int argc, char** argv, const std::string& name, const std::string& role, ServiceArgs* args,
           VideographyOptions* opt, vg::VideographyScenario* sc) {
-  const int rc = ParseArgs(argc, argv, name, role == "drone", args, [&](void* app_ptr) {
-    auto* app = static_cast<CLI::App*>(app_ptr);
+  const int rc = ParseArgs(argc, argv, name, role == "drone", args, [&](CLI::App& cli) {
+    auto* app = &cli;
     app->add_option("--seed", opt->seed, "the scenario's seed (warm-up and trial laps), as simulate --seed")
         ->check(CLI::Range(0LL, 2147483647LL));
     if (role == "world") {

@@ -214,6 +214,17 @@ class WorldService {
     standby.realtime = args_.realtime;
     (void)clock_->Write(standby);
     std::set<ProcessId> ready;
+    // A process's "ready" proves its readers matched our writers, not that our writers matched its
+    // readers (discovery runs both ways independently), and truth is volatile: a step-0 truth
+    // written before the writer saw a sensing reader never reaches it, and that vehicle's sensing
+    // would wait out its lease. So the truth writer must see every reader too: one per sensing
+    // process, the estimators' and controls' with the range in the network, the recorder's.
+    const std::size_t truth_readers =
+        args_.ExpectedReaders(n_ * (radio_ != nullptr && radio_->active() ? 3 : 1));
+    auto truth_matched = [&] {
+      auto m = truth_->MatchedReaders();
+      return m.ok() && m.value() >= truth_readers;
+    };
     // Progress of a long start-up (large swarms take minutes on a small host), every 10 s.
     auto next_report = started + std::chrono::seconds(10);
     WaitUntil(
@@ -225,15 +236,25 @@ class WorldService {
                       << std::chrono::duration<double>(Clock::now() - started).count() << " s\n";
             next_report += std::chrono::seconds(10);
           }
-          if (t.count() > 0) WaitMissing(all_, ready, t);
+          if (t.count() > 0) {
+            if (ready.size() < all_.size()) {
+              WaitMissing(all_, ready, t);
+            } else {
+              (void)truth_->WaitForReaders(truth_readers, t);
+            }
+          }
         },
-        [&] { return ready.size() >= all_.size(); });
+        [&] { return ready.size() >= all_.size() && truth_matched(); });
     if (StopRequested()) return 0;
     if (ready.size() < all_.size()) {
       for (const auto& p : all_) {
         if (!ready.count(p)) std::cerr << "swarmtrack-world: " << ToString(p) << " never became ready\n";
       }
       if (ready.empty()) return 1;
+    } else if (!truth_matched()) {
+      auto m = truth_->MatchedReaders();
+      std::cerr << "swarmtrack-world: the ground-truth writer sees " << (m.ok() ? m.value() : 0) << " of "
+                << truth_readers << " readers; starting without the others\n";
     }
     live_ = ready;
     discovery_s_ = std::chrono::duration<double>(Clock::now() - started).count();
@@ -601,13 +622,13 @@ int main(int argc, char** argv) {
   std::string result, radio_control;
   bool recorder = false;
   if (const int rc = ParseArgs(argc, argv, "swarmtrack-world", false, &args,
-                               [&](void* app) {
-                                 static_cast<CLI::App*>(app)->add_option("--result", result, "write the run's result JSON here");
-                                 static_cast<CLI::App*>(app)->add_option(
+                               [&](CLI::App& app) {
+                                 app.add_option("--result", result, "write the run's result JSON here");
+                                 app.add_option(
                                      "--radio-control", radio_control,
                                      "Unix socket of a range controller (swarmtrack netlab --radio-range network): "
                                      "each step's positions are applied to the network before the step");
-                                 static_cast<CLI::App*>(app)->add_flag(
+                                 app.add_flag(
                                      "--recorder", recorder,
                                      "wait for `swarmtrack record` at start-up and at every step (lockstep)");
                                });

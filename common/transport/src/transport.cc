@@ -140,7 +140,11 @@ Qos QosFor(QosClass qos_class) {
     case QosClass::kState:
       return {Reliability::kBestEffort, Durability::kVolatile, History::kKeepLast, 1};
     case QosClass::kExchange:
-      return {Reliability::kReliable, Durability::kVolatile, History::kKeepLast, 32};
+      // Transient-local, not volatile: discovery matches a reader to a writer and the writer to the
+      // reader independently, so a process can see its peers' writers (and say "ready") before
+      // those writers see its reader; a volatile writer sends that reader nothing of what it wrote
+      // meanwhile (step 0), and the process waits out its lease (QOS.md, "Why").
+      return {Reliability::kReliable, Durability::kTransientLocal, History::kKeepLast, 32};
     case QosClass::kCommand:
       return {Reliability::kReliable, Durability::kTransientLocal, History::kKeepLast, 1};
     case QosClass::kClock:

@@ -20,7 +20,7 @@ extern "C" void OnStopSignal(int /*sig*/) { g_stop.store(true); }
 }  // namespace
 
 int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle, ServiceArgs* out,
-              const std::function<void(void* cli_app)>& extra) {
+              const std::function<void(CLI::App&)>& extra) {
   CLI::App app{name + ": swarmtrack service", name};
   std::string dds = "fastdds";
   int domain = 0;
@@ -49,7 +49,9 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
   app.add_option("--radio-range", radio_range,
                  "app (default: the readers drop what comes from beyond C_r) | network (the network does: swarmtrack "
                  "netlab --radio-range network)");
-  if (extra) extra(&app);
+  app.add_flag("--recorded", out->recorded,
+               "a recorder reads every topic of this run (launch --record): each writer waits for it too");
+  if (extra) extra(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

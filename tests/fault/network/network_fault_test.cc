@@ -395,7 +395,12 @@ TEST(Network, MemoryTenMinutes) {
     std::cout << p.value("host", "") << "/" << p.value("name", "") << ": baseline " << p.value("baseline_kb", 0)
               << " kB, last " << p.value("last_kb", 0) << " kB, peak " << p.value("hwm_kb", 0) << " kB, growth "
               << p.value("growth_kb", 0) << " kB, per minute " << p["series_kb"].dump() << "\n";
-    EXPECT_LE(p.value("growth_kb", std::int64_t{0}), kMaxGrowthKb)
+    // The world keeps the run report's per-step series by design (each vehicle's squared error and
+    // the team error, ~(n + 4) doubles a step for 12000 steps, up to twice that in vector capacity:
+    // ~1.7 MB), allowed on top. Every process drifts ~1.3-2.2 MB over the 9 minutes and sometimes
+    // shrinks again (the allocator, not a monotone leak: measured 2026-12-22).
+    const bool world = p.value("host", "") == "w" && p.value("name", "") != "swarmtrack";
+    EXPECT_LE(p.value("growth_kb", std::int64_t{0}), kMaxGrowthKb + (world ? 2048 : 0))
         << p.value("host", "") << "/" << p.value("name", "") << " grew after step " << m.value("baseline_step", 0)
         << ": " << r.Where();
   }

@@ -176,6 +176,26 @@ TEST_P(EndpointOptionsTest, LateReaderGetsTheTransientLocalHistory) {
   EXPECT_EQ(steps, (std::vector<std::uint64_t>{2, 3, 4, 5}));
 }
 
+// Per-step data (QosClass::kExchange, every endpoint's default for consensus, observations,
+// estimates, truth) written before its reader matched still reaches that reader: a process that
+// saw its peers' writers and started the step before they saw its reader gets their step-0 data
+// (QOS.md, "Why"). With the class volatile, the reader got nothing and this test fails.
+TEST_P(EndpointOptionsTest, ExchangeDataWrittenBeforeTheReaderMatchedReachesIt) {
+  auto a = Make(GetParam(), "a");
+  auto b = Make(GetParam(), "b");
+  ASSERT_TRUE(a && b);
+  auto w = a->CreateWriter<ConsensusPacket>();
+  ASSERT_TRUE(w.ok());
+  for (std::uint64_t k = 0; k < 3; ++k) ASSERT_TRUE((*w)->Write(Packet(1, k)).ok());
+  auto r = b->CreateReader<ConsensusPacket>();
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE((*r)->WaitForWriters(1, 10s).value());
+  const auto got = TakeAtLeast(**r, 3);
+  std::vector<std::uint64_t> steps;
+  for (const auto& p : got) steps.push_back(p.step);
+  EXPECT_EQ(steps, (std::vector<std::uint64_t>{0, 1, 2}));
+}
+
 INSTANTIATE_TEST_SUITE_P(Vendors, EndpointOptionsTest,
                          ::testing::Values(Case{Vendor::kInProcess, 0}, Case{Vendor::kFastDds, 181},
                                            Case{Vendor::kCycloneDds, 182}),

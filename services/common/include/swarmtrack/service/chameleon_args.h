@@ -48,8 +48,8 @@ template <typename AddOptions>
 int ParseChameleonService(int argc, char** argv, const std::string& name, const std::string& csv_stem,
                           const std::string& csv_content, ServiceArgs* args, ChameleonOptions* opt,
                           chameleon::ChameleonScenario* sc, AddOptions&& add_options) {
-  const int rc = ParseArgs(argc, argv, name, true, args, [&](void* app) {
-    auto* a = static_cast<CLI::App*>(app);
+  const int rc = ParseArgs(argc, argv, name, true, args, [&](CLI::App& app) {
+    auto* a = &app;
     a->add_option("--steps", opt->steps, "number of steps (default: the scenario's)");
     a->add_option("--step-timeout", opt->step_timeout_s, "seconds to wait for a step's input before failing");
     a->add_option("--out", opt->out,

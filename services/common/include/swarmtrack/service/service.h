@@ -21,6 +21,10 @@
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/transport/transport.h"
 
+namespace CLI {
+class App;
+}  // namespace CLI
+
 namespace swarmtrack::service {
 
 using Clock = std::chrono::steady_clock;
@@ -48,16 +52,23 @@ struct ServiceArgs {
   /// --radio-range network`: nftables rules updated every step from the world's positions), not by
   /// the readers. Default (app): the readers drop what comes from beyond C_r.
   bool radio_in_network = false;
+  /// --recorded: a recorder (`launch --record`/`--foxglove`) reads every topic of this run. Each
+  /// writer then waits for one reader more before the run starts (ExpectedReaders): counted
+  /// without it, the recorder's reader could stand in for a swarm reader not yet matched, whose
+  /// first volatile samples would then never reach it (a process dropped at step 0).
+  bool recorded = false;
+  /// Readers a writer of this process waits for: `swarm` (the swarm's own) plus the recorder's.
+  std::size_t ExpectedReaders(std::size_t swarm) const { return swarm + (recorded ? 1 : 0); }
 };
 
 /// The DDS Security identity of a process: "v<vehicle>-<role>" for a vehicle's process, "<role>"
 /// otherwise, where role is the service name without "swarmtrack-" ("world", "estimator", ...).
 std::string SecurityRole(const std::string& service_name, int vehicle);
 
-/// Parses the common options (plus `extra` hook to add more). Returns -1 to continue, else an exit
+/// Parses the common options (plus `extra`, which adds a service's own options to the parser). Returns -1 to continue, else an exit
 /// status (0 for --help, 2 for bad arguments) with the message printed.
 int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle, ServiceArgs* out,
-              const std::function<void(void* cli_app)>& extra = {});
+              const std::function<void(CLI::App&)>& extra = {});
 
 /// Loads the scenario with overrides; prints errors. False = exit 2.
 bool LoadScenario(const std::string& name, const ServiceArgs& args, scenario::Scenario* sc);
@@ -92,7 +103,7 @@ std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, con
 void InstallStopHandler();
 bool StopRequested();
 
-/// QoS of per-step data in lockstep: reliable, volatile, keep-last 32 per key.
+/// QoS of per-step data in lockstep: reliable, transient-local, keep-last 32 per key (QOS.md).
 transport::Qos LockstepDataQos();
 /// QoS of the shared target-estimate topic (swarmtrack/target_estimate): LockstepDataQos but
 /// transient-local, so a vehicle that matches a peer late still gets the peer's recent estimates
