@@ -8,6 +8,9 @@ PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config git clang-format clang-tidy
   # math
   libeigen3-dev libceres-dev libnlopt-cxx-dev coinor-libcbc-dev
+  # motion planning: OMPL's PRM* (videography reference paths between shots); OMPL's CMake config
+  # names these Boost libraries, which libompl-dev does not pull in itself
+  libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   # middleware
   libfastrtps-dev libfastcdr-dev fastddsgen cyclonedds-dev cyclonedds-tools
   libprotobuf-dev protobuf-compiler

@@ -34,9 +34,13 @@ bool FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams
   // drone's control step uses what the others published at the previous step.
   std::vector<DroneSchedule> schedules;
   std::vector<DroneControl> control;
+  // The reference paths between shots (PRM*, roadmap.h): the roadmap is a function of the
+  // scenario alone, so each drone process builds the same one and plans the same paths.
+  const std::unique_ptr<Roadmap> map = Roadmap::Build(s.obstacles, RoadmapParamsOf(s), why);
+  if (!map) return false;
   for (std::size_t d = 0; d < drones; ++d) {
     schedules.push_back(ScheduleOf(plan, static_cast<int>(d)));
-    if (!schedules.back().IsValid(s.shots.size(), why)) return false;
+    if (!schedules.back().IsValid(s.shots.size(), why) || !PlanTransitions(*map, &schedules.back(), why)) return false;
   }
   control.reserve(drones);
   for (std::size_t d = 0; d < drones; ++d) control.emplace_back(s, mp, schedules[d], truth.Position(0.0));

@@ -8,9 +8,13 @@
 #include <limits>
 #include <sstream>
 
+#include "swarmtrack/core/random.h"
+
 namespace swarmtrack::videography {
 
 namespace {
+
+constexpr std::uint64_t kRoadmapTag = 0x7669647072ULL;  // "vidpr"
 
 double ThreadCpuS() {
   timespec ts{};
@@ -120,6 +124,11 @@ bool DroneSchedule::IsValid(std::size_t scenario_shots, std::string* why) const 
     for (const Vec3& p : l.reference) {
       if (!p.allFinite()) return Fail(why, f + ".reference: a point is not finite");
     }
+    if (!l.approach.empty() && (i == 0 || l.approach.size() < 2))
+      return Fail(why, f + ".approach: only a shot after another has one, of at least 2 points");
+    for (const Vec3& p : l.approach) {
+      if (!p.allFinite()) return Fail(why, f + ".approach: a point is not finite");
+    }
   }
   return true;
 }
@@ -170,9 +179,13 @@ ScheduleMode ModeAt(const DroneSchedule& s, double t) {
         m.reference = b;
       } else {
         const ScheduledShot& p = legs[i - 1];
-        const Vec3 a = ReferenceAt(s, p, p.end_s);
         const double f = (t - p.end_s) / std::max(1e-9, l.start_s - p.end_s);
-        m.reference = a + f * (b - a);
+        if (l.approach.size() >= 2) {
+          m.reference = PointAlong(l.approach, f);
+        } else {
+          const Vec3 a = ReferenceAt(s, p, p.end_s);
+          m.reference = a + f * (b - a);
+        }
       }
       return m;
     }
@@ -182,6 +195,45 @@ ScheduleMode ModeAt(const DroneSchedule& s, double t) {
   m.shot = last.shot;
   m.reference = ReferenceAt(s, last, last.end_s);
   return m;
+}
+
+Vec3 ShotReferenceAt(const DroneSchedule& s, const ScheduledShot& l, double t_s) { return ReferenceAt(s, l, t_s); }
+
+RoadmapParams RoadmapParamsOf(const VideographyScenario& s) {
+  RoadmapParams r;
+  double rho = 0.0;
+  for (const Shot& shot : s.shots) rho = std::max(rho, shot.rho_m);
+  const LapModelParams& c = s.target;
+  // The eight spans ±L along x and ±W along y around its centre (target_model.h); the lateral
+  // jitter is covered by the extra metre.
+  const double wx = c.half_length_m + rho + 1.0, wy = c.half_width_m + rho + 1.0;
+  r.lower = Vec3(c.centre.x() - wx, c.centre.y() - wy, s.mpc.model.min_altitude_m);
+  r.upper = Vec3(c.centre.x() + wx, c.centre.y() + wy, s.mpc.model.max_altitude_m);
+  r.clearance_m = s.mpc.obstacle_margin_m;
+  r.milestones = s.planner.roadmap_milestones;
+  r.seed = static_cast<std::uint32_t>(DeriveSeed(s.seed, {kRoadmapTag}) % 2147483646ULL) + 1U;
+  return r;
+}
+
+bool PlanTransitions(const Roadmap& map, DroneSchedule* schedule, std::string* why) {
+  std::vector<std::vector<Vec3>> paths(schedule->shots.size());
+  for (std::size_t i = 1; i < schedule->shots.size(); ++i) {
+    const ScheduledShot &p = schedule->shots[i - 1], &l = schedule->shots[i];
+    const Vec3 a = ReferenceAt(*schedule, p, p.end_s), b = ReferenceAt(*schedule, l, l.start_s);
+    const std::string what = "drone " + std::to_string(schedule->drone + 1) + ", from shot " +
+                             std::to_string(p.shot + 1) + " to shot " + std::to_string(l.shot + 1) + ": ";
+    Vec3 a1, b1;
+    std::string w;
+    if (!map.Exit(a, &a1, &w) || !map.Exit(b, &b1, &w)) return Fail(why, what + w);
+    std::vector<Vec3> mid;
+    if (!map.Path(a1, b1, &mid, &w)) return Fail(why, what + w);
+    std::vector<Vec3>& path = paths[i];
+    if (a1 != a) path.push_back(a);
+    path.insert(path.end(), mid.begin(), mid.end());
+    if (b1 != b) path.push_back(b);
+  }
+  for (std::size_t i = 1; i < schedule->shots.size(); ++i) schedule->shots[i].approach = std::move(paths[i]);
+  return true;
 }
 
 std::vector<Vec3> ShiftedTo(const PeerPrediction& p, std::uint64_t now, std::size_t horizon) {

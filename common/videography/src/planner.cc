@@ -36,6 +36,9 @@ bool VideographyScenario::IsValid(std::string* why) const {
   if (!(p.time_limit_s > 0 && p.time_limit_s <= 1e5)) return fail("planner.time_limit_s: must be in (0, 1e5]");
   if (!(p.path_clearance_m >= 0 && p.path_clearance_m <= 100))
     return fail("planner.path_clearance_m: must be in [0, 100]");
+  if (p.roadmap_milestones < 10 || p.roadmap_milestones > 100000)
+    return fail("planner.roadmap_milestones: must be in [10, 100000] (got " + std::to_string(p.roadmap_milestones) +
+                ")");
   if (shots.empty()) return fail("shots: at least one shot is needed");
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     if (!obstacles[i].IsValid(&w)) return fail("obstacles[" + std::to_string(i) + "]." + w);

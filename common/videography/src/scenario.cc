@@ -225,9 +225,10 @@ void ReadScenario(const toml::table& root, Reader& r, VideographyScenario* s) {
     r.Real(*t, "planner.", "drone_speed_mps", &p.drone_speed_mps, 0, 100, true);
     r.Real(*t, "planner.", "time_limit_s", &p.time_limit_s, 0, 1e5, true);
     r.Real(*t, "planner.", "path_clearance_m", &p.path_clearance_m, 0, 100);
+    r.Int(*t, "planner.", "roadmap_milestones", &p.roadmap_milestones, 10, 100000);
     r.Unknown(*t, "planner.",
               {"warmup_laps", "trajectory_samples", "reg_std_m", "samples_per_shot", "q_dis", "q_infeasible",
-               "q_distance", "drone_speed_mps", "time_limit_s", "path_clearance_m"});
+               "q_distance", "drone_speed_mps", "time_limit_s", "path_clearance_m", "roadmap_milestones"});
   }
   if (const toml::table* t = r.Table(root, "mpc")) {
     MpcParams& p = s->mpc;

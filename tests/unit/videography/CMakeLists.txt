@@ -3,6 +3,10 @@ foreach(name ellipsoid shot target_model heuristic)
     DEPS swarmtrack::videography LABELS unit)
 endforeach()
 
+# The roadmap between shots (OMPL's RNG is used directly to show the roadmap ignores its global sequence).
+swarmtrack_add_test(NAME videography_roadmap_test SOURCES roadmap_test.cc
+  DEPS swarmtrack::videography swarmtrack_ompl LABELS unit)
+
 # The LP export is read back with CBC's own LP reader.
 swarmtrack_add_test(NAME videography_assignment_test SOURCES assignment_test.cc
   DEPS swarmtrack::videography PkgConfig::CBC LABELS unit)

@@ -7,9 +7,10 @@
 /// (shifted by one step, the last point held), so no drone waits for another and the order in
 /// which they are solved does not matter.
 ///
-/// Reference between shots: the straight segment from x̃ at the end of one shot to x̃ at the start
-/// of the next, traversed uniformly in time (before the first shot: x̃ at its start; after the
-/// last: x̃ at its end). The MPC's obstacle slack keeps the drone clear where the segment is not.
+/// Reference between shots: the PRM* path (roadmap.h, flight_steps.h PlanTransitions) from x̃ at
+/// the end of one shot to x̃ at the start of the next, clear of every obstacle by the MPC's margin,
+/// traversed at constant speed in the time between them (before the first shot: x̃ at its start;
+/// after the last: x̃ at its end).
 
 #include <cstdint>
 #include <string>

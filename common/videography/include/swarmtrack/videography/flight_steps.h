@@ -19,6 +19,7 @@
 #include "swarmtrack/videography/flight.h"
 #include "swarmtrack/videography/mpc.h"
 #include "swarmtrack/videography/planner.h"
+#include "swarmtrack/videography/roadmap.h"
 
 namespace swarmtrack::videography {
 
@@ -58,6 +59,10 @@ struct ScheduledShot {
   double shot_cost = 0.0, transition_cost = 0.0;  ///< H_shot, H_trans (for the report)
   std::size_t first = 0;                          ///< grid index of reference[0]
   std::vector<Vec3> reference;                    ///< x̃, W, m
+  /// The reference path from x̃ at the previous shot's end to x̃ at this shot's start (both exact),
+  /// W, m: the PRM path of PlanTransitions. Empty: the straight segment (the first shot, or a
+  /// schedule whose transitions were not planned).
+  std::vector<Vec3> approach;
 };
 
 /// A drone's shots in time order and the lap grid their references live on.
@@ -81,10 +86,29 @@ struct ScheduleMode {
   std::size_t shot = 0;  ///< the shot filmed, or the next one (for C_x, C_y) between shots
   Vec3 reference = Vec3::Zero();
 };
-/// Between shots the reference is the straight segment from x̃ at one shot's end to x̃ at the next
-/// one's start, traversed uniformly in time (before the first: x̃ at its start; after the last: x̃
-/// at its end). Requires a valid schedule with at least one shot.
+/// Between shots the reference is the next shot's `approach` (the PRM path; the straight segment
+/// from x̃ at one shot's end to x̃ at the next one's start when it has none), traversed at constant
+/// speed along its length in the time between the shots (before the first: x̃ at its start; after
+/// the last: x̃ at its end). Requires a valid schedule with at least one shot.
 ScheduleMode ModeAt(const DroneSchedule& s, double t_s);
+
+/// x̃ of a scheduled shot at t_s (within its reference window), W, m.
+Vec3 ShotReferenceAt(const DroneSchedule& s, const ScheduledShot& l, double t_s);
+
+/// The roadmap of a scenario (roadmap.h): the flight volume is the car's figure eight widened by
+/// the largest shot distance ρ plus 1 m, between the drone model's altitude limits; clearance
+/// mpc.obstacle_margin_m; planner.roadmap_milestones milestones; the seed derived from the
+/// scenario's. A function of the scenario only, so every process that loads the same scenario
+/// builds the same roadmap.
+RoadmapParams RoadmapParamsOf(const VideographyScenario& s);
+
+/// Plans every transition of `schedule` on `map` (fills `approach` of each shot but the first):
+/// the roadmap path between x̃ at one shot's end and x̃ at the next one's start. An end within the
+/// clearance of an obstacle (x̃ is cast up to the obstacles, so it may touch one) is first taken
+/// straight out of it (Roadmap::Exit) and the path starts or ends with that leg. False with the
+/// reason (which drone and shots, and why: an end inside an obstacle, no path) and the schedule
+/// untouched.
+bool PlanTransitions(const Roadmap& map, DroneSchedule* schedule, std::string* why);
 
 /// The latest predicted trajectory heard from another drone: positions x_{step+1}..x_{step+N}.
 struct PeerPrediction {

@@ -27,6 +27,9 @@ struct PlannerParams {
   double drone_speed_mps = 2.0;   ///< speed limit for d_max, m/s
   double time_limit_s = 60.0;     ///< ILP time limit, s
   double path_clearance_m = 0.3;  ///< the target's nominal path must clear every obstacle by this, m
+  /// Milestones of the PRM* roadmap the reference paths between shots are found on (roadmap.h), in
+  /// [10, 100000]; its clearance is mpc.obstacle_margin_m.
+  int roadmap_milestones = 300;
 };
 
 /// One videography set-up: the target's laps, the obstacles, the shots and the team.
