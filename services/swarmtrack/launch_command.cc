@@ -308,10 +308,14 @@ int LaunchVideography(int argc, char** argv) {
   std::string scenario_path, dds = "fastdds", json_path, run_dir, prefix, bin_dir = SelfDir(), trace_path;
   std::vector<std::string> sets;
   int domain = -1;
-  double lease_s = 10.0, duration_s = 0.0, discovery_timeout_s = 60.0;
+  double lease_s = 10.0, duration_s = 0.0, discovery_timeout_s = 60.0, loss = 0.0;
   std::int64_t seed = -1;
   bool realtime = false;
   app.add_option("scenario", scenario_path, "videography scenario file (TOML, scenarios/videography/)")->required();
+  app.add_option("--loss", loss,
+                 "emulated radio loss of the drones' predictions of each other, probability per packet and link "
+                 "(counted: lost_peer_predictions, late_peer_predictions)")
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--dds", dds, "fastdds | cyclonedds | mixed (the planner, world and odd drones Fast DDS, even drones "
                                "Cyclone DDS)");
   app.add_option("--set", sets, "override a scenario field, e.g. --set mpc.max_iterations=10");
@@ -382,6 +386,10 @@ int LaunchVideography(int argc, char** argv) {
     if (drone >= 0) {
       c.argv.push_back("--vehicle");
       c.argv.push_back(std::to_string(drone));
+      if (loss > 0.0) {
+        c.argv.push_back("--loss");
+        c.argv.push_back(std::to_string(loss));
+      }
     }
     for (const auto& x : sets) {
       c.argv.push_back("--set");
@@ -428,15 +436,25 @@ int LaunchVideography(int argc, char** argv) {
   j["dds"] = dds;
   j["run_dir"] = run_dir;
   j["processes"] = nlohmann::json::array();
+  std::uint64_t late_predictions = 0, lost_predictions = 0;
   for (const auto& c : s.States()) {
     // The planner is stopped by launch (SIGTERM) once the world is done: that is its normal end.
     const bool bad = c.name == "videography-planner" ? c.failures > 0 : EndedBadly(c) || c.failures > 0;
     failures += bad ? 1 : 0;
     nlohmann::json summary = LastJsonLine(run_dir + "/" + c.name + ".log");
     std::cout << c.name << ": " << (summary.is_null() ? std::string("(no summary)") : summary.dump()) << "\n";
+    if (summary.is_object()) {
+      late_predictions += summary.value("late_peer_predictions", std::uint64_t{0});
+      lost_predictions += summary.value("peer_predictions_lost", std::uint64_t{0});
+    }
     j["processes"].push_back(
         {{"name", c.name}, {"status", supervisor::DescribeStatus(c.last_status)}, {"summary", summary}});
   }
+  // Over every drone: control steps that used an older peer prediction than the previous step's
+  // (late or lost), and predictions the emulated loss dropped.
+  j["late_peer_predictions"] = late_predictions;
+  j["lost_peer_predictions"] = lost_predictions;
+  j["loss"] = loss;
   j["ok"] = failures == 0 && g_signal == 0 && j.contains("shots");
   if (j.contains("shots")) {
     std::cout << "shots (drone: shot, start, psi / theta / rho error, occluded):\n";
@@ -446,7 +464,8 @@ int LaunchVideography(int argc, char** argv) {
                 << o["occluded_fraction"] << "\n";
     }
     std::cout << "min separation " << j["min_separation_m"] << " m, min clearance " << j["min_obstacle_clearance_m"]
-              << " m, MPC budget cuts " << j["mpc_budget_cuts"] << " of " << j["mpc_solves"] << "\n";
+              << " m, MPC budget cuts " << j["mpc_budget_cuts"] << " of " << j["mpc_solves"] << "\n"
+              << "peer predictions late " << late_predictions << ", lost " << lost_predictions << "\n";
   }
   if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
     std::cerr << "swarmtrack launch: " << why << "\n";

@@ -12,6 +12,7 @@
 #include "commands.h"
 #include "swarmtrack/report/plots.h"
 #include "swarmtrack/report/report.h"
+#include "swarmtrack/videography/flight_steps.h"
 #include "swarmtrack/videography/scenario.h"
 
 namespace swarmtrack::cli {
@@ -86,6 +87,8 @@ bool WriteFig4(const std::string& dir, const vg::VideographyScenario& s, const v
 bool WriteFig6(const std::string& dir, const vg::VideographyScenario& s, const vg::Plan& plan, std::string* png,
                std::string* why) {
   const std::string dat = dir + "/fig6_paths.dat", gp = dir + "/fig6_paths.gp";
+  const std::unique_ptr<vg::Roadmap> map = vg::Roadmap::Build(s.obstacles, vg::RoadmapParamsOf(s), why);
+  if (!map) return false;
   std::ofstream d(dat);
   d << "# obstacles\n";
   for (const vg::Ellipsoid& o : s.obstacles) {
@@ -118,13 +121,13 @@ bool WriteFig6(const std::string& dir, const vg::VideographyScenario& s, const v
         d << h.reference[k].x() << " " << h.reference[k].y() << "\n";
       d << "\n";
     }
-    d << "\n# drone " << drone + 1 << " transitions\n";
-    for (std::size_t i = 1; i < mine.size(); ++i) {
-      const vg::ShotHeuristic &hp = plan.heuristics[mine[i - 1]->shot], &hn = plan.heuristics[mine[i]->shot];
-      const auto ke = static_cast<std::size_t>(std::lround(mine[i - 1]->end_s / s.target.dt_s));
-      const auto ks = static_cast<std::size_t>(std::lround(mine[i]->start_s / s.target.dt_s));
-      d << hp.reference[ke].x() << " " << hp.reference[ke].y() << "\n"
-        << hn.reference[ks].x() << " " << hn.reference[ks].y() << "\n\n";
+    // The reference paths between shots the drone flies (the PRM* paths of FlyTrial).
+    d << "\n# drone " << drone + 1 << " transitions (PRM reference paths)\n";
+    vg::DroneSchedule sched = vg::ScheduleOf(plan, drone);
+    if (!vg::PlanTransitions(*map, &sched, why)) return false;
+    for (std::size_t i = 1; i < sched.shots.size(); ++i) {
+      for (const Vec3& p : sched.shots[i].approach) d << p.x() << " " << p.y() << "\n";
+      d << "\n";
     }
     d << "\n";
   }
@@ -146,8 +149,8 @@ bool WriteFig6(const std::string& dir, const vg::VideographyScenario& s, const v
     const std::string c = colours[drone % 6];
     g << ", '' index " << 3 + 2 * drone << " with linespoints lw 3 pt 7 ps 0.5 lc rgb '" << c << "' title 'drone "
       << drone + 1 << " shots'"
-      << ", '' index " << 4 + 2 * drone << " with lines dt 2 lw 2 lc rgb '" << c << "' title 'drone " << drone + 1
-      << " transitions'";
+      << ", '' index " << 4 + 2 * drone << " with lines lw 1.5 lc rgb '" << c << "' title 'drone " << drone + 1
+      << " reference paths between shots'";
   }
   g << "\n";
   g.close();

@@ -45,6 +45,12 @@ std::optional<std::vector<vg::DroneSchedule>> AwaitAssignment(const std::string&
                                                               const vg::VideographyScenario& sc,
                                                               Clock::time_point deadline);
 
+/// The radio-loss channel of the peers' predictions (beside sim::Channel's state 1 and consensus 2)
+/// and the seed of its loss draws (the scenario's seed: every drone of a run draws from the same
+/// keyed function, as the bearing-only services do).
+inline constexpr std::uint64_t kPredictionChannel = 3;
+inline std::uint64_t PredictionLossSeed(const vg::VideographyScenario& sc) { return sc.seed; }
+
 /// Seconds as a steady-clock deadline from now.
 inline Clock::time_point After(double s) {
   return Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));

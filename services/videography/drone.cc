@@ -10,6 +10,9 @@
 // the drone waits only for its delivery, at most --lease; in real time it takes whatever it last
 // received (older predictions shifted by their age) and never waits. A prediction that did not
 // come in time is counted (late_peer_predictions) and the last one received is used instead.
+// --loss P drops each peer prediction with probability P (the radio loss emulation of the other
+// services, keyed by the packet; counted: peer_predictions_lost), to show a drone keeps its
+// clearance on stale predictions.
 // The target of the last step carries stop: the drone answers with its final state and exits once
 // the world is gone (its acknowledgement: the world exits when it has every final state).
 // Matching counts its own participant's endpoints (its peer reader ignores their samples).
@@ -53,8 +56,35 @@ int main(int argc, char** argv) {
     if (p.header.sender >= drones || p.header.sender == self) return (*why = "not a peer drone", false);
     return true;
   });
+  // Emulated radio loss of the peers' predictions (--loss P), keyed like the other services' radio
+  // loss (seed, channel, sender, receiver, header.sequence): whether a prediction is lost depends on
+  // the packet only. Arrival is noted before the loss (the filter runs first), so that in lockstep a
+  // drone does not wait for a prediction that arrived and was lost.
+  std::vector<std::uint64_t> arrived(drones, 0);  // per peer: 1 + newest step that arrived
+  peers_r.SetFilter([&arrived](const protocol::PredictedTrajectoryPacket& p) {
+    auto& a = arrived[p.header.sender];
+    a = std::max<std::uint64_t>(a, p.step + 1);
+    return true;
+  });
+  if (args.loss > 0.0) {
+    transport::LossModel<protocol::PredictedTrajectoryPacket> m;
+    m.seed = sv::PredictionLossSeed(sc);
+    m.receiver = self;
+    m.probability = std::min(1.0, args.loss);
+    m.channel = sv::kPredictionChannel;
+    m.packet_id = [](const protocol::PredictedTrajectoryPacket& p) { return p.header.sequence; };
+    peers_r.SetLoss(std::move(m));
+  }
   auto schedules = sv::AwaitAssignment(kName, *t, sc, sv::After(args.discovery_timeout_s));
   if (!schedules) return service::StopRequested() ? 0 : 1;
+  {
+    // The reference paths between its shots, on the scenario's roadmap: the same function of the
+    // scenario and the assignment as in `swarmtrack simulate` (FlyTrial), hence the same paths.
+    std::string why;
+    const auto map = vg::Roadmap::Build(sc.obstacles, vg::RoadmapParamsOf(sc), &why);
+    if (!map || !vg::PlanTransitions(*map, &(*schedules)[self], &why))
+      return (std::cerr << kName << ": reference paths between shots: " << why << "\n", 2);
+  }
   std::vector<service::MatchCheck> checks = {service::Writers("target", targets, 1),
                                              service::Readers("trajectory", mine, drones + 1),
                                              service::Writers("peer trajectory", peers_r, drones)};
@@ -102,9 +132,16 @@ int main(int argc, char** argv) {
       break;
     }
     take_peers(std::chrono::nanoseconds(0));
-    if (!args.realtime && !peers.Complete(k)) {
-      (void)service::WaitUntil(sv::After(args.lease_s), take_peers, [&] { return peers.Complete(k); });
-    }
+    // Lockstep: every peer's prediction of k-1 has been sent before this target; wait for it to
+    // arrive (a lost one has arrived too). Real time: never wait.
+    const auto arrived_all = [&] {
+      if (peers.Complete(k)) return true;
+      for (std::size_t d = 0; d < drones; ++d) {
+        if (d != self && arrived[d] < k) return false;
+      }
+      return true;
+    };
+    if (!args.realtime && !arrived_all()) (void)service::WaitUntil(sv::After(args.lease_s), take_peers, arrived_all);
     const std::vector<vg::PeerPrediction> use = peers.For(k, &late);
     const vg::DroneStepOutput o = control->Step(k, ts, use);
     if (!mine.Write(vg::EncodeStep(args.vehicle, o, true, sc.mpc.dt_s, ++seq)).ok())
@@ -117,6 +154,8 @@ int main(int argc, char** argv) {
                       {"drone", args.vehicle + 1},
                       {"steps", steps},
                       {"late_peer_predictions", late},
+                      {"peer_predictions_lost", pt.dropped_loss},
+                      {"peer_predictions_received", pt.received},
                       {"targets_rejected", tt.rejected},
                       {"peer_predictions_rejected", pt.rejected}};
   std::cout << j.dump() << std::endl;

@@ -29,4 +29,4 @@ swarmtrack_add_test(NAME videography_flight_test SOURCES flight_test.cc DEPS swa
 
 # The step classes the in-process flight and the distributed services share.
 swarmtrack_add_test(NAME videography_flight_steps_test SOURCES flight_steps_test.cc
-  DEPS swarmtrack::videography_scenario LABELS unit heavy)
+  DEPS swarmtrack::videography_scenario swarmtrack::videography_wire LABELS unit heavy)

@@ -11,6 +11,7 @@
 #include <cstdlib>
 
 #include "swarmtrack/videography/scenario.h"
+#include "swarmtrack/videography/wire.h"
 
 namespace swarmtrack::videography {
 namespace {
@@ -141,7 +142,13 @@ TEST_F(FlightSteps, DroneControlByHandEqualsFlyTrial) {
   const TargetTruth truth(DriveLap(s_.target, s_.seed, fp.trial_lap_offset));
   std::vector<DroneControl> c;
   c.reserve(2);
-  for (int d = 0; d < 2; ++d) c.emplace_back(s_, fp.mpc, ScheduleOf(plan_, d), truth.Position(0.0));
+  const auto map = Roadmap::Build(s_.obstacles, RoadmapParamsOf(s_), &why);
+  ASSERT_NE(map, nullptr) << why;
+  for (int d = 0; d < 2; ++d) {
+    DroneSchedule sc = ScheduleOf(plan_, d);
+    ASSERT_TRUE(PlanTransitions(*map, &sc, &why)) << why;
+    c.emplace_back(s_, fp.mpc, sc, truth.Position(0.0));
+  }
   std::vector<PeerPrediction> last(2);
   const std::uint64_t steps = 30;
   for (std::uint64_t k = 0; k < steps; ++k) {
@@ -161,6 +168,80 @@ TEST_F(FlightSteps, DroneControlByHandEqualsFlyTrial) {
     last = next;
   }
   EXPECT_EQ(r.solves, 2 * static_cast<int>(steps));
+}
+
+// The reference between shots is the PRM path: it starts at x̃ at the previous shot's end and ends
+// at x̃ at the next one's start exactly, keeps the margin from every obstacle (checked densely with
+// the exact distance) except on the straight legs out of an obstacle that x̃ touches, along which
+// the distance only grows, and ModeAt runs along it in the time between the shots.
+TEST_F(FlightSteps, TransitionsFollowTheRoadmapPathClearOfTheObstacles) {
+  std::string why;
+  const RoadmapParams rp = RoadmapParamsOf(s_);
+  const auto map = Roadmap::Build(s_.obstacles, rp, &why);
+  ASSERT_NE(map, nullptr) << why;
+  int transitions = 0;
+  for (int d = 0; d < s_.drones; ++d) {
+    DroneSchedule sc = ScheduleOf(plan_, d);
+    ASSERT_TRUE(PlanTransitions(*map, &sc, &why)) << why;
+    ASSERT_TRUE(sc.IsValid(s_.shots.size(), &why)) << why;
+    EXPECT_TRUE(sc.shots.front().approach.empty());
+    for (std::size_t i = 1; i < sc.shots.size(); ++i) {
+      const ScheduledShot &p = sc.shots[i - 1], &l = sc.shots[i];
+      const std::vector<Vec3>& a = l.approach;
+      ASSERT_GE(a.size(), 2u);
+      ++transitions;
+      EXPECT_EQ(a.front(), ShotReferenceAt(sc, p, p.end_s));
+      EXPECT_EQ(a.back(), ShotReferenceAt(sc, l, l.start_s));
+      for (std::size_t j = 1; j < a.size(); ++j) {
+        const bool first_leg_out = j == 1 && !map->IsClear(a.front());
+        const bool last_leg_in = j + 1 == a.size() && !map->IsClear(a.back());
+        double last = -1.0;
+        for (int k = 0; k <= 400; ++k) {
+          const double f = k / 400.0;
+          const Vec3 q = first_leg_out ? a[0] + (a[1] - a[0]) * f : a[j - 1] + (a[j] - a[j - 1]) * f;
+          double dist = std::numeric_limits<double>::infinity();
+          for (const Ellipsoid& o : s_.obstacles) dist = std::min(dist, o.DistanceOutside(q));
+          if (first_leg_out) {
+            EXPECT_GE(dist, last - 1e-9) << "the way out only gains distance";
+            last = dist;
+          } else if (!last_leg_in) {
+            EXPECT_GE(dist, rp.clearance_m - 1e-9) << "drone " << d << " transition " << i << " leg " << j;
+          }
+        }
+      }
+      // Between the shots the reference runs along the path: at the ends it is the path's ends.
+      const ScheduleMode m0 = ModeAt(sc, p.end_s + 1e-9), m1 = ModeAt(sc, l.start_s - 1e-9);
+      EXPECT_FALSE(m0.in_shot);
+      EXPECT_LT((m0.reference - a.front()).norm(), 1e-6);
+      EXPECT_LT((m1.reference - a.back()).norm(), 1e-6);
+    }
+  }
+  EXPECT_GE(transitions, 2);
+}
+
+// The drones' processes plan their transitions from the decoded assignment; that must give the
+// in-process schedules' paths bit for bit (the lockstep runs equal the in-process run).
+TEST_F(FlightSteps, TransitionsFromTheWireEqualTheInProcessOnes) {
+  std::string why;
+  protocol::ShotAssignmentPacket packet;
+  ASSERT_TRUE(EncodeAssignment(plan_, s_.drones, s_.shots.size(), 1, &packet, &why)) << why;
+  std::vector<DroneSchedule> decoded;
+  ASSERT_TRUE(DecodeAssignment(packet, s_.drones, s_.shots.size(), &decoded, &why)) << why;
+  const auto in_process = Roadmap::Build(s_.obstacles, RoadmapParamsOf(s_), &why);
+  const auto in_drone = Roadmap::Build(s_.obstacles, RoadmapParamsOf(s_), &why);
+  ASSERT_NE(in_process, nullptr) << why;
+  ASSERT_NE(in_drone, nullptr) << why;
+  for (int d = 0; d < s_.drones; ++d) {
+    DroneSchedule a = ScheduleOf(plan_, d), b = decoded[static_cast<std::size_t>(d)];
+    ASSERT_TRUE(PlanTransitions(*in_process, &a, &why)) << why;
+    ASSERT_TRUE(PlanTransitions(*in_drone, &b, &why)) << why;
+    ASSERT_EQ(a.shots.size(), b.shots.size());
+    for (std::size_t i = 0; i < a.shots.size(); ++i) {
+      ASSERT_EQ(a.shots[i].approach.size(), b.shots[i].approach.size()) << "drone " << d << " shot " << i;
+      for (std::size_t j = 0; j < a.shots[i].approach.size(); ++j)
+        EXPECT_EQ(a.shots[i].approach[j], b.shots[i].approach[j]) << "drone " << d << " shot " << i << " point " << j;
+    }
+  }
 }
 
 }  // namespace

@@ -69,7 +69,8 @@ class Roadmap {
 
   /// `p` moved straight away from the centre of each obstacle whose clearance it lacks until it
   /// is clear (along such a ray the distance to the convex obstacle only grows): `p` itself when
-  /// clear. False with a reason when `p` is inside a solid obstacle or the way out meets another.
+  /// clear. Points just inside an obstacle (within 10 % of its semi-axes of the surface) leave the
+  /// same way. False with a reason when `p` is deeper inside or the way out meets another obstacle.
   bool Exit(const Vec3& p, Vec3* out, std::string* why) const;
 
  private:
