@@ -336,10 +336,11 @@ bool Roadmap::Exit(const Vec3& p, Vec3* out, std::string* why) const {
                            std::to_string(hit) + "]");
     }
     const Ellipsoid& o = obstacles_[hit];
-    // Just inside is allowed: x̃ is cast up to an obstacle's surface, and a point between two such
-    // grid points lies on a chord, inside the convex obstacle. Deeper than 10 % of the semi-axes
-    // is a scenario error, not rounding.
-    if (o.Level(q) < 0.81) return Fail(why, "the point " + Str(p) + " is inside obstacles[" + std::to_string(hit) + "]");
+    // Inside is allowed: x̃ is cast up to an obstacle's surface, and interpolated between two grid
+    // points it lies on a chord, inside the convex obstacle, deep inside where one point is cast
+    // short by the obstacle and the next is not. Only the centre has no way out.
+    if (o.Level(q) < 1e-12)
+      return Fail(why, "the point " + Str(p) + " is at the centre of obstacles[" + std::to_string(hit) + "]");
     // Along c + t (q - c), t >= 1, the distance to the convex obstacle grows: bisect for the
     // first t with distance >= r (plus a hair so that IsClear agrees).
     const Vec3 u = q - o.centre;

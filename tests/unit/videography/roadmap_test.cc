@@ -185,12 +185,16 @@ TEST(Roadmap, ExitLeavesTheClearanceStraightAway) {
     EXPECT_GE(d, last - 1e-12);
     last = d;
   }
-  // Just inside (on a chord of the surface) leaves the same way; deep inside is an error.
-  const Vec3 chord(-4.4 + 1.39, 0.0, 2.0);
-  ASSERT_TRUE(map->Exit(chord, &out, &why)) << why;
-  EXPECT_TRUE(map->IsClear(out));
+  // Inside (on a chord of the surface) leaves the same way; the centre has no way out.
+  for (const double x : {1.39, 0.7}) {
+    const Vec3 chord(-4.4 + x, 0.0, 2.0);
+    ASSERT_TRUE(map->Exit(chord, &out, &why)) << why;
+    EXPECT_TRUE(map->IsClear(out));
+    EXPECT_NEAR(out.y(), 0.0, 1e-12);
+    EXPECT_GT(out.x(), -4.4 + 1.4 + 0.5);
+  }
   EXPECT_FALSE(map->Exit(Vec3(-4.4, 0, 2), &out, &why));
-  EXPECT_NE(why.find("inside obstacles[0]"), std::string::npos) << why;
+  EXPECT_NE(why.find("centre of obstacles[0]"), std::string::npos) << why;
 }
 
 TEST(Roadmap, BadParametersAreNamed) {

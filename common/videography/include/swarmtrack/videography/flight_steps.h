@@ -104,8 +104,9 @@ RoadmapParams RoadmapParamsOf(const VideographyScenario& s);
 
 /// Plans every transition of `schedule` on `map` (fills `approach` of each shot but the first):
 /// the roadmap path between x̃ at one shot's end and x̃ at the next one's start. An end within the
-/// clearance of an obstacle (x̃ is cast up to the obstacles, so it may touch one) is first taken
-/// straight out of it (Roadmap::Exit) and the path starts or ends with that leg. False with the
+/// clearance of an obstacle (x̃ is cast up to the obstacles, so it may touch one, and interpolated
+/// across an occlusion's edge it may even lie inside) is first taken straight out of it
+/// (Roadmap::Exit) and the path starts or ends with that leg. False with the
 /// reason (which drone and shots, and why: an end inside an obstacle, no path) and the schedule
 /// untouched.
 bool PlanTransitions(const Roadmap& map, DroneSchedule* schedule, std::string* why);

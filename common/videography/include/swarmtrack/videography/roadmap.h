@@ -69,8 +69,9 @@ class Roadmap {
 
   /// `p` moved straight away from the centre of each obstacle whose clearance it lacks until it
   /// is clear (along such a ray the distance to the convex obstacle only grows): `p` itself when
-  /// clear. Points just inside an obstacle (within 10 % of its semi-axes of the surface) leave the
-  /// same way. False with a reason when `p` is deeper inside or the way out meets another obstacle.
+  /// clear. Points inside an obstacle leave the same way (x̃ interpolated across the edge of an
+  /// occlusion lies inside). False with a reason when `p` is at an obstacle's centre (no way out)
+  /// or the way out meets another obstacle.
   bool Exit(const Vec3& p, Vec3* out, std::string* why) const;
 
  private:
