@@ -46,8 +46,10 @@ class SegmentValidator : public ob::MotionValidator {
   SegmentValidator(const ob::SpaceInformationPtr& si, const Roadmap* map) : ob::MotionValidator(si), map_(map) {}
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
     const bool ok = map_->SegmentClear(ToVec(s1), ToVec(s2));
-    if (!ok) ++invalid_;
-    else ++valid_;
+    if (!ok)
+      ++invalid_;
+    else
+      ++valid_;
     return ok;
   }
   bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last) const override {
@@ -139,8 +141,7 @@ std::unique_ptr<Roadmap> Roadmap::Build(const std::vector<Ellipsoid>& obstacles,
   }
   space->setBounds(bounds);
   const std::uint32_t seed = params.seed;
-  space->setStateSamplerAllocator(
-      [seed](const ob::StateSpace* s) { return std::make_shared<SeededSampler>(s, seed); });
+  space->setStateSamplerAllocator([seed](const ob::StateSpace* s) { return std::make_shared<SeededSampler>(s, seed); });
   auto si = std::make_shared<ob::SpaceInformation>(space);
   const Roadmap* self = map.get();
   si->setStateValidityChecker([self](const ob::State* s) { return self->IsClear(ToVec(s)); });
@@ -305,7 +306,8 @@ bool Roadmap::Path(const Vec3& a, const Vec3& b, std::vector<Vec3>* path, std::s
                          " (they lie in parts of it that are not connected; more milestones may join them)");
   }
   std::vector<Vec3> raw = {b};
-  for (std::size_t v = prev[goal]; v != std::numeric_limits<std::size_t>::max(); v = prev[v]) raw.push_back(m.vertex[v]);
+  for (std::size_t v = prev[goal]; v != std::numeric_limits<std::size_t>::max(); v = prev[v])
+    raw.push_back(m.vertex[v]);
   raw.push_back(a);
   std::reverse(raw.begin(), raw.end());
   // Greedy shortcut: from each kept point jump to the farthest later point it sees.

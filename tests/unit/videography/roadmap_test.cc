@@ -1,7 +1,6 @@
 #include "swarmtrack/videography/roadmap.h"
 
 #include <gtest/gtest.h>
-
 #include <ompl/util/RandomNumbers.h>
 
 #include <cmath>
