@@ -287,7 +287,8 @@ bool Roadmap::Path(const Vec3& a, const Vec3& b, std::vector<Vec3>* path, std::s
     }
   }
   while (!q.empty()) {
-    const auto [du, u] = q.top();
+    const double du = q.top().first;  // not a structured binding: lambdas below capture it
+    const std::size_t u = q.top().second;
     q.pop();
     if (du > dist[u]) continue;
     if (u == goal) break;
