@@ -330,10 +330,23 @@ int LaunchVideography(int argc, char** argv) {
   app.add_option("--discovery-timeout", discovery_timeout_s, "seconds every process waits for its peers at start")
       ->check(CLI::Range(1.0, 3600.0));
   app.add_option("--bin-dir", bin_dir, "where the swarmtrack-* service binaries are");
+  std::string record_path;
+  app.add_option("--record", record_path,
+                 "record the flight as an MCAP file (the videography topics plus the channels of `simulate --record`): "
+                 "`swarmtrack record`, started by launch, in lockstep with the world");
+  LiveViewOptions live_view;
+  AddLiveViewOptions(app, &live_view, /*with_wait=*/true);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (live_view.enabled()) {
+    std::string why;
+    if (!ProbeLiveViewPort(&live_view, &why)) {
+      std::cerr << "swarmtrack launch: --foxglove: " << why << "\n";
+      return 2;
+    }
   }
   if (dds != "fastdds" && dds != "cyclonedds" && dds != "mixed") {
     std::cerr << "swarmtrack launch: --dds: expected fastdds, cyclonedds or mixed, got '" << dds << "'\n";
@@ -393,6 +406,7 @@ int LaunchVideography(int argc, char** argv) {
                             std::string("--trace"), world_trace}) {
         c.argv.push_back(x);
       }
+      if (!record_path.empty() || live_view.enabled()) c.argv.push_back("--recorder");
     }
     c.restart.when = supervisor::Restart::kNever;  // lockstep: a restarted drone would have lost its MPC's state
     std::filesystem::remove(run_dir + "/" + c.name + ".log");
@@ -402,12 +416,53 @@ int LaunchVideography(int argc, char** argv) {
     if (dds != "mixed") return dds;
     return drone >= 0 && drone % 2 == 1 ? std::string("cyclonedds") : std::string("fastdds");
   };
-  bool ok = add("videography-planner", "planner", -1, vendor_of(-1)) &&
-            add("videography-world", "world", -1, dds == "mixed" ? std::string("cyclonedds") : dds);
+  const bool recorder = !record_path.empty() || live_view.enabled();
+  bool ok = true;
+  if (recorder) {
+    // The recorder first: the world (--recorder) waits for it and for its acknowledgement of every
+    // step. With --foxglove it also serves every channel live, with or without a file.
+    supervisor::ChildSpec r;
+    r.name = "record";
+    r.argv = {bin_dir + "/swarmtrack", "record"};
+    if (!record_path.empty()) r.argv.push_back(record_path);
+    for (const std::string& x :
+         {std::string("--command"), std::string("launch"), std::string("--stats"), run_dir + "/record-stats.json",
+          std::string("--scenario"), scenario_path, std::string("--dds"),
+          std::string(dds == "cyclonedds" ? "cyclonedds" : "fastdds"), std::string("--domain"),
+          std::to_string(domain), std::string("--prefix"), prefix, std::string("--duration"),
+          std::to_string(duration_s)}) {
+      r.argv.push_back(x);
+    }
+    if (live_view.enabled()) {
+      for (const std::string& x :
+           {std::string("--foxglove"), std::to_string(live_view.port), std::string("--foxglove-address"),
+            live_view.address, std::string("--foxglove-queue"), std::to_string(live_view.queue)}) {
+        r.argv.push_back(x);
+      }
+      if (live_view.wait_s > 0.0) {
+        r.argv.push_back("--foxglove-wait");
+        r.argv.push_back(std::to_string(live_view.wait_s));
+      }
+    }
+    for (const auto& x : sets) {
+      r.argv.push_back("--set");
+      r.argv.push_back(x);
+    }
+    r.restart.when = supervisor::Restart::kNever;  // a restarted recorder would miss what was written meanwhile
+    std::filesystem::remove(run_dir + "/record.log");
+    ok = s.Add(std::move(r), &why);
+  }
+  ok = ok && add("videography-planner", "planner", -1, vendor_of(-1)) &&
+       add("videography-world", "world", -1, dds == "mixed" ? std::string("cyclonedds") : dds);
   for (int d = 0; ok && d < sc.drones; ++d) ok = add("videography-drone-" + std::to_string(d + 1), "drone", d, vendor_of(d));
   if (!ok || !s.Start(&why)) {
     std::cerr << "swarmtrack launch: " << why << "\n";
     return 1;
+  }
+  if (live_view.enabled()) {
+    std::cerr << "swarmtrack launch: live view on ws://" << live_view.address << ":" << live_view.port
+              << " (served by the recorder, log " << run_dir << "/record.log; Foxglove: Open connection > Foxglove "
+              << "WebSocket)" << std::endl;
   }
   CrashReporter crashes(run_dir);
   while (s.Step(std::chrono::milliseconds(200))) {
@@ -436,6 +491,10 @@ int LaunchVideography(int argc, char** argv) {
     std::cout << c.name << ": " << (summary.is_null() ? std::string("(no summary)") : summary.dump()) << "\n";
     j["processes"].push_back(
         {{"name", c.name}, {"status", supervisor::DescribeStatus(c.last_status)}, {"summary", summary}});
+  }
+  if (!record_path.empty()) {
+    j["recording"] = record_path;
+    j["record_stats"] = report::ReadJsonFile(run_dir + "/record-stats.json");
   }
   j["ok"] = failures == 0 && g_signal == 0 && j.contains("shots");
   if (j.contains("shots")) {

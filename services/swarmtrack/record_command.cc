@@ -33,6 +33,7 @@
 
 #include "commands.h"
 #include "live_view.h"
+#include "record_videography.h"
 #include "swarmtrack/msg/Estimation.pb.h"
 #include "swarmtrack/msg/System.pb.h"
 #include "swarmtrack/msg/Vehicle.pb.h"
@@ -42,6 +43,7 @@
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/service/service.h"
 #include "swarmtrack/transport/transport.h"
+#include "swarmtrack/videography/scenario.h"
 #include "wire_messages.h"
 
 namespace swarmtrack::cli {
@@ -221,6 +223,13 @@ int RunRecord(int argc, char** argv) {
                  "DDS Security: a directory made by 'swarmtrack security init'; the recorder's identity `recorder` "
                  "may read every topic and write only its own lockstep acknowledgement");
   app.add_option("--command", command, "what /run_info names as the recording's source (default record)");
+  double duration_s = 0.0;
+  int trial = 0;
+  app.add_option("--duration", duration_s,
+                 "videography scenarios: the world's --duration (S seconds of the lap; 0: all of it), for /run_info")
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_option("--trial", trial, "videography scenarios: the world's --trial, for /run_info")
+      ->check(CLI::Range(0, 1000000));
   LiveViewOptions live_view;
   AddLiveViewOptions(app, &live_view, /*with_wait=*/true);
   try {
@@ -249,6 +258,46 @@ int RunRecord(int argc, char** argv) {
   }
   if (!std::isfinite(ready_timeout_s)) {
     std::cerr << "swarmtrack record: --ready-timeout: expected seconds in [0.1, 3600]\n";
+    return 2;
+  }
+  if (!scenario_path.empty() && videography::IsVideographyScenarioFile(scenario_path)) {
+    // A videography flight (services/videography): its own topics and derived channels.
+    VideographyRecordArgs v;
+    v.out_path = out_path;
+    v.scenario_path = scenario_path;
+    v.sets = sets;
+    v.command = command;
+    v.stats_path = stats_path;
+    v.trial = trial;
+    v.duration_s = duration_s;
+    v.ready_timeout_s = ready_timeout_s;
+    v.viewer_wait_s = live_view.wait_s;
+    v.vendor = vendor;
+    v.writer = wopts;
+    topts.domain_id = static_cast<std::uint32_t>(domain);
+    topts.topic_prefix = prefix;
+    topts.discovery_server = discovery_server;
+    for (const auto& p : peers) topts.peers.push_back(p);
+    if (!security_dir.empty()) {
+      if (topts.discovery == transport::Discovery::kServer) {
+        std::cerr << "swarmtrack record: --security with --discovery server is not supported\n";
+        return 2;
+      }
+      topts.security = transport::SecurityOptions{
+          .files = transport::SecurityFilesIn(security_dir, "recorder", vendor), .writer_partition = "recorder"};
+    }
+    v.transport = topts;
+    std::unique_ptr<live::FoxgloveServer> server;
+    if (live_view.enabled()) {
+      live_view.flush_timeout_s = 1.0;  // launch kills the recorder 5 s after SIGTERM
+      server = StartLiveView("record", live_view);
+      if (!server) return 1;
+      v.server = server.get();
+    }
+    return RunRecordVideography(v);
+  }
+  if (duration_s > 0.0 || trial != 0) {
+    std::cerr << "swarmtrack record: --duration and --trial are for videography scenarios\n";
     return 2;
   }
   scenario::Scenario sc;

@@ -1,13 +1,16 @@
 // swarmtrack report FILE.mcap [--json F] [--plot DIR]: the run report recomputed from a recording.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <iostream>
 
 #include "commands.h"
 #include "swarmtrack/recording/mcap.h"
 #include "swarmtrack/recording/run_report.h"
+#include "swarmtrack/recording/videography_recorder.h"
 #include "swarmtrack/report/plots.h"
 #include "swarmtrack/report/report.h"
+#include "videography_report.h"
 
 namespace swarmtrack::cli {
 
@@ -35,6 +38,33 @@ int RunReport(int argc, char** argv) {
   }
   if (!reader.info().complete) {
     std::cerr << "swarmtrack report: warning: " << path << ": " << reader.info().incomplete_reason << "\n";
+  }
+  if (recording::IsVideographyRecording(reader)) {
+    // A videography flight (simulate --record, launch --record): simulate's report of one run.
+    recording::VideographyRecordedRun run;
+    if (!recording::VideographyReportFromRecording(reader, &run, &why)) {
+      std::cerr << "swarmtrack report: " << path << ": " << why << "\n";
+      return 1;
+    }
+    if (!plot_dir.empty()) {
+      std::cerr << "swarmtrack report: --plot is not available for videography recordings (simulate --plot draws "
+                   "Fig. 5 and 6)\n";
+      return 2;
+    }
+    const double lap = run.scenario.target.lap_s;
+    const double flown_s = run.duration_s > 0.0 ? std::min(run.duration_s, lap) : lap;
+    nlohmann::json j = VideographyReport(run.scenario, run.scenario_path,
+                                         "recorded by swarmtrack " + run.command + " (trial " +
+                                             std::to_string(run.trial) + ", " + std::to_string(run.steps) + " steps)",
+                                         {run.result}, flown_s, std::cout);
+    j["recording"] = path;
+    j["recorded_by"] = run.command;
+    j["trial"] = run.trial;
+    if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
+      std::cerr << "swarmtrack report: " << why << "\n";
+      return 1;
+    }
+    return 0;
   }
   recording::RecordedRun run;
   if (!recording::ReportFromRecording(reader, &run, &why)) {

@@ -1,9 +1,11 @@
 // swarmtrack simulate VIDEOGRAPHY_SCENARIO [--runs N] [--seed S] [--set key=value]... [--json FILE] [--plot DIR]
+//                   [--record FILE.mcap] [--foxglove PORT [--foxglove-wait S]] [--pace X]
 // The videography flight of Ray et al. (IROS 2021) in one process: plan-shots' assignment, then every
 // drone's viewpoint MPC in closed loop, the car driving a fresh lap per run (§V's ten trials).
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,8 +13,15 @@
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
 
 #include "commands.h"
+#include "live_view.h"
+#include "swarmtrack/recording/mcap.h"
+#include "swarmtrack/recording/videography_recorder.h"
+#include "swarmtrack/videography/wire.h"
+#include "videography_report.h"
 #include "swarmtrack/report/plots.h"
 #include "swarmtrack/report/progress.h"
 #include "swarmtrack/report/report.h"
@@ -25,11 +34,6 @@ namespace swarmtrack::cli {
 namespace {
 namespace vg = videography;
 
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::round(q * static_cast<double>(v.size() - 1)))];
-}
 struct MeanStd {
   double mean = 0.0, std = 0.0;
 };
@@ -181,6 +185,19 @@ int RunSimulateVideography(int argc, char** argv) {
                  "compared with) to FILE");
   app.add_option("--plot", plot_dir, "draw Fig. 5 (viewpoint against reference) and Fig. 6 (flown paths) into DIR");
   app.add_flag("--quiet", quiet, "no progress bar");
+  std::string record_path, record_compression = "zstd";
+  app.add_option("--record", record_path,
+                 "record run 1 as an MCAP file (the videography wire messages, 3D scene, plots, log; Foxglove opens "
+                 "it; swarmtrack report recomputes the report from it)");
+  app.add_option("--record-compression", record_compression, "chunk compression of --record: zstd, lz4 or none")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}));
+  LiveViewOptions live_view;
+  AddLiveViewOptions(app, &live_view, /*with_wait=*/true);
+  double pace = -1.0;
+  app.add_option("--pace", pace,
+                 "run 1 at this multiple of real time (1: real time; 0: as fast as it computes); default 1 with "
+                 "--foxglove, else 0")
+      ->check(CLI::Range(0.0, 1e6));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -210,11 +227,74 @@ int RunSimulateVideography(int argc, char** argv) {
   fp.mpc = sc.mpc;
   fp.duration_s = duration_s;
   const bool want_plots = !plot_dir.empty() || !trace_path.empty();
+  // --record / --foxglove: run 1 as the messages the distributed services would exchange (the
+  // same encoders), into a file, a live view or both (the same channels).
+  recording::VideographyRecorder recorder;
+  std::unique_ptr<recording::McapWriter> file;
+  std::unique_ptr<live::FoxgloveServer> server;
+  std::unique_ptr<recording::TeeSink> tee;
+  const bool recording = !record_path.empty() || live_view.enabled();
+  if (pace < 0.0) pace = live_view.enabled() ? 1.0 : 0.0;
+  if (recording) {
+    recording::VideographyRunInfo info;
+    info.command = "simulate";
+    info.scenario_path = scenario_path;
+    std::ifstream in(scenario_path);
+    std::stringstream text;
+    text << in.rdbuf();
+    info.scenario_toml = text.str();
+    info.sets = sets;
+    info.trial = 0;
+    info.duration_s = duration_s;
+    std::vector<recording::MessageSink*> sinks;
+    if (!record_path.empty()) {
+      recording::WriterOptions wo;
+      recording::ParseCompression(record_compression, &wo.compression);
+      file = std::make_unique<recording::McapWriter>();
+      if (!file->Open(record_path, wo, &why)) {
+        std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+        return 1;
+      }
+      sinks.push_back(file.get());
+    }
+    if (live_view.enabled()) {
+      server = StartLiveView("simulate", live_view);
+      if (!server) return 1;
+      sinks.push_back(server.get());
+    }
+    recording::MessageSink* sink = sinks.front();
+    if (sinks.size() > 1) {
+      tee = std::make_unique<recording::TeeSink>(sinks);
+      sink = tee.get();
+    }
+    if (!recorder.Open(sink, sc, info, &why)) {
+      std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+      return 1;
+    }
+    protocol::ShotAssignmentPacket assignment;
+    if (!vg::EncodeAssignment(plan, sc.drones, sc.shots.size(), 1, &assignment, &why)) {
+      std::cerr << "swarmtrack simulate: --record: the assignment: " << why << "\n";
+      return 1;
+    }
+    recorder.PutAssignment(assignment, 0, {});
+    if (server) WaitForLiveViewer("simulate", live_view, *server);
+  }
   std::vector<vg::TrialResult> results;
   report::ProgressBar bar("simulate " + sc.name, runs, !quiet);
   for (int k = 0; k < runs; ++k) {
     vg::TrialResult r;
-    if (!vg::FlyTrial(sc, plan, fp, k, want_plots, &r, &why)) {
+    vg::FlightParams run_params = fp;
+    const auto wall0 = std::chrono::steady_clock::now();
+    if (k == 0 && (recording || pace > 0.0)) {
+      run_params.on_step = [&](const vg::FlightStepView& v) {
+        if (recording) recorder.PutFlightStep(v);
+        if (pace > 0.0) {
+          std::this_thread::sleep_until(wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                    std::chrono::duration<double>(v.t_s / pace)));
+        }
+      };
+    }
+    if (!vg::FlyTrial(sc, plan, run_params, k, want_plots, &r, &why)) {
       std::cerr << "swarmtrack simulate: " << why << "\n";
       return 2;
     }
@@ -223,80 +303,29 @@ int RunSimulateVideography(int argc, char** argv) {
   }
   bar.Finish();
 
-  std::vector<double> solve_ms, solve_cpu_ms;
-  int cuts = 0, failures = 0, solves = 0;
-  double min_sep = std::numeric_limits<double>::infinity(), min_clear = std::numeric_limits<double>::infinity();
-  double wall = 0.0;
-  for (const vg::TrialResult& r : results) {
-    solve_ms.insert(solve_ms.end(), r.solve_ms.begin(), r.solve_ms.end());
-    solve_cpu_ms.insert(solve_cpu_ms.end(), r.solve_cpu_ms.begin(), r.solve_cpu_ms.end());
-    cuts += r.budget_cuts;
-    failures += r.failures;
-    solves += r.solves;
-    min_sep = std::min(min_sep, r.min_separation_m);
-    min_clear = std::min(min_clear, r.min_obstacle_clearance_m);
-    wall += r.wall_s;
-  }
   const double flown_s = duration_s > 0.0 ? std::min(duration_s, sc.target.lap_s) : sc.target.lap_s;
-  const double speed = runs * flown_s / std::max(1e-9, wall);
-  std::cout << "scenario            " << sc.name << " (" << sc.drones << " drones, " << sc.shots.size() << " shots, "
-            << runs << " runs of " << sc.target.lap_s << " s)\n"
-            << "plan                " << vg::ToString(plan.result.status) << ", objective " << plan.result.objective
-            << "\n\n"
-            << " shot drone start_s   psi err (deg)   theta err (deg)   rho err (m)      occluded\n";
-  nlohmann::json j;
-  j["scenario"] = sc.name;
-  j["source"] = scenario_path;
-  j["mode"] = "simulate";
-  j["runs"] = runs;
-  j["seed"] = sc.seed;
-  j["drones"] = sc.drones;
-  j["shots"] = nlohmann::json::array();
-  std::cout << std::fixed;
-  for (std::size_t i = 0; i < results.front().shots.size(); ++i) {
-    std::vector<double> psi, theta, rho, occ;
-    for (const vg::TrialResult& r : results) {
-      psi.push_back(r.shots[i].psi_error_deg);
-      theta.push_back(r.shots[i].theta_error_deg);
-      rho.push_back(r.shots[i].rho_error_m);
-      occ.push_back(r.shots[i].occluded_fraction);
+  std::ostringstream plan_line;
+  plan_line << vg::ToString(plan.result.status) << ", objective " << plan.result.objective;
+  nlohmann::json j = VideographyReport(sc, scenario_path, plan_line.str(), results, flown_s, std::cout);
+  if (recording) {
+    recorder.EndRun(results.front().wall_s, "");
+    if (!recorder.Close(&why)) {
+      std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+      return 1;
     }
-    const vg::ShotOutcome& o = results.front().shots[i];
-    const MeanStd a = Stats(psi), b = Stats(theta), c = Stats(rho), d = Stats(occ);
-    std::cout << std::setw(5) << o.shot + 1 << std::setw(6) << o.drone + 1 << std::setw(8) << std::setprecision(1)
-              << o.start_s << std::setw(9) << std::setprecision(2) << a.mean << " ± " << std::setw(5) << a.std
-              << std::setw(11) << b.mean << " ± " << std::setw(5) << b.std << std::setw(9) << c.mean << " ± "
-              << std::setw(5) << c.std << std::setw(9) << d.mean << "\n";
-    j["shots"].push_back({{"shot", o.shot + 1},
-                          {"drone", o.drone + 1},
-                          {"start_s", o.start_s},
-                          {"psi_error_deg", a.mean},
-                          {"psi_error_deg_std", a.std},
-                          {"theta_error_deg", b.mean},
-                          {"theta_error_deg_std", b.std},
-                          {"rho_error_m", c.mean},
-                          {"rho_error_m_std", c.std},
-                          {"occluded_fraction", d.mean}});
+    if (server) {
+      const live::ServerStats st = server->stats();
+      std::cout << "live view           " << st.messages_sent << " messages to " << st.clients_connected
+                << " clients (" << st.messages_dropped << " dropped to slow clients) of " << st.messages_in
+                << " produced\n";
+    }
+    if (file) {
+      const recording::Statistics& st = file->statistics();
+      std::cout << "recording           " << record_path << " (run 1, " << recorder.steps_written() << " steps, "
+                << st.message_count << " messages on " << st.channel_count << " channels, " << st.chunk_count
+                << " chunks)\n";
+    }
   }
-  const auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
-  j["min_separation_m"] = finite_or_null(min_sep);
-  j["min_obstacle_clearance_m"] = finite_or_null(min_clear);
-  j["mpc_solve_ms_median"] = Quantile(solve_ms, 0.5);
-  j["mpc_solve_ms_max"] = Quantile(solve_ms, 1.0);
-  j["mpc_solve_cpu_ms_median"] = Quantile(solve_cpu_ms, 0.5);
-  j["mpc_budget_cuts"] = cuts;
-  j["mpc_budget"] = std::to_string(sc.mpc.max_iterations) + " iterations";
-  j["mpc_solves"] = solves;
-  j["mpc_failures"] = failures;
-  j["speed_x_realtime"] = speed;
-  std::cout << std::setprecision(2) << "\nmin separation      " << min_sep << " m (safety radius "
-            << sc.mpc.safety_radius_m << " m)\n"
-            << "min clearance       " << min_clear << " m to the obstacles (margin " << sc.mpc.obstacle_margin_m
-            << " m)\n"
-            << "MPC solve           median " << Quantile(solve_ms, 0.5) << " ms, max " << Quantile(solve_ms, 1.0)
-            << " ms wall (CPU median " << Quantile(solve_cpu_ms, 0.5) << " ms); budget " << sc.mpc.max_iterations
-            << " iterations cut " << cuts << " of " << solves << " solves; " << failures << " failed\n"
-            << "speed               " << speed << "x real time\n";
   if (!trace_path.empty()) {
     std::ofstream f(trace_path);
     f << vg::TraceCsv(results.front());

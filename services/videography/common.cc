@@ -18,6 +18,9 @@ int Parse(int argc, char** argv, const std::string& name, const std::string& rol
           ->check(CLI::Range(0, 1000000));
       app->add_option("--json", opt->json, "write the report (as simulate --json) to FILE");
       app->add_option("--trace", opt->trace, "write every step's drone positions and viewpoints (CSV) to FILE");
+      app->add_flag("--recorder", opt->recorder,
+                    "wait for `swarmtrack record` (launch --record) at start-up and for its acknowledgement of every "
+                    "step, so it records every sample");
     }
   });
   if (rc >= 0) return rc;

@@ -24,6 +24,7 @@ struct VideographyOptions {
   long long seed = -1;      ///< --seed S: the scenario's seed (as simulate --seed)
   std::string json;         ///< --json FILE (world): the report
   std::string trace;        ///< --trace FILE (world): every step's drone positions (TraceCsv)
+  bool recorder = false;    ///< --recorder (world): `swarmtrack record` is a lockstep participant
 };
 
 /// ParseArgs plus the options above (those that `role` takes) and the videography scenario (its

@@ -10,12 +10,17 @@
 // other's current step. The last step's target carries stop: the drones answer with their final
 // state and exit. --realtime: steps at dt on the wall clock; the metrics use each drone's latest
 // state, and the report counts the steps where it was not that step's (late_states).
+// --recorder (launch --record): `swarmtrack record` is one more lockstep participant: the world
+// starts once it announced ready (every writer matched, the assignment recorded) and publishes step
+// k+1 once it also acknowledged step k, so no keep-last history can drop a sample before it was
+// recorded. A recorder that does not answer within --lease is dropped and the flight goes on.
 // Exit: 0 done, 1 transport failure or a lockstep drone missing, 2 bad arguments or scenario.
 
 #include <chrono>
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -61,6 +66,51 @@ int main(int argc, char** argv) {
   if (!service::WaitMatched(kName, checks, sv::After(args.discovery_timeout_s)))
     return service::StopRequested() ? 0 : 1;
 
+  // The recorder's acknowledgements (StepDone of the tool kind, sender world): ready, then one per step.
+  std::unique_ptr<transport::Reader<transport::StepDonePacket>> recorder;
+  std::uint64_t recorder_ack = ~std::uint64_t{0};  // newest step acknowledged; ~0 none yet
+  bool recorder_ready = false;
+  if (opt.recorder) {
+    auto dr = t->CreateReader<transport::StepDonePacket>(
+        {.topic = service::StepDoneTopic(transport::ProcessKind::kTool),
+         .qos = service::DeepReaderQos(transport::QosClass::kClock)});
+    if (!dr) return (std::cerr << kName << ": " << dr.error().ToString() << "\n", 1);
+    recorder = std::move(dr).value();
+    recorder->SetValidator([](const transport::StepDonePacket& p, std::string* why) {
+      if (p.vehicle != protocol::kWorldSender || p.header.sender != protocol::kWorldSender ||
+          p.process != transport::ProcessKind::kTool)
+        return (*why = "not the recorder", false);
+      return true;
+    });
+  }
+  const auto take_acks = [&](std::chrono::nanoseconds timeout) {
+    auto got = recorder->WaitTake(timeout);
+    if (!got) return;
+    for (const auto& p : got.value()) {
+      if (p.step == service::kReadyStep) {
+        recorder_ready = true;
+      } else if (p.step != service::kStopAckStep &&
+                 (recorder_ack == ~std::uint64_t{0} || p.step > recorder_ack)) {
+        recorder_ready = true;
+        recorder_ack = p.step;
+      }
+    }
+  };
+  if (recorder) {
+    if (!service::WaitUntil(sv::After(args.discovery_timeout_s), take_acks, [&] { return recorder_ready; })) {
+      if (service::StopRequested()) return 0;
+      std::cerr << kName << ": the recorder did not announce ready within " << args.discovery_timeout_s
+                << " s; flying without it\n";
+      recorder.reset();
+    }
+  }
+  if (recorder) {
+    // The recorder matched the world's target writer; the writer must have matched it too, or the
+    // first (volatile) targets would not be sent to it.
+    std::vector<service::MatchCheck> with_recorder = {service::Readers("target", targets, drones + 1)};
+    if (!service::WaitMatched(kName, with_recorder, sv::After(args.discovery_timeout_s)))
+      return service::StopRequested() ? 0 : 1;
+  }
   const vg::TargetTruth truth(vg::DriveLap(sc.target, sc.seed, 1000 + static_cast<std::uint64_t>(opt.trial)));
   vg::FlightMetrics metrics(sc, *schedules, true);
   const double dt = sc.mpc.dt_s;
@@ -136,6 +186,17 @@ int main(int argc, char** argv) {
       by_step.erase(k);
     }
     metrics.Observe(tk, ts.position, ts.heading_rad, x);
+    if (recorder && !args.realtime) {
+      // Step k is recorded before step k+1 is published (lockstep only: in real time the world
+      // does not wait for anyone).
+      if (!service::WaitUntil(sv::After(args.lease_s), take_acks,
+                              [&] { return recorder_ack != ~std::uint64_t{0} && recorder_ack >= k; })) {
+        if (service::StopRequested()) return 0;
+        std::cerr << kName << ": the recorder did not acknowledge step " << k << " within " << args.lease_s
+                  << " s; dropped, the flight goes on\n";
+        recorder.reset();
+      }
+    }
   }
   vg::TrialResult r;
   metrics.Finish(&r);

@@ -48,17 +48,27 @@ bool FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams
   for (std::size_t d = 0; d < drones; ++d) peers.emplace_back(static_cast<int>(d), s.drones);
   std::vector<PeerPrediction> next(drones);
   std::vector<DroneState> x(drones);
+  std::vector<DroneStepOutput> outputs(params.on_step ? drones : 0);
   for (std::uint64_t step = 0; step <= steps; ++step) {
     const double t = static_cast<double>(step) * mp.dt_s;
     for (std::size_t d = 0; d < drones; ++d) x[d] = control[d].state();
     metrics.Observe(t, truth.Position(t), truth.Heading(t), x);
-    if (step == steps) break;
+    if (step == steps) {
+      if (params.on_step) {
+        const TargetState target = truth.At(t);
+        for (std::size_t d = 0; d < drones; ++d) outputs[d] = control[d].Final(step);
+        params.on_step({step, steps, t, &target, &outputs});
+      }
+      break;
+    }
     const TargetState target = truth.At(t);
     for (std::size_t d = 0; d < drones; ++d) {
       const DroneStepOutput o = control[d].Step(step, target, peers[d].For(step, nullptr));
       metrics.AddSolve(o);
       next[d] = {static_cast<int>(d), step, o.prediction};
+      if (params.on_step) outputs[d] = o;
     }
+    if (params.on_step) params.on_step({step, steps, t, &target, &outputs});
     // Published now, heard by the others at the next step (as the drones' processes do).
     for (std::size_t d = 0; d < drones; ++d) {
       for (std::size_t e = 0; e < drones; ++e) peers[e].Add(next[d]);

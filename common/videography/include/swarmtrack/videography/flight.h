@@ -12,6 +12,7 @@
 /// last: x̃ at its end). The MPC's obstacle slack keeps the drone clear where the segment is not.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,12 +21,29 @@
 
 namespace swarmtrack::videography {
 
+struct TargetState;      // flight_steps.h
+struct DroneStepOutput;  // flight_steps.h
+
+/// What control step `step` of FlyTrial produced, for an observer (e.g. a recording that writes the
+/// messages the distributed services would exchange): the sensed target at t_k and every drone's
+/// output. At the last step (step == steps) no drone solves: each output is DroneControl::Final.
+struct FlightStepView {
+  std::uint64_t step = 0;   ///< k
+  std::uint64_t steps = 0;  ///< the last step's index (the flight has steps + 1 observations)
+  double t_s = 0.0;         ///< t_k = k dt, s
+  const TargetState* target = nullptr;                ///< the target as sensed at t_k
+  const std::vector<DroneStepOutput>* outputs = nullptr;  ///< per drone (index = drone)
+};
+
 struct FlightParams {
   MpcParams mpc;  ///< its dt_s is also the control period
   /// Index of the first trial lap of the car model (the warm-up laps are 0..warmup_laps-1; trial k
   /// drives lap trial_lap_offset + k of the same seeded stream).
   std::uint64_t trial_lap_offset = 1000;
   double duration_s = 0.0;  ///< fly only the first this many seconds of the lap (0 = all of it), s, >= 0
+  /// Called once per control step, after every drone stepped (empty: none). Observes only: the
+  /// flight is the same with or without it.
+  std::function<void(const FlightStepView&)> on_step;
   bool IsValid(std::string* why) const;
 };
 
