@@ -161,11 +161,6 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
   }
   if (a.server != nullptr) sinks.push_back(a.server);
   recording::TeeSink tee(sinks);
-  recording::VideographyRecorder rec;
-  if (!rec.Open(sinks.size() > 1 ? static_cast<recording::MessageSink*>(&tee) : sinks.front(), sc, info, &why)) {
-    std::cerr << "swarmtrack record: " << why << "\n";
-    return 1;
-  }
 
   // The services' QoS (services/videography/common.cc): the assignment a command, trajectories as
   // the shared estimate topic, targets as lockstep data.
@@ -175,6 +170,14 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
   if (!Open(*t, a.transport.topic_prefix, transport::QosFor(transport::QosClass::kCommand), 1, &assignment) ||
       !Open(*t, a.transport.topic_prefix, service::LockstepDataQos(), 1, &target) ||
       !Open(*t, a.transport.topic_prefix, service::SharedEstimateQos(), drones, &trajectory)) {
+    return 1;
+  }
+  recording::VideographyRecorder rec;
+  rec.SetWireMetadata({{"/" + assignment.topic, assignment.meta},
+                       {"/" + target.topic, target.meta},
+                       {"/" + trajectory.topic, trajectory.meta}});
+  if (!rec.Open(sinks.size() > 1 ? static_cast<recording::MessageSink*>(&tee) : sinks.front(), sc, info, &why)) {
+    std::cerr << "swarmtrack record: " << why << "\n";
     return 1;
   }
   std::unique_ptr<transport::Writer<transport::StepDonePacket>> done_w;

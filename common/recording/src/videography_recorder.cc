@@ -110,9 +110,13 @@ bool VideographyRecorder::Open(MessageSink* sink, const vg::VideographyScenario&
   run_info_ = sink_->AddChannel("/run_info", "json", 0, {}, why);
   if (run_info_ == kInvalidChannel) return false;
   // Wire channels first (in a fixed order, whatever sample comes first), then the derived ones.
-  WireChannel(kVideographyAssignmentTopic, wire::ShotAssignment::descriptor(), {});
-  WireChannel(kVideographyTargetTopic, wire::FilmedTarget::descriptor(), {});
-  WireChannel(kVideographyTrajectoryTopic, wire::PredictedTrajectory::descriptor(), {});
+  const auto meta = [&](const char* topic) {
+    auto it = wire_metadata_.find(topic);
+    return it == wire_metadata_.end() ? Metadata{} : it->second;
+  };
+  WireChannel(kVideographyAssignmentTopic, wire::ShotAssignment::descriptor(), meta(kVideographyAssignmentTopic));
+  WireChannel(kVideographyTargetTopic, wire::FilmedTarget::descriptor(), meta(kVideographyTargetTopic));
+  WireChannel(kVideographyTrajectoryTopic, wire::PredictedTrajectory::descriptor(), meta(kVideographyTrajectoryTopic));
   scene_ = WireChannel("/scene", foxglove::SceneUpdate::descriptor(), {});
   tf_ = WireChannel("/tf", foxglove::FrameTransforms::descriptor(), {});
   metrics_ = WireChannel("/metrics", viz::VideographyMetrics::descriptor(), {});
@@ -142,8 +146,7 @@ bool VideographyRecorder::Open(MessageSink* sink, const vg::VideographyScenario&
   return error_.empty();
 }
 
-// Channels are keyed by topic: the wire channels were added in Open() without metadata, so a DDS
-// recorder's metadata (dds_topic, QoS) goes on the channel only if it is the first to add it.
+// Channels are keyed by topic and added once (Open() adds them all, with SetWireMetadata's).
 std::uint16_t VideographyRecorder::WireChannel(const char* topic, const google::protobuf::Descriptor* d,
                                                const Metadata& metadata) {
   auto it = channels_.find(topic);

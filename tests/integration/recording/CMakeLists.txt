@@ -44,8 +44,8 @@ add_test(NAME recording_replay_security COMMAND recording_replay_test --gtest_fi
 set_tests_properties(recording_replay_security PROPERTIES TIMEOUT 600 LABELS "security"
   SKIP_REGULAR_EXPRESSION "${SWARMTRACK_TEST_SKIPPED_REGEX}"
   ENVIRONMENT "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin")
-# The third paper's flights (domains 243, 244): simulate --record and launch --record of the overlap
-# scenario's first 12 s, the same channels, the report from each file equal to the live one, 0
+# The third paper's flights (domains 227, 228; the brief's 243-248 are beyond DDS's 232): simulate --record and launch --record of the overlap
+# scenario's first 20 s, the same channels, the report from each file equal to the live one, 0
 # samples missed by the DDS recorder; the reference reader (@mcap/core) on the file, skipped
 # without node.
 if(TARGET swarmtrack-videography-world)

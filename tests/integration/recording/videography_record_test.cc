@@ -1,5 +1,5 @@
 // Recording the third paper's flights (videography drones): `swarmtrack simulate --record` and
-// `swarmtrack launch --record` (domains 243, 244) of the overlap scenario's first 12 s write MCAP
+// `swarmtrack launch --record` (domains 227, 228) of the overlap scenario's first 20 s write MCAP
 // files with the same channels (the videography wire topics as Protobuf with embedded schemas, the
 // 3D scene, /tf, /metrics, /log, /run_info), `swarmtrack report FILE` on each gives the live report
 // (simulate's keys), the DDS recorder misses no sample of any writer, and the MCAP reference reader
@@ -23,9 +23,10 @@
 namespace swarmtrack {
 namespace {
 
-// As videography_launch_test: 12 s of the lap (120 control steps, 121 observations), 4 iterations.
-const char* kSets = " --set mpc.max_iterations=4 --duration 12";
-constexpr std::size_t kSteps = 121;
+// 20 s of the lap (200 control steps, 201 observations; shot 1 filmed from 17 s), 4 iterations as
+// in videography_launch_test.
+const char* kSets = " --set mpc.max_iterations=4 --duration 20";
+constexpr std::size_t kSteps = 201;
 constexpr std::size_t kDrones = 2;
 
 std::map<std::string, std::size_t> Counts(const recording::McapReader& r) {
@@ -267,8 +268,8 @@ TEST_P(VideographyLaunchRecording, RecordsEverySampleAndReportsTheLiveReport) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, VideographyLaunchRecording,
-                         ::testing::Values(std::make_pair("fastdds", 243), std::make_pair("mixed", 244)),
-                         [](const auto& info) { return std::string(info.param.first); });
+                         ::testing::Values(std::make_pair("fastdds", 227), std::make_pair("mixed", 228)),
+                         [](const auto& p) { return std::string(p.param.first); });
 
 }  // namespace
 }  // namespace swarmtrack

@@ -56,11 +56,14 @@ struct VideographyRunInfo {
 class VideographyRecorder {
  public:
   using Metadata = std::map<std::string, std::string>;
+  /// Channel metadata of the wire topics (by MCAP topic, e.g. a DDS recorder's dds_topic and QoS);
+  /// call before Open(), which adds every channel.
+  void SetWireMetadata(std::map<std::string, Metadata> by_topic) { wire_metadata_ = std::move(by_topic); }
   /// Records into `sink` (not owned; Close() closes it). False with `why` on a sink error.
   bool Open(MessageSink* sink, const videography::VideographyScenario& scenario, const VideographyRunInfo& info,
             std::string* why);
-  /// One wire sample; `publish_time_ns` e.g. the DDS source timestamp (0: the log time),
-  /// `metadata` goes on the channel when it is added (its first sample).
+  /// One wire sample; `publish_time_ns` e.g. the DDS source timestamp (0: the log time). The
+  /// channels exist from Open() on: `metadata` is kept only for a channel not added yet.
   void PutAssignment(const protocol::ShotAssignmentPacket& p, std::uint64_t publish_time_ns, const Metadata& metadata);
   void PutTarget(const protocol::FilmedTargetPacket& p, std::uint64_t publish_time_ns, const Metadata& metadata);
   void PutTrajectory(const protocol::PredictedTrajectoryPacket& p, std::uint64_t publish_time_ns,
@@ -93,6 +96,7 @@ class VideographyRecorder {
   std::string error_;
   videography::VideographyScenario sc_;
   std::map<std::string, std::uint16_t> schema_ids_, channels_;
+  std::map<std::string, Metadata> wire_metadata_;
   std::uint16_t run_info_ = kInvalidChannel, scene_ = kInvalidChannel, tf_ = kInvalidChannel,
                 metrics_ = kInvalidChannel, log_ = kInvalidChannel;
   std::vector<videography::DroneSchedule> schedules_;  ///< from the assignment; empty before it
