@@ -19,3 +19,16 @@ if(TARGET swarmtrack AND TARGET swarmtrack-world)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live_view_test.sh $<TARGET_FILE:swarmtrack> ${PROJECT_SOURCE_DIR} replay 205)
   set_tests_properties(live_view_replay_test PROPERTIES LABELS integration TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
+# A videography flight (third paper) served live: `simulate --foxglove` and `launch --foxglove`
+# (the recorder serves it; Fast DDS, domain 226), channels equal to the file's.
+if(TARGET swarmtrack)
+  add_test(NAME live_view_videography_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live_view_test.sh $<TARGET_FILE:swarmtrack> ${PROJECT_SOURCE_DIR} videography)
+  set_tests_properties(live_view_videography_test PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()
+if(TARGET swarmtrack AND TARGET swarmtrack-videography-world)
+  add_test(NAME live_view_videography_launch_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live_view_test.sh $<TARGET_FILE:swarmtrack> ${PROJECT_SOURCE_DIR}
+            videography-launch 226)
+  set_tests_properties(live_view_videography_launch_test PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()

@@ -9,7 +9,9 @@
 # With `replay DOMAIN`: `swarmtrack replay FILE --foxglove` of a recorded run, without DDS
 # (--no-dds) and while publishing on DDS (Fast DDS, domain DOMAIN); every frame the client gets must
 # be the file's message, unaltered and in order.
-# Usage: live_view_test.sh SWARMTRACK_BINARY SOURCE_DIR [launch|replay DOMAIN]
+# With `videography` / `videography-launch DOMAIN`: a videography flight (third paper) served live
+# by simulate / by the recorder of launch, watched the same way.
+# Usage: live_view_test.sh SWARMTRACK_BINARY SOURCE_DIR [launch|replay|videography|videography-launch DOMAIN]
 set -euo pipefail
 bin=$1
 src=$2
@@ -80,6 +82,41 @@ wait_sim() {
   wait "$2" || true
   [ "$rc" -eq 0 ] || { cat "$work/$3.err"; fail "$3: simulate exited $rc"; }
 }
+
+if [ "$mode" = videography ] || [ "$mode" = videography-launch ]; then
+  # A videography flight (third paper; 6 s, 2 drones): simulate --foxglove at 4x real time, or a
+  # distributed one (launch --foxglove, Fast DDS, domain DOMAIN: the recorder serves it). The
+  # client subscribes to the videography wire channels, the scene and the log, decodes every frame
+  # with the advertised schema, and compares the advertised channels with the file's.
+  vscenario=$src/scenarios/videography/overlap-team.toml
+  vshort=(--set mpc.max_iterations=4 --duration 6 --record "$work/run.mcap" --foxglove 0 --foxglove-wait 120)
+  if [ "$mode" = videography ]; then
+    start_cmd live simulate "$vscenario" "${vshort[@]}" --quiet --pace 4
+  else
+    start_cmd live launch "$vscenario" "${vshort[@]}" --dds fastdds --domain "$domain" --run-dir "$work/run" \
+      --foxglove-queue 100000
+  fi
+  live_pid=$SIM_PID
+  live_drain=$DRAIN_PID
+  node "$check/live-check.js" --url "$URL" --vehicles 2 --mcap "$work/run.mcap" --deadline-s 300 \
+    --subscribe /swarmtrack/videography/target --subscribe /swarmtrack/videography/trajectory \
+    --subscribe /scene --subscribe /log >"$work/live.json" || {
+    cat "$work/live.json"
+    cat "$work/run/record.log" 2>/dev/null || true
+    fail "live-check ($mode)"
+  }
+  wait_sim "$live_pid" "$live_drain" live
+  node -e '
+const r = JSON.parse(require("fs").readFileSync(process.argv[1], "utf8"));
+console.log(`reference client (${process.argv[2]}): ${r.messages} messages on ${Object.keys(r.topics).length} subscribed of ${r.channels_advertised} advertised channels, channels equal to the file: ${r.same_channels_as_file}`);
+for (const [t, n] of Object.entries(r.topics)) console.log(`  ${t}: ${n}`);
+if (r.same_channels_as_file !== r.channels_advertised) process.exit(1);
+// 2 drones x 61 steps, but the few ms before the last subscription (the run starts at the first).
+if (!(r.topics["/swarmtrack/videography/trajectory"] >= 100)) { console.error("fewer than 100 trajectory frames (2 drones x 61 steps)"); process.exit(1); }
+' "$work/live.json" "$mode" || fail "live-check ($mode): channels or counts"
+  echo "live_view_test ($mode): OK"
+  exit 0
+fi
 
 if [ "$mode" = replay ]; then
   # The recording: an in-process run (its wire channels and the derived ones).

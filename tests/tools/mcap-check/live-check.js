@@ -235,7 +235,7 @@ async function main() {
           break;
         case "/scene": {
           const ids = new Set(m.entities.map((e) => e.id));
-          for (let i = 0; i < n; i++) if (!ids.has(`vehicle/${i}`)) problems.push(`scene: no entity vehicle/${i}`);
+          for (let i = 0; i < n; i++) if (!ids.has(`vehicle/${i}`) && !ids.has(`drone/${i + 1}`)) problems.push(`scene: no entity vehicle/${i} (or drone/${i + 1})`);
           for (const e of m.entities) {
             if (e.frame_id !== "world") problems.push(`scene: entity ${e.id} in frame '${e.frame_id}'`);
             for (const sp of e.spheres) {
