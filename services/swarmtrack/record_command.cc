@@ -1,4 +1,5 @@
 // swarmtrack record --domain D [--prefix P] [--dds fastdds|cyclonedds] (--vehicles N | --scenario F [--set k=v]...)
+//                   [--chameleon-cameras C]
 //                   [--compression zstd|lz4|none] [--stats FILE] [--discovery ...] [--foxglove PORT] [OUT.mcap]
 // A DDS participant that records every topic of a running bearing-only swarm into an MCAP file:
 // each sample as its Protobuf mirror (swarmtrack.wire.*) on "/<topic>" (the topic without the run's
@@ -9,6 +10,9 @@
 // With the world started with --recorder (launch --record does that) the recorder is one more
 // lockstep participant: the world waits for it at start-up and at every step, so it can never fall
 // so far behind that a writer's keep-last history drops a sample before it was delivered.
+// With --scenario of a videography scenario (a file with `shots`) it records that flight's topics
+// instead (record_videography.cc: the assignment, targets and trajectories plus the channels of
+// `simulate --record` of a videography scenario).
 // With --foxglove PORT the same channels are also served live (Foxglove WebSocket protocol), with or
 // without a file: the live view of a distributed run (`launch --foxglove`).
 
@@ -204,6 +208,11 @@ int RunRecord(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id of the swarm")->required()->check(CLI::Range(0, 232));
   app.add_option("--prefix", prefix, "topic prefix of the swarm's run (launch --prefix)");
   app.add_option("--dds", dds, "fastdds | cyclonedds: the recorder's own vendor (it records either)");
+  int chameleon_cameras = 0;
+  app.add_option("--chameleon-cameras", chameleon_cameras,
+                 "also record the chameleon services' topics (services/chameleon_*): each vehicle's camera/gimbal "
+                 "states on C tracking cameras, its setpoints and the chameleon vehicle states")
+      ->check(CLI::Range(0, 16));
   app.add_option("--vehicles", vehicles, "vehicles of the swarm (per-vehicle topics); default: the scenario's")
       ->check(CLI::Range(1, static_cast<int>(transport::kMaxTruthVehicles)));
   app.add_option("--scenario", scenario_path,
@@ -509,6 +518,23 @@ int RunRecord(int argc, char** argv) {
       std::string(MessageTraits<protocol::TargetEstimatePacket>::kTopic), SharedEstimateQos(), n, &hooks);
   add(std::type_identity<SetpointPacket>{}, std::string(MessageTraits<SetpointPacket>::kTopic),
       transport::QosFor(transport::QosClass::kCommand), n, &hooks);
+  // The flying chameleons' own topics (common/chameleon/wire.h; the names are spelt here because
+  // the CLI does not link the chameleon vehicle library): per vehicle its tracking cameras'
+  // gimbal states and its setpoints, and the shared chameleon vehicle-state topic. No writer is
+  // expected (a bearing-only swarm has none).
+  for (std::size_t i = 0; i < n && chameleon_cameras > 0; ++i) {
+    const std::string v = std::to_string(i);
+    for (int c = 0; c < chameleon_cameras; ++c) {
+      add(std::type_identity<protocol::ObservationPacket>{},
+          "swarmtrack/chameleon/camera/v" + v + "/c" + std::to_string(c),
+          transport::QosFor(MessageTraits<protocol::ObservationPacket>::kQosClass), 0, &per_vehicle_hooks);
+    }
+    add(std::type_identity<SetpointPacket>{}, "swarmtrack/chameleon/setpoint/v" + v, data, 0, &per_vehicle_hooks);
+  }
+  if (chameleon_cameras > 0) {
+    add(std::type_identity<protocol::VehicleStatePacket>{}, "swarmtrack/chameleon/vehicle_state",
+        transport::QosFor(MessageTraits<protocol::VehicleStatePacket>::kQosClass), 0, &per_vehicle_hooks);
+  }
   for (auto k : {ProcessKind::kSensing, ProcessKind::kEstimator, ProcessKind::kControl}) {
     add(std::type_identity<StepDonePacket>{}, StepDoneTopic(k), transport::QosFor(transport::QosClass::kClock), n,
         &hooks);

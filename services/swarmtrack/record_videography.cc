@@ -8,6 +8,8 @@
 // every expected writer matched and the assignment is in, and acknowledges step k once the target
 // and every drone's trajectory of k are recorded.
 
+#include "record_videography.h"
+
 #include <sys/resource.h>
 
 #include <chrono>
@@ -20,7 +22,6 @@
 #include <sstream>
 #include <type_traits>
 
-#include "record_videography.h"
 #include "swarmtrack/recording/videography_recorder.h"
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/service/service.h"
@@ -138,8 +139,7 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
   info.duration_s = a.duration_s;
   const auto drones = static_cast<std::size_t>(sc.drones);
   transport::TransportOptions topts = a.transport;
-  topts.max_participants_per_host =
-      std::max(topts.max_participants_per_host, static_cast<std::uint32_t>(drones + 18));
+  topts.max_participants_per_host = std::max(topts.max_participants_per_host, static_cast<std::uint32_t>(drones + 18));
   topts.name = "swarmtrack-record";
   service::InstallStopHandler();
   auto made = transport::MakeTransport(a.vendor, topts);
@@ -200,9 +200,8 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
     d.step = s;
     (void)done_w->Write(d);
   };
-  std::cerr << "swarmtrack record: recording videography flight '" << sc.name << "' (" << drones
-            << " drones), prefix '" << a.transport.topic_prefix << "' -> "
-            << (a.out_path.empty() ? "live view only" : a.out_path) << "\n";
+  std::cerr << "swarmtrack record: recording videography flight '" << sc.name << "' (" << drones << " drones), prefix '"
+            << a.transport.topic_prefix << "' -> " << (a.out_path.empty() ? "live view only" : a.out_path) << "\n";
 
   using Clock = std::chrono::steady_clock;
   const auto started = Clock::now();

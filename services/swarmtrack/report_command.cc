@@ -17,7 +17,8 @@ namespace swarmtrack::cli {
 int RunReport(int argc, char** argv) {
   CLI::App app{
       "Recompute the run report (the same JSON keys as simulate) from a recording made with "
-      "'swarmtrack simulate --record', from the file alone.",
+      "'swarmtrack simulate --record', 'launch --record' or 'record', from the file alone (bearing-only and "
+      "videography runs).",
       "swarmtrack report"};
   std::string path;
   std::string json_path;

@@ -49,10 +49,10 @@ nlohmann::json VideographyReport(const vg::VideographyScenario& sc, const std::s
     wall += r.wall_s;
   }
   const double speed = static_cast<double>(runs) * flown_s / std::max(1e-9, wall);
-  os << "scenario            " << sc.name << " (" << sc.drones << " drones, " << sc.shots.size() << " shots, "
-            << runs << " runs of " << sc.target.lap_s << " s)\n"
-            << "plan                " << plan_line << "\n\n"
-            << " shot drone start_s   psi err (deg)   theta err (deg)   rho err (m)      occluded\n";
+  os << "scenario            " << sc.name << " (" << sc.drones << " drones, " << sc.shots.size() << " shots, " << runs
+     << " runs of " << sc.target.lap_s << " s)\n"
+     << "plan                " << plan_line << "\n\n"
+     << " shot drone start_s   psi err (deg)   theta err (deg)   rho err (m)      occluded\n";
   nlohmann::json j;
   j["scenario"] = sc.name;
   j["source"] = scenario_path;
@@ -72,10 +72,10 @@ nlohmann::json VideographyReport(const vg::VideographyScenario& sc, const std::s
     }
     const vg::ShotOutcome& o = results.front().shots[i];
     const MeanStd a = Stats(psi), b = Stats(theta), c = Stats(rho), d = Stats(occ);
-    os << std::setw(5) << o.shot + 1 << std::setw(6) << o.drone + 1 << std::setw(8) << std::setprecision(1)
-              << o.start_s << std::setw(9) << std::setprecision(2) << a.mean << " ± " << std::setw(5) << a.std
-              << std::setw(11) << b.mean << " ± " << std::setw(5) << b.std << std::setw(9) << c.mean << " ± "
-              << std::setw(5) << c.std << std::setw(9) << d.mean << "\n";
+    os << std::setw(5) << o.shot + 1 << std::setw(6) << o.drone + 1 << std::setw(8) << std::setprecision(1) << o.start_s
+       << std::setw(9) << std::setprecision(2) << a.mean << " ± " << std::setw(5) << a.std << std::setw(11) << b.mean
+       << " ± " << std::setw(5) << b.std << std::setw(9) << c.mean << " ± " << std::setw(5) << c.std << std::setw(9)
+       << d.mean << "\n";
     j["shots"].push_back({{"shot", o.shot + 1},
                           {"drone", o.drone + 1},
                           {"start_s", o.start_s},
@@ -98,14 +98,13 @@ nlohmann::json VideographyReport(const vg::VideographyScenario& sc, const std::s
   j["mpc_solves"] = solves;
   j["mpc_failures"] = failures;
   j["speed_x_realtime"] = speed;
-  os << std::setprecision(2) << "\nmin separation      " << min_sep << " m (safety radius "
-            << sc.mpc.safety_radius_m << " m)\n"
-            << "min clearance       " << min_clear << " m to the obstacles (margin " << sc.mpc.obstacle_margin_m
-            << " m)\n"
-            << "MPC solve           median " << Quantile(solve_ms, 0.5) << " ms, max " << Quantile(solve_ms, 1.0)
-            << " ms wall (CPU median " << Quantile(solve_cpu_ms, 0.5) << " ms); budget " << sc.mpc.max_iterations
-            << " iterations cut " << cuts << " of " << solves << " solves; " << failures << " failed\n"
-            << "speed               " << speed << "x real time\n";
+  os << std::setprecision(2) << "\nmin separation      " << min_sep << " m (safety radius " << sc.mpc.safety_radius_m
+     << " m)\n"
+     << "min clearance       " << min_clear << " m to the obstacles (margin " << sc.mpc.obstacle_margin_m << " m)\n"
+     << "MPC solve           median " << Quantile(solve_ms, 0.5) << " ms, max " << Quantile(solve_ms, 1.0)
+     << " ms wall (CPU median " << Quantile(solve_cpu_ms, 0.5) << " ms); budget " << sc.mpc.max_iterations
+     << " iterations cut " << cuts << " of " << solves << " solves; " << failures << " failed\n"
+     << "speed               " << speed << "x real time\n";
   return j;
 }
 

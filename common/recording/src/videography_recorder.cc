@@ -23,7 +23,7 @@ namespace {
 constexpr const char* kWorldFrame = "world";
 // Camera frustum drawn in the 3D panel: the Bebop 2's electronic gimbal crops a fisheye image;
 // a 16:9 crop of ~80° horizontal field of view (our choice, only for the drawing), 1.5 m deep.
-constexpr double kFrustumHalfWidth = 0.84;  // tan(40°)
+constexpr double kFrustumHalfWidth = 0.84;   // tan(40°)
 constexpr double kFrustumHalfHeight = 0.47;  // 9/16 of it
 constexpr double kFrustumDepthM = 1.5;
 
@@ -232,8 +232,8 @@ void VideographyRecorder::PutTrajectory(const protocol::PredictedTrajectoryPacke
                                         const Metadata& metadata) {
   wire::PredictedTrajectory m;
   ToProto(p, &m);
-  Write(WireChannel(kVideographyTrajectoryTopic, wire::PredictedTrajectory::descriptor(), metadata),
-        StepTimeNs(p.step), publish_time_ns, m.SerializeAsString());
+  Write(WireChannel(kVideographyTrajectoryTopic, wire::PredictedTrajectory::descriptor(), metadata), StepTimeNs(p.step),
+        publish_time_ns, m.SerializeAsString());
   if (p.step >= next_step_ && p.header.sender < static_cast<std::uint32_t>(sc_.drones))
     pending_[p.step].drones[p.header.sender] = p;
   Advance(false);
@@ -337,7 +337,8 @@ void VideographyRecorder::WriteStep(std::uint64_t k, const Pending& pending) {
       const bool failed = p.mpc_status == static_cast<std::uint8_t>(vg::MpcStatus::kFailed) ||
                           p.mpc_status == static_cast<std::uint8_t>(vg::MpcStatus::kInvalidInput);
       failures_ += failed ? 1 : 0;
-      if (failed) Log(foxglove::WARNING, "drone " + std::to_string(d + 1) + ": MPC failed at step " + std::to_string(k));
+      if (failed)
+        Log(foxglove::WARNING, "drone " + std::to_string(d + 1) + ": MPC failed at step " + std::to_string(k));
     }
     // What the drone does now (its schedule, as FlightMetrics sees it).
     vg::ScheduleMode mode;
@@ -457,7 +458,8 @@ void VideographyRecorder::WriteStep(std::uint64_t k, const Pending& pending) {
     }
     char label[96];
     if (in_shot)
-      std::snprintf(label, sizeof label, "d%u shot %zu  ψ %.0f° θ %.0f° ρ %.1f m", d + 1, mode.shot + 1, psi, theta, rho);
+      std::snprintf(label, sizeof label, "d%u shot %zu  ψ %.0f° θ %.0f° ρ %.1f m", d + 1, mode.shot + 1, psi, theta,
+                    rho);
     else if (has_mode)
       std::snprintf(label, sizeof label, "d%u -> shot %zu", d + 1, mode.shot + 1);
     else

@@ -62,8 +62,8 @@ class VideographyRecording : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = test::MakeTempDir("videography-record");
     scenario_ = test::SourceDir() + "/scenarios/videography/overlap-team.toml";
-    sim_ = test::RunCommand(test::BinDir() + "/swarmtrack simulate " + scenario_ + kSets + " --quiet --record " +
-                            dir_ + "/simulate.mcap --json " + dir_ + "/simulate.json");
+    sim_ = test::RunCommand(test::BinDir() + "/swarmtrack simulate " + scenario_ + kSets + " --quiet --record " + dir_ +
+                            "/simulate.mcap --json " + dir_ + "/simulate.json");
   }
   void SetUp() override {
     ASSERT_FALSE(dir_.empty());
@@ -156,7 +156,8 @@ TEST_F(VideographyRecording, ACutFileIsAnErrorNamingTheMissingStep) {
   std::map<std::uint16_t, std::uint16_t> schema, channel;
   for (const auto& [id, s] : r.schemas()) schema[id] = w.AddSchema(s.name, s.encoding, s.data, &why);
   for (const auto& [id, c] : r.channels())
-    channel[id] = w.AddChannel(c.topic, c.message_encoding, c.schema_id == 0 ? 0 : schema[c.schema_id], c.metadata, &why);
+    channel[id] =
+        w.AddChannel(c.topic, c.message_encoding, c.schema_id == 0 ? 0 : schema[c.schema_id], c.metadata, &why);
   for (const auto& m : r.messages()) {
     if (m.log_time_ns > 6'000'000'000ULL) continue;
     ASSERT_TRUE(w.Write(channel[m.channel_id], m.log_time_ns, m.publish_time_ns, m.data, &why)) << why;

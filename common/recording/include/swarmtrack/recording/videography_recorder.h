@@ -100,8 +100,8 @@ class VideographyRecorder {
   std::uint16_t run_info_ = kInvalidChannel, scene_ = kInvalidChannel, tf_ = kInvalidChannel,
                 metrics_ = kInvalidChannel, log_ = kInvalidChannel;
   std::vector<videography::DroneSchedule> schedules_;  ///< from the assignment; empty before it
-  std::map<std::uint64_t, Pending> pending_;            ///< by step
-  std::uint64_t next_step_ = 0;                         ///< the next step the derived channels write
+  std::map<std::uint64_t, Pending> pending_;           ///< by step
+  std::uint64_t next_step_ = 0;                        ///< the next step the derived channels write
   std::uint64_t steps_written_ = 0;
   std::uint64_t log_time_ns_ = 0;
   std::vector<int> last_shot_;  ///< per drone: the shot filmed at the previous step, -1 none
@@ -116,12 +116,12 @@ class VideographyRecorder {
 struct VideographyRecordedRun {
   videography::VideographyScenario scenario;
   std::string scenario_path;
-  std::string command;      ///< what made the file
+  std::string command;  ///< what made the file
   int trial = 0;
-  double duration_s = 0.0;  ///< as recorded (0: the whole lap)
-  double flown_s = 0.0;     ///< the flight's length, s
-  std::uint64_t steps = 0;  ///< control steps observed (steps + 1 observations from 0)
-  double wall_s = 0.0;      ///< wall time of the recorded run (end record), s; 0 unknown
+  double duration_s = 0.0;          ///< as recorded (0: the whole lap)
+  double flown_s = 0.0;             ///< the flight's length, s
+  std::uint64_t steps = 0;          ///< control steps observed (steps + 1 observations from 0)
+  double wall_s = 0.0;              ///< wall time of the recorded run (end record), s; 0 unknown
   videography::TrialResult result;  ///< FlightMetrics over the recorded steps (wall_s as above)
 };
 
