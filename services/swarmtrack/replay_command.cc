@@ -426,7 +426,10 @@ int RunReplay(int argc, char** argv) {
     if (auto it = wire_channels.find(m.channel_id); it != wire_channels.end()) ++count_of[it->second];
   }
   if (wire_channels.empty()) {
-    std::cerr << me << path << " has no wire channels (swarmtrack.wire.* messages) to replay\n";
+    // A videography flight's messages (swarmtrack.wire.ShotAssignment, ...) have no player yet.
+    const bool videography = reader.ChannelId("/swarmtrack/videography/trajectory") >= 0;
+    std::cerr << me << path << " has no wire channels (swarmtrack.wire.* messages) to replay"
+              << (videography ? ": a videography recording, whose topics replay does not publish yet" : "") << "\n";
     return 1;
   }
   if (list) {
