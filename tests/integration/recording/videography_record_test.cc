@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -132,6 +134,43 @@ TEST_F(VideographyRecording, SimulateRecordsEveryStepAndTheReportFromTheFileIsTh
     checked = true;
   }
   EXPECT_TRUE(checked && plotted);
+
+  // While drone 1 films shot 1 (from 17 s; step 190 = 19 s) its camera looks at the car: the
+  // frustum's axis (apex to the far rectangle's centre: the gimbal's direction) points at the car
+  // within 10° (the shot puts the car near the image centre; 2.8° in this run).
+  k = 0;
+  bool looked = false;
+  for (const auto& m : r.messages()) {
+    if (m.channel_id != scene_ch || k++ != 190) continue;
+    foxglove::SceneUpdate s;
+    ASSERT_TRUE(s.ParseFromString(m.data));
+    const foxglove::SceneEntity *car = nullptr, *drone = nullptr;
+    for (const auto& e : s.entities()) {
+      if (e.id() == "car") car = &e;
+      if (e.id() == "drone/1") drone = &e;
+    }
+    ASSERT_TRUE(car != nullptr && drone != nullptr);
+    ASSERT_EQ(drone->metadata_size(), 1);
+    EXPECT_EQ(drone->metadata(0).value(), "1") << "drone 1 films shot 1 at 19 s";
+    const auto& f = drone->lines(0);
+    const auto& apex = f.points(0);
+    double axis[3] = {0, 0, 0};
+    for (int c = 0; c < 4; ++c) {
+      axis[0] += (f.points(4 * c + 1).x() - apex.x()) / 4;
+      axis[1] += (f.points(4 * c + 1).y() - apex.y()) / 4;
+      axis[2] += (f.points(4 * c + 1).z() - apex.z()) / 4;
+    }
+    const auto& cp = car->cubes(0).pose().position();
+    const double to[3] = {cp.x() - apex.x(), cp.y() - apex.y(), cp.z() - apex.z()};
+    const double dot = axis[0] * to[0] + axis[1] * to[1] + axis[2] * to[2];
+    const double na = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
+    const double nt = std::sqrt(to[0] * to[0] + to[1] * to[1] + to[2] * to[2]);
+    const double angle_deg = std::acos(std::min(1.0, dot / (na * nt))) * 180.0 / 3.141592653589793;
+    EXPECT_LT(angle_deg, 10.0) << "the frustum does not point at the car";
+    std::cout << "step 190: drone 1's frustum axis " << angle_deg << " deg from the car\n";
+    looked = true;
+  }
+  EXPECT_TRUE(looked);
 
   const auto rep = test::RunCommand(test::BinDir() + "/swarmtrack report " + dir_ + "/simulate.mcap --json " + dir_ +
                                     "/simulate-report.json");
