@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <filesystem>
 #include <iostream>
 
 #include "commands.h"
@@ -47,11 +48,6 @@ int RunReport(int argc, char** argv) {
       std::cerr << "swarmtrack report: " << path << ": " << why << "\n";
       return 1;
     }
-    if (!plot_dir.empty()) {
-      std::cerr << "swarmtrack report: --plot is not available for videography recordings (simulate --plot draws "
-                   "Fig. 5 and 6)\n";
-      return 2;
-    }
     const double lap = run.scenario.target.lap_s;
     const double flown_s = run.duration_s > 0.0 ? std::min(run.duration_s, lap) : lap;
     nlohmann::json j = VideographyReport(run.scenario, run.scenario_path,
@@ -64,6 +60,18 @@ int RunReport(int argc, char** argv) {
     if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
       std::cerr << "swarmtrack report: " << why << "\n";
       return 1;
+    }
+    if (!plot_dir.empty()) {
+      // Fig. 5 (viewpoint against the shots' references); Fig. 6 needs the planner's mean path,
+      // which is not in the recording.
+      std::error_code ec;
+      std::filesystem::create_directories(plot_dir, ec);
+      std::vector<std::string> pngs;
+      if (!WriteVideographyFig5(plot_dir, run.scenario, {run.result}, &pngs, &why)) {
+        std::cerr << "swarmtrack report: plots: " << why << "\n";
+        return 1;
+      }
+      for (const auto& p : pngs) std::cout << "plot                " << p << "\n";
     }
     return 0;
   }

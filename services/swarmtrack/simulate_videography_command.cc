@@ -34,82 +34,7 @@ namespace swarmtrack::cli {
 namespace {
 namespace vg = videography;
 
-struct MeanStd {
-  double mean = 0.0, std = 0.0;
-};
-MeanStd Stats(const std::vector<double>& v) {
-  MeanStd m;
-  if (v.empty()) return m;
-  for (double x : v) m.mean += x;
-  m.mean /= static_cast<double>(v.size());
-  if (v.size() > 1) {
-    for (double x : v) m.std += (x - m.mean) * (x - m.mean);
-    m.std = std::sqrt(m.std / static_cast<double>(v.size() - 1));
-  }
-  return m;
-}
-
 const char* kTerminal = "set terminal pngcairo size 1200,900 enhanced font 'sans,10'\n";
-
-// Fig. 5: per drone, ψ, θ, ρ against time (mean ± std over the runs), the reference during each
-// shot, shot windows shaded.
-bool WriteFig5(const std::string& dir, const vg::VideographyScenario& s, const std::vector<vg::TrialResult>& runs,
-               std::vector<std::string>* pngs, std::string* why) {
-  for (int d = 0; d < s.drones; ++d) {
-    const auto di = static_cast<std::size_t>(d);
-    const std::string base = "fig5_drone" + std::to_string(d + 1);
-    std::ofstream f(dir + "/" + base + ".dat");
-    f << "# t psi_mean psi_std theta_mean theta_std rho_mean rho_std ref_psi ref_theta ref_rho in_shot\n";
-    const std::vector<vg::FlightSample>& r0 = runs.front().trace[di];
-    for (std::size_t k = 0; k < r0.size(); ++k) {
-      std::vector<double> psi, theta, rho;
-      const double anchor = std::isnan(r0[k].ref_psi_deg) ? r0[k].psi_deg : r0[k].ref_psi_deg;
-      for (const vg::TrialResult& r : runs) {
-        const vg::FlightSample& q = r.trace[di][k];
-        psi.push_back(anchor + RadToDeg(WrapPi(DegToRad(q.psi_deg - anchor))));  // unwrapped near the anchor
-        theta.push_back(q.theta_deg);
-        rho.push_back(q.rho_m);
-      }
-      const MeanStd a = Stats(psi), b = Stats(theta), c = Stats(rho);
-      f << r0[k].t_s << " " << a.mean << " " << a.std << " " << b.mean << " " << b.std << " " << c.mean << " " << c.std
-        << " " << r0[k].ref_psi_deg << " " << r0[k].ref_theta_deg << " " << r0[k].ref_rho_m << " "
-        << (r0[k].shot >= 0 ? 1 : 0) << "\n";
-    }
-    f.close();
-    if (!f) {
-      *why = "cannot write " + dir + "/" + base + ".dat";
-      return false;
-    }
-    std::ofstream g(dir + "/" + base + ".gp");
-    g << kTerminal << "set output '" << base << ".png'\nset datafile missing 'nan'\n"
-      << "set multiplot layout 3,1 title 'Fig. 5: drone " << d + 1 << " viewpoint (mean ± std over " << runs.size()
-      << " runs), reference in shots (orange), shots shaded'\nset grid\nset xrange [0:" << s.target.lap_s << "]\n"
-      << "set style fill transparent solid 0.25 noborder\n";
-    // Shot windows of this drone (from run 1's trace: the same schedule in every run), shaded.
-    int objects = 0;
-    for (std::size_t k = 0; k < r0.size(); ++k) {
-      if (r0[k].shot < 0 || (k > 0 && r0[k - 1].shot == r0[k].shot)) continue;
-      std::size_t e = k;
-      while (e + 1 < r0.size() && r0[e + 1].shot == r0[k].shot) ++e;
-      g << "set object " << ++objects << " rect from " << r0[k].t_s << ", graph 0 to " << r0[e].t_s
-        << ", graph 1 fc rgb '#a0e0a0' fs solid 0.4 noborder behind\n";
-    }
-    const char* names[3] = {"psi (deg)", "theta (deg)", "rho (m)"};
-    for (int p = 0; p < 3; ++p) {
-      const int m = 2 + 2 * p, sd = 3 + 2 * p, ref = 8 + p;
-      g << "set ylabel '" << names[p] << "'\n"
-        << (p == 2 ? "set xlabel 't (s)'\n" : "unset xlabel\n") << "plot '" << base << ".dat' using 1:($" << m << "-$"
-        << sd << "):($" << m << "+$" << sd << ") with filledcurves lc rgb '#4060ff' notitle, '' using 1:" << m
-        << " with lines lw 2 lc rgb '#2040c0' title 'achieved', '' using 1:" << ref
-        << " with lines lw 4 lc rgb '#ff8000' title 'reference'\n";
-    }
-    g << "unset multiplot\n";
-    g.close();
-    if (!report::RunGnuplot(dir + "/" + base + ".gp", why)) return false;
-    pngs->push_back(dir + "/" + base + ".png");
-  }
-  return true;
-}
 
 // Fig. 6 with the flown paths of run 0: obstacles, the car's lap, each drone's path, dots in shots.
 bool WriteFig6Flown(const std::string& dir, const vg::VideographyScenario& s, const vg::Plan& plan,
@@ -342,7 +267,7 @@ int RunSimulateVideography(int argc, char** argv) {
     std::error_code ec;
     std::filesystem::create_directories(plot_dir, ec);
     std::vector<std::string> pngs;
-    if (!WriteFig5(plot_dir, sc, results, &pngs, &why) ||
+    if (!WriteVideographyFig5(plot_dir, sc, results, &pngs, &why) ||
         !WriteFig6Flown(plot_dir, sc, plan, results.front(), &pngs, &why)) {
       std::cerr << "swarmtrack simulate: plots: " << why << "\n";
       return 1;

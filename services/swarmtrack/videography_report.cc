@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <iomanip>
 #include <limits>
+
+#include "swarmtrack/report/plots.h"
 
 namespace swarmtrack::cli {
 namespace {
@@ -28,7 +31,68 @@ MeanStd Stats(const std::vector<double>& v) {
   }
   return m;
 }
+const char* kTerminal = "set terminal pngcairo size 1200,900 enhanced font 'sans,10'\n";
 }  // namespace
+
+// Fig. 5: per drone, ψ, θ, ρ against time (mean ± std over the runs), the reference during each
+// shot, shot windows shaded.
+bool WriteVideographyFig5(const std::string& dir, const vg::VideographyScenario& s,
+                          const std::vector<vg::TrialResult>& runs, std::vector<std::string>* pngs, std::string* why) {
+  for (int d = 0; d < s.drones; ++d) {
+    const auto di = static_cast<std::size_t>(d);
+    const std::string base = "fig5_drone" + std::to_string(d + 1);
+    std::ofstream f(dir + "/" + base + ".dat");
+    f << "# t psi_mean psi_std theta_mean theta_std rho_mean rho_std ref_psi ref_theta ref_rho in_shot\n";
+    const std::vector<videography::FlightSample>& r0 = runs.front().trace[di];
+    for (std::size_t k = 0; k < r0.size(); ++k) {
+      std::vector<double> psi, theta, rho;
+      const double anchor = std::isnan(r0[k].ref_psi_deg) ? r0[k].psi_deg : r0[k].ref_psi_deg;
+      for (const videography::TrialResult& r : runs) {
+        const videography::FlightSample& q = r.trace[di][k];
+        psi.push_back(anchor + RadToDeg(WrapPi(DegToRad(q.psi_deg - anchor))));  // unwrapped near the anchor
+        theta.push_back(q.theta_deg);
+        rho.push_back(q.rho_m);
+      }
+      const MeanStd a = Stats(psi), b = Stats(theta), c = Stats(rho);
+      f << r0[k].t_s << " " << a.mean << " " << a.std << " " << b.mean << " " << b.std << " " << c.mean << " " << c.std
+        << " " << r0[k].ref_psi_deg << " " << r0[k].ref_theta_deg << " " << r0[k].ref_rho_m << " "
+        << (r0[k].shot >= 0 ? 1 : 0) << "\n";
+    }
+    f.close();
+    if (!f) {
+      *why = "cannot write " + dir + "/" + base + ".dat";
+      return false;
+    }
+    std::ofstream g(dir + "/" + base + ".gp");
+    g << kTerminal << "set output '" << base << ".png'\nset datafile missing 'nan'\n"
+      << "set multiplot layout 3,1 title 'Fig. 5: drone " << d + 1 << " viewpoint (mean ± std over " << runs.size()
+      << " runs), reference in shots (orange), shots shaded'\nset grid\nset xrange [0:" << s.target.lap_s << "]\n"
+      << "set style fill transparent solid 0.25 noborder\n";
+    // Shot windows of this drone (from run 1's trace: the same schedule in every run), shaded.
+    int objects = 0;
+    for (std::size_t k = 0; k < r0.size(); ++k) {
+      if (r0[k].shot < 0 || (k > 0 && r0[k - 1].shot == r0[k].shot)) continue;
+      std::size_t e = k;
+      while (e + 1 < r0.size() && r0[e + 1].shot == r0[k].shot) ++e;
+      g << "set object " << ++objects << " rect from " << r0[k].t_s << ", graph 0 to " << r0[e].t_s
+        << ", graph 1 fc rgb '#a0e0a0' fs solid 0.4 noborder behind\n";
+    }
+    const char* names[3] = {"psi (deg)", "theta (deg)", "rho (m)"};
+    for (int p = 0; p < 3; ++p) {
+      const int m = 2 + 2 * p, sd = 3 + 2 * p, ref = 8 + p;
+      g << "set ylabel '" << names[p] << "'\n"
+        << (p == 2 ? "set xlabel 't (s)'\n" : "unset xlabel\n") << "plot '" << base << ".dat' using 1:($" << m << "-$"
+        << sd << "):($" << m << "+$" << sd << ") with filledcurves lc rgb '#4060ff' notitle, '' using 1:" << m
+        << " with lines lw 2 lc rgb '#2040c0' title 'achieved', '' using 1:" << ref
+        << " with lines lw 4 lc rgb '#ff8000' title 'reference'\n";
+    }
+    g << "unset multiplot\n";
+    g.close();
+    if (!report::RunGnuplot(dir + "/" + base + ".gp", why)) return false;
+    pngs->push_back(dir + "/" + base + ".png");
+  }
+  return true;
+}
 
 nlohmann::json VideographyReport(const vg::VideographyScenario& sc, const std::string& scenario_path,
                                  const std::string& plan_line, const std::vector<vg::TrialResult>& results,

@@ -21,4 +21,11 @@ nlohmann::json VideographyReport(const videography::VideographyScenario& sc, con
                                  const std::string& plan_line, const std::vector<videography::TrialResult>& results,
                                  double flown_s, std::ostream& os);
 
+/// Fig. 5 per drone into `dir` (gnuplot, PNG): ψ, θ, ρ against time (mean ± std over `runs`, which
+/// must hold traces), the shot's reference while filming, shot windows shaded; the PNGs' paths are
+/// appended to `pngs`. False with `why` when a file cannot be written or gnuplot fails.
+bool WriteVideographyFig5(const std::string& dir, const videography::VideographyScenario& s,
+                          const std::vector<videography::TrialResult>& runs, std::vector<std::string>* pngs,
+                          std::string* why);
+
 }  // namespace swarmtrack::cli

@@ -636,7 +636,7 @@ bool VideographyReportFromRecording(const McapReader& reader, VideographyRecorde
   // Every step from 0 to the last target's, each with the target and every drone (as the world
   // observes them), the last one carrying stop.
   const std::uint64_t last = targets.rbegin()->first;
-  vg::FlightMetrics metrics(sc, schedules, false);
+  vg::FlightMetrics metrics(sc, schedules, /*keep_trace=*/true);  // the trace: report --plot
   const auto drones = static_cast<std::size_t>(sc.drones);
   std::vector<vg::DroneState> x(drones);
   for (std::uint64_t k = 0; k <= last; ++k) {
