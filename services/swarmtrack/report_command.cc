@@ -1,20 +1,25 @@
 // swarmtrack report FILE.mcap [--json F] [--plot DIR]: the run report recomputed from a recording.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <filesystem>
 #include <iostream>
 
 #include "commands.h"
 #include "swarmtrack/recording/mcap.h"
 #include "swarmtrack/recording/run_report.h"
+#include "swarmtrack/recording/videography_recorder.h"
 #include "swarmtrack/report/plots.h"
 #include "swarmtrack/report/report.h"
+#include "videography_report.h"
 
 namespace swarmtrack::cli {
 
 int RunReport(int argc, char** argv) {
   CLI::App app{
       "Recompute the run report (the same JSON keys as simulate) from a recording made with "
-      "'swarmtrack simulate --record', from the file alone.",
+      "'swarmtrack simulate --record', 'launch --record' or 'record', from the file alone (bearing-only and "
+      "videography runs).",
       "swarmtrack report"};
   std::string path;
   std::string json_path;
@@ -35,6 +40,40 @@ int RunReport(int argc, char** argv) {
   }
   if (!reader.info().complete) {
     std::cerr << "swarmtrack report: warning: " << path << ": " << reader.info().incomplete_reason << "\n";
+  }
+  if (recording::IsVideographyRecording(reader)) {
+    // A videography flight (simulate --record, launch --record): simulate's report of one run.
+    recording::VideographyRecordedRun run;
+    if (!recording::VideographyReportFromRecording(reader, &run, &why)) {
+      std::cerr << "swarmtrack report: " << path << ": " << why << "\n";
+      return 1;
+    }
+    const double lap = run.scenario.target.lap_s;
+    const double flown_s = run.duration_s > 0.0 ? std::min(run.duration_s, lap) : lap;
+    nlohmann::json j = VideographyReport(run.scenario, run.scenario_path,
+                                         "recorded by swarmtrack " + run.command + " (trial " +
+                                             std::to_string(run.trial) + ", " + std::to_string(run.steps) + " steps)",
+                                         {run.result}, flown_s, std::cout);
+    j["recording"] = path;
+    j["recorded_by"] = run.command;
+    j["trial"] = run.trial;
+    if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
+      std::cerr << "swarmtrack report: " << why << "\n";
+      return 1;
+    }
+    if (!plot_dir.empty()) {
+      // Fig. 5 (viewpoint against the shots' references); Fig. 6 needs the planner's mean path,
+      // which is not in the recording.
+      std::error_code ec;
+      std::filesystem::create_directories(plot_dir, ec);
+      std::vector<std::string> pngs;
+      if (!WriteVideographyFig5(plot_dir, run.scenario, {run.result}, &pngs, &why)) {
+        std::cerr << "swarmtrack report: plots: " << why << "\n";
+        return 1;
+      }
+      for (const auto& p : pngs) std::cout << "plot                " << p << "\n";
+    }
+    return 0;
   }
   recording::RecordedRun run;
   if (!recording::ReportFromRecording(reader, &run, &why)) {
