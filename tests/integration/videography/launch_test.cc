@@ -72,8 +72,8 @@ TEST_P(VideographyLaunch, LockstepEqualsTheInProcessRunExactly) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, VideographyLaunch,
-                         ::testing::Values(std::make_pair("fastdds", 233), std::make_pair("cyclonedds", 234),
-                                           std::make_pair("mixed", 235)),
+                         ::testing::Values(std::make_pair("fastdds", 221), std::make_pair("cyclonedds", 222),
+                                           std::make_pair("mixed", 223)),
                          [](const auto& p) { return std::string(p.param.first); });
 
 }  // namespace
