@@ -3,8 +3,8 @@
 #   1. `cmake --install` this build into a temporary prefix;
 #   2. configure and build deploy/examples/watch-swarm against it (find_package(swarmtrack) gives the
 #      installed IDL; fails if the package config or the IDL install is broken);
-#   3. run it beside a 3-vehicle Cyclone DDS launch on one domain and prefix: it must pair 50 steps of
-#      the world's truth with every vehicle's estimate, each error finite and below 5 m.
+#   3. run it beside a 3-vehicle Cyclone DDS launch on one domain and prefix: it must pair 150 steps of
+#      the world's truth with every vehicle's estimate, each error finite, the last 10 below 3 m.
 # Usage: watch_swarm_test.sh BUILD_DIR SOURCE_DIR DOMAIN
 set -euo pipefail
 build="$1" src="$2" domain="$3"
@@ -30,7 +30,7 @@ cmake --build "$tmp/watch" >"$tmp/build.out" 2>&1 || fail "the example does not 
 # The watcher first (it waits up to 120 s for the swarm), then the swarm. Only the watcher gets the
 # example's Cyclone DDS configuration: swarmtrack's own processes make theirs.
 CYCLONEDDS_URI="file://$src/deploy/examples/watch-swarm/cyclonedds.xml" \
-  "$tmp/watch/watch_swarm" --domain "$domain" --prefix watch/ --vehicles 3 --steps 50 --timeout 120 \
+  "$tmp/watch/watch_swarm" --domain "$domain" --prefix watch/ --vehicles 3 --steps 150 --timeout 120 \
   >"$tmp/watch.out" 2>&1 &
 watch_pid=$!
 "$build/bin/swarmtrack" launch "$src/scenarios/paper/tracking-eight.toml" --dds cyclonedds --domain "$domain" \
@@ -38,13 +38,18 @@ watch_pid=$!
 launch_pid=$!
 rc=0
 wait "$watch_pid" || rc=$?
-((rc == 0)) || fail "watch_swarm exited $rc (1: fewer than 50 complete steps before its timeout)"
+((rc == 0)) || fail "watch_swarm exited $rc (1: fewer than 150 complete steps before its timeout)"
 complete="$(grep -c '^step ' "$tmp/watch.out" || true)"
-((complete >= 50)) || fail "watch_swarm printed $complete complete steps, expected 50"
+((complete >= 150)) || fail "watch_swarm printed $complete complete steps, expected 150"
 # Every error finite and below 5 m (the swarm tracks to ~0.2-0.3 m; a wrong field or a type that
 # decoded as garbage gives nan or metres to kilometres).
-bad="$(grep '^step ' "$tmp/watch.out" | awk '{for (i = 1; i <= NF; ++i) if ($i ~ /^v[0-9]+$/) { e = $(i + 1); if (e !~ /^[0-9.]+$/ || e + 0 >= 5) print }}')"
-[[ -z "$bad" ]] || fail "errors not finite or >= 5 m: $(echo "$bad" | head -3)"
+# Every error a finite number; the last 10 paired steps below 3 m (the swarm tracks to ~0.2-0.3 m
+# once converged; it starts ~18 m off). A wrong field or a type that decoded as garbage gives nan
+# or errors that never come down.
+bad="$(grep '^step ' "$tmp/watch.out" | awk '{for (i = 1; i <= NF; ++i) if ($i ~ /^v[0-9]+$/ && $(i + 1) !~ /^[0-9.]+$/) print}')"
+[[ -z "$bad" ]] || fail "errors that are not finite numbers: $(echo "$bad" | head -3)"
+far="$(grep '^step ' "$tmp/watch.out" | tail -10 | awk '{for (i = 1; i <= NF; ++i) if ($i ~ /^v[0-9]+$/ && $(i + 1) + 0 >= 3) print}')"
+[[ -z "$far" ]] || fail "the last paired steps are not tracked (error >= 3 m): $(echo "$far" | head -3)"
 tail -1 "$tmp/watch.out"
 wait "$launch_pid" || fail "the launch failed"
 launch_pid=""

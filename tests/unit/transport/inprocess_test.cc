@@ -104,10 +104,15 @@ TEST(InProcessTransport, TransientLocalReachesLateJoiners) {
   EXPECT_EQ(Dump(got[0]), Dump(testing::MakeSetpoint(1, 2)));
   EXPECT_EQ(Dump(got[1]), Dump(testing::MakeSetpoint(2, 3)));
 
-  auto w2 = W<ConsensusPacket>(*t);     // volatile: a late joiner gets nothing
+  auto w2 = W<ConsensusPacket>(*t);     // exchange: transient-local keep-last 32 per key too
   ASSERT_TRUE(w2->Write(testing::MakeConsensus()).ok());
   auto late2 = R<ConsensusPacket>(*t);
-  EXPECT_TRUE(late2->Take()->empty());
+  EXPECT_EQ(late2->Take()->size(), 1U);
+
+  auto w3 = W<HeartbeatPacket>(*t);     // state: volatile, a late joiner gets nothing
+  ASSERT_TRUE(w3->Write(testing::MakeHeartbeat()).ok());
+  auto late3 = R<HeartbeatPacket>(*t);
+  EXPECT_TRUE(late3->Take()->empty());
 }
 
 TEST(InProcessTransport, RequestedQosMustBeOffered) {
