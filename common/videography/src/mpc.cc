@@ -104,64 +104,75 @@ class HorizonCost {
 
   template <typename T, typename Input>
   bool EvaluateWith(const Input& input, T* out) const {
-    const MpcWeights& w = p_.weights;
     T x[kDroneStates];
     for (int i = 0; i < kDroneStates; ++i) x[i] = T(r_.x0[static_cast<std::size_t>(i)]);
     T prev[4];
     for (int i = 0; i < 4; ++i) prev[i] = T(r_.u_prev[static_cast<std::size_t>(i)]);
-    const double hmin = p_.model.min_altitude_m, hmax = p_.model.max_altitude_m;
-    int o = 0;
+    const int per_step = ResidualsPerStep(maps_.size(), r_.others.size());
     for (int k = 0; k < p_.horizon; ++k) {
       T uk[kDroneInputs];
       input(k, uk);
       T next[kDroneStates];
       DroneStep(p_.model, x, uk, p_.dt_s, next);
       for (int i = 0; i < kDroneStates; ++i) x[i] = next[i];
-      const auto ks = static_cast<std::size_t>(k);
-      const MpcStepReference& s = r_.steps[ks];
-      const double f = k + 1 == p_.horizon ? w.terminal_factor : 1.0;
-      const T tgt[3] = {T(s.target.x()), T(s.target.y()), T(s.target.z())};
-      // c_image: camera frame with this step's gimbal angles.
-      T rc[3];
-      CameraFrameVector(x, x[5], uk[4], uk[5], tgt, rc);
-      const T nc = SafeNorm(rc[0], rc[1], rc[2]);
-      for (int i = 0; i < 3; ++i) out[o++] = f * w.image * (T(desired_image_[ks][i]) - rc[i] / nc);
-      const T rw[3] = {tgt[0] - x[0], tgt[1] - x[1], tgt[2] - x[2]};
-      const T nw = SafeNorm(rw[0], rw[1], rw[2]);
-      const double shot_w = s.in_shot ? f : 0.0, ref_w = s.in_shot ? 0.0 : f;
-      out[o++] = shot_w * w.scale * (nw - T(s.shot.rho_m));
-      for (int i = 0; i < 3; ++i) out[o++] = shot_w * w.angle * (-rw[i] / nw - T(alpha_[ks][i]));
-      for (const ObstacleMap& m : maps_) {
-        out[o++] = s.in_shot ? shot_w * w.occlusion * Hinge(OcclusionDvT(m, x, tgt)) : T(0.0);
-      }
-      for (int i = 0; i < 3; ++i) out[o++] = ref_w * w.reference * (T(s.reference[i]) - x[i]);
-      const double wu[4] = {w.tilt, w.tilt, w.yaw_rate, w.vz};
-      for (int i = 0; i < 4; ++i) out[o++] = wu[i] * uk[i];
-      for (int i = 0; i < 4; ++i) {
-        out[o++] = w.input_change * (uk[i] - prev[i]);
-        prev[i] = uk[i];
-      }
-      using std::sqrt;
-      const T speed = sqrt(x[3] * x[3] + x[4] * x[4] + T(1e-12));
-      out[o++] = w.speed_limit * Hinge(speed - T(p_.model.max_speed_mps));
-      out[o++] = w.altitude * Hinge(T(hmin) - x[2]);
-      out[o++] = w.altitude * Hinge(x[2] - T(hmax));
-      for (const ObstacleMap& m : maps_) {
-        T e[3];
-        for (int i = 0; i < 3; ++i) {
-          e[i] = m.m(i, 0) * (x[0] - T(m.centre.x())) + m.m(i, 1) * (x[1] - T(m.centre.y())) +
-                 m.m(i, 2) * (x[2] - T(m.centre.z()));
-        }
-        out[o++] = w.obstacle * Hinge(T(m.clear_level) - SafeNorm(e[0], e[1], e[2]));
-      }
-      for (const std::vector<Vec3>& other : r_.others) {
-        const Vec3& q = other[ks];
-        const T d = SafeNorm(x[0] - T(q.x()), x[1] - T(q.y()), x[2] - T(q.z()));
-        out[o++] = w.collision * Hinge(T(p_.safety_radius_m) - d);
-      }
+      StepResiduals(k, x, uk, prev, out + static_cast<std::ptrdiff_t>(k) * per_step);
+      for (int i = 0; i < 4; ++i) prev[i] = uk[i];
     }
     return true;
   }
+
+  /// The residuals of step k (ResidualsPerStep rows) from the state after the step `x` (x_{k+1}),
+  /// the step's input `uk` and the previous step's first four inputs `prev`. On doubles (the cost)
+  /// and on jets seeded with (x, u, prev) (the per-step derivatives the Jacobian is chained from).
+  template <typename T>
+  void StepResiduals(int k, const T* x, const T* uk, const T* prev, T* out) const {
+    const MpcWeights& w = p_.weights;
+    const double hmin = p_.model.min_altitude_m, hmax = p_.model.max_altitude_m;
+    int o = 0;
+    const auto ks = static_cast<std::size_t>(k);
+    const MpcStepReference& s = r_.steps[ks];
+    const double f = k + 1 == p_.horizon ? w.terminal_factor : 1.0;
+    const T tgt[3] = {T(s.target.x()), T(s.target.y()), T(s.target.z())};
+    // c_image: camera frame with this step's gimbal angles.
+    T rc[3];
+    CameraFrameVector(x, x[5], uk[4], uk[5], tgt, rc);
+    const T nc = SafeNorm(rc[0], rc[1], rc[2]);
+    for (int i = 0; i < 3; ++i) out[o++] = f * w.image * (T(desired_image_[ks][i]) - rc[i] / nc);
+    const T rw[3] = {tgt[0] - x[0], tgt[1] - x[1], tgt[2] - x[2]};
+    const T nw = SafeNorm(rw[0], rw[1], rw[2]);
+    const double shot_w = s.in_shot ? f : 0.0, ref_w = s.in_shot ? 0.0 : f;
+    out[o++] = shot_w * w.scale * (nw - T(s.shot.rho_m));
+    for (int i = 0; i < 3; ++i) out[o++] = shot_w * w.angle * (-rw[i] / nw - T(alpha_[ks][i]));
+    for (const ObstacleMap& m : maps_) {
+      out[o++] = s.in_shot ? shot_w * w.occlusion * Hinge(OcclusionDvT(m, x, tgt)) : T(0.0);
+    }
+    for (int i = 0; i < 3; ++i) out[o++] = ref_w * w.reference * (T(s.reference[i]) - x[i]);
+    const double wu[4] = {w.tilt, w.tilt, w.yaw_rate, w.vz};
+    for (int i = 0; i < 4; ++i) out[o++] = wu[i] * uk[i];
+    for (int i = 0; i < 4; ++i) out[o++] = w.input_change * (uk[i] - prev[i]);
+    using std::sqrt;
+    const T speed = sqrt(x[3] * x[3] + x[4] * x[4] + T(1e-12));
+    out[o++] = w.speed_limit * Hinge(speed - T(p_.model.max_speed_mps));
+    out[o++] = w.altitude * Hinge(T(hmin) - x[2]);
+    out[o++] = w.altitude * Hinge(x[2] - T(hmax));
+    for (const ObstacleMap& m : maps_) {
+      T e[3];
+      for (int i = 0; i < 3; ++i) {
+        e[i] = m.m(i, 0) * (x[0] - T(m.centre.x())) + m.m(i, 1) * (x[1] - T(m.centre.y())) +
+               m.m(i, 2) * (x[2] - T(m.centre.z()));
+      }
+      out[o++] = w.obstacle * Hinge(T(m.clear_level) - SafeNorm(e[0], e[1], e[2]));
+    }
+    for (const std::vector<Vec3>& other : r_.others) {
+      const Vec3& q = other[ks];
+      const T d = SafeNorm(x[0] - T(q.x()), x[1] - T(q.y()), x[2] - T(q.z()));
+      out[o++] = w.collision * Hinge(T(p_.safety_radius_m) - d);
+    }
+  }
+
+  int per_step() const { return ResidualsPerStep(maps_.size(), r_.others.size()); }
+  const MpcParams& params() const { return p_; }
+  const MpcRequest& request() const { return r_; }
 
  private:
   // The paper's d_v (shot.cc: OcclusionDv) on jets: a = r_co^o, b = r_ct^o in unit coordinates.
@@ -190,26 +201,23 @@ class HorizonCost {
   std::vector<Vec3> desired_image_, alpha_;
 };
 
-// The cost as a Ceres cost function: one residual block over all 6N inputs, its Jacobian from
-// jets of kStride derivatives (ceil(6N / kStride) passes), in scratch kept between evaluations
-// (DynamicAutoDiffCostFunction allocates ~0.5 MB of jets per evaluation at N = 20; the page
-// faults cost more than the arithmetic).
-class HorizonCostFunction final : public ceres::CostFunction {
+// The cost's Jacobian by automatic differentiation over the whole horizon: jets of kStride
+// derivatives (ceil(6K / kStride) passes), in scratch kept between evaluations. What the solver
+// used before the chained Jacobian below (~5x slower); kept as the reference the tests hold the
+// chained one to (MpcLinearize).
+class HorizonAutodiff {
  public:
   using J = ceres::Jet<double, kStride>;
-  HorizonCostFunction(const MpcParams& p, const MpcRequest& r, int n_params) : cost_(p, r), n_(n_params) {
-    mutable_parameter_block_sizes()->push_back(n_params);
-    set_num_residuals(cost_.residuals());
+  HorizonAutodiff(const HorizonCost& cost, int n_params) : cost_(cost), n_(n_params) {
     x_.resize(static_cast<std::size_t>(n_params));
     r_.resize(static_cast<std::size_t>(cost_.residuals()));
   }
-  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
-    if (jacobians == nullptr || jacobians[0] == nullptr) return cost_.Evaluate(params[0], residuals);
-    const int m = num_residuals();
+  bool Evaluate(const double* params, double* residuals, double* jacobian) const {
+    const int m = cost_.residuals();
     for (int start = 0; start < n_; start += kStride) {
       for (int i = 0; i < n_; ++i) {
         J& xi = x_[static_cast<std::size_t>(i)];
-        xi.a = params[0][i];
+        xi.a = params[i];
         xi.v.setZero();
         if (i >= start && i < start + kStride) xi.v[i - start] = 1.0;
       }
@@ -218,7 +226,7 @@ class HorizonCostFunction final : public ceres::CostFunction {
       for (int row = 0; row < m; ++row) {
         const J& ri = r_[static_cast<std::size_t>(row)];
         if (start == 0) residuals[row] = ri.a;
-        double* jrow = jacobians[0] + static_cast<std::ptrdiff_t>(row) * n_ + start;
+        double* jrow = jacobian + static_cast<std::ptrdiff_t>(row) * n_ + start;
         for (int c = 0; c < width; ++c) jrow[c] = ri.v[c];
       }
     }
@@ -226,9 +234,137 @@ class HorizonCostFunction final : public ceres::CostFunction {
   }
 
  private:
-  HorizonCost cost_;
+  const HorizonCost& cost_;
   int n_;
   mutable std::vector<J> x_, r_;
+};
+
+// The cost's Jacobian with respect to the knots, chained step by step (single shooting's
+// structure): per step, jets of 16 derivatives seeded with (x_k, u_k) give the model's A_k =
+// ∂x_{k+1}/∂x_k and B_k = ∂x_{k+1}/∂u_k, and jets seeded with (x_{k+1}, u_k, u_{k-1}[0..3]) give
+// the step's residual derivatives; the state's sensitivity to the knots S_{k+1} = A_k S_k + B_k G_k
+// (G_k = ∂u_k/∂knots: two interpolation weights) carries them to the knots, and only the columns of
+// the knots up to step k's are touched (the rest of a row is zero: the future does not act on the
+// past). The same residual functions as the cost (HorizonCost::StepResiduals), so the values are
+// the doubles' bit for bit; the derivatives agree with HorizonAutodiff to rounding (tested). About
+// 16 instead of 66 derivatives per operation and half the columns: ~5x cheaper than HorizonAutodiff.
+class HorizonChained {
+ public:
+  using J = ceres::Jet<double, 16>;
+  static constexpr int kU = kDroneStates;       // jet slots of u_k
+  static constexpr int kPrev = kU + kDroneInputs;  // jet slots of u_{k-1}[0..3]
+  HorizonChained(const HorizonCost& cost, int n_params)
+      : cost_(cost), n_(n_params), rows_(static_cast<std::size_t>(cost.per_step())), s_(kDroneStates, n_params) {}
+
+  bool Evaluate(const double* knots, double* residuals, double* jacobian) const {
+    const MpcParams& p = cost_.params();
+    const MpcRequest& r = cost_.request();
+    const int per_step = cost_.per_step();
+    const int ks = p.input_knot_steps;
+    const int knot_count = n_ / kDroneInputs;
+    double x[kDroneStates];
+    for (int i = 0; i < kDroneStates; ++i) x[i] = r.x0[static_cast<std::size_t>(i)];
+    double prev[4];
+    for (int i = 0; i < 4; ++i) prev[i] = r.u_prev[static_cast<std::size_t>(i)];
+    // u_{k-1} as knot weights (ja, fa), (jb, fb); none before step 0 (u_prev is data).
+    int pja = -1, pjb = -1;
+    double pfa = 0.0, pfb = 0.0;
+    s_.setZero();
+    int width = 0;  // columns of S that may be non-zero
+    for (int k = 0; k < p.horizon; ++k) {
+      // u_k = fa knot[ja] + fb knot[jb].
+      const int ja = k / ks, rem = k - ja * ks;
+      const double fb = static_cast<double>(rem) / ks, fa = 1.0 - fb;
+      const int jb = rem == 0 ? ja : std::min(ja + 1, knot_count - 1);
+      double u[kDroneInputs];
+      const double* a = knots + kDroneInputs * ja;
+      const double* b = knots + kDroneInputs * jb;
+      for (int i = 0; i < kDroneInputs; ++i) u[i] = rem == 0 ? a[i] : fa * a[i] + fb * b[i];
+      const int new_width = std::min(n_, kDroneInputs * (jb + 1));
+
+      // The model step and its A_k, B_k.
+      J xj[kDroneStates], uj[kDroneInputs], nj[kDroneStates];
+      for (int i = 0; i < kDroneStates; ++i) xj[i] = J(x[i], i);
+      for (int i = 0; i < kDroneInputs; ++i) uj[i] = J(u[i], kU + i);
+      DroneStep(p.model, xj, uj, p.dt_s, nj);
+      // S_{k+1} = A_k S_k + B_k G_k over the columns in use.
+      Eigen::Matrix<double, kDroneStates, kDroneStates> am, bm;
+      for (int row = 0; row < kDroneStates; ++row) {
+        for (int c = 0; c < kDroneStates; ++c) {
+          am(row, c) = nj[row].v[c];
+          bm(row, c) = nj[row].v[kU + c];
+        }
+      }
+      if (width > 0) s_.leftCols(width) = (am * s_.leftCols(width)).eval();
+      for (int i = 0; i < kDroneInputs; ++i) {
+        s_.col(kDroneInputs * ja + i) += (rem == 0 ? 1.0 : fa) * bm.col(i);
+        if (rem != 0) s_.col(kDroneInputs * jb + i) += fb * bm.col(i);
+      }
+      width = new_width;
+      for (int i = 0; i < kDroneStates; ++i) x[i] = nj[i].a;
+
+      // The step's residuals and their derivatives in (x_{k+1}, u_k, u_{k-1}).
+      J xn[kDroneStates], pj[4];
+      for (int i = 0; i < kDroneStates; ++i) xn[i] = J(x[i], i);
+      for (int i = 0; i < 4; ++i) pj[i] = J(prev[i], kPrev + i);
+      cost_.StepResiduals(k, xn, uj, pj, rows_.data());
+      for (int row = 0; row < per_step; ++row) {
+        const J& ri = rows_[static_cast<std::size_t>(row)];
+        const auto at = static_cast<std::ptrdiff_t>(k * per_step + row);
+        residuals[at] = ri.a;
+        if (jacobian == nullptr) continue;
+        double* jr = jacobian + at * n_;
+        std::fill(jr, jr + n_, 0.0);
+        if (ri.v.isZero(0.0)) continue;  // an inactive hinge or a zero weight
+        Eigen::Map<Eigen::Matrix<double, 1, Eigen::Dynamic>> jrow(jr, width);
+        jrow.noalias() = ri.v.template head<kDroneStates>().transpose() * s_.leftCols(width);
+        for (int i = 0; i < kDroneInputs; ++i) {
+          const double d = ri.v[kU + i];
+          if (d == 0.0) continue;
+          jr[kDroneInputs * ja + i] += (rem == 0 ? 1.0 : fa) * d;
+          if (rem != 0) jr[kDroneInputs * jb + i] += fb * d;
+        }
+        if (pja >= 0) {
+          for (int i = 0; i < 4; ++i) {
+            const double d = ri.v[kPrev + i];
+            if (d == 0.0) continue;
+            jr[kDroneInputs * pja + i] += pfa * d;
+            if (pjb != pja) jr[kDroneInputs * pjb + i] += pfb * d;
+          }
+        }
+      }
+      for (int i = 0; i < 4; ++i) prev[i] = u[i];
+      pja = ja;
+      pjb = jb;
+      pfa = rem == 0 ? 1.0 : fa;
+      pfb = rem == 0 ? 0.0 : fb;
+    }
+    return true;
+  }
+
+ private:
+  const HorizonCost& cost_;
+  int n_;
+  mutable std::vector<J> rows_;
+  mutable Eigen::Matrix<double, kDroneStates, Eigen::Dynamic> s_;
+};
+
+// The cost as a Ceres cost function: one residual block over the 6K knot inputs; the Jacobian
+// from HorizonChained.
+class HorizonCostFunction final : public ceres::CostFunction {
+ public:
+  HorizonCostFunction(const MpcParams& p, const MpcRequest& r, int n_params) : cost_(p, r), chained_(cost_, n_params) {
+    mutable_parameter_block_sizes()->push_back(n_params);
+    set_num_residuals(cost_.residuals());
+  }
+  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
+    if (jacobians == nullptr || jacobians[0] == nullptr) return cost_.Evaluate(params[0], residuals);
+    return chained_.Evaluate(params[0], residuals, jacobians[0]);
+  }
+
+ private:
+  HorizonCost cost_;
+  HorizonChained chained_;
 };
 
 DroneInput Hover(const DroneInput& u_prev) { return {0.0, 0.0, 0.0, 0.0, u_prev[4], u_prev[5]}; }
@@ -375,6 +511,24 @@ double MpcCost(const MpcParams& params, const MpcRequest& request, const std::ve
   double sum = 0.0;
   for (double v : r) sum += v * v;
   return 0.5 * sum;  // Ceres' convention: half the sum of squares
+}
+
+bool MpcLinearize(const MpcParams& params, const MpcRequest& request, const std::vector<double>& knots,
+                  MpcJacobianMethod method, MpcLinearization* out) {
+  std::string why;
+  const int n = kDroneInputs * KnotCount(params.horizon, params.input_knot_steps);
+  if (!params.IsValid(&why) || !request.IsValid(params.horizon, &why) || static_cast<int>(knots.size()) != n) {
+    return false;
+  }
+  HorizonCost cost(params, request);
+  out->rows = cost.residuals();
+  out->cols = n;
+  out->residuals.assign(static_cast<std::size_t>(out->rows), 0.0);
+  out->jacobian.assign(static_cast<std::size_t>(out->rows) * static_cast<std::size_t>(n), 0.0);
+  if (method == MpcJacobianMethod::kChained) {
+    return HorizonChained(cost, n).Evaluate(knots.data(), out->residuals.data(), out->jacobian.data());
+  }
+  return HorizonAutodiff(cost, n).Evaluate(knots.data(), out->residuals.data(), out->jacobian.data());
 }
 
 void PredictTarget(const Vec3& position, double heading_rad, double speed_mps, double yaw_rate_rps, int n, double dt_s,

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
+#include <string>
 
 namespace swarmtrack::videography {
 namespace {
@@ -259,6 +261,68 @@ TEST(ViewpointMpc, BadRequestsAreNamed) {
   bad.weights.image = -1;
   EXPECT_FALSE(bad.IsValid(&why));
   EXPECT_NE(why.find("weights.image"), std::string::npos);
+}
+
+// The solver's Jacobian (chained per step through the state's sensitivity) against automatic
+// differentiation over the whole horizon, on random requests that mix shot and transit steps with
+// active obstacle, occlusion, collision, speed and altitude slacks.
+TEST(ViewpointMpc, ChainedJacobianEqualsWholeHorizonAutodiff) {
+  const unsigned seed = 8101;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  int active_slack_rows = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    SCOPED_TRACE("seed " + std::to_string(seed) + " trial " + std::to_string(trial));
+    MpcParams p;
+    p.input_knot_steps = 1 + trial % 3;  // 1, 2, 3 (3 leaves a partial last interval at N = 20)
+    const std::vector<Ellipsoid> obstacles = {
+        Ellipsoid::FromYaw(Vec3(1.5 + 0.3 * uni(rng), 0.3 * uni(rng), 1.5), Vec3(0.8, 0.5, 2.0), uni(rng)),
+        Ellipsoid::FromYaw(Vec3(-1.0, 1.0 + 0.3 * uni(rng), 1.0), Vec3(0.5, 0.9, 1.5), uni(rng))};
+    // Fast, low, near the first obstacle: the speed, altitude and clearance hinges act.
+    const DroneState x0{1.5 + 1.2 * uni(rng), 1.0 * uni(rng), 0.6 + 0.1 * uni(rng), 2.5 * uni(rng), 2.5 * uni(rng),
+                        kPi * uni(rng)};
+    const DroneInput u_prev{0.2 * uni(rng), 0.2 * uni(rng), 0.5 * uni(rng), 0.5 * uni(rng), 0.3, 0.1 * uni(rng)};
+    MpcRequest r = StaticRequest(p, x0, u_prev, FrontShot(), true);
+    r.obstacles = &obstacles;
+    std::vector<Vec3> other;
+    for (int k = 0; k < p.horizon; ++k) {
+      MpcStepReference& st = r.steps[static_cast<std::size_t>(k)];
+      st.in_shot = (k / 5 + trial) % 2 == 0;
+      st.reference = Vec3(2 * uni(rng), 2 * uni(rng), 1.5);
+      st.target = Vec3(4.0 + 0.1 * k, 0.5 * uni(rng), 0.15);
+      st.target_heading_rad = 0.05 * k;
+      other.push_back(Vec3(x0[0] + 0.5 * uni(rng), x0[1] + 0.5 * uni(rng), x0[2]));
+    }
+    r.others.push_back(other);
+    const auto lo = p.model.InputLower(), hi = p.model.InputUpper();
+    const int knots = (p.horizon - 1 + p.input_knot_steps - 1) / p.input_knot_steps + 1;
+    std::vector<double> u;
+    for (int j = 0; j < knots; ++j) {
+      for (std::size_t i = 0; i < lo.size(); ++i) u.push_back(lo[i] + (hi[i] - lo[i]) * 0.5 * (1.0 + uni(rng)));
+    }
+    MpcLinearization chained, autodiff;
+    ASSERT_TRUE(MpcLinearize(p, r, u, MpcJacobianMethod::kChained, &chained));
+    ASSERT_TRUE(MpcLinearize(p, r, u, MpcJacobianMethod::kWholeHorizonAutodiff, &autodiff));
+    ASSERT_EQ(chained.rows, autodiff.rows);
+    ASSERT_EQ(chained.cols, 6 * knots);
+    for (std::size_t i = 0; i < chained.residuals.size(); ++i) {
+      ASSERT_NEAR(chained.residuals[i], autodiff.residuals[i], 1e-12 * (1 + std::abs(autodiff.residuals[i])))
+          << "row " << i;
+    }
+    for (std::size_t i = 0; i < chained.jacobian.size(); ++i) {
+      ASSERT_NEAR(chained.jacobian[i], autodiff.jacobian[i], 1e-9 * (1 + std::abs(autodiff.jacobian[i])))
+          << "row " << i / static_cast<std::size_t>(chained.cols) << " col " << i % static_cast<std::size_t>(chained.cols);
+    }
+    // Rows 20.. of a step are the slacks (speed, altitude x 2, clearance x 2, collision).
+    const int per_step = chained.rows / p.horizon;
+    for (int k = 0; k < p.horizon; ++k) {
+      for (int j = 20; j < per_step; ++j) active_slack_rows += chained.residuals[static_cast<std::size_t>(k * per_step + j)] != 0.0;
+    }
+  }
+  EXPECT_GT(active_slack_rows, 50) << "the slacks must act for the check to mean something";
+  MpcLinearization bad;
+  EXPECT_FALSE(MpcLinearize(MpcParams(), StaticRequest(MpcParams(), DroneState{}, DroneInput{}, FrontShot(), true),
+                            std::vector<double>(5, 0.0), MpcJacobianMethod::kChained, &bad));
 }
 
 TEST(PredictTarget, ConstantSpeedAndTurnRateInTheBodyFrame) {

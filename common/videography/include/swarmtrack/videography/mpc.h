@@ -117,6 +117,22 @@ struct MpcResult {
 /// Σ of the squared weighted residuals (7a) of `inputs` (size N) for `request`: the tests' check.
 double MpcCost(const MpcParams& params, const MpcRequest& request, const std::vector<DroneInput>& inputs);
 
+/// How MpcLinearize differentiates: per step, chained through the state's sensitivity (what the
+/// solver uses), or by automatic differentiation over the whole horizon (the reference).
+enum class MpcJacobianMethod { kChained, kWholeHorizonAutodiff };
+
+/// The residuals of (7a) and their Jacobian with respect to the input knots.
+struct MpcLinearization {
+  int rows = 0;                   ///< N x residuals per step
+  int cols = 0;                   ///< 6 x knots (MpcParams::input_knot_steps)
+  std::vector<double> residuals;  ///< size rows (weighted, as Ceres sees them)
+  std::vector<double> jacobian;   ///< rows x cols, row-major
+};
+/// Linearises (7a) at `knots` (6 per knot, knot j at step j x input_knot_steps): the tests' check
+/// of the solver's Jacobian. False if the parameters, the request or the size of `knots` is bad.
+bool MpcLinearize(const MpcParams& params, const MpcRequest& request, const std::vector<double>& knots,
+                  MpcJacobianMethod method, MpcLinearization* out);
+
 /// Predicts a ground target with constant speed and yaw rate in its body frame (§IV: "constant
 /// linear and angular velocity in the target's body frame"): positions and headings at k Δt,
 /// k = 1..n.
