@@ -48,10 +48,11 @@ struct ObstacleMap {
   double clear_level;  // 1 + margin / min(a)
 };
 
-int ResidualsPerStep(std::size_t obstacles, std::size_t others) {
-  // image 3, scale 1, angle 3, occlusion n_o, reference 3, inputs 4, input change 4, speed 1,
-  // altitude 2, clearance n_o, collision n_d
-  return 21 + 2 * static_cast<int>(obstacles) + static_cast<int>(others);
+// The rows of a step, in this order (n_o obstacles, n_d other drones): image 3, scale 1, angle 3,
+// occlusion n_o, reference 3, inputs 4, input change 4, speed 1, altitude 1 (below the band or
+// above it: one hinge, as only one can act), clearance n_o, collision n_d.
+int FullRowsPerStep(std::size_t obstacles, std::size_t others) {
+  return 20 + 2 * static_cast<int>(obstacles) + static_cast<int>(others);
 }
 
 class HorizonCost {
@@ -71,8 +72,31 @@ class HorizonCost {
       desired_image_.push_back(d.normalized());
       alpha_.push_back(DesiredDirection(s.shot, s.target_heading_rad));
     }
+    // Rows whose weight is zero for this request (a shot's terms between shots, the reference
+    // path during a shot, any zero weight) are identically zero: they are left out, which saves
+    // a fifth of the rows Ceres' evaluation checks, copies and squares (J^T J) per iteration.
+    full_ = FullRowsPerStep(maps_.size(), r_.others.size());
+    first_.push_back(0);
+    std::vector<double> w(static_cast<std::size_t>(full_));
+    std::vector<MpcTerm> terms;
+    for (int k = 0; k < p_.horizon; ++k) {
+      RowWeights(k, w.data(), &terms);
+      for (int i = 0; i < full_; ++i) {
+        if (w[static_cast<std::size_t>(i)] == 0.0) continue;
+        keep_.push_back(i);
+        rows_.push_back({k, terms[static_cast<std::size_t>(i)]});
+      }
+      first_.push_back(static_cast<int>(keep_.size()));
+    }
   }
-  int residuals() const { return p_.horizon * ResidualsPerStep(maps_.size(), r_.others.size()); }
+  /// Rows of the whole horizon.
+  int residuals() const { return first_.back(); }
+  /// Rows of the full layout of one step (what StepResiduals writes).
+  int full_per_step() const { return full_; }
+  /// Step k's rows are [first(k), first(k + 1)); row i of them is full-layout row kept(first(k) + i).
+  int first(int k) const { return first_[static_cast<std::size_t>(k)]; }
+  int kept(int i) const { return keep_[static_cast<std::size_t>(i)]; }
+  const std::vector<MpcRowInfo>& rows() const { return rows_; }
 
   /// Residuals of the knots `knots` (K x 6).
   template <typename T>
@@ -108,22 +132,24 @@ class HorizonCost {
     for (int i = 0; i < kDroneStates; ++i) x[i] = T(r_.x0[static_cast<std::size_t>(i)]);
     T prev[4];
     for (int i = 0; i < 4; ++i) prev[i] = T(r_.u_prev[static_cast<std::size_t>(i)]);
-    const int per_step = ResidualsPerStep(maps_.size(), r_.others.size());
+    std::vector<T> full(static_cast<std::size_t>(full_));
     for (int k = 0; k < p_.horizon; ++k) {
       T uk[kDroneInputs];
       input(k, uk);
       T next[kDroneStates];
       DroneStep(p_.model, x, uk, p_.dt_s, next);
       for (int i = 0; i < kDroneStates; ++i) x[i] = next[i];
-      StepResiduals(k, x, uk, prev, out + static_cast<std::ptrdiff_t>(k) * per_step);
+      StepResiduals(k, x, uk, prev, full.data());
+      for (int i = first(k); i < first(k + 1); ++i) out[i] = full[static_cast<std::size_t>(kept(i))];
       for (int i = 0; i < 4; ++i) prev[i] = uk[i];
     }
     return true;
   }
 
-  /// The residuals of step k (ResidualsPerStep rows) from the state after the step `x` (x_{k+1}),
-  /// the step's input `uk` and the previous step's first four inputs `prev`. On doubles (the cost)
-  /// and on jets seeded with (x, u, prev) (the per-step derivatives the Jacobian is chained from).
+  /// The full-layout rows of step k (full_per_step of them) from the state after the step `x`
+  /// (x_{k+1}), the step's input `uk` and the previous step's first four inputs `prev`. On doubles
+  /// (the cost) and on jets seeded with (x, u, prev) (the per-step derivatives the Jacobian is
+  /// chained from). Each row is its RowWeights weight times its term.
   template <typename T>
   void StepResiduals(int k, const T* x, const T* uk, const T* prev, T* out) const {
     const MpcWeights& w = p_.weights;
@@ -153,8 +179,7 @@ class HorizonCost {
     using std::sqrt;
     const T speed = sqrt(x[3] * x[3] + x[4] * x[4] + T(1e-12));
     out[o++] = w.speed_limit * Hinge(speed - T(p_.model.max_speed_mps));
-    out[o++] = w.altitude * Hinge(T(hmin) - x[2]);
-    out[o++] = w.altitude * Hinge(x[2] - T(hmax));
+    out[o++] = w.altitude * (Hinge(T(hmin) - x[2]) + Hinge(x[2] - T(hmax)));
     for (const ObstacleMap& m : maps_) {
       T e[3];
       for (int i = 0; i < 3; ++i) {
@@ -170,11 +195,40 @@ class HorizonCost {
     }
   }
 
-  int per_step() const { return ResidualsPerStep(maps_.size(), r_.others.size()); }
   const MpcParams& params() const { return p_; }
   const MpcRequest& request() const { return r_; }
 
  private:
+  // The weight of each full-layout row of step k, as StepResiduals applies it, and its term.
+  void RowWeights(int k, double* out, std::vector<MpcTerm>* terms) const {
+    const MpcWeights& w = p_.weights;
+    const MpcStepReference& s = r_.steps[static_cast<std::size_t>(k)];
+    const double f = k + 1 == p_.horizon ? w.terminal_factor : 1.0;
+    const double shot_w = s.in_shot ? f : 0.0, ref_w = s.in_shot ? 0.0 : f;
+    terms->clear();
+    int o = 0;
+    const auto put = [&](int count, double weight, MpcTerm term) {
+      for (int i = 0; i < count; ++i) {
+        out[o++] = weight;
+        terms->push_back(term);
+      }
+    };
+    const int n_o = static_cast<int>(maps_.size()), n_d = static_cast<int>(r_.others.size());
+    put(3, f * w.image, MpcTerm::kImage);
+    put(1, shot_w * w.scale, MpcTerm::kScale);
+    put(3, shot_w * w.angle, MpcTerm::kAngle);
+    put(n_o, shot_w * w.occlusion, MpcTerm::kOcclusion);
+    put(3, ref_w * w.reference, MpcTerm::kReference);
+    put(2, w.tilt, MpcTerm::kInput);
+    put(1, w.yaw_rate, MpcTerm::kInput);
+    put(1, w.vz, MpcTerm::kInput);
+    put(4, w.input_change, MpcTerm::kInputChange);
+    put(1, w.speed_limit, MpcTerm::kSpeed);
+    put(1, w.altitude, MpcTerm::kAltitude);
+    put(n_o, w.obstacle, MpcTerm::kClearance);
+    put(n_d, w.collision, MpcTerm::kCollision);
+  }
+
   // The paper's d_v (shot.cc: OcclusionDv) on jets: a = r_co^o, b = r_ct^o in unit coordinates.
   template <typename T>
   static T OcclusionDvT(const ObstacleMap& m, const T* cam, const T* tgt) {
@@ -199,6 +253,9 @@ class HorizonCost {
   const MpcRequest& r_;
   std::vector<ObstacleMap> maps_;
   std::vector<Vec3> desired_image_, alpha_;
+  int full_ = 0;
+  std::vector<int> first_, keep_;
+  std::vector<MpcRowInfo> rows_;
 };
 
 // The cost's Jacobian by automatic differentiation over the whole horizon: jets of kStride
@@ -246,30 +303,36 @@ class HorizonAutodiff {
 // (G_k = ∂u_k/∂knots: two interpolation weights) carries them to the knots, and only the columns of
 // the knots up to step k's are touched (the rest of a row is zero: the future does not act on the
 // past). The same residual functions as the cost (HorizonCost::StepResiduals), so the values are
-// the doubles' bit for bit; the derivatives agree with HorizonAutodiff to rounding (tested). About
-// 16 instead of 66 derivatives per operation and half the columns: ~5x cheaper than HorizonAutodiff.
+// the doubles' bit for bit; the derivatives agree with HorizonAutodiff to rounding (tested). 16
+// instead of 66 derivatives per operation, half the columns, and the sparsity of A_k and of each
+// row's ∂r/∂x (most terms see the position only) skipped.
 class HorizonChained {
  public:
   using J = ceres::Jet<double, 16>;
-  static constexpr int kU = kDroneStates;       // jet slots of u_k
+  static constexpr int kU = kDroneStates;          // jet slots of u_k
   static constexpr int kPrev = kU + kDroneInputs;  // jet slots of u_{k-1}[0..3]
   HorizonChained(const HorizonCost& cost, int n_params)
-      : cost_(cost), n_(n_params), rows_(static_cast<std::size_t>(cost.per_step())), s_(kDroneStates, n_params) {}
+      : cost_(cost),
+        n_(n_params),
+        full_(static_cast<std::size_t>(cost.full_per_step())),
+        s_(static_cast<std::size_t>(kDroneStates * n_params)),
+        t_(s_.size()) {}
 
   bool Evaluate(const double* knots, double* residuals, double* jacobian) const {
     const MpcParams& p = cost_.params();
     const MpcRequest& r = cost_.request();
-    const int per_step = cost_.per_step();
     const int ks = p.input_knot_steps;
     const int knot_count = n_ / kDroneInputs;
     double x[kDroneStates];
     for (int i = 0; i < kDroneStates; ++i) x[i] = r.x0[static_cast<std::size_t>(i)];
     double prev[4];
     for (int i = 0; i < 4; ++i) prev[i] = r.u_prev[static_cast<std::size_t>(i)];
-    // u_{k-1} as knot weights (ja, fa), (jb, fb); none before step 0 (u_prev is data).
+    // u_{k-1} as knot weights (pja, pfa), (pjb, pfb); none before step 0 (u_prev is data).
     int pja = -1, pjb = -1;
     double pfa = 0.0, pfb = 0.0;
-    s_.setZero();
+    // S row-major (state i's sensitivities contiguous: the row updates below are axpys).
+    std::fill(s_.begin(), s_.end(), 0.0);
+    const auto srow = [&](std::vector<double>& m, int i) { return m.data() + static_cast<std::ptrdiff_t>(i) * n_; };
     int width = 0;  // columns of S that may be non-zero
     for (int k = 0; k < p.horizon; ++k) {
       // u_k = fa knot[ja] + fb knot[jb].
@@ -280,48 +343,56 @@ class HorizonChained {
       const double* a = knots + kDroneInputs * ja;
       const double* b = knots + kDroneInputs * jb;
       for (int i = 0; i < kDroneInputs; ++i) u[i] = rem == 0 ? a[i] : fa * a[i] + fb * b[i];
-      const int new_width = std::min(n_, kDroneInputs * (jb + 1));
+      const double ga = rem == 0 ? 1.0 : fa;  // ∂u_k/∂knot[ja] (and fb for knot[jb])
 
-      // The model step and its A_k, B_k.
+      // The model step; with the Jacobian, S_{k+1} = A_k S_k + B_k G_k over the columns in use.
       J xj[kDroneStates], uj[kDroneInputs], nj[kDroneStates];
       for (int i = 0; i < kDroneStates; ++i) xj[i] = J(x[i], i);
       for (int i = 0; i < kDroneInputs; ++i) uj[i] = J(u[i], kU + i);
       DroneStep(p.model, xj, uj, p.dt_s, nj);
-      // S_{k+1} = A_k S_k + B_k G_k over the columns in use.
-      Eigen::Matrix<double, kDroneStates, kDroneStates> am, bm;
-      for (int row = 0; row < kDroneStates; ++row) {
-        for (int c = 0; c < kDroneStates; ++c) {
-          am(row, c) = nj[row].v[c];
-          bm(row, c) = nj[row].v[kU + c];
+      if (jacobian != nullptr) {
+        std::copy(s_.begin(), s_.end(), t_.begin());
+        for (int row = 0; row < kDroneStates; ++row) {
+          double* out = srow(s_, row);
+          std::fill(out, out + width, 0.0);
+          for (int i = 0; i < kDroneStates; ++i) {
+            const double aij = nj[row].v[i];
+            if (aij == 0.0) continue;
+            const double* in = srow(t_, i);
+            for (int c = 0; c < width; ++c) out[c] += aij * in[c];
+          }
+          for (int i = 0; i < kDroneInputs; ++i) {
+            const double bij = nj[row].v[kU + i];
+            if (bij == 0.0) continue;
+            out[kDroneInputs * ja + i] += ga * bij;
+            if (rem != 0) out[kDroneInputs * jb + i] += fb * bij;
+          }
         }
+        width = std::min(n_, kDroneInputs * (jb + 1));
       }
-      if (width > 0) s_.leftCols(width) = (am * s_.leftCols(width)).eval();
-      for (int i = 0; i < kDroneInputs; ++i) {
-        s_.col(kDroneInputs * ja + i) += (rem == 0 ? 1.0 : fa) * bm.col(i);
-        if (rem != 0) s_.col(kDroneInputs * jb + i) += fb * bm.col(i);
-      }
-      width = new_width;
       for (int i = 0; i < kDroneStates; ++i) x[i] = nj[i].a;
 
-      // The step's residuals and their derivatives in (x_{k+1}, u_k, u_{k-1}).
+      // The step's rows and their derivatives in (x_{k+1}, u_k, u_{k-1}).
       J xn[kDroneStates], pj[4];
       for (int i = 0; i < kDroneStates; ++i) xn[i] = J(x[i], i);
       for (int i = 0; i < 4; ++i) pj[i] = J(prev[i], kPrev + i);
-      cost_.StepResiduals(k, xn, uj, pj, rows_.data());
-      for (int row = 0; row < per_step; ++row) {
-        const J& ri = rows_[static_cast<std::size_t>(row)];
-        const auto at = static_cast<std::ptrdiff_t>(k * per_step + row);
-        residuals[at] = ri.a;
+      cost_.StepResiduals(k, xn, uj, pj, full_.data());
+      for (int row = cost_.first(k); row < cost_.first(k + 1); ++row) {
+        const J& ri = full_[static_cast<std::size_t>(cost_.kept(row))];
+        residuals[row] = ri.a;
         if (jacobian == nullptr) continue;
-        double* jr = jacobian + at * n_;
+        double* jr = jacobian + static_cast<std::ptrdiff_t>(row) * n_;
         std::fill(jr, jr + n_, 0.0);
-        if (ri.v.isZero(0.0)) continue;  // an inactive hinge or a zero weight
-        Eigen::Map<Eigen::Matrix<double, 1, Eigen::Dynamic>> jrow(jr, width);
-        jrow.noalias() = ri.v.template head<kDroneStates>().transpose() * s_.leftCols(width);
+        for (int i = 0; i < kDroneStates; ++i) {
+          const double d = ri.v[i];
+          if (d == 0.0) continue;  // an inactive hinge, or a state the term does not see
+          const double* in = srow(s_, i);
+          for (int c = 0; c < width; ++c) jr[c] += d * in[c];
+        }
         for (int i = 0; i < kDroneInputs; ++i) {
           const double d = ri.v[kU + i];
           if (d == 0.0) continue;
-          jr[kDroneInputs * ja + i] += (rem == 0 ? 1.0 : fa) * d;
+          jr[kDroneInputs * ja + i] += ga * d;
           if (rem != 0) jr[kDroneInputs * jb + i] += fb * d;
         }
         if (pja >= 0) {
@@ -336,7 +407,7 @@ class HorizonChained {
       for (int i = 0; i < 4; ++i) prev[i] = u[i];
       pja = ja;
       pjb = jb;
-      pfa = rem == 0 ? 1.0 : fa;
+      pfa = ga;
       pfb = rem == 0 ? 0.0 : fb;
     }
     return true;
@@ -345,8 +416,8 @@ class HorizonChained {
  private:
   const HorizonCost& cost_;
   int n_;
-  mutable std::vector<J> rows_;
-  mutable Eigen::Matrix<double, kDroneStates, Eigen::Dynamic> s_;
+  mutable std::vector<J> full_;          // one step's full-layout rows
+  mutable std::vector<double> s_, t_;    // S = ∂x/∂knots (6 x n, row-major) and its copy
 };
 
 // The cost as a Ceres cost function: one residual block over the 6K knot inputs; the Jacobian
@@ -525,6 +596,7 @@ bool MpcLinearize(const MpcParams& params, const MpcRequest& request, const std:
   out->cols = n;
   out->residuals.assign(static_cast<std::size_t>(out->rows), 0.0);
   out->jacobian.assign(static_cast<std::size_t>(out->rows) * static_cast<std::size_t>(n), 0.0);
+  out->row_info = cost.rows();
   if (method == MpcJacobianMethod::kChained) {
     return HorizonChained(cost, n).Evaluate(knots.data(), out->residuals.data(), out->jacobian.data());
   }

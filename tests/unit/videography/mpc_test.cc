@@ -313,10 +313,16 @@ TEST(ViewpointMpc, ChainedJacobianEqualsWholeHorizonAutodiff) {
       ASSERT_NEAR(chained.jacobian[i], autodiff.jacobian[i], 1e-9 * (1 + std::abs(autodiff.jacobian[i])))
           << "row " << i / static_cast<std::size_t>(chained.cols) << " col " << i % static_cast<std::size_t>(chained.cols);
     }
-    // Rows 20.. of a step are the slacks (speed, altitude x 2, clearance x 2, collision).
-    const int per_step = chained.rows / p.horizon;
-    for (int k = 0; k < p.horizon; ++k) {
-      for (int j = 20; j < per_step; ++j) active_slack_rows += chained.residuals[static_cast<std::size_t>(k * per_step + j)] != 0.0;
+    ASSERT_EQ(chained.row_info.size(), chained.residuals.size());
+    for (std::size_t i = 0; i < chained.residuals.size(); ++i) {
+      const MpcTerm t = chained.row_info[i].term;
+      const bool slack = t == MpcTerm::kSpeed || t == MpcTerm::kAltitude || t == MpcTerm::kClearance ||
+                         t == MpcTerm::kCollision || t == MpcTerm::kOcclusion;
+      active_slack_rows += slack && chained.residuals[i] != 0.0 ? 1 : 0;
+      // Rows left out are those of the other mode: no reference-path row in a shot, no shot row outside.
+      const bool in_shot = r.steps[static_cast<std::size_t>(chained.row_info[i].step)].in_shot;
+      EXPECT_FALSE(in_shot && t == MpcTerm::kReference) << "row " << i;
+      EXPECT_FALSE(!in_shot && (t == MpcTerm::kScale || t == MpcTerm::kAngle || t == MpcTerm::kOcclusion)) << "row " << i;
     }
   }
   EXPECT_GT(active_slack_rows, 50) << "the slacks must act for the check to mean something";

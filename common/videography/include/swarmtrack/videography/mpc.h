@@ -121,12 +121,23 @@ double MpcCost(const MpcParams& params, const MpcRequest& request, const std::ve
 /// solver uses), or by automatic differentiation over the whole horizon (the reference).
 enum class MpcJacobianMethod { kChained, kWholeHorizonAutodiff };
 
+/// The term of Ĵ a residual row belongs to (see the file comment).
+enum class MpcTerm { kImage, kScale, kAngle, kOcclusion, kReference, kInput, kInputChange, kSpeed, kAltitude,
+                     kClearance, kCollision };
+/// Where a residual row comes from. Rows whose weight is zero for the request (the shot's terms
+/// between shots, the reference path during a shot, a zero weight) are left out of the problem.
+struct MpcRowInfo {
+  int step = 0;  ///< k - 1 (0 .. N-1)
+  MpcTerm term = MpcTerm::kImage;
+};
+
 /// The residuals of (7a) and their Jacobian with respect to the input knots.
 struct MpcLinearization {
-  int rows = 0;                   ///< N x residuals per step
+  int rows = 0;                   ///< the rows of the problem (those not identically zero)
   int cols = 0;                   ///< 6 x knots (MpcParams::input_knot_steps)
   std::vector<double> residuals;  ///< size rows (weighted, as Ceres sees them)
   std::vector<double> jacobian;   ///< rows x cols, row-major
+  std::vector<MpcRowInfo> row_info;  ///< size rows
 };
 /// Linearises (7a) at `knots` (6 per knot, knot j at step j x input_knot_steps): the tests' check
 /// of the solver's Jacobian. False if the parameters, the request or the size of `knots` is bad.
