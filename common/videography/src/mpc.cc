@@ -198,6 +198,21 @@ class HorizonCost {
   const MpcParams& params() const { return p_; }
   const MpcRequest& request() const { return r_; }
 
+  /// For the full-layout rows that are linear in the first four inputs (the inputs and their
+  /// changes): which input, ∂r/∂u_k[input] and ∂r/∂u_{k-1}[input]. False for the other rows
+  /// (which do not depend on u_k[0..3] or u_{k-1}).
+  bool LinearInputRow(int full_row, int* input, double* du, double* dprev) const {
+    const MpcWeights& w = p_.weights;
+    const int base = 10 + static_cast<int>(maps_.size());  // after image, scale, angle, occlusion, reference
+    const int i = full_row - base;
+    if (i < 0 || i >= 8) return false;
+    const double wu[4] = {w.tilt, w.tilt, w.yaw_rate, w.vz};
+    *input = i % 4;
+    *du = i < 4 ? wu[i] : w.input_change;
+    *dprev = i < 4 ? 0.0 : -w.input_change;
+    return true;
+  }
+
  private:
   // The weight of each full-layout row of step k, as StepResiduals applies it, and its term.
   void RowWeights(int k, double* out, std::vector<MpcTerm>* terms) const {
@@ -308,15 +323,23 @@ class HorizonAutodiff {
 // row's ∂r/∂x (most terms see the position only) skipped.
 class HorizonChained {
  public:
-  using J = ceres::Jet<double, 16>;
-  static constexpr int kU = kDroneStates;          // jet slots of u_k
-  static constexpr int kPrev = kU + kDroneInputs;  // jet slots of u_{k-1}[0..3]
+  // Jet slots: the state after the step (6) and the gimbal angles (2), the only inputs the
+  // nonlinear terms see; the rows linear in u_k[0..3] and u_{k-1} get their constant derivatives
+  // from HorizonCost::LinearInputRow, and the model's from DroneStepJacobian.
+  using J = ceres::Jet<double, kDroneStates + 2>;
+  static constexpr int kGimbal = kDroneStates;
   HorizonChained(const HorizonCost& cost, int n_params)
       : cost_(cost),
         n_(n_params),
         full_(static_cast<std::size_t>(cost.full_per_step())),
+        linear_(full_.size()),
         s_(static_cast<std::size_t>(kDroneStates * n_params)),
-        t_(s_.size()) {}
+        t_(s_.size()) {
+    for (std::size_t i = 0; i < full_.size(); ++i) {
+      Linear& l = linear_[i];
+      l.is = cost.LinearInputRow(static_cast<int>(i), &l.input, &l.du, &l.dprev);
+    }
+  }
 
   bool Evaluate(const double* knots, double* residuals, double* jacobian) const {
     const MpcParams& p = cost_.params();
@@ -333,6 +356,7 @@ class HorizonChained {
     // S row-major (state i's sensitivities contiguous: the row updates below are axpys).
     std::fill(s_.begin(), s_.end(), 0.0);
     const auto srow = [&](std::vector<double>& m, int i) { return m.data() + static_cast<std::ptrdiff_t>(i) * n_; };
+    using Row = Eigen::Map<Eigen::VectorXd>;
     int width = 0;  // columns of S that may be non-zero
     for (int k = 0; k < p.horizon; ++k) {
       // u_k = fa knot[ja] + fb knot[jb].
@@ -346,61 +370,64 @@ class HorizonChained {
       const double ga = rem == 0 ? 1.0 : fa;  // ∂u_k/∂knot[ja] (and fb for knot[jb])
 
       // The model step; with the Jacobian, S_{k+1} = A_k S_k + B_k G_k over the columns in use.
-      J xj[kDroneStates], uj[kDroneInputs], nj[kDroneStates];
-      for (int i = 0; i < kDroneStates; ++i) xj[i] = J(x[i], i);
-      for (int i = 0; i < kDroneInputs; ++i) uj[i] = J(u[i], kU + i);
-      DroneStep(p.model, xj, uj, p.dt_s, nj);
       if (jacobian != nullptr) {
+        double am[kDroneStates * kDroneStates], bm[kDroneStates * kDroneInputs];
+        DroneStepJacobian(p.model, x, u, p.dt_s, am, bm);
         std::copy(s_.begin(), s_.end(), t_.begin());
         for (int row = 0; row < kDroneStates; ++row) {
-          double* out = srow(s_, row);
-          std::fill(out, out + width, 0.0);
+          Row out(srow(s_, row), width);
+          out.setZero();
           for (int i = 0; i < kDroneStates; ++i) {
-            const double aij = nj[row].v[i];
-            if (aij == 0.0) continue;
-            const double* in = srow(t_, i);
-            for (int c = 0; c < width; ++c) out[c] += aij * in[c];
+            const double aij = am[row * kDroneStates + i];
+            if (aij != 0.0) out += aij * Row(srow(t_, i), width);
           }
+          double* o = srow(s_, row);
           for (int i = 0; i < kDroneInputs; ++i) {
-            const double bij = nj[row].v[kU + i];
+            const double bij = bm[row * kDroneInputs + i];
             if (bij == 0.0) continue;
-            out[kDroneInputs * ja + i] += ga * bij;
-            if (rem != 0) out[kDroneInputs * jb + i] += fb * bij;
+            o[kDroneInputs * ja + i] += ga * bij;
+            if (rem != 0) o[kDroneInputs * jb + i] += fb * bij;
           }
         }
         width = std::min(n_, kDroneInputs * (jb + 1));
       }
-      for (int i = 0; i < kDroneStates; ++i) x[i] = nj[i].a;
+      double next[kDroneStates];
+      DroneStep(p.model, x, u, p.dt_s, next);
+      for (int i = 0; i < kDroneStates; ++i) x[i] = next[i];
 
-      // The step's rows and their derivatives in (x_{k+1}, u_k, u_{k-1}).
-      J xn[kDroneStates], pj[4];
+      // The step's rows and their derivatives in (x_{k+1}, gimbal); the linear ones below.
+      J xn[kDroneStates], uj[kDroneInputs], pj[4];
       for (int i = 0; i < kDroneStates; ++i) xn[i] = J(x[i], i);
-      for (int i = 0; i < 4; ++i) pj[i] = J(prev[i], kPrev + i);
+      for (int i = 0; i < 4; ++i) uj[i] = J(u[i]);
+      uj[4] = J(u[4], kGimbal);
+      uj[5] = J(u[5], kGimbal + 1);
+      for (int i = 0; i < 4; ++i) pj[i] = J(prev[i]);
       cost_.StepResiduals(k, xn, uj, pj, full_.data());
       for (int row = cost_.first(k); row < cost_.first(k + 1); ++row) {
-        const J& ri = full_[static_cast<std::size_t>(cost_.kept(row))];
+        const int fr = cost_.kept(row);
+        const J& ri = full_[static_cast<std::size_t>(fr)];
         residuals[row] = ri.a;
         if (jacobian == nullptr) continue;
         double* jr = jacobian + static_cast<std::ptrdiff_t>(row) * n_;
         std::fill(jr, jr + n_, 0.0);
+        Row jrow(jr, width);
         for (int i = 0; i < kDroneStates; ++i) {
           const double d = ri.v[i];
-          if (d == 0.0) continue;  // an inactive hinge, or a state the term does not see
-          const double* in = srow(s_, i);
-          for (int c = 0; c < width; ++c) jr[c] += d * in[c];
+          if (d != 0.0) jrow += d * Row(srow(s_, i), width);  // skips inactive hinges, unseen states
         }
-        for (int i = 0; i < kDroneInputs; ++i) {
-          const double d = ri.v[kU + i];
+        for (int g = 0; g < 2; ++g) {
+          const double d = ri.v[kGimbal + g];
           if (d == 0.0) continue;
-          jr[kDroneInputs * ja + i] += ga * d;
-          if (rem != 0) jr[kDroneInputs * jb + i] += fb * d;
+          jr[kDroneInputs * ja + 4 + g] += ga * d;
+          if (rem != 0) jr[kDroneInputs * jb + 4 + g] += fb * d;
         }
-        if (pja >= 0) {
-          for (int i = 0; i < 4; ++i) {
-            const double d = ri.v[kPrev + i];
-            if (d == 0.0) continue;
-            jr[kDroneInputs * pja + i] += pfa * d;
-            if (pjb != pja) jr[kDroneInputs * pjb + i] += pfb * d;
+        const Linear& l = linear_[static_cast<std::size_t>(fr)];
+        if (l.is) {
+          jr[kDroneInputs * ja + l.input] += ga * l.du;
+          if (rem != 0) jr[kDroneInputs * jb + l.input] += fb * l.du;
+          if (pja >= 0 && l.dprev != 0.0) {
+            jr[kDroneInputs * pja + l.input] += pfa * l.dprev;
+            if (pjb != pja) jr[kDroneInputs * pjb + l.input] += pfb * l.dprev;
           }
         }
       }
@@ -414,10 +441,16 @@ class HorizonChained {
   }
 
  private:
+  struct Linear {
+    bool is = false;
+    int input = 0;
+    double du = 0.0, dprev = 0.0;
+  };
   const HorizonCost& cost_;
   int n_;
-  mutable std::vector<J> full_;          // one step's full-layout rows
-  mutable std::vector<double> s_, t_;    // S = ∂x/∂knots (6 x n, row-major) and its copy
+  mutable std::vector<J> full_;        // one step's full-layout rows
+  std::vector<Linear> linear_;         // per full-layout row
+  mutable std::vector<double> s_, t_;  // S = ∂x/∂knots (6 x n, row-major) and its copy
 };
 
 // The cost as a Ceres cost function: one residual block over the 6K knot inputs; the Jacobian

@@ -69,6 +69,43 @@ void DroneStep(const DroneModelParams& m, const T* x, const U* u, double dt_s, T
   next[5] = x[5] + dt_s * u[2];
 }
 
+/// The derivatives of DroneStep at (x, u): a = ∂next/∂x and b = ∂next/∂u, each 6 x 6 row-major
+/// (a[6 i + j] = ∂next_i/∂x_j). Written out by hand from DroneStep (the MPC chains its Jacobian
+/// from them, per step; tested against automatic differentiation of DroneStep over a horizon).
+inline void DroneStepJacobian(const DroneModelParams& m, const double* x, const double* u, double dt_s, double* a,
+                              double* b) {
+  const double c = std::cos(x[5]), s = std::sin(x[5]);
+  const double t0 = std::tan(u[0]), t1 = std::tan(u[1]);
+  const double g = m.gravity_mps2, kd = m.drag_per_s;
+  const double fwd = g * t1, left = -g * t0;
+  const double dfwd = g * (1.0 + t1 * t1), dleft = -g * (1.0 + t0 * t0);  // d/du1 of fwd, d/du0 of left
+  // a_x = c fwd - s left - kd v_x, a_y = s fwd + c left - kd v_y.
+  const double ax_yaw = -s * fwd - c * left, ay_yaw = c * fwd - s * left;
+  const double ax_u0 = -s * dleft, ax_u1 = c * dfwd, ay_u0 = c * dleft, ay_u1 = s * dfwd;
+  const double h = 0.5 * dt_s * dt_s;
+  for (int i = 0; i < kDroneStates * kDroneStates; ++i) a[i] = 0.0;
+  for (int i = 0; i < kDroneStates * kDroneInputs; ++i) b[i] = 0.0;
+  for (int i = 0; i < kDroneStates; ++i) a[i * kDroneStates + i] = 1.0;
+  a[0 * 6 + 3] = dt_s - h * kd;
+  a[0 * 6 + 5] = h * ax_yaw;
+  a[1 * 6 + 4] = dt_s - h * kd;
+  a[1 * 6 + 5] = h * ay_yaw;
+  a[3 * 6 + 3] = 1.0 - dt_s * kd;
+  a[3 * 6 + 5] = dt_s * ax_yaw;
+  a[4 * 6 + 4] = 1.0 - dt_s * kd;
+  a[4 * 6 + 5] = dt_s * ay_yaw;
+  b[0 * 6 + 0] = h * ax_u0;
+  b[0 * 6 + 1] = h * ax_u1;
+  b[1 * 6 + 0] = h * ay_u0;
+  b[1 * 6 + 1] = h * ay_u1;
+  b[2 * 6 + 3] = dt_s;
+  b[3 * 6 + 0] = dt_s * ax_u0;
+  b[3 * 6 + 1] = dt_s * ax_u1;
+  b[4 * 6 + 0] = dt_s * ay_u0;
+  b[4 * 6 + 1] = dt_s * ay_u1;
+  b[5 * 6 + 2] = dt_s;
+}
+
 /// The vector camera -> `target` expressed in the camera frame, for a drone at (x, y, z, yaw) with
 /// gimbal tilt γ and pan β (see the file comment). T: double or a Ceres jet.
 template <typename T>
