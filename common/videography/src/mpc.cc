@@ -57,7 +57,10 @@ int FullRowsPerStep(std::size_t obstacles, std::size_t others) {
 
 class HorizonCost {
  public:
-  HorizonCost(const MpcParams& p, const MpcRequest& r) : p_(p), r_(r) {
+  // `knots`: the unknowns are the input knots (the solver), and the rows linear in them (the
+  // inputs and their changes, 8 per step) are replaced by their exact square-root form (below);
+  // else per-step inputs and every row as written (MpcCost, the independent check).
+  HorizonCost(const MpcParams& p, const MpcRequest& r, bool knots = true) : p_(p), r_(r), compress_(knots) {
     if (r.obstacles != nullptr) {
       for (const Ellipsoid& o : *r.obstacles) {
         ObstacleMap om;
@@ -88,9 +91,14 @@ class HorizonCost {
       }
       first_.push_back(static_cast<int>(keep_.size()));
     }
+    if (compress_) CompressLinearRows();
   }
-  /// Rows of the whole horizon.
-  int residuals() const { return first_.back(); }
+  /// Rows of the whole horizon: the steps' rows, then (compressed) K per input of the first four
+  /// and one constant row.
+  int residuals() const { return first_.back() + (compress_ ? 4 * knots_ + 1 : 0); }
+  int knot_count() const { return knots_; }
+  /// The compressed linear rows: residual = r_i z_i + d_i for input i (z_i its K knot values).
+  const Eigen::MatrixXd& linear_r(int i) const { return lin_r_[static_cast<std::size_t>(i)]; }
   /// Rows of the full layout of one step (what StepResiduals writes).
   int full_per_step() const { return full_; }
   /// Step k's rows are [first(k), first(k + 1)); row i of them is full-layout row kept(first(k) + i).
@@ -102,7 +110,7 @@ class HorizonCost {
   template <typename T>
   bool Evaluate(const T* knots, T* out) const {
     const int s = p_.input_knot_steps;
-    return EvaluateWith(
+    EvaluateWith(
         [&](int k, T* uk) {
           const int j = k / s;
           const int rem = k - j * s;
@@ -116,6 +124,23 @@ class HorizonCost {
           for (int i = 0; i < kDroneInputs; ++i) uk[i] = (1.0 - f) * a[i] + f * b[i];
         },
         out);
+    LinearRows(knots, out);
+    return true;
+  }
+  /// The compressed linear rows (after the steps' rows), on doubles or jets.
+  template <typename T>
+  void LinearRows(const T* knots, T* out) const {
+    int o = first_.back();
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::MatrixXd& rm = lin_r_[static_cast<std::size_t>(i)];
+      const Eigen::VectorXd& d = lin_d_[static_cast<std::size_t>(i)];
+      for (int row = 0; row < knots_; ++row) {
+        T v(d[row]);
+        for (int c = row; c < knots_; ++c) v += rm(row, c) * knots[kDroneInputs * c + i];  // upper triangular
+        out[o++] = v;
+      }
+    }
+    out[o] = T(lin_const_);
   }
   /// Residuals of per-step inputs (N x 6).
   bool EvaluateSteps(const double* u, double* out) const {
@@ -205,7 +230,7 @@ class HorizonCost {
     const MpcWeights& w = p_.weights;
     const int base = 10 + static_cast<int>(maps_.size());  // after image, scale, angle, occlusion, reference
     const int i = full_row - base;
-    if (i < 0 || i >= 8) return false;
+    if (compress_ || i < 0 || i >= 8) return false;
     const double wu[4] = {w.tilt, w.tilt, w.yaw_rate, w.vz};
     *input = i % 4;
     *du = i < 4 ? wu[i] : w.input_change;
@@ -234,14 +259,61 @@ class HorizonCost {
     put(3, shot_w * w.angle, MpcTerm::kAngle);
     put(n_o, shot_w * w.occlusion, MpcTerm::kOcclusion);
     put(3, ref_w * w.reference, MpcTerm::kReference);
-    put(2, w.tilt, MpcTerm::kInput);
-    put(1, w.yaw_rate, MpcTerm::kInput);
-    put(1, w.vz, MpcTerm::kInput);
-    put(4, w.input_change, MpcTerm::kInputChange);
+    const double lin = compress_ ? 0.0 : 1.0;  // compressed: left out here, added by CompressLinearRows
+    put(2, lin * w.tilt, MpcTerm::kInput);
+    put(1, lin * w.yaw_rate, MpcTerm::kInput);
+    put(1, lin * w.vz, MpcTerm::kInput);
+    put(4, lin * w.input_change, MpcTerm::kInputChange);
     put(1, w.speed_limit, MpcTerm::kSpeed);
     put(1, w.altitude, MpcTerm::kAltitude);
     put(n_o, w.obstacle, MpcTerm::kClearance);
     put(n_d, w.collision, MpcTerm::kCollision);
+  }
+
+  // The rows linear in the knots, for each of the first four inputs i: w_i u_k and w_c (u_k -
+  // u_{k-1}) for k = 0..N-1 (u_{-1} = u_prev), i.e. M_i z_i + c_i with M_i (2N x K) constant and
+  // c_i from u_prev. With M_i = Q [R; 0] (Householder QR), |M_i z + c_i|² = |R z + d_i|² + e_i with
+  // [d_i; tail] = Q^T c_i and e_i = |tail|²: exactly the same cost and Gauss-Newton model in K rows
+  // instead of 2N (and one constant row holds Σ e_i), so 4K + 1 rows replace 8N (45 for 160 at
+  // N = 20): Ceres' per-iteration work (checks, copies, J^T J) is proportional to the rows.
+  void CompressLinearRows() {
+    const MpcWeights& w = p_.weights;
+    const int n = p_.horizon, ks = p_.input_knot_steps;
+    knots_ = KnotCount(n, ks);
+    const double wu[4] = {w.tilt, w.tilt, w.yaw_rate, w.vz};
+    lin_const_ = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      Eigen::MatrixXd m = Eigen::MatrixXd::Zero(2 * n, knots_);
+      Eigen::VectorXd c = Eigen::VectorXd::Zero(2 * n);
+      // u_k = ga z[ja] + fb z[jb], as the solver interpolates.
+      const auto put = [&](int row, int k, double scale) {
+        const int ja = k / ks, rem = k - ja * ks;
+        const double fb = static_cast<double>(rem) / ks;
+        if (rem == 0) {
+          m(row, ja) += scale;
+        } else {
+          m(row, ja) += scale * (1.0 - fb);
+          m(row, std::min(ja + 1, knots_ - 1)) += scale * fb;
+        }
+      };
+      for (int k = 0; k < n; ++k) {
+        put(k, k, wu[i]);
+        put(n + k, k, w.input_change);
+        if (k > 0) {
+          put(n + k, k - 1, -w.input_change);
+        } else {
+          c[n] = -w.input_change * r_.u_prev[static_cast<std::size_t>(i)];
+        }
+      }
+      const Eigen::HouseholderQR<Eigen::MatrixXd> qr(m);
+      const Eigen::VectorXd qc = qr.householderQ().transpose() * c;
+      lin_r_.push_back(qr.matrixQR().topRows(knots_).triangularView<Eigen::Upper>());
+      lin_d_.push_back(qc.head(knots_));
+      lin_const_ += qc.tail(2 * n - knots_).squaredNorm();
+      for (int row = 0; row < knots_; ++row) rows_.push_back({-1, MpcTerm::kInput});
+    }
+    lin_const_ = std::sqrt(lin_const_);
+    rows_.push_back({-1, MpcTerm::kInput});
   }
 
   // The paper's d_v (shot.cc: OcclusionDv) on jets: a = r_co^o, b = r_ct^o in unit coordinates.
@@ -271,6 +343,11 @@ class HorizonCost {
   int full_ = 0;
   std::vector<int> first_, keep_;
   std::vector<MpcRowInfo> rows_;
+  bool compress_ = true;
+  int knots_ = 0;
+  std::vector<Eigen::MatrixXd> lin_r_;
+  std::vector<Eigen::VectorXd> lin_d_;
+  double lin_const_ = 0.0;  // sqrt(Σ e_i)
 };
 
 // The cost's Jacobian by automatic differentiation over the whole horizon: jets of kStride
@@ -436,6 +513,22 @@ class HorizonChained {
       pjb = jb;
       pfa = ga;
       pfb = rem == 0 ? 0.0 : fb;
+    }
+    // The compressed linear rows: constant derivatives R_i on input i's knots.
+    cost_.LinearRows(knots, residuals);
+    if (jacobian != nullptr) {
+      const int kc = cost_.knot_count();
+      int row = cost_.first(p.horizon);
+      for (int i = 0; i < 4; ++i) {
+        const Eigen::MatrixXd& rm = cost_.linear_r(i);
+        for (int q = 0; q < kc; ++q, ++row) {
+          double* jr = jacobian + static_cast<std::ptrdiff_t>(row) * n_;
+          std::fill(jr, jr + n_, 0.0);
+          for (int c = q; c < kc; ++c) jr[kDroneInputs * c + i] = rm(q, c);
+        }
+      }
+      double* jr = jacobian + static_cast<std::ptrdiff_t>(row) * n_;
+      std::fill(jr, jr + n_, 0.0);  // the constant row
     }
     return true;
   }
@@ -607,7 +700,7 @@ const char* ToString(MpcStatus s) {
 }
 
 double MpcCost(const MpcParams& params, const MpcRequest& request, const std::vector<DroneInput>& inputs) {
-  HorizonCost cost(params, request);
+  HorizonCost cost(params, request, /*knots=*/false);
   std::vector<double> u;
   for (const DroneInput& uk : inputs) u.insert(u.end(), uk.begin(), uk.end());
   std::vector<double> r(static_cast<std::size_t>(cost.residuals()));

@@ -313,6 +313,20 @@ TEST(ViewpointMpc, ChainedJacobianEqualsWholeHorizonAutodiff) {
       ASSERT_NEAR(chained.jacobian[i], autodiff.jacobian[i], 1e-9 * (1 + std::abs(autodiff.jacobian[i])))
           << "row " << i / static_cast<std::size_t>(chained.cols) << " col " << i % static_cast<std::size_t>(chained.cols);
     }
+    // The solver's rows (the inputs' rows in square-root form) hold the cost as written per step.
+    std::vector<DroneInput> per_step(static_cast<std::size_t>(p.horizon));
+    for (int k = 0; k < p.horizon; ++k) {
+      const int j = k / p.input_knot_steps, rem = k % p.input_knot_steps;
+      const double f = static_cast<double>(rem) / p.input_knot_steps;
+      for (int i = 0; i < 6; ++i) {
+        const double a = u[static_cast<std::size_t>(6 * j + i)];
+        per_step[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] =
+            rem == 0 ? a : (1 - f) * a + f * u[static_cast<std::size_t>(6 * (j + 1) + i)];
+      }
+    }
+    double half_sum = 0.0;
+    for (double v : chained.residuals) half_sum += 0.5 * v * v;
+    EXPECT_NEAR(half_sum, MpcCost(p, r, per_step), 1e-9 * (1 + half_sum));
     ASSERT_EQ(chained.row_info.size(), chained.residuals.size());
     for (std::size_t i = 0; i < chained.residuals.size(); ++i) {
       const MpcTerm t = chained.row_info[i].term;
@@ -320,6 +334,7 @@ TEST(ViewpointMpc, ChainedJacobianEqualsWholeHorizonAutodiff) {
                          t == MpcTerm::kCollision || t == MpcTerm::kOcclusion;
       active_slack_rows += slack && chained.residuals[i] != 0.0 ? 1 : 0;
       // Rows left out are those of the other mode: no reference-path row in a shot, no shot row outside.
+      if (chained.row_info[i].step < 0) continue;  // the inputs' rows over the whole horizon
       const bool in_shot = r.steps[static_cast<std::size_t>(chained.row_info[i].step)].in_shot;
       EXPECT_FALSE(in_shot && t == MpcTerm::kReference) << "row " << i;
       EXPECT_FALSE(!in_shot && (t == MpcTerm::kScale || t == MpcTerm::kAngle || t == MpcTerm::kOcclusion)) << "row " << i;

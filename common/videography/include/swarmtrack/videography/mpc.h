@@ -126,8 +126,10 @@ enum class MpcTerm { kImage, kScale, kAngle, kOcclusion, kReference, kInput, kIn
                      kClearance, kCollision };
 /// Where a residual row comes from. Rows whose weight is zero for the request (the shot's terms
 /// between shots, the reference path during a shot, a zero weight) are left out of the problem.
+/// The inputs' rows (inputs and their changes, linear in the knots) are given to the solver in
+/// their exact square-root form (4 K + 1 rows instead of 8 N, same cost and Gauss-Newton model).
 struct MpcRowInfo {
-  int step = 0;  ///< k - 1 (0 .. N-1)
+  int step = 0;  ///< k - 1 (0 .. N-1); -1 for the inputs' rows over the whole horizon
   MpcTerm term = MpcTerm::kImage;
 };
 
