@@ -2,17 +2,25 @@
 // Flies scenarios/videography/paper-nine-shots.toml in process (plan-shots' assignment, then each
 // drone's MPC in closed loop, the car driving a fresh lap) and reports per MPC solve: wall and
 // thread-CPU time (median, p90, max), iterations budget cuts and failures; and the flight's speed
-// against real time. Targets: median solve <= 10 ms (the paper cuts its iterate at 40 ms), flight
-// >= 50x real time. On a shared host wall time includes waiting for a core: the CPU figures are the
-// solver's own cost. Prints a table and one JSON object (also to --json FILE); --strict asserts the
-// median target (wall time) and reports the speed target.
+// against real time, on the wall clock and on the process' CPU time (what an idle core gives; on a
+// shared host the wall figures include waiting for a core, so the 1-minute load average is printed
+// beside them). Targets (issue 8): median solve <= 10 ms (the paper cuts its iterate at 40 ms),
+// flight >= 50x real time. Prints a table and one JSON object (also to --json FILE). --strict
+// asserts what the README states: median wall solve <= 10 ms, median CPU solve <= 2 ms, no
+// failure, every solve over the paper's 40 ms counted, and the flight >= 30x real time in CPU
+// time and >= 5x on the wall clock (the 50x target is out of reach: see the README for the floor).
+
+#include <time.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
 
 #include "swarmtrack/videography/flight.h"
 #include "swarmtrack/videography/scenario.h"
@@ -20,6 +28,23 @@
 namespace vg = swarmtrack::videography;
 
 namespace {
+double ProcessCpuS() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+double Load1() {
+  double l[1] = {0.0};
+  return getloadavg(l, 1) == 1 ? l[0] : -1.0;
+}
+
+// What --strict asserts (the README's figures).
+constexpr double kMedianWallMs = 10.0;     // issue 8's target
+constexpr double kMedianCpuMs = 2.0;       // measured ~0.9 ms; margin for a loaded host
+constexpr double kPaperBudgetMs = 40.0;    // the paper's iterate cut
+constexpr double kMinSpeedCpu = 30.0;      // measured ~45x; the 50x target is out of reach
+constexpr double kMinSpeedWall = 5.0;      // measured 13-25x at load 9-28 on 2 cores
+
 double Quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -43,7 +68,9 @@ int main(int argc, char** argv) {
   app.add_option("--iterations", max_iterations, "MPC iteration budget per step (default: the library's)")
       ->check(CLI::Range(1, 1000));
   app.add_option("--lap-s", lap_s, "fly only the first S seconds of the lap (smoke runs)")->check(CLI::Range(1.0, 1e4));
-  app.add_flag("--strict", strict, "fail unless the median solve is <= 10 ms");
+  app.add_flag("--strict", strict,
+               "fail unless median solve <= 10 ms wall and <= 2 ms CPU, no failure, flight >= 30x real time "
+               "in CPU time and >= 5x on the wall clock");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -72,6 +99,8 @@ int main(int argc, char** argv) {
   std::vector<double> wall, cpu;
   int cuts = 0, failures = 0, solves = 0;
   double flight_wall = 0.0, flown_s = 0.0;
+  const double load_before = Load1();
+  const double cpu0 = ProcessCpuS();
   for (int k = 0; k < trials; ++k) {
     vg::TrialResult r;
     if (!vg::FlyTrial(s, plan, fp, k, false, &r, &why)) {
@@ -86,7 +115,12 @@ int main(int argc, char** argv) {
     flight_wall += r.wall_s;
     flown_s += flown_each_s;
   }
+  const double flight_cpu = ProcessCpuS() - cpu0;
+  const double load_after = Load1();
   const double speed = flown_s / std::max(1e-9, flight_wall);
+  const double speed_cpu = flown_s / std::max(1e-9, flight_cpu);
+  const auto over_budget =
+      std::count_if(wall.begin(), wall.end(), [](double ms) { return ms > kPaperBudgetMs; });
   nlohmann::json j;
   j["scenario"] = s.name;
   j["horizon"] = fp.mpc.horizon;
@@ -105,7 +139,11 @@ int main(int argc, char** argv) {
   j["failures"] = failures;
   j["flight_s"] = flown_s;
   j["flight_wall_s"] = flight_wall;
+  j["flight_cpu_s"] = flight_cpu;
   j["speed_x_realtime"] = speed;
+  j["speed_x_realtime_cpu"] = speed_cpu;
+  j["solves_over_paper_budget"] = over_budget;
+  j["host_load_1min"] = {load_before, load_after};
   j["target_solve_ms_median"] = 10.0;
   j["target_speed_x_realtime"] = 50.0;
   j["paper_budget_ms"] = 40.0;
@@ -117,14 +155,25 @@ int main(int argc, char** argv) {
             << std::setw(9) << Quantile(wall, 1.0) << "   (target median <= 10 ms; paper: iterate cut at 40 ms)\n"
             << "solve CPU ms  " << std::setw(9) << Quantile(cpu, 0.5) << std::setw(9) << Quantile(cpu, 0.9)
             << std::setw(9) << Quantile(cpu, 1.0) << "\n"
-            << "budget cuts   " << cuts << " of " << solves << ", failures " << failures << "\n"
-            << "flight        " << speed << "x real time (target >= 50x)\n";
+            << "budget cuts   " << cuts << " of " << solves << " (iteration budget, iterate used), failures "
+            << failures << ", over the paper's 40 ms: " << over_budget << "\n"
+            << "flight        " << speed << "x real time on the wall clock, " << speed_cpu
+            << "x in CPU time (target >= 50x)\n"
+            << "host load     " << load_before << " -> " << load_after << " (1-minute average, "
+            << std::thread::hardware_concurrency() << " cores)\n";
   std::cout << j.dump(2) << "\n";
   if (!json_path.empty()) std::ofstream(json_path) << j.dump(2) << "\n";
   if (speed < 50.0) std::cerr << "videography_mpc_bench: flight " << speed << "x real time, below the 50x target\n";
-  if (strict && Quantile(wall, 0.5) > 10.0) {
-    std::cerr << "videography_mpc_bench --strict: median solve " << Quantile(wall, 0.5) << " ms > 10 ms\n";
-    return 1;
-  }
-  return 0;
+  if (!strict) return 0;
+  bool ok = true;
+  const auto check = [&](bool holds, const std::string& what) {
+    if (!holds) std::cerr << "videography_mpc_bench --strict: " << what << "\n";
+    ok = ok && holds;
+  };
+  check(Quantile(wall, 0.5) <= kMedianWallMs, "median wall solve " + std::to_string(Quantile(wall, 0.5)) + " ms > 10 ms");
+  check(Quantile(cpu, 0.5) <= kMedianCpuMs, "median CPU solve " + std::to_string(Quantile(cpu, 0.5)) + " ms > 2 ms");
+  check(failures == 0, std::to_string(failures) + " failed solves");
+  check(speed_cpu >= kMinSpeedCpu, "flight " + std::to_string(speed_cpu) + "x real time in CPU time < 30x");
+  check(speed >= kMinSpeedWall, "flight " + std::to_string(speed) + "x real time on the wall clock < 5x");
+  return ok ? 0 : 1;
 }

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 namespace swarmtrack::videography {
 
@@ -79,6 +80,7 @@ class HorizonCost {
     // path during a shot, any zero weight) are identically zero: they are left out, which saves
     // a fifth of the rows Ceres' evaluation checks, copies and squares (J^T J) per iteration.
     full_ = FullRowsPerStep(maps_.size(), r_.others.size());
+    scratch_.resize(static_cast<std::size_t>(full_));
     first_.push_back(0);
     std::vector<double> w(static_cast<std::size_t>(full_));
     std::vector<MpcTerm> terms;
@@ -157,14 +159,21 @@ class HorizonCost {
     for (int i = 0; i < kDroneStates; ++i) x[i] = T(r_.x0[static_cast<std::size_t>(i)]);
     T prev[4];
     for (int i = 0; i < 4; ++i) prev[i] = T(r_.u_prev[static_cast<std::size_t>(i)]);
-    std::vector<T> full(static_cast<std::size_t>(full_));
+    std::vector<T> local;
+    T* full = nullptr;
+    if constexpr (std::is_same_v<T, double>) {
+      full = scratch_.data();  // the solver's residual-only evaluations: no allocation
+    } else {
+      local.resize(static_cast<std::size_t>(full_));
+      full = local.data();
+    }
     for (int k = 0; k < p_.horizon; ++k) {
       T uk[kDroneInputs];
       input(k, uk);
       T next[kDroneStates];
       DroneStep(p_.model, x, uk, p_.dt_s, next);
       for (int i = 0; i < kDroneStates; ++i) x[i] = next[i];
-      StepResiduals(k, x, uk, prev, full.data());
+      StepResiduals(k, x, uk, prev, full);
       for (int i = first(k); i < first(k + 1); ++i) out[i] = full[static_cast<std::size_t>(kept(i))];
       for (int i = 0; i < 4; ++i) prev[i] = uk[i];
     }
@@ -348,6 +357,7 @@ class HorizonCost {
   std::vector<Eigen::MatrixXd> lin_r_;
   std::vector<Eigen::VectorXd> lin_d_;
   double lin_const_ = 0.0;  // sqrt(Σ e_i)
+  mutable std::vector<double> scratch_;  // one step's full-layout rows (double evaluations)
 };
 
 // The cost's Jacobian by automatic differentiation over the whole horizon: jets of kStride
@@ -447,9 +457,10 @@ class HorizonChained {
       const double ga = rem == 0 ? 1.0 : fa;  // ∂u_k/∂knot[ja] (and fb for knot[jb])
 
       // The model step; with the Jacobian, S_{k+1} = A_k S_k + B_k G_k over the columns in use.
+      double next[kDroneStates];
       if (jacobian != nullptr) {
         double am[kDroneStates * kDroneStates], bm[kDroneStates * kDroneInputs];
-        DroneStepJacobian(p.model, x, u, p.dt_s, am, bm);
+        DroneStepJacobian(p.model, x, u, p.dt_s, next, am, bm);
         std::copy(s_.begin(), s_.end(), t_.begin());
         for (int row = 0; row < kDroneStates; ++row) {
           Row out(srow(s_, row), width);
@@ -467,9 +478,9 @@ class HorizonChained {
           }
         }
         width = std::min(n_, kDroneInputs * (jb + 1));
+      } else {
+        DroneStep(p.model, x, u, p.dt_s, next);
       }
-      double next[kDroneStates];
-      DroneStep(p.model, x, u, p.dt_s, next);
       for (int i = 0; i < kDroneStates; ++i) x[i] = next[i];
 
       // The step's rows and their derivatives in (x_{k+1}, gimbal); the linear ones below.

@@ -108,6 +108,21 @@ TEST(DroneModel, StepMatchesHandComputedValues) {
   EXPECT_NEAR(n[4], 0.0, 1e-12);
 }
 
+TEST(DroneModel, StepJacobianStepsLikeDroneStepBitForBit) {
+  const unsigned seed = 8102;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  const DroneModelParams m;
+  for (int trial = 0; trial < 100; ++trial) {
+    const double x[6] = {uni(rng), uni(rng), 2 + uni(rng), 2 * uni(rng), 2 * uni(rng), 4 * uni(rng)};
+    const double u[6] = {0.3 * uni(rng), 0.3 * uni(rng), uni(rng), uni(rng), uni(rng), uni(rng)};
+    double a[36], b[36], n1[6], n2[6];
+    DroneStep(m, x, u, 0.1, n1);
+    DroneStepJacobian(m, x, u, 0.1, n2, a, b);
+    for (int i = 0; i < 6; ++i) EXPECT_EQ(n1[i], n2[i]) << "seed " << seed << " trial " << trial << " state " << i;
+  }
+}
+
 TEST(DroneModel, CameraLooksAlongYawPlusPanTiltedDown) {
   const double p[3] = {0, 0, 2};
   const double t[3] = {3, 3, 2 - 3 * std::sqrt(2.0) * std::tan(DegToRad(25))};

@@ -69,15 +69,27 @@ void DroneStep(const DroneModelParams& m, const T* x, const U* u, double dt_s, T
   next[5] = x[5] + dt_s * u[2];
 }
 
-/// The derivatives of DroneStep at (x, u): a = ∂next/∂x and b = ∂next/∂u, each 6 x 6 row-major
-/// (a[6 i + j] = ∂next_i/∂x_j). Written out by hand from DroneStep (the MPC chains its Jacobian
-/// from them, per step; tested against automatic differentiation of DroneStep over a horizon).
-inline void DroneStepJacobian(const DroneModelParams& m, const double* x, const double* u, double dt_s, double* a,
-                              double* b) {
+/// DroneStep on doubles (`next`, the same arithmetic, so the same bits) and its derivatives at
+/// (x, u): a = ∂next/∂x and b = ∂next/∂u, each 6 x 6 row-major (a[6 i + j] = ∂next_i/∂x_j).
+/// Written out by hand from DroneStep (the MPC chains its Jacobian from them, per step; tested
+/// against automatic differentiation of DroneStep over a horizon).
+inline void DroneStepJacobian(const DroneModelParams& m, const double* x, const double* u, double dt_s, double* next,
+                              double* a, double* b) {
   const double c = std::cos(x[5]), s = std::sin(x[5]);
   const double t0 = std::tan(u[0]), t1 = std::tan(u[1]);
   const double g = m.gravity_mps2, kd = m.drag_per_s;
-  const double fwd = g * t1, left = -g * t0;
+  const double fwd = m.gravity_mps2 * t1;
+  const double left = -m.gravity_mps2 * t0;
+  {
+    const double ax = c * fwd - s * left - m.drag_per_s * x[3];
+    const double ay = s * fwd + c * left - m.drag_per_s * x[4];
+    next[0] = x[0] + dt_s * x[3] + 0.5 * dt_s * dt_s * ax;
+    next[1] = x[1] + dt_s * x[4] + 0.5 * dt_s * dt_s * ay;
+    next[2] = x[2] + dt_s * u[3];
+    next[3] = x[3] + dt_s * ax;
+    next[4] = x[4] + dt_s * ay;
+    next[5] = x[5] + dt_s * u[2];
+  }
   const double dfwd = g * (1.0 + t1 * t1), dleft = -g * (1.0 + t0 * t0);  // d/du1 of fwd, d/du0 of left
   // a_x = c fwd - s left - kd v_x, a_y = s fwd + c left - kd v_y.
   const double ax_yaw = -s * fwd - c * left, ay_yaw = c * fwd - s * left;
