@@ -6,9 +6,9 @@
 // shared host the wall figures include waiting for a core, so the 1-minute load average is printed
 // beside them). Targets (issue 8): median solve <= 10 ms (the paper cuts its iterate at 40 ms),
 // flight >= 50x real time. Prints a table and one JSON object (also to --json FILE). --strict
-// asserts what the README states: median wall solve <= 10 ms, median CPU solve <= 2 ms, no
-// failure, every solve over the paper's 40 ms counted, and the flight >= 30x real time in CPU
-// time and >= 5x on the wall clock (the 50x target is out of reach: see the README for the floor).
+// asserts the bounds the README states: solve wall median <= 10 ms and p90 <= 40 ms, CPU median
+// <= 2 ms, p90 <= 4 ms, max <= 10 ms, no failure, and the flight >= 40x real time in CPU time and
+// >= 5x on the wall clock (the 50x target is not met: the README gives the measured floor).
 
 #include <time.h>
 
@@ -39,11 +39,13 @@ double Load1() {
 }
 
 // What --strict asserts (the README's figures).
-constexpr double kMedianWallMs = 10.0;     // issue 8's target
-constexpr double kMedianCpuMs = 2.0;       // measured ~0.9 ms; margin for a loaded host
-constexpr double kPaperBudgetMs = 40.0;    // the paper's iterate cut
-constexpr double kMinSpeedCpu = 30.0;      // measured ~45x; the 50x target is out of reach
-constexpr double kMinSpeedWall = 5.0;      // measured 13-25x at load 9-28 on 2 cores
+constexpr double kMedianWallMs = 10.0;   // issue 8's target (measured 1.3 ms at load 10-15 on 2 cores)
+constexpr double kPaperBudgetMs = 40.0;  // the paper's iterate cut; bounds the wall p90 (measured 6-9 ms)
+constexpr double kMedianCpuMs = 2.0;     // measured 0.89 ms
+constexpr double kP90CpuMs = 4.0;        // measured 1.9 ms
+constexpr double kMaxCpuMs = 10.0;       // measured 3.2 ms
+constexpr double kMinSpeedCpu = 40.0;    // measured 47-48x; the 50x target is not met
+constexpr double kMinSpeedWall = 5.0;    // measured 17-21x at load 10-15 on 2 cores
 
 double Quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -69,8 +71,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000));
   app.add_option("--lap-s", lap_s, "fly only the first S seconds of the lap (smoke runs)")->check(CLI::Range(1.0, 1e4));
   app.add_flag("--strict", strict,
-               "fail unless median solve <= 10 ms wall and <= 2 ms CPU, no failure, flight >= 30x real time "
-               "in CPU time and >= 5x on the wall clock");
+               "fail unless solve wall median <= 10 ms, p90 <= 40 ms; CPU median <= 2 ms, p90 <= 4 ms, max <= 10 "
+               "ms; no failure; flight >= 40x real time in CPU time and >= 5x on the wall clock");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -171,9 +173,12 @@ int main(int argc, char** argv) {
     ok = ok && holds;
   };
   check(Quantile(wall, 0.5) <= kMedianWallMs, "median wall solve " + std::to_string(Quantile(wall, 0.5)) + " ms > 10 ms");
+  check(Quantile(wall, 0.9) <= kPaperBudgetMs, "p90 wall solve " + std::to_string(Quantile(wall, 0.9)) + " ms > 40 ms");
   check(Quantile(cpu, 0.5) <= kMedianCpuMs, "median CPU solve " + std::to_string(Quantile(cpu, 0.5)) + " ms > 2 ms");
+  check(Quantile(cpu, 0.9) <= kP90CpuMs, "p90 CPU solve " + std::to_string(Quantile(cpu, 0.9)) + " ms > 4 ms");
+  check(Quantile(cpu, 1.0) <= kMaxCpuMs, "max CPU solve " + std::to_string(Quantile(cpu, 1.0)) + " ms > 10 ms");
   check(failures == 0, std::to_string(failures) + " failed solves");
-  check(speed_cpu >= kMinSpeedCpu, "flight " + std::to_string(speed_cpu) + "x real time in CPU time < 30x");
+  check(speed_cpu >= kMinSpeedCpu, "flight " + std::to_string(speed_cpu) + "x real time in CPU time < 40x");
   check(speed >= kMinSpeedWall, "flight " + std::to_string(speed) + "x real time on the wall clock < 5x");
   return ok ? 0 : 1;
 }
