@@ -39,13 +39,13 @@ double Load1() {
 }
 
 // What --strict asserts (the README's figures).
-constexpr double kMedianWallMs = 10.0;   // issue 8's target (measured 1.3 ms at load 10-15 on 2 cores)
-constexpr double kPaperBudgetMs = 40.0;  // the paper's iterate cut; bounds the wall p90 (measured 6-9 ms)
-constexpr double kMedianCpuMs = 2.0;     // measured 0.89 ms
-constexpr double kP90CpuMs = 4.0;        // measured 1.9 ms
-constexpr double kMaxCpuMs = 10.0;       // measured 3.2 ms
-constexpr double kMinSpeedCpu = 40.0;    // measured 47-48x; the 50x target is not met
-constexpr double kMinSpeedWall = 5.0;    // measured 17-21x at load 10-15 on 2 cores
+constexpr double kMedianWallMs = 10.0;   // issue 8's target (measured 1.1-1.3 ms at load 10-21 on 2 cores)
+constexpr double kPaperBudgetMs = 40.0;  // the paper's iterate cut; bounds the wall p90 (measured 5-9 ms)
+constexpr double kMedianCpuMs = 2.0;     // measured 0.84-0.89 ms
+constexpr double kP90CpuMs = 4.0;        // measured 1.8-1.9 ms
+constexpr double kMaxCpuMs = 10.0;       // measured 3.2-4.5 ms
+constexpr double kMinSpeedCpu = 40.0;    // measured 47-49x; the 50x target is not met
+constexpr double kMinSpeedWall = 5.0;    // measured 17-28x at load 10-21 on 2 cores
 
 double Quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
