@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
                "videography_mpc_bench"};
   std::string scenario = std::string(SWARMTRACK_SOURCE_DIR) + "/scenarios/videography/paper-nine-shots.toml";
   std::string json_path;
-  bool strict = false;
+  bool strict = false, in_turn = false;
   int trials = 1, max_iterations = 0;
   double lap_s = 0.0;
   app.add_option("--scenario", scenario, "videography scenario (default: the paper's set-up)");
@@ -70,6 +70,7 @@ int main(int argc, char** argv) {
   app.add_option("--iterations", max_iterations, "MPC iteration budget per step (default: the library's)")
       ->check(CLI::Range(1, 1000));
   app.add_option("--lap-s", lap_s, "fly only the first S seconds of the lap (smoke runs)")->check(CLI::Range(1.0, 1e4));
+  app.add_flag("--in-turn", in_turn, "fly the drones' control steps in turn on one thread (default: one thread each)");
   app.add_flag("--strict", strict,
                "fail unless solve wall median <= 10 ms, p90 <= 40 ms; CPU median <= 2 ms, p90 <= 4 ms, max <= 10 "
                "ms; no failure; flight >= 40x real time in CPU time and >= 5x on the wall clock");
@@ -97,6 +98,7 @@ int main(int argc, char** argv) {
   fp.mpc = s.mpc;
   if (max_iterations > 0) fp.mpc.max_iterations = max_iterations;
   if (lap_s > 0.0) fp.duration_s = std::min(lap_s, s.target.lap_s);
+  fp.parallel_drones = !in_turn;
   const double flown_each_s = lap_s > 0.0 ? fp.duration_s : s.target.lap_s;
   std::vector<double> wall, cpu;
   int cuts = 0, failures = 0, solves = 0;
@@ -144,6 +146,7 @@ int main(int argc, char** argv) {
   j["flight_cpu_s"] = flight_cpu;
   j["speed_x_realtime"] = speed;
   j["speed_x_realtime_cpu"] = speed_cpu;
+  j["parallel_drones"] = fp.parallel_drones;
   j["solves_over_paper_budget"] = over_budget;
   j["host_load_1min"] = {load_before, load_after};
   j["target_solve_ms_median"] = 10.0;
@@ -160,7 +163,8 @@ int main(int argc, char** argv) {
             << "budget cuts   " << cuts << " of " << solves << " (iteration budget, iterate used), failures "
             << failures << ", over the paper's 40 ms: " << over_budget << "\n"
             << "flight        " << speed << "x real time on the wall clock, " << speed_cpu
-            << "x in CPU time (target >= 50x)\n"
+            << "x in CPU time (target >= 50x; drones " << (fp.parallel_drones ? "on a thread each" : "in turn")
+            << ")\n"
             << "host load     " << load_before << " -> " << load_after << " (1-minute average, "
             << std::thread::hardware_concurrency() << " cores)\n";
   std::cout << j.dump(2) << "\n";

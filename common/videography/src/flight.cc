@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <thread>
 
 #include "swarmtrack/videography/flight_steps.h"
 
@@ -47,6 +49,8 @@ bool FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams
   std::vector<PeerPredictions> peers;
   for (std::size_t d = 0; d < drones; ++d) peers.emplace_back(static_cast<int>(d), s.drones);
   std::vector<PeerPrediction> next(drones);
+  std::vector<DroneStepOutput> outs(drones);
+  std::vector<std::exception_ptr> errors(drones);
   std::vector<DroneState> x(drones);
   for (std::uint64_t step = 0; step <= steps; ++step) {
     const double t = static_cast<double>(step) * mp.dt_s;
@@ -54,10 +58,25 @@ bool FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams
     metrics.Observe(t, truth.Position(t), truth.Heading(t), x);
     if (step == steps) break;
     const TargetState target = truth.At(t);
+    const auto step_drone = [&](std::size_t d) {
+      try {
+        outs[d] = control[d].Step(step, target, peers[d].For(step, nullptr));
+      } catch (...) {
+        errors[d] = std::current_exception();
+      }
+    };
+    if (params.parallel_drones && drones > 1) {
+      std::vector<std::thread> others;
+      for (std::size_t d = 1; d < drones; ++d) others.emplace_back(step_drone, d);
+      step_drone(0);
+      for (std::thread& th : others) th.join();
+    } else {
+      for (std::size_t d = 0; d < drones; ++d) step_drone(d);
+    }
     for (std::size_t d = 0; d < drones; ++d) {
-      const DroneStepOutput o = control[d].Step(step, target, peers[d].For(step, nullptr));
-      metrics.AddSolve(o);
-      next[d] = {static_cast<int>(d), step, o.prediction};
+      if (errors[d]) std::rethrow_exception(errors[d]);
+      metrics.AddSolve(outs[d]);  // in drone order, as in turn
+      next[d] = {static_cast<int>(d), step, outs[d].prediction};
     }
     // Published now, heard by the others at the next step (as the drones' processes do).
     for (std::size_t d = 0; d < drones; ++d) {

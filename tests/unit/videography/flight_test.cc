@@ -75,6 +75,26 @@ TEST_F(Flight, IsDeterministicAndTrialsDiffer) {
   EXPECT_NE(a.target.xy.back(), c.target.xy.back());  // another lap of the car
 }
 
+TEST_F(Flight, DronesOnThreadsFlyTheSameBitsAsInTurn) {
+  fp_.duration_s = 12.0;  // covers shot 1 and the start of the overlapping shots 2 and 3
+  FlightParams in_turn = fp_;
+  in_turn.parallel_drones = false;
+  fp_.parallel_drones = true;
+  TrialResult a, b;
+  std::string why;
+  ASSERT_TRUE(FlyTrial(s_, plan_, fp_, 0, true, &a, &why)) << why;
+  ASSERT_TRUE(FlyTrial(s_, plan_, in_turn, 0, true, &b, &why)) << why;
+  ASSERT_EQ(a.trace.size(), b.trace.size());
+  for (std::size_t d = 0; d < a.trace.size(); ++d) {
+    ASSERT_EQ(a.trace[d].size(), b.trace[d].size());
+    for (std::size_t k = 0; k < a.trace[d].size(); ++k) {
+      EXPECT_EQ(a.trace[d][k].position, b.trace[d][k].position) << "drone " << d << " step " << k;
+    }
+  }
+  EXPECT_EQ(a.budget_cuts, b.budget_cuts);
+  EXPECT_EQ(a.min_separation_m, b.min_separation_m);
+}
+
 TEST_F(Flight, RejectsAPlanWithoutAssignment) {
   Plan empty = plan_;
   empty.result.assignment.clear();

@@ -26,6 +26,10 @@ struct FlightParams {
   /// drives lap trial_lap_offset + k of the same seeded stream).
   std::uint64_t trial_lap_offset = 1000;
   double duration_s = 0.0;  ///< fly only the first this many seconds of the lap (0 = all of it), s, >= 0
+  /// Each drone's control step on its own thread (they are independent within a step: each uses
+  /// what the others published at the previous one). The results are the same bits as in turn;
+  /// only the wall time differs.
+  bool parallel_drones = true;
   bool IsValid(std::string* why) const;
 };
 
