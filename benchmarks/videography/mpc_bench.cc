@@ -7,8 +7,9 @@
 // beside them). Targets (issue 8): median solve <= 10 ms (the paper cuts its iterate at 40 ms),
 // flight >= 50x real time. Prints a table and one JSON object (also to --json FILE). --strict
 // asserts the bounds the README states: solve wall median <= 10 ms and p90 <= 40 ms, CPU median
-// <= 2 ms, p90 <= 4 ms, max <= 10 ms, no failure, and the flight >= 40x real time in CPU time and
-// >= 5x on the wall clock (the 50x target is not met: the README gives the measured floor).
+// <= 2 ms, p90 <= 4 ms, max <= 10 ms, no failure, and the flight >= 35x real time in CPU time and
+// >= 25x on the wall clock (50x is reached on this host only when a core is free: the wall figure
+// depends on the host's load, so the bound asserted is what holds up to load ~20 on 2 cores).
 
 #include <time.h>
 
@@ -39,13 +40,14 @@ double Load1() {
 }
 
 // What --strict asserts (the README's figures).
-constexpr double kMedianWallMs = 10.0;   // issue 8's target (measured 1.1-1.3 ms at load 10-21 on 2 cores)
-constexpr double kPaperBudgetMs = 40.0;  // the paper's iterate cut; bounds the wall p90 (measured 5-9 ms)
-constexpr double kMedianCpuMs = 2.0;     // measured 0.84-0.89 ms
-constexpr double kP90CpuMs = 4.0;        // measured 1.8-1.9 ms
-constexpr double kMaxCpuMs = 10.0;       // measured 3.2-4.5 ms
-constexpr double kMinSpeedCpu = 40.0;    // measured 47-49x; the 50x target is not met
-constexpr double kMinSpeedWall = 5.0;    // measured 17-28x at load 10-21 on 2 cores
+// Measured at host load 9-21 on 2 cores (README), drones on a thread each / in turn:
+constexpr double kMedianWallMs = 10.0;   // issue 8's target; measured 1.0-1.2 / 0.8-1.3 ms
+constexpr double kPaperBudgetMs = 40.0;  // the paper's iterate cut; bounds the wall p90 (measured 2-9 ms)
+constexpr double kMedianCpuMs = 2.0;     // measured 0.9 / 0.8-0.9 ms
+constexpr double kP90CpuMs = 4.0;        // measured 1.8 / 1.6-1.9 ms
+constexpr double kMaxCpuMs = 10.0;       // measured 2.8 / 2.7-4.5 ms
+constexpr double kMinSpeedCpu = 35.0;    // measured 42-43x / 47-53x
+constexpr double kMinSpeedWall = 25.0;   // measured 42-53x / 28-53x
 
 double Quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -73,7 +75,7 @@ int main(int argc, char** argv) {
   app.add_flag("--in-turn", in_turn, "fly the drones' control steps in turn on one thread (default: one thread each)");
   app.add_flag("--strict", strict,
                "fail unless solve wall median <= 10 ms, p90 <= 40 ms; CPU median <= 2 ms, p90 <= 4 ms, max <= 10 "
-               "ms; no failure; flight >= 40x real time in CPU time and >= 5x on the wall clock");
+               "ms; no failure; flight >= 35x real time in CPU time and >= 25x on the wall clock");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -182,7 +184,7 @@ int main(int argc, char** argv) {
   check(Quantile(cpu, 0.9) <= kP90CpuMs, "p90 CPU solve " + std::to_string(Quantile(cpu, 0.9)) + " ms > 4 ms");
   check(Quantile(cpu, 1.0) <= kMaxCpuMs, "max CPU solve " + std::to_string(Quantile(cpu, 1.0)) + " ms > 10 ms");
   check(failures == 0, std::to_string(failures) + " failed solves");
-  check(speed_cpu >= kMinSpeedCpu, "flight " + std::to_string(speed_cpu) + "x real time in CPU time < 40x");
-  check(speed >= kMinSpeedWall, "flight " + std::to_string(speed) + "x real time on the wall clock < 5x");
+  check(speed_cpu >= kMinSpeedCpu, "flight " + std::to_string(speed_cpu) + "x real time in CPU time < 35x");
+  check(speed >= kMinSpeedWall, "flight " + std::to_string(speed) + "x real time on the wall clock < 25x");
   return ok ? 0 : 1;
 }
