@@ -125,8 +125,7 @@ int main(int argc, char** argv) {
   const double load_after = Load1();
   const double speed = flown_s / std::max(1e-9, flight_wall);
   const double speed_cpu = flown_s / std::max(1e-9, flight_cpu);
-  const auto over_budget =
-      std::count_if(wall.begin(), wall.end(), [](double ms) { return ms > kPaperBudgetMs; });
+  const auto over_budget = std::count_if(wall.begin(), wall.end(), [](double ms) { return ms > kPaperBudgetMs; });
   nlohmann::json j;
   j["scenario"] = s.name;
   j["horizon"] = fp.mpc.horizon;
@@ -165,8 +164,7 @@ int main(int argc, char** argv) {
             << "budget cuts   " << cuts << " of " << solves << " (iteration budget, iterate used), failures "
             << failures << ", over the paper's 40 ms: " << over_budget << "\n"
             << "flight        " << speed << "x real time on the wall clock, " << speed_cpu
-            << "x in CPU time (target >= 50x; drones " << (fp.parallel_drones ? "on a thread each" : "in turn")
-            << ")\n"
+            << "x in CPU time (target >= 50x; drones " << (fp.parallel_drones ? "on a thread each" : "in turn") << ")\n"
             << "host load     " << load_before << " -> " << load_after << " (1-minute average, "
             << std::thread::hardware_concurrency() << " cores)\n";
   std::cout << j.dump(2) << "\n";
@@ -178,7 +176,8 @@ int main(int argc, char** argv) {
     if (!holds) std::cerr << "videography_mpc_bench --strict: " << what << "\n";
     ok = ok && holds;
   };
-  check(Quantile(wall, 0.5) <= kMedianWallMs, "median wall solve " + std::to_string(Quantile(wall, 0.5)) + " ms > 10 ms");
+  check(Quantile(wall, 0.5) <= kMedianWallMs,
+        "median wall solve " + std::to_string(Quantile(wall, 0.5)) + " ms > 10 ms");
   check(Quantile(wall, 0.9) <= kPaperBudgetMs, "p90 wall solve " + std::to_string(Quantile(wall, 0.9)) + " ms > 40 ms");
   check(Quantile(cpu, 0.5) <= kMedianCpuMs, "median CPU solve " + std::to_string(Quantile(cpu, 0.5)) + " ms > 2 ms");
   check(Quantile(cpu, 0.9) <= kP90CpuMs, "p90 CPU solve " + std::to_string(Quantile(cpu, 0.9)) + " ms > 4 ms");

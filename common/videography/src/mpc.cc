@@ -356,7 +356,7 @@ class HorizonCost {
   int knots_ = 0;
   std::vector<Eigen::MatrixXd> lin_r_;
   std::vector<Eigen::VectorXd> lin_d_;
-  double lin_const_ = 0.0;  // sqrt(Σ e_i)
+  double lin_const_ = 0.0;               // sqrt(Σ e_i)
   mutable std::vector<double> scratch_;  // one step's full-layout rows (double evaluations)
 };
 

@@ -294,8 +294,8 @@ TEST(ViewpointMpc, ChainedJacobianEqualsWholeHorizonAutodiff) {
         Ellipsoid::FromYaw(Vec3(1.5 + 0.3 * uni(rng), 0.3 * uni(rng), 1.5), Vec3(0.8, 0.5, 2.0), uni(rng)),
         Ellipsoid::FromYaw(Vec3(-1.0, 1.0 + 0.3 * uni(rng), 1.0), Vec3(0.5, 0.9, 1.5), uni(rng))};
     // Fast, low, near the first obstacle: the speed, altitude and clearance hinges act.
-    const DroneState x0{1.5 + 1.2 * uni(rng), 1.0 * uni(rng), 0.6 + 0.1 * uni(rng), 2.5 * uni(rng), 2.5 * uni(rng),
-                        kPi * uni(rng)};
+    const DroneState x0{1.5 + 1.2 * uni(rng), 1.0 * uni(rng), 0.6 + 0.1 * uni(rng),
+                        2.5 * uni(rng),       2.5 * uni(rng), kPi * uni(rng)};
     const DroneInput u_prev{0.2 * uni(rng), 0.2 * uni(rng), 0.5 * uni(rng), 0.5 * uni(rng), 0.3, 0.1 * uni(rng)};
     MpcRequest r = StaticRequest(p, x0, u_prev, FrontShot(), true);
     r.obstacles = &obstacles;
@@ -326,7 +326,8 @@ TEST(ViewpointMpc, ChainedJacobianEqualsWholeHorizonAutodiff) {
     }
     for (std::size_t i = 0; i < chained.jacobian.size(); ++i) {
       ASSERT_NEAR(chained.jacobian[i], autodiff.jacobian[i], 1e-9 * (1 + std::abs(autodiff.jacobian[i])))
-          << "row " << i / static_cast<std::size_t>(chained.cols) << " col " << i % static_cast<std::size_t>(chained.cols);
+          << "row " << i / static_cast<std::size_t>(chained.cols) << " col "
+          << i % static_cast<std::size_t>(chained.cols);
     }
     // The solver's rows (the inputs' rows in square-root form) hold the cost as written per step.
     std::vector<DroneInput> per_step(static_cast<std::size_t>(p.horizon));
@@ -352,7 +353,8 @@ TEST(ViewpointMpc, ChainedJacobianEqualsWholeHorizonAutodiff) {
       if (chained.row_info[i].step < 0) continue;  // the inputs' rows over the whole horizon
       const bool in_shot = r.steps[static_cast<std::size_t>(chained.row_info[i].step)].in_shot;
       EXPECT_FALSE(in_shot && t == MpcTerm::kReference) << "row " << i;
-      EXPECT_FALSE(!in_shot && (t == MpcTerm::kScale || t == MpcTerm::kAngle || t == MpcTerm::kOcclusion)) << "row " << i;
+      EXPECT_FALSE(!in_shot && (t == MpcTerm::kScale || t == MpcTerm::kAngle || t == MpcTerm::kOcclusion))
+          << "row " << i;
     }
   }
   EXPECT_GT(active_slack_rows, 50) << "the slacks must act for the check to mean something";

@@ -122,8 +122,19 @@ double MpcCost(const MpcParams& params, const MpcRequest& request, const std::ve
 enum class MpcJacobianMethod { kChained, kWholeHorizonAutodiff };
 
 /// The term of Ĵ a residual row belongs to (see the file comment).
-enum class MpcTerm { kImage, kScale, kAngle, kOcclusion, kReference, kInput, kInputChange, kSpeed, kAltitude,
-                     kClearance, kCollision };
+enum class MpcTerm {
+  kImage,
+  kScale,
+  kAngle,
+  kOcclusion,
+  kReference,
+  kInput,
+  kInputChange,
+  kSpeed,
+  kAltitude,
+  kClearance,
+  kCollision
+};
 /// Where a residual row comes from. Rows whose weight is zero for the request (the shot's terms
 /// between shots, the reference path during a shot, a zero weight) are left out of the problem.
 /// The inputs' rows (inputs and their changes, linear in the knots) are given to the solver in
@@ -135,10 +146,10 @@ struct MpcRowInfo {
 
 /// The residuals of (7a) and their Jacobian with respect to the input knots.
 struct MpcLinearization {
-  int rows = 0;                   ///< the rows of the problem (those not identically zero)
-  int cols = 0;                   ///< 6 x knots (MpcParams::input_knot_steps)
-  std::vector<double> residuals;  ///< size rows (weighted, as Ceres sees them)
-  std::vector<double> jacobian;   ///< rows x cols, row-major
+  int rows = 0;                      ///< the rows of the problem (those not identically zero)
+  int cols = 0;                      ///< 6 x knots (MpcParams::input_knot_steps)
+  std::vector<double> residuals;     ///< size rows (weighted, as Ceres sees them)
+  std::vector<double> jacobian;      ///< rows x cols, row-major
   std::vector<MpcRowInfo> row_info;  ///< size rows
 };
 /// Linearises (7a) at `knots` (6 per knot, knot j at step j x input_knot_steps): the tests' check
