@@ -291,9 +291,10 @@ class HorizonCost {
     knots_ = KnotCount(n, ks);
     const double wu[4] = {w.tilt, w.tilt, w.yaw_rate, w.vz};
     lin_const_ = 0.0;
+    const Eigen::Index rows = Eigen::Index{2} * n;
     for (int i = 0; i < 4; ++i) {
-      Eigen::MatrixXd m = Eigen::MatrixXd::Zero(2 * n, knots_);
-      Eigen::VectorXd c = Eigen::VectorXd::Zero(2 * n);
+      Eigen::MatrixXd m = Eigen::MatrixXd::Zero(rows, knots_);
+      Eigen::VectorXd c = Eigen::VectorXd::Zero(rows);
       // u_k = ga z[ja] + fb z[jb], as the solver interpolates.
       const auto put = [&](int row, int k, double scale) {
         const int ja = k / ks, rem = k - ja * ks;
@@ -318,7 +319,7 @@ class HorizonCost {
       const Eigen::VectorXd qc = qr.householderQ().transpose() * c;
       lin_r_.push_back(qr.matrixQR().topRows(knots_).triangularView<Eigen::Upper>());
       lin_d_.push_back(qc.head(knots_));
-      lin_const_ += qc.tail(2 * n - knots_).squaredNorm();
+      lin_const_ += qc.tail(rows - knots_).squaredNorm();
       for (int row = 0; row < knots_; ++row) rows_.push_back({-1, MpcTerm::kInput});
     }
     lin_const_ = std::sqrt(lin_const_);
@@ -451,8 +452,8 @@ class HorizonChained {
       const double fb = static_cast<double>(rem) / ks, fa = 1.0 - fb;
       const int jb = rem == 0 ? ja : std::min(ja + 1, knot_count - 1);
       double u[kDroneInputs];
-      const double* a = knots + kDroneInputs * ja;
-      const double* b = knots + kDroneInputs * jb;
+      const double* a = knots + static_cast<std::ptrdiff_t>(kDroneInputs) * ja;
+      const double* b = knots + static_cast<std::ptrdiff_t>(kDroneInputs) * jb;
       for (int i = 0; i < kDroneInputs; ++i) u[i] = rem == 0 ? a[i] : fa * a[i] + fb * b[i];
       const double ga = rem == 0 ? 1.0 : fa;  // ∂u_k/∂knot[ja] (and fb for knot[jb])
 
