@@ -45,6 +45,10 @@ struct FlightParams {
   /// Called once per control step, after every drone stepped (empty: none). Observes only: the
   /// flight is the same with or without it.
   std::function<void(const FlightStepView&)> on_step;
+  /// Each drone's control step on its own thread (they are independent within a step: each uses
+  /// what the others published at the previous one). The results are the same bits as in turn;
+  /// only the wall time differs.
+  bool parallel_drones = true;
   bool IsValid(std::string* why) const;
 };
 
