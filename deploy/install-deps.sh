@@ -1,7 +1,18 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package swarmtrack needs to build, test, benchmark and run.
 # Idempotent and non-interactive; run as root (or with sudo available).
+#   install-deps.sh          everything (development machine, CI)
+#   install-deps.sh --image  what the image (deploy/Dockerfile) needs to build and run swarmtrack
+#                            without tests and benchmarks: no linters, Node, test frameworks, gnuplot
+#                            or docker-compose, and no npm modules (no npm registry is needed)
 set -euo pipefail
+
+IMAGE=0
+case "${1:-}" in
+  --image) IMAGE=1 ;;
+  "") ;;
+  *) echo "install-deps: unknown argument '$1' (expected nothing or --image)" >&2; exit 2 ;;
+esac
 
 PACKAGES=(
   # toolchain
@@ -31,6 +42,16 @@ PACKAGES=(
   docker-compose
 )
 
+# Only for development and CI: left out of the image (--image).
+DEV_ONLY=(clang-format clang-tidy nodejs libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox docker-compose)
+if [ "$IMAGE" -eq 1 ]; then
+  kept=()
+  for p in "${PACKAGES[@]}"; do
+    [[ " ${DEV_ONLY[*]} " == *" $p "* ]] || kept+=("$p")
+  done
+  PACKAGES=("${kept[@]}")
+fi
+
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 
@@ -39,7 +60,7 @@ for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 # Debian's nodejs ships without npm (a separate package); a nodejs that brings its own npm is kept.
-if ! command -v npm >/dev/null; then missing+=(npm); fi
+if [ "$IMAGE" -eq 0 ] && ! command -v npm >/dev/null; then missing+=(npm); fi
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#PACKAGES[@]} packages present"
 else
@@ -52,4 +73,5 @@ fi
 # The MCAP reference reader (@mcap/core), a zstd decoder, protobufjs, and the Foxglove WebSocket
 # reference client (@foxglove/ws-protocol, with ws) from the npm registry, at the versions of
 # tests/tools/mcap-check/package-lock.json (recording_reference_reader_test, live_view_test).
+if [ "$IMAGE" -eq 1 ]; then exit 0; fi
 bash "$(dirname "$0")/../tests/tools/mcap-check/install.sh"
