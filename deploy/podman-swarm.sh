@@ -67,11 +67,11 @@ fi
 ip netns exec "$NETNS" ip link set lo up
 # Only the network namespace: `ip netns exec` would also remount /sys and hide the cgroup hierarchies.
 in_ns() { nsenter --net="/run/netns/$NETNS" "$@"; }
-compose() { in_ns podman-compose -p "$PROJECT" -f "$OUT/swarm.yml" "$@"; }
+compose() { in_ns podman-compose -p "$PROJECT" -f "$OUT/swarm.podman.yml" "$@"; }
 
 cleanup() {
   set +e
-  if [ -f "$OUT/swarm.yml" ]; then
+  if [ -f "$OUT/swarm.podman.yml" ]; then
     # -t 15: the compose file's stop_grace_period, which podman-compose 1.0.3 ignores (it stops with -t 1).
     compose down -v -t 15 >>"$OUT/podman-compose.log" 2>&1
   fi
@@ -110,31 +110,57 @@ if [ "$REBUILD" -eq 1 ] || ! podman image exists swarmtrack:latest; then
 fi
 podman image inspect swarmtrack:latest --format 'podman-swarm: swarmtrack:latest {{.Size}} bytes'
 
-# 3. The swarm. podman-compose 1.0.3 drops the network's ipam subnet and every service's ipv4_address
-# (podman_compose.py: "TODO: add more options here"), and the hosts find each other at those fixed
-# addresses (unicast peers): so the network is made here with the file's subnet before podman-compose
-# looks for it, the containers are created (up --no-start), each is reconnected at its address, and
-# only then started.
+# 3. The swarm. podman-compose 1.0.3 cannot take the file as docker-compose does:
+#  - a service's `networks:` as a mapping (`swarm: {ipv4_address: ...}`) is read as the network name
+#    "swarm={'ipv4_address': ...}" ("RuntimeError: missing networks: swarm"), so no service can have
+#    a fixed address through it;
+#  - the network is made without its ipam subnet (podman's next free /24, 10.89.0.0/24 here);
+#  - stop_grace_period is ignored (`down` stops with -t 1).
+# The hosts find each other at their fixed addresses (unicast peers), so: the file podman-compose gets
+# lists the network by name only (swarm.podman.yml), the network is made here with the file's subnet
+# before podman-compose looks for it, the containers are created (up --no-start), each is reconnected
+# at its address from swarm.yml, and only then started.
 build/bin/swarmtrack compose --vehicles "$VEHICLES" "$SCENARIO" --dds "$DDS" --domain "$DOMAIN" >"$OUT/swarm.yml"
-subnet=$(sed -n 's/^ *- subnet: //p' "$OUT/swarm.yml")
-in_ns podman network create --subnet "$subnet" \
+python3 - "$OUT/swarm.yml" "$OUT/swarm.podman.yml" "$OUT/addresses" <<'PY'
+import sys, yaml
+src, dst, addrs = sys.argv[1:]
+d = yaml.safe_load(open(src))
+with open(addrs, "w") as a:
+    for name, s in d["services"].items():
+        nets = s["networks"]
+        a.write(f"{name} {nets['swarm']['ipv4_address']}\n")
+        s["networks"] = list(nets)
+print(d["networks"]["swarm"]["ipam"]["config"][0]["subnet"], file=open(addrs + ".subnet", "w"))
+yaml.safe_dump(d, open(dst, "w"), sort_keys=False, width=1000)
+PY
+in_ns podman network create --subnet "$(cat "$OUT/addresses.subnet")" \
   --label "io.podman.compose.project=$PROJECT" "${PROJECT}_swarm" >/dev/null
 compose up --no-start >"$OUT/podman-compose.log" 2>&1
-services=$(sed -n 's/^  \([a-z0-9-]*\):$/\1/p' "$OUT/swarm.yml" | grep -v '^swarm$\|^run$')
-for s in $services; do
-  addr=$(awk -v s="  $s:" '$0==s{f=1} f&&/ipv4_address:/{print $2; exit}' "$OUT/swarm.yml")
+while read -r s addr; do
   in_ns podman network disconnect "${PROJECT}_swarm" "${PROJECT}_${s}_1"
   in_ns podman network connect --ip "$addr" "${PROJECT}_swarm" "${PROJECT}_${s}_1"
-done
+done <"$OUT/addresses"
 start=$(date +%s)
 compose start >>"$OUT/podman-compose.log" 2>&1
 world_rc=$(in_ns podman wait "${PROJECT}_world_1")
 echo "podman-swarm: world exited $world_rc after $(( $(date +%s) - start )) s"
-for s in $services; do in_ns podman logs "${PROJECT}_${s}_1" >"$OUT/$s.container.log" 2>&1 || true; done
+# The vehicles end with the run; a vehicle still up after 30 s is stopped by the clean-up.
+while read -r s _; do
+  [ "$s" = world ] || timeout 30 nsenter --net="/run/netns/$NETNS" podman wait "${PROJECT}_${s}_1" >/dev/null || true
+done <"$OUT/addresses"
+while read -r s _; do in_ns podman logs "${PROJECT}_${s}_1" >"$OUT/$s.container.log" 2>&1 || true; done <"$OUT/addresses"
 
 # The run's result, from the volume.
 vol=$(podman volume inspect "${PROJECT}_run" --format '{{.Mountpoint}}')
 cp -r "$vol" "$OUT/run"
 echo "podman-swarm: results in $OUT/run (world/result.json)"
-if [ -f "$OUT/run/world/result.json" ]; then cat "$OUT/run/world/result.json"; echo; fi
+if [ -f "$OUT/run/world/result.json" ]; then
+  python3 - "$OUT/run/world/result.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+print(f"podman-swarm: rmse {r['rmse_m']:.6f} m, steps {r['steps']} of {r['total_steps']}, late steps "
+      f"{sum(len(v) if isinstance(v, list) else v for v in r['late_steps'].values())}, dropped {len(r['dropped'])}, "
+      f"nan estimates {r['nan_estimates']}, discovery {r['discovery_s']:.2f} s, world wall {r['wall_s']:.2f} s")
+PY
+fi
 [ "$world_rc" = 0 ]
