@@ -99,14 +99,19 @@ fi
 # objects already built here are not built again (deploy/Dockerfile explains the paths).
 if [ "$REBUILD" -eq 1 ] || ! podman image exists swarmtrack:latest; then
   ccache_dir=$(ccache -k cache_dir 2>/dev/null || echo "$HOME/.cache/ccache")
-  ccache_conf=$(dirname "$(ccache -k config_path 2>/dev/null || echo /nonexistent/x)")
+  ccache_conf=${XDG_CONFIG_HOME:-$HOME/.config}/ccache
   vols=(-v "$ccache_dir:/root/.cache/ccache")
   [ -d "$ccache_conf" ] && vols+=(-v "$ccache_conf:/root/.config/ccache:ro")
   echo "podman-swarm: building swarmtrack:latest (log: $OUT/build.log)"
+  old_image=$(podman image inspect --format '{{.Id}}' swarmtrack:latest 2>/dev/null || true)
   start=$(date +%s)
   nice -n 10 podman build --runtime runc --network host "${vols[@]}" \
     -f deploy/Dockerfile -t swarmtrack:latest . >"$OUT/build.log" 2>&1
   echo "podman-swarm: image built in $(( $(date +%s) - start )) s"
+  # The image it replaces, now untagged (its layers shared with the new one stay).
+  if [ -n "$old_image" ] && [ "$old_image" != "$(podman image inspect --format '{{.Id}}' swarmtrack:latest)" ]; then
+    podman rmi "$old_image" >/dev/null 2>&1 || true
+  fi
 fi
 podman image inspect swarmtrack:latest --format 'podman-swarm: swarmtrack:latest {{.Size}} bytes'
 
