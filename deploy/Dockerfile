@@ -3,7 +3,8 @@
 # Build from the repository root:
 #   docker build -f deploy/Dockerfile -t swarmtrack:latest .     (or: podman build ...)
 # Then a swarm: swarmtrack compose --vehicles 5 scenarios/paper/tracking-eight.toml > swarm.yml;
-# docker-compose -f swarm.yml up   (README, "Every vehicle its own host").
+# docker-compose -f swarm.yml up   (README, "Every vehicle its own host"); under Podman (podman-compose
+# 1.0.3 cannot set the services' addresses): deploy/podman-swarm.sh, which builds this image too.
 FROM debian:12
 COPY deploy/install-deps.sh /tmp/install-deps.sh
 # --image: what building and running needs (no linters, Node, test frameworks; no npm registry).
