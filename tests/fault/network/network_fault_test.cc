@@ -108,6 +108,15 @@ void ExpectSound(const Netlab& r) {
   EXPECT_TRUE(std::isfinite(r.Rmse())) << r.Where();
 }
 
+/// Where reliable QoS promises delivery (no process, link or partition fault, only loss the
+/// protocol repairs): every vehicle state a sender wrote reached every reader (netlab counts each
+/// link against the best-served one; the estimators drain late states before they exit).
+void ExpectNothingLost(const Netlab& r) {
+  ASSERT_TRUE(r.report.is_object()) << r.Where();
+  EXPECT_EQ(r.report.value("reliable_vehicle_state_lost", std::uint64_t{1}), 0U) << r.Where();
+  EXPECT_GT(r.report.value("reliable_vehicle_state_received", std::uint64_t{0}), 0U) << r.Where();
+}
+
 const std::vector<std::string> kShort{"--set",         "vehicles=5", "--set",
                                       "duration_s=20", "--set",      "metrics.steady_after_s=10"};
 
@@ -124,6 +133,7 @@ void LossSweep(const std::string& tag, int domain, const std::vector<double>& lo
   Netlab free(tag + "0", domain, With(kShort, {"--dds", "cyclonedds", "--lease", "1"}));
   SKIP_IF_NO_NETNS(free);
   ExpectSound(free);
+  ExpectNothingLost(free);
   EXPECT_EQ(free.report.value("loss_drops", 1), 0);
   EXPECT_GT(free.report.value("radio_packets_in", 0), 1000) << free.Where();
   for (double p : losses) {
@@ -137,12 +147,12 @@ void LossSweep(const std::string& tag, int domain, const std::vector<double>& lo
     const double dropped = lossy.report.value("loss_drops", 0.0);
     ASSERT_GT(in, 1000) << lossy.Where();
     EXPECT_NEAR(dropped / in, p, 0.03) << lossy.Where();
-    // Reliable QoS repairs the loss. Measured: a few vehicle states of 10^4 missing at 10 % (open:
-    // the end of the run or a keep-last history overflow; README): bounded at 0.5 %, printed.
+    // Reliable QoS repairs the loss: nothing lost (before the estimators drained late states at
+    // exit, 0-10 of 10^4 were counted lost: samples still in repair when the stop tick came).
     const double lost = lossy.report.value("reliable_vehicle_state_lost", 1.0);
     const double got = lossy.report.value("reliable_vehicle_state_received", 0.0);
     std::cout << "FIGURE loss " << pct << " % reliable vehicle states lost " << lost << " of " << lost + got << "\n";
-    EXPECT_LE(lost, 0.005 * (lost + got)) << lossy.Where();
+    ExpectNothingLost(lossy);
     std::cout << "FIGURE loss " << pct << " % rmse " << lossy.Rmse() << " m (loss-free " << free.Rmse()
               << " m), kernel dropped " << dropped << " of " << in << " radio packets\n";
     EXPECT_LT(lossy.Rmse(), 2.0 * free.Rmse() + 0.2) << "loss " << p << ", " << lossy.Where();
@@ -352,8 +362,9 @@ TEST(Network, LateJoin) {
   ExpectSound(r);
   ASSERT_TRUE(r.report.is_object());
   EXPECT_EQ(r.report["result"]["dropped"].size(), 0U) << r.Where();
-  // The late host's processes took part in the whole run.
+  // The late host's processes took part in the whole run (the world waited for them), and lost nothing.
   EXPECT_EQ(r.report["per_vehicle"][2].value("estimator_starts", 0), 1);
+  ExpectNothingLost(r);
 }
 
 TEST(Network, MulticastAndServer) {
@@ -361,19 +372,20 @@ TEST(Network, MulticastAndServer) {
   Netlab m("mc", 133, With(kShort, {"--dds", "cyclonedds", "--discovery", "multicast"}));
   SKIP_IF_NO_NETNS(m);
   ExpectSound(m);
+  ExpectNothingLost(m);
   Netlab s("sv", 135, With(kShort, {"--dds", "fastdds", "--discovery", "server"}));
   SKIP_IF_NO_NETNS(s);
   ExpectSound(s);
+  ExpectNothingLost(s);
 }
 
 // The memory of each process over a 10-minute (simulated) run: netlab samples VmRSS of every
 // process in the lab's namespaces at the world's progress steps. After the first minute (discovery
 // done, DDS pools and history buffers filled) what may still grow is known and small: the
 // estimator's two latency reservoirs (capped at 16384 samples: < 0.3 MB), the world's per-step
-// error series for the run's RMSE (8 B per vehicle and step: 0.43 MB, up to twice that in vector
-// capacity) and allocator/DDS pool noise (measured: ~0.7 MB in every process, sensing and control
-// too). kMaxGrowthKb = 3 MB is ~1.5 x the largest measured (README); a leak of one vehicle state
-// (~100 B) per sender and step (10 800 steps x 4 senders: ~4 MB) fails.
+// series for the report, and allocator/DDS pool drift (measured 2026-12-22 at load ~15: +1.2 to
+// +1.3 MB in sensing and control, +1.7 to +3.0 MB in the estimators, +2.4 MB in the world; not
+// monotone). Bounds below; nothing lost either (a 12000-step loss-free run).
 TEST(Network, MemoryTenMinutes) {
   if (!CanNetAdmin()) GTEST_SKIP() << "needs root (CAP_NET_ADMIN) for network namespaces";
   // A leak of one packet's worth (~300 B) per consensus round would be ~10 MB over this run; the
@@ -382,6 +394,7 @@ TEST(Network, MemoryTenMinutes) {
   Netlab r("mm", 229, {"--dds", "cyclonedds", "--set", "vehicles=5", "--set", "duration_s=600"});
   SKIP_IF_NO_NETNS(r);
   ExpectSound(r);
+  ExpectNothingLost(r);
   ASSERT_TRUE(r.report.is_object());
   const json& m = r.report["memory"];
   ASSERT_TRUE(m.is_object()) << r.Where();
