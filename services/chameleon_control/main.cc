@@ -28,6 +28,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "swarmtrack/chameleon/peer_leases.h"
 #include "swarmtrack/chameleon/vehicle_model.h"
@@ -243,11 +244,19 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
         return !m.ok() || m.value() == 0;
       });
   const transport::LinkCounters tot = reader.Total();
-  std::cout << "{\"process\": \"" << kName << "\", \"vehicle\": " << id << ", \"strategy\": \""
-            << ch::StrategyName(cfg.strategy) << "\", \"steps\": " << sc.steps << ", \"estimates_received\": " << tot.received
-            << ", \"estimates_rejected\": " << tot.rejected << ", \"estimates_ignored\": " << ignored
-            << ", \"stale\": " << stale << ", \"peer_estimates_used\": "
-            << peer_used << ", \"peer_drops\": " << leases.drops() << ", \"solver_failures\": " << failures << "}\n";
+  // The launcher parses this line.
+  const nlohmann::json summary{{"process", kName},
+                               {"vehicle", id},
+                               {"strategy", ch::StrategyName(cfg.strategy)},
+                               {"steps", sc.steps},
+                               {"estimates_received", tot.received},
+                               {"estimates_rejected", tot.rejected},
+                               {"estimates_ignored", ignored},
+                               {"stale", stale},
+                               {"peer_estimates_used", peer_used},
+                               {"peer_drops", leases.drops()},
+                               {"solver_failures", failures}};
+  std::cout << summary.dump() << "\n";
   if (tot.rejected > 0) std::cerr << kName << ": last rejection: " << reader.LastRejection() << "\n";
   return 0;
 }

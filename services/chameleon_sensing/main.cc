@@ -21,6 +21,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "swarmtrack/chameleon/vehicle_model.h"
 #include "swarmtrack/chameleon/wire.h"
@@ -162,9 +163,15 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
     ch::AdvanceVehicle(cfg, setpoint, &s);
   }
   const auto tot = setpoints.Total();
-  std::cout << "{\"process\": \"" << kName << "\", \"vehicle\": " << id << ", \"steps\": " << sc.steps
-            << ", \"max_geolocation_error_m\": " << Fmt(worst_err) << ", \"setpoints_received\": " << tot.received
-            << ", \"setpoints_rejected\": " << tot.rejected << ", \"setpoints_stale\": " << stale << "}\n";
+  // The launcher parses this line (nlohmann writes NaN as null).
+  const nlohmann::json summary{{"process", kName},
+                               {"vehicle", id},
+                               {"steps", sc.steps},
+                               {"max_geolocation_error_m", worst_err},
+                               {"setpoints_received", tot.received},
+                               {"setpoints_rejected", tot.rejected},
+                               {"setpoints_stale", stale}};
+  std::cout << summary.dump() << "\n";
   if (tot.rejected > 0) std::cerr << kName << ": last rejection: " << setpoints.LastRejection() << "\n";
   return 0;
 }
