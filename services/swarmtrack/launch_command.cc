@@ -31,11 +31,13 @@
 #include "commands.h"
 #include "host_plan.h"
 #include "live_view.h"
+#include "videography_report.h"
 #include "swarmtrack/report/progress.h"
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/sim/metrics.h"
 #include "swarmtrack/transport/transport.h"
+#include "swarmtrack/videography/flight_steps.h"
 #include "swarmtrack/videography/scenario.h"
 
 namespace swarmtrack::cli {
@@ -303,7 +305,7 @@ int LaunchChameleon(const std::string& scenario_path, const std::string& dds, in
 int LaunchVideography(int argc, char** argv) {
   CLI::App app{
       "Fly a videography scenario distributed (Ray et al. 2021): the shot planner, the world (the car and the "
-      "report) and one process per drone (its sensing of the car, its viewpoint MPC and its plant), over DDS.",
+      "report) and two processes per drone (its sensing of the car; its viewpoint MPC and its plant), over DDS.",
       "swarmtrack launch"};
   std::string scenario_path, dds = "fastdds", json_path, run_dir, prefix, bin_dir = SelfDir(), trace_path;
   std::vector<std::string> sets;
@@ -311,7 +313,12 @@ int LaunchVideography(int argc, char** argv) {
   double lease_s = 10.0, duration_s = 0.0, discovery_timeout_s = 60.0, loss = 0.0;
   std::int64_t seed = -1;
   bool realtime = false;
+  int runs = 1;
   app.add_option("scenario", scenario_path, "videography scenario file (TOML, scenarios/videography/)")->required();
+  app.add_option("--runs", runs,
+                 "trials one after the other, trial k driving lap k (simulate --runs K's run k+1; the paper flies "
+                 "10); one report over them, with simulate --runs K's keys")
+      ->check(CLI::Range(1, 1000));
   app.add_option("--loss", loss,
                  "emulated radio loss of the drones' predictions of each other, probability per packet and link "
                  "(counted: lost_peer_predictions, late_peer_predictions)")
@@ -325,7 +332,8 @@ int LaunchVideography(int argc, char** argv) {
   app.add_flag("--realtime", realtime,
                "wall clock at the MPC's dt instead of lockstep (set a wall-clock budget with --set mpc.max_wall_s=S)");
   app.add_option("--json", json_path, "write the world's report (as simulate --json) to FILE");
-  app.add_option("--trace", trace_path, "write every step's drone positions and viewpoints (CSV, as simulate --trace)");
+  app.add_option("--trace", trace_path,
+                 "write every step's drone positions and viewpoints (CSV, as simulate --trace; trial 1's with --runs)");
   app.add_option("--run-dir", run_dir, "directory for logs (default: a fresh one in /tmp)");
   app.add_option("--domain", domain, "DDS domain id (default: derived from the process id)")->check(CLI::Range(0, 232));
   app.add_option("--prefix", prefix, "topic prefix of this run (default: run<pid>/)");
@@ -360,6 +368,10 @@ int LaunchVideography(int argc, char** argv) {
     std::cerr << "swarmtrack launch: --lease, --duration and --discovery-timeout take finite seconds\n";
     return 2;
   }
+  if (runs > 1 && (!record_path.empty() || live_view.enabled())) {
+    std::cerr << "swarmtrack launch: --record and --foxglove take one trial (no --runs)\n";
+    return 2;
+  }
   if (seed >= 0) sets.push_back("seed=" + std::to_string(seed));
   videography::VideographyScenario sc;
   std::vector<std::string> errors;
@@ -368,164 +380,251 @@ int LaunchVideography(int argc, char** argv) {
     return 2;
   }
   if (const int rc = PrepareRun({"swarmtrack-videography-planner", "swarmtrack-videography-world",
-                                 "swarmtrack-videography-drone"},
+                                 "swarmtrack-videography-sensing", "swarmtrack-videography-drone"},
                                 bin_dir, &domain, &run_dir, &prefix);
       rc != 0) {
     return rc;
   }
-  const std::string world_json = run_dir + "/videography_world.json";
-  const std::string world_trace = trace_path.empty() ? run_dir + "/videography_trace.csv" : trace_path;
-  std::ofstream sup_log(run_dir + "/supervisor.log");
-  supervisor::Supervisor s(LaunchSupervisorOptions(run_dir, &sup_log));
+  // One distributed trial: the car drives trial lap `trial` (simulate's run trial+1) in `rdir`
+  // with the topic prefix `pfx`; its world's report in *j, its result (TrialSummaryText) in
+  // rdir/videography_result.txt. Returns false only when the processes could not be started.
   std::string why;
-  const auto add = [&](const std::string& name, const std::string& role, int drone, const std::string& vendor) {
-    supervisor::ChildSpec c;
-    c.name = name;
-    c.argv = {bin_dir + "/swarmtrack-videography-" + role,
-              "--scenario",
-              scenario_path,
-              "--dds",
-              vendor,
-              "--domain",
-              std::to_string(domain),
-              "--prefix",
-              prefix,
-              "--run-dir",
-              run_dir,
-              "--lease",
-              std::to_string(lease_s),
-              "--discovery-timeout",
-              std::to_string(discovery_timeout_s)};
-    if (drone >= 0) {
-      c.argv.push_back("--vehicle");
-      c.argv.push_back(std::to_string(drone));
-      if (loss > 0.0) {
-        c.argv.push_back("--loss");
-        c.argv.push_back(std::to_string(loss));
+  const auto fly = [&](int trial, const std::string& rdir, const std::string& pfx, const std::string& trace_out,
+                       nlohmann::json* out) -> bool {
+    const std::string world_json = rdir + "/videography_world.json";
+    const std::string world_result = rdir + "/videography_result.txt";
+    const std::string world_trace = trace_out.empty() ? rdir + "/videography_trace.csv" : trace_out;
+    std::filesystem::remove(world_json);
+    std::filesystem::remove(world_result);
+    std::ofstream sup_log(rdir + "/supervisor.log");
+    supervisor::Supervisor s(LaunchSupervisorOptions(rdir, &sup_log));
+    const auto add = [&](const std::string& name, const std::string& role, int drone, const std::string& vendor) {
+      supervisor::ChildSpec c;
+      c.name = name;
+      c.argv = {bin_dir + "/swarmtrack-videography-" + role,
+                "--scenario",
+                scenario_path,
+                "--dds",
+                vendor,
+                "--domain",
+                std::to_string(domain),
+                "--prefix",
+                pfx,
+                "--run-dir",
+                rdir,
+                "--lease",
+                std::to_string(lease_s),
+                "--discovery-timeout",
+                std::to_string(discovery_timeout_s)};
+      if (drone >= 0) {
+        c.argv.push_back("--vehicle");
+        c.argv.push_back(std::to_string(drone));
+        if (loss > 0.0 && role == "drone") {  // the loss is on the peers' predictions
+          c.argv.push_back("--loss");
+          c.argv.push_back(std::to_string(loss));
+        }
       }
-    }
-    for (const auto& x : sets) {
-      c.argv.push_back("--set");
-      c.argv.push_back(x);
-    }
-    if (realtime) c.argv.push_back("--realtime");
-    if (role == "world") {
-      for (const auto& x : {std::string("--duration"), std::to_string(duration_s), std::string("--json"), world_json,
-                            std::string("--trace"), world_trace}) {
+      for (const auto& x : sets) {
+        c.argv.push_back("--set");
         c.argv.push_back(x);
       }
-      if (!record_path.empty() || live_view.enabled()) c.argv.push_back("--recorder");
-    }
-    c.restart.when = supervisor::Restart::kNever;  // lockstep: a restarted drone would have lost its MPC's state
-    std::filesystem::remove(run_dir + "/" + c.name + ".log");
-    return s.Add(std::move(c), &why);
-  };
-  const auto vendor_of = [&](int drone) {
-    if (dds != "mixed") return dds;
-    return drone >= 0 && drone % 2 == 1 ? std::string("cyclonedds") : std::string("fastdds");
-  };
-  const bool recorder = !record_path.empty() || live_view.enabled();
-  bool ok = true;
-  if (recorder) {
-    // The recorder first: the world (--recorder) waits for it and for its acknowledgement of every
-    // step. With --foxglove it also serves every channel live, with or without a file.
-    supervisor::ChildSpec r;
-    r.name = "record";
-    r.argv = {bin_dir + "/swarmtrack", "record"};
-    if (!record_path.empty()) r.argv.push_back(record_path);
-    for (const std::string& x :
-         {std::string("--command"), std::string("launch"), std::string("--stats"), run_dir + "/record-stats.json",
-          std::string("--scenario"), scenario_path, std::string("--dds"),
-          std::string(dds == "cyclonedds" ? "cyclonedds" : "fastdds"), std::string("--domain"),
-          std::to_string(domain), std::string("--prefix"), prefix, std::string("--duration"),
-          std::to_string(duration_s)}) {
-      r.argv.push_back(x);
-    }
-    if (live_view.enabled()) {
-      for (const std::string& x :
-           {std::string("--foxglove"), std::to_string(live_view.port), std::string("--foxglove-address"),
-            live_view.address, std::string("--foxglove-queue"), std::to_string(live_view.queue)}) {
+      if (realtime) c.argv.push_back("--realtime");
+      if (role == "world") {
+        for (const auto& x : {std::string("--duration"), std::to_string(duration_s), std::string("--json"), world_json,
+                              std::string("--trace"), world_trace, std::string("--trial"), std::to_string(trial),
+                              std::string("--result"), world_result}) {
+          c.argv.push_back(x);
+        }
+        if (!record_path.empty() || live_view.enabled()) c.argv.push_back("--recorder");
+      }
+      c.restart.when = supervisor::Restart::kNever;  // lockstep: a restarted drone would have lost its MPC's state
+      std::filesystem::remove(rdir + "/" + c.name + ".log");
+      return s.Add(std::move(c), &why);
+    };
+    const auto vendor_of = [&](int drone) {
+      if (dds != "mixed") return dds;
+      return drone >= 0 && drone % 2 == 1 ? std::string("cyclonedds") : std::string("fastdds");
+    };
+    const bool recorder = !record_path.empty() || live_view.enabled();
+    bool ok = true;
+    if (recorder) {
+      // The recorder first: the world (--recorder) waits for it and for its acknowledgement of every
+      // step. With --foxglove it also serves every channel live, with or without a file.
+      supervisor::ChildSpec r;
+      r.name = "record";
+      r.argv = {bin_dir + "/swarmtrack", "record"};
+      if (!record_path.empty()) r.argv.push_back(record_path);
+      for (const std::string& x : {std::string("--command"), std::string("launch"), std::string("--stats"),
+                                   rdir + "/record-stats.json", std::string("--scenario"), scenario_path,
+                                   std::string("--dds"), std::string(dds == "cyclonedds" ? "cyclonedds" : "fastdds"),
+                                   std::string("--domain"), std::to_string(domain), std::string("--prefix"), pfx,
+                                   std::string("--duration"), std::to_string(duration_s)}) {
         r.argv.push_back(x);
       }
-      if (live_view.wait_s > 0.0) {
-        r.argv.push_back("--foxglove-wait");
-        r.argv.push_back(std::to_string(live_view.wait_s));
+      if (live_view.enabled()) {
+        for (const std::string& x :
+             {std::string("--foxglove"), std::to_string(live_view.port), std::string("--foxglove-address"),
+              live_view.address, std::string("--foxglove-queue"), std::to_string(live_view.queue)}) {
+          r.argv.push_back(x);
+        }
+        if (live_view.wait_s > 0.0) {
+          r.argv.push_back("--foxglove-wait");
+          r.argv.push_back(std::to_string(live_view.wait_s));
+        }
       }
+      for (const auto& x : sets) {
+        r.argv.push_back("--set");
+        r.argv.push_back(x);
+      }
+      r.restart.when = supervisor::Restart::kNever;  // a restarted recorder would miss what was written meanwhile
+      std::filesystem::remove(rdir + "/record.log");
+      ok = s.Add(std::move(r), &why);
     }
-    for (const auto& x : sets) {
-      r.argv.push_back("--set");
-      r.argv.push_back(x);
+    ok = ok && add("videography-planner", "planner", -1, vendor_of(-1)) &&
+         add("videography-world", "world", -1, dds == "mixed" ? std::string("cyclonedds") : dds);
+    // Each drone is two processes (§IV): its sensing of the target and its control (the MPC).
+    for (int d = 0; ok && d < sc.drones; ++d) {
+      ok = add("videography-sensing-" + std::to_string(d + 1), "sensing", d, vendor_of(d)) &&
+           add("videography-drone-" + std::to_string(d + 1), "drone", d, vendor_of(d));
     }
-    r.restart.when = supervisor::Restart::kNever;  // a restarted recorder would miss what was written meanwhile
-    std::filesystem::remove(run_dir + "/record.log");
-    ok = s.Add(std::move(r), &why);
-  }
-  ok = ok && add("videography-planner", "planner", -1, vendor_of(-1)) &&
-       add("videography-world", "world", -1, dds == "mixed" ? std::string("cyclonedds") : dds);
-  for (int d = 0; ok && d < sc.drones; ++d) ok = add("videography-drone-" + std::to_string(d + 1), "drone", d, vendor_of(d));
-  if (!ok || !s.Start(&why)) {
-    std::cerr << "swarmtrack launch: " << why << "\n";
-    return 1;
-  }
-  if (live_view.enabled()) {
-    std::cerr << "swarmtrack launch: live view on ws://" << live_view.address << ":" << live_view.port
-              << " (served by the recorder, log " << run_dir << "/record.log; Foxglove: Open connection > Foxglove "
-              << "WebSocket)" << std::endl;
-  }
-  CrashReporter crashes(run_dir);
-  while (s.Step(std::chrono::milliseconds(200))) {
+    if (!ok || !s.Start(&why)) {
+      std::cerr << "swarmtrack launch: " << why << "\n";
+      return false;
+    }
+    if (live_view.enabled()) {
+      std::cerr << "swarmtrack launch: live view on ws://" << live_view.address << ":" << live_view.port
+                << " (served by the recorder, log " << rdir << "/record.log; Foxglove: Open connection > Foxglove "
+                << "WebSocket)" << std::endl;
+    }
+    CrashReporter crashes(rdir);
+    while (s.Step(std::chrono::milliseconds(200))) {
+      crashes.Report(s);
+      // The world and the drones end the flight by themselves; the planner serves its assignment
+      // until they have.
+      bool flying = false;
+      for (const auto& c : s.States()) flying = flying || (c.name != "videography-planner" && c.running);
+      if ((!flying || g_signal != 0 || crashes.total() > 0) && !s.stopping()) s.BeginStop();
+    }
     crashes.Report(s);
-    // The world and the drones end the flight by themselves; the planner serves its assignment
-    // until they have.
-    bool flying = false;
-    for (const auto& c : s.States()) flying = flying || (c.name != "videography-planner" && c.running);
-    if ((!flying || g_signal != 0 || crashes.total() > 0) && !s.stopping()) s.BeginStop();
+    int failures = 0;
+    nlohmann::json& j = *out;
+    j = nlohmann::json();
+    std::ifstream in(world_json);
+    if (in) j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+    if (j.is_discarded() || !j.is_object()) j = nlohmann::json::object();
+    j["source"] = scenario_path;
+    j["dds"] = dds;
+    j["run_dir"] = rdir;
+    j["processes"] = nlohmann::json::array();
+    std::uint64_t late_predictions = 0, lost_predictions = 0;
+    for (const auto& c : s.States()) {
+      // The planner is stopped by launch (SIGTERM) once the world is done: that is its normal end.
+      const bool bad = c.name == "videography-planner" ? c.failures > 0 : EndedBadly(c) || c.failures > 0;
+      failures += bad ? 1 : 0;
+      nlohmann::json summary = LastJsonLine(rdir + "/" + c.name + ".log");
+      std::cout << c.name << ": " << (summary.is_null() ? std::string("(no summary)") : summary.dump()) << "\n";
+      if (summary.is_object()) {
+        late_predictions += summary.value("late_peer_predictions", std::uint64_t{0});
+        lost_predictions += summary.value("peer_predictions_lost", std::uint64_t{0});
+      }
+      j["processes"].push_back(
+          {{"name", c.name}, {"status", supervisor::DescribeStatus(c.last_status)}, {"summary", summary}});
+    }
+    // Over every drone: control steps that used an older peer prediction than the previous step's
+    // (late or lost), and predictions the emulated loss dropped.
+    j["late_peer_predictions"] = late_predictions;
+    j["lost_peer_predictions"] = lost_predictions;
+    j["loss"] = loss;
+    if (!record_path.empty()) {
+      j["recording"] = record_path;
+      j["record_stats"] = report::ReadJsonFile(rdir + "/record-stats.json");
+    }
+    j["ok"] = failures == 0 && g_signal == 0 && j.contains("shots");
+    return true;
+  };
+
+  if (runs == 1) {
+    nlohmann::json j;
+    if (!fly(0, run_dir, prefix, trace_path, &j)) return 1;
+
+    if (j.contains("shots")) {
+      std::cout << "shots (drone: shot, start, psi / theta / rho error, occluded):\n";
+      for (const auto& o : j["shots"]) {
+        std::cout << "  " << o["drone"] << ": " << o["shot"] << ", " << o["start_s"] << " s, " << o["psi_error_deg"]
+                  << " deg / " << o["theta_error_deg"] << " deg / " << o["rho_error_m"] << " m, "
+                  << o["occluded_fraction"] << "\n";
+      }
+      std::cout << "min separation " << j["min_separation_m"] << " m, min clearance " << j["min_obstacle_clearance_m"]
+                << " m, MPC budget cuts " << j["mpc_budget_cuts"] << " of " << j["mpc_solves"] << "\n"
+                << "peer predictions late " << j["late_peer_predictions"] << ", lost " << j["lost_peer_predictions"]
+                << "\n";
+    }
+    if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
+      std::cerr << "swarmtrack launch: " << why << "\n";
+      return 1;
+    }
+    if (g_signal != 0) return 130;
+    return j["ok"].get<bool>() ? 0 : 1;
   }
-  crashes.Report(s);
-  int failures = 0;
+
+  // --runs K: trial k (lap k, simulate's run k+1) in run_dir/trial-k, one after the other, each
+  // with its own topic prefix; the report over them is simulate --runs K's (VideographyReport, the
+  // same function over the worlds' results), plus what only a distributed run has.
+  std::vector<videography::TrialResult> results;
+  nlohmann::json trials = nlohmann::json::array();
+  bool all_ok = true;
+  std::uint64_t late_predictions = 0, lost_predictions = 0, late_states = 0;
+  for (int k = 0; k < runs && g_signal == 0; ++k) {
+    const std::string rdir = run_dir + "/trial-" + std::to_string(k);
+    std::error_code ec;
+    std::filesystem::create_directories(rdir, ec);
+    std::cerr << "swarmtrack launch: trial " << k + 1 << " of " << runs << " (lap " << k << ") in " << rdir << "\n";
+    nlohmann::json tj;
+    if (!fly(k, rdir, prefix + "trial" + std::to_string(k) + "/", k == 0 ? trace_path : std::string(), &tj)) return 1;
+    const bool ok = tj.value("ok", false);
+    videography::TrialResult r;
+    std::ifstream rin(rdir + "/videography_result.txt");
+    std::stringstream text;
+    text << rin.rdbuf();
+    if (ok && !videography::ParseTrialSummary(text.str(), &r, &why)) {
+      std::cerr << "swarmtrack launch: trial " << k + 1 << ": " << rdir << "/videography_result.txt: " << why << "\n";
+      all_ok = false;
+    } else if (ok) {
+      results.push_back(std::move(r));
+    }
+    all_ok = all_ok && ok;
+    late_predictions += tj.value("late_peer_predictions", std::uint64_t{0});
+    lost_predictions += tj.value("lost_peer_predictions", std::uint64_t{0});
+    late_states += tj.value("late_states", std::uint64_t{0});
+    trials.push_back(
+        {{"trial", k}, {"ok", ok}, {"run_dir", rdir}, {"processes", tj.value("processes", nlohmann::json())}});
+    std::cerr << "swarmtrack launch: trial " << k + 1 << (ok ? " done" : " FAILED") << "\n";
+    if (!ok) break;
+  }
   nlohmann::json j;
-  std::ifstream in(world_json);
-  if (in) j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded() || !j.is_object()) j = nlohmann::json::object();
+  if (all_ok && static_cast<int>(results.size()) == runs) {
+    const double flown_s = duration_s > 0.0 ? std::min(duration_s, sc.target.lap_s) : sc.target.lap_s;
+    j = VideographyReport(sc, scenario_path, "from swarmtrack-videography-planner (its log in each trial's directory)",
+                          results, flown_s, std::cout);
+  } else {
+    j = nlohmann::json::object();
+  }
+  j["mode"] = realtime ? "launch-realtime" : "launch";
+  if (realtime && j.contains("mpc_budget")) {
+    j["mpc_budget"] = sc.mpc.max_wall_s > 0.0 ? std::to_string(sc.mpc.max_wall_s) + " s wall"
+                                              : std::to_string(sc.mpc.max_iterations) + " iterations";
+  }
   j["source"] = scenario_path;
   j["dds"] = dds;
   j["run_dir"] = run_dir;
-  j["processes"] = nlohmann::json::array();
-  std::uint64_t late_predictions = 0, lost_predictions = 0;
-  for (const auto& c : s.States()) {
-    // The planner is stopped by launch (SIGTERM) once the world is done: that is its normal end.
-    const bool bad = c.name == "videography-planner" ? c.failures > 0 : EndedBadly(c) || c.failures > 0;
-    failures += bad ? 1 : 0;
-    nlohmann::json summary = LastJsonLine(run_dir + "/" + c.name + ".log");
-    std::cout << c.name << ": " << (summary.is_null() ? std::string("(no summary)") : summary.dump()) << "\n";
-    if (summary.is_object()) {
-      late_predictions += summary.value("late_peer_predictions", std::uint64_t{0});
-      lost_predictions += summary.value("peer_predictions_lost", std::uint64_t{0});
-    }
-    j["processes"].push_back(
-        {{"name", c.name}, {"status", supervisor::DescribeStatus(c.last_status)}, {"summary", summary}});
-  }
-  // Over every drone: control steps that used an older peer prediction than the previous step's
-  // (late or lost), and predictions the emulated loss dropped.
+  j["trials"] = trials;
   j["late_peer_predictions"] = late_predictions;
   j["lost_peer_predictions"] = lost_predictions;
+  j["late_states"] = late_states;
   j["loss"] = loss;
-  if (!record_path.empty()) {
-    j["recording"] = record_path;
-    j["record_stats"] = report::ReadJsonFile(run_dir + "/record-stats.json");
-  }
-  j["ok"] = failures == 0 && g_signal == 0 && j.contains("shots");
-  if (j.contains("shots")) {
-    std::cout << "shots (drone: shot, start, psi / theta / rho error, occluded):\n";
-    for (const auto& o : j["shots"]) {
-      std::cout << "  " << o["drone"] << ": " << o["shot"] << ", " << o["start_s"] << " s, " << o["psi_error_deg"]
-                << " deg / " << o["theta_error_deg"] << " deg / " << o["rho_error_m"] << " m, "
-                << o["occluded_fraction"] << "\n";
-    }
-    std::cout << "min separation " << j["min_separation_m"] << " m, min clearance " << j["min_obstacle_clearance_m"]
-              << " m, MPC budget cuts " << j["mpc_budget_cuts"] << " of " << j["mpc_solves"] << "\n"
-              << "peer predictions late " << late_predictions << ", lost " << lost_predictions << "\n";
-  }
+  j["ok"] = all_ok && g_signal == 0 && static_cast<int>(results.size()) == runs;
+  std::cout << "trials              " << results.size() << " of " << runs << " flown distributed (" << run_dir
+            << "/trial-K); peer predictions late " << late_predictions << ", lost " << lost_predictions << "\n";
   if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
     std::cerr << "swarmtrack launch: " << why << "\n";
     return 1;

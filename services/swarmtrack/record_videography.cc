@@ -1,12 +1,12 @@
 // `swarmtrack record --scenario VIDEOGRAPHY.toml ...`: the DDS recorder of a videography flight
-// (services/videography): the planner's assignment, the world's filmed targets and every drone's
-// predicted trajectories, each sample as its Protobuf mirror on "/<topic>" with the writer's source
+// (services/videography): the planner's assignment, the world's filmed targets, every drone's
+// sensing (its target prediction) and predicted trajectories, each sample as its Protobuf mirror on "/<topic>" with the writer's source
 // timestamp as publish time and t_k as log time, plus the derived channels (/scene, /tf, /metrics,
 // /log, /run_info) of `simulate --record` (recording::VideographyRecorder, the same code). Per DDS
 // writer the header sequence numbers are counted as in the bearing-only recorder. With a world
 // started with --recorder (launch --record) it is a lockstep participant: it announces ready once
-// every expected writer matched and the assignment is in, and acknowledges step k once the target
-// and every drone's trajectory of k are recorded.
+// every expected writer matched and the assignment is in, and acknowledges step k once the target,
+// every drone's target prediction and trajectory of k are recorded.
 
 #include "record_videography.h"
 
@@ -167,15 +167,18 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
   Topic<protocol::ShotAssignmentPacket> assignment;
   Topic<protocol::FilmedTargetPacket> target;
   Topic<protocol::PredictedTrajectoryPacket> trajectory;
+  Topic<protocol::TargetPredictionPacket> prediction;  // every drone's sensing (as its drone's reader)
   if (!Open(*t, a.transport.topic_prefix, transport::QosFor(transport::QosClass::kCommand), 1, &assignment) ||
       !Open(*t, a.transport.topic_prefix, service::LockstepDataQos(), 1, &target) ||
-      !Open(*t, a.transport.topic_prefix, service::SharedEstimateQos(), drones, &trajectory)) {
+      !Open(*t, a.transport.topic_prefix, service::SharedEstimateQos(), drones, &trajectory) ||
+      !Open(*t, a.transport.topic_prefix, service::SharedEstimateQos(), drones, &prediction)) {
     return 1;
   }
   recording::VideographyRecorder rec;
   rec.SetWireMetadata({{"/" + assignment.topic, assignment.meta},
                        {"/" + target.topic, target.meta},
-                       {"/" + trajectory.topic, trajectory.meta}});
+                       {"/" + trajectory.topic, trajectory.meta},
+                       {"/" + prediction.topic, prediction.meta}});
   if (!rec.Open(sinks.size() > 1 ? static_cast<recording::MessageSink*>(&tee) : sinks.front(), sc, info, &why)) {
     std::cerr << "swarmtrack record: " << why << "\n";
     return 1;
@@ -228,6 +231,9 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
         stop_step = p.step;
       }
     });
+    got += Drain(prediction, [&](const protocol::TargetPredictionPacket& p, std::uint64_t pub, const auto& m) {
+      rec.PutPrediction(p, pub, m);
+    });
     got += Drain(trajectory, [&](const protocol::PredictedTrajectoryPacket& p, std::uint64_t pub, const auto& m) {
       rec.PutTrajectory(p, pub, m);
     });
@@ -239,7 +245,7 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
         auto m = tp.reader->MatchedWriters();
         return m.ok() && m.value() >= tp.expected_writers;
       };
-      const bool all = matched(assignment) && matched(target) && matched(trajectory);
+      const bool all = matched(assignment) && matched(target) && matched(trajectory) && matched(prediction);
       const bool viewer = a.server == nullptr || a.viewer_wait_s <= 0.0 || now >= viewer_deadline ||
                           a.server->WaitForSubscriber(std::chrono::milliseconds(0));
       if ((all && have_assignment && viewer) || now >= ready_deadline) {
@@ -268,7 +274,7 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
   nlohmann::json stats;
   std::uint64_t missed = 0, before_first = 0;
   stats["topics"] = {Stats(assignment, &missed, &before_first), Stats(target, &missed, &before_first),
-                     Stats(trajectory, &missed, &before_first)};
+                     Stats(trajectory, &missed, &before_first), Stats(prediction, &missed, &before_first)};
   stats["messages"] = total;
   stats["missed"] = missed;
   stats["missed_before_first"] = before_first;

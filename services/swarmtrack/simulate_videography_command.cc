@@ -27,6 +27,7 @@
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/videography/flight.h"
 #include "swarmtrack/videography/flight_steps.h"
+#include "swarmtrack/videography/roadmap.h"
 #include "swarmtrack/videography/scenario.h"
 
 namespace swarmtrack::cli {
@@ -36,9 +37,13 @@ namespace vg = videography;
 
 const char* kTerminal = "set terminal pngcairo size 1200,900 enhanced font 'sans,10'\n";
 
-// Fig. 6 with the flown paths of run 0: obstacles, the car's lap, each drone's path, dots in shots.
+// Fig. 6 with the flown paths of run 0: obstacles, the car's lap, each drone's path, dots in shots,
+// and the reference paths between shots each drone was given (the PRM* paths FlyTrial plans, the
+// ones of plan-shots --plot), so a detour can be told from a tracking error.
 bool WriteFig6Flown(const std::string& dir, const vg::VideographyScenario& s, const vg::Plan& plan,
                     const vg::TrialResult& run, std::vector<std::string>* pngs, std::string* why) {
+  const std::unique_ptr<vg::Roadmap> map = vg::Roadmap::Build(s.obstacles, vg::RoadmapParamsOf(s), why);
+  if (!map) return false;
   std::ofstream d(dir + "/fig6_flown.dat");
   for (const vg::Ellipsoid& o : s.obstacles) {
     for (int k = 0; k <= 72; ++k) {
@@ -59,6 +64,22 @@ bool WriteFig6Flown(const std::string& dir, const vg::VideographyScenario& s, co
       d << q.position.x() << " " << q.position.y() << " " << (q.shot >= 0 ? 1 : 0) << "\n";
     d << "\n\n";
   }
+  // From index 3 + drones on: the reference paths between shots of each drone that has any (one
+  // block per transition); gnuplot rejects an index without points, so a drone without is left out.
+  std::vector<std::size_t> with_paths;
+  for (std::size_t k = 0; k < run.trace.size(); ++k) {
+    vg::DroneSchedule sched = vg::ScheduleOf(plan, static_cast<int>(k));
+    if (!vg::PlanTransitions(*map, &sched, why)) return false;
+    bool any = false;
+    for (std::size_t i = 1; i < sched.shots.size(); ++i) any = any || !sched.shots[i].approach.empty();
+    if (!any) continue;
+    with_paths.push_back(k);
+    for (std::size_t i = 1; i < sched.shots.size(); ++i) {
+      for (const Vec3& p : sched.shots[i].approach) d << p.x() << " " << p.y() << "\n";
+      d << "\n";
+    }
+    d << "\n";
+  }
   d.close();
   if (!d) {
     *why = "cannot write " + dir + "/fig6_flown.dat";
@@ -77,6 +98,11 @@ bool WriteFig6Flown(const std::string& dir, const vg::VideographyScenario& s, co
     const std::string c = colours[k % 6];
     g << ", '' index " << 3 + k << " with lines lw 2 lc rgb '" << c << "' title 'drone " << k + 1 << "', '' index "
       << 3 + k << " using 1:($3 > 0 ? $2 : 1/0) every 5 with points pt 7 ps 0.8 lc rgb '" << c << "' notitle";
+  }
+  for (std::size_t i = 0; i < with_paths.size(); ++i) {
+    const std::size_t k = with_paths[i];
+    g << ", '' index " << 3 + run.trace.size() + i << " with lines lw 1.5 dt 2 lc rgb '" << colours[k % 6]
+      << "' title 'drone " << k + 1 << " reference paths between shots (PRM)'";
   }
   g << "\n";
   g.close();

@@ -7,7 +7,7 @@ namespace swarmtrack::service::videography {
 
 int Parse(int argc, char** argv, const std::string& name, const std::string& role, ServiceArgs* args,
           VideographyOptions* opt, vg::VideographyScenario* sc) {
-  const int rc = ParseArgs(argc, argv, name, role == "drone", args, [&](CLI::App& cli) {
+  const int rc = ParseArgs(argc, argv, name, role == "drone" || role == "sensing", args, [&](CLI::App& cli) {
     auto* app = &cli;
     app->add_option("--seed", opt->seed, "the scenario's seed (warm-up and trial laps), as simulate --seed")
         ->check(CLI::Range(0LL, 2147483647LL));
@@ -18,6 +18,9 @@ int Parse(int argc, char** argv, const std::string& name, const std::string& rol
           ->check(CLI::Range(0, 1000000));
       app->add_option("--json", opt->json, "write the report (as simulate --json) to FILE");
       app->add_option("--trace", opt->trace, "write every step's drone positions and viewpoints (CSV) to FILE");
+      app->add_option("--result", opt->result,
+                      "write the trial's result (every field a report over trials needs, %.17g) to FILE, for "
+                      "swarmtrack launch --runs");
       app->add_flag("--recorder", opt->recorder,
                     "wait for `swarmtrack record` (launch --record) at start-up and for its acknowledgement of every "
                     "step, so it records every sample");
@@ -31,7 +34,7 @@ int Parse(int argc, char** argv, const std::string& name, const std::string& rol
     for (const auto& e : errors) std::cerr << name << ": " << e << "\n";
     return 2;
   }
-  if (role == "drone" && args->vehicle >= sc->drones) {
+  if ((role == "drone" || role == "sensing") && args->vehicle >= sc->drones) {
     std::cerr << name << ": --vehicle " << args->vehicle << ": the scenario has " << sc->drones << " drones\n";
     return 2;
   }
@@ -45,6 +48,7 @@ int Parse(int argc, char** argv, const std::string& name, const std::string& rol
 transport::Qos AssignmentQos() { return transport::QosFor(transport::QosClass::kCommand); }
 transport::Qos TrajectoryQos() { return SharedEstimateQos(); }
 transport::Qos TargetQos() { return LockstepDataQos(); }
+transport::Qos PredictionQos() { return SharedEstimateQos(); }
 
 std::optional<std::vector<vg::DroneSchedule>> AwaitAssignment(const std::string& name, transport::Transport& t,
                                                               const vg::VideographyScenario& sc,

@@ -24,6 +24,7 @@ struct VideographyOptions {
   long long seed = -1;      ///< --seed S: the scenario's seed (as simulate --seed)
   std::string json;         ///< --json FILE (world): the report
   std::string trace;        ///< --trace FILE (world): every step's drone positions (TraceCsv)
+  std::string result;       ///< --result FILE (world): the trial's result (TrialSummaryText), for launch --runs
   bool recorder = false;    ///< --recorder (world): `swarmtrack record` is a lockstep participant
 };
 
@@ -35,10 +36,13 @@ int Parse(int argc, char** argv, const std::string& name, const std::string& rol
 /// Endpoints' QoS: the assignment is a command (reliable, transient-local: a late drone gets it);
 /// trajectories reliable and transient-local keep-last 32 (a peer that matches late still gets the
 /// step it waits for); targets reliable, volatile, keep-last 32 (the world waits for every drone's
-/// reader before the first step).
+/// reader before the first step); each drone's target prediction (its sensing to its control)
+/// reliable, transient-local, keep-last 32 per drone (a drone that matches its sensing late still
+/// gets step 0).
 transport::Qos AssignmentQos();
 transport::Qos TrajectoryQos();
 transport::Qos TargetQos();
+transport::Qos PredictionQos();
 
 /// Waits (bounded by `deadline`) for the planner's assignment and decodes every drone's schedule.
 /// nullopt with the reason printed on timeout, stop or a bad assignment.

@@ -1,7 +1,8 @@
 // swarmtrack-videography-drone --vehicle D --scenario scenarios/videography/F.toml [--realtime]
 //
-// One videography drone (0-based D): waits for the planner's assignment (transient-local: it may
-// start late), then per FilmedTarget of step k (the world's motion capture of the car) runs its
+// One videography drone's control (0-based D): waits for the planner's assignment (transient-local:
+// it may start late), then per TargetPrediction of step k (its sensing process's prediction of the
+// car over the horizon, from the world's motion capture: swarmtrack-videography-sensing) runs its
 // DroneControl step (common/videography/flight_steps.h: the same class as `swarmtrack simulate`):
 // the viewpoint MPC with the peers' predictions, then its plant, and publishes its state x_k, input
 // and predicted trajectory x_{k+1..k+N} (PredictedTrajectory, reliable, transient-local).
@@ -13,12 +14,14 @@
 // --loss P drops each peer prediction with probability P (the radio loss emulation of the other
 // services, keyed by the packet; counted: peer_predictions_lost), to show a drone keeps its
 // clearance on stale predictions.
-// The target of the last step carries stop: the drone answers with its final state and exits once
-// the world is gone (its acknowledgement: the world exits when it has every final state).
+// The prediction of the last step carries stop: the drone answers with its final state and exits
+// once the world and so every sensing process is gone (its acknowledgement: the world exits when
+// it has every final state).
 // Matching counts its own participant's endpoints (its peer reader ignores their samples).
 // Exit: 0 done, 1 transport failure or no assignment, 2 bad arguments or scenario.
 
 #include <iostream>
+#include <stdexcept>
 #include <nlohmann/json.hpp>
 
 #include "common.h"
@@ -41,7 +44,7 @@ int main(int argc, char** argv) {
   if (!t) return 1;
   const auto self = static_cast<VehicleId>(args.vehicle);
   const auto drones = static_cast<std::size_t>(sc.drones);
-  auto trr = t->CreateReader<protocol::FilmedTargetPacket>({.topic = std::nullopt, .qos = sv::TargetQos()});
+  auto trr = t->CreateReader<protocol::TargetPredictionPacket>({.topic = std::nullopt, .qos = sv::PredictionQos()});
   auto pw = t->CreateWriter<protocol::PredictedTrajectoryPacket>({.topic = std::nullopt, .qos = sv::TrajectoryQos()});
   auto pr = t->CreateReader<protocol::PredictedTrajectoryPacket>(
       {.topic = std::nullopt, .qos = sv::TrajectoryQos(), .ignore_own_participant = true});
@@ -49,8 +52,9 @@ int main(int argc, char** argv) {
   auto& targets = *trr.value();
   auto& mine = *pw.value();
   auto& peers_r = *pr.value();
-  targets.SetValidator(
-      [](const protocol::FilmedTargetPacket& p, std::string* why) { return protocol::IsValid(p, why); });
+  targets.SetValidator([](const protocol::TargetPredictionPacket& p, std::string* why) { return protocol::IsValid(p, why); });
+  // Every drone's sensing writes the topic (one instance each): keep only its own drone's.
+  targets.SetFilter([self](const protocol::TargetPredictionPacket& p) { return p.header.sender == self; });
   peers_r.SetValidator([drones, self](const protocol::PredictedTrajectoryPacket& p, std::string* why) {
     if (!protocol::IsValid(p, why)) return false;
     if (p.header.sender >= drones || p.header.sender == self) return (*why = "not a peer drone", false);
@@ -85,7 +89,7 @@ int main(int argc, char** argv) {
     if (!map || !vg::PlanTransitions(*map, &(*schedules)[self], &why))
       return (std::cerr << kName << ": reference paths between shots: " << why << "\n", 2);
   }
-  std::vector<service::MatchCheck> checks = {service::Writers("target", targets, 1),
+  std::vector<service::MatchCheck> checks = {service::Writers("target prediction", targets, drones),
                                              service::Readers("trajectory", mine, drones + 1),
                                              service::Writers("peer trajectory", peers_r, drones)};
   if (!service::WaitMatched(kName, checks, sv::After(args.discovery_timeout_s)))
@@ -99,7 +103,7 @@ int main(int argc, char** argv) {
     if (!got) return;
     for (const auto& p : got.value()) peers.Add(vg::PredictionOf(p));
   };
-  std::vector<protocol::FilmedTargetPacket> pending;
+  std::vector<protocol::TargetPredictionPacket> pending;
   bool done = false;
   while (!done && !service::StopRequested()) {
     if (pending.empty()) {
@@ -109,14 +113,14 @@ int main(int argc, char** argv) {
       std::sort(pending.begin(), pending.end(), [](const auto& a, const auto& b) { return a.step < b.step; });
       continue;
     }
-    const protocol::FilmedTargetPacket tp = pending.front();
+    const protocol::TargetPredictionPacket tp = pending.front();
     pending.erase(pending.begin());
     if (tp.step < next_step) continue;                            // a duplicate
     if (args.realtime && !pending.empty() && !tp.stop) continue;  // real time: only the newest target matters
     const std::uint64_t k = tp.step;
     next_step = k + 1;
-    const vg::TargetState ts = vg::DecodeTarget(tp);
-    if (!control) control.emplace(sc, sc.mpc, (*schedules)[self], ts.position);
+    const vg::TargetPrediction ts = vg::DecodePrediction(tp, nullptr);
+    if (!control) control.emplace(sc, sc.mpc, (*schedules)[self], ts.measured.position);
     if (tp.stop) {
       if (!mine.Write(vg::EncodeStep(args.vehicle, control->Final(k), false, sc.mpc.dt_s, ++seq)).ok())
         return (std::cerr << kName << ": write failed at step " << k << "\n", 1);
@@ -125,6 +129,7 @@ int main(int argc, char** argv) {
       (void)service::WaitUntil(
           sv::After(args.lease_s), [&](std::chrono::nanoseconds timeout) { (void)targets.Wait(timeout); },
           [&] {
+            // Every drone's sensing stays until the world is gone (which has every final state).
             auto m = targets.MatchedWriters();
             return m.ok() && m.value() == 0;
           });
@@ -143,7 +148,12 @@ int main(int argc, char** argv) {
     };
     if (!args.realtime && !arrived_all()) (void)service::WaitUntil(sv::After(args.lease_s), take_peers, arrived_all);
     const std::vector<vg::PeerPrediction> use = peers.For(k, &late);
-    const vg::DroneStepOutput o = control->Step(k, ts, use);
+    vg::DroneStepOutput o;
+    try {
+      o = control->Step(k, ts, use);
+    } catch (const std::invalid_argument& e) {  // a prediction of another horizon than the MPC's
+      return (std::cerr << kName << ": step " << k << ": " << e.what() << "\n", 1);
+    }
     if (!mine.Write(vg::EncodeStep(args.vehicle, o, true, sc.mpc.dt_s, ++seq)).ok())
       return (std::cerr << kName << ": write failed at step " << k << "\n", 1);
     ++steps;

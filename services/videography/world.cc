@@ -1,13 +1,15 @@
 // swarmtrack-videography-world --scenario scenarios/videography/F.toml [--duration S] [--trial K]
-//     [--json FILE] [--trace FILE] [--realtime] [--lease S]
+//     [--json FILE] [--trace FILE] [--result FILE] [--realtime] [--lease S]
 //
 // The world of a videography flight: the car drives trial lap K of its model (TargetTruth, as
-// `swarmtrack simulate`), and per control step k the world publishes what the drones sense of it
-// (FilmedTarget: the paper's motion capture) and collects every drone's state x_k from its
-// PredictedTrajectory, feeding the report (FlightMetrics, the in-process flight's own class).
+// `swarmtrack simulate`), and per control step k the world publishes what motion capture gives of
+// it (FilmedTarget: read by every drone's sensing process, which hands its drone the prediction)
+// and collects every drone's state x_k from its PredictedTrajectory, feeding the report
+// (FlightMetrics, the in-process flight's own class).
 // Lockstep (default): step k+1 is published once every drone's message of step k arrived (within
-// --lease, else exit 1 naming the drone); that is the only pacing, the drones never wait for each
-// other's current step. The last step's target carries stop: the drones answer with their final
+// --lease, else exit 1 naming the drone); a drone's step k needs its sensing's step k, so that
+// message acknowledges both of the drone's processes. That is the only pacing, the drones never
+// wait for each other's current step. --result FILE: the trial's result for launch --runs. The last step's target carries stop: the drones answer with their final
 // state and exit. --realtime: steps at dt on the wall clock; the metrics use each drone's latest
 // state, and the report counts the steps where it was not that step's (late_states).
 // --recorder (launch --record): `swarmtrack record` is one more lockstep participant: the world
@@ -241,6 +243,11 @@ int main(int argc, char** argv) {
     std::ofstream f(opt.json);
     f << j.dump(2) << "\n";
     if (!f) return (std::cerr << kName << ": cannot write " << opt.json << "\n", 1);
+  }
+  if (!opt.result.empty()) {
+    std::ofstream f(opt.result);
+    f << vg::TrialSummaryText(r);
+    if (!f) return (std::cerr << kName << ": cannot write " << opt.result << "\n", 1);
   }
   if (!opt.trace.empty()) {
     std::ofstream f(opt.trace);

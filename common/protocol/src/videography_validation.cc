@@ -103,4 +103,26 @@ bool IsValid(const FilmedTargetPacket& p, std::string* why) {
   return true;
 }
 
+bool IsValid(const TargetPredictionPacket& p, std::string* why) {
+  if (!CheckHeader(p.header, why)) return false;
+  if (p.header.sender >= kMaxVideographyDrones) return Fail(why, "header.sender is not a drone (>= 16)");
+  if (!CheckFinite(p.sim_time_s, 0.0, kMaxTimeS, "sim_time_s", why)) return false;
+  if (p.stop) {
+    if (p.point_count != 0) return Fail(why, "point_count is not 0 with stop");
+    return true;
+  }
+  if (!CheckPoint(p.position, "position", why)) return false;
+  if (!CheckFinite(p.heading_rad, -1e3, 1e3, "heading_rad", why)) return false;
+  if (!CheckFinite(p.speed_mps, 0.0, kMaxSpeedMps, "speed_mps", why)) return false;
+  if (!CheckFinite(p.yaw_rate_rad_s, -1e3, 1e3, "yaw_rate_rad_s", why)) return false;
+  if (p.point_count == 0 || p.point_count > kMaxPredictionPoints)
+    return Fail(why, "point_count is outside [1, 64] (without stop)");
+  for (std::size_t k = 0; k < p.point_count; ++k) {
+    if (!CheckPoint(p.points[k], "points[" + std::to_string(k) + "]", why)) return false;
+    // The measured heading plus at most 64 steps of yaw rate.
+    if (!CheckFinite(p.headings[k], -1e6, 1e6, "headings[" + std::to_string(k) + "]", why)) return false;
+  }
+  return true;
+}
+
 }  // namespace swarmtrack::protocol

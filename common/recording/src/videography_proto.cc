@@ -95,6 +95,27 @@ void ToProto(const protocol::FilmedTargetPacket& in, wire::FilmedTarget* out) {
   out->set_stop(in.stop);
 }
 
+void ToProto(const protocol::TargetPredictionPacket& in, wire::TargetPrediction* out) {
+  out->set_drone(in.header.sender);
+  ToProto(in.header, out->mutable_header());
+  out->set_step(in.step);
+  out->set_sim_time_s(in.sim_time_s);
+  out->clear_position();
+  for (int i = 0; i < 3; ++i) out->add_position(in.position(i));
+  out->set_heading_rad(in.heading_rad);
+  out->set_speed_mps(in.speed_mps);
+  out->set_yaw_rate_rad_s(in.yaw_rate_rad_s);
+  out->set_stop(in.stop);
+  out->set_point_count(in.point_count);
+  out->clear_points();
+  out->clear_headings();
+  const std::size_t n = std::min<std::size_t>(in.point_count, in.points.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    PutPoint(in.points[k], out->add_points());
+    out->add_headings(in.headings[k]);
+  }
+}
+
 bool FromProto(const wire::ShotAssignment& in, protocol::ShotAssignmentPacket* out, std::string* why) {
   *out = protocol::ShotAssignmentPacket();
   if (!FromProto(in.header(), &out->header, why)) return false;
@@ -181,6 +202,38 @@ bool FromProto(const wire::FilmedTarget& in, protocol::FilmedTargetPacket* out, 
   out->speed_mps = in.speed_mps();
   out->yaw_rate_rad_s = in.yaw_rate_rad_s();
   out->stop = in.stop();
+  return true;
+}
+
+bool FromProto(const wire::TargetPrediction& in, protocol::TargetPredictionPacket* out, std::string* why) {
+  *out = protocol::TargetPredictionPacket();
+  if (!FromProto(in.header(), &out->header, why)) return false;
+  if (in.drone() != in.header().sender()) {
+    *why = "drone: " + std::to_string(in.drone()) + " but header.sender " + std::to_string(in.header().sender());
+    return false;
+  }
+  out->step = in.step();
+  out->sim_time_s = in.sim_time_s();
+  if (!GetFixed(in.position(), "position", &out->position, why) ||
+      !Octet(in.point_count(), "point_count", &out->point_count, why)) {
+    return false;
+  }
+  out->heading_rad = in.heading_rad();
+  out->speed_mps = in.speed_mps();
+  out->yaw_rate_rad_s = in.yaw_rate_rad_s();
+  out->stop = in.stop();
+  if (static_cast<std::size_t>(in.points_size()) > out->points.size() ||
+      in.points_size() != static_cast<int>(in.point_count()) || in.headings_size() != in.points_size()) {
+    *why = "points: " + std::to_string(in.points_size()) + " points and " + std::to_string(in.headings_size()) +
+           " headings for point_count " + std::to_string(in.point_count()) + " (at most " +
+           std::to_string(out->points.size()) + ")";
+    return false;
+  }
+  for (int k = 0; k < in.points_size(); ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (!GetPoint(in.points(k), "points[" + std::to_string(k) + "]", &out->points[i], why)) return false;
+    out->headings[i] = in.headings(k);
+  }
   return true;
 }
 

@@ -117,6 +117,7 @@ bool VideographyRecorder::Open(MessageSink* sink, const vg::VideographyScenario&
   WireChannel(kVideographyAssignmentTopic, wire::ShotAssignment::descriptor(), meta(kVideographyAssignmentTopic));
   WireChannel(kVideographyTargetTopic, wire::FilmedTarget::descriptor(), meta(kVideographyTargetTopic));
   WireChannel(kVideographyTrajectoryTopic, wire::PredictedTrajectory::descriptor(), meta(kVideographyTrajectoryTopic));
+  WireChannel(kVideographyPredictionTopic, wire::TargetPrediction::descriptor(), meta(kVideographyPredictionTopic));
   scene_ = WireChannel("/scene", foxglove::SceneUpdate::descriptor(), {});
   tf_ = WireChannel("/tf", foxglove::FrameTransforms::descriptor(), {});
   metrics_ = WireChannel("/metrics", viz::VideographyMetrics::descriptor(), {});
@@ -239,9 +240,33 @@ void VideographyRecorder::PutTrajectory(const protocol::PredictedTrajectoryPacke
   Advance(false);
 }
 
+void VideographyRecorder::PutPrediction(const protocol::TargetPredictionPacket& p, std::uint64_t publish_time_ns,
+                                        const Metadata& metadata) {
+  wire::TargetPrediction m;
+  ToProto(p, &m);
+  Write(WireChannel(kVideographyPredictionTopic, wire::TargetPrediction::descriptor(), metadata), StepTimeNs(p.step),
+        publish_time_ns, m.SerializeAsString());
+  if (p.step >= next_step_ && p.header.sender < static_cast<std::uint32_t>(sc_.drones)) pending_[p.step].predictions.insert(p.header.sender);
+  Advance(false);
+}
+
 void VideographyRecorder::PutFlightStep(const vg::FlightStepView& v) {
   const bool last = v.step == v.steps;
   PutTarget(vg::EncodeTarget(*v.target, v.step, last, ++sequence_target_), 0, {});
+  if (sequence_sensing_.size() < v.outputs->size()) sequence_sensing_.resize(v.outputs->size(), 0);
+  const vg::TargetSensing sensing(sc_.mpc);
+  for (std::size_t d = 0; d < v.outputs->size(); ++d) {
+    // What drone d's sensing process publishes (swarmtrack-videography-sensing: the same class).
+    const vg::TargetPrediction tp =
+        last ? vg::TargetPrediction{v.step, *v.target, {}, {}} : sensing.Step(v.step, *v.target);
+    protocol::TargetPredictionPacket p;
+    std::string why;
+    if (vg::EncodePrediction(static_cast<int>(d), tp, last, ++sequence_sensing_[d], &p, &why)) {
+      PutPrediction(p, 0, {});
+    } else if (error_.empty()) {
+      error_ = "the target prediction of step " + std::to_string(v.step) + ": " + why;
+    }
+  }
   for (std::size_t d = 0; d < v.outputs->size(); ++d) {
     const std::uint64_t seq = d < sequence_drone_.size() ? ++sequence_drone_[d] : 0;
     PutTrajectory(vg::EncodeStep(static_cast<int>(d), (*v.outputs)[d], !last, sc_.mpc.dt_s, seq), 0, {});
@@ -253,8 +278,11 @@ void VideographyRecorder::Advance(bool flush) {
   if (schedules_.empty() && !flush) return;
   while (!pending_.empty()) {
     auto it = pending_.begin();
-    const bool complete =
-        it->second.target.has_value() && it->second.drones.size() == static_cast<std::size_t>(sc_.drones);
+    // Every drone's trajectory and its sensing's prediction: a step acknowledged to the world
+    // (launch --record) has all of its samples recorded.
+    const bool complete = it->second.target.has_value() &&
+                          it->second.drones.size() == static_cast<std::size_t>(sc_.drones) &&
+                          it->second.predictions.size() == static_cast<std::size_t>(sc_.drones);
     if (!complete && !flush) return;
     if (it->second.target.has_value()) WriteStep(it->first, it->second);
     next_step_ = it->first + 1;

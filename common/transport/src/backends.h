@@ -38,6 +38,7 @@ auto VisitKind(MessageKind kind, Fn&& fn) {
     case MessageKind::kShotAssignment: return fn(Tag<ShotAssignmentPacket>{});
     case MessageKind::kPredictedTrajectory: return fn(Tag<PredictedTrajectoryPacket>{});
     case MessageKind::kFilmedTarget: return fn(Tag<FilmedTargetPacket>{});
+    case MessageKind::kTargetPrediction: return fn(Tag<TargetPredictionPacket>{});
     case MessageKind::kStepDone: break;
   }
   return fn(Tag<StepDonePacket>{});

@@ -24,3 +24,5 @@ bool ToWire(const protocol::PredictedTrajectoryPacket& in, ST_T(PredictedTraject
 bool FromWire(const ST_T(PredictedTrajectory)& in, protocol::PredictedTrajectoryPacket& out, std::string* why);
 bool ToWire(const protocol::FilmedTargetPacket& in, ST_T(FilmedTarget)& out, std::string* why);
 bool FromWire(const ST_T(FilmedTarget)& in, protocol::FilmedTargetPacket& out, std::string* why);
+bool ToWire(const protocol::TargetPredictionPacket& in, ST_T(TargetPrediction)& out, std::string* why);
+bool FromWire(const ST_T(TargetPrediction)& in, protocol::TargetPredictionPacket& out, std::string* why);

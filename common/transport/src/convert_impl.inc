@@ -455,3 +455,43 @@ bool FromWire(const ST_T(FilmedTarget)& in, protocol::FilmedTargetPacket& out, s
   out.stop = ST_F(in, stop);
   return true;
 }
+
+bool ToWire(const protocol::TargetPredictionPacket& in, ST_T(TargetPrediction)& out, std::string* why) {
+  if (in.point_count > protocol::kMaxPredictionPoints) return Fail(why, "TargetPrediction: point_count > 64");
+  ST_F(out, drone) = in.header.sender;
+  PutHeader(in.header, ST_F(out, header));
+  ST_F(out, step) = in.step;
+  ST_F(out, sim_time_s) = in.sim_time_s;
+  PutVec(ST_F(out, position), in.position);
+  ST_F(out, heading_rad) = in.heading_rad;
+  ST_F(out, speed_mps) = in.speed_mps;
+  ST_F(out, yaw_rate_rad_s) = in.yaw_rate_rad_s;
+  ST_F(out, stop) = in.stop;
+  ST_F(out, point_count) = in.point_count;
+  for (std::size_t k = 0; k < protocol::kMaxPredictionPoints; ++k) {
+    const bool used = k < in.point_count;
+    PutVec(ST_F(ST_F(out, points)[k], position), used ? in.points[k] : Vec3(Vec3::Zero()));
+    ST_F(out, headings)[k] = used ? in.headings[k] : 0.0;
+  }
+  return true;
+}
+bool FromWire(const ST_T(TargetPrediction)& in, protocol::TargetPredictionPacket& out, std::string* why) {
+  GetHeader(ST_F(in, header), out.header);
+  if (!CheckKey(ST_F(in, drone), out.header.sender, "TargetPrediction", why)) return false;
+  if (ST_F(in, point_count) > protocol::kMaxPredictionPoints) return Fail(why, "TargetPrediction: point_count > 64");
+  out.step = ST_F(in, step);
+  out.sim_time_s = ST_F(in, sim_time_s);
+  GetVec(ST_F(in, position), out.position);
+  out.heading_rad = ST_F(in, heading_rad);
+  out.speed_mps = ST_F(in, speed_mps);
+  out.yaw_rate_rad_s = ST_F(in, yaw_rate_rad_s);
+  out.stop = ST_F(in, stop);
+  out.point_count = ST_F(in, point_count);
+  out.points.fill(Vec3::Zero());  // Eigen's default constructor leaves its coefficients unset
+  out.headings.fill(0.0);
+  for (std::size_t k = 0; k < out.point_count; ++k) {
+    GetVec(ST_F(ST_F(in, points)[k], position), out.points[k]);
+    out.headings[k] = ST_F(in, headings)[k];
+  }
+  return true;
+}

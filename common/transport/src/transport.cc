@@ -131,6 +131,7 @@ const char* ToString(MessageKind kind) {
     case MessageKind::kShotAssignment: return "ShotAssignment";
     case MessageKind::kPredictedTrajectory: return "PredictedTrajectory";
     case MessageKind::kFilmedTarget: return "FilmedTarget";
+    case MessageKind::kTargetPrediction: return "TargetPrediction";
   }
   return "unknown";
 }
@@ -173,6 +174,7 @@ std::uint64_t InstanceKey(const StepDonePacket& m) { return KeyOf(m.vehicle, m.p
 std::uint64_t InstanceKey(const ShotAssignmentPacket& /*m*/) { return 0; }
 std::uint64_t InstanceKey(const PredictedTrajectoryPacket& m) { return KeyOf(m.header.sender); }
 std::uint64_t InstanceKey(const FilmedTargetPacket& /*m*/) { return 0; }
+std::uint64_t InstanceKey(const TargetPredictionPacket& m) { return KeyOf(m.header.sender); }
 
 bool VendorAvailable(Vendor vendor) {
   switch (vendor) {

@@ -46,6 +46,7 @@ bool FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams
   }
   control.reserve(drones);
   for (std::size_t d = 0; d < drones; ++d) control.emplace_back(s, mp, schedules[d], truth.Position(0.0));
+  const std::vector<TargetSensing> sensing(drones, TargetSensing(mp));
   FlightMetrics metrics(s, schedules, keep_trace);
 
   const double duration = params.duration_s > 0.0 ? std::min(params.duration_s, s.target.lap_s) : s.target.lap_s;
@@ -70,9 +71,10 @@ bool FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams
       break;
     }
     const TargetState target = truth.At(t);
+    // Each drone's sensing (as swarmtrack-videography-sensing does per drone), then its control.
     const auto step_drone = [&](std::size_t d) {
       try {
-        outs[d] = control[d].Step(step, target, peers[d].For(step, nullptr));
+        outs[d] = control[d].Step(step, sensing[d].Step(step, target), peers[d].For(step, nullptr));
       } catch (...) {
         errors[d] = std::current_exception();
       }

@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include "swarmtrack/core/random.h"
 
@@ -302,14 +304,32 @@ DroneControl::DroneControl(const VideographyScenario& s, const MpcParams& mpc, D
   x_ = {p0.x(), p0.y(), p0.z(), 0.0, 0.0, std::atan2(to.y(), to.x())};
 }
 
+TargetPrediction TargetSensing::Step(std::uint64_t k, const TargetState& measured) const {
+  TargetPrediction p;
+  p.step = k;
+  p.measured = measured;
+  PredictTarget(measured.position, measured.heading_rad, measured.speed_mps, measured.yaw_rate_rad_s, horizon_, dt_s_,
+                &p.positions, &p.headings);
+  return p;
+}
+
 DroneStepOutput DroneControl::Step(std::uint64_t k, const TargetState& target,
+                                   const std::vector<PeerPrediction>& peers) {
+  return Step(k, TargetSensing(mp_).Step(k, target), peers);
+}
+
+DroneStepOutput DroneControl::Step(std::uint64_t k, const TargetPrediction& target,
                                    const std::vector<PeerPrediction>& peers) {
   const auto n = static_cast<std::size_t>(mp_.horizon);
   const double t = static_cast<double>(k) * mp_.dt_s;
-  std::vector<Vec3> tpos;
-  std::vector<double> thead;
-  PredictTarget(target.position, target.heading_rad, target.speed_mps, target.yaw_rate_rad_s, mp_.horizon, mp_.dt_s,
-                &tpos, &thead);
+  if (target.positions.size() != n || target.headings.size() != n) {
+    throw std::invalid_argument("DroneControl::Step: the target prediction has " +
+                                std::to_string(target.positions.size()) + " positions and " +
+                                std::to_string(target.headings.size()) + " headings, the MPC's horizon is " +
+                                std::to_string(n));
+  }
+  const std::vector<Vec3>& tpos = target.positions;
+  const std::vector<double>& thead = target.headings;
   MpcRequest r;
   r.x0 = x_;
   r.u_prev = u_;
@@ -459,6 +479,87 @@ std::string TraceCsv(const TrialResult& r) {
     }
   }
   return s.str();
+}
+
+std::string TrialSummaryText(const TrialResult& r) {
+  std::ostringstream s;
+  s << "swarmtrack-videography-trial 1\n"
+    << "min_separation_m " << G(r.min_separation_m) << "\n"
+    << "min_obstacle_clearance_m " << G(r.min_obstacle_clearance_m) << "\n"
+    << "counts " << r.budget_cuts << " " << r.failures << " " << r.solves << "\n"
+    << "wall_s " << G(r.wall_s) << "\n";
+  for (const ShotOutcome& o : r.shots) {
+    s << "shot " << o.shot << " " << o.drone << " " << G(o.start_s) << " " << G(o.end_s) << " " << G(o.psi_error_deg)
+      << " " << G(o.theta_error_deg) << " " << G(o.rho_error_m) << " " << G(o.occluded_fraction) << " " << o.steps
+      << "\n";
+  }
+  const std::size_t cpu = r.solve_cpu_ms.size();
+  for (std::size_t i = 0; i < r.solve_ms.size(); ++i)
+    s << "solve " << G(r.solve_ms[i]) << " " << G(i < cpu ? r.solve_cpu_ms[i] : kNaN) << "\n";
+  s << "end\n";
+  return s.str();
+}
+
+bool ParseTrialSummary(const std::string& text, TrialResult* out, std::string* why) {
+  *out = TrialResult();
+  std::istringstream in(text);
+  std::string line;
+  int n = 0;
+  bool ended = false;
+  const auto bad = [&](const std::string& what) {
+    if (why != nullptr) *why = "trial summary line " + std::to_string(n) + " ('" + line + "'): " + what;
+    return false;
+  };
+  // %.17g writes inf and nan, which operator>> does not read: strtod does.
+  const auto num = [](std::istringstream& f, double* v) {
+    std::string w;
+    if (!(f >> w)) return false;
+    char* end = nullptr;
+    *v = std::strtod(w.c_str(), &end);
+    return end != nullptr && *end == '\0';
+  };
+  while (std::getline(in, line)) {
+    ++n;
+    std::istringstream f(line);
+    std::string key;
+    f >> key;
+    if (n == 1) {
+      int version = 0;
+      if (key != "swarmtrack-videography-trial" || !(f >> version) || version != 1)
+        return bad("expected 'swarmtrack-videography-trial 1'");
+      continue;
+    }
+    bool ok = true;
+    if (key == "min_separation_m") {
+      ok = num(f, &out->min_separation_m);
+    } else if (key == "min_obstacle_clearance_m") {
+      ok = num(f, &out->min_obstacle_clearance_m);
+    } else if (key == "counts") {
+      ok = static_cast<bool>(f >> out->budget_cuts >> out->failures >> out->solves);
+    } else if (key == "wall_s") {
+      ok = num(f, &out->wall_s);
+    } else if (key == "shot") {
+      ShotOutcome o;
+      ok = static_cast<bool>(f >> o.shot >> o.drone) && num(f, &o.start_s) && num(f, &o.end_s) &&
+           num(f, &o.psi_error_deg) && num(f, &o.theta_error_deg) && num(f, &o.rho_error_m) &&
+           num(f, &o.occluded_fraction) && static_cast<bool>(f >> o.steps);
+      out->shots.push_back(o);
+    } else if (key == "solve") {
+      double ms = 0, cpu = 0;
+      ok = num(f, &ms) && num(f, &cpu);
+      out->solve_ms.push_back(ms);
+      out->solve_cpu_ms.push_back(cpu);
+    } else if (key == "end") {
+      ended = true;
+      break;
+    } else {
+      return bad("unknown key '" + key + "'");
+    }
+    if (!ok) return bad("expected numbers after '" + key + "'");
+  }
+  if (n == 0) return bad("empty");
+  if (!ended) return bad("no 'end' line (truncated)");
+  return true;
 }
 
 }  // namespace swarmtrack::videography

@@ -151,4 +151,42 @@ TargetState DecodeTarget(const protocol::FilmedTargetPacket& p) {
   return {p.sim_time_s, p.position, p.heading_rad, p.speed_mps, p.yaw_rate_rad_s};
 }
 
+bool EncodePrediction(int drone, const TargetPrediction& t, bool stop, std::uint64_t sequence,
+                      protocol::TargetPredictionPacket* out, std::string* why) {
+  *out = protocol::TargetPredictionPacket();
+  if (drone < 0 || static_cast<std::uint32_t>(drone) >= protocol::kMaxVideographyDrones)
+    return Fail(why, "drone " + std::to_string(drone) + " does not fit the message (0..15)");
+  if (t.positions.size() != t.headings.size())
+    return Fail(why, "the prediction has " + std::to_string(t.positions.size()) + " positions and " +
+                         std::to_string(t.headings.size()) + " headings");
+  if (t.positions.size() > protocol::kMaxPredictionPoints)
+    return Fail(why, "a horizon of " + std::to_string(t.positions.size()) + " does not fit the message (64)");
+  const TargetState& m = t.measured;
+  out->header = {static_cast<VehicleId>(drone), sequence, static_cast<std::int64_t>(std::llround(m.t_s * 1e9))};
+  out->step = t.step;
+  out->sim_time_s = m.t_s;
+  out->position = m.position;
+  out->heading_rad = m.heading_rad;
+  out->speed_mps = m.speed_mps;
+  out->yaw_rate_rad_s = m.yaw_rate_rad_s;
+  out->stop = stop;
+  if (stop) return true;
+  out->point_count = static_cast<std::uint8_t>(t.positions.size());
+  for (std::size_t k = 0; k < t.positions.size(); ++k) {
+    out->points[k] = t.positions[k];
+    out->headings[k] = t.headings[k];
+  }
+  return true;
+}
+
+TargetPrediction DecodePrediction(const protocol::TargetPredictionPacket& p, bool* stop) {
+  TargetPrediction t;
+  t.step = p.step;
+  t.measured = {p.sim_time_s, p.position, p.heading_rad, p.speed_mps, p.yaw_rate_rad_s};
+  t.positions.assign(p.points.begin(), p.points.begin() + p.point_count);
+  t.headings.assign(p.headings.begin(), p.headings.begin() + p.point_count);
+  if (stop != nullptr) *stop = p.stop;
+  return t;
+}
+
 }  // namespace swarmtrack::videography

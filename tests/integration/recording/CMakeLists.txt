@@ -55,5 +55,5 @@ if(TARGET swarmtrack-videography-world)
     LABELS integration
     TIMEOUT 600)
   add_dependencies(recording_videography_test swarmtrack swarmtrack-videography-planner swarmtrack-videography-world
-    swarmtrack-videography-drone)
+    swarmtrack-videography-sensing swarmtrack-videography-drone)
 endif()

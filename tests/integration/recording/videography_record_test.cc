@@ -87,6 +87,7 @@ TEST_F(VideographyRecording, SimulateRecordsEveryStepAndTheReportFromTheFileIsTh
   EXPECT_EQ(schemas.at("/swarmtrack/videography/assignment"), "swarmtrack.wire.ShotAssignment");
   EXPECT_EQ(schemas.at("/swarmtrack/videography/trajectory"), "swarmtrack.wire.PredictedTrajectory");
   EXPECT_EQ(schemas.at("/swarmtrack/videography/target"), "swarmtrack.wire.FilmedTarget");
+  EXPECT_EQ(schemas.at("/swarmtrack/videography/target_prediction"), "swarmtrack.wire.TargetPrediction");
   EXPECT_EQ(schemas.at("/scene"), "foxglove.SceneUpdate");
   EXPECT_EQ(schemas.at("/tf"), "foxglove.FrameTransforms");
   EXPECT_EQ(schemas.at("/metrics"), "swarmtrack.viz.VideographyMetrics");
@@ -94,6 +95,7 @@ TEST_F(VideographyRecording, SimulateRecordsEveryStepAndTheReportFromTheFileIsTh
   EXPECT_EQ(n.at("/swarmtrack/videography/assignment"), 1U);
   EXPECT_EQ(n.at("/swarmtrack/videography/target"), kSteps);
   EXPECT_EQ(n.at("/swarmtrack/videography/trajectory"), kDrones * kSteps);
+  EXPECT_EQ(n.at("/swarmtrack/videography/target_prediction"), kDrones * kSteps);  // each drone's sensing
   EXPECT_EQ(n.at("/scene"), kSteps);
   EXPECT_EQ(n.at("/tf"), kSteps);
   EXPECT_EQ(n.at("/metrics"), kSteps);
@@ -216,7 +218,7 @@ TEST_F(VideographyRecording, TheReferenceReaderParsesAndDecodesTheFile) {
   }
   std::string args;
   for (const char* t : {"/swarmtrack/videography/assignment", "/swarmtrack/videography/trajectory",
-                        "/swarmtrack/videography/target", "/scene", "/tf", "/metrics", "/log", "/run_info"})
+                        "/swarmtrack/videography/target", "/swarmtrack/videography/target_prediction", "/scene", "/tf", "/metrics", "/log", "/run_info"})
     args += std::string(" --expect-topic ") + t;
   for (const char* s : {"swarmtrack.wire.ShotAssignment", "swarmtrack.wire.PredictedTrajectory",
                         "swarmtrack.wire.FilmedTarget", "foxglove.SceneUpdate", "swarmtrack.viz.VideographyMetrics"})
@@ -263,6 +265,7 @@ TEST_P(VideographyLaunchRecording, RecordsEverySampleAndReportsTheLiveReport) {
   EXPECT_EQ(writers["swarmtrack/videography/assignment"], 1U);
   EXPECT_EQ(writers["swarmtrack/videography/target"], 1U);
   EXPECT_EQ(writers["swarmtrack/videography/trajectory"], kDrones);
+  EXPECT_EQ(writers["swarmtrack/videography/target_prediction"], kDrones);  // one sensing process per drone
 
   recording::McapReader sim, dist;
   std::string why;

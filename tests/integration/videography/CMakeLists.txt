@@ -1,4 +1,4 @@
-# `swarmtrack launch` of a videography scenario (planner, world, one process per drone over DDS)
+# `swarmtrack launch` of a videography scenario (planner, world, two processes per drone over DDS)
 # against `swarmtrack simulate` of the same scenario: equal trajectories and report, on each vendor
 # and mixed (domains 221-223); and a real-time flight with loss (domain 224).
 if(NOT TARGET swarmtrack-videography-world)
@@ -10,7 +10,7 @@ swarmtrack_add_test(NAME videography_launch_test
   LABELS integration
   TIMEOUT 600)
 add_dependencies(videography_launch_test swarmtrack swarmtrack-videography-planner swarmtrack-videography-world
-  swarmtrack-videography-drone)
+  swarmtrack-videography-sensing swarmtrack-videography-drone)
 
 # Real time with 40 % of the peers' predictions lost: the drones keep their clearance (domain 224;
 # ~20 s: a 15 s flight on the wall clock plus start-up, and a 3 s in-process negative control).
@@ -20,4 +20,4 @@ swarmtrack_add_test(NAME videography_realtime_loss_test
   LABELS integration
   TIMEOUT 180)
 add_dependencies(videography_realtime_loss_test swarmtrack swarmtrack-videography-planner swarmtrack-videography-world
-  swarmtrack-videography-drone)
+  swarmtrack-videography-sensing swarmtrack-videography-drone)

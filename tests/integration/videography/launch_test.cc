@@ -11,6 +11,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <set>
 #include <string>
 
 #include "swarmtrack/test_support/support.h"
@@ -75,5 +76,39 @@ INSTANTIATE_TEST_SUITE_P(Vendors, VideographyLaunch,
                          ::testing::Values(std::make_pair("fastdds", 221), std::make_pair("cyclonedds", 222),
                                            std::make_pair("mixed", 223)),
                          [](const auto& p) { return std::string(p.param.first); });
+
+// launch --runs K flies K distributed trials one after the other, trial k driving lap k as
+// simulate --runs K's run k+1 does, and reports over them with simulate's keys and values (all
+// but the wall-clock ones): the per-shot means and stds over trials included. Two 3 s trials on
+// Fast DDS (domain 229).
+TEST(VideographyLaunchRuns, TwoTrialsReportWhatSimulateRunsTwoReports) {
+  const std::string src = swarmtrack::test::SourceDir(), bin = swarmtrack::test::BinDir();
+  const std::string dir = swarmtrack::test::MakeTempDir("videography-launch-runs");
+  const std::string scenario = src + "/scenarios/videography/overlap-team.toml";
+  const std::string sets = " --set mpc.max_iterations=4 --duration 3 --runs 2";
+  const std::string sim = bin + "/swarmtrack simulate " + scenario + sets + " --quiet --json " + dir +
+                          "/simulate.json > " + dir + "/simulate.log 2>&1";
+  ASSERT_EQ(std::system(sim.c_str()), 0) << sim << "\n" << Slurp(dir + "/simulate.log");
+  const std::string launch = bin + "/swarmtrack launch " + scenario + sets + " --dds fastdds --domain 229 --run-dir " +
+                             dir + "/run --json " + dir + "/launch.json > " + dir + "/launch.log 2>&1";
+  ASSERT_EQ(std::system(launch.c_str()), 0) << launch << "\n" << Slurp(dir + "/launch.log");
+  std::ifstream a(dir + "/simulate.json"), b(dir + "/launch.json");
+  const nlohmann::json s = nlohmann::json::parse(a), l = nlohmann::json::parse(b);
+  ASSERT_TRUE(l.at("ok").get<bool>()) << l.dump(2);
+  EXPECT_EQ(l.at("runs").get<int>(), 2);
+  ASSERT_EQ(l.at("trials").size(), 2u);
+  EXPECT_EQ(l.at("late_states").get<int>(), 0);
+  // Each trial drove its own lap: the second trial's car is not the first's, so the per-shot stds
+  // over trials are not all zero (else this would not show that trial k flies lap k).
+  double stds = 0.0;
+  for (const auto& o : s.at("shots")) stds += o.at("psi_error_deg_std").get<double>();
+  EXPECT_GT(stds, 0.0) << "simulate --runs 2 gave equal runs: the comparison shows nothing";
+  const std::set<std::string> wall = {"mpc_solve_ms_median", "mpc_solve_ms_max", "mpc_solve_cpu_ms_median",
+                                      "speed_x_realtime", "mode"};
+  for (const auto& [k, v] : s.items()) {
+    ASSERT_TRUE(l.contains(k)) << "launch --runs lacks simulate's key " << k;
+    if (wall.count(k) == 0) EXPECT_EQ(l.at(k), v) << k;
+  }
+}
 
 }  // namespace

@@ -54,6 +54,21 @@ FilmedTargetPacket GoodTarget() {
   return p;
 }
 
+TargetPredictionPacket GoodPrediction() {
+  TargetPredictionPacket p;
+  p.header = {1, 1, 0};
+  p.position = Vec3(1.0, 2.0, 0.15);
+  p.heading_rad = 0.5;
+  p.speed_mps = 1.0;
+  p.yaw_rate_rad_s = 0.1;
+  p.point_count = 20;
+  for (std::size_t k = 0; k < 20; ++k) {
+    p.points[k] = Vec3(1.0 + 0.1 * static_cast<double>(k), 2.0, 0.15);
+    p.headings[k] = 0.5 + 0.01 * static_cast<double>(k);
+  }
+  return p;
+}
+
 template <typename T>
 void ExpectRejected(T p, const std::function<void(T&)>& spoil, const std::string& field) {
   spoil(p);
@@ -130,6 +145,41 @@ TEST(VideographyPackets, BadTrajectoriesAndTargetsAreRejectedWithTheField) {
       g, [](auto& p) { p.sim_time_s = -1.0; }, "sim_time_s");
   ExpectRejected<FilmedTargetPacket>(
       g, [](auto& p) { p.yaw_rate_rad_s = kNaN; }, "yaw_rate_rad_s");
+}
+
+TEST(VideographyPackets, BadTargetPredictionsAreRejectedWithTheField) {
+  const auto p0 = GoodPrediction();
+  std::string why;
+  EXPECT_TRUE(IsValid(p0, &why)) << why;
+  auto stop = p0;
+  stop.stop = true;
+  stop.point_count = 0;
+  stop.position = Vec3::Constant(kNaN);  // nothing but the header and time is read with stop
+  EXPECT_TRUE(IsValid(stop, &why)) << why;
+  ExpectRejected<TargetPredictionPacket>(
+      p0, [](auto& p) { p.header.sender = kWorldSender; }, "sender");
+  ExpectRejected<TargetPredictionPacket>(
+      p0, [](auto& p) { p.header.sequence = 0; }, "sequence");
+  ExpectRejected<TargetPredictionPacket>(
+      p0, [](auto& p) { p.sim_time_s = -1.0; }, "sim_time_s");
+  ExpectRejected<TargetPredictionPacket>(
+      p0, [](auto& p) { p.position.x() = kNaN; }, "position");
+  ExpectRejected<TargetPredictionPacket>(
+      p0, [](auto& p) { p.heading_rad = kNaN; }, "heading_rad");
+  ExpectRejected<TargetPredictionPacket>(
+      p0, [](auto& p) { p.speed_mps = -0.5; }, "speed_mps");
+  ExpectRejected<TargetPredictionPacket>(
+      p0, [](auto& p) { p.yaw_rate_rad_s = 1e4; }, "yaw_rate_rad_s");
+  ExpectRejected<TargetPredictionPacket>(
+      p0, [](auto& p) { p.point_count = 0; }, "point_count");
+  ExpectRejected<TargetPredictionPacket>(
+      p0, [](auto& p) { p.point_count = 65; }, "point_count");
+  ExpectRejected<TargetPredictionPacket>(
+      p0, [](auto& p) { p.points[19].z() = kNaN; }, "points[19]");
+  ExpectRejected<TargetPredictionPacket>(
+      p0, [](auto& p) { p.headings[7] = kNaN; }, "headings[7]");
+  ExpectRejected<TargetPredictionPacket>(
+      stop, [](auto& p) { p.point_count = 3; }, "point_count");
 }
 
 }  // namespace

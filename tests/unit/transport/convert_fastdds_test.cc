@@ -47,6 +47,7 @@ TEST(ConvertFastDds, CdrRoundTripAndTruncation) {
   CdrRoundTrip(testing::MakeShotAssignment());
   CdrRoundTrip(testing::MakePredictedTrajectory());
   CdrRoundTrip(testing::MakeFilmedTarget());
+  CdrRoundTrip(testing::MakeTargetPrediction());
 }
 
 TEST(ConvertFastDds, TypeNamesAreTheInteropNames) {

@@ -33,6 +33,12 @@ TEST(Convert, VideographyMessagesRoundTripAndUnusedEntriesAreNotCarried) {
   EXPECT_EQ(Dump(RoundTrip(testing::MakeShotAssignment())), Dump(testing::MakeShotAssignment()));
   EXPECT_EQ(Dump(RoundTrip(testing::MakePredictedTrajectory())), Dump(testing::MakePredictedTrajectory()));
   EXPECT_EQ(Dump(RoundTrip(testing::MakeFilmedTarget())), Dump(testing::MakeFilmedTarget()));
+  EXPECT_EQ(Dump(RoundTrip(testing::MakeTargetPrediction())), Dump(testing::MakeTargetPrediction()));
+  auto tp = testing::MakeTargetPrediction();
+  tp.point_count = 20;  // the horizon N = 20: the rest is not carried
+  EXPECT_EQ(RoundTrip(tp).points[25], Vec3::Zero());
+  EXPECT_EQ(RoundTrip(tp).headings[25], 0.0);
+  EXPECT_EQ(Dump(RoundTrip(tp)), Dump(tp));
   auto p = testing::MakePredictedTrajectory();
   p.point_count = 3;
   EXPECT_EQ(RoundTrip(p).points[5], Vec3::Zero());

@@ -239,6 +239,13 @@ inline std::string Dump(const FilmedTargetPacket& m) {
     << F(m.yaw_rate_rad_s) << m.stop;
   return s.str();
 }
+inline std::string Dump(const TargetPredictionPacket& m) {
+  std::ostringstream s;
+  s << H(m.header) << m.step << F(m.sim_time_s) << FV(m.position) << F(m.heading_rad) << F(m.speed_mps)
+    << F(m.yaw_rate_rad_s) << m.stop << "," << int{m.point_count};
+  for (std::size_t k = 0; k < m.point_count; ++k) s << FV(m.points[k]) << F(m.headings[k]);
+  return s.str();
+}
 inline ShotAssignmentPacket MakeShotAssignment(std::uint64_t seed = 10) {
   ShotAssignmentPacket m;
   m.header = MakeHeader(protocol::kPlannerSender, seed);
@@ -294,6 +301,24 @@ inline FilmedTargetPacket MakeFilmedTarget(std::uint64_t seed = 12) {
   m.speed_mps = 0.7;
   m.yaw_rate_rad_s = 0.05;
   m.stop = true;
+  return m;
+}
+
+inline TargetPredictionPacket MakeTargetPrediction(std::uint64_t seed = 13) {
+  TargetPredictionPacket m;
+  m.header = MakeHeader(1, seed);
+  m.step = 41 + seed;
+  m.sim_time_s = 5.5;
+  m.position = Vec3(2.0, -1.0 / 3.0, 0.15);
+  m.heading_rad = 1.25;
+  m.speed_mps = 0.9;
+  m.yaw_rate_rad_s = -0.07;
+  m.point_count = static_cast<std::uint8_t>(protocol::kMaxPredictionPoints);
+  for (std::size_t k = 0; k < m.point_count; ++k) {
+    const double d = static_cast<double>(k);
+    m.points[k] = Vec3(2.0 + d / 9.0, -d / 3.0, 0.15);
+    m.headings[k] = 1.25 - 0.007 * d;
+  }
   return m;
 }
 

@@ -8,7 +8,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
 
 #include "swarmtrack/videography/scenario.h"
 #include "swarmtrack/videography/wire.h"
@@ -86,6 +90,109 @@ TEST_F(FlightSteps, ScheduleThatDoesNotCoverItsShotIsRejected) {
   }
 }
 
+// What the world hands to `launch --runs K` reads back to the same bits (inf, nan, negative
+// zero and values with 17 significant digits included), and a damaged summary is rejected with
+// the line named.
+TEST(TrialSummary, RoundTripsEveryFieldExactlyAndRejectsDamage) {
+  TrialResult r;
+  r.min_separation_m = std::numeric_limits<double>::infinity();
+  r.min_obstacle_clearance_m = 0.1 + 0.2;
+  r.budget_cuts = 3;
+  r.failures = 1;
+  r.solves = 4;
+  r.wall_s = 1.0 / 3.0;
+  r.shots.push_back({2, 1, 17.0, 22.5, 1.2345678901234567, -0.0, 3e-300, 0.25, 45});
+  r.shots.push_back({0, 0, 0.5, 5.5, kNaN, 2.0, 1.0 / 7.0, 0.0, 0});
+  r.solve_ms = {0.125, 1e-9, 7.0 / 3.0, 12.0};
+  r.solve_cpu_ms = {0.1, 0.2, kNaN, 11.0};
+  TrialResult back;
+  std::string why;
+  const std::string text = TrialSummaryText(r);
+  ASSERT_TRUE(ParseTrialSummary(text, &back, &why)) << why << "\n" << text;
+  EXPECT_EQ(TrialSummaryText(back), text);
+  const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  EXPECT_TRUE(same(back.min_separation_m, r.min_separation_m));
+  EXPECT_TRUE(same(back.min_obstacle_clearance_m, r.min_obstacle_clearance_m));
+  EXPECT_TRUE(same(back.wall_s, r.wall_s));
+  EXPECT_EQ(back.budget_cuts, 3);
+  EXPECT_EQ(back.failures, 1);
+  EXPECT_EQ(back.solves, 4);
+  ASSERT_EQ(back.shots.size(), 2u);
+  EXPECT_EQ(back.shots[0].shot, 2u);
+  EXPECT_EQ(back.shots[0].drone, 1);
+  EXPECT_EQ(back.shots[0].steps, 45);
+  EXPECT_TRUE(same(back.shots[0].psi_error_deg, r.shots[0].psi_error_deg));
+  EXPECT_TRUE(same(back.shots[0].theta_error_deg, -0.0));
+  EXPECT_TRUE(same(back.shots[0].rho_error_m, 3e-300));
+  EXPECT_TRUE(std::isnan(back.shots[1].psi_error_deg));
+  ASSERT_EQ(back.solve_ms.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_TRUE(same(back.solve_ms[i], r.solve_ms[i])) << i;
+  EXPECT_TRUE(std::isnan(back.solve_cpu_ms[2]));
+
+  EXPECT_FALSE(ParseTrialSummary(text.substr(0, text.size() - 4), &back, &why));  // no "end"
+  EXPECT_NE(why.find("truncated"), std::string::npos) << why;
+  std::string damaged = text;
+  damaged.replace(damaged.find("counts 3"), 8, "counts x");
+  EXPECT_FALSE(ParseTrialSummary(damaged, &back, &why));
+  EXPECT_NE(why.find("line 4"), std::string::npos) << why;
+  EXPECT_NE(why.find("counts"), std::string::npos) << why;
+  EXPECT_FALSE(ParseTrialSummary("hello\n", &back, &why));
+  EXPECT_NE(why.find("line 1"), std::string::npos) << why;
+}
+
+// The sensing step (§IV): constant speed and yaw rate in the target's body frame over the horizon.
+// Straight on at yaw rate 0; on the circle of radius v / ω with the heading advancing ω dt per step
+// when turning (the midpoint rule's chord is short by (ω dt)² / 24 of a step: 1e-4 here); the
+// same bits as PredictTarget; the measured state and the step are carried unchanged.
+TEST(TargetSensing, PredictsConstantSpeedAndYawRateOverTheHorizon) {
+  MpcParams mp;
+  mp.horizon = 20;
+  mp.dt_s = 0.1;
+  const TargetSensing sensing(mp);
+  TargetState m{3.5, Vec3(1.0, -2.0, 0.15), 0.3, 1.5, 0.0};
+  TargetPrediction p = sensing.Step(35, m);
+  EXPECT_EQ(p.step, 35u);
+  EXPECT_EQ(p.measured.position, m.position);
+  EXPECT_EQ(p.measured.t_s, 3.5);
+  ASSERT_EQ(p.positions.size(), 20u);
+  ASSERT_EQ(p.headings.size(), 20u);
+  for (std::size_t k = 0; k < 20; ++k) {
+    const double s = 1.5 * 0.1 * static_cast<double>(k + 1);
+    EXPECT_NEAR(p.positions[k].x(), 1.0 + s * std::cos(0.3), 1e-12) << k;
+    EXPECT_NEAR(p.positions[k].y(), -2.0 + s * std::sin(0.3), 1e-12) << k;
+    EXPECT_EQ(p.positions[k].z(), 0.15) << k;
+    EXPECT_EQ(p.headings[k], 0.3) << k;
+  }
+  m.yaw_rate_rad_s = 0.5;  // R = v / ω = 3 m, centre to the left of the heading
+  p = sensing.Step(35, m);
+  const Vec3 centre = m.position + 3.0 * Vec3(-std::sin(0.3), std::cos(0.3), 0.0);
+  for (std::size_t k = 0; k < 20; ++k) {
+    EXPECT_NEAR((p.positions[k] - centre).norm(), 3.0, 1e-3) << k;
+    EXPECT_NEAR(p.headings[k], 0.3 + 0.5 * 0.1 * static_cast<double>(k + 1), 1e-12) << k;
+  }
+  std::vector<Vec3> pos;
+  std::vector<double> head;
+  PredictTarget(m.position, m.heading_rad, m.speed_mps, m.yaw_rate_rad_s, 20, 0.1, &pos, &head);
+  EXPECT_EQ(p.positions, pos);
+  EXPECT_EQ(p.headings, head);
+}
+
+// A prediction of another horizon than the MPC's is refused (a sensing process started with other
+// --set values than its drone's), naming both.
+TEST_F(FlightSteps, APredictionOfAnotherHorizonIsRefused) {
+  const TargetTruth truth(DriveLap(s_.target, s_.seed, 1000));
+  DroneControl c(s_, s_.mpc, ScheduleOf(plan_, 0), truth.Position(0.0));
+  MpcParams other = s_.mpc;
+  other.horizon = s_.mpc.horizon + 1;
+  try {
+    (void)c.Step(0, TargetSensing(other).Step(0, truth.At(0.0)), {});
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("horizon is " + std::to_string(s_.mpc.horizon)), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(ShiftedTo, DropsThePointsThatArePastAndHoldsTheLast) {
   PeerPrediction p{1, 10, {Vec3(11, 0, 0), Vec3(12, 0, 0), Vec3(13, 0, 0), Vec3(14, 0, 0)}};
   const auto one = ShiftedTo(p, 11, 4);  // one step old: x_12.. x_14, x_14
@@ -160,8 +267,20 @@ TEST_F(FlightSteps, DroneControlByHandEqualsFlyTrial) {
     }
     std::vector<PeerPrediction> next(2);
     for (int d = 0; d < 2; ++d) {
-      const DroneStepOutput o =
-          c[static_cast<std::size_t>(d)].Step(k, truth.At(static_cast<double>(k) * fp.mpc.dt_s), last);
+      // Drone 0 as FlyTrial steps it; drone 1 the distributed way: its sensing's prediction through
+      // the wire (what swarmtrack-videography-sensing sends its drone), which must not change a bit.
+      const TargetState measured = truth.At(static_cast<double>(k) * fp.mpc.dt_s);
+      DroneStepOutput o;
+      if (d == 0) {
+        o = c[0].Step(k, measured, last);
+      } else {
+        protocol::TargetPredictionPacket p;
+        ASSERT_TRUE(EncodePrediction(d, TargetSensing(fp.mpc).Step(k, measured), false, k + 1, &p, &why)) << why;
+        ASSERT_TRUE(protocol::IsValid(p, &why)) << why;
+        bool stop = true;
+        o = c[1].Step(k, DecodePrediction(p, &stop), last);
+        EXPECT_FALSE(stop);
+      }
       EXPECT_EQ(o.prediction.size(), static_cast<std::size_t>(fp.mpc.horizon));
       next[static_cast<std::size_t>(d)] = {d, k, o.prediction};
     }

@@ -37,6 +37,7 @@ SWARMTRACK_CYCLONE_WIRE(StepDonePacket, StepDone);
 SWARMTRACK_CYCLONE_WIRE(ShotAssignmentPacket, ShotAssignment);
 SWARMTRACK_CYCLONE_WIRE(PredictedTrajectoryPacket, PredictedTrajectory);
 SWARMTRACK_CYCLONE_WIRE(FilmedTargetPacket, FilmedTarget);
+SWARMTRACK_CYCLONE_WIRE(TargetPredictionPacket, TargetPrediction);
 #undef SWARMTRACK_CYCLONE_WIRE
 
 }  // namespace swarmtrack::transport::cyclone

@@ -31,5 +31,6 @@ template <> struct Wire<StepDonePacket> { using Type = ::swarmtrack::msg::StepDo
 template <> struct Wire<ShotAssignmentPacket> { using Type = ::swarmtrack::msg::ShotAssignment; using PubSub = ::swarmtrack::msg::ShotAssignmentPubSubType; };
 template <> struct Wire<PredictedTrajectoryPacket> { using Type = ::swarmtrack::msg::PredictedTrajectory; using PubSub = ::swarmtrack::msg::PredictedTrajectoryPubSubType; };
 template <> struct Wire<FilmedTargetPacket> { using Type = ::swarmtrack::msg::FilmedTarget; using PubSub = ::swarmtrack::msg::FilmedTargetPubSubType; };
+template <> struct Wire<TargetPredictionPacket> { using Type = ::swarmtrack::msg::TargetPrediction; using PubSub = ::swarmtrack::msg::TargetPredictionPubSubType; };
 
 }  // namespace swarmtrack::transport::fastdds

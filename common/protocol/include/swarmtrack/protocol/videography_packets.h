@@ -73,10 +73,27 @@ struct FilmedTargetPacket {
   bool stop = false;                     ///< the run is over
 };
 
+/// One drone's sensing of the target at one step (IDL TargetPrediction); key drone == header.sender
+/// (0-based drone): the measured target at t_k and its prediction over the MPC's horizon.
+struct TargetPredictionPacket {
+  Header header;
+  std::uint64_t step = 0;
+  double sim_time_s = 0.0;               ///< t_k, s, >= 0
+  Vec3 position = Vec3::Constant(kNaN);  ///< measured at t_k, W, m
+  double heading_rad = kNaN;             ///< measured, W, rad
+  double speed_mps = kNaN;               ///< measured, m/s, >= 0
+  double yaw_rate_rad_s = kNaN;          ///< measured, rad/s
+  bool stop = false;                     ///< the run is over (point_count 0)
+  std::uint8_t point_count = 0;          ///< the horizon N, 1..kMaxPredictionPoints; 0 with stop
+  std::array<Vec3, kMaxPredictionPoints> points{};      ///< target at t_{k+1}.., W, m
+  std::array<double, kMaxPredictionPoints> headings{};  ///< ψ_t at t_{k+1}.., W, rad
+};
+
 /// Checks a packet from outside the process: false and the field named on NaN, out-of-range values
 /// or inconsistent counts (bounds: coordinates |x| <= 1e6 m, times in [0, 1e6] s).
 bool IsValid(const ShotAssignmentPacket& p, std::string* why);
 bool IsValid(const PredictedTrajectoryPacket& p, std::string* why);
 bool IsValid(const FilmedTargetPacket& p, std::string* why);
+bool IsValid(const TargetPredictionPacket& p, std::string* why);
 
 }  // namespace swarmtrack::protocol

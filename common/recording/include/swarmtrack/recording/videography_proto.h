@@ -16,9 +16,11 @@ namespace swarmtrack::recording {
 void ToProto(const protocol::ShotAssignmentPacket& in, wire::ShotAssignment* out);
 void ToProto(const protocol::PredictedTrajectoryPacket& in, wire::PredictedTrajectory* out);
 void ToProto(const protocol::FilmedTargetPacket& in, wire::FilmedTarget* out);
+void ToProto(const protocol::TargetPredictionPacket& in, wire::TargetPrediction* out);
 
 bool FromProto(const wire::ShotAssignment& in, protocol::ShotAssignmentPacket* out, std::string* why);
 bool FromProto(const wire::PredictedTrajectory& in, protocol::PredictedTrajectoryPacket* out, std::string* why);
 bool FromProto(const wire::FilmedTarget& in, protocol::FilmedTargetPacket* out, std::string* why);
+bool FromProto(const wire::TargetPrediction& in, protocol::TargetPredictionPacket* out, std::string* why);
 
 }  // namespace swarmtrack::recording

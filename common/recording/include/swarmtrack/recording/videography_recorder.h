@@ -26,6 +26,7 @@
 
 #include <cstdint>
 #include <map>
+#include <set>
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,6 +43,7 @@ namespace swarmtrack::recording {
 inline constexpr const char* kVideographyAssignmentTopic = "/swarmtrack/videography/assignment";
 inline constexpr const char* kVideographyTrajectoryTopic = "/swarmtrack/videography/trajectory";
 inline constexpr const char* kVideographyTargetTopic = "/swarmtrack/videography/target";
+inline constexpr const char* kVideographyPredictionTopic = "/swarmtrack/videography/target_prediction";
 
 /// Where a videography recording came from (/run_info's start record; "paper": "videography").
 struct VideographyRunInfo {
@@ -68,8 +70,12 @@ class VideographyRecorder {
   void PutTarget(const protocol::FilmedTargetPacket& p, std::uint64_t publish_time_ns, const Metadata& metadata);
   void PutTrajectory(const protocol::PredictedTrajectoryPacket& p, std::uint64_t publish_time_ns,
                      const Metadata& metadata);
+  /// A drone's sensing output (its prediction of the target over the horizon).
+  void PutPrediction(const protocol::TargetPredictionPacket& p, std::uint64_t publish_time_ns,
+                     const Metadata& metadata);
   /// The packets FlyTrial's step `v` stands for, exactly as the services encode them
-  /// (videography/wire.h), put as above: FilmedTarget and every drone's PredictedTrajectory.
+  /// (videography/wire.h), put as above: FilmedTarget, every drone's TargetPrediction (its
+  /// sensing's, TargetSensing) and PredictedTrajectory.
   void PutFlightStep(const videography::FlightStepView& v);
   /// Steps whose derived channels were written.
   std::uint64_t steps_written() const { return steps_written_; }
@@ -85,6 +91,7 @@ class VideographyRecorder {
   struct Pending {
     std::optional<protocol::FilmedTargetPacket> target;
     std::map<std::uint32_t, protocol::PredictedTrajectoryPacket> drones;
+    std::set<std::uint32_t> predictions;  ///< drones whose TargetPrediction of the step was put
   };
   std::uint16_t WireChannel(const char* topic, const google::protobuf::Descriptor* d, const Metadata& metadata);
   void Write(std::uint16_t channel, std::uint64_t log_time_ns, std::uint64_t publish_time_ns, const std::string& bytes);
@@ -107,7 +114,7 @@ class VideographyRecorder {
   std::vector<int> last_shot_;  ///< per drone: the shot filmed at the previous step, -1 none
   std::uint32_t cuts_ = 0, solves_ = 0, failures_ = 0;
   std::uint64_t sequence_target_ = 0;
-  std::vector<std::uint64_t> sequence_drone_;
+  std::vector<std::uint64_t> sequence_drone_, sequence_sensing_;
   std::string end_json_;
   std::string command_;
 };

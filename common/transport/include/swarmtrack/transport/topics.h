@@ -19,6 +19,7 @@ using protocol::VehicleStatePacket;
 using protocol::FilmedTargetPacket;
 using protocol::PredictedTrajectoryPacket;
 using protocol::ShotAssignmentPacket;
+using protocol::TargetPredictionPacket;
 
 /// Every message type the transport carries.
 enum class MessageKind : std::uint8_t {
@@ -34,8 +35,9 @@ enum class MessageKind : std::uint8_t {
   kShotAssignment = 9,
   kPredictedTrajectory = 10,
   kFilmedTarget = 11,
+  kTargetPrediction = 12,
 };
-inline constexpr std::size_t kMessageKindCount = 12;
+inline constexpr std::size_t kMessageKindCount = 13;
 const char* ToString(MessageKind kind);
 
 enum class Reliability : std::uint8_t { kBestEffort, kReliable };
@@ -88,6 +90,8 @@ SWARMTRACK_TRANSPORT_MESSAGE(ShotAssignmentPacket, kShotAssignment, "swarmtrack/
 SWARMTRACK_TRANSPORT_MESSAGE(PredictedTrajectoryPacket, kPredictedTrajectory, "swarmtrack/videography/trajectory",
                              kExchange);
 SWARMTRACK_TRANSPORT_MESSAGE(FilmedTargetPacket, kFilmedTarget, "swarmtrack/videography/target", kExchange);
+SWARMTRACK_TRANSPORT_MESSAGE(TargetPredictionPacket, kTargetPrediction, "swarmtrack/videography/target_prediction",
+                             kExchange);
 
 #undef SWARMTRACK_TRANSPORT_MESSAGE
 
@@ -105,6 +109,7 @@ std::uint64_t InstanceKey(const StepDonePacket& m);
 std::uint64_t InstanceKey(const ShotAssignmentPacket& m);
 std::uint64_t InstanceKey(const PredictedTrajectoryPacket& m);
 std::uint64_t InstanceKey(const FilmedTargetPacket& m);
+std::uint64_t InstanceKey(const TargetPredictionPacket& m);
 
 /// The sender's position a message carries (for radio-range emulation), if it carries one:
 /// ConsensusPacket::sender_position, VehicleStatePacket::position, else nullopt.

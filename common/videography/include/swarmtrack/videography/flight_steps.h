@@ -32,6 +32,32 @@ struct TargetState {
   double yaw_rate_rad_s = 0.0;   ///< rad/s, CCW positive
 };
 
+/// What a drone's sensing hands its control at one step (§IV): the target as measured at t_k and
+/// its prediction over the MPC's horizon with constant speed and yaw rate in its body frame
+/// (PredictTarget, mpc.h), the inputs of the control step's cost.
+struct TargetPrediction {
+  std::uint64_t step = 0;         ///< control step k
+  TargetState measured;           ///< the target at t_k (measured.t_s = t_k)
+  std::vector<Vec3> positions;    ///< at t_{k+1}..t_{k+N}, W, m
+  std::vector<double> headings;   ///< at t_{k+1}..t_{k+N}, W, rad
+};
+
+/// One drone's sensing of the target: from the measured state at each step, the prediction its
+/// control uses. A pure step (no memory between steps: the motion capture gives speed and yaw rate),
+/// the same in FlyTrial and in swarmtrack-videography-sensing, so the two give the same bits.
+class TargetSensing {
+ public:
+  /// `mpc` gives the horizon N (>= 1) and the period dt (s, > 0).
+  explicit TargetSensing(const MpcParams& mpc) : horizon_(mpc.horizon), dt_s_(mpc.dt_s) {}
+  int horizon() const { return horizon_; }
+  /// The prediction of step k from the target measured at t_k.
+  TargetPrediction Step(std::uint64_t k, const TargetState& measured) const;
+
+ private:
+  int horizon_;
+  double dt_s_;
+};
+
 /// The car's ground truth at any time (linear interpolation of its lap), and its sensed state:
 /// speed and yaw rate over the grid interval around the time (the estimate a tracker would give).
 class TargetTruth {
@@ -163,9 +189,12 @@ class DroneControl {
   int drone() const { return schedule_.drone; }
   const DroneSchedule& schedule() const { return schedule_; }
   const DroneState& state() const { return x_; }
-  /// Control step k at t_k = k dt: the MPC with the sensed target (predicted with constant speed
-  /// and yaw rate, §IV) and `peers` (each ShiftedTo k; peers that sent nothing yet are left out;
-  /// its own entry, if any, is ignored), then the plant advances to t_{k+1}.
+  /// Control step k at t_k = k dt: the MPC with the sensing's prediction of the target
+  /// (TargetSensing::Step of step k; its horizon must be the MPC's, else std::invalid_argument) and
+  /// `peers` (each ShiftedTo k; peers that sent nothing yet are left out; its own entry, if any, is
+  /// ignored), then the plant advances to t_{k+1}.
+  DroneStepOutput Step(std::uint64_t k, const TargetPrediction& target, const std::vector<PeerPrediction>& peers);
+  /// The same with the measured target, predicted here (TargetSensing of the MPC's parameters).
   DroneStepOutput Step(std::uint64_t k, const TargetState& target, const std::vector<PeerPrediction>& peers);
   /// The output of the last step (no control: only the state x_k is meaningful).
   DroneStepOutput Final(std::uint64_t k) const;
@@ -210,5 +239,14 @@ class FlightMetrics {
 /// Per control step and drone, the drone's position and viewpoint in full precision (%.17g), one
 /// line per (step, drone): what the equivalence tests compare byte for byte.
 std::string TraceCsv(const TrialResult& r);
+
+/// Every field of `r` a report over trials is computed from (shots, separations, every solve's
+/// wall and CPU time, cuts, failures, solves, wall_s; not the trace nor the target's lap), as text
+/// with every double in %.17g, so ParseTrialSummary gives back the same bits: how a distributed
+/// trial (the world process) hands its result to `swarmtrack launch --runs K`.
+std::string TrialSummaryText(const TrialResult& r);
+/// The inverse of TrialSummaryText (trace and target left empty). False with the line and what is
+/// wrong with it when the text is not one.
+bool ParseTrialSummary(const std::string& text, TrialResult* out, std::string* why);
 
 }  // namespace swarmtrack::videography

@@ -33,4 +33,11 @@ PeerPrediction PredictionOf(const protocol::PredictedTrajectoryPacket& p);
 protocol::FilmedTargetPacket EncodeTarget(const TargetState& t, std::uint64_t step, bool stop, std::uint64_t sequence);
 TargetState DecodeTarget(const protocol::FilmedTargetPacket& p);
 
+/// Drone `drone`'s sensing of step k as its sensing process publishes it (stop: the run is over,
+/// no prediction). False with a reason when the horizon does not fit the message (64).
+bool EncodePrediction(int drone, const TargetPrediction& t, bool stop, std::uint64_t sequence,
+                      protocol::TargetPredictionPacket* out, std::string* why);
+/// The sensing's output a message carries (`stop` gets the message's stop).
+TargetPrediction DecodePrediction(const protocol::TargetPredictionPacket& p, bool* stop);
+
 }  // namespace swarmtrack::videography
