@@ -31,7 +31,6 @@
 #include "commands.h"
 #include "host_plan.h"
 #include "live_view.h"
-#include "videography_report.h"
 #include "swarmtrack/report/progress.h"
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/scenario/scenario.h"
@@ -39,6 +38,7 @@
 #include "swarmtrack/transport/transport.h"
 #include "swarmtrack/videography/flight_steps.h"
 #include "swarmtrack/videography/scenario.h"
+#include "videography_report.h"
 
 namespace swarmtrack::cli {
 namespace {

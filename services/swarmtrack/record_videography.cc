@@ -1,7 +1,7 @@
 // `swarmtrack record --scenario VIDEOGRAPHY.toml ...`: the DDS recorder of a videography flight
 // (services/videography): the planner's assignment, the world's filmed targets, every drone's
-// sensing (its target prediction) and predicted trajectories, each sample as its Protobuf mirror on "/<topic>" with the writer's source
-// timestamp as publish time and t_k as log time, plus the derived channels (/scene, /tf, /metrics,
+// sensing (its target prediction) and predicted trajectories, each sample as its Protobuf mirror on "/<topic>" with the
+// writer's source timestamp as publish time and t_k as log time, plus the derived channels (/scene, /tf, /metrics,
 // /log, /run_info) of `simulate --record` (recording::VideographyRecorder, the same code). Per DDS
 // writer the header sequence numbers are counted as in the bearing-only recorder. With a world
 // started with --recorder (launch --record) it is a lockstep participant: it announces ready once

@@ -20,8 +20,6 @@
 #include "live_view.h"
 #include "swarmtrack/recording/mcap.h"
 #include "swarmtrack/recording/videography_recorder.h"
-#include "swarmtrack/videography/wire.h"
-#include "videography_report.h"
 #include "swarmtrack/report/plots.h"
 #include "swarmtrack/report/progress.h"
 #include "swarmtrack/report/report.h"
@@ -29,6 +27,8 @@
 #include "swarmtrack/videography/flight_steps.h"
 #include "swarmtrack/videography/roadmap.h"
 #include "swarmtrack/videography/scenario.h"
+#include "swarmtrack/videography/wire.h"
+#include "videography_report.h"
 
 namespace swarmtrack::cli {
 

@@ -21,8 +21,8 @@
 // Exit: 0 done, 1 transport failure or no assignment, 2 bad arguments or scenario.
 
 #include <iostream>
-#include <stdexcept>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "common.h"
 
@@ -52,7 +52,8 @@ int main(int argc, char** argv) {
   auto& targets = *trr.value();
   auto& mine = *pw.value();
   auto& peers_r = *pr.value();
-  targets.SetValidator([](const protocol::TargetPredictionPacket& p, std::string* why) { return protocol::IsValid(p, why); });
+  targets.SetValidator(
+      [](const protocol::TargetPredictionPacket& p, std::string* why) { return protocol::IsValid(p, why); });
   // Every drone's sensing writes the topic (one instance each): keep only its own drone's.
   targets.SetFilter([self](const protocol::TargetPredictionPacket& p) { return p.header.sender == self; });
   peers_r.SetValidator([drones, self](const protocol::PredictedTrajectoryPacket& p, std::string* why) {

@@ -69,8 +69,8 @@ int main(int argc, char** argv) {
     if (args.realtime && !pending.empty() && !tp.stop) continue;  // real time: only the newest target matters
     next_step = tp.step + 1;
     protocol::TargetPredictionPacket p;
-    const vg::TargetPrediction prediction =
-        tp.stop ? vg::TargetPrediction{tp.step, vg::DecodeTarget(tp), {}, {}} : sensing.Step(tp.step, vg::DecodeTarget(tp));
+    const vg::TargetPrediction prediction = tp.stop ? vg::TargetPrediction{tp.step, vg::DecodeTarget(tp), {}, {}}
+                                                    : sensing.Step(tp.step, vg::DecodeTarget(tp));
     if (!vg::EncodePrediction(args.vehicle, prediction, tp.stop, ++seq, &p, &why))
       return (std::cerr << kName << ": step " << tp.step << ": " << why << "\n", 2);
     if (!out.Write(p).ok()) return (std::cerr << kName << ": write failed at step " << tp.step << "\n", 1);

@@ -9,9 +9,9 @@
 // Lockstep (default): step k+1 is published once every drone's message of step k arrived (within
 // --lease, else exit 1 naming the drone); a drone's step k needs its sensing's step k, so that
 // message acknowledges both of the drone's processes. That is the only pacing, the drones never
-// wait for each other's current step. --result FILE: the trial's result for launch --runs. The last step's target carries stop: the drones answer with their final
-// state and exit. --realtime: steps at dt on the wall clock; the metrics use each drone's latest
-// state, and the report counts the steps where it was not that step's (late_states).
+// wait for each other's current step. --result FILE: the trial's result for launch --runs. The last step's target
+// carries stop: the drones answer with their final state and exit. --realtime: steps at dt on the wall clock; the
+// metrics use each drone's latest state, and the report counts the steps where it was not that step's (late_states).
 // --recorder (launch --record): `swarmtrack record` is one more lockstep participant: the world
 // starts once it announced ready (every writer matched, the assignment recorded) and publishes step
 // k+1 once it also acknowledged step k, so no keep-last history can drop a sample before it was

@@ -246,7 +246,8 @@ void VideographyRecorder::PutPrediction(const protocol::TargetPredictionPacket& 
   ToProto(p, &m);
   Write(WireChannel(kVideographyPredictionTopic, wire::TargetPrediction::descriptor(), metadata), StepTimeNs(p.step),
         publish_time_ns, m.SerializeAsString());
-  if (p.step >= next_step_ && p.header.sender < static_cast<std::uint32_t>(sc_.drones)) pending_[p.step].predictions.insert(p.header.sender);
+  if (p.step >= next_step_ && p.header.sender < static_cast<std::uint32_t>(sc_.drones))
+    pending_[p.step].predictions.insert(p.header.sender);
   Advance(false);
 }
 

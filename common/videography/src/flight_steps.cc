@@ -323,10 +323,9 @@ DroneStepOutput DroneControl::Step(std::uint64_t k, const TargetPrediction& targ
   const auto n = static_cast<std::size_t>(mp_.horizon);
   const double t = static_cast<double>(k) * mp_.dt_s;
   if (target.positions.size() != n || target.headings.size() != n) {
-    throw std::invalid_argument("DroneControl::Step: the target prediction has " +
-                                std::to_string(target.positions.size()) + " positions and " +
-                                std::to_string(target.headings.size()) + " headings, the MPC's horizon is " +
-                                std::to_string(n));
+    throw std::invalid_argument(
+        "DroneControl::Step: the target prediction has " + std::to_string(target.positions.size()) + " positions and " +
+        std::to_string(target.headings.size()) + " headings, the MPC's horizon is " + std::to_string(n));
   }
   const std::vector<Vec3>& tpos = target.positions;
   const std::vector<double>& thead = target.headings;

@@ -217,8 +217,9 @@ TEST_F(VideographyRecording, TheReferenceReaderParsesAndDecodesTheFile) {
     GTEST_SKIP() << check << "/node_modules lacks @mcap/core or protobufjs (run: bash " << check << "/install.sh)";
   }
   std::string args;
-  for (const char* t : {"/swarmtrack/videography/assignment", "/swarmtrack/videography/trajectory",
-                        "/swarmtrack/videography/target", "/swarmtrack/videography/target_prediction", "/scene", "/tf", "/metrics", "/log", "/run_info"})
+  for (const char* t :
+       {"/swarmtrack/videography/assignment", "/swarmtrack/videography/trajectory", "/swarmtrack/videography/target",
+        "/swarmtrack/videography/target_prediction", "/scene", "/tf", "/metrics", "/log", "/run_info"})
     args += std::string(" --expect-topic ") + t;
   for (const char* s : {"swarmtrack.wire.ShotAssignment", "swarmtrack.wire.PredictedTrajectory",
                         "swarmtrack.wire.FilmedTarget", "foxglove.SceneUpdate", "swarmtrack.viz.VideographyMetrics"})

@@ -210,7 +210,7 @@ TEST(ProtoMirror, EveryIdlStructHasAMatchingProtoMessageAndViceVersa) {
           << stem << ".proto has message " << file->message_type(i)->name() << " that " << stem << ".idl lacks";
     }
   }
-  EXPECT_EQ(structs, 17);  // keep in step with the IDL: a struct added on one side fails above
+  EXPECT_EQ(structs, 18);  // keep in step with the IDL: a struct added on one side fails above
   for (const auto& [key, why] : kOmitted) EXPECT_EQ(omitted_seen.count(key), 1u) << key << " (" << why << ") is stale";
 }
 

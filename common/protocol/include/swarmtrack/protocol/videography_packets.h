@@ -78,13 +78,13 @@ struct FilmedTargetPacket {
 struct TargetPredictionPacket {
   Header header;
   std::uint64_t step = 0;
-  double sim_time_s = 0.0;               ///< t_k, s, >= 0
-  Vec3 position = Vec3::Constant(kNaN);  ///< measured at t_k, W, m
-  double heading_rad = kNaN;             ///< measured, W, rad
-  double speed_mps = kNaN;               ///< measured, m/s, >= 0
-  double yaw_rate_rad_s = kNaN;          ///< measured, rad/s
-  bool stop = false;                     ///< the run is over (point_count 0)
-  std::uint8_t point_count = 0;          ///< the horizon N, 1..kMaxPredictionPoints; 0 with stop
+  double sim_time_s = 0.0;                              ///< t_k, s, >= 0
+  Vec3 position = Vec3::Constant(kNaN);                 ///< measured at t_k, W, m
+  double heading_rad = kNaN;                            ///< measured, W, rad
+  double speed_mps = kNaN;                              ///< measured, m/s, >= 0
+  double yaw_rate_rad_s = kNaN;                         ///< measured, rad/s
+  bool stop = false;                                    ///< the run is over (point_count 0)
+  std::uint8_t point_count = 0;                         ///< the horizon N, 1..kMaxPredictionPoints; 0 with stop
   std::array<Vec3, kMaxPredictionPoints> points{};      ///< target at t_{k+1}.., W, m
   std::array<double, kMaxPredictionPoints> headings{};  ///< ψ_t at t_{k+1}.., W, rad
 };

@@ -36,10 +36,10 @@ struct TargetState {
 /// its prediction over the MPC's horizon with constant speed and yaw rate in its body frame
 /// (PredictTarget, mpc.h), the inputs of the control step's cost.
 struct TargetPrediction {
-  std::uint64_t step = 0;         ///< control step k
-  TargetState measured;           ///< the target at t_k (measured.t_s = t_k)
-  std::vector<Vec3> positions;    ///< at t_{k+1}..t_{k+N}, W, m
-  std::vector<double> headings;   ///< at t_{k+1}..t_{k+N}, W, rad
+  std::uint64_t step = 0;        ///< control step k
+  TargetState measured;          ///< the target at t_k (measured.t_s = t_k)
+  std::vector<Vec3> positions;   ///< at t_{k+1}..t_{k+N}, W, m
+  std::vector<double> headings;  ///< at t_{k+1}..t_{k+N}, W, rad
 };
 
 /// One drone's sensing of the target: from the measured state at each step, the prediction its
