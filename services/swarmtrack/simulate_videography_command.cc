@@ -88,7 +88,7 @@ bool WriteFig6Flown(const std::string& dir, const vg::VideographyScenario& s, co
   std::ofstream g(dir + "/fig6_flown.gp");
   g << kTerminal << "set output 'fig6_flown.png'\n"
     << "set title 'Fig. 6: obstacles, mean car path (colour: speed, m/s), the car this run (grey), drones (dots: "
-       "filming)'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset size ratio -1\nset grid\nset key below\n"
+       "filming; dashed: their PRM reference paths between shots)'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset size ratio -1\nset grid\nset key below\n"
     << "set palette rgb 33,13,10\nset cblabel 'car speed (m/s)'\n"
     << "plot 'fig6_flown.dat' index 0 with lines lw 3 lc rgb '#3050c0' title 'obstacles', "
     << "'' index 1 using 1:2:3 with lines lw 4 palette title 'mean path', "
