@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -106,6 +108,16 @@ void CheckAgainstInProcess(const RunResult& r, Strategy strategy) {
   std::cout << "max relative difference to the in-process run: " << max_diff << "\n";
 }
 
+/// The last line of a process log that is a JSON object: the chameleon services' summary.
+nlohmann::json SummaryLine(const std::string& log) {
+  nlohmann::json summary;
+  std::istringstream lines(log);
+  for (std::string line; std::getline(lines, line);) {
+    if (!line.empty() && line.front() == '{') summary = nlohmann::json::parse(line, nullptr, false);
+  }
+  return summary;
+}
+
 TEST(ChameleonServices, Experiment1OptUniformFastDdsMatchesInProcess) {
   RunResult r;
   RunPair("fastdds", 161, "opt-uniform", &r);
@@ -172,8 +184,11 @@ TEST(ChameleonServices, SharesATargetWithABearingOnlySwarm) {
   EXPECT_EQ(std::stoi(sens[0][4]), 2) << "target 0 is out of sight at the start";
   EXPECT_GE(shared_steps, 45) << "the swarm's estimate of target 0 reached the chameleon";
   EXPECT_GT(first_seen, 0) << "the chameleon's own cameras never found target 0";
-  EXPECT_NE(log.find("\"peer_drops\": 0"), std::string::npos) << log;
-  EXPECT_NE(log.find("\"estimates_rejected\": 0"), std::string::npos) << log;
+  // The control's summary line: no peer dropped, no estimate rejected.
+  const nlohmann::json summary = SummaryLine(log);
+  ASSERT_TRUE(summary.is_object()) << log;
+  EXPECT_EQ(summary.value("peer_drops", -1), 0) << log;
+  EXPECT_EQ(summary.value("estimates_rejected", -1), 0) << log;
   std::cout << "shared steps " << shared_steps << " of 50; target 0 first geolocated at step " << first_seen << "\n";
 }
 
@@ -281,8 +296,10 @@ TEST(ChameleonServices, BadWireInputIsRejectedAndCounted) {
     for (const auto& p : {nan, indefinite, impostor, unshared, foreign}) ASSERT_TRUE(w->Write(p).ok());
   }, {"--peers", "9:0", "--peer-lease", "0.1"});
   const std::string log = ReadFile(r.control_log);
-  EXPECT_NE(log.find("\"estimates_rejected\": 3"), std::string::npos) << log;
-  EXPECT_NE(log.find("\"estimates_ignored\": 2"), std::string::npos) << log;
+  const nlohmann::json summary = SummaryLine(log);
+  ASSERT_TRUE(summary.is_object()) << log;
+  EXPECT_EQ(summary.value("estimates_rejected", -1), 3) << log;
+  EXPECT_EQ(summary.value("estimates_ignored", -1), 2) << log;
   EXPECT_NE(log.find("peer 9 has not reached"), std::string::npos) << log;
   CheckAgainstInProcess(r, Strategy::kOptUniform);
 }
