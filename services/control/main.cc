@@ -6,6 +6,7 @@
 #include <iostream>
 #include <set>
 
+#include "swarmtrack/service/heartbeat.h"
 #include "swarmtrack/service/service.h"
 #include "swarmtrack/sim/process_steps.h"
 #include "swarmtrack/sim/simulation.h"
@@ -28,7 +29,8 @@ class ControlService {
         control_(sc, sim::RunSeed(sc.seed, 0), id_, args.radio_in_network ? kNoRange : sc.radio.range_m,
                  args.radio_in_network ? 0U : static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
         range_(sc.radio.range_m),
-        lockstep_(t, {id_, transport::ProcessKind::kControl}) {
+        lockstep_(t, {id_, transport::ProcessKind::kControl}),
+        heartbeat_(t, {id_, transport::ProcessKind::kControl}) {
     if (args.radio_in_network) network_range_.emplace(t, id_, sc.radio.range_m);
     transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
     auto er = t.CreateReader<TargetEstimatePacket>(
@@ -42,6 +44,12 @@ class ControlService {
     estimates_ = std::move(er).value();
     states_ = std::move(sr).value();
     setpoints_ = std::move(sw).value();
+    heartbeat_.Count(*estimates_);
+    heartbeat_.Count(*states_);
+    heartbeat_.Count(*setpoints_);
+    lockstep_.SetHeartbeat(&heartbeat_);
+    if (!heartbeat_.ok()) std::cerr << "swarmtrack-control: vehicle " << id_ << ": no heartbeats: " << heartbeat_.error() << "\n";
+    heartbeat_.Start();
     for (std::size_t j = 0; j < n_; ++j) alive_.insert(static_cast<VehicleId>(j));
     estimate_admission_.Install(*estimates_);
     state_admission_.Install(*states_);
@@ -71,7 +79,9 @@ class ControlService {
                      deadline)) {
       return StopRequested() ? 0 : 1;
     }
+    heartbeat_.SetState(transport::ProcessState::kRunning);
     lockstep_.Run([this](const transport::ClockTickPacket& tick) { StepOnce(tick); });
+    heartbeat_.Stop();
     nlohmann::json j;
     j["vehicle"] = id_;
     j["vehicle_state"] = CountersJson(states_->Counters());
@@ -204,6 +214,7 @@ class ControlService {
   std::vector<VehicleStatePacket> early_states_;  // taken during an earlier step
   std::uint64_t sequence_ = 0;
   std::string error_;
+  Heartbeat heartbeat_;  ///< last: its thread reads the endpoints above
 };
 
 }  // namespace

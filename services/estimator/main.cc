@@ -16,6 +16,7 @@
 #include "swarmtrack/estimation/consensus_rounds.h"
 #include "swarmtrack/estimation/vehicle_estimator.h"
 #include "swarmtrack/protocol/neighbour_table.h"
+#include "swarmtrack/service/heartbeat.h"
 #include "swarmtrack/service/service.h"
 #include "swarmtrack/sim/simulation.h"
 
@@ -83,7 +84,8 @@ class EstimatorService {
         table_(id_, args.radio_in_network ? kNoRange : sc.radio.range_m,
                args.radio_in_network ? 0U : static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
         range_(std::make_shared<transport::RadioRange>(sc.radio.range_m)),
-        lockstep_(t, {id_, transport::ProcessKind::kEstimator}) {
+        lockstep_(t, {id_, transport::ProcessKind::kEstimator}),
+        heartbeat_(t, {id_, transport::ProcessKind::kEstimator}) {
     if (args.radio_in_network) network_range_.emplace(t, id_, sc.radio.range_m);
     const auto placement = sim::InitialPlacement(sc, sim::RunSeed(sc.seed, 0));
     if (placement[id_].has_centre) estimator_.SetInitialCentre(placement[id_].centre);
@@ -109,6 +111,15 @@ class EstimatorService {
     out_ = std::move(cw).value();
     est_ = std::move(ew).value();
     shared_ = std::move(shw).value();
+    heartbeat_.Count(*obs_);
+    heartbeat_.Count(*states_);
+    heartbeat_.Count(*consensus_);
+    heartbeat_.Count(*out_);
+    heartbeat_.Count(*est_);
+    heartbeat_.Count(*shared_);
+    lockstep_.SetHeartbeat(&heartbeat_);
+    if (!heartbeat_.ok()) std::cerr << "swarmtrack-estimator: vehicle " << id_ << ": no heartbeats: " << heartbeat_.error() << "\n";
+    heartbeat_.Start();
     obs_admission_.Install(*obs_);
     state_admission_.Install(*states_);
     // Range filter on states done here (not SetRadioRange) so that an out-of-range state still
@@ -165,7 +176,9 @@ class EstimatorService {
       return StopRequested() ? 0 : 1;
     }
     if (!args_.run_dir.empty()) dump_.open(args_.run_dir + "/estimates-v" + std::to_string(id_) + ".csv");
+    heartbeat_.SetState(transport::ProcessState::kRunning);
     lockstep_.Run([this](const transport::ClockTickPacket& tick) { StepOnce(tick); });
+    heartbeat_.Stop();
     const nlohmann::json drained = DrainStates();
     nlohmann::json j;
     j["vehicle"] = id_;
@@ -385,6 +398,7 @@ class EstimatorService {
   std::ofstream dump_;
   std::string who_ = "estimator-" + std::to_string(id_);
   std::string error_;
+  Heartbeat heartbeat_;  ///< last: its thread reads the endpoints above
 };
 
 }  // namespace

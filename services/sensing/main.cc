@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "swarmtrack/service/heartbeat.h"
 #include "swarmtrack/service/service.h"
 #include "swarmtrack/sim/process_steps.h"
 #include "swarmtrack/sim/simulation.h"
@@ -23,7 +24,8 @@ class SensingService {
   SensingService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t)
       : args_(args), sc_(sc), id_(static_cast<VehicleId>(args.vehicle)),
         sensing_(sc_, sim::RunSeed(sc.seed, 0), id_),
-        lockstep_(t, {id_, transport::ProcessKind::kSensing}) {
+        lockstep_(t, {id_, transport::ProcessKind::kSensing}),
+        heartbeat_(t, {id_, transport::ProcessKind::kSensing}) {
     transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
     auto tr = t.CreateReader<GroundTruthPacket>();
     auto er = t.CreateReader<TargetEstimatePacket>(
@@ -39,6 +41,13 @@ class SensingService {
     estimates_ = std::move(er).value();
     obs_ = std::move(ow).value();
     state_ = std::move(sw).value();
+    heartbeat_.Count(*truth_);
+    heartbeat_.Count(*estimates_);
+    heartbeat_.Count(*obs_);
+    heartbeat_.Count(*state_);
+    lockstep_.SetHeartbeat(&heartbeat_);
+    if (!heartbeat_.ok()) std::cerr << "swarmtrack-sensing: vehicle " << id_ << ": no heartbeats: " << heartbeat_.error() << "\n";
+    heartbeat_.Start();
     estimate_admission_.Install(*estimates_);
     truth_->SetValidator([this](const GroundTruthPacket& p, std::string* why) {
       if (p.header.sender != protocol::kWorldSender) return (*why = "not from the world", false);
@@ -72,7 +81,9 @@ class SensingService {
                      deadline)) {
       return StopRequested() ? 0 : 1;
     }
+    heartbeat_.SetState(transport::ProcessState::kRunning);
     lockstep_.Run([this](const transport::ClockTickPacket& tick) { StepOnce(tick); });
+    heartbeat_.Stop();
     nlohmann::json j;
     j["vehicle"] = id_;
     j["ground_truth"] = CountersJson(truth_->Counters());
@@ -150,6 +161,7 @@ class SensingService {
   // The estimate of step k - 1 is read at step k (and a slow step may leave one older still).
   service::StepAdmission<TargetEstimatePacket> estimate_admission_{id_, 0, {.behind = 2, .ahead = 1}, &current_step_};
   std::string error_;
+  Heartbeat heartbeat_;  ///< last: its thread reads the endpoints above
 };
 
 }  // namespace

@@ -41,6 +41,7 @@
 #include "swarmtrack/msg/Estimation.pb.h"
 #include "swarmtrack/msg/System.pb.h"
 #include "swarmtrack/msg/Vehicle.pb.h"
+#include "swarmtrack/protocol/topic_names.h"
 #include "swarmtrack/recording/run_recorder.h"
 #include "swarmtrack/recording/wire_proto.h"
 #include "swarmtrack/report/report.h"
@@ -518,21 +519,19 @@ int RunRecord(int argc, char** argv) {
       std::string(MessageTraits<protocol::TargetEstimatePacket>::kTopic), SharedEstimateQos(), n, &hooks);
   add(std::type_identity<SetpointPacket>{}, std::string(MessageTraits<SetpointPacket>::kTopic),
       transport::QosFor(transport::QosClass::kCommand), n, &hooks);
-  // The flying chameleons' own topics (common/chameleon/wire.h; the names are spelt here because
-  // the CLI does not link the chameleon vehicle library): per vehicle its tracking cameras'
+  // The flying chameleons' own topics (common/chameleon/wire.h says what they carry): per vehicle its tracking cameras'
   // gimbal states and its setpoints, and the shared chameleon vehicle-state topic. No writer is
   // expected (a bearing-only swarm has none).
   for (std::size_t i = 0; i < n && chameleon_cameras > 0; ++i) {
-    const std::string v = std::to_string(i);
     for (int c = 0; c < chameleon_cameras; ++c) {
       add(std::type_identity<protocol::ObservationPacket>{},
-          "swarmtrack/chameleon/camera/v" + v + "/c" + std::to_string(c),
+          protocol::topic::ChameleonCamera(i, static_cast<std::size_t>(c)),
           transport::QosFor(MessageTraits<protocol::ObservationPacket>::kQosClass), 0, &per_vehicle_hooks);
     }
-    add(std::type_identity<SetpointPacket>{}, "swarmtrack/chameleon/setpoint/v" + v, data, 0, &per_vehicle_hooks);
+    add(std::type_identity<SetpointPacket>{}, protocol::topic::ChameleonSetpoint(i), data, 0, &per_vehicle_hooks);
   }
   if (chameleon_cameras > 0) {
-    add(std::type_identity<protocol::VehicleStatePacket>{}, "swarmtrack/chameleon/vehicle_state",
+    add(std::type_identity<protocol::VehicleStatePacket>{}, std::string(protocol::topic::kChameleonVehicleState),
         transport::QosFor(MessageTraits<protocol::VehicleStatePacket>::kQosClass), 0, &per_vehicle_hooks);
   }
   for (auto k : {ProcessKind::kSensing, ProcessKind::kEstimator, ProcessKind::kControl}) {

@@ -42,6 +42,7 @@
 #include "commands.h"
 #include "live_view.h"
 #include "swarmtrack/protocol/admission.h"
+#include "swarmtrack/protocol/topic_names.h"
 #include "swarmtrack/recording/mcap.h"
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/service/service.h"
@@ -77,14 +78,16 @@ std::optional<transport::Qos> WriterQos(const std::string& topic) {
 
 const std::string kEstimatePrefix = EstimateTopic(0).substr(0, EstimateTopic(0).size() - 1);  // ".../v"
 
-/// What the `replay` identity of `swarmtrack security init` may publish (its signed permissions):
-/// the world's clock and truth and the sensing topics. Topic, or a prefix ending in '/'.
-const std::vector<std::string> kSecuredReplayTopics = {
-    "swarmtrack/clock",         "swarmtrack/ground_truth",      "swarmtrack/observation/",
-    "swarmtrack/vehicle_state", "swarmtrack/chameleon/camera/", "swarmtrack/chameleon/vehicle_state"};
+/// What the `replay` identity of `swarmtrack security init` may publish (its signed permissions,
+/// protocol::topic::PublishGrants("replay")): the world's clock and truth and the sensing topics.
+/// Each grant is "*" + a topic, or "*" + a prefix + "/*".
 bool SecuredReplayMayPublish(const std::string& topic) {
-  return std::any_of(kSecuredReplayTopics.begin(), kSecuredReplayTopics.end(),
-                     [&](const std::string& t) { return t.back() == '/' ? topic.rfind(t, 0) == 0 : topic == t; });
+  static const std::vector<std::string> grants = protocol::topic::PublishGrants("replay");
+  return std::any_of(grants.begin(), grants.end(), [&](const std::string& g) {
+    const std::string t = g.substr(1);  // without the leading '*' (the run's topic prefix)
+    return t.size() >= 2 && t.compare(t.size() - 2, 2, "/*") == 0 ? topic.rfind(t.substr(0, t.size() - 1), 0) == 0
+                                                                   : topic == t;
+  });
 }
 
 template <typename T>
@@ -317,7 +320,8 @@ int RunReplay(int argc, char** argv) {
   rate_opt->excludes(fast_opt);
   app.add_option("--topics", topic_args,
                  "replay only these recorded topics, comma-separated, as in the file with or without the leading '/'; "
-                 "a trailing * matches a prefix (swarmtrack/observation/*). Default: every wire topic")
+                 "a trailing * matches a prefix (" + std::string(protocol::topic::kObservation) +
+                     "/*). Default: every wire topic")
       ->delimiter(',');
   app.add_option("--lockstep", lockstep_args,
                  "be the lockstep world for these processes (sensing, estimator, control; comma-separated): per "
@@ -436,7 +440,7 @@ int RunReplay(int argc, char** argv) {
   }
   if (wire_channels.empty()) {
     // A videography flight's messages (swarmtrack.wire.ShotAssignment, ...) have no player yet.
-    const bool videography = reader.ChannelId("/swarmtrack/videography/trajectory") >= 0;
+    const bool videography = reader.ChannelId(protocol::topic::Channel(protocol::topic::kVideographyTrajectory)) >= 0;
     std::cerr << me << path << " has no wire channels (swarmtrack.wire.* messages) to replay"
               << (videography ? ": a videography recording, whose topics replay does not publish yet" : "") << "\n";
     return 1;
@@ -506,9 +510,9 @@ int RunReplay(int argc, char** argv) {
   }
   if (lockstep && !clock_player) {
     std::cerr << me
-              << "--lockstep: the replay is the world, so it needs the clock (swarmtrack/clock) among the "
-                 "replayed topics"
-              << (reader.ChannelId("/swarmtrack/clock") < 0 ? ", and " + path + " has none" : std::string()) << "\n";
+              << "--lockstep: the replay is the world, so it needs the clock (" << protocol::topic::kClock
+              << ") among the replayed topics"
+              << (reader.ChannelId(protocol::topic::Channel(protocol::topic::kClock)) < 0 ? ", and " + path + " has none" : std::string()) << "\n";
     return 2;
   }
 
@@ -578,7 +582,7 @@ int RunReplay(int argc, char** argv) {
       }
     }
     if (step_items.empty()) {
-      std::cerr << me << path << " has no step ticks on swarmtrack/clock: not a lockstep recording\n";
+      std::cerr << me << path << " has no step ticks on " << protocol::topic::kClock << ": not a lockstep recording\n";
       return 1;
     }
     bool in_run = false;
@@ -614,8 +618,7 @@ int RunReplay(int argc, char** argv) {
       const auto& v = recorded_processes[k];
       if (v.empty()) {
         std::cerr << me << "--lockstep " << KindName(k) << ": " << path
-                  << " has no step acknowledgements of such processes (swarmtrack/step_done/" << static_cast<int>(k)
-                  << "): whom to wait for is unknown\n";
+                  << " has no step acknowledgements of such processes (" << StepDoneTopic(k) << "): whom to wait for is unknown\n";
         return 1;
       }
       for (VehicleId id : v) expected.insert({id, k});

@@ -1,5 +1,6 @@
 // swarmtrack security init DIR --vehicles N [--days D] [--force]
 // swarmtrack security revoke DIR --identity NAME[,NAME...] | --none
+// swarmtrack security topics   (what each role may publish: protocol/topic_names.h PublishGrants)
 //
 // The material itself is made by deploy/security/swarmtrack-security-{init,revoke} (openssl),
 // installed beside this binary; this command finds the script and runs it, so that operators have
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "swarmtrack/protocol/topic_names.h"
 
 namespace swarmtrack::cli {
 namespace {
@@ -27,7 +29,9 @@ void Usage(std::ostream& out) {
          "          Then pass --security DIR to launch and to every service.\n"
          "  revoke  put both certificates of identity NAME (e.g. v3-estimator) into the CA's signed\n"
          "          revocation list DIR/identity_crl.pem, which every participant loads: its\n"
-         "          handshakes are refused. Copy the CRL to every host and restart the processes.\n";
+         "          handshakes are refused. Copy the CRL to every host and restart the processes.\n"
+         "  topics  print what each role may publish (ROLE<TAB>TOPIC EXPRESSION, {v} = its vehicle):\n"
+         "          the grants init signs.\n";
 }
 }  // namespace
 
@@ -35,6 +39,15 @@ int RunSecurity(int argc, char** argv) {
   if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
     Usage(argc < 2 ? std::cerr : std::cout);
     return argc < 2 ? 2 : 0;
+  }
+  if (std::strcmp(argv[1], "topics") == 0) {
+    // For swarmtrack-security-init (it asks this binary, next to it, what each role may publish): one
+    // line per grant, "ROLE<TAB>TOPIC EXPRESSION", from the one list of topic names.
+    for (const char* role : {"world", "recorder", "replay", "sensing", "estimator", "control", "chameleon-sensing",
+                             "chameleon-control"}) {
+      for (const auto& t : protocol::topic::PublishGrants(role)) std::cout << role << '\t' << t << '\n';
+    }
+    return 0;
   }
   if (std::strcmp(argv[1], "init") != 0 && std::strcmp(argv[1], "revoke") != 0) {
     std::cerr << "swarmtrack security: unknown sub-command '" << argv[1] << "'\n";

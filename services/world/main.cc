@@ -22,6 +22,7 @@
 #include <set>
 #include <thread>
 
+#include "swarmtrack/service/heartbeat.h"
 #include "swarmtrack/service/service.h"
 #include "swarmtrack/sim/metrics.h"
 #include "swarmtrack/sim/process_steps.h"
@@ -107,7 +108,8 @@ class WorldService {
   WorldService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t, std::string result,
                RadioControl* radio, bool recorder = false)
       : args_(args), radio_(radio), sc_(sc), n_(static_cast<std::size_t>(sc.vehicles)), result_path_(std::move(result)),
-        run_seed_(sim::RunSeed(sc.seed, 0)), world_(sc, run_seed_) {
+        run_seed_(sim::RunSeed(sc.seed, 0)), world_(sc, run_seed_),
+        heartbeat_(t, {protocol::kWorldSender, ProcessKind::kWorld}) {
     auto tw = t.CreateWriter<GroundTruthPacket>();
     auto cw = t.CreateWriter<ClockTickPacket>();
     auto sr = t.CreateReader<SetpointPacket>({.topic = std::nullopt, .qos = DeepReaderQos(transport::QosClass::kCommand)});
@@ -197,6 +199,13 @@ class WorldService {
       done_readers_.push_back(std::move(dr).value());
       all_.insert({protocol::kWorldSender, ProcessKind::kTool});
     }
+    heartbeat_.Count(*truth_);
+    heartbeat_.Count(*clock_);
+    heartbeat_.Count(*sp_);
+    for (const auto& r : done_readers_) heartbeat_.Count(*r);
+    for (const auto& r : est_) heartbeat_.Count(*r);
+    if (!heartbeat_.ok()) std::cerr << "swarmtrack-world: no heartbeats: " << heartbeat_.error() << "\n";
+    heartbeat_.Start();
   }
   const std::string& error() const { return error_; }
 
@@ -259,6 +268,7 @@ class WorldService {
     live_ = ready;
     discovery_s_ = std::chrono::duration<double>(Clock::now() - started).count();
     std::cerr << "swarmtrack-world: " << ready.size() << " processes ready, starting\n";
+    heartbeat_.SetState(transport::ProcessState::kRunning);
     std::ofstream dump;
     if (!args_.run_dir.empty()) {
       dump.open(args_.run_dir + "/estimates.csv");
@@ -367,6 +377,7 @@ class WorldService {
       Record(k, estimates, dump);
       world_.Advance();
       steps_done_ = k + 1;
+      heartbeat_.SetLastStep(k);
       if (!args_.run_dir.empty() && (k % 20 == 0 || k + 1 == total)) {
         WriteRunFile(args_, "progress.tmp", std::to_string(k + 1) + " " + std::to_string(total) + "\n");
         std::rename((args_.run_dir + "/progress.tmp").c_str(), (args_.run_dir + "/progress").c_str());
@@ -385,6 +396,7 @@ class WorldService {
     stop.step_period_ns = 1;
     stop.stop = true;
     (void)clock_->Write(stop);
+    heartbeat_.SetState(transport::ProcessState::kStopping);
     WriteResult(wall_s);
     if (radio_failed_) return 1;
     // Every live process acknowledges the stop tick (then writes its files and exits).
@@ -406,6 +418,7 @@ class WorldService {
           }
           return true;
         });
+    heartbeat_.Stop();
     return 0;
   }
 
@@ -613,6 +626,7 @@ class WorldService {
   std::uint64_t tick_sequence_ = 0;
   std::uint64_t truth_sequence_ = 0;
   std::string error_;
+  Heartbeat heartbeat_;  ///< last: its thread reads the endpoints above
 };
 
 }  // namespace

@@ -128,11 +128,11 @@ bool RunRecorder::Open(MessageSink* sink, const scenario::Scenario& scenario, co
   ch_->run_info = sink_->AddChannel(kRunInfoTopic, "json", 0, {}, why);
   if (ch_->run_info == kInvalidChannel) return false;
   if (wire_channels_) {
-    ch_->vehicle_state = channel("/swarmtrack/vehicle_state", wire::VehicleState::descriptor());
-    ch_->observation = channel("/swarmtrack/observation", wire::Observation::descriptor());
-    ch_->consensus = channel("/swarmtrack/consensus", wire::Consensus::descriptor());
+    ch_->vehicle_state = channel(protocol::topic::Channel(protocol::topic::kVehicleState), wire::VehicleState::descriptor());
+    ch_->observation = channel(protocol::topic::Channel(protocol::topic::kObservation), wire::Observation::descriptor());
+    ch_->consensus = channel(protocol::topic::Channel(protocol::topic::kConsensus), wire::Consensus::descriptor());
     ch_->target_estimate = channel(kTargetEstimateTopic, wire::TargetEstimate::descriptor());
-    ch_->setpoint = channel("/swarmtrack/setpoint", wire::Setpoint::descriptor());
+    ch_->setpoint = channel(protocol::topic::Channel(protocol::topic::kSetpoint), wire::Setpoint::descriptor());
     ch_->ground_truth = channel(kGroundTruthTopic, wire::GroundTruth::descriptor());
   } else {
     ch_->vehicle_state = ch_->observation = ch_->consensus = ch_->target_estimate = ch_->setpoint = ch_->ground_truth =

@@ -110,7 +110,7 @@ bool VideographyRecorder::Open(MessageSink* sink, const vg::VideographyScenario&
   run_info_ = sink_->AddChannel("/run_info", "json", 0, {}, why);
   if (run_info_ == kInvalidChannel) return false;
   // Wire channels first (in a fixed order, whatever sample comes first), then the derived ones.
-  const auto meta = [&](const char* topic) {
+  const auto meta = [&](const std::string& topic) {
     auto it = wire_metadata_.find(topic);
     return it == wire_metadata_.end() ? Metadata{} : it->second;
   };
@@ -147,7 +147,7 @@ bool VideographyRecorder::Open(MessageSink* sink, const vg::VideographyScenario&
 }
 
 // Channels are keyed by topic and added once (Open() adds them all, with SetWireMetadata's).
-std::uint16_t VideographyRecorder::WireChannel(const char* topic, const google::protobuf::Descriptor* d,
+std::uint16_t VideographyRecorder::WireChannel(const std::string& topic, const google::protobuf::Descriptor* d,
                                                const Metadata& metadata) {
   auto it = channels_.find(topic);
   if (it != channels_.end()) return it->second;
@@ -540,7 +540,7 @@ bool RunInfoRecords(const McapReader& reader, nlohmann::json* start, nlohmann::j
   return start->is_object();
 }
 
-int ChannelOf(const McapReader& r, const char* topic, const std::string& schema, std::string* why) {
+int ChannelOf(const McapReader& r, const std::string& topic, const std::string& schema, std::string* why) {
   const int c = r.ChannelId(topic);
   if (c < 0) {
     *why = std::string("recording has no ") + topic + " channel";
@@ -589,7 +589,7 @@ bool VideographyReportFromRecording(const McapReader& reader, VideographyRecorde
   std::size_t index = 0;
   for (const auto& m : reader.messages()) {
     ++index;
-    const auto where = [&](const char* topic) {
+    const auto where = [&](const std::string& topic) {
       return std::string(topic) + " message " + std::to_string(index) + " (log time " +
              std::to_string(static_cast<double>(m.log_time_ns) * 1e-9) + " s): ";
     };

@@ -1,5 +1,7 @@
 #include "swarmtrack/service/service.h"
 
+#include "swarmtrack/service/heartbeat.h"
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
@@ -10,6 +12,7 @@
 #include <iostream>
 
 #include "swarmtrack/core/clock.h"
+#include "swarmtrack/protocol/topic_names.h"
 #include "swarmtrack/sim/radio.h"
 #include "swarmtrack/sim/simulation.h"
 
@@ -253,11 +256,11 @@ bool WaitUntil(Clock::time_point deadline, const std::function<void(std::chrono:
 }
 
 std::string StepDoneTopic(transport::ProcessKind kind) {
-  return "swarmtrack/step_done/" + std::to_string(static_cast<int>(kind));
+  return protocol::topic::StepDone(static_cast<int>(kind));
 }
 
 std::string VehicleTopic(std::string_view base, VehicleId vehicle) {
-  return std::string(base) + "/v" + std::to_string(vehicle);
+  return protocol::topic::PerVehicle(base, vehicle);
 }
 
 std::string ToString(const ProcessId& p) {
@@ -292,6 +295,14 @@ Participant::Participant(transport::Transport& t, ProcessId id) : id_(id) {
     return true;
   });
   ok_ = true;
+}
+
+void Participant::SetHeartbeat(Heartbeat* h) {
+  heartbeat_ = h;
+  if (h != nullptr && ok_) {
+    h->Count(*ticks_);
+    h->Count(*done_);
+  }
 }
 
 void Participant::Ready() { Done(kReadyStep, -1); }
@@ -341,6 +352,7 @@ void Participant::Done(std::uint64_t step, std::int64_t compute_ns) {
   d.step = step;
   d.compute_ns = compute_ns;
   (void)done_->Write(d);
+  if (heartbeat_ != nullptr) heartbeat_->SetLastStep(step);
   Trace(ToString(id_), "done", step);
 }
 

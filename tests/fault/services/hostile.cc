@@ -40,6 +40,7 @@
 #include <string>
 #include <vector>
 
+#include "swarmtrack/protocol/topic_names.h"
 #include "swarmtrack/transport/transport.h"
 
 namespace st = swarmtrack::transport;
@@ -73,7 +74,7 @@ std::unique_ptr<st::Writer<T>> W(st::Transport& t, const std::string& topic = ""
   return std::move(w).value();
 }
 
-std::string VehicleTopic(std::string_view base, VehicleId v) { return std::string(base) + "/v" + std::to_string(v); }
+std::string VehicleTopic(std::string_view base, VehicleId v) { return swarmtrack::protocol::topic::PerVehicle(base, v); }
 
 // SIGTERM ends the attack with its count printed as at the stop tick (a test that ends the hostile
 // writer after the run, before it saw the stop tick, still learns how much it sent).
@@ -216,7 +217,7 @@ int main(int argc, char** argv) {
         W<st::TargetEstimatePacket>(t, VehicleTopic(st::MessageTraits<st::TargetEstimatePacket>::kTopic, v)));
   }
   for (int kind = 1; kind <= 3; ++kind) {
-    done.push_back(W<st::StepDonePacket>(t, "swarmtrack/step_done/" + std::to_string(kind)));
+    done.push_back(W<st::StepDonePacket>(t, swarmtrack::protocol::topic::StepDone(kind)));
   }
   // Real traffic, for replays and duplicates; the clock paces the attack.
   // Only the swarm's own samples (not our bogus ones: re-publishing those would be a flood that

@@ -79,7 +79,8 @@ void LaunchRecordsEverything(const std::string& dds, int domain, const std::stri
       // A writer's samples from 1 to its last, except the step acknowledgements' start-up "ready"
       // repetitions that a transient-local keep-last-4 writer no longer held when the recorder
       // matched (they carry no step; every step's acknowledgement is checked in the file below).
-      if (topic.rfind("swarmtrack/step_done/", 0) != 0) {
+      // Nor the heartbeats: best-effort, and a process's first beat goes out before discovery.
+      if (topic.rfind("swarmtrack/step_done/", 0) != 0 && topic != "swarmtrack/heartbeat") {
         EXPECT_EQ(w.value("first_sequence", 0), 1);
         EXPECT_EQ(w.value("received", 0), w.value("last_sequence", -1));
       }
@@ -92,6 +93,7 @@ void LaunchRecordsEverything(const std::string& dds, int domain, const std::stri
   EXPECT_EQ(writers["swarmtrack/target_estimate"], n);
   EXPECT_EQ(writers["swarmtrack/ground_truth"], 1U);
   for (const char* kind : {"1", "2", "3"}) EXPECT_EQ(writers[std::string("swarmtrack/step_done/") + kind], n);
+  EXPECT_EQ(writers["swarmtrack/heartbeat"], 3 * n + 1) << "every process's heartbeat writer (world, 3 per vehicle)";
   // Nothing but the genuine writers: none of a topic's samples failed the sender binding or validation.
   for (const auto& t : stats["topics"]) EXPECT_EQ(t.value("rejected", 1), 0) << t.value("topic", "");
 
@@ -133,6 +135,35 @@ void LaunchRecordsEverything(const std::string& dds, int domain, const std::stri
     EXPECT_GT(m.publish_time_ns, 0U) << "no source timestamp";
   }
   EXPECT_EQ(acks.size(), 3 * n);
+  // Heartbeats: every process's (about 1 Hz and one when it stops), each one's uptime and last
+  // completed step never going back, the last step at most the run's last.
+  const int hb_channel = reader.ChannelId("/swarmtrack/heartbeat");
+  std::map<std::pair<std::uint32_t, std::uint32_t>, wire::Heartbeat> last_beat;
+  wire::Heartbeat hb;
+  for (const auto& m : reader.messages()) {
+    if (static_cast<int>(m.channel_id) != hb_channel) continue;
+    ASSERT_TRUE(hb.ParseFromString(m.data));
+    const auto key = std::make_pair(hb.vehicle(), hb.process());
+    EXPECT_LE(hb.state(), 3U) << "starting, running or stopping";
+    if (hb.last_step() != ~std::uint64_t{0}) {
+      EXPECT_LT(hb.last_step(), total);
+    }
+    if (auto it = last_beat.find(key); it != last_beat.end()) {
+      EXPECT_GE(hb.uptime_ns(), it->second.uptime_ns());
+      if (it->second.last_step() != ~std::uint64_t{0}) {
+        EXPECT_GE(hb.last_step(), it->second.last_step());
+      }
+      EXPECT_GE(hb.messages_sent(), it->second.messages_sent());
+    }
+    last_beat[key] = hb;
+  }
+  EXPECT_EQ(last_beat.size(), 3 * n + 1) << "a heartbeat of every process";
+  for (const auto& [key, beat] : last_beat) {
+    SCOPED_TRACE("heartbeat of vehicle " + std::to_string(key.first) + " process " + std::to_string(key.second));
+    EXPECT_EQ(beat.state(), 3U) << "the last beat is the one sent when stopping";
+    EXPECT_GT(beat.messages_received(), 0U);
+    EXPECT_GT(beat.messages_sent(), 0U);
+  }
   for (const auto& [who, s] : acks) EXPECT_EQ(s.size(), total) << "vehicle " << who.first << " process " << who.second;
 
   // swarmtrack report on the file equals launch's live report (but wall time and radio counters,

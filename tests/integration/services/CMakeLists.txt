@@ -12,6 +12,10 @@ swarmtrack_add_test(NAME services_participant_test
   SOURCES participant_test.cc
   DEPS swarmtrack::service
   LABELS integration)
+swarmtrack_add_test(NAME services_heartbeat_test
+  SOURCES heartbeat_test.cc
+  DEPS swarmtrack::service
+  LABELS integration)
 swarmtrack_add_test(NAME services_arguments_test
   SOURCES arguments_test.cc
   DEPS swarmtrack::transport

@@ -1,9 +1,10 @@
 #pragma once
 /// How chameleon target estimates, setpoints and camera states travel between processes (pure:
-/// topic names and the packet <-> TargetReport mapping; the services own the transport).
+/// which topic carries what (names from protocol/topic_names.h) and the packet <-> TargetReport
+/// mapping; the services own the transport).
 ///
 /// Target estimates: protocol::TargetEstimatePacket on the shared topic
-///   kSharedEstimateTopic = "swarmtrack/target_estimate"   (DDS key: sender, target)
+///   kSharedEstimateTopic = protocol::topic::kTargetEstimate   (DDS key: sender, target)
 /// where every vehicle that shares estimates publishes, chameleons and bearing-only estimators
 /// alike, so a control process sees every vehicle's estimate of every target. `target` is the
 /// target id: a chameleon's target j is the scenario's j-th [[targets]] entry; the bearing-only
@@ -22,15 +23,17 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "swarmtrack/chameleon/vehicle_model.h"
 #include "swarmtrack/protocol/packets.h"
+#include "swarmtrack/protocol/topic_names.h"
 
 namespace swarmtrack::chameleon {
 
 inline constexpr double kVelocityVariance = 1e6;  ///< "velocity unknown" [m^2/s^2]
-inline constexpr const char* kVehicleStateTopic = "swarmtrack/chameleon/vehicle_state";
-inline constexpr const char* kSharedEstimateTopic = "swarmtrack/target_estimate";
+inline constexpr std::string_view kVehicleStateTopic = protocol::topic::kChameleonVehicleState;
+inline constexpr std::string_view kSharedEstimateTopic = protocol::topic::kTargetEstimate;
 
 std::string SetpointTopic(VehicleId vehicle);
 std::string CameraTopic(VehicleId vehicle, std::size_t camera);

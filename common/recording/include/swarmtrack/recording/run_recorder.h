@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "swarmtrack/protocol/topic_names.h"
 #include "swarmtrack/recording/mcap.h"
 #include "swarmtrack/recording/sink.h"
 #include "swarmtrack/scenario/scenario.h"
@@ -44,8 +45,8 @@ struct RunInfo {
 
 /// Topic names (shared with the reader side).
 inline constexpr const char* kRunInfoTopic = "/run_info";
-inline constexpr const char* kGroundTruthTopic = "/swarmtrack/ground_truth";
-inline constexpr const char* kTargetEstimateTopic = "/swarmtrack/target_estimate";
+inline const std::string kGroundTruthTopic = protocol::topic::Channel(protocol::topic::kGroundTruth);
+inline const std::string kTargetEstimateTopic = protocol::topic::Channel(protocol::topic::kTargetEstimate);
 inline constexpr const char* kMetricsTopic = "/metrics";
 
 class RunRecorder : public sim::StepObserver {

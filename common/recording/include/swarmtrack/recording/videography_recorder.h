@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "swarmtrack/protocol/topic_names.h"
 #include "swarmtrack/protocol/videography_packets.h"
 #include "swarmtrack/recording/mcap.h"
 #include "swarmtrack/recording/sink.h"
@@ -39,9 +40,10 @@
 
 namespace swarmtrack::recording {
 
-inline constexpr const char* kVideographyAssignmentTopic = "/swarmtrack/videography/assignment";
-inline constexpr const char* kVideographyTrajectoryTopic = "/swarmtrack/videography/trajectory";
-inline constexpr const char* kVideographyTargetTopic = "/swarmtrack/videography/target";
+// Recording channels of the videography topics (protocol/topic_names.h).
+inline const std::string kVideographyAssignmentTopic = protocol::topic::Channel(protocol::topic::kVideographyAssignment);
+inline const std::string kVideographyTrajectoryTopic = protocol::topic::Channel(protocol::topic::kVideographyTrajectory);
+inline const std::string kVideographyTargetTopic = protocol::topic::Channel(protocol::topic::kVideographyTarget);
 
 /// Where a videography recording came from (/run_info's start record; "paper": "videography").
 struct VideographyRunInfo {
@@ -86,7 +88,7 @@ class VideographyRecorder {
     std::optional<protocol::FilmedTargetPacket> target;
     std::map<std::uint32_t, protocol::PredictedTrajectoryPacket> drones;
   };
-  std::uint16_t WireChannel(const char* topic, const google::protobuf::Descriptor* d, const Metadata& metadata);
+  std::uint16_t WireChannel(const std::string& topic, const google::protobuf::Descriptor* d, const Metadata& metadata);
   void Write(std::uint16_t channel, std::uint64_t log_time_ns, std::uint64_t publish_time_ns, const std::string& bytes);
   void Advance(bool flush);
   void WriteStep(std::uint64_t k, const Pending& p);

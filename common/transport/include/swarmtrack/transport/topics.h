@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "swarmtrack/protocol/packets.h"
+#include "swarmtrack/protocol/topic_names.h"
 #include "swarmtrack/protocol/videography_packets.h"
 #include "swarmtrack/transport/messages.h"
 
@@ -61,7 +62,8 @@ enum class QosClass : std::uint8_t {
 };
 Qos QosFor(QosClass qos_class);
 
-/// Compile-time description of a message type: wire kind, default topic name, QoS class.
+/// Compile-time description of a message type: wire kind, default topic name (protocol/topic_names.h),
+/// QoS class.
 template <typename T>
 struct MessageTraits;
 
@@ -73,21 +75,21 @@ struct MessageTraits;
     static constexpr QosClass kQosClass = QosClass::Class;               \
   }
 
-SWARMTRACK_TRANSPORT_MESSAGE(VehicleStatePacket, kVehicleState, "swarmtrack/vehicle_state", kState);
-SWARMTRACK_TRANSPORT_MESSAGE(GroundTruthPacket, kGroundTruth, "swarmtrack/ground_truth", kExchange);
-SWARMTRACK_TRANSPORT_MESSAGE(ObservationPacket, kObservation, "swarmtrack/observation", kExchange);
-SWARMTRACK_TRANSPORT_MESSAGE(ConsensusPacket, kConsensus, "swarmtrack/consensus", kExchange);
-SWARMTRACK_TRANSPORT_MESSAGE(TargetEstimatePacket, kTargetEstimate, "swarmtrack/target_estimate",
+SWARMTRACK_TRANSPORT_MESSAGE(VehicleStatePacket, kVehicleState, protocol::topic::kVehicleState, kState);
+SWARMTRACK_TRANSPORT_MESSAGE(GroundTruthPacket, kGroundTruth, protocol::topic::kGroundTruth, kExchange);
+SWARMTRACK_TRANSPORT_MESSAGE(ObservationPacket, kObservation, protocol::topic::kObservation, kExchange);
+SWARMTRACK_TRANSPORT_MESSAGE(ConsensusPacket, kConsensus, protocol::topic::kConsensus, kExchange);
+SWARMTRACK_TRANSPORT_MESSAGE(TargetEstimatePacket, kTargetEstimate, protocol::topic::kTargetEstimate,
                              kExchange);
-SWARMTRACK_TRANSPORT_MESSAGE(SetpointPacket, kSetpoint, "swarmtrack/setpoint", kCommand);
-SWARMTRACK_TRANSPORT_MESSAGE(HeartbeatPacket, kHeartbeat, "swarmtrack/heartbeat", kState);
-SWARMTRACK_TRANSPORT_MESSAGE(ClockTickPacket, kClockTick, "swarmtrack/clock", kClock);
-SWARMTRACK_TRANSPORT_MESSAGE(StepDonePacket, kStepDone, "swarmtrack/step_done", kClock);
+SWARMTRACK_TRANSPORT_MESSAGE(SetpointPacket, kSetpoint, protocol::topic::kSetpoint, kCommand);
+SWARMTRACK_TRANSPORT_MESSAGE(HeartbeatPacket, kHeartbeat, protocol::topic::kHeartbeat, kState);
+SWARMTRACK_TRANSPORT_MESSAGE(ClockTickPacket, kClockTick, protocol::topic::kClock, kClock);
+SWARMTRACK_TRANSPORT_MESSAGE(StepDonePacket, kStepDone, protocol::topic::kStepDone, kClock);
 // Videography drones (services/videography_*): the services set the QoS they need per endpoint.
-SWARMTRACK_TRANSPORT_MESSAGE(ShotAssignmentPacket, kShotAssignment, "swarmtrack/videography/assignment", kCommand);
-SWARMTRACK_TRANSPORT_MESSAGE(PredictedTrajectoryPacket, kPredictedTrajectory, "swarmtrack/videography/trajectory",
+SWARMTRACK_TRANSPORT_MESSAGE(ShotAssignmentPacket, kShotAssignment, protocol::topic::kVideographyAssignment, kCommand);
+SWARMTRACK_TRANSPORT_MESSAGE(PredictedTrajectoryPacket, kPredictedTrajectory, protocol::topic::kVideographyTrajectory,
                              kExchange);
-SWARMTRACK_TRANSPORT_MESSAGE(FilmedTargetPacket, kFilmedTarget, "swarmtrack/videography/target", kExchange);
+SWARMTRACK_TRANSPORT_MESSAGE(FilmedTargetPacket, kFilmedTarget, protocol::topic::kVideographyTarget, kExchange);
 
 #undef SWARMTRACK_TRANSPORT_MESSAGE
 

@@ -221,7 +221,13 @@ class Writer {
  public:
   explicit Writer(std::unique_ptr<detail::WriterBackend<T>> backend) : backend_(std::move(backend)) {}
   /// Publishes one sample (non-blocking for best-effort / keep-last).
-  Status Write(const T& sample) { return backend_->Write(sample); }
+  Status Write(const T& sample) {
+    Status st = backend_->Write(sample);
+    if (st.ok()) written_.fetch_add(1, std::memory_order_relaxed);
+    return st;
+  }
+  /// Samples written successfully since creation (readable from any thread: heartbeats).
+  std::uint64_t written() const { return written_.load(std::memory_order_relaxed); }
   /// Matched readers (remote and local).
   Result<std::size_t> MatchedReaders() { return backend_->Matched(); }
   /// Waits until at least `count` readers matched (e.g. before the first reliable volatile write).
@@ -231,6 +237,7 @@ class Writer {
 
  private:
   std::unique_ptr<detail::WriterBackend<T>> backend_;
+  std::atomic<std::uint64_t> written_{0};
 };
 
 template <typename T>

@@ -230,6 +230,8 @@ inline std::vector<MatchCheck> Concat(std::vector<MatchCheck> a, std::vector<Mat
 /// Waits (blocking, bounded by the deadline) until every check holds; prints what is missing.
 bool WaitMatched(const std::string& name, const std::vector<MatchCheck>& checks, Clock::time_point deadline);
 
+class Heartbeat;
+
 /// Lockstep participant (sensing, estimator, control): waits for ticks, acknowledges steps.
 class Participant {
  public:
@@ -244,6 +246,9 @@ class Participant {
   /// Next tick with a step newer than the last one handled, or nullopt on stop request / stop tick.
   std::optional<transport::ClockTickPacket> NextTick();
   void Done(std::uint64_t step, std::int64_t compute_ns);
+  /// Every acknowledged step becomes the heartbeat's last completed step, and the clock reader and
+  /// step-done writer count in its sums (call before h->Start()).
+  void SetHeartbeat(Heartbeat* h);
   /// The lockstep loop: `step` for every tick, each acknowledged with its compute time (ready is
   /// announced in NextTick, on the world's standby tick).
   template <typename Step>
@@ -272,6 +277,7 @@ class Participant {
   bool stopped_ = false;
   std::uint64_t sequence_ = 0;
   std::uint64_t done_sequence_ = 0;
+  Heartbeat* heartbeat_ = nullptr;
   bool ok_ = false;
   std::string error_;
 };
