@@ -22,12 +22,17 @@ namespace {
 class ControlService {
  public:
   ControlService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t)
-      : args_(args), sc_(sc), id_(static_cast<VehicleId>(args.vehicle)), n_(static_cast<std::size_t>(sc.vehicles)),
+      : args_(args),
+        sc_(sc),
+        id_(static_cast<VehicleId>(args.vehicle)),
+        n_(static_cast<std::size_t>(sc.vehicles)),
         // --radio-range network: the network applies C_r; the neighbours are those heard this step
         // (the lockstep step waits for every reachable one), not those heard within the timeout: a
         // stale entry of a vehicle now out of range would count in the consensus degree.
         control_(sc, sim::RunSeed(sc.seed, 0), id_, args.radio_in_network ? kNoRange : sc.radio.range_m,
-                 args.radio_in_network ? 0U : static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
+                 args.radio_in_network
+                     ? 0U
+                     : static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
         range_(sc.radio.range_m),
         lockstep_(t, {id_, transport::ProcessKind::kControl}),
         heartbeat_(t, {id_, transport::ProcessKind::kControl}) {
@@ -48,7 +53,8 @@ class ControlService {
     heartbeat_.Count(*states_);
     heartbeat_.Count(*setpoints_);
     lockstep_.SetHeartbeat(&heartbeat_);
-    if (!heartbeat_.ok()) std::cerr << "swarmtrack-control: vehicle " << id_ << ": no heartbeats: " << heartbeat_.error() << "\n";
+    if (!heartbeat_.ok())
+      std::cerr << "swarmtrack-control: vehicle " << id_ << ": no heartbeats: " << heartbeat_.error() << "\n";
     heartbeat_.Start();
     for (std::size_t j = 0; j < n_; ++j) alive_.insert(static_cast<VehicleId>(j));
     estimate_admission_.Install(*estimates_);

@@ -72,7 +72,10 @@ class LatencySamples {
 class EstimatorService {
  public:
   EstimatorService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t)
-      : args_(args), sc_(sc), id_(static_cast<VehicleId>(args.vehicle)), n_(static_cast<std::size_t>(sc.vehicles)),
+      : args_(args),
+        sc_(sc),
+        id_(static_cast<VehicleId>(args.vehicle)),
+        n_(static_cast<std::size_t>(sc.vehicles)),
         estimator_(id_, sc.estimator),
         rounds_({.self = id_,
                  .vehicles = n_,
@@ -82,7 +85,9 @@ class EstimatorService {
         // (the lockstep step waits for every reachable one), not those heard within the timeout: a
         // stale entry of a vehicle now out of range would count in the consensus degree.
         table_(id_, args.radio_in_network ? kNoRange : sc.radio.range_m,
-               args.radio_in_network ? 0U : static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
+               args.radio_in_network
+                   ? 0U
+                   : static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
         range_(std::make_shared<transport::RadioRange>(sc.radio.range_m)),
         lockstep_(t, {id_, transport::ProcessKind::kEstimator}),
         heartbeat_(t, {id_, transport::ProcessKind::kEstimator}) {
@@ -118,7 +123,8 @@ class EstimatorService {
     heartbeat_.Count(*est_);
     heartbeat_.Count(*shared_);
     lockstep_.SetHeartbeat(&heartbeat_);
-    if (!heartbeat_.ok()) std::cerr << "swarmtrack-estimator: vehicle " << id_ << ": no heartbeats: " << heartbeat_.error() << "\n";
+    if (!heartbeat_.ok())
+      std::cerr << "swarmtrack-estimator: vehicle " << id_ << ": no heartbeats: " << heartbeat_.error() << "\n";
     heartbeat_.Start();
     obs_admission_.Install(*obs_);
     state_admission_.Install(*states_);

@@ -22,7 +22,9 @@ namespace {
 class SensingService {
  public:
   SensingService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t)
-      : args_(args), sc_(sc), id_(static_cast<VehicleId>(args.vehicle)),
+      : args_(args),
+        sc_(sc),
+        id_(static_cast<VehicleId>(args.vehicle)),
         sensing_(sc_, sim::RunSeed(sc.seed, 0), id_),
         lockstep_(t, {id_, transport::ProcessKind::kSensing}),
         heartbeat_(t, {id_, transport::ProcessKind::kSensing}) {
@@ -46,7 +48,8 @@ class SensingService {
     heartbeat_.Count(*obs_);
     heartbeat_.Count(*state_);
     lockstep_.SetHeartbeat(&heartbeat_);
-    if (!heartbeat_.ok()) std::cerr << "swarmtrack-sensing: vehicle " << id_ << ": no heartbeats: " << heartbeat_.error() << "\n";
+    if (!heartbeat_.ok())
+      std::cerr << "swarmtrack-sensing: vehicle " << id_ << ": no heartbeats: " << heartbeat_.error() << "\n";
     heartbeat_.Start();
     estimate_admission_.Install(*estimates_);
     truth_->SetValidator([this](const GroundTruthPacket& p, std::string* why) {

@@ -86,7 +86,7 @@ bool SecuredReplayMayPublish(const std::string& topic) {
   return std::any_of(grants.begin(), grants.end(), [&](const std::string& g) {
     const std::string t = g.substr(1);  // without the leading '*' (the run's topic prefix)
     return t.size() >= 2 && t.compare(t.size() - 2, 2, "/*") == 0 ? topic.rfind(t.substr(0, t.size() - 1), 0) == 0
-                                                                   : topic == t;
+                                                                  : topic == t;
   });
 }
 
@@ -320,8 +320,8 @@ int RunReplay(int argc, char** argv) {
   rate_opt->excludes(fast_opt);
   app.add_option("--topics", topic_args,
                  "replay only these recorded topics, comma-separated, as in the file with or without the leading '/'; "
-                 "a trailing * matches a prefix (" + std::string(protocol::topic::kObservation) +
-                     "/*). Default: every wire topic")
+                 "a trailing * matches a prefix (" +
+                     std::string(protocol::topic::kObservation) + "/*). Default: every wire topic")
       ->delimiter(',');
   app.add_option("--lockstep", lockstep_args,
                  "be the lockstep world for these processes (sensing, estimator, control; comma-separated): per "
@@ -509,10 +509,12 @@ int RunReplay(int argc, char** argv) {
     if (wire_channels[id] == transport::MessageTraits<ClockTickPacket>::kTopic) clock_player = players.size() - 1;
   }
   if (lockstep && !clock_player) {
-    std::cerr << me
-              << "--lockstep: the replay is the world, so it needs the clock (" << protocol::topic::kClock
+    std::cerr << me << "--lockstep: the replay is the world, so it needs the clock (" << protocol::topic::kClock
               << ") among the replayed topics"
-              << (reader.ChannelId(protocol::topic::Channel(protocol::topic::kClock)) < 0 ? ", and " + path + " has none" : std::string()) << "\n";
+              << (reader.ChannelId(protocol::topic::Channel(protocol::topic::kClock)) < 0
+                      ? ", and " + path + " has none"
+                      : std::string())
+              << "\n";
     return 2;
   }
 
@@ -618,7 +620,8 @@ int RunReplay(int argc, char** argv) {
       const auto& v = recorded_processes[k];
       if (v.empty()) {
         std::cerr << me << "--lockstep " << KindName(k) << ": " << path
-                  << " has no step acknowledgements of such processes (" << StepDoneTopic(k) << "): whom to wait for is unknown\n";
+                  << " has no step acknowledgements of such processes (" << StepDoneTopic(k)
+                  << "): whom to wait for is unknown\n";
         return 1;
       }
       for (VehicleId id : v) expected.insert({id, k});

@@ -43,8 +43,8 @@ int RunSecurity(int argc, char** argv) {
   if (std::strcmp(argv[1], "topics") == 0) {
     // For swarmtrack-security-init (it asks this binary, next to it, what each role may publish): one
     // line per grant, "ROLE<TAB>TOPIC EXPRESSION", from the one list of topic names.
-    for (const char* role : {"world", "recorder", "replay", "sensing", "estimator", "control", "chameleon-sensing",
-                             "chameleon-control"}) {
+    for (const char* role :
+         {"world", "recorder", "replay", "sensing", "estimator", "control", "chameleon-sensing", "chameleon-control"}) {
       for (const auto& t : protocol::topic::PublishGrants(role)) std::cout << role << '\t' << t << '\n';
     }
     return 0;

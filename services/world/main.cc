@@ -107,8 +107,13 @@ class WorldService {
  public:
   WorldService(const ServiceArgs& args, const scenario::Scenario& sc, transport::Transport& t, std::string result,
                RadioControl* radio, bool recorder = false)
-      : args_(args), radio_(radio), sc_(sc), n_(static_cast<std::size_t>(sc.vehicles)), result_path_(std::move(result)),
-        run_seed_(sim::RunSeed(sc.seed, 0)), world_(sc, run_seed_),
+      : args_(args),
+        radio_(radio),
+        sc_(sc),
+        n_(static_cast<std::size_t>(sc.vehicles)),
+        result_path_(std::move(result)),
+        run_seed_(sim::RunSeed(sc.seed, 0)),
+        world_(sc, run_seed_),
         heartbeat_(t, {protocol::kWorldSender, ProcessKind::kWorld}) {
     auto tw = t.CreateWriter<GroundTruthPacket>();
     auto cw = t.CreateWriter<ClockTickPacket>();

@@ -7,7 +7,9 @@
 namespace swarmtrack::chameleon {
 
 std::string SetpointTopic(VehicleId vehicle) { return protocol::topic::ChameleonSetpoint(vehicle); }
-std::string CameraTopic(VehicleId vehicle, std::size_t camera) { return protocol::topic::ChameleonCamera(vehicle, camera); }
+std::string CameraTopic(VehicleId vehicle, std::size_t camera) {
+  return protocol::topic::ChameleonCamera(vehicle, camera);
+}
 
 protocol::TargetEstimatePacket EncodeEstimate(VehicleId vehicle, std::uint32_t target, std::uint64_t step,
                                               double dt_s, const TargetEstimate& estimate, std::uint64_t sequence) {

@@ -128,8 +128,10 @@ bool RunRecorder::Open(MessageSink* sink, const scenario::Scenario& scenario, co
   ch_->run_info = sink_->AddChannel(kRunInfoTopic, "json", 0, {}, why);
   if (ch_->run_info == kInvalidChannel) return false;
   if (wire_channels_) {
-    ch_->vehicle_state = channel(protocol::topic::Channel(protocol::topic::kVehicleState), wire::VehicleState::descriptor());
-    ch_->observation = channel(protocol::topic::Channel(protocol::topic::kObservation), wire::Observation::descriptor());
+    ch_->vehicle_state =
+        channel(protocol::topic::Channel(protocol::topic::kVehicleState), wire::VehicleState::descriptor());
+    ch_->observation =
+        channel(protocol::topic::Channel(protocol::topic::kObservation), wire::Observation::descriptor());
     ch_->consensus = channel(protocol::topic::Channel(protocol::topic::kConsensus), wire::Consensus::descriptor());
     ch_->target_estimate = channel(kTargetEstimateTopic, wire::TargetEstimate::descriptor());
     ch_->setpoint = channel(protocol::topic::Channel(protocol::topic::kSetpoint), wire::Setpoint::descriptor());

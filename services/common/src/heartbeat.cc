@@ -33,8 +33,7 @@ transport::HeartbeatPacket Heartbeat::Make() const {
   p.header.sequence = sequence_ + 1;
   // Wall clock of the beat (a heartbeat belongs to no simulation step), ns since the Unix epoch.
   p.header.stamp_ns =
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-          .count();
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
   p.vehicle = id_.vehicle;
   p.process = id_.kind;
   p.state = state_.load(std::memory_order_relaxed);
@@ -58,8 +57,7 @@ void Heartbeat::Start() {
   Beat();
   thread_ = std::thread([this] {
     std::unique_lock lock(mu_);
-    for (core::TimePoint next = core::SteadyClock::Instance().Now() + period_;;
-         next += period_) {
+    for (core::TimePoint next = core::SteadyClock::Instance().Now() + period_;; next += period_) {
       // Wall clock on purpose: a beat says the process is alive, whatever the run's pace.
       if (cv_.wait_until(lock, next, [this] { return stop_; })) return;
       lock.unlock();

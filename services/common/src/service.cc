@@ -1,7 +1,5 @@
 #include "swarmtrack/service/service.h"
 
-#include "swarmtrack/service/heartbeat.h"
-
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
@@ -13,6 +11,7 @@
 
 #include "swarmtrack/core/clock.h"
 #include "swarmtrack/protocol/topic_names.h"
+#include "swarmtrack/service/heartbeat.h"
 #include "swarmtrack/sim/radio.h"
 #include "swarmtrack/sim/simulation.h"
 
@@ -255,9 +254,7 @@ bool WaitUntil(Clock::time_point deadline, const std::function<void(std::chrono:
   return core::WaitUntil(core::SteadyClock::Instance(), deadline, poll, done, StopRequested);
 }
 
-std::string StepDoneTopic(transport::ProcessKind kind) {
-  return protocol::topic::StepDone(static_cast<int>(kind));
-}
+std::string StepDoneTopic(transport::ProcessKind kind) { return protocol::topic::StepDone(static_cast<int>(kind)); }
 
 std::string VehicleTopic(std::string_view base, VehicleId vehicle) {
   return protocol::topic::PerVehicle(base, vehicle);

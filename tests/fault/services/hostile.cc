@@ -74,7 +74,9 @@ std::unique_ptr<st::Writer<T>> W(st::Transport& t, const std::string& topic = ""
   return std::move(w).value();
 }
 
-std::string VehicleTopic(std::string_view base, VehicleId v) { return swarmtrack::protocol::topic::PerVehicle(base, v); }
+std::string VehicleTopic(std::string_view base, VehicleId v) {
+  return swarmtrack::protocol::topic::PerVehicle(base, v);
+}
 
 // SIGTERM ends the attack with its count printed as at the stop tick (a test that ends the hostile
 // writer after the run, before it saw the stop tick, still learns how much it sent).

@@ -2,12 +2,13 @@
 // of the counters of the endpoints it was given) and when beats go out (one at Start, one per
 // period, a last one with state "stopping" at Stop).
 
+#include "swarmtrack/service/heartbeat.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <optional>
 
-#include "swarmtrack/service/heartbeat.h"
 #include "swarmtrack/transport/transport.h"
 
 namespace swarmtrack::service {

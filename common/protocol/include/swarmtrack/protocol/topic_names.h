@@ -77,8 +77,7 @@ inline std::vector<std::string> PublishGrants(std::string_view role) {
   const std::string v = "/v{v}";
   if (role == "world") return {t(kClock), t(kGroundTruth), t(kHeartbeat)};
   if (role == "sensing") return {t(kObservation, v), t(kVehicleState), done(1), t(kHeartbeat)};
-  if (role == "estimator")
-    return {t(kConsensus), t(kTargetEstimate, v), t(kTargetEstimate), done(2), t(kHeartbeat)};
+  if (role == "estimator") return {t(kConsensus), t(kTargetEstimate, v), t(kTargetEstimate), done(2), t(kHeartbeat)};
   if (role == "control") return {t(kSetpoint), done(3), t(kHeartbeat)};
   if (role == "chameleon-sensing")
     return {t(kTargetEstimate), t(kChameleonCamera, v + "/*"), t(kChameleonVehicleState), done(1)};
@@ -86,8 +85,8 @@ inline std::vector<std::string> PublishGrants(std::string_view role) {
   // What it replays: the world's clock and truth, the sensing topics (the bearing-only and the
   // chameleon ones), so that the estimators, controls and worlds downstream run live.
   if (role == "replay")
-    return {t(kClock), t(kObservation, "/*"), t(kVehicleState), t(kGroundTruth), t(kChameleonCamera, "/*"),
-            t(kChameleonVehicleState)};
+    return {t(kClock),       t(kObservation, "/*"),     t(kVehicleState),
+            t(kGroundTruth), t(kChameleonCamera, "/*"), t(kChameleonVehicleState)};
   // Its lockstep acknowledgement alone (ProcessKind::kTool = 5): a world started with --recorder
   // waits for it. Receivers bind partition 'recorder' to the world's sender id (a ground tool).
   if (role == "recorder") return {done(5)};

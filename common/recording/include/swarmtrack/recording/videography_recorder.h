@@ -41,8 +41,10 @@
 namespace swarmtrack::recording {
 
 // Recording channels of the videography topics (protocol/topic_names.h).
-inline const std::string kVideographyAssignmentTopic = protocol::topic::Channel(protocol::topic::kVideographyAssignment);
-inline const std::string kVideographyTrajectoryTopic = protocol::topic::Channel(protocol::topic::kVideographyTrajectory);
+inline const std::string kVideographyAssignmentTopic =
+    protocol::topic::Channel(protocol::topic::kVideographyAssignment);
+inline const std::string kVideographyTrajectoryTopic =
+    protocol::topic::Channel(protocol::topic::kVideographyTrajectory);
 inline const std::string kVideographyTargetTopic = protocol::topic::Channel(protocol::topic::kVideographyTarget);
 
 /// Where a videography recording came from (/run_info's start record; "paper": "videography").

@@ -79,8 +79,7 @@ SWARMTRACK_TRANSPORT_MESSAGE(VehicleStatePacket, kVehicleState, protocol::topic:
 SWARMTRACK_TRANSPORT_MESSAGE(GroundTruthPacket, kGroundTruth, protocol::topic::kGroundTruth, kExchange);
 SWARMTRACK_TRANSPORT_MESSAGE(ObservationPacket, kObservation, protocol::topic::kObservation, kExchange);
 SWARMTRACK_TRANSPORT_MESSAGE(ConsensusPacket, kConsensus, protocol::topic::kConsensus, kExchange);
-SWARMTRACK_TRANSPORT_MESSAGE(TargetEstimatePacket, kTargetEstimate, protocol::topic::kTargetEstimate,
-                             kExchange);
+SWARMTRACK_TRANSPORT_MESSAGE(TargetEstimatePacket, kTargetEstimate, protocol::topic::kTargetEstimate, kExchange);
 SWARMTRACK_TRANSPORT_MESSAGE(SetpointPacket, kSetpoint, protocol::topic::kSetpoint, kCommand);
 SWARMTRACK_TRANSPORT_MESSAGE(HeartbeatPacket, kHeartbeat, protocol::topic::kHeartbeat, kState);
 SWARMTRACK_TRANSPORT_MESSAGE(ClockTickPacket, kClockTick, protocol::topic::kClock, kClock);
