@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "foxglove/FrameTransforms.pb.h"
+#include "foxglove_fields.h"
 #include "foxglove/Log.pb.h"
 #include "foxglove/PosesInFrame.pb.h"
 #include "foxglove/SceneUpdate.pb.h"
@@ -26,18 +27,6 @@ namespace {
 
 constexpr const char* kWorldFrame = "world";
 constexpr std::uint16_t kNoChannel = 0xFFFF;
-
-void SetTime(std::uint64_t ns, google::protobuf::Timestamp* t) {
-  t->set_seconds(static_cast<std::int64_t>(ns / 1000000000u));
-  t->set_nanos(static_cast<std::int32_t>(ns % 1000000000u));
-}
-
-void SetColor(double r, double g, double b, double a, foxglove::Color* c) {
-  c->set_r(r);
-  c->set_g(g);
-  c->set_b(b);
-  c->set_a(a);
-}
 
 // Distinct colour per vehicle (hue wheel).
 void VehicleColor(std::size_t i, double alpha, foxglove::Color* c) {

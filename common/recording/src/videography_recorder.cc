@@ -10,6 +10,7 @@
 #include "foxglove/Log.pb.h"
 #include "foxglove/SceneUpdate.pb.h"
 #include "swarmtrack/msg/Videography.pb.h"
+#include "foxglove_fields.h"
 #include "swarmtrack/recording/protobuf_schema.h"
 #include "swarmtrack/recording/videography_proto.h"
 #include "swarmtrack/videography/wire.h"
@@ -27,16 +28,6 @@ constexpr double kFrustumHalfWidth = 0.84;   // tan(40°)
 constexpr double kFrustumHalfHeight = 0.47;  // 9/16 of it
 constexpr double kFrustumDepthM = 1.5;
 
-void SetTime(std::uint64_t ns, google::protobuf::Timestamp* t) {
-  t->set_seconds(static_cast<std::int64_t>(ns / 1000000000u));
-  t->set_nanos(static_cast<std::int32_t>(ns % 1000000000u));
-}
-void SetColor(double r, double g, double b, double a, foxglove::Color* c) {
-  c->set_r(r);
-  c->set_g(g);
-  c->set_b(b);
-  c->set_a(a);
-}
 // Distinct colours per drone (the plan-shots figures' order).
 void DroneColor(std::size_t d, double alpha, foxglove::Color* c) {
   static const double k[6][3] = {{0.82, 0.13, 0.13}, {0.13, 0.38, 0.88}, {0.13, 0.63, 0.25},
@@ -69,15 +60,6 @@ Eigen::Matrix3d CameraAxes(double yaw, double tilt, double pan) {
   m.col(1) = z.cross(x);
   m.col(2) = z;
   return m;
-}
-
-// The achieved viewpoint of a camera at `p` on the target at `tp` with heading `th` (as
-// FlightMetrics measures it, flight_steps.cc): ψ (deg, relative to the heading), θ (deg), ρ (m).
-void Viewpoint(const Vec3& p, const Vec3& tp, double th, double* psi_deg, double* theta_deg, double* rho_m) {
-  const Vec3 d = p - tp;
-  *rho_m = d.norm();
-  *theta_deg = RadToDeg(std::atan2(d.z(), std::hypot(d.x(), d.y())));
-  *psi_deg = RadToDeg(WrapPi(std::atan2(d.y(), d.x()) - th));
 }
 
 foxglove::SceneEntity* Entity(foxglove::SceneUpdate* scene, const std::string& id, std::uint64_t t) {
@@ -375,7 +357,7 @@ void VideographyRecorder::WriteStep(std::uint64_t k, const Pending& pending) {
     const bool has_mode = schedule != nullptr && !schedule->shots.empty();
     if (has_mode) mode = vg::ModeAt(*schedule, t);
     double psi = 0, theta = 0, rho = 0;
-    Viewpoint(pos, tp, target.heading_rad, &psi, &theta, &rho);
+    vg::AchievedViewpoint(pos, tp, target.heading_rad, &psi, &theta, &rho);
     auto* m = metrics.add_drones();
     m->set_drone(d + 1);
     m->set_psi_deg(psi);

@@ -53,14 +53,6 @@ Vec3 ReferenceAt(const DroneSchedule& s, const ScheduledShot& l, double t) {
   return at(k) * (1.0 - f) + at(k + 1) * f;
 }
 
-void Viewpoint(const Vec3& drone, const Vec3& target, double heading, double* psi_deg, double* theta_deg,
-               double* rho_m) {
-  const Vec3 d = drone - target;
-  *rho_m = d.norm();
-  *theta_deg = RadToDeg(std::atan2(d.z(), std::hypot(d.x(), d.y())));
-  *psi_deg = RadToDeg(WrapPi(std::atan2(d.y(), d.x()) - heading));
-}
-
 std::string G(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -73,6 +65,14 @@ bool Fail(std::string* why, const std::string& text) {
 }
 
 }  // namespace
+
+void AchievedViewpoint(const Vec3& drone, const Vec3& target, double heading_rad, double* psi_deg,
+                       double* theta_deg, double* rho_m) {
+  const Vec3 d = drone - target;
+  *rho_m = d.norm();
+  *theta_deg = RadToDeg(std::atan2(d.z(), std::hypot(d.x(), d.y())));
+  *psi_deg = RadToDeg(WrapPi(std::atan2(d.y(), d.x()) - heading_rad));
+}
 
 // ---- TargetTruth -----------------------------------------------------------------------------------
 TargetTruth::TargetTruth(Trajectory lap) : lap_(std::move(lap)), heading_(lap_.Headings()) {
@@ -397,7 +397,7 @@ void FlightMetrics::Observe(double t, const Vec3& tp, double th, const std::vect
     if (schedules_[d].shots.empty()) continue;
     const ScheduleMode m = ModeAt(schedules_[d], t);
     double psi = 0, theta = 0, rho = 0;
-    Viewpoint(p, tp, th, &psi, &theta, &rho);
+    AchievedViewpoint(p, tp, th, &psi, &theta, &rho);
     const Shot& shot = s_.shots[m.shot];
     if (m.in_shot) {
       Acc& a = acc_[d][m.leg];

@@ -211,6 +211,12 @@ class DroneControl {
 
 /// The flight's report, fed once per step with the target's truth and every drone's state x_k
 /// (before control), and with every solve's statistics.
+/// The viewpoint a camera at `drone` (W, m) achieves on a target at `target` (W, m) heading
+/// `heading_rad`: ψ = azimuth of drone - target relative to the heading, wrapped to (-180, 180] deg;
+/// θ = its elevation, deg; ρ = its length, m. What FlightMetrics measures and the recordings show.
+void AchievedViewpoint(const Vec3& drone, const Vec3& target, double heading_rad, double* psi_deg,
+                       double* theta_deg, double* rho_m);
+
 class FlightMetrics {
  public:
   /// `schedules` per drone (index = drone); `assignment` orders the report.
