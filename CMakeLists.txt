@@ -43,12 +43,9 @@ endif()
 
 # Protobuf messages of recordings (before common/: common/recording uses them).
 add_subdirectory(proto)
+# The IDL files (the vendors' types are generated in their backend folders, common/transport/src/*).
+add_subdirectory(idl)
 add_subdirectory(common)
-if(SWARMTRACK_WITH_DDS)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/idl/CMakeLists.txt)
-    add_subdirectory(idl)
-  endif()
-endif()
 add_subdirectory(services)
 # The tests' support library (child processes, files, environment) serves the benchmarks too.
 if(SWARMTRACK_BUILD_TESTS OR SWARMTRACK_BUILD_BENCHMARKS)

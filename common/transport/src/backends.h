@@ -3,20 +3,32 @@
 
 #include <memory>
 #include <utility>
+#include <vector>
 
 #include "swarmtrack/transport/backend.h"
 #include "swarmtrack/transport/transport.h"
 
 namespace swarmtrack::transport::detail {
 
-Result<std::unique_ptr<ParticipantBackend>> MakeInProcessBackend(const TransportOptions& options);
-#ifdef SWARMTRACK_TRANSPORT_HAS_FASTDDS
-Result<std::unique_ptr<ParticipantBackend>> MakeFastDdsBackend(const TransportOptions& options);
-Result<std::unique_ptr<DiscoveryServer>> MakeFastDdsDiscoveryServer(const TransportOptions& options);
-#endif
-#ifdef SWARMTRACK_TRANSPORT_HAS_CYCLONEDDS
-Result<std::unique_ptr<ParticipantBackend>> MakeCycloneBackend(const TransportOptions& options);
-#endif
+/// One vendor's entry in the registry of backends. Each backend folder (src/inprocess,
+/// src/fastdds, src/cyclone) defines its entry in its registration.cc and is listed once in
+/// common/transport/CMakeLists.txt; MakeTransport, MakeDiscoveryServer and CapabilitiesOf know the
+/// vendors only through this table.
+struct BackendInfo {
+  Vendor vendor = Vendor::kInProcess;
+  /// Creates one participant (never nullptr).
+  Result<std::unique_ptr<ParticipantBackend>> (*make_participant)(const TransportOptions& options) = nullptr;
+  /// Starts a discovery server for Discovery::kServer clients; nullptr: the vendor has no
+  /// discovery-server client, and MakeTransport refuses Discovery::kServer for it.
+  Result<std::unique_ptr<DiscoveryServer>> (*make_discovery_server)(const TransportOptions& options) = nullptr;
+  /// DDS Security plugins (TransportOptions::security).
+  bool security = false;
+};
+
+/// The backends compiled into this build, in the order CMake lists them (generated list).
+const std::vector<BackendInfo>& Backends();
+/// The entry of `vendor`, nullptr when it is not compiled in.
+const BackendInfo* FindBackend(Vendor vendor);
 
 template <typename T>
 struct Tag {

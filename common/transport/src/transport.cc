@@ -176,82 +176,37 @@ std::uint64_t InstanceKey(const PredictedTrajectoryPacket& m) { return KeyOf(m.h
 std::uint64_t InstanceKey(const FilmedTargetPacket& /*m*/) { return 0; }
 std::uint64_t InstanceKey(const TargetPredictionPacket& m) { return KeyOf(m.header.sender); }
 
-bool VendorAvailable(Vendor vendor) {
-  switch (vendor) {
-    case Vendor::kInProcess: return true;
-    case Vendor::kFastDds:
-#ifdef SWARMTRACK_TRANSPORT_HAS_FASTDDS
-      return true;
-#else
-      return false;
-#endif
-    case Vendor::kCycloneDds:
-#ifdef SWARMTRACK_TRANSPORT_HAS_CYCLONEDDS
-      return true;
-#else
-      return false;
-#endif
-  }
-  return false;
-}
-
 namespace {
-/// Above this many participants per host (the default limit; services ask 3n+17) the Cyclone
-/// configuration is tuned for scale (29+ vehicles).
-constexpr std::uint32_t kCycloneLargeSwarmParticipants = 100;
+/// The compiled-in vendors that have `feature` (every one for nullptr), e.g. "fastdds, cyclonedds".
+std::string VendorsWith(bool detail::BackendInfo::*feature) {
+  std::string out;
+  for (const detail::BackendInfo& b : detail::Backends()) {
+    if (feature != nullptr && !(b.*feature)) continue;
+    if (!out.empty()) out += ", ";
+    out += ToString(b.vendor);
+  }
+  return out.empty() ? "none" : out;
+}
 }  // namespace
 
-std::string CycloneConfigXml(const TransportOptions& options) {
-  // ParticipantIndex auto + a raised MaxAutoParticipantIndex: with loopback not multicast capable,
-  // Cyclone discovers by unicast on well-known ports and by default allows only 10 participants per
-  // domain per host. iceoryx SHM stays off (it blocks without a running iox-roudi).
-  const bool multicast = options.discovery == Discovery::kMulticast;
-  std::ostringstream x;
-  x << "<CycloneDDS><Domain id=\"any\">"
-    << "<SharedMemory><Enable>false</Enable></SharedMemory>"
-    // Unicast only (discovery through the peers below): with a multicast-capable interface Cyclone
-    // would send every data sample once to the multicast group, which every participant of the
-    // domain receives and parses, matched reader or not: with 37 processes (12 vehicles) that is
-    // 37 receptions per sample instead of the handful of readers that want it, and it was most of
-    // the CPU of a lockstep run.
-    // Discovery::kMulticast: multicast for SPDP only (participant announcements: one datagram per
-    // period instead of one per peer port); endpoint discovery and data stay unicast.
-    << "<General><AllowMulticast>" << (multicast ? "spdp" : "false") << "</AllowMulticast></General>";
-  // Scale (measured, 50 vehicles = 151 participants on 2 cores): unicast-only, every reliable
-  // built-in writer (SEDP, PMD, type lookup) heartbeats each of its ~150 readers separately until
-  // all of them answered, and every new participant restarts that, so discovery traffic grows
-  // with participants^3. With the defaults (heartbeat 100 ms, lease 10 s, 1 MiB socket buffers)
-  // it saturated the host (~150k datagrams/s, receive-buffer drops) and 50 vehicles never came
-  // up in 60 s. Receive buffers of 8 MB (Cyclone asks 1 MiB;
-  // Linux caps it at net.core.rmem_max) always; for large swarms a 1 s heartbeat base and a 60 s
-  // lease (small ones keep 100 ms and 10 s: faster recovery of a lost sample, faster expiry).
-  const bool large = options.max_participants_per_host > kCycloneLargeSwarmParticipants;
-  x << "<Internal><SocketReceiveBufferSize max=\"8MB\"/>";
-  if (large) x << "<HeartbeatInterval>1s</HeartbeatInterval>";
-  x << "</Internal>";
-  x << "<Discovery>";
-  if (!multicast) {
-    x << "<ParticipantIndex>auto</ParticipantIndex>"
-      << "<MaxAutoParticipantIndex>" << options.max_participants_per_host << "</MaxAutoParticipantIndex>";
+std::string NoDiscoveryServerText(Vendor vendor) {
+  std::string with;
+  for (const detail::BackendInfo& b : detail::Backends()) {
+    if (b.make_discovery_server == nullptr) continue;
+    with += with.empty() ? "" : ", ";
+    with += ToString(b.vendor);
   }
-  if (large) x << "<LeaseDuration>60s</LeaseDuration>";
-  // A peer silent for longer than the lease (10 s: a partition, a radio shadow) is forgotten, and
-  // is found again only by its next participant announcement: by default every 80 % of the lease
-  // (8 s), so after a 10.3 s partition the halves of a 6-vehicle swarm had not rediscovered each
-  // other 7 s after the heal. Announce every second (one datagram per peer port per second); large
-  // swarms keep the default, their discovery traffic is what limits them.
-  if (!large) x << "<SPDPInterval>1s</SPDPInterval>";
-  if (!multicast && !options.peers.empty()) {
-    x << "<Peers>";
-    for (const auto& p : options.peers) x << "<Peer Address=\"" << p << "\"/>";
-    x << "</Peers>";
-  }
-  x << "</Discovery></Domain></CycloneDDS>";
-  // Experiments and diagnostics: more configuration (XML or a file, merged over the above).
-  if (const char* extra = std::getenv("SWARMTRACK_CYCLONE_CONFIG"); extra != nullptr && extra[0] != '\0') {
-    x << "," << extra;
-  }
-  return x.str();
+  return std::string("discovery 'server' is not available on ") + ToString(vendor) +
+         " (it has no discovery-server client; vendors with one in this build: " + (with.empty() ? "none" : with) +
+         "): use unicast or multicast";
+}
+
+bool VendorAvailable(Vendor vendor) { return detail::FindBackend(vendor) != nullptr; }
+
+VendorCapabilities CapabilitiesOf(Vendor vendor) {
+  const detail::BackendInfo* b = detail::FindBackend(vendor);
+  if (b == nullptr) return {};
+  return VendorCapabilities{true, b->make_discovery_server != nullptr, b->security};
 }
 
 Result<std::unique_ptr<Transport>> MakeTransport(Vendor vendor, const TransportOptions& options) {
@@ -259,11 +214,6 @@ Result<std::unique_ptr<Transport>> MakeTransport(Vendor vendor, const TransportO
     return MakeError(vendor, "MakeTransport", -1, "domain_id must be 0..232");
   }
   if (options.discovery == Discovery::kServer) {
-    if (vendor == Vendor::kCycloneDds) {
-      return MakeError(vendor, "MakeTransport", -1,
-                       "discovery 'server' is Fast DDS only (Cyclone DDS has no discovery-server client): use "
-                       "unicast or multicast");
-    }
     std::string host, why;
     std::uint16_t port = 0;
     if (!ParseUdpAddress(options.discovery_server, &host, &port, &why)) {
@@ -271,9 +221,6 @@ Result<std::unique_ptr<Transport>> MakeTransport(Vendor vendor, const TransportO
     }
   }
   if (options.security) {
-    if (vendor == Vendor::kInProcess) {
-      return MakeError(vendor, "MakeTransport", -1, "DDS Security needs a DDS vendor (fastdds or cyclonedds)");
-    }
     if (!options.partition.empty()) {
       return MakeError(vendor, "MakeTransport", -1, "a partition and DDS Security exclude each other (security "
                                                     "puts each identity's writers in its own partition)");
@@ -298,21 +245,18 @@ Result<std::unique_ptr<Transport>> MakeTransport(Vendor vendor, const TransportO
       return e;
     }
   }
-  Result<std::unique_ptr<detail::ParticipantBackend>> backend =
-      MakeError(vendor, "MakeTransport", -1, "vendor not available in this build");
-  switch (vendor) {
-    case Vendor::kInProcess: backend = detail::MakeInProcessBackend(options); break;
-    case Vendor::kFastDds:
-#ifdef SWARMTRACK_TRANSPORT_HAS_FASTDDS
-      backend = detail::MakeFastDdsBackend(options);
-#endif
-      break;
-    case Vendor::kCycloneDds:
-#ifdef SWARMTRACK_TRANSPORT_HAS_CYCLONEDDS
-      backend = detail::MakeCycloneBackend(options);
-#endif
-      break;
+  // What the options ask of the vendor, from its registry entry.
+  const detail::BackendInfo* entry = detail::FindBackend(vendor);
+  if (entry == nullptr) return MakeError(vendor, "MakeTransport", -1, "vendor not available in this build");
+  if (options.discovery == Discovery::kServer && entry->make_discovery_server == nullptr) {
+    return MakeError(vendor, "MakeTransport", -1, NoDiscoveryServerText(vendor));
   }
+  if (options.security && !entry->security) {
+    return MakeError(vendor, "MakeTransport", -1,
+                     std::string("DDS Security needs a DDS vendor with the security plugins (in this build: ") +
+                         VendorsWith(&detail::BackendInfo::security) + ")");
+  }
+  Result<std::unique_ptr<detail::ParticipantBackend>> backend = entry->make_participant(options);
   if (!backend.ok()) return backend.error();
   return std::make_unique<Transport>(std::move(backend).value(), options);
 }
@@ -323,11 +267,11 @@ Result<std::unique_ptr<DiscoveryServer>> MakeDiscoveryServer(const TransportOpti
   if (!ParseUdpAddress(options.discovery_server, &host, &port, &why)) {
     return MakeError(Vendor::kFastDds, "MakeDiscoveryServer", -1, why);
   }
-#ifdef SWARMTRACK_TRANSPORT_HAS_FASTDDS
-  return detail::MakeFastDdsDiscoveryServer(options);
-#else
-  return MakeError(Vendor::kFastDds, "MakeDiscoveryServer", -1, "Fast DDS not available in this build");
-#endif
+  for (const detail::BackendInfo& b : detail::Backends()) {
+    if (b.make_discovery_server != nullptr) return b.make_discovery_server(options);
+  }
+  return MakeError(Vendor::kFastDds, "MakeDiscoveryServer", -1,
+                   "no vendor with a discovery server in this build (" + VendorsWith(nullptr) + ")");
 }
 
 }  // namespace swarmtrack::transport

@@ -80,8 +80,8 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
   if (out->discovery == transport::Discovery::kServer) {
     std::string host, why;
     std::uint16_t port = 0;
-    if (out->vendor != transport::Vendor::kFastDds) {
-      std::cerr << name << ": --discovery server is Fast DDS only (Cyclone DDS has no discovery-server client)\n";
+    if (!transport::CapabilitiesOf(out->vendor).discovery_server) {
+      std::cerr << name << ": --discovery: " << transport::NoDiscoveryServerText(out->vendor) << "\n";
       return 2;
     }
     if (!transport::ParseUdpAddress(out->discovery_server, &host, &port, &why)) {

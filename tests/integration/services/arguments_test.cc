@@ -32,7 +32,8 @@ TEST(ServiceArguments, BadDiscoveryIsNamed) {
       {"--discovery broadcast", "--discovery: expected unicast, multicast or server, got 'broadcast'"},
       {"--discovery server", "--discovery-server: expected A.B.C.D:PORT"},
       {"--discovery server --discovery-server 127.0.0.1:0", "port '0' is not in 1..65535"},
-      {"--discovery server --discovery-server 127.0.0.1:11811 --dds cyclonedds", "Fast DDS only"},
+      {"--discovery server --discovery-server 127.0.0.1:11811 --dds cyclonedds",
+       "not available on cyclonedds (it has no discovery-server client; vendors with one in this build: fastdds)"},
       {"--discovery-server 127.0.0.1:11811", "--discovery-server needs --discovery server"},
   };
   for (const auto& c : cases) {

@@ -306,6 +306,36 @@ TEST(Transport, VendorNamesAndErrors) {
   EXPECT_NE(t.error().ToString().find("domain_id"), std::string::npos);
 }
 
+// The registry of backends decides what MakeTransport accepts: what each vendor offers, and the
+// error for a vendor this build lacks.
+TEST(Transport, RegistryOfBackendsSaysWhatEachVendorOffers) {
+  const VendorCapabilities inproc = CapabilitiesOf(Vendor::kInProcess);
+  EXPECT_TRUE(inproc.available);
+  EXPECT_FALSE(inproc.discovery_server);
+  EXPECT_FALSE(inproc.security);
+  const VendorCapabilities fast = CapabilitiesOf(Vendor::kFastDds);
+  const VendorCapabilities cyclone = CapabilitiesOf(Vendor::kCycloneDds);
+  EXPECT_EQ(fast.available, VendorAvailable(Vendor::kFastDds));
+  EXPECT_EQ(cyclone.available, VendorAvailable(Vendor::kCycloneDds));
+  EXPECT_EQ(fast.discovery_server, fast.available);  // Fast DDS has a discovery server
+  EXPECT_EQ(fast.security, fast.available);
+  EXPECT_FALSE(cyclone.discovery_server);  // Cyclone DDS 0.10 has no discovery-server client
+  EXPECT_EQ(cyclone.security, cyclone.available);
+  TransportOptions o;
+  o.domain_id = 9;
+  o.security = SecurityOptions{};
+  o.security->writer_partition = "v0";
+  o.security->check_files = false;
+  auto t = MakeTransport(Vendor::kInProcess, o);
+  ASSERT_FALSE(t.ok());
+  EXPECT_NE(t.error().ToString().find("DDS Security needs a DDS vendor"), std::string::npos) << t.error().ToString();
+  if (!VendorAvailable(Vendor::kFastDds)) {  // a build without DDS (the sanitizer stages')
+    auto f = MakeTransport(Vendor::kFastDds, TransportOptions{});
+    ASSERT_FALSE(f.ok());
+    EXPECT_NE(f.error().ToString().find("not available in this build"), std::string::npos) << f.error().ToString();
+  }
+}
+
 TEST(Transport, CycloneConfigRaisesParticipantLimit) {
   TransportOptions o;
   const std::string xml = CycloneConfigXml(o);
@@ -362,7 +392,10 @@ TEST(Transport, ServerDiscoveryNeedsAnAddressAndFastDds) {
   o.discovery_server = "127.0.0.1:11811";
   auto c = MakeTransport(Vendor::kCycloneDds, o);
   ASSERT_FALSE(c.ok());
-  EXPECT_NE(c.error().ToString().find("Fast DDS only"), std::string::npos) << c.error().ToString();
+  // From the registry: Cyclone DDS has no discovery-server client (a build without it: not available).
+  const char* why =
+      VendorAvailable(Vendor::kCycloneDds) ? "has no discovery-server client" : "not available in this build";
+  EXPECT_NE(c.error().ToString().find(why), std::string::npos) << c.error().ToString();
   o.discovery_server = "127.0.0.1:70000";
   auto s = MakeDiscoveryServer(o);
   ASSERT_FALSE(s.ok());

@@ -737,6 +737,18 @@ bool ParseUdpAddress(const std::string& text, std::string* host, std::uint16_t* 
 /// True if this build has `vendor` (kInProcess always).
 bool VendorAvailable(Vendor vendor);
 
+/// What a vendor offers in this build (all false when it is not compiled in).
+struct VendorCapabilities {
+  bool available = false;         ///< compiled into this build
+  bool discovery_server = false;  ///< Discovery::kServer clients and MakeDiscoveryServer
+  bool security = false;          ///< TransportOptions::security (the DDS Security plugins)
+};
+VendorCapabilities CapabilitiesOf(Vendor vendor);
+
+/// The error text for Discovery::kServer on a vendor without a discovery-server client (MakeTransport's,
+/// and the services' when they check their options).
+std::string NoDiscoveryServerText(Vendor vendor);
+
 /// The Cyclone DDS XML configuration MakeTransport(kCycloneDds, options) uses (exposed for tests
 /// and for tools that want to print it).
 std::string CycloneConfigXml(const TransportOptions& options);

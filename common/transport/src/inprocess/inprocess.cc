@@ -11,7 +11,7 @@
 #include <mutex>
 #include <typeindex>
 
-#include "backends.h"
+#include "../backends.h"
 
 namespace swarmtrack::transport::detail {
 namespace {
