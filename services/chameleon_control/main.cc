@@ -125,8 +125,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
 
   const std::vector<service::MatchCheck> checks{service::Writers("target_estimate", reader, 1 + peers.size()),
                                                 service::Readers("setpoint", setpoints, 1)};
-  const auto discovery = service::Clock::now() + std::chrono::duration_cast<service::Clock::duration>(
-                                                     std::chrono::duration<double>(args.discovery_timeout_s));
+  const auto discovery = service::Now() + core::Seconds(args.discovery_timeout_s);
   if (!service::WaitMatched(kName, checks, discovery)) return service::StopRequested() ? 0 : 1;
 
   std::ofstream csv;
@@ -236,7 +235,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
     }
   }
   // Linger until the sensing process has left (it exits once it has the last setpoint), bounded.
-  const auto linger = service::Clock::now() + std::chrono::seconds(5);
+  const auto linger = service::Now() + std::chrono::seconds(5);
   service::WaitUntil(
       linger, [&](std::chrono::nanoseconds timeout) { (void)reader.Wait(timeout); },
       [&] {

@@ -78,8 +78,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
   std::vector<service::MatchCheck> checks;
   checks.push_back(service::Readers("target_estimate", estimates_w, static_cast<std::size_t>(opt.consumers)));
   checks.push_back(service::Writers("setpoint", setpoints, 1));
-  const auto discovery = service::Clock::now() + std::chrono::duration_cast<service::Clock::duration>(
-                                                     std::chrono::duration<double>(args.discovery_timeout_s));
+  const auto discovery = service::Now() + core::Seconds(args.discovery_timeout_s);
   if (!service::WaitMatched(kName, checks, discovery)) return service::StopRequested() ? 0 : 1;
 
   std::ofstream csv;
@@ -138,8 +137,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
     // Wait for the setpoint of step k+1 (older ones are stale duplicates: counted, ignored).
     Vec3 setpoint = Vec3::Constant(kNaN);
     bool have = false;
-    const auto deadline = service::Clock::now() + std::chrono::duration_cast<service::Clock::duration>(
-                                                      std::chrono::duration<double>(opt.step_timeout_s));
+    const auto deadline = service::Now() + core::Seconds(opt.step_timeout_s);
     service::WaitUntil(
         deadline,
         [&](std::chrono::nanoseconds timeout) {

@@ -76,8 +76,7 @@ class ControlService {
   const std::string& error() const { return error_; }
 
   int Run() {
-    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                             std::chrono::duration<double>(args_.discovery_timeout_s));
+    const auto deadline = service::Now() + core::Seconds(args_.discovery_timeout_s);
     std::vector<MatchCheck> extra;
     if (network_range_) extra.push_back(network_range_->Check());
     if (!WaitMatched("swarmtrack-control", Concat(Concat(lockstep_.Checks(), std::move(extra)), {Writers("target_estimate", *estimates_, 1),
@@ -102,7 +101,7 @@ class ControlService {
   }
 
  private:
-  Clock::time_point Deadline() const { return StepDeadline(args_, sc_.dt_s, 0.7); }
+  core::TimePoint Deadline() const { return StepDeadline(args_, sc_.dt_s, 0.7); }
 
   void StepOnce(const transport::ClockTickPacket& tick) {
     const std::uint64_t k = tick.step;

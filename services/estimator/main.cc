@@ -170,8 +170,7 @@ class EstimatorService {
   const std::string& error() const { return error_; }
 
   int Run() {
-    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                             std::chrono::duration<double>(args_.discovery_timeout_s));
+    const auto deadline = service::Now() + core::Seconds(args_.discovery_timeout_s);
     std::vector<MatchCheck> extra;
     if (network_range_) extra.push_back(network_range_->Check());
     if (!WaitMatched("swarmtrack-estimator",
@@ -220,7 +219,7 @@ class EstimatorService {
   }
 
  private:
-  Clock::time_point Deadline() const { return rounds_.deadline(); }
+  core::TimePoint Deadline() const { return rounds_.deadline(); }
 
   /// Vehicle states are reliable: a sender this estimator stopped waiting for (out of the live set
   /// after a timeout) may still have states in repair when the stop tick comes. They are taken here
@@ -233,8 +232,7 @@ class EstimatorService {
     nlohmann::json drained = nlohmann::json::object();
     if (network_range_) return drained;
     const auto before = states_->Counters();
-    const auto until =
-        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kDrainS));
+    const auto until = service::Now() + core::Seconds(kDrainS);
     auto behind = [&] {
       const auto c = states_->Counters();
       if (c.size() + 1 < n_) return true;  // a sender never heard at all
@@ -245,7 +243,7 @@ class EstimatorService {
       }
       return false;
     };
-    while (behind() && Clock::now() < until && !StopRequested()) {
+    while (behind() && service::Now() < until && !StopRequested()) {
       auto got =
           states_->WaitTake(std::min<std::chrono::nanoseconds>(Remaining(until), std::chrono::milliseconds(100)));
       if (!got.ok()) break;

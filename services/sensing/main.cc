@@ -76,8 +76,7 @@ class SensingService {
 
   int Run() {
     const auto n = static_cast<std::size_t>(sc_.vehicles);
-    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                             std::chrono::duration<double>(args_.discovery_timeout_s));
+    const auto deadline = service::Now() + core::Seconds(args_.discovery_timeout_s);
     if (!WaitMatched("swarmtrack-sensing", Concat(lockstep_.Checks(), {Readers("observation", *obs_, args_.ExpectedReaders(1)),
                                             Readers("vehicle_state", *state_, args_.ExpectedReaders(2 * n)),
                                             Writers("ground_truth", *truth_, 1), Writers("target_estimate", *estimates_, 1)}),

@@ -2,7 +2,12 @@
 /// Sub-commands of the `swarmtrack` command-line tool. Each takes the arguments after its name
 /// (argv[0] is the sub-command name) and returns the process exit status.
 
+#include "swarmtrack/core/clock.h"
+
 namespace swarmtrack::cli {
+
+/// The commands' clock (the host's steady clock): paces, timelines and solve times read it.
+inline core::Clock& CliClock() { return core::SteadyClock::Instance(); }
 
 int RunSimulate(int argc, char** argv);  ///< swarmtrack simulate (in-process simulator)
 int RunPosition(int argc, char** argv);  ///< swarmtrack position (multi-camera positioning)

@@ -53,7 +53,6 @@ namespace swarmtrack::cli {
 namespace {
 
 using nlohmann::json;
-using Clock = std::chrono::steady_clock;
 
 constexpr int kSkipExit = 77;  // ctest SKIP_RETURN_CODE: not root / no CAP_NET_ADMIN
 
@@ -281,7 +280,7 @@ class RangeController {
         return "error: step " + std::to_string(k) + ": expected " + std::to_string(n_) + " positions";
       }
     }
-    const auto t0 = Clock::now();
+    const auto t0 = CliClock().Now();
     int errors = 0, updates = 0;
     std::uint64_t in_steps = 0, out_steps = 0;
     json changes = json::array();
@@ -313,7 +312,7 @@ class RangeController {
       cur = std::move(out);
       ++updates;
     }
-    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    const double ms = std::chrono::duration<double, std::milli>(CliClock().Now() - t0).count();
     std::lock_guard lock(mu_);
     ++steps_;
     updates_ += static_cast<std::uint64_t>(updates);
@@ -782,8 +781,8 @@ int RunNetlab(int argc, char** argv) {
     return c;
   };
   ok = sup.Add(host_spec("world", lab.Name("w"), WorldHostCommand(o, layout)), &why);
-  std::map<int, Clock::time_point> late_at;
-  const auto t0 = Clock::now();
+  std::map<int, core::TimePoint> late_at;
+  const auto t0 = CliClock().Now();
   for (int i = 0; ok && i < n; ++i) {
     if (late.count(i)) {
       late_at[i] = t0 + std::chrono::milliseconds(static_cast<long>(late[i] * 1e3));
@@ -827,7 +826,7 @@ int RunNetlab(int argc, char** argv) {
     return c;
   };
   json fault_log = json::array();
-  std::map<int, Clock::time_point> cont_at;
+  std::map<int, core::TimePoint> cont_at;
   std::map<int, pid_t> stopped_pid;
   std::set<int> restarting;
   std::uint64_t progress = 0;
@@ -844,11 +843,11 @@ int RunNetlab(int argc, char** argv) {
       std::uint64_t done = 0;
       if (p >> done && done != progress) {
         progress = done;
-        timeline.push_back({std::chrono::duration<double>(Clock::now() - t0).count(), progress});
+        timeline.push_back({std::chrono::duration<double>(CliClock().Now() - t0).count(), progress});
         memory.Sample(progress);
       }
     }
-    const auto now = Clock::now();
+    const auto now = CliClock().Now();
     for (auto it = late_at.begin(); it != late_at.end();) {
       if (now < it->second) {
         ++it;
@@ -953,8 +952,8 @@ int RunNetlab(int argc, char** argv) {
     if (w != st.end() && w->has_exited && !w->running) {
       // After a complete run the vehicles end on the stop tick by themselves (give them 15 s).
       const bool world_ok = WIFEXITED(w->last_status) && WEXITSTATUS(w->last_status) == 0;
-      const auto until = Clock::now() + std::chrono::seconds(world_ok ? 15 : 0);
-      while (Clock::now() < until && sup.Step(std::chrono::milliseconds(100))) {
+      const auto until = CliClock().Now() + std::chrono::seconds(world_ok ? 15 : 0);
+      while (CliClock().Now() < until && sup.Step(std::chrono::milliseconds(100))) {
       }
       break;
     }

@@ -82,9 +82,9 @@ int RunPosition(int argc, char** argv) {
   pb.r_lim = r_lim;
   if (!pb.IsValid(&why)) return Fail(why);
 
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = CliClock().Now();
   const ch::PositioningResult res = ch::SolvePositioning(pb, strategy);
-  const auto t1 = std::chrono::steady_clock::now();
+  const auto t1 = CliClock().Now();
   const double solve_us = std::chrono::duration<double, std::micro>(t1 - t0).count();
   if (res.status != ch::Status::kOk && res.status != ch::Status::kNotConverged) {
     std::cerr << "swarmtrack position: solver failed (" << ch::StatusName(res.status) << "): "

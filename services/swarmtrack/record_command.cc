@@ -573,21 +573,18 @@ int RunRecord(int argc, char** argv) {
   std::cerr << "swarmtrack record: recording domain " << domain << ", prefix '" << prefix << "', " << vehicles
             << " vehicles, " << topics.size() << " topics -> " << (out_path.empty() ? "live view only" : out_path)
             << "\n";
-  using Clock = std::chrono::steady_clock;
-  const auto started = Clock::now();
-  const auto ready_deadline =
-      started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ready_timeout_s));
+  const auto started = service::Now();
+  const auto ready_deadline = started + core::Seconds(ready_timeout_s);
   bool ready = false;
-  const auto viewer_deadline =
-      started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(live_view.wait_s));
+  const auto viewer_deadline = started + core::Seconds(live_view.wait_s);
   if (server && live_view.wait_s > 0.0) {
     std::cerr << "swarmtrack record: waiting up to " << live_view.wait_s << " s for a viewer to subscribe" << std::endl;
   }
-  auto next_ready = Clock::now();
+  auto next_ready = service::Now();
   std::uint64_t acked = ~std::uint64_t{0};
-  auto stop_seen_at = Clock::time_point::max();
-  auto signal_at = Clock::time_point::max();
-  auto last_data = Clock::now();
+  auto stop_seen_at = core::TimePoint::max();
+  auto signal_at = core::TimePoint::max();
+  auto last_data = service::Now();
   std::uint64_t log_time_ns = 0;
   std::uint64_t total = 0;
   // Acknowledgements a step needs before the recorder acknowledges it: every process at first, then
@@ -602,7 +599,7 @@ int RunRecord(int argc, char** argv) {
       }
     }
     total += got;
-    const auto now = Clock::now();
+    const auto now = service::Now();
     if (got > 0) last_data = now;
     if (!ready) {
       bool all = true;
@@ -630,15 +627,15 @@ int RunRecord(int argc, char** argv) {
         done_by_step.erase(done_by_step.begin(), done_by_step.upper_bound(tick_step));
       }
     }
-    if (stop_tick && stop_seen_at == Clock::time_point::max()) {
+    if (stop_tick && stop_seen_at == core::TimePoint::max()) {
       stop_seen_at = now;
       announce(service::kStopAckStep);
     }
-    if (service::StopRequested() && signal_at == Clock::time_point::max()) signal_at = now;
+    if (service::StopRequested() && signal_at == core::TimePoint::max()) signal_at = now;
     // After the stop tick or a signal: what is still in flight (the last step's samples) is taken
     // until nothing came for 300 ms, at most 3 s.
     const auto end_from = std::min(stop_seen_at, signal_at);
-    if (end_from != Clock::time_point::max() &&
+    if (end_from != core::TimePoint::max() &&
         ((now - last_data > std::chrono::milliseconds(300) && now - end_from > std::chrono::milliseconds(300)) ||
          now - end_from > std::chrono::seconds(3))) {
       break;
@@ -650,7 +647,7 @@ int RunRecord(int argc, char** argv) {
     }
   }
   if (derived && step_open) rec.OnStepEnd(step);
-  const double wall_s = std::chrono::duration<double>(Clock::now() - started).count();
+  const double wall_s = std::chrono::duration<double>(service::Now() - started).count();
   // Per-writer counts: the evidence that nothing was lost.
   nlohmann::json stats;
   std::uint64_t missed_total = 0;

@@ -206,17 +206,14 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
   std::cerr << "swarmtrack record: recording videography flight '" << sc.name << "' (" << drones << " drones), prefix '"
             << a.transport.topic_prefix << "' -> " << (a.out_path.empty() ? "live view only" : a.out_path) << "\n";
 
-  using Clock = std::chrono::steady_clock;
-  const auto started = Clock::now();
-  const auto ready_deadline =
-      started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(a.ready_timeout_s));
-  const auto viewer_deadline =
-      started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(a.viewer_wait_s));
+  const auto started = service::Now();
+  const auto ready_deadline = started + core::Seconds(a.ready_timeout_s);
+  const auto viewer_deadline = started + core::Seconds(a.viewer_wait_s);
   bool ready = false, have_assignment = false, stop_seen = false;
   std::uint64_t stop_step = 0, total = 0;
-  auto next_ready = Clock::now();
-  auto end_from = Clock::time_point::max();
-  auto last_data = Clock::now();
+  auto next_ready = service::Now();
+  auto end_from = core::TimePoint::max();
+  auto last_data = service::Now();
   std::uint64_t acked = 0;  // steps acknowledged (the next one to acknowledge)
   for (;;) {
     std::size_t got = 0;
@@ -238,7 +235,7 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
       rec.PutTrajectory(p, pub, m);
     });
     total += got;
-    const auto now = Clock::now();
+    const auto now = service::Now();
     if (got > 0) last_data = now;
     if (!ready) {
       const auto matched = [](auto& tp) {
@@ -261,16 +258,16 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
       next_ready = now + std::chrono::milliseconds(500);
     }
     while (acked < rec.steps_written()) announce(acked++);
-    if (stop_seen && rec.steps_written() > stop_step && end_from == Clock::time_point::max()) end_from = now;
-    if (service::StopRequested() && end_from == Clock::time_point::max()) end_from = now;
-    if (end_from != Clock::time_point::max() &&
+    if (stop_seen && rec.steps_written() > stop_step && end_from == core::TimePoint::max()) end_from = now;
+    if (service::StopRequested() && end_from == core::TimePoint::max()) end_from = now;
+    if (end_from != core::TimePoint::max() &&
         ((now - last_data > std::chrono::milliseconds(300) && now - end_from > std::chrono::milliseconds(300)) ||
          now - end_from > std::chrono::seconds(3))) {
       break;
     }
     if (got == 0) (void)trajectory.reader->Wait(std::chrono::milliseconds(5));
   }
-  const double wall_s = std::chrono::duration<double>(Clock::now() - started).count();
+  const double wall_s = std::chrono::duration<double>(service::Now() - started).count();
   nlohmann::json stats;
   std::uint64_t missed = 0, before_first = 0;
   stats["topics"] = {Stats(assignment, &missed, &before_first), Stats(target, &missed, &before_first),

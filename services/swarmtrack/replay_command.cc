@@ -52,7 +52,6 @@
 namespace swarmtrack::cli {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using transport::ClockTickPacket;
 using transport::GroundTruthPacket;
 using transport::HeartbeatPacket;
@@ -126,11 +125,11 @@ class Player {
   virtual bool Add(const std::string& bytes, std::optional<std::uint64_t>* step, std::string* why) = 0;
   virtual bool CreateWriters(transport::Transport& t, bool keep_all, std::string* why) = 0;
   /// Writes sample `i` through the writer of its sender (retried while a keep-all writer is full).
-  virtual bool Write(std::size_t i, Clock::time_point give_up, std::string* why) = 0;
+  virtual bool Write(std::size_t i, core::TimePoint give_up, std::string* why) = 0;
   /// Writers with no matched reader.
   virtual std::size_t Unmatched() = 0;
   /// Waits until every writer sees at least `readers` matched readers, or `until`; true if they do.
-  virtual bool WaitReaders(std::size_t readers, Clock::time_point until) = 0;
+  virtual bool WaitReaders(std::size_t readers, core::TimePoint until) = 0;
   virtual std::size_t Writers() const = 0;
   virtual const ClockTickPacket* Tick(std::size_t /*i*/) const { return nullptr; }
   virtual std::size_t Size() const = 0;
@@ -172,17 +171,17 @@ class TypedPlayer final : public Player {
     }
     return true;
   }
-  bool Write(std::size_t i, Clock::time_point give_up, std::string* why) override {
+  bool Write(std::size_t i, core::TimePoint give_up, std::string* why) override {
     for (;;) {
       const auto s = writers_[sender_of_[i]]->Write(samples_[i]);
       if (s.ok()) {
         ++written;
         return true;
       }
-      if (Clock::now() >= give_up || service::StopRequested()) {
+      if (service::Now() >= give_up || service::StopRequested()) {
         return (*why = topic + ": write failed: " + s.error().ToString(), false);
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));  // a full keep-all history: back-pressure
+      service::SleepFor(std::chrono::milliseconds(1));  // a full keep-all history: back-pressure
     }
   }
   std::size_t Unmatched() override {
@@ -193,7 +192,7 @@ class TypedPlayer final : public Player {
     }
     return u;
   }
-  bool WaitReaders(std::size_t readers, Clock::time_point until) override {
+  bool WaitReaders(std::size_t readers, core::TimePoint until) override {
     for (auto& w : writers_) {
       auto r = w->WaitForReaders(readers, service::Remaining(until));
       if (!r.ok() || !r.value()) return false;
@@ -753,7 +752,7 @@ int RunReplay(int argc, char** argv) {
   }
 
   if (server) WaitForLiveViewer("replay", live_view, *server);
-  const auto started = Clock::now();
+  const auto started = service::Now();
   std::cerr << me << path << ": " << items.size() << " samples on " << players.size() << " topics -> "
             << (no_dds ? std::string("no DDS (live view only)")
                        : "domain " + std::to_string(domain) + ", prefix '" + prefix + "' (" + dds + ")")
@@ -762,22 +761,22 @@ int RunReplay(int argc, char** argv) {
                 : fast   ? "fast"
                          : "recorded pace x " + std::to_string(rate))
             << "\n";
-  auto seconds = [](double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); };
+  auto seconds = [](double s) { return core::Seconds(s); };
   const double discovery_s = discovery_timeout_s >= 0.0 ? discovery_timeout_s : lockstep ? 60.0 : 5.0;
   // Publishes item i on DDS, then serves the file up to and including it live.
   auto write = [&](std::size_t i) {
-    if (!no_dds && !players[items[i].player]->Write(items[i].index, Clock::now() + seconds(lease_s), &why)) {
+    if (!no_dds && !players[items[i].player]->Write(items[i].index, service::Now() + seconds(lease_s), &why)) {
       std::cerr << me << why << "\n";
       return false;
     }
     serve_until(items[i].message + 1);
     return !live_failed;
   };
-  auto next_progress = Clock::now() + std::chrono::seconds(5);
+  auto next_progress = service::Now() + std::chrono::seconds(5);
   auto progress = [&](const std::string& what) {
-    if (quiet || Clock::now() < next_progress) return;
-    next_progress = Clock::now() + std::chrono::seconds(5);
-    std::cerr << me << what << ", " << std::chrono::duration<double>(Clock::now() - started).count() << " s\n";
+    if (quiet || service::Now() < next_progress) return;
+    next_progress = service::Now() + std::chrono::seconds(5);
+    std::cerr << me << what << ", " << std::chrono::duration<double>(service::Now() - started).count() << " s\n";
   };
 
   nlohmann::json stats;
@@ -789,25 +788,24 @@ int RunReplay(int argc, char** argv) {
 
   if (!lockstep) {
     // Every writer matched by a reader (volatile writers send nothing to a reader that is not there yet).
-    const auto until = Clock::now() + seconds(no_dds ? 0.0 : discovery_s);
+    const auto until = service::Now() + seconds(no_dds ? 0.0 : discovery_s);
     std::size_t unmatched = 0;
     for (; !no_dds;) {
       unmatched = 0;
       for (auto& p : players) unmatched += p->Unmatched();
-      if (unmatched == 0 || Clock::now() >= until || service::StopRequested()) break;
+      if (unmatched == 0 || service::Now() >= until || service::StopRequested()) break;
       // Discovery has no event to wait on across all writers: poll it (start-up only).
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      service::SleepFor(std::chrono::milliseconds(20));
     }
     if (unmatched > 0) std::cerr << me << unmatched << " writers have no reader yet; replaying anyway\n";
-    const auto t0 = Clock::now();
+    const auto t0 = service::Now();
     const std::uint64_t first = items.front().time_ns;
     serve_until(items.front().message);  // what the file has before its first sample (/run_info)
     for (std::size_t i = 0; i < items.size() && !service::StopRequested(); ++i) {
       if (!fast && items[i].time_ns > first) {
         // Pacing to the recording's clock (not synchronisation): sleep until the sample is due.
-        const auto due = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-                                  static_cast<double>(items[i].time_ns - first) * 1e-9 / rate));
-        if (due > Clock::now()) std::this_thread::sleep_until(due);
+        const auto due = t0 + core::Seconds(static_cast<double>(items[i].time_ns - first) * 1e-9 / rate);
+        if (due > service::Now()) service::SleepUntil(due);
       }
       if (!write(i)) {
         failed = true;
@@ -818,7 +816,7 @@ int RunReplay(int argc, char** argv) {
       serve_until(i + 1 < items.size() ? items[i + 1].message : file_messages.size());
       progress(std::to_string(i + 1) + " of " + std::to_string(items.size()) + " samples");
     }
-    run_wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    run_wall_s = std::chrono::duration<double>(service::Now() - t0).count();
   } else {
     auto& clock = *players[*clock_player];
     auto& clock_writer = static_cast<TypedPlayer<ClockTickPacket>&>(clock);
@@ -862,12 +860,12 @@ int RunReplay(int argc, char** argv) {
         }
       }
     };
-    const auto ready_until = Clock::now() + seconds(discovery_s);
-    auto next_ready_report = Clock::now() + std::chrono::seconds(10);
-    while (!service::StopRequested() && Clock::now() < ready_until) {
+    const auto ready_until = service::Now() + seconds(discovery_s);
+    auto next_ready_report = service::Now() + std::chrono::seconds(10);
+    while (!service::StopRequested() && service::Now() < ready_until) {
       take_done(&ready, service::kReadyStep);
       if (std::includes(ready.begin(), ready.end(), expected.begin(), expected.end())) break;
-      if (!quiet && Clock::now() >= next_ready_report) {
+      if (!quiet && service::Now() >= next_ready_report) {
         std::cerr << me << ready.size() << " of " << expected.size() << " processes ready\n";
         next_ready_report += std::chrono::seconds(10);
       }
@@ -916,7 +914,7 @@ int RunReplay(int argc, char** argv) {
                 << ", prefix '" << prefix << "')\n";
       return 1;
     }
-    const auto t0 = Clock::now();
+    const auto t0 = service::Now();
     const std::uint64_t first_time = items[step_items.front()].time_ns;
     for (std::size_t s = 0; s < step_items.size() && !service::StopRequested(); ++s) {
       const std::size_t tick_item = step_items[s];
@@ -924,9 +922,8 @@ int RunReplay(int argc, char** argv) {
       current_step = k;
       if (rate_opt->count() > 0 && items[tick_item].time_ns > first_time) {
         // --rate: a step no sooner than its recorded time / rate (pacing, not synchronisation).
-        const auto due = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-                                  static_cast<double>(items[tick_item].time_ns - first_time) * 1e-9 / rate));
-        if (due > Clock::now()) std::this_thread::sleep_until(due);
+        const auto due = t0 + core::Seconds(static_cast<double>(items[tick_item].time_ns - first_time) * 1e-9 / rate);
+        if (due > service::Now()) service::SleepUntil(due);
       }
       const auto& bucket = step_samples[k];
       std::size_t b = 0;
@@ -945,7 +942,7 @@ int RunReplay(int argc, char** argv) {
       auto answered = [&](const std::pair<VehicleId, ProcessKind>& p) {
         return done.count(p) && (p.second != ProcessKind::kEstimator || estimated.count(p.first));
       };
-      const auto deadline = Clock::now() + seconds(lease_s);
+      const auto deadline = service::Now() + seconds(lease_s);
       for (;;) {
         take_done(&done, k);
         for (auto& [v, rs] : est_readers) {
@@ -959,8 +956,8 @@ int RunReplay(int argc, char** argv) {
           }
         }
         if (std::all_of(live.begin(), live.end(), answered) || service::StopRequested()) break;
-        const auto left = deadline - Clock::now();
-        if (left <= Clock::duration::zero()) break;
+        const auto left = deadline - service::Now();
+        if (left <= core::Duration::zero()) break;
         const auto slice = std::min<std::chrono::nanoseconds>(left, std::chrono::milliseconds(100));
         // Block on the reader of the first missing answer (every one is needed before the step ends).
         for (const auto& p : live) {
@@ -992,7 +989,7 @@ int RunReplay(int argc, char** argv) {
         break;
       }
     }
-    run_wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    run_wall_s = std::chrono::duration<double>(service::Now() - t0).count();
     // The end: the recorded stop tick (or one made like the world's), and every live process's ack.
     // Also after an interruption or a cut recording: the processes must not wait for a step that
     // never comes.
@@ -1012,8 +1009,8 @@ int RunReplay(int argc, char** argv) {
       for (std::size_t i : post_run) (void)write(i);
     }
     std::set<std::pair<VehicleId, ProcessKind>> acked;
-    const auto until = Clock::now() + seconds(lease_s);
-    while (Clock::now() < until) {
+    const auto until = service::Now() + seconds(lease_s);
+    while (service::Now() < until) {
       take_done(&acked, service::kStopAckStep);
       if (std::includes(acked.begin(), acked.end(), live.begin(), live.end())) break;
       wait_missing(live, acked, std::chrono::milliseconds(100));
@@ -1042,7 +1039,7 @@ int RunReplay(int argc, char** argv) {
               << file_messages.size() << " in the file\n";
     if (live_failed) failed = true;
   }
-  const double wall_s = std::chrono::duration<double>(Clock::now() - started).count();
+  const double wall_s = std::chrono::duration<double>(service::Now() - started).count();
   std::uint64_t samples = 0;
   stats["topics"] = nlohmann::json::array();
   for (const auto& p : players) {

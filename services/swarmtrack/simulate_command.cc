@@ -30,14 +30,14 @@ class PacedObserver final : public sim::StepObserver {
   PacedObserver(sim::StepObserver* inner, double pace) : inner_(inner), pace_(pace) {}
   void OnStepBegin(std::uint64_t step, double time_s, const target::TargetState& target,
                    const std::vector<sim::VehicleTruthView>& vehicles) override {
-    const auto now = std::chrono::steady_clock::now();
+    const auto now = CliClock().Now();
     if (!started_) {
       started_ = true;
       t0_ = now;
       time0_s_ = time_s;
     } else if (pace_ > 0.0) {
-      std::this_thread::sleep_until(t0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                              std::chrono::duration<double>((time_s - time0_s_) / pace_)));
+      CliClock().SleepUntil(
+          t0_ + std::chrono::duration_cast<core::Duration>(std::chrono::duration<double>((time_s - time0_s_) / pace_)));
     }
     if (inner_ != nullptr) inner_->OnStepBegin(step, time_s, target, vehicles);
   }
@@ -70,7 +70,7 @@ class PacedObserver final : public sim::StepObserver {
   sim::StepObserver* inner_;
   double pace_;
   bool started_ = false;
-  std::chrono::steady_clock::time_point t0_;
+  core::TimePoint t0_;
   double time0_s_ = 0.0;
 };
 

@@ -235,13 +235,13 @@ int RunSimulateVideography(int argc, char** argv) {
   for (int k = 0; k < runs; ++k) {
     vg::TrialResult r;
     vg::FlightParams run_params = fp;
-    const auto wall0 = std::chrono::steady_clock::now();
+    const auto wall0 = CliClock().Now();
     if (k == 0 && (recording || pace > 0.0)) {
       run_params.on_step = [&](const vg::FlightStepView& v) {
         if (recording) recorder.PutFlightStep(v);
         if (pace > 0.0) {
-          std::this_thread::sleep_until(wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                    std::chrono::duration<double>(v.t_s / pace)));
+          CliClock().SleepUntil(
+              wall0 + std::chrono::duration_cast<core::Duration>(std::chrono::duration<double>(v.t_s / pace)));
         }
       };
     }

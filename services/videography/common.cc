@@ -52,7 +52,7 @@ transport::Qos PredictionQos() { return SharedEstimateQos(); }
 
 std::optional<std::vector<vg::DroneSchedule>> AwaitAssignment(const std::string& name, transport::Transport& t,
                                                               const vg::VideographyScenario& sc,
-                                                              Clock::time_point deadline) {
+                                                              core::TimePoint deadline) {
   transport::Qos q = AssignmentQos();
   q.depth = 32;  // reader side: a stale or hostile writer cannot push the planner's sample out
   auto r = t.CreateReader<protocol::ShotAssignmentPacket>({.topic = std::nullopt, .qos = q});

@@ -48,7 +48,7 @@ transport::Qos PredictionQos();
 /// nullopt with the reason printed on timeout, stop or a bad assignment.
 std::optional<std::vector<vg::DroneSchedule>> AwaitAssignment(const std::string& name, transport::Transport& t,
                                                               const vg::VideographyScenario& sc,
-                                                              Clock::time_point deadline);
+                                                              core::TimePoint deadline);
 
 /// The radio-loss channel of the peers' predictions (beside sim::Channel's state 1 and consensus 2)
 /// and the seed of its loss draws (the scenario's seed: every drone of a run draws from the same
@@ -57,8 +57,6 @@ inline constexpr std::uint64_t kPredictionChannel = 3;
 inline std::uint64_t PredictionLossSeed(const vg::VideographyScenario& sc) { return sc.seed; }
 
 /// Seconds as a steady-clock deadline from now.
-inline Clock::time_point After(double s) {
-  return Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
-}
+inline core::TimePoint After(double s) { return service::Now() + core::Seconds(s); }
 
 }  // namespace swarmtrack::service::videography

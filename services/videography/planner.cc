@@ -50,6 +50,6 @@ int main(int argc, char** argv) {
             << "\", \"objective\": " << plan.result.objective << ", \"assigned\": " << plan.result.assignment.size()
             << "}" << std::endl;
   // Transient-local: the sample lives as long as its writer. Stay until the run is over.
-  while (!service::StopRequested()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  while (!service::StopRequested()) service::SleepFor(std::chrono::milliseconds(50));
   return 0;
 }

@@ -134,14 +134,12 @@ int main(int argc, char** argv) {
       }
     }
   };
-  const auto wall0 = service::Clock::now();
+  const auto wall0 = service::Now();
   for (std::uint64_t k = 0; k <= steps; ++k) {
     if (service::StopRequested()) return 0;
     current = k;
     const double tk = static_cast<double>(k) * dt;
-    if (args.realtime)
-      std::this_thread::sleep_until(
-          wall0 + std::chrono::duration_cast<service::Clock::duration>(std::chrono::duration<double>(tk)));
+    if (args.realtime) service::SleepUntil(wall0 + core::Seconds(tk));
     const vg::TargetState ts = truth.At(tk);
     if (!targets.Write(vg::EncodeTarget(ts, k, k == steps, ++seq)).ok())
       return (std::cerr << kName << ": target write failed at step " << k << "\n", 1);
@@ -168,9 +166,8 @@ int main(int argc, char** argv) {
     } else {
       // Real time: what has arrived by the next tick (its own step's, or the latest before it).
       take(std::chrono::nanoseconds(0));
-      (void)service::WaitUntil(
-          wall0 + std::chrono::duration_cast<service::Clock::duration>(std::chrono::duration<double>(tk + 0.9 * dt)),
-          take, [&] { return by_step.count(k) != 0 && by_step[k].size() == drones; });
+      (void)service::WaitUntil(wall0 + core::Seconds(tk + 0.9 * dt), take,
+                               [&] { return by_step.count(k) != 0 && by_step[k].size() == drones; });
       for (std::size_t d = 0; d < drones; ++d) {
         const auto it = by_step.count(k) != 0 ? by_step[k].find(static_cast<VehicleId>(d)) : by_step[k].end();
         bool solved = false;
@@ -203,7 +200,7 @@ int main(int argc, char** argv) {
   vg::TrialResult r;
   metrics.Finish(&r);
   r.target = truth.lap();
-  r.wall_s = std::chrono::duration<double>(service::Clock::now() - wall0).count();
+  r.wall_s = std::chrono::duration<double>(service::Now() - wall0).count();
   const auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   nlohmann::json j;
   j["scenario"] = sc.name;

@@ -78,7 +78,7 @@ class RadioControl {
       off += static_cast<std::size_t>(w);
     }
     const std::string want = "ok " + std::to_string(k);
-    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+    const auto until = service::Now() + core::Seconds(timeout_s);
     for (;;) {
       const auto nl = in_.find('\n');
       if (nl != std::string::npos) {
@@ -87,7 +87,7 @@ class RadioControl {
         if (got == want) return true;
         return (*why = "radio controller answered '" + got + "' to step " + std::to_string(k), false);
       }
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now()).count();
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - service::Now()).count();
       if (left <= 0 || StopRequested()) return (*why = "radio controller did not answer step " + std::to_string(k), false);
       pollfd pf{fd_, POLLIN, 0};
       if (poll(&pf, 1, static_cast<int>(std::min<long>(left, 100))) <= 0) continue;
@@ -215,9 +215,8 @@ class WorldService {
   const std::string& error() const { return error_; }
 
   int Run() {
-    const auto started = Clock::now();
-    const auto start_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                   std::chrono::duration<double>(args_.discovery_timeout_s));
+    const auto started = service::Now();
+    const auto start_deadline = service::Now() + core::Seconds(args_.discovery_timeout_s);
     // Every process announces itself once all its endpoints matched and it heard this standby tick.
     ClockTickPacket standby;
     standby.header.sender = protocol::kWorldSender;
@@ -245,9 +244,9 @@ class WorldService {
         start_deadline,
         [&](std::chrono::nanoseconds t) {
           TakeDone(std::chrono::nanoseconds(0), &ready, nullptr, 0);
-          if (Clock::now() >= next_report) {
+          if (service::Now() >= next_report) {
             std::cerr << "swarmtrack-world: " << ready.size() << " of " << all_.size() << " processes ready after "
-                      << std::chrono::duration<double>(Clock::now() - started).count() << " s\n";
+                      << std::chrono::duration<double>(service::Now() - started).count() << " s\n";
             next_report += std::chrono::seconds(10);
           }
           if (t.count() > 0) {
@@ -271,7 +270,7 @@ class WorldService {
                 << truth_readers << " readers; starting without the others\n";
     }
     live_ = ready;
-    discovery_s_ = std::chrono::duration<double>(Clock::now() - started).count();
+    discovery_s_ = std::chrono::duration<double>(service::Now() - started).count();
     std::cerr << "swarmtrack-world: " << ready.size() << " processes ready, starting\n";
     heartbeat_.SetState(transport::ProcessState::kRunning);
     std::ofstream dump;
@@ -280,9 +279,9 @@ class WorldService {
       dump << "step,vehicle,valid,x,y\n";
       dump.precision(17);
     }
-    const auto wall0 = Clock::now();
+    const auto wall0 = service::Now();
     const std::uint64_t total = sc_.steps();
-    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(sc_.dt_s));
+    const auto period = core::Seconds(sc_.dt_s);
     std::vector<std::optional<TargetEstimatePacket>> estimates(n_);
     for (std::uint64_t k = 0; k < total && !StopRequested(); ++k) {
       const auto tick_time = wall0 + period * static_cast<long>(k);
@@ -310,10 +309,7 @@ class WorldService {
       for (auto& e : estimates) e.reset();
       std::set<ProcessId> done;
       std::vector<bool> sp_now(n_, false);
-      const auto deadline =
-          args_.realtime ? tick_time + period
-                         : Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                              std::chrono::duration<double>(args_.lease_s));
+      const auto deadline = args_.realtime ? tick_time + period : service::Now() + core::Seconds(args_.lease_s);
       // Process p answered step k: its ack, plus its setpoint (control) or estimate (estimator).
       auto answered = [&](const ProcessId& p) {
         return done.count(p) && (p.kind != ProcessKind::kControl || sp_now[p.vehicle]) &&
@@ -390,10 +386,10 @@ class WorldService {
       if (args_.realtime) {
         const auto left = Remaining(tick_time + period);
         // Pacing to the wall clock (real-time mode), not synchronisation: sleep until the next tick.
-        if (left.count() > 0) std::this_thread::sleep_for(left);
+        if (left.count() > 0) service::SleepFor(left);
       }
     }
-    const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+    const double wall_s = std::chrono::duration<double>(service::Now() - wall0).count();
     ClockTickPacket stop;
     stop.header.sender = protocol::kWorldSender;
     stop.header.sequence = ++tick_sequence_;
@@ -407,7 +403,7 @@ class WorldService {
     // Every live process acknowledges the stop tick (then writes its files and exits).
     std::set<ProcessId> acked;
     WaitUntil(
-        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(args_.lease_s)),
+        service::Now() + core::Seconds(args_.lease_s),
         [&](std::chrono::nanoseconds t) {
           auto got = TakeAllDone();
           if (got.ok()) {

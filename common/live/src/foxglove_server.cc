@@ -16,6 +16,8 @@
 #include <websocketpp/config/asio_no_tls.hpp>
 #include <websocketpp/server.hpp>
 
+#include "swarmtrack/core/clock.h"
+
 namespace swarmtrack::live {
 namespace {
 
@@ -454,9 +456,8 @@ bool FoxgloveServer::Close(std::string* why) {
     return false;
   }
   // Let the clients have what is queued, then close them and let the I/O loop run out.
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                             std::chrono::duration<double>(m.options.flush_timeout_s));
+  core::Clock& clock = core::SteadyClock::Instance();
+  const core::TimePoint deadline = clock.Now() + core::Seconds(m.options.flush_timeout_s);
   for (;;) {
     bool empty = true;
     {
@@ -467,8 +468,8 @@ bool FoxgloveServer::Close(std::string* why) {
         if (!c.queue.empty() || (!ec && con && con->get_buffered_amount() > 0)) empty = false;
       }
     }
-    if (empty || std::chrono::steady_clock::now() >= deadline) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling the I/O thread's progress
+    if (empty || clock.Now() >= deadline) break;
+    clock.SleepFor(std::chrono::milliseconds(10));  // polling the I/O thread's progress
   }
   asio::post(m.ws.get_io_service(), [&m] {
     std::error_code ec;

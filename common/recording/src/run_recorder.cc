@@ -211,7 +211,7 @@ void RunRecorder::Log(int level, const std::string& text) {
 
 void RunRecorder::OnStepBegin(std::uint64_t step, double time_s, const target::TargetState& target,
                               const std::vector<sim::VehicleTruthView>& vehicles) {
-  if (step == 0) wall_start_ns_ = std::chrono::steady_clock::now().time_since_epoch().count();
+  if (step == 0) wall_.Restart();
   step_ = step;
   time_s_ = time_s;
   log_time_ns_ = static_cast<std::uint64_t>(std::llround(std::max(0.0, time_s) * 1e9));
@@ -473,8 +473,7 @@ void RunRecorder::OnRunEnd(const sim::Simulation& simulation) {
   j["steps"] = simulation.step();
   j["radio"] = {{"delivered", t.delivered}, {"dropped_range", t.dropped_range}, {"dropped_loss", t.dropped_loss}};
   j["unused_consensus_packets"] = simulation.unused_packets();
-  j["wall_s"] =
-      static_cast<double>(std::chrono::steady_clock::now().time_since_epoch().count() - wall_start_ns_) * 1e-9;
+  j["wall_s"] = wall_.ElapsedSeconds();
   end_json_ = j.dump();
   Log(foxglove::INFO, "run ended after " + std::to_string(simulation.step()) + " steps");
 }

@@ -11,12 +11,12 @@ ProgressBar::ProgressBar(std::string label, int total, bool enabled)
       total_(total),
       enabled_(enabled && total > 0),
       tty_(isatty(STDERR_FILENO) != 0),
-      start_(std::chrono::steady_clock::now()) {}
+      stopwatch_() {}
 
 void ProgressBar::Update(int done) {
   if (!enabled_) return;
   const double frac = static_cast<double>(done) / total_;
-  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double elapsed = stopwatch_.ElapsedSeconds();
   const double eta = done > 0 ? elapsed * (total_ - done) / done : 0.0;
   if (tty_) {
     constexpr int kWidth = 30;

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "swarmtrack/core/clock.h"
+
 namespace swarmtrack::sim {
 
 BatchReport RunBatch(const scenario::Scenario& scenario, const BatchOptions& options, Trace* first_trace,
@@ -13,7 +15,7 @@ BatchReport RunBatch(const scenario::Scenario& scenario, const BatchOptions& opt
   report.seed = options.seed;
   report.vehicles = scenario.vehicles;
   report.estimator = estimation::ToString(scenario.estimator.kind);
-  const auto start = std::chrono::steady_clock::now();
+  const core::Stopwatch wall;
   double simulated = 0.0;
   std::vector<double> rmse;
   std::vector<double> conv;
@@ -42,7 +44,7 @@ BatchReport RunBatch(const scenario::Scenario& scenario, const BatchOptions& opt
     if (r == 0 && first_errors != nullptr) *first_errors = sim.errors();
     if (options.progress) options.progress(r + 1, options.runs);
   }
-  report.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report.wall_s = wall.ElapsedSeconds();
   report.speed_x_realtime = report.wall_s > 0.0 ? simulated / report.wall_s : 0.0;
   if (!rmse.empty()) {
     double sum = 0.0;

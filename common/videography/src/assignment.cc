@@ -10,6 +10,8 @@
 #include <map>
 #include <sstream>
 
+#include "swarmtrack/core/clock.h"
+
 namespace swarmtrack::videography {
 
 namespace {
@@ -31,10 +33,6 @@ std::vector<Vertex> Vertices(const AssignmentProblem& p) {
 
 bool Follows(const AssignmentProblem& p, std::size_t j, double start_a, double start_b) {
   return start_b >= start_a + p.tau_s[j] - kTimeEps;
-}
-
-double Seconds(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void SortAssignment(std::vector<AssignedShot>* a) {
@@ -210,7 +208,7 @@ double AssignmentCost(const AssignmentProblem& p, const std::vector<AssignedShot
 }
 
 AssignmentResult SolveIlp(const AssignmentProblem& p, const IlpOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const core::Stopwatch t0;
   AssignmentResult r;
   if (!p.IsValid(&r.diagnosis)) return r;
   for (std::size_t j = 0; j < p.shots(); ++j) {
@@ -311,16 +309,16 @@ AssignmentResult SolveIlp(const AssignmentProblem& p, const IlpOptions& options)
   if (solver.isProvenPrimalInfeasible()) {
     r.status = AssignmentStatus::kInfeasible;
     r.diagnosis = DiagnoseInfeasible(p);
-    r.solve_time_s = Seconds(t0);
+    r.solve_time_s = t0.ElapsedSeconds();
     return r;
   }
   CbcModel model(solver);
   model.setLogLevel(0);
   model.messageHandler()->setLogLevel(0);
   model.solver()->messageHandler()->setLogLevel(0);
-  model.setMaximumSeconds(std::max(0.01, options.time_limit_s - Seconds(t0)));
+  model.setMaximumSeconds(std::max(0.01, options.time_limit_s - t0.ElapsedSeconds()));
   model.branchAndBound();
-  r.solve_time_s = Seconds(t0);
+  r.solve_time_s = t0.ElapsedSeconds();
   const double* x = model.bestSolution();
   if (model.isProvenInfeasible()) {
     r.status = AssignmentStatus::kInfeasible;
@@ -363,7 +361,7 @@ AssignmentResult SolveIlp(const AssignmentProblem& p, const IlpOptions& options)
 }
 
 AssignmentResult SolveExhaustive(const AssignmentProblem& p) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const core::Stopwatch t0;
   AssignmentResult r;
   if (!p.IsValid(&r.diagnosis)) return r;
   const std::size_t n = p.shots();
@@ -397,7 +395,7 @@ AssignmentResult SolveExhaustive(const AssignmentProblem& p) {
     }
     if (j == n) break;
   }
-  r.solve_time_s = Seconds(t0);
+  r.solve_time_s = t0.ElapsedSeconds();
   if (!std::isfinite(best)) {
     r.status = AssignmentStatus::kInfeasible;
     r.diagnosis = DiagnoseInfeasible(p);
@@ -411,7 +409,7 @@ AssignmentResult SolveExhaustive(const AssignmentProblem& p) {
 }
 
 AssignmentResult SolveGreedy(const AssignmentProblem& p) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const core::Stopwatch t0;
   AssignmentResult r;
   if (!p.IsValid(&r.diagnosis)) return r;
   std::vector<std::size_t> order(p.shots());
@@ -453,7 +451,7 @@ AssignmentResult SolveGreedy(const AssignmentProblem& p) {
       r.status = AssignmentStatus::kInfeasible;
       r.diagnosis = "greedy: no drone is free for shot " + std::to_string(j + 1) + " after its earlier choices";
       r.assignment.clear();
-      r.solve_time_s = Seconds(t0);
+      r.solve_time_s = t0.ElapsedSeconds();
       return r;
     }
     r.assignment.push_back(AssignedShot{best_d, j, best_c, 0, 0, 0, 0});
@@ -462,7 +460,7 @@ AssignmentResult SolveGreedy(const AssignmentProblem& p) {
   FillCosts(p, &r.assignment);
   r.status = AssignmentStatus::kOptimal;  // of the greedy rule, not of (3)
   r.objective = r.best_bound = AssignmentCost(p, r.assignment);
-  r.solve_time_s = Seconds(t0);
+  r.solve_time_s = t0.ElapsedSeconds();
   return r;
 }
 

@@ -7,6 +7,7 @@
 #include <limits>
 #include <thread>
 
+#include "swarmtrack/core/clock.h"
 #include "swarmtrack/videography/flight_steps.h"
 
 namespace swarmtrack::videography {
@@ -27,7 +28,7 @@ bool FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams
     if (why != nullptr) *why = "the plan has no assignment (status " + std::string(ToString(plan.result.status)) + ")";
     return false;
   }
-  const auto wall0 = std::chrono::steady_clock::now();
+  const core::Stopwatch wall;
   const TargetTruth truth(DriveLap(s.target, s.seed, params.trial_lap_offset + static_cast<std::uint64_t>(trial)));
   const MpcParams& mp = params.mpc;
   const auto drones = static_cast<std::size_t>(s.drones);
@@ -101,7 +102,7 @@ bool FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams
   }
   metrics.Finish(out);
   out->target = truth.lap();
-  out->wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  out->wall_s = wall.ElapsedSeconds();
   return true;
 }
 

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <type_traits>
 
+#include "swarmtrack/core/clock.h"
+
 namespace swarmtrack::videography {
 
 namespace {
@@ -788,7 +790,7 @@ std::vector<DroneInput> ViewpointMpc::InitialGuess(const MpcRequest& r) const {
 }
 
 MpcResult ViewpointMpc::Solve(const MpcRequest& request) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const core::Stopwatch t0;
   MpcResult out;
   const auto n = static_cast<std::size_t>(std::max(params_.horizon, 1));
   std::string why;
@@ -865,7 +867,7 @@ MpcResult ViewpointMpc::Solve(const MpcRequest& request) {
   }
   Rollout(params_, request.x0, out.inputs, &out.states);
   previous_ = out.inputs;
-  out.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.solve_time_s = t0.ElapsedSeconds();
   return out;
 }
 

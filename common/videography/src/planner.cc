@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "swarmtrack/core/clock.h"
+
 namespace swarmtrack::videography {
 
 namespace {
@@ -70,7 +72,7 @@ bool VideographyScenario::IsValid(std::string* why) const {
 }
 
 bool BuildProblem(const VideographyScenario& s, Plan* plan, std::string* why) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const core::Stopwatch t0;
   *plan = Plan();
   if (!s.IsValid(why)) return false;
   const PlannerParams& p = s.planner;
@@ -107,7 +109,7 @@ bool BuildProblem(const VideographyScenario& s, Plan* plan, std::string* why) {
     const ShotHeuristic &hj = (*heuristics)[j], &hk = (*heuristics)[k];
     return TransitionCost(hj, hj.first_step + (*sampled)[j][a], hk, hk.first_step + (*sampled)[k][b], dt, vmax, w);
   };
-  plan->heuristic_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  plan->heuristic_time_s = t0.ElapsedSeconds();
   return true;
 }
 

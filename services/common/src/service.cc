@@ -239,17 +239,17 @@ transport::Qos DeepReaderQos(transport::QosClass qos_class) {
   return q;
 }
 
-Clock::time_point StepDeadline(const ServiceArgs& args, double dt_s, double fraction) {
+core::TimePoint StepDeadline(const ServiceArgs& args, double dt_s, double fraction) {
   const double s = fraction * (args.realtime ? dt_s : args.lease_s);
-  return Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+  return service::Now() + core::Seconds(s);
 }
 
-std::chrono::nanoseconds Remaining(Clock::time_point deadline) {
-  const auto left = deadline - Clock::now();
+std::chrono::nanoseconds Remaining(core::TimePoint deadline) {
+  const auto left = deadline - service::Now();
   return left.count() > 0 ? std::chrono::duration_cast<std::chrono::nanoseconds>(left) : std::chrono::nanoseconds(0);
 }
 
-bool WaitUntil(Clock::time_point deadline, const std::function<void(std::chrono::nanoseconds)>& poll,
+bool WaitUntil(core::TimePoint deadline, const std::function<void(std::chrono::nanoseconds)>& poll,
                const std::function<bool()>& done) {
   return core::WaitUntil(core::SteadyClock::Instance(), deadline, poll, done, StopRequested);
 }
@@ -353,21 +353,21 @@ void Participant::Done(std::uint64_t step, std::int64_t compute_ns) {
   Trace(ToString(id_), "done", step);
 }
 
-bool WaitMatched(const std::string& name, const std::vector<MatchCheck>& checks, Clock::time_point deadline) {
-  const auto t0 = Clock::now();
+bool WaitMatched(const std::string& name, const std::vector<MatchCheck>& checks, core::TimePoint deadline) {
+  const auto t0 = service::Now();
   for (const auto& c : checks) {
     for (;;) {
       if (StopRequested()) return false;
       const auto left = Remaining(deadline);
       if (c.wait(std::min<std::chrono::nanoseconds>(left, std::chrono::milliseconds(200)))) break;
-      if (Clock::now() >= deadline) {
+      if (service::Now() >= deadline) {
         std::cerr << name << ": discovery timeout: " << c.what << " matched " << c.matched() << " of " << c.wanted
                   << "\n";
         return false;
       }
     }
     std::cerr << name << ": " << c.what << " matched " << c.matched() << " after "
-              << std::chrono::duration<double>(Clock::now() - t0).count() << " s\n";
+              << std::chrono::duration<double>(service::Now() - t0).count() << " s\n";
   }
   return true;
 }
@@ -412,7 +412,7 @@ void Trace(const std::string& who, const char* what, std::uint64_t step) {
     return v != nullptr && v[0] == '1';
   }();
   if (!enabled) return;
-  const auto us = std::chrono::duration_cast<std::chrono::microseconds>(Clock::now().time_since_epoch()).count();
+  const auto us = std::chrono::duration_cast<std::chrono::microseconds>(service::Now().time_since_epoch()).count();
   std::fprintf(stderr, "TRACE %lld %s %s %llu\n", static_cast<long long>(us), who.c_str(), what,
                static_cast<unsigned long long>(step));
 }
@@ -440,7 +440,7 @@ NetworkRange::NetworkRange(transport::Transport& t, VehicleId self, double range
 
 MatchCheck NetworkRange::Check() { return Writers("ground_truth", *reader_, 1); }
 
-bool NetworkRange::Update(std::uint64_t k, Clock::time_point deadline) {
+bool NetworkRange::Update(std::uint64_t k, core::TimePoint deadline) {
   std::optional<transport::GroundTruthPacket> truth;
   if (early_ && early_->step == k) truth = early_;
   if (early_ && early_->step <= k) early_.reset();

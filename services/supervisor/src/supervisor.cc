@@ -181,7 +181,9 @@ std::string ShellQuote(const std::vector<std::string>& argv) {
   return out;
 }
 
-Supervisor::Supervisor(SupervisorOptions options) : options_(std::move(options)) { EnsureWakePipe(); }
+Supervisor::Supervisor(SupervisorOptions options, core::Clock& clock) : options_(std::move(options)), clock_(clock) {
+  EnsureWakePipe();
+}
 
 Supervisor::~Supervisor() { Stop(); }
 
@@ -314,7 +316,7 @@ bool Supervisor::Spawn(Child* c) {
   c->state.running = true;
   c->state.restart_at.reset();
   ++c->state.starts;
-  c->started_at = Clock::now();
+  c->started_at = clock_.Now();
   Say("started " + c->spec.name + " (pid " + std::to_string(pid) + ", start " + std::to_string(c->state.starts) +
       "): " + ShellQuote(c->spec.argv));
   return true;
@@ -328,7 +330,7 @@ void Supervisor::OnEnded(Child* c, int status, double cpu_s) {
   c->state.ended_in_stop = stopping_;
   const bool failed = !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   if (failed && !stopping_) ++c->state.failures;
-  const double ran_s = std::chrono::duration<double>(Clock::now() - c->started_at).count();
+  const double ran_s = std::chrono::duration<double>(clock_.Now() - c->started_at).count();
   c->state.cpu_s += cpu_s;
   c->state.ran_s += ran_s;
   Say(c->spec.name + " ended after " + std::to_string(ran_s) + " s (" + std::to_string(cpu_s) +
@@ -346,7 +348,7 @@ void Supervisor::OnEnded(Child* c, int status, double cpu_s) {
   }
   ++c->state.consecutive_restarts;
   const double delay = BackoffDelay(p, c->state.consecutive_restarts);
-  c->state.restart_at = Clock::now() + ToMs(delay);
+  c->state.restart_at = clock_.Now() + ToMs(delay);
   Say("restarting " + c->spec.name + " in " + std::to_string(delay) + " s (restart " +
       std::to_string(c->state.consecutive_restarts) + ")");
 }
@@ -372,7 +374,7 @@ void Supervisor::Reap() {
 void Supervisor::BeginStop() {
   if (stopping_) return;
   stopping_ = true;
-  kill_at_ = Clock::now() + ToMs(options_.stop_timeout_s);
+  kill_at_ = clock_.Now() + ToMs(options_.stop_timeout_s);
   for (auto& c : children_) {
     c.state.restart_at.reset();
     if (c.state.running) {
@@ -385,7 +387,7 @@ void Supervisor::BeginStop() {
 bool Supervisor::Step(std::chrono::milliseconds max_wait) {
   Reap();
   if (g_stop.load()) BeginStop();
-  const auto now = Clock::now();
+  const auto now = clock_.Now();
   auto wake_at = now + max_wait;
   bool running = false;
   bool pending = false;
@@ -415,14 +417,14 @@ bool Supervisor::Step(std::chrono::milliseconds max_wait) {
   } else if (!running && !pending) {
     return false;
   }
-  const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(wake_at - Clock::now());
+  const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(wake_at - clock_.Now());
   if (wait.count() > 0) {
     pollfd pfd{g_wake[0], POLLIN, 0};
     if (g_wake[0] >= 0) {
       poll(&pfd, 1, static_cast<int>(std::min<std::int64_t>(wait.count(), 1000)));
     } else {
       // No wake pipe (pipe2 failed): bounded polling instead of event wake-ups.
-      std::this_thread::sleep_for(std::min(wait, std::chrono::milliseconds(50)));
+      clock_.SleepFor(std::min<core::Duration>(wait, std::chrono::milliseconds(50)));
     }
   }
   DrainWakePipe();

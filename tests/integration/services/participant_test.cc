@@ -63,7 +63,7 @@ TEST(Participant, ReadyOnlyAfterTheWorldsStandbyTick) {
   // The decoy alone completes the match counts the process checks before start-up ...
   const MatchCheck clock_writers = p.Checks().front();
   ASSERT_EQ(clock_writers.what, "clock writers");
-  ASSERT_TRUE(WaitMatched("participant-test", {clock_writers}, Clock::now() + 1s));
+  ASSERT_TRUE(WaitMatched("participant-test", {clock_writers}, service::Now() + 1s));
   auto done = world->CreateReader<StepDonePacket>(
                        {.topic = StepDoneTopic(ProcessKind::kEstimator), .qos = DeepReaderQos(transport::QosClass::kClock)})
                   .value();

@@ -177,8 +177,9 @@ TEST(Supervisor, CrashesAreCountedAndAStopEndIsNotACrash) {
                              "/mark.$$; [ \"$n\" -ge 2 ] || exit 5; echo third-start-is-up; exec sleep 100";
   ASSERT_TRUE(s.Add({"flaky", {"/bin/sh", "-c", script}, {}, Fast(Restart::kOnFailure, -1)}, &why));
   ASSERT_TRUE(s.Start(&why)) << why;
-  const auto deadline = Clock::now() + 30s;
-  while (Clock::now() < deadline && ReadFile(dir + "/flaky.log").find("third-start-is-up") == std::string::npos)
+  const auto deadline = core::SteadyClock::Instance().Now() + 30s;
+  while (core::SteadyClock::Instance().Now() < deadline &&
+         ReadFile(dir + "/flaky.log").find("third-start-is-up") == std::string::npos)
     s.Step(50ms);
   ASSERT_NE(ReadFile(dir + "/flaky.log").find("third-start-is-up"), std::string::npos);
   EXPECT_FALSE(s.stopping());
@@ -240,9 +241,10 @@ TEST(Supervisor, StopTermsThenKillsAndReachesGrandchildren) {
                     &why));
   ASSERT_TRUE(s.Start(&why)) << why;
   // The stubborn child must have installed its trap before the stop, or SIGTERM would just kill it.
-  const auto deadline = Clock::now() + 30s;
-  while (Clock::now() < deadline && (ReadFile(dir + "/stubborn.log").find("armed") == std::string::npos ||
-                                     ReadFile(dir + "/grandchild.pid").empty())) {
+  const auto deadline = core::SteadyClock::Instance().Now() + 30s;
+  while (core::SteadyClock::Instance().Now() < deadline &&
+         (ReadFile(dir + "/stubborn.log").find("armed") == std::string::npos ||
+          ReadFile(dir + "/grandchild.pid").empty())) {
     s.Step(50ms);  // the supervisor's own loop: wakes on child events, at most every 50 ms
   }
   ASSERT_NE(ReadFile(dir + "/stubborn.log").find("armed"), std::string::npos);

@@ -27,6 +27,8 @@ class Clock {
   virtual TimePoint Now() const = 0;
   /// Returns once Now() >= `t` (at once if `t` has passed).
   virtual void SleepUntil(TimePoint t) = 0;
+  /// Returns once `d` of this clock's time has passed (at once for d <= 0).
+  void SleepFor(Duration d) { SleepUntil(Now() + d); }
 };
 
 /// The real time: std::chrono::steady_clock.
@@ -55,6 +57,23 @@ class FakeClock final : public Clock {
 
  private:
   TimePoint now_;
+};
+
+/// Time elapsed on a clock since construction or Restart(): the wall-time figures of a run (solve
+/// times, x real time, progress), measured on the clock the caller was given (SteadyClock by default).
+class Stopwatch {
+ public:
+  explicit Stopwatch(const Clock& clock = SteadyClock::Instance()) : clock_(&clock), start_(clock.Now()) {}
+  void Restart() { start_ = clock_->Now(); }
+  /// When the stopwatch was (re)started.
+  TimePoint start() const { return start_; }
+  Duration Elapsed() const { return clock_->Now() - start_; }
+  /// Elapsed(), s.
+  double ElapsedSeconds() const { return std::chrono::duration<double>(Elapsed()).count(); }
+
+ private:
+  const Clock* clock_;
+  TimePoint start_;
 };
 
 /// Repeats `poll(timeout)` until `done()`, `clock` reaching `deadline`, or `stop()` (if given);

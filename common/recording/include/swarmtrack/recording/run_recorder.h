@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "swarmtrack/core/clock.h"
 #include "swarmtrack/protocol/topic_names.h"
 #include "swarmtrack/recording/mcap.h"
 #include "swarmtrack/recording/sink.h"
@@ -118,7 +119,7 @@ class RunRecorder : public sim::StepObserver {
   std::map<VehicleId, std::uint64_t> sequence_;         ///< per-vehicle writer counters of made-up packets
   std::uint64_t world_sequence_ = 0;
   std::string end_json_;
-  std::int64_t wall_start_ns_ = 0;  ///< steady clock at step 0
+  core::Stopwatch wall_;  ///< restarted at step 0
   bool wire_channels_ = true;
   std::string command_ = "swarmtrack simulate";       ///< /log name
   std::map<std::string, std::uint16_t> wire_topics_;  ///< PutWire channels by topic

@@ -5,6 +5,8 @@
 #include <chrono>
 #include <string>
 
+#include "swarmtrack/core/clock.h"
+
 namespace swarmtrack::report {
 
 class ProgressBar {
@@ -19,7 +21,7 @@ class ProgressBar {
   bool enabled_;
   bool tty_;
   int last_decile_ = -1;
-  std::chrono::steady_clock::time_point start_;
+  core::Stopwatch stopwatch_;  ///< for the elapsed time and the estimate of what is left
 };
 
 }  // namespace swarmtrack::report

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "swarmtrack/control/setpoint.h"
+#include "swarmtrack/core/clock.h"
 #include "swarmtrack/protocol/admission.h"
 #include "swarmtrack/protocol/packets.h"
 #include "swarmtrack/scenario/scenario.h"
@@ -27,7 +28,20 @@ class App;
 
 namespace swarmtrack::service {
 
-using Clock = std::chrono::steady_clock;
+/// The services' clock: the host's monotonic clock (core::SteadyClock, CLOCK_MONOTONIC, the clock of
+/// the packets' send_mono_ns). Every deadline, lease, pace and wait of a service reads it through
+/// here; what decides by time inside a step (round timing, peer leases) takes a core::Clock or a
+/// TimePoint from it, so unit tests give those a core::FakeClock.
+inline core::Clock& ServiceClock() { return core::SteadyClock::Instance(); }
+/// ServiceClock().Now().
+inline core::TimePoint Now() { return ServiceClock().Now(); }
+/// Sleeps `d` on the services' clock.
+template <class Rep, class Period>
+void SleepFor(std::chrono::duration<Rep, Period> d) {
+  ServiceClock().SleepFor(std::chrono::duration_cast<core::Duration>(d));
+}
+/// Sleeps until `t` on the services' clock.
+inline void SleepUntil(core::TimePoint t) { ServiceClock().SleepUntil(t); }
 
 /// Options every service takes.
 struct ServiceArgs {
@@ -124,10 +138,10 @@ transport::Qos DeepReaderQos(transport::QosClass qos_class);
 /// (lockstep) or of dt (real time). The fractions grow along the data flow (sensing 0.2, estimator
 /// 0.5, control 0.7, world 1.0), so when a process dies, whoever waits for it gives up before whoever
 /// waits for them: one crash drops one process, not the whole chain downstream of it.
-Clock::time_point StepDeadline(const ServiceArgs& args, double dt_s, double fraction);
+core::TimePoint StepDeadline(const ServiceArgs& args, double dt_s, double fraction);
 
 /// Wall-clock milliseconds left until `deadline` (>= 0).
-std::chrono::nanoseconds Remaining(Clock::time_point deadline);
+std::chrono::nanoseconds Remaining(core::TimePoint deadline);
 
 /// Repeats `poll` until `done()` or the deadline or a stop request; returns done(). `poll(t)` must
 /// block (event-driven, on a reader's Wait) for at most `t` and only while something is missing:
@@ -135,7 +149,7 @@ std::chrono::nanoseconds Remaining(Clock::time_point deadline);
 /// missing item. Take-then-Wait without the completeness check sleeps a whole slice after the last
 /// sample arrived (that was ~100 ms per lockstep step). The slice (100 ms) only bounds the reaction
 /// to a stop request; it is not a polling period.
-bool WaitUntil(Clock::time_point deadline, const std::function<void(std::chrono::nanoseconds)>& poll,
+bool WaitUntil(core::TimePoint deadline, const std::function<void(std::chrono::nanoseconds)>& poll,
                const std::function<bool()>& done);
 
 /// Identity of a lockstep participant.
@@ -212,7 +226,7 @@ class NetworkRange {
   MatchCheck Check();
   /// Takes the truth of step `k` (waiting for it up to `deadline`). False if it did not come: then
   /// every vehicle counts as reachable (the lease drops who does not answer).
-  bool Update(std::uint64_t k, Clock::time_point deadline);
+  bool Update(std::uint64_t k, core::TimePoint deadline);
   /// Vehicle `j` is within C_r of this vehicle at the step of the last Update (true ones only).
   bool Reachable(VehicleId j) const { return j < reach_.size() ? reach_[j] != 0 : true; }
 
@@ -228,7 +242,7 @@ inline std::vector<MatchCheck> Concat(std::vector<MatchCheck> a, std::vector<Mat
   return a;
 }
 /// Waits (blocking, bounded by the deadline) until every check holds; prints what is missing.
-bool WaitMatched(const std::string& name, const std::vector<MatchCheck>& checks, Clock::time_point deadline);
+bool WaitMatched(const std::string& name, const std::vector<MatchCheck>& checks, core::TimePoint deadline);
 
 class Heartbeat;
 
@@ -254,10 +268,9 @@ class Participant {
   template <typename Step>
   void Run(Step&& step) {
     while (auto tick = NextTick()) {
-      const auto t0 = std::chrono::steady_clock::now();
+      const auto t0 = service::Now();
       step(*tick);
-      Done(tick->step,
-           std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count());
+      Done(tick->step, std::chrono::duration_cast<std::chrono::nanoseconds>(service::Now() - t0).count());
     }
   }
   std::uint64_t sequence() { return ++sequence_; }

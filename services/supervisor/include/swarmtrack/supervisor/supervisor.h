@@ -30,9 +30,9 @@
 #include <string>
 #include <vector>
 
-namespace swarmtrack::supervisor {
+#include "swarmtrack/core/clock.h"
 
-using Clock = std::chrono::steady_clock;
+namespace swarmtrack::supervisor {
 
 /// When a child that ended is started again.
 enum class Restart {
@@ -105,7 +105,7 @@ struct ChildState {
   /// that spins instead of waiting shows cpu_s close to ran_s (an idle one a few percent).
   double cpu_s = 0.0;
   double ran_s = 0.0;
-  std::optional<Clock::time_point> restart_at;  ///< scheduled restart, if any
+  std::optional<core::TimePoint> restart_at;  ///< scheduled restart, if any
 };
 
 /// "exit status N" / "killed by signal NAME" for a waitpid status.
@@ -124,7 +124,9 @@ struct Outcome {
 
 class Supervisor {
  public:
-  explicit Supervisor(SupervisorOptions options);
+  /// Children's start times, back-off and stop deadlines are read from `clock` (it must outlive
+  /// the supervisor); waiting for children is by poll(2) on their exit, so `clock` is the host's.
+  explicit Supervisor(SupervisorOptions options, core::Clock& clock = core::SteadyClock::Instance());
   /// Stops every running child (Stop()).
   ~Supervisor();
   Supervisor(const Supervisor&) = delete;
@@ -177,7 +179,7 @@ class Supervisor {
   struct Child {
     ChildSpec spec;
     ChildState state;
-    Clock::time_point started_at{};
+    core::TimePoint started_at{};
   };
   bool Spawn(Child* c);
   void Reap();
@@ -186,11 +188,12 @@ class Supervisor {
   void Say(const std::string& line) const;
 
   SupervisorOptions options_;
+  core::Clock& clock_;
   std::vector<Child> children_;
   bool started_ = false;
   bool stopping_ = false;
   bool killed_ = false;
-  Clock::time_point kill_at_{};
+  core::TimePoint kill_at_{};
   Outcome outcome_;
 };
 
