@@ -16,3 +16,11 @@ swarmtrack_target_defaults(swarmtrack_fastdds_raw)
 target_compile_definitions(swarmtrack_dds_latency PRIVATE
   SWARMTRACK_FASTDDS_RAW_PATH="$<TARGET_FILE:swarmtrack_fastdds_raw>")
 add_dependencies(swarmtrack_dds_latency swarmtrack_fastdds_raw)
+
+# Cyclone without our transport, our Consensus type and QoS: the Cyclone floor beside ddsperf.
+add_executable(swarmtrack_cyclone_raw cyclone_raw.cc)
+target_link_libraries(swarmtrack_cyclone_raw PRIVATE swarmtrack_idl_cyclone)
+swarmtrack_target_defaults(swarmtrack_cyclone_raw)
+target_compile_definitions(swarmtrack_dds_latency PRIVATE
+  SWARMTRACK_CYCLONE_RAW_PATH="$<TARGET_FILE:swarmtrack_cyclone_raw>")
+add_dependencies(swarmtrack_dds_latency swarmtrack_cyclone_raw)

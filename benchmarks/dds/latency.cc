@@ -4,7 +4,14 @@
 //  1. Round trips of a ConsensusPacket between two processes: over the swarmtrack transport per
 //     vendor (this process pings, swarmtrack_transport_probe echoes), and the vendors' own floors:
 //     Cyclone's `ddsperf ping`/`pong` (also with 4 and 11 pongs: the raw floor of hearing n - 1
-//     peers) and swarmtrack_fastdds_raw (the same exchange on Fast DDS without our transport).
+//     peers), swarmtrack_cyclone_raw (our Consensus type and QoS on Cyclone without our transport)
+//     and swarmtrack_fastdds_raw (the same on Fast DDS). Every figure is a full round trip: ddsperf
+//     prints half of it (ddsperf.c, process_pong: `(tnow - source_timestamp) / 2`, the pong writing
+//     with the ping's timestamp), so its figures are doubled here.
+//     Wake-up modes: our readers wake an application thread per sample (or per round), as a
+//     waitset does; ddsperf's default "listener" mode answers from Cyclone's receive thread instead.
+//     The comparison of our transport with its vendor is in the same mode: Fast DDS against
+//     swarmtrack_fastdds_raw (a WaitSet), Cyclone against ddsperf's waitset mode.
 //  2. Consensus rounds among n processes (`probe round`): each writes its packet of round r over
 //     the transport (the estimator's consensus QoS, validation and radio-range path), waits for
 //     the n - 1 packets of round r and goes on. Per round and process: own write -> last peer
@@ -15,8 +22,11 @@
 //
 //   swarmtrack_dds_latency [--samples N] [--rounds R] [--sizes 5,12]
 //                          [--vendors fastdds,cyclonedds,mixed] [--json FILE] [--probe PATH]
-//                          [--raw PATH] [--domain D]
-//   --samples 0 skips the round trips, --rounds 0 the rounds.
+//                          [--raw PATH] [--domain D] [--strict]
+//   --samples 0 skips the round trips, --rounds 0 the rounds; --vendors selects the round trips too.
+//   --strict: exit 1 unless, in this one run, our transport's round trip (median) is at most 1.5x
+//   the vendor's raw one in the same wake-up mode, per vendor measured (kMaxRawRatio), and every
+//   consensus-round case completed without a retry.
 
 #include <unistd.h>
 
@@ -25,6 +35,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <memory>
 #include <regex>
@@ -40,6 +51,9 @@ namespace st = swarmtrack::transport;
 using namespace std::chrono_literals;
 
 namespace {
+
+/// --strict: our transport's round trip over the vendor's raw one in the same wake-up mode (issue 11).
+constexpr double kMaxRawRatio = 1.5;
 
 using swarmtrack::report::Percentile;
 using swarmtrack::report::SplitList;
@@ -131,9 +145,8 @@ Stats PingPong(st::Vendor vendor, const std::string& probe, std::uint32_t domain
 /// "waitset" (an application thread is woken per sample, as our readers do).
 Stats DdsPerf(std::uint32_t domain, int seconds, int pongs, const std::string& mode = "listener") {
   Stats s;
-  s.name = pongs == 1 ? "ddsperf ping/pong (raw Cyclone)"
-                      : "ddsperf ping, " + std::to_string(pongs) + " pongs (raw Cyclone)";
-  if (mode != "listener") s.name = "ddsperf ping/pong " + mode + " (raw Cyclone)";
+  s.name = (pongs == 1 ? std::string("ddsperf ping/pong ") : "ddsperf ping, " + std::to_string(pongs) + " pongs, ") +
+           mode + " (raw Cyclone)";
   if (access("/usr/bin/ddsperf", X_OK) != 0) {
     s.note = "ddsperf not found";
     return s;
@@ -163,8 +176,9 @@ Stats DdsPerf(std::uint32_t domain, int seconds, int pongs, const std::string& m
       s.samples = 0;
     }
     s.ok = true;
-    s.median_us = std::max(s.median_us, std::stod(m[2]));
-    s.p99_us = std::max(s.p99_us, std::stod(m[3]));
+    // ddsperf reports half the round trip (see the top of this file): doubled to a round trip.
+    s.median_us = std::max(s.median_us, 2.0 * std::stod(m[2]));
+    s.p99_us = std::max(s.p99_us, 2.0 * std::stod(m[3]));
     s.samples += std::stoul(m[4]);
   }
   ping.Terminate();
@@ -174,17 +188,23 @@ Stats DdsPerf(std::uint32_t domain, int seconds, int pongs, const std::string& m
   return s;
 }
 
-/// Fast DDS without our transport (swarmtrack_fastdds_raw ping / pong): the Fast DDS floor.
-Stats FastDdsRaw(const std::string& raw, std::uint32_t domain, int samples) {
+/// A raw ping / pong pair without our transport (swarmtrack_fastdds_raw, swarmtrack_cyclone_raw:
+/// "ping" prints "RTT median p99 count"); `extra` is passed to both (e.g. the wake-up mode).
+Stats RawPingPong(const std::string& name, const std::string& raw, std::uint32_t domain, int samples,
+                  const std::vector<std::string>& extra = {}) {
   Stats s;
-  s.name = "fastdds raw ping/pong (no transport)";
+  s.name = name;
   if (access(raw.c_str(), X_OK) != 0) {
     s.note = raw + " not found";
     return s;
   }
   const std::string dom = std::to_string(domain);
-  swarmtrack::test::Child pong({raw, "pong", "--domain", dom, "--seconds", "300"});
-  swarmtrack::test::Child ping({raw, "ping", "--domain", dom, "--samples", std::to_string(samples)});
+  std::vector<std::string> pong_argv{raw, "pong", "--domain", dom, "--seconds", "300"};
+  std::vector<std::string> ping_argv{raw, "ping", "--domain", dom, "--samples", std::to_string(samples)};
+  pong_argv.insert(pong_argv.end(), extra.begin(), extra.end());
+  ping_argv.insert(ping_argv.end(), extra.begin(), extra.end());
+  swarmtrack::test::Child pong(pong_argv);
+  swarmtrack::test::Child ping(ping_argv);
   const std::string line = ping.ReadLine(std::chrono::seconds(120));
   ping.Terminate();
   pong.Terminate();
@@ -321,18 +341,30 @@ int main(int argc, char** argv) {
   std::string json;
   std::string probe = SWARMTRACK_PROBE_PATH;
   std::string raw = SWARMTRACK_FASTDDS_RAW_PATH;
+  std::string cyclone_raw_path = SWARMTRACK_CYCLONE_RAW_PATH;
+  bool strict = false;
   std::uint32_t domain = 81;
   std::vector<std::string> sizes{"5", "12"};
   std::vector<std::string> vendors{"fastdds", "cyclonedds", "mixed"};
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
       std::printf("usage: %s [--samples N] [--rounds R] [--sizes 5,12] [--vendors fastdds,cyclonedds,mixed]\n"
-                  "          [--json FILE] [--probe PATH] [--raw PATH] [--domain D]\n"
-                  "Round trips of our transport and of the raw vendors, and consensus rounds of n probes.\n",
-                  argv[0]);
+                  "          [--json FILE] [--probe PATH] [--raw PATH] [--domain D] [--strict]\n"
+                  "Round trips of our transport and of the raw vendors, and consensus rounds of n probes.\n"
+                  "--strict: exit 1 unless ours / raw (median, same wake-up mode) <= %.1f per vendor and every\n"
+                  "round case completed without a retry.\n",
+                  argv[0], kMaxRawRatio);
       return 0;
     }
   }
+  // --strict is the only flag without a value: take it out before the option-value pairs.
+  std::vector<char*> args{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--strict") == 0) strict = true;
+    else args.push_back(argv[i]);
+  }
+  argc = static_cast<int>(args.size());
+  argv = args.data();
   if (argc % 2 == 0) {  // option-value pairs only
     std::fprintf(stderr, "%s: option %s needs a value\n", argv[0], argv[argc - 1]);
     return 2;
@@ -357,18 +389,71 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::vector<Stats> all;
-  Stats fast_raw, cyclone_raw;
+  Stats fast_raw, cyclone_raw;  // the raw round trips in our readers' wake-up mode
+  struct Versus {
+    std::string vendor;
+    Stats ours, raw;
+  };
+  std::vector<Versus> versus;  // ours beside its vendor's raw round trip, measured in this run
+  const auto wanted = [&](const char* v) { return std::find(vendors.begin(), vendors.end(), v) != vendors.end(); };
+  // Ours and the raw one alternate (kReps blocks each, samples / kReps round trips a block) and the
+  // median of the block medians is reported: on a shared host the load drifts within seconds, and
+  // a ratio of two figures taken a minute apart measured the drift more than the transport.
+  constexpr int kReps = 3;
+  const auto alternate = [&](const std::function<Stats()>& ours_fn, const std::function<Stats()>& raw_fn) {
+    std::vector<Stats> a, b;
+    for (int i = 0; i < kReps; ++i) {
+      a.push_back(ours_fn());
+      b.push_back(raw_fn());
+    }
+    const auto mid = [](std::vector<Stats> v) {
+      Stats out = v.front();
+      std::vector<double> med, p99;
+      std::size_t n = 0;
+      for (const auto& x : v) {
+        if (!x.ok) return x;  // a failed block fails the figure
+        med.push_back(x.median_us);
+        p99.push_back(x.p99_us);
+        n += x.samples;
+      }
+      out.median_us = Percentile(med, 50);
+      out.p99_us = Percentile(p99, 50);
+      out.samples = n;
+      out.note = (out.note.empty() ? "" : out.note + "; ") + "median of " + std::to_string(v.size()) + " alternating blocks";
+      return out;
+    };
+    return std::make_pair(mid(a), mid(b));
+  };
+  const int block = std::max(1, samples / kReps);
   if (samples > 0) {
-    all.push_back(PingPong(st::Vendor::kFastDds, probe, domain, samples));
-    all.push_back(PingPong(st::Vendor::kCycloneDds, probe, domain + 1, samples));
-    fast_raw = FastDdsRaw(raw, domain + 5, samples);
-    all.push_back(fast_raw);
-    cyclone_raw = DdsPerf(domain + 2, 3, 1);
-    all.push_back(cyclone_raw);
-    all.push_back(DdsPerf(domain + 2, 3, 1, "waitset"));
-    // The raw floor of a consensus round among 5 and 12 vehicles (one process hears n - 1 answers).
-    all.push_back(DdsPerf(domain + 3, 3, 4));
-    all.push_back(DdsPerf(domain + 4, 3, 11));
+    if (wanted("fastdds")) {
+      auto [ours, raw_rt] = alternate([&] { return PingPong(st::Vendor::kFastDds, probe, domain, block); },
+                                      [&] { return RawPingPong("fastdds raw ping/pong (no transport)", raw,
+                                                               domain + 5, block); });
+      fast_raw = raw_rt;
+      all.push_back(ours);
+      all.push_back(fast_raw);
+      versus.push_back({"fastdds", ours, fast_raw});
+    }
+    if (wanted("cyclonedds")) {
+      auto [ours, raw_rt] = alternate([&] { return PingPong(st::Vendor::kCycloneDds, probe, domain + 1, block); },
+                                      [&] { return DdsPerf(domain + 2, 2, 1, "waitset"); });
+      cyclone_raw = raw_rt;
+      all.push_back(ours);
+      all.push_back(cyclone_raw);
+      all.push_back(DdsPerf(domain + 2, 3, 1));
+      // Our payload and QoS without our transport, both modes (the XML ours uses, as for ddsperf).
+      st::TransportOptions o;
+      setenv("CYCLONEDDS_URI", st::CycloneConfigXml(o).c_str(), 1);
+      all.push_back(RawPingPong("cyclone raw ping/pong waitset (Consensus)", cyclone_raw_path, domain + 2, samples,
+                                {"--mode", "waitset"}));
+      all.push_back(RawPingPong("cyclone raw ping/pong listener (Consensus)", cyclone_raw_path, domain + 2, samples,
+                                {"--mode", "listener"}));
+      versus.push_back({"cyclonedds", ours, cyclone_raw});
+      // The raw floor of a consensus round among 5 and 12 vehicles (one process hears n - 1 answers).
+      all.push_back(DdsPerf(domain + 3, 3, 4, "waitset"));
+      all.push_back(DdsPerf(domain + 4, 3, 11, "waitset"));
+    }
   }
   std::vector<RoundStats> round_stats;
   if (rounds > 0) {
@@ -398,12 +483,20 @@ int main(int argc, char** argv) {
   }
 
   if (!all.empty()) {
-    std::printf("%-40s %8s %12s %12s  %s\n", "round trip (ConsensusPacket)", "samples", "median_us", "p99_us",
+    std::printf("%-46s %8s %12s %12s  %s\n", "round trip (ConsensusPacket)", "samples", "median_us", "p99_us",
                 "note");
   }
   for (const auto& s : all) {
-    std::printf("%-40s %8zu %12.1f %12.1f  %s\n", s.name.c_str(), s.samples, s.median_us, s.p99_us,
+    std::printf("%-46s %8zu %12.1f %12.1f  %s\n", s.name.c_str(), s.samples, s.median_us, s.p99_us,
                 s.ok ? s.note.c_str() : ("FAILED " + s.note).c_str());
+  }
+  for (const auto& v : versus) {
+    std::printf("ours / raw, same wake-up mode (%s): %.2f median, %.2f p99 (%s)\n", v.vendor.c_str(),
+                v.raw.median_us > 0 ? v.ours.median_us / v.raw.median_us : 0.0,
+                v.raw.p99_us > 0 ? v.ours.p99_us / v.raw.p99_us : 0.0, v.raw.name.c_str());
+  }
+  if (!all.empty()) {
+    std::printf("(round trips in full; ddsperf prints half of one, its figures are doubled here)\n");
   }
   if (!round_stats.empty()) {
     std::printf("\n%-17s %6s %8s %8s %8s %8s %8s %8s %6s %6s %7s %5s %5s  %s\n", "consensus round", "samples",
@@ -433,6 +526,15 @@ int main(int argc, char** argv) {
         << ",\"samples\":" << s.samples << ",\"median_us\":" << s.median_us << ",\"p99_us\":" << s.p99_us
         << ",\"note\":" << Json(s.note) << "}";
     }
+    f << "],\"versus_raw\":[";
+    for (std::size_t i = 0; i < versus.size(); ++i) {
+      const auto& v = versus[i];
+      f << (i ? "," : "") << "{\"vendor\":" << Json(v.vendor) << ",\"ours_median_us\":" << v.ours.median_us
+        << ",\"raw\":" << Json(v.raw.name) << ",\"raw_median_us\":" << v.raw.median_us
+        << ",\"ratio_median\":" << (v.raw.median_us > 0 ? v.ours.median_us / v.raw.median_us : 0.0)
+        << ",\"ratio_p99\":" << (v.raw.p99_us > 0 ? v.ours.p99_us / v.raw.p99_us : 0.0)
+        << ",\"max_ratio\":" << kMaxRawRatio << "}";
+    }
     f << "],\"rounds\":[";
     for (std::size_t i = 0; i < round_stats.size(); ++i) {
       const auto& r = round_stats[i];
@@ -452,7 +554,21 @@ int main(int argc, char** argv) {
     }
     f << "]}\n";
   }
-  const bool rtt_ok = all.size() < 2 || (all[0].ok && all[1].ok);
+  const bool rtt_ok = std::all_of(versus.begin(), versus.end(), [](const Versus& v) { return v.ours.ok; });
   const bool rounds_ok = std::all_of(round_stats.begin(), round_stats.end(), [](const RoundStats& r) { return r.ok; });
-  return rtt_ok && rounds_ok ? 0 : 1;
+  if (!strict) return rtt_ok && rounds_ok ? 0 : 1;
+  bool pass = rtt_ok && rounds_ok;
+  for (const auto& v : versus) {
+    const double ratio = v.raw.ok && v.raw.median_us > 0 ? v.ours.median_us / v.raw.median_us : 0.0;
+    const bool ok = v.ours.ok && v.raw.ok && ratio <= kMaxRawRatio;
+    std::printf("strict: %s round trip %.1f us / raw %.1f us (%s) = %.2f (<= %.1f): %s\n", v.vendor.c_str(),
+                v.ours.median_us, v.raw.median_us, v.raw.name.c_str(), ratio, kMaxRawRatio, ok ? "ok" : "FAILED");
+    pass = pass && ok;
+  }
+  for (const auto& r : round_stats) {
+    const bool ok = r.ok && r.note.rfind("retried", 0) != 0;
+    std::printf("strict: rounds %s n=%zu complete at the first try: %s\n", r.vendor.c_str(), r.n, ok ? "ok" : "FAILED");
+    pass = pass && ok;
+  }
+  return pass ? 0 : 1;
 }
