@@ -12,7 +12,8 @@
 //       QoS, validation and radio-range path): write own packet of round r, wait for the N - 1
 //       packets of round r, go on. Writes one line per round to FILE (see Round()); prints
 //       "READY" once matched and "DONE <rounds> <cpu_us> <switches>" (CPU time and context
-//       switches of this process during the rounds) or "FAILED <why>" at the end.
+//       switches of this process during the rounds) or "FAILED <why>" at the end. Round 0 starts
+//       only after the start barrier (StartBarrier): every process has seen every writer matched.
 //       Diagnosis: SWARMTRACK_PROBE_WAKE_EACH=1 wakes on every sample, SWARMTRACK_PROBE_SETTLE_MS
 //       holds round 0 back after the match, SWARMTRACK_PROBE_SHM=1 turns Fast DDS SHM on.
 // Exit status: 0 success, 1 failure, 2 usage.
@@ -184,6 +185,69 @@ std::pair<double, long> CpuAndSwitches() {
   return {us(u.ru_utime) + us(u.ru_stime), u.ru_nvcsw + u.ru_nivcsw};
 }
 
+/// The start of the rounds, as the world's handshake is for the services: a process's own matches
+/// (its writer matched N readers, its reader N writers) say nothing about whether the *remote*
+/// readers have matched its writer yet. Discovery matches each direction independently, and a
+/// Fast DDS reader that matched a Cyclone writer only after that writer's first samples went out
+/// lost one of them for good (mixed 12-process rounds failed with "9 of 11 peers" at round 1 on
+/// a quiet host; never once every reader had matched: README, "Consensus rounds"). So each process
+/// announces "my reader matched every writer" (a StepDone on "<prefix>start/...", reliable and
+/// transient-local: a reader that matches later still gets it) and starts round 0 only when it has
+/// heard that from all N - 1 others: then every reader matched every writer before anyone writes.
+/// `w` and `r` are the barrier's endpoints, created here and kept by the caller for as long as a
+/// peer may still be waiting for our announcement.
+bool StartBarrier(st::Transport& t, const Args& a, std::chrono::nanoseconds timeout,
+                  std::unique_ptr<st::Writer<st::StepDonePacket>>* w, std::unique_ptr<st::Reader<st::StepDonePacket>>* r,
+                  std::string* why) {
+  const std::string topic = "start/" + std::string(st::MessageTraits<st::StepDonePacket>::kTopic);
+  auto cw = t.CreateWriter<st::StepDonePacket>({.topic = topic, .qos = std::nullopt, .ignore_own_participant = false});
+  auto cr = t.CreateReader<st::StepDonePacket>({.topic = topic, .qos = std::nullopt, .ignore_own_participant = true});
+  if (!cw.ok() || !cr.ok()) {
+    *why = (!cw.ok() ? cw.error() : cr.error()).ToString();
+    return false;
+  }
+  *w = std::move(cw).value();
+  *r = std::move(cr).value();
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  // The announcement's own readers first, so it is not written before they exist (transient-local
+  // covers a reader matched later; this only avoids relying on it).
+  if (auto m = (*w)->WaitForReaders(a.expect, timeout); !m.ok() || !m.value()) {
+    *why = "the start topic's readers did not match";
+    return false;
+  }
+  st::StepDonePacket ready;
+  ready.header.sender = a.id;
+  ready.header.sequence = 1;
+  ready.vehicle = a.id;
+  ready.process = st::ProcessKind::kTool;
+  ready.step = 0;
+  if (st::Status ws = (*w)->Write(ready); !ws.ok()) {
+    *why = ws.error().ToString();
+    return false;
+  }
+  std::vector<bool> heard(a.expect, false);
+  heard[a.id] = true;
+  std::size_t missing = a.expect - 1;
+  while (missing > 0) {
+    if (std::chrono::steady_clock::now() > deadline || g_stop.load()) {
+      *why = std::to_string(missing) + " of " + std::to_string(a.expect - 1) + " peers never announced their match";
+      return false;
+    }
+    auto got = (*r)->WaitTake(std::chrono::milliseconds(100));
+    if (!got.ok()) {
+      *why = got.error().ToString();
+      return false;
+    }
+    for (const auto& d : got.value()) {
+      if (d.vehicle < a.expect && !heard[d.vehicle]) {
+        heard[d.vehicle] = true;
+        --missing;
+      }
+    }
+  }
+  return true;
+}
+
 /// One process of the consensus-round benchmark. The reader is set up as the estimator's (default
 /// consensus QoS, own participant ignored, protocol validation plus a per-sender "round only grows"
 /// check, radio range with every peer in range), so the measured path is the services' one.
@@ -229,6 +293,12 @@ int Round(st::Transport& t, const Args& a) {
   }
   std::printf("READY\n");
   std::fflush(stdout);
+  std::unique_ptr<st::Writer<st::StepDonePacket>> start_writer;
+  std::unique_ptr<st::Reader<st::StepDonePacket>> start_reader;
+  if (std::string why; !StartBarrier(t, a, timeout, &start_writer, &start_reader, &why)) {
+    std::printf("FAILED start barrier: %s\n", why.c_str());
+    return 1;
+  }
   if (const char* settle = std::getenv("SWARMTRACK_PROBE_SETTLE_MS"); settle != nullptr) {
     std::this_thread::sleep_for(std::chrono::milliseconds(std::atoi(settle)));  // diagnosis only
   }
