@@ -7,7 +7,7 @@ function(swarmtrack_cli_help_test_dependencies)
   foreach(t swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator swarmtrack-control
             swarmtrack-chameleon-sensing swarmtrack-chameleon-control swarmtrack-discovery tracking_benchmarks
             chameleon_bench chameleon_experiments swarmtrack_services_bench swarmtrack_dds_latency
-            swarmtrack_fastdds_raw swarmtrack_transport_probe swarmtrack_hostile_writer)
+            swarmtrack_fastdds_raw swarmtrack_cyclone_raw swarmtrack_transport_probe swarmtrack_hostile_writer)
     if(TARGET ${t})
       add_dependencies(cli_help_test ${t})
     endif()
