@@ -12,6 +12,7 @@
 // (as our readers do), `listener` answers from Cyclone's receive thread. Exit 0 on success.
 
 #include <dds/dds.h>
+#include <swarmtrack/msg/Estimation.h>
 
 #include <algorithm>
 #include <atomic>
@@ -22,8 +23,6 @@
 #include <cstring>
 #include <string>
 #include <vector>
-
-#include <swarmtrack/msg/Estimation.h>
 
 namespace {
 
@@ -46,7 +45,8 @@ dds_qos_t* ConsensusQos() {
 bool Make(int domain, const char* out_topic, const char* in_topic, const dds_listener_t* listener, Endpoints* e) {
   e->participant = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
   if (e->participant < 0) return false;
-  const dds_entity_t out = dds_create_topic(e->participant, &swarmtrack_msg_Consensus_desc, out_topic, nullptr, nullptr);
+  const dds_entity_t out =
+      dds_create_topic(e->participant, &swarmtrack_msg_Consensus_desc, out_topic, nullptr, nullptr);
   const dds_entity_t in = dds_create_topic(e->participant, &swarmtrack_msg_Consensus_desc, in_topic, nullptr, nullptr);
   if (out < 0 || in < 0) return false;
   dds_qos_t* q = ConsensusQos();
@@ -95,8 +95,10 @@ bool TakeAll(dds_entity_t reader, Shared* s) {
     for (dds_return_t i = 0; i < n; ++i) {
       if (!info[i].valid_data) continue;
       const auto* m = static_cast<const swarmtrack_msg_Consensus*>(buf[i]);
-      if (s->ping) got = got || m->header.sequence == s->expect.load();
-      else dds_write(s->writer, m);
+      if (s->ping)
+        got = got || m->header.sequence == s->expect.load();
+      else
+        dds_write(s->writer, m);
     }
     dds_return_loan(reader, buf, n);
     if (n < 16) break;
@@ -134,10 +136,11 @@ extern "C" void OnData(dds_entity_t reader, void* arg) {
 int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-      std::printf("usage: %s ping|pong --domain D [--samples N] [--seconds S] [--mode waitset|listener]\n"
-                  "Cyclone DDS ping-pong of the Consensus type without the swarmtrack transport (a floor of\n"
-                  "swarmtrack_dds_latency beside ddsperf).\n",
-                  argv[0]);
+      std::printf(
+          "usage: %s ping|pong --domain D [--samples N] [--seconds S] [--mode waitset|listener]\n"
+          "Cyclone DDS ping-pong of the Consensus type without the swarmtrack transport (a floor of\n"
+          "swarmtrack_dds_latency beside ddsperf).\n",
+          argv[0]);
       return 0;
     }
   }
@@ -152,17 +155,21 @@ int main(int argc, char** argv) {
   std::string mode = "waitset";
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
-    if (k == "--domain") domain = std::atoi(argv[i + 1]);
-    else if (k == "--samples") total_samples = std::atoi(argv[i + 1]);
-    else if (k == "--seconds") seconds = std::atoi(argv[i + 1]);
-    else if (k == "--mode") mode = argv[i + 1];
+    if (k == "--domain")
+      domain = std::atoi(argv[i + 1]);
+    else if (k == "--samples")
+      total_samples = std::atoi(argv[i + 1]);
+    else if (k == "--seconds")
+      seconds = std::atoi(argv[i + 1]);
+    else if (k == "--mode")
+      mode = argv[i + 1];
     else {
       std::fprintf(stderr, "%s: unknown option %s\n", argv[0], k.c_str());
       return 2;
     }
   }
-  if ((role != "ping" && role != "pong") || (mode != "waitset" && mode != "listener") || domain < 0 ||
-      domain > 232 || total_samples <= 0) {
+  if ((role != "ping" && role != "pong") || (mode != "waitset" && mode != "listener") || domain < 0 || domain > 232 ||
+      total_samples <= 0) {
     std::fprintf(stderr, "%s: bad arguments\n", argv[0]);
     return 2;
   }
@@ -174,8 +181,8 @@ int main(int argc, char** argv) {
     dds_lset_data_available(listener, OnData);
   }
   Endpoints e;
-  const bool made = Make(domain, shared.ping ? "raw/ping" : "raw/pong", shared.ping ? "raw/pong" : "raw/ping",
-                         listener, &e);
+  const bool made =
+      Make(domain, shared.ping ? "raw/ping" : "raw/pong", shared.ping ? "raw/pong" : "raw/ping", listener, &e);
   if (listener != nullptr) dds_delete_listener(listener);
   shared.writer = e.writer;
   if (!made || !WaitMatched(e, std::chrono::seconds(30))) {
