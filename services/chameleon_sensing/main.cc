@@ -115,8 +115,10 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
       const int j = s.gimbals[i].target;
       o.target_visible = j >= 0 && est[static_cast<std::size_t>(j)].source == ch::EstimateSource::kTracking &&
                          est[static_cast<std::size_t>(j)].camera == static_cast<int>(i);
-      o.bearing_rad = s.gimbals[i].joints.pitch;
-      o.yaw_rad = s.gimbals[i].joints.yaw;
+      // A gimballed camera: its joints, no bearing or heading measurement (ObservationPacket).
+      o.gimbal_yaw_rad = s.gimbals[i].joints.yaw;
+      o.gimbal_roll_rad = s.gimbals[i].joints.roll;
+      o.gimbal_pitch_rad = s.gimbals[i].joints.pitch;
       o.gps_position = ch::TrackingCameraPosition(cfg, s, i);
       (void)cam_w[i]->Write(o);  // best-effort state: a lost sample is fine
     }

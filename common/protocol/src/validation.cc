@@ -1,14 +1,14 @@
 #include <cmath>
 #include <sstream>
 
+#include "swarmtrack/protocol/bounds.h"
 #include "swarmtrack/protocol/packets.h"
 
 namespace swarmtrack::protocol {
 namespace {
 
-// Positions beyond this are not from any scenario we can run (and would overflow later sums).
-constexpr double kMaxAbsCoordinateM = 1.0e6;
-constexpr double kMaxSpeedMps = 1.0e3;
+using bounds::kMaxAbsCoordinateM;
+using bounds::kMaxSpeedMps;
 
 bool Fail(std::string* why, const std::string& message) {
   if (why != nullptr) *why = message;
@@ -29,6 +29,13 @@ bool CheckVector(const Eigen::MatrixBase<Derived>& v, double limit, const char* 
     std::ostringstream s;
     s << field << " is out of range (|x| > " << limit << ")";
     return Fail(why, s.str());
+  }
+  return true;
+}
+
+bool CheckAngle(double v, double limit, const char* field, const char* range, std::string* why) {
+  if (!std::isfinite(v) || std::abs(v) > limit) {
+    return Fail(why, std::string(field) + " is not a finite angle in " + range);
   }
   return true;
 }
@@ -71,9 +78,7 @@ bool IsValid(const VehicleStatePacket& p, std::string* why) {
   if (!CheckHeader(p.header, why)) return false;
   if (!CheckVector(p.position, kMaxAbsCoordinateM, "position", why)) return false;
   if (!CheckVector(p.velocity, kMaxSpeedMps, "velocity", why)) return false;
-  if (!std::isfinite(p.yaw_rad) || std::abs(p.yaw_rad) > kPi + 1e-9) {
-    return Fail(why, "yaw_rad is not a finite angle in [-pi, pi]");
-  }
+  if (!CheckAngle(p.yaw_rad, bounds::kMaxAbsHeadingRad, "yaw_rad", "[-pi, pi]", why)) return false;
   if (!CheckMode(p.mode, "mode", why)) return false;
   if (p.has_centre && !CheckVector(p.orbit_centre, kMaxAbsCoordinateM, "orbit_centre", why)) return false;
   return true;
@@ -82,12 +87,25 @@ bool IsValid(const VehicleStatePacket& p, std::string* why) {
 bool IsValid(const ObservationPacket& p, std::string* why) {
   if (!CheckHeader(p.header, why)) return false;
   if (!CheckVector(p.gps_position, kMaxAbsCoordinateM, "gps_position", why)) return false;
-  if (!std::isfinite(p.yaw_rad) || std::abs(p.yaw_rad) > kPi + 1e-9) {
-    return Fail(why, "yaw_rad is not a finite angle in [-pi, pi]");
+  const bool gimbal = p.HasGimbal();
+  if (gimbal) {
+    // A gimbal gives all three joints.
+    constexpr const char* kRange = "[-pi, pi] (a gimballed camera gives all three joints)";
+    if (!CheckAngle(p.gimbal_yaw_rad, bounds::kMaxAbsGimbalJointRad, "gimbal_yaw_rad", kRange, why) ||
+        !CheckAngle(p.gimbal_roll_rad, bounds::kMaxAbsGimbalJointRad, "gimbal_roll_rad", kRange, why) ||
+        !CheckAngle(p.gimbal_pitch_rad, bounds::kMaxAbsGimbalJointRad, "gimbal_pitch_rad", kRange, why))
+      return false;
   }
-  if (p.target_visible && (!std::isfinite(p.bearing_rad) || std::abs(p.bearing_rad) > kPi / 2.0)) {
-    return Fail(why, "bearing_rad is not a finite angle in [-pi/2, pi/2] although the target is visible");
-  }
+  // Without a gimbal the heading is the measurement (and the bearing when the target is seen);
+  // a gimballed camera may leave either NaN, but what it gives must be in range.
+  if ((!gimbal || !std::isnan(p.yaw_rad)) &&
+      !CheckAngle(p.yaw_rad, bounds::kMaxAbsHeadingRad, "yaw_rad", "[-pi, pi]", why))
+    return false;
+  const bool bearing_required = p.target_visible && !gimbal;
+  if ((bearing_required || !std::isnan(p.bearing_rad)) &&
+      !CheckAngle(p.bearing_rad, bounds::kMaxAbsBearingRad, "bearing_rad",
+                  bearing_required ? "[-pi/2, pi/2] although the target is visible" : "[-pi/2, pi/2]", why))
+    return false;
   return true;
 }
 

@@ -1,14 +1,15 @@
 #include <cmath>
 #include <sstream>
 
+#include "swarmtrack/protocol/bounds.h"
 #include "swarmtrack/protocol/videography_packets.h"
 
 namespace swarmtrack::protocol {
 namespace {
 
-constexpr double kMaxAbsCoordinateM = 1.0e6;
-constexpr double kMaxTimeS = 1.0e6;
-constexpr double kMaxSpeedMps = 1.0e3;
+using bounds::kMaxAbsCoordinateM;
+using bounds::kMaxSpeedMps;
+using bounds::kMaxTimeS;
 
 bool Fail(std::string* why, const std::string& message) {
   if (why != nullptr) *why = message;

@@ -1,5 +1,6 @@
 #include "swarmtrack/recording/wire_proto.h"
 
+#include <cmath>
 #include <limits>
 
 namespace swarmtrack::recording {
@@ -53,6 +54,10 @@ void ToProto(const protocol::ObservationPacket& in, wire::Observation* out) {
   out->set_bearing_rad(in.bearing_rad);
   out->set_yaw_rad(in.yaw_rad);
   Put(in.gps_position, out->mutable_gps_position());
+  // Unset when NaN (no gimbal): the same as a recording from before the fields existed.
+  if (!std::isnan(in.gimbal_yaw_rad)) out->set_gimbal_yaw_rad(in.gimbal_yaw_rad);
+  if (!std::isnan(in.gimbal_roll_rad)) out->set_gimbal_roll_rad(in.gimbal_roll_rad);
+  if (!std::isnan(in.gimbal_pitch_rad)) out->set_gimbal_pitch_rad(in.gimbal_pitch_rad);
 }
 
 void ToProto(const protocol::TargetEstimatePacket& in, wire::TargetEstimate* out) {
@@ -138,6 +143,9 @@ bool FromProto(const wire::Observation& in, protocol::ObservationPacket* out, st
   out->target_visible = in.target_visible();
   out->bearing_rad = in.bearing_rad();
   out->yaw_rad = in.yaw_rad();
+  out->gimbal_yaw_rad = in.has_gimbal_yaw_rad() ? in.gimbal_yaw_rad() : kNaN;
+  out->gimbal_roll_rad = in.has_gimbal_roll_rad() ? in.gimbal_roll_rad() : kNaN;
+  out->gimbal_pitch_rad = in.has_gimbal_pitch_rad() ? in.gimbal_pitch_rad() : kNaN;
   return SameVehicle(in.vehicle(), out->header, why) &&
          GetFixed(in.gps_position(), "gps_position", &out->gps_position, why);
 }

@@ -83,6 +83,9 @@ bool ToWire(const protocol::ObservationPacket& in, ST_T(Observation)& out, std::
   ST_F(out, bearing_rad) = in.bearing_rad;
   ST_F(out, yaw_rad) = in.yaw_rad;
   PutVec(ST_F(out, gps_position), in.gps_position);
+  ST_F(out, gimbal_yaw_rad) = in.gimbal_yaw_rad;
+  ST_F(out, gimbal_roll_rad) = in.gimbal_roll_rad;
+  ST_F(out, gimbal_pitch_rad) = in.gimbal_pitch_rad;
   return true;
 }
 bool FromWire(const ST_T(Observation)& in, protocol::ObservationPacket& out, std::string* why) {
@@ -93,6 +96,9 @@ bool FromWire(const ST_T(Observation)& in, protocol::ObservationPacket& out, std
   out.bearing_rad = ST_F(in, bearing_rad);
   out.yaw_rad = ST_F(in, yaw_rad);
   GetVec(ST_F(in, gps_position), out.gps_position);
+  out.gimbal_yaw_rad = ST_F(in, gimbal_yaw_rad);
+  out.gimbal_roll_rad = ST_F(in, gimbal_roll_rad);
+  out.gimbal_pitch_rad = ST_F(in, gimbal_pitch_rad);
   return true;
 }
 

@@ -1,2 +1,3 @@
 swarmtrack_add_test(NAME protocol_admission_test SOURCES admission_test.cc DEPS swarmtrack::protocol)
 swarmtrack_add_test(NAME protocol_videography_packets_test SOURCES videography_packets_test.cc DEPS swarmtrack::protocol)
+swarmtrack_add_test(NAME protocol_observation_validation_test SOURCES observation_validation_test.cc DEPS swarmtrack::protocol)

@@ -35,7 +35,7 @@ inline std::string Dump(const VehicleStatePacket& m) {
 inline std::string Dump(const ObservationPacket& m) {
   std::ostringstream s;
   s << H(m.header) << m.step << m.target_visible << F(m.bearing_rad) << F(m.yaw_rad)
-    << FV(m.gps_position);
+    << FV(m.gps_position) << F(m.gimbal_yaw_rad) << F(m.gimbal_roll_rad) << F(m.gimbal_pitch_rad);
   return s.str();
 }
 inline std::string Dump(const ConsensusPacket& m) {
@@ -113,6 +113,9 @@ inline ObservationPacket MakeObservation(VehicleId v = 4, std::uint64_t seed = 2
   m.bearing_rad = -0.3333333333333333;
   m.yaw_rad = 3.141592653589793;
   m.gps_position = Vec3(1e6, -1e-6, kNaN);
+  m.gimbal_yaw_rad = -2.718281828459045;
+  m.gimbal_roll_rad = 0.1 + 1e-9 * static_cast<double>(seed);
+  m.gimbal_pitch_rad = 1.5707963267948966;
   return m;
 }
 /// A value with a distinctive 8-byte pattern, written into messages whose bytes are looked for on

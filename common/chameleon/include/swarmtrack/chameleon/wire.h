@@ -17,8 +17,9 @@
 /// geolocation variance [m^2]. Bearing-only packets carry their DKF velocity and full covariance.
 /// Setpoints: transport SetpointPacket on SetpointTopic(v), vehicle = v, step = k + 1, position.
 /// Camera/gimbal state: transport ObservationPacket on CameraTopic(v, i), one per tracking camera
-///   and step: target_visible = its target is in its FOV, bearing_rad = pitch joint [rad],
-///   yaw_rad = yaw joint [rad], gps_position = nodal point of the camera (W, m).
+///   and step: target_visible = its target is in its FOV, gimbal_yaw_rad / gimbal_roll_rad /
+///   gimbal_pitch_rad = the joint angles [rad] (gimbal.h), bearing_rad = yaw_rad = NaN (a
+///   gimballed camera measures neither), gps_position = nodal point of the camera (W, m).
 /// Vehicle state: protocol::VehicleStatePacket on kVehicleStateTopic (true pose, mode kTrack).
 
 #include <cstdint>

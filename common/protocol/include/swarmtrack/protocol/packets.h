@@ -7,6 +7,7 @@
 /// the world frame W is x east, y north, z up, origin at the scenario origin.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -74,14 +75,28 @@ struct VehicleStatePacket {
   Vec2 orbit_centre = Vec2::Constant(kNaN);  ///< W, m; NaN when has_centre is false
 };
 
-/// What a vehicle's camera, magnetometer and GPS gave at one step (sensing -> estimator).
+/// What a vehicle's camera, magnetometer and GPS gave at one step (sensing -> estimator), or the
+/// state of one gimballed chameleon camera (chameleon/wire.h). A camera without a gimbal (the
+/// bearing-only UAVs) leaves the three gimbal_* fields NaN and must give yaw_rad (and bearing_rad
+/// when the target is visible); a gimballed camera gives all three joints and leaves yaw_rad and
+/// bearing_rad NaN where it does not measure them. Bounds: protocol/bounds.h.
 struct ObservationPacket {
   Header header;
   std::uint64_t step = 0;
   bool target_visible = false;       ///< target inside the FOV (range <= R_max, |eta| <= eta_max)
-  double bearing_rad = kNaN;         ///< eta_i, camera frame, CCW positive, rad; NaN if not visible
-  double yaw_rad = kNaN;             ///< measured camera heading, W, rad
-  Vec3 gps_position = Vec3::Constant(kNaN);  ///< measured vehicle position, W, m
+  double bearing_rad = kNaN;         ///< eta_i, camera frame, CCW positive, rad, [-pi/2, pi/2]; NaN if not visible
+  double yaw_rad = kNaN;             ///< measured camera heading, W, rad, (-pi, pi]; NaN only with a gimbal
+  Vec3 gps_position = Vec3::Constant(kNaN);  ///< measured vehicle (chameleons: camera nodal point) position, W, m
+  /// Gimbal joint angles relative to the airframe (chameleon/gimbal.h: ^bR_c = Rot_x(pi)
+  /// Rot_z(yaw) Rot_y(roll) Rot_x(pitch)), rad, [-pi, pi]; all NaN for a camera without a gimbal.
+  double gimbal_yaw_rad = kNaN;    ///< psi_j, about z
+  double gimbal_roll_rad = kNaN;   ///< phi_j, about the new y
+  double gimbal_pitch_rad = kNaN;  ///< gamma_j, about the resulting x
+
+  /// True when any gimbal_* field is set (IsValid then requires all three).
+  bool HasGimbal() const {
+    return !std::isnan(gimbal_yaw_rad) || !std::isnan(gimbal_roll_rad) || !std::isnan(gimbal_pitch_rad);
+  }
 };
 
 /// Largest target id + 1 a TargetEstimatePacket may carry.
