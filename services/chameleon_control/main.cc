@@ -34,6 +34,7 @@
 #include "swarmtrack/chameleon/vehicle_model.h"
 #include "swarmtrack/chameleon/wire.h"
 #include "swarmtrack/service/chameleon_args.h"
+#include "swarmtrack/service/heartbeat.h"
 #include "swarmtrack/service/service.h"
 
 using namespace swarmtrack;  // NOLINT
@@ -123,11 +124,20 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
   if (!sw) return (std::cerr << kName << ": " << sw.error().ToString() << "\n", 1);
   auto& setpoints = *sw.value();
 
+  // About 1 Hz from here on, as every process of the swarm (after the endpoints: it reads them).
+  service::Heartbeat heartbeat(t, {id, transport::ProcessKind::kControl});
+  heartbeat.Count(reader);
+  heartbeat.Count(setpoints);
+  if (!heartbeat.ok()) std::cerr << kName << ": vehicle " << id << ": no heartbeats: " << heartbeat.error() << "\n";
+  heartbeat.Start();
+
   const std::vector<service::MatchCheck> checks{service::Writers("target_estimate", reader, 1 + peers.size()),
                                                 service::Readers("setpoint", setpoints, 1)};
   const auto discovery = service::Clock::now() + std::chrono::duration_cast<service::Clock::duration>(
                                                      std::chrono::duration<double>(args.discovery_timeout_s));
   if (!service::WaitMatched(kName, checks, discovery)) return service::StopRequested() ? 0 : 1;
+
+  heartbeat.SetState(transport::ProcessState::kRunning);
 
   std::ofstream csv;
   if (!opt.out.empty()) {
@@ -234,7 +244,9 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
           << Fmt(co.result.index) << "," << co.targets_used.size() << "," << from_peers << ","
           << ch::StatusName(co.result.status) << "\n";
     }
+    heartbeat.SetLastStep(step);
   }
+  heartbeat.SetState(transport::ProcessState::kStopping);
   // Linger until the sensing process has left (it exits once it has the last setpoint), bounded.
   const auto linger = service::Clock::now() + std::chrono::seconds(5);
   service::WaitUntil(
@@ -243,6 +255,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
         auto m = setpoints.MatchedReaders();
         return !m.ok() || m.value() == 0;
       });
+  heartbeat.Stop();
   const transport::LinkCounters tot = reader.Total();
   // The launcher parses this line.
   const nlohmann::json summary{{"process", kName},

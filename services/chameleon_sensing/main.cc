@@ -26,6 +26,7 @@
 #include "swarmtrack/chameleon/vehicle_model.h"
 #include "swarmtrack/chameleon/wire.h"
 #include "swarmtrack/service/chameleon_args.h"
+#include "swarmtrack/service/heartbeat.h"
 #include "swarmtrack/service/service.h"
 
 using namespace swarmtrack;  // NOLINT
@@ -75,12 +76,23 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
     return true;
   });
 
+  // About 1 Hz from here on, as every process of the swarm (after the endpoints: it reads them).
+  service::Heartbeat heartbeat(t, {id, transport::ProcessKind::kSensing});
+  heartbeat.Count(estimates_w);
+  for (const auto& w : cam_w) heartbeat.Count(*w);
+  heartbeat.Count(*state_w.value());
+  heartbeat.Count(setpoints);
+  if (!heartbeat.ok()) std::cerr << kName << ": vehicle " << id << ": no heartbeats: " << heartbeat.error() << "\n";
+  heartbeat.Start();
+
   std::vector<service::MatchCheck> checks;
   checks.push_back(service::Readers("target_estimate", estimates_w, static_cast<std::size_t>(opt.consumers)));
   checks.push_back(service::Writers("setpoint", setpoints, 1));
   const auto discovery = service::Clock::now() + std::chrono::duration_cast<service::Clock::duration>(
                                                      std::chrono::duration<double>(args.discovery_timeout_s));
   if (!service::WaitMatched(kName, checks, discovery)) return service::StopRequested() ? 0 : 1;
+
+  heartbeat.SetState(transport::ProcessState::kRunning);
 
   std::ofstream csv;
   if (!opt.out.empty()) {
@@ -163,7 +175,9 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
       return 1;
     }
     ch::AdvanceVehicle(cfg, setpoint, &s);
+    heartbeat.SetLastStep(step);
   }
+  heartbeat.Stop();
   const auto tot = setpoints.Total();
   // The launcher parses this line (nlohmann writes NaN as null).
   const nlohmann::json summary{{"process", kName},

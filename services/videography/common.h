@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "swarmtrack/service/heartbeat.h"
 #include "swarmtrack/service/service.h"
 #include "swarmtrack/videography/flight_steps.h"
 #include "swarmtrack/videography/scenario.h"

@@ -52,6 +52,13 @@ int main(int argc, char** argv) {
   auto& targets = *trr.value();
   auto& mine = *pw.value();
   auto& peers_r = *pr.value();
+  // About 1 Hz from here on, as every process of the swarm (after the endpoints: it reads them).
+  service::Heartbeat heartbeat(*t, {self, transport::ProcessKind::kControl});
+  heartbeat.Count(targets);
+  heartbeat.Count(mine);
+  heartbeat.Count(peers_r);
+  if (!heartbeat.ok()) std::cerr << kName << ": no heartbeats: " << heartbeat.error() << "\n";
+  heartbeat.Start();
   targets.SetValidator(
       [](const protocol::TargetPredictionPacket& p, std::string* why) { return protocol::IsValid(p, why); });
   // Every drone's sensing writes the topic (one instance each): keep only its own drone's.
@@ -95,6 +102,7 @@ int main(int argc, char** argv) {
                                              service::Writers("peer trajectory", peers_r, drones)};
   if (!service::WaitMatched(kName, checks, sv::After(args.discovery_timeout_s)))
     return service::StopRequested() ? 0 : 1;
+  heartbeat.SetState(transport::ProcessState::kRunning);
 
   std::optional<vg::DroneControl> control;
   vg::PeerPredictions peers(args.vehicle, sc.drones);
@@ -157,8 +165,10 @@ int main(int argc, char** argv) {
     }
     if (!mine.Write(vg::EncodeStep(args.vehicle, o, true, sc.mpc.dt_s, ++seq)).ok())
       return (std::cerr << kName << ": write failed at step " << k << "\n", 1);
+    heartbeat.SetLastStep(k);
     ++steps;
   }
+  heartbeat.Stop();
   const auto tt = targets.Total();
   const auto pt = peers_r.Total();
   nlohmann::json j = {{"process", kName},

@@ -44,6 +44,12 @@ int main(int argc, char** argv) {
   if (!t) return 1;
   auto w = t->CreateWriter<protocol::ShotAssignmentPacket>({.topic = std::nullopt, .qos = sv::AssignmentQos()});
   if (!w) return (std::cerr << kName << ": " << w.error().ToString() << "\n", 1);
+  // About 1 Hz until the run is over, as every process of the swarm (a ground process: kind tool).
+  service::Heartbeat heartbeat(*t, {protocol::kPlannerSender, transport::ProcessKind::kTool});
+  heartbeat.Count(*w.value());
+  if (!heartbeat.ok()) std::cerr << kName << ": no heartbeats: " << heartbeat.error() << "\n";
+  heartbeat.Start();
+  heartbeat.SetState(transport::ProcessState::kRunning);
   if (auto s = w.value()->Write(packet); !s.ok())
     return (std::cerr << kName << ": " << s.error().ToString() << "\n", 1);
   std::cout << "{\"process\": \"" << kName << "\", \"status\": \"" << vg::ToString(plan.result.status)

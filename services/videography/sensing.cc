@@ -41,6 +41,12 @@ int main(int argc, char** argv) {
   if (!trr || !pw) return (std::cerr << kName << ": endpoint creation failed\n", 1);
   auto& targets = *trr.value();
   auto& out = *pw.value();
+  // About 1 Hz from here on, as every process of the swarm (after the endpoints: it reads them).
+  service::Heartbeat heartbeat(*t, {self, transport::ProcessKind::kSensing});
+  heartbeat.Count(targets);
+  heartbeat.Count(out);
+  if (!heartbeat.ok()) std::cerr << kName << ": no heartbeats: " << heartbeat.error() << "\n";
+  heartbeat.Start();
   targets.SetValidator(
       [](const protocol::FilmedTargetPacket& p, std::string* why) { return protocol::IsValid(p, why); });
   // The world's target writer, and its own drone's prediction reader (every drone's control reads
@@ -49,6 +55,7 @@ int main(int argc, char** argv) {
                                              service::Readers("prediction", out, static_cast<std::size_t>(sc.drones))};
   if (!service::WaitMatched(kName, checks, sv::After(args.discovery_timeout_s)))
     return service::StopRequested() ? 0 : 1;
+  heartbeat.SetState(transport::ProcessState::kRunning);
 
   const vg::TargetSensing sensing(sc.mpc);
   std::uint64_t seq = 0, steps = 0, next_step = 0;
@@ -86,8 +93,10 @@ int main(int argc, char** argv) {
       done = true;
       break;
     }
+    heartbeat.SetLastStep(tp.step);
     ++steps;
   }
+  heartbeat.Stop();
   const auto tt = targets.Total();
   nlohmann::json j = {{"process", kName},
                       {"drone", self + 1},

@@ -55,6 +55,12 @@ int main(int argc, char** argv) {
   if (!tw || !tr) return (std::cerr << kName << ": endpoint creation failed\n", 1);
   auto& targets = *tw.value();
   auto& trajectories = *tr.value();
+  // About 1 Hz from here on, as every process of the swarm (after the endpoints: it reads them).
+  service::Heartbeat heartbeat(*t, {protocol::kWorldSender, transport::ProcessKind::kWorld});
+  heartbeat.Count(targets);
+  heartbeat.Count(trajectories);
+  if (!heartbeat.ok()) std::cerr << kName << ": no heartbeats: " << heartbeat.error() << "\n";
+  heartbeat.Start();
   const auto drones = static_cast<std::size_t>(sc.drones);
   trajectories.SetValidator([drones](const protocol::PredictedTrajectoryPacket& p, std::string* why) {
     if (!protocol::IsValid(p, why)) return false;
@@ -134,6 +140,7 @@ int main(int argc, char** argv) {
       }
     }
   };
+  heartbeat.SetState(transport::ProcessState::kRunning);
   const auto wall0 = service::Clock::now();
   for (std::uint64_t k = 0; k <= steps; ++k) {
     if (service::StopRequested()) return 0;
@@ -199,7 +206,9 @@ int main(int argc, char** argv) {
         recorder.reset();
       }
     }
+    heartbeat.SetLastStep(k);
   }
+  heartbeat.Stop();
   vg::TrialResult r;
   metrics.Finish(&r);
   r.target = truth.lap();

@@ -12,10 +12,15 @@ swarmtrack_add_test(NAME services_participant_test
   SOURCES participant_test.cc
   DEPS swarmtrack::service
   LABELS integration)
+# In process, and the chameleon and videography services over Cyclone DDS (domain 201).
 swarmtrack_add_test(NAME services_heartbeat_test
   SOURCES heartbeat_test.cc
   DEPS swarmtrack::service
-  LABELS integration)
+  LABELS integration
+  TIMEOUT 120)
+add_dependencies(services_heartbeat_test swarmtrack-chameleon-sensing swarmtrack-chameleon-control
+  swarmtrack-videography-world swarmtrack-videography-planner swarmtrack-videography-sensing
+  swarmtrack-videography-drone)
 swarmtrack_add_test(NAME services_arguments_test
   SOURCES arguments_test.cc
   DEPS swarmtrack::transport

@@ -1,14 +1,23 @@
 // service::Heartbeat over the in-process transport: what a beat carries (state, last step, the sums
 // of the counters of the endpoints it was given) and when beats go out (one at Start, one per
-// period, a last one with state "stopping" at Stop).
+// period, a last one with state "stopping" at Stop). And over DDS: every service binary that does
+// not run the bearing-only lockstep (the chameleon and videography services) beats too.
 
 #include "swarmtrack/service/heartbeat.h"
 
 #include <gtest/gtest.h>
 
-#include <chrono>
-#include <optional>
+#include <signal.h>
 
+#include <chrono>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "swarmtrack/protocol/videography_packets.h"
+#include "swarmtrack/test_support/support.h"
 #include "swarmtrack/transport/transport.h"
 
 namespace swarmtrack::service {
@@ -97,6 +106,75 @@ TEST(Heartbeat, CarriesStateLastStepAndCounterSums) {
   EXPECT_EQ(last->state, ProcessState::kStopping);
   hb.Stop();  // idempotent: no further beat
   EXPECT_FALSE(NextBeat(*beats, 100ms).has_value());
+}
+
+// Each service alone (its peers never come: it waits in discovery, beating) on one Cyclone DDS
+// domain; a monitor must hear a beat from every one of them, with its (vehicle, process) key.
+TEST(Heartbeat, ChameleonAndVideographyServicesBeat) {
+  const std::string bin = test::BinDir();
+  const std::string src = test::SourceDir();
+  ASSERT_FALSE(bin.empty() || src.empty()) << "SWARMTRACK_BIN_DIR / SWARMTRACK_SOURCE_DIR unset";
+  constexpr int kDomain = 201;
+  transport::TransportOptions o;
+  o.domain_id = kDomain;
+  o.name = "heartbeat-monitor";
+  auto monitor = transport::MakeTransport(transport::Vendor::kCycloneDds, o);
+  ASSERT_TRUE(monitor.ok()) << monitor.error().ToString();
+  auto beats = monitor.value()->CreateReader<HeartbeatPacket>();
+  ASSERT_TRUE(beats.ok()) << beats.error().ToString();
+
+  const std::string chameleon = src + "/scenarios/chameleon/experiment1.toml";
+  const std::string videography = src + "/scenarios/videography/overlap-team.toml";
+  const std::vector<std::string> dds{"--dds", "cyclonedds", "--domain", std::to_string(kDomain),
+                                     "--discovery-timeout", "60"};
+  struct Service {
+    std::string binary;
+    std::vector<std::string> args;
+    std::pair<std::uint32_t, ProcessKind> key;
+  };
+  // Chameleon vehicle 7: not the videography drone 0 of the same process kinds.
+  const std::vector<Service> services{
+      {"swarmtrack-chameleon-sensing", {"--vehicle", "7", "--scenario", chameleon}, {7, ProcessKind::kSensing}},
+      {"swarmtrack-chameleon-control", {"--vehicle", "7", "--scenario", chameleon}, {7, ProcessKind::kControl}},
+      {"swarmtrack-videography-world", {"--scenario", videography}, {protocol::kWorldSender, ProcessKind::kWorld}},
+      {"swarmtrack-videography-planner", {"--scenario", videography}, {protocol::kPlannerSender, ProcessKind::kTool}},
+      {"swarmtrack-videography-sensing", {"--vehicle", "0", "--scenario", videography}, {0, ProcessKind::kSensing}},
+      {"swarmtrack-videography-drone", {"--vehicle", "0", "--scenario", videography}, {0, ProcessKind::kControl}},
+  };
+  const std::string dir = test::MakeTempDir("service-heartbeats");
+  ASSERT_FALSE(dir.empty());
+  std::map<std::pair<std::uint32_t, ProcessKind>, std::string> missing;
+  std::vector<pid_t> pids;
+  for (const Service& s : services) {
+    std::vector<std::string> argv{bin + "/" + s.binary};
+    argv.insert(argv.end(), s.args.begin(), s.args.end());
+    argv.insert(argv.end(), dds.begin(), dds.end());
+    const pid_t pid = test::SpawnTiedToTest(argv, dir + "/" + s.binary + ".log");
+    ASSERT_GT(pid, 0) << s.binary;
+    pids.push_back(pid);
+    missing[s.key] = s.binary;
+  }
+  // Beats come about once a second from each; the planner's first after its ILP solve.
+  const auto until = std::chrono::steady_clock::now() + 60s;
+  while (!missing.empty() && std::chrono::steady_clock::now() < until) {
+    auto got = beats.value()->WaitTake(200ms);
+    ASSERT_TRUE(got.ok()) << got.error().ToString();
+    for (const HeartbeatPacket& b : got.value()) {
+      EXPECT_EQ(b.header.sender, b.vehicle);
+      EXPECT_LE(static_cast<int>(b.state), static_cast<int>(ProcessState::kStopping));
+      missing.erase({b.vehicle, b.process});
+    }
+  }
+  for (const pid_t pid : pids) ::kill(pid, SIGTERM);
+  for (std::size_t i = 0; i < pids.size(); ++i) {
+    const int rc = test::WaitExit(pids[i]);
+    EXPECT_TRUE(rc == 0 || rc == 128 + SIGTERM)
+        << services[i].binary << " exited " << rc << ": " << test::ReadFile(dir + "/" + services[i].binary + ".log");
+  }
+  for (const auto& [key, binary] : missing) {
+    ADD_FAILURE() << binary << " (vehicle " << key.first << ", process " << static_cast<int>(key.second)
+                  << ") sent no heartbeat within 60 s: " << test::ReadFile(dir + "/" + binary + ".log");
+  }
 }
 
 }  // namespace

@@ -81,8 +81,8 @@ inline std::vector<std::string> PublishGrants(std::string_view role) {
   if (role == "estimator") return {t(kConsensus), t(kTargetEstimate, v), t(kTargetEstimate), done(2), t(kHeartbeat)};
   if (role == "control") return {t(kSetpoint), done(3), t(kHeartbeat)};
   if (role == "chameleon-sensing")
-    return {t(kTargetEstimate), t(kChameleonCamera, v + "/*"), t(kChameleonVehicleState), done(1)};
-  if (role == "chameleon-control") return {t(kChameleonSetpoint, v), done(3)};
+    return {t(kTargetEstimate), t(kChameleonCamera, v + "/*"), t(kChameleonVehicleState), done(1), t(kHeartbeat)};
+  if (role == "chameleon-control") return {t(kChameleonSetpoint, v), done(3), t(kHeartbeat)};
   // What it replays: the world's clock and truth, the sensing topics (the bearing-only and the
   // chameleon ones), so that the estimators, controls and worlds downstream run live.
   if (role == "replay")
