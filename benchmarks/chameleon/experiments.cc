@@ -13,7 +13,6 @@
 // ours; the table states the paper's qualitative findings and whether ours agree.
 
 #include <CLI/CLI.hpp>
-#include <toml++/toml.h>
 
 #include <array>
 #include <cmath>
@@ -37,82 +36,26 @@ using swarmtrack::Vec3;
 
 namespace {
 
-struct Trajectory {
-  bool line = false;
-  Vec2 center = Vec2::Zero(), semi = Vec2::Ones(), from = Vec2::Zero(), to = Vec2::Zero();
-  double rotation = 0, phase = 0, omega = 0, speed = 0;
-  double focal_m = 0.05;
-
-  Vec3 At(double t) const {
-    if (line) {
-      // Triangle wave between from and to at constant speed.
-      const double len = (to - from).norm();
-      double s = std::fmod(speed * t, 2 * len);
-      if (s > len) s = 2 * len - s;
-      const Vec2 p = from + (to - from) * (s / len);
-      return Vec3(p.x(), p.y(), 0);
-    }
-    const double th = phase + omega * t;
-    const Vec2 local(semi.x() * std::cos(th), semi.y() * std::sin(th));
-    const double c = std::cos(rotation), s = std::sin(rotation);
-    const Vec2 p = center + Vec2(c * local.x() - s * local.y(), s * local.x() + c * local.y());
-    return Vec3(p.x(), p.y(), 0);
-  }
-};
-
-// Ramanujan's second approximation; relative error < 1e-9 for these eccentricities.
-double EllipsePerimeter(double a, double b) {
-  const double h = std::pow(a - b, 2) / std::pow(a + b, 2);
-  return kPi * (a + b) * (1 + 3 * h / (10 + std::sqrt(4 - 3 * h)));
-}
-
 struct Scenario {
   std::string name;
   int steps = 200;
   double dt = 0.5;
   ch::PositioningProblem base;
-  std::vector<Trajectory> targets;
+  std::vector<ch::TargetTrajectory> targets;
 };
 
-Vec2 ReadVec2(const toml::node_view<const toml::node>& n, const std::string& what) {
-  const auto* arr = n.as_array();
-  if (arr == nullptr || arr->size() != 2) throw std::runtime_error(what + " must be [x, y]");
-  return Vec2(arr->get(0)->value<double>().value_or(NAN), arr->get(1)->value<double>().value_or(NAN));
-}
-
+/// The experiment's targets and index parameters, read by the library's loader (the one reader of
+/// chameleon scenarios: a typo is an error naming the key).
 Scenario Load(const fs::path& file) {
-  const toml::table tbl = toml::parse_file(file.string());
+  ch::ChameleonScenario cs;
+  std::string why;
+  if (!ch::LoadChameleonScenario(file.string(), &cs, &why)) throw std::runtime_error(why);
   Scenario s;
-  s.name = tbl["name"].value_or(file.stem().string());
-  s.steps = tbl["steps"].value_or(200);
-  s.dt = tbl["dt_s"].value_or(0.5);
-  s.base.h_min = tbl["h_min"].value_or(10.0);
-  s.base.h_max = tbl["h_max"].value_or(100.0);
-  s.base.gamma_lim_rad = swarmtrack::DegToRad(tbl["gamma_lim_deg"].value_or(70.0));
-  s.base.r_lim = tbl["r_lim"].value_or(swarmtrack::kNaN);
-  const auto* arr = tbl["targets"].as_array();
-  if (arr == nullptr) throw std::runtime_error("no [[targets]]");
-  for (const auto& node : *arr) {
-    const auto& t = *node.as_table();
-    Trajectory tr;
-    const std::string kind = t["kind"].value_or(std::string("ellipse"));
-    tr.focal_m = t["focal_mm"].value_or(50.0) * 1e-3;
-    if (kind == "line") {
-      tr.line = true;
-      tr.from = ReadVec2(t["from"], "from");
-      tr.to = ReadVec2(t["to"], "to");
-      tr.speed = t["speed"].value_or(1.0);
-    } else {
-      tr.center = ReadVec2(t["center"], "center");
-      tr.semi = ReadVec2(t["semi_axes"], "semi_axes");
-      tr.rotation = swarmtrack::DegToRad(t["rotation_deg"].value_or(0.0));
-      tr.phase = swarmtrack::DegToRad(t["phase_deg"].value_or(0.0));
-      tr.speed = t["mean_speed"].value_or(1.0);
-      tr.omega = 2 * kPi * tr.speed / EllipsePerimeter(tr.semi.x(), tr.semi.y());
-    }
-    s.targets.push_back(tr);
-    s.base.focal_m.push_back(tr.focal_m);
-  }
+  s.name = cs.name;
+  s.steps = cs.steps;
+  s.dt = cs.vehicle.dt_s;
+  s.base = cs.vehicle.base;
+  s.targets = cs.targets;
   return s;
 }
 

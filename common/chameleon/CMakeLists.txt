@@ -24,4 +24,4 @@ swarmtrack_add_library(NAME chameleon
 swarmtrack_add_library(NAME chameleon_vehicle
   SOURCES src/vehicle_model.cc src/wire.cc src/peer_leases.cc
   DEPS swarmtrack::chameleon swarmtrack::core swarmtrack::protocol swarmtrack::target
-  PRIVATE_DEPS tomlplusplus::tomlplusplus)
+  PRIVATE_DEPS swarmtrack::scenario_fields tomlplusplus::tomlplusplus)

@@ -8,9 +8,11 @@
 #include <cmath>
 #include <exception>
 #include <map>
+#include <sstream>
 
 #include "swarmtrack/chameleon/assignment.h"
 #include "swarmtrack/chameleon/geolocation.h"
+#include "swarmtrack/scenario/field_reader.h"
 
 namespace swarmtrack::chameleon {
 namespace {
@@ -34,25 +36,6 @@ double Towards(double from, double to, double max_step, bool wrap) {
 bool Fail(std::string* why, const std::string& text) {
   if (why != nullptr) *why = text;
   return false;
-}
-
-bool ReadVec2(const toml::array* arr, Vec2* v) {
-  if (arr == nullptr || arr->size() != 2) return false;
-  const auto x = arr->get(0)->value<double>();
-  const auto y = arr->get(1)->value<double>();
-  if (!x || !y || !std::isfinite(*x) || !std::isfinite(*y)) return false;
-  *v = Vec2(*x, *y);
-  return true;
-}
-
-bool ReadVec3(const toml::array* arr, Vec3* v) {
-  if (arr == nullptr || arr->size() != 3) return false;
-  for (std::size_t i = 0; i < 3; ++i) {
-    const auto x = arr->get(i)->value<double>();
-    if (!x || !std::isfinite(*x)) return false;
-    (*v)[static_cast<Eigen::Index>(i)] = *x;
-  }
-  return true;
 }
 
 /// ^wR_c of a camera with inertial orientation ^{c'}R_c.
@@ -136,104 +119,123 @@ std::vector<Vec3> ChameleonScenario::TruthAt(int step) const {
 }
 
 bool LoadChameleonScenario(const std::string& path, ChameleonScenario* out, std::string* why) {
+  toml::table tbl;
   try {
-    toml::table tbl;
-    try {
-      tbl = toml::parse_file(path);
-    } catch (const toml::parse_error& e) {
-      return Fail(why, path + ": " + std::string(e.description()));
-    }
-    ChameleonScenario s;
-    s.name = tbl["name"].value_or(std::string("chameleon"));
-    s.steps = tbl["steps"].value_or(200);
-    if (s.steps < 1 || s.steps > 1000000) return Fail(why, "steps must be in [1, 1e6]");
-    VehicleConfig& v = s.vehicle;
-    v.dt_s = tbl["dt_s"].value_or(0.5);
-    v.base.h_min = tbl["h_min"].value_or(10.0);
-    v.base.h_max = tbl["h_max"].value_or(100.0);
-    v.base.gamma_lim_rad = DegToRad(tbl["gamma_lim_deg"].value_or(70.0));
-    v.base.r_lim = tbl["r_lim"].value_or(kNaN);
-    const auto* arr = tbl["targets"].as_array();
-    if (arr == nullptr || arr->empty()) return Fail(why, "no [[targets]]");
-    if (arr->size() > 16) return Fail(why, "at most 16 targets");
-    for (std::size_t i = 0; i < arr->size(); ++i) {
-      const auto* t = arr->get(i)->as_table();
-      const std::string where = "targets[" + std::to_string(i) + "]";
-      if (t == nullptr) return Fail(why, where + " is not a table");
-      const toml::node_view<const toml::node> tv(t);
-      TargetTrajectory tr;
-      const std::string kind = tv["kind"].value_or(std::string("ellipse"));
-      tr.focal_m = tv["focal_mm"].value_or(50.0) * 1e-3;
-      if (!(tr.focal_m > 0.0 && tr.focal_m < 10.0)) return Fail(why, where + ".focal_mm must be > 0");
-      if (kind == "line") {
-        tr.line = true;
-        if (!ReadVec2(tv["from"].as_array(), &tr.from)) return Fail(why, where + ".from must be [x, y]");
-        if (!ReadVec2(tv["to"].as_array(), &tr.to)) return Fail(why, where + ".to must be [x, y]");
-        tr.speed_m_s = tv["speed"].value_or(1.0);
-      } else if (kind == "ellipse") {
-        if (!ReadVec2(tv["center"].as_array(), &tr.center)) return Fail(why, where + ".center must be [x, y]");
-        if (!ReadVec2(tv["semi_axes"].as_array(), &tr.semi_axes) || !(tr.semi_axes.minCoeff() > 0.0))
-          return Fail(why, where + ".semi_axes must be [a, b], both > 0");
-        tr.rotation_rad = DegToRad(tv["rotation_deg"].value_or(0.0));
-        tr.phase_rad = DegToRad(tv["phase_deg"].value_or(0.0));
-        tr.speed_m_s = tv["mean_speed"].value_or(1.0);
-        tr.omega_rad_s = 2 * kPi * tr.speed_m_s / EllipsePerimeter(tr.semi_axes.x(), tr.semi_axes.y());
-      } else if (kind == "static" || kind == "constant-velocity" || kind == "figure-eight") {
-        // The bearing-only world's motion models (common/target), same parameter names as there.
-        target::MotionParams m;
-        (void)target::ParseMotionKind(kind, &m.kind);
-        if (tv["position"] && !ReadVec2(tv["position"].as_array(), &m.initial_position))
-          return Fail(why, where + ".position must be [x, y]");
-        m.speed_mps = tv["speed"].value_or(m.speed_mps);
-        m.heading_deg = tv["heading_deg"].value_or(m.heading_deg);
-        m.eight_amplitude_m = tv["eight_amplitude_m"].value_or(m.eight_amplitude_m);
-        m.eight_frequency_hz = tv["eight_frequency_hz"].value_or(m.eight_frequency_hz);
-        std::string w;
-        if (!m.IsValid(&w)) return Fail(why, where + ": " + w);
-        tr.motion = m;
-        tr.speed_m_s = kind == "figure-eight"
-                           ? 2 * kPi * m.eight_frequency_hz * m.eight_amplitude_m * std::sqrt(5.0)  // peak
-                           : m.speed_mps;
-      } else {
-        return Fail(why, where + ".kind must be ellipse, line, static, constant-velocity or figure-eight, got '" +
-                             kind + "'");
-      }
-      if (!(std::isfinite(tr.speed_m_s) && tr.speed_m_s >= 0.0 && tr.speed_m_s < 100.0))
-        return Fail(why, where + ": speed must be in [0, 100) m/s");
-      s.targets.push_back(tr);
-      v.base.focal_m.push_back(tr.focal_m);
-    }
-    // [chameleon]: the vehicle model (all optional).
-    const auto c = tbl["chameleon"];
-    if (c && !c.is_table()) return Fail(why, "[chameleon] must be a table");
-    v.seed = static_cast<std::uint64_t>(c["seed"].value_or(std::int64_t{1}));
-    const std::string strategy = c["strategy"].value_or(std::string("opt-uniform"));
-    if (!ParseStrategy(strategy, &v.strategy)) return Fail(why, "chameleon.strategy: unknown '" + strategy + "'");
-    v.central = CameraIntrinsics::WithFocal(c["central_focal_mm"].value_or(2.0) * 1e-3);
-    v.pixel_sigma = c["pixel_sigma"].value_or(1.0);
-    v.gimbal_rate_rad_s = DegToRad(c["gimbal_rate_deg_s"].value_or(RadToDeg(1.5)));
-    v.switch_penalty_rad = DegToRad(c["switch_penalty_deg"].value_or(RadToDeg(0.1)));
-    v.max_speed_m_s = c["max_speed"].value_or(5.0);
-    const double arm = c["camera_arm_m"].value_or(0.15);
-    if (c["initial_position"] && !ReadVec3(c["initial_position"].as_array(), &v.initial_position))
-      return Fail(why, "chameleon.initial_position must be [x, y, z]");
-    if (!c["initial_position"]) v.initial_position = Vec3(0.0, 0.0, 0.5 * (v.base.h_min + v.base.h_max));
-    // Tracking cameras on a ring of radius `arm` below the body, camera i paired with target i.
-    const std::size_t n = s.targets.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const double a = 2 * kPi * static_cast<double>(i) / static_cast<double>(n);
-      TrackingCameraConfig cam;
-      cam.intrinsics = CameraIntrinsics::WithFocal(s.targets[i].focal_m);
-      cam.offset_b = Vec3(arm * std::cos(a), arm * std::sin(a), -0.1);
-      v.tracking.push_back(cam);
-    }
-    std::string w;
-    if (!v.IsValid(&w)) return Fail(why, w);
-    *out = std::move(s);
-    return true;
-  } catch (const std::exception& e) {
-    return Fail(why, path + ": " + e.what());
+    tbl = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
+    return Fail(why, s.str());
   }
+  // Every field through the scenarios' one reader: typed, range-checked, located, and a key it was
+  // not asked for (a typo) is an error, not a silent default. The bounds are the loader's; the
+  // configuration's own checks (VehicleConfig::IsValid) run after it.
+  scenario::FieldReader r(tbl, path, {});
+  ChameleonScenario s;
+  s.name = "chameleon";
+  r.String("name", &s.name);
+  r.Int("steps", &s.steps, 1, 1000000);
+  VehicleConfig& v = s.vehicle;
+  v.dt_s = 0.5;
+  v.base.h_min = 10.0;
+  v.base.h_max = 100.0;
+  v.base.gamma_lim_rad = DegToRad(70.0);
+  v.base.r_lim = kNaN;
+  r.Real("dt_s", &v.dt_s, 1e-6, 60.0);
+  r.Real("h_min", &v.base.h_min, 1e-3, 1e5);
+  r.Real("h_max", &v.base.h_max, 1e-3, 1e5);
+  r.Degrees("gamma_lim_deg", &v.base.gamma_lim_rad, 1e-3, 89.999);
+  r.Real("r_lim", &v.base.r_lim, 1e-12, 1.0);
+  const std::size_t n = r.Tables("targets", 16);
+  if (n == 0 && !r.Has("targets")) r.Error("targets", "no [[targets]]");
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string t = "targets[" + std::to_string(i) + "].";
+    TargetTrajectory tr;
+    const int kind = r.Choice(t + "kind", {"ellipse", "line", "static", "constant-velocity", "figure-eight"});
+    double focal_mm = 50.0;
+    r.Real(t + "focal_mm", &focal_mm, 1e-3, 1e4);
+    tr.focal_m = focal_mm * 1e-3;
+    if (kind == 1) {
+      tr.line = true;
+      tr.speed_m_s = 1.0;
+      if (!r.Has(t + "from")) r.Error(t + "from", "a line needs from = [x, y]");
+      if (!r.Has(t + "to")) r.Error(t + "to", "a line needs to = [x, y]");
+      r.Vector2(t + "from", &tr.from, 1e6);
+      r.Vector2(t + "to", &tr.to, 1e6);
+      r.Real(t + "speed", &tr.speed_m_s, 0.0, 100.0);
+    } else if (kind == 0 || !r.Has(t + "kind")) {  // ellipse, the default kind
+      tr.speed_m_s = 1.0;
+      if (!r.Has(t + "center")) r.Error(t + "center", "an ellipse needs center = [x, y]");
+      if (!r.Has(t + "semi_axes")) r.Error(t + "semi_axes", "an ellipse needs semi_axes = [a, b]");
+      r.Vector2(t + "center", &tr.center, 1e6);
+      tr.semi_axes = Vec2::Zero();
+      r.Vector2(t + "semi_axes", &tr.semi_axes, 1e6);
+      if (r.Has(t + "semi_axes") && !(tr.semi_axes.minCoeff() > 0.0)) r.Error(t + "semi_axes", "both must be > 0");
+      r.Degrees(t + "rotation_deg", &tr.rotation_rad, -360.0, 360.0);
+      r.Degrees(t + "phase_deg", &tr.phase_rad, -360.0, 360.0);
+      r.Real(t + "mean_speed", &tr.speed_m_s, 0.0, 100.0);
+      if (tr.semi_axes.minCoeff() > 0.0)
+        tr.omega_rad_s = 2 * kPi * tr.speed_m_s / EllipsePerimeter(tr.semi_axes.x(), tr.semi_axes.y());
+    } else if (kind >= 2) {
+      // The bearing-only world's motion models (common/target), same parameter names and bounds
+      // as its [target] section (scenario.cc).
+      target::MotionParams m;
+      (void)target::ParseMotionKind(kind == 2 ? "static" : kind == 3 ? "constant-velocity" : "figure-eight", &m.kind);
+      r.Vector2(t + "position", &m.initial_position, 1e6);
+      r.Real(t + "speed", &m.speed_mps, 0.0, 100.0);
+      r.Real(t + "heading_deg", &m.heading_deg, -360.0, 360.0);
+      r.Real(t + "eight_amplitude_m", &m.eight_amplitude_m, 1e-3, 1e5);
+      r.Real(t + "eight_frequency_hz", &m.eight_frequency_hz, 1e-6, 10.0);
+      std::string w;
+      if (!m.IsValid(&w)) r.Error(t + "kind", w);
+      tr.motion = m;
+      tr.speed_m_s = kind == 4 ? 2 * kPi * m.eight_frequency_hz * m.eight_amplitude_m * std::sqrt(5.0)  // peak
+                               : m.speed_mps;
+    }
+    if (!(std::isfinite(tr.speed_m_s) && tr.speed_m_s >= 0.0 && tr.speed_m_s < 100.0))
+      r.Error(t + "kind", "speed must be in [0, 100) m/s");
+    s.targets.push_back(tr);
+    v.base.focal_m.push_back(tr.focal_m);
+  }
+  // [chameleon]: the vehicle model (all optional).
+  std::uint64_t seed = 1;
+  r.U64("chameleon.seed", &seed);
+  v.seed = seed;
+  const int strategy = r.Choice("chameleon.strategy", {"naive-uniform", "naive-hull", "analytic", "opt-uniform", "opt-minmax"});
+  v.strategy = Strategy::kOptUniform;
+  if (strategy >= 0) {
+    const char* names[] = {"naive-uniform", "naive-hull", "analytic", "opt-uniform", "opt-minmax"};
+    (void)ParseStrategy(names[strategy], &v.strategy);
+  }
+  double central_focal_mm = 2.0;
+  r.Real("chameleon.central_focal_mm", &central_focal_mm, 1e-3, 1e4);
+  v.central = CameraIntrinsics::WithFocal(central_focal_mm * 1e-3);
+  v.pixel_sigma = 1.0;
+  r.Real("chameleon.pixel_sigma", &v.pixel_sigma, 0.0, 999.0);
+  v.gimbal_rate_rad_s = 1.5;
+  r.Degrees("chameleon.gimbal_rate_deg_s", &v.gimbal_rate_rad_s, 1e-6, 5729.0);
+  v.switch_penalty_rad = 0.1;
+  r.Degrees("chameleon.switch_penalty_deg", &v.switch_penalty_rad, 0.0, 572.0);
+  v.max_speed_m_s = 5.0;
+  r.Real("chameleon.max_speed", &v.max_speed_m_s, 1e-6, 199.999);
+  double arm = 0.15;
+  r.Real("chameleon.camera_arm_m", &arm, 0.0, 100.0);
+  v.initial_position = Vec3(0.0, 0.0, 0.5 * (v.base.h_min + v.base.h_max));
+  r.Vector3("chameleon.initial_position", &v.initial_position, 1e6);
+  r.ReportUnknownKeys();
+  if (!r.errors().empty()) return Fail(why, r.JoinedErrors());
+  // Tracking cameras on a ring of radius `arm` below the body, camera i paired with target i.
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = 2 * kPi * static_cast<double>(i) / static_cast<double>(n);
+    TrackingCameraConfig cam;
+    cam.intrinsics = CameraIntrinsics::WithFocal(s.targets[i].focal_m);
+    cam.offset_b = Vec3(arm * std::cos(a), arm * std::sin(a), -0.1);
+    v.tracking.push_back(cam);
+  }
+  std::string w;
+  if (!v.IsValid(&w)) return Fail(why, path + ": " + w);
+  *out = std::move(s);
+  return true;
 }
 
 SensingState InitialSensingState(const VehicleConfig& config, std::size_t target_count) {

@@ -1,9 +1,9 @@
-#include "field_reader.h"
+#include "swarmtrack/scenario/field_reader.h"
 
 #include <cmath>
 #include <sstream>
 
-namespace swarmtrack::scenario::internal {
+namespace swarmtrack::scenario {
 
 FieldReader::FieldReader(const toml::table& root, std::string source, std::set<std::string> overridden)
     : root_(root), source_(std::move(source)), overridden_(std::move(overridden)) {}
@@ -12,8 +12,12 @@ const toml::node* FieldReader::Find(const std::string& path) {
   known_.insert(path);
   // Mark parent tables as known so they are not reported as unknown.
   for (std::size_t dot = path.find('.'); dot != std::string::npos; dot = path.find('.', dot + 1)) {
-    known_.insert(path.substr(0, dot));
-    known_tables_.insert(path.substr(0, dot));
+    const std::string parent = path.substr(0, dot);
+    known_.insert(parent);
+    known_tables_.insert(parent);
+    // "targets[2]": the array "targets" is known too (not a section: [[targets]] holds tables).
+    if (const auto bracket = parent.rfind('['); bracket != std::string::npos && parent.back() == ']')
+      known_.insert(parent.substr(0, bracket));
   }
   const toml::node_view<const toml::node> view = root_.at_path(path);
   return view.node();
@@ -151,32 +155,84 @@ int FieldReader::Choice(const std::string& path, const std::vector<std::string>&
   return -1;
 }
 
+namespace {
+template <int N>
+bool ReadVector(const toml::node* n, Eigen::Matrix<double, N, 1>* v, std::string* problem) {
+  const toml::array* a = n->as_array();
+  if (a == nullptr || a->size() != static_cast<std::size_t>(N)) {
+    *problem = N == 2 ? "expected an array of 2 numbers [x, y]" : "expected an array of 3 numbers [x, y, z]";
+    return false;
+  }
+  for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) {
+    const toml::node* e = a->get(i);
+    if (e != nullptr && e->is_floating_point()) {
+      (*v)[static_cast<Eigen::Index>(i)] = e->as_floating_point()->get();
+    } else if (e != nullptr && e->is_integer()) {
+      (*v)[static_cast<Eigen::Index>(i)] = static_cast<double>(e->as_integer()->get());
+    } else {
+      *problem = "element " + std::to_string(i) + " is " + (e != nullptr ? TypeName(*e) : std::string("missing")) +
+                 ", not a number";
+      return false;
+    }
+  }
+  return true;
+}
+}  // namespace
+
 void FieldReader::Vector2(const std::string& path, Vec2* out, double limit) {
   const toml::node* n = Find(path);
   if (n == nullptr) return;
-  const toml::array* a = n->as_array();
-  if (a == nullptr || a->size() != 2) {
-    errors_.push_back(Where(path, n) + ": expected an array of 2 numbers [x, y]");
-    return;
-  }
   Vec2 v;
-  for (std::size_t i = 0; i < 2; ++i) {
-    const toml::node* e = a->get(i);
-    if (e != nullptr && e->is_floating_point()) {
-      v[static_cast<Eigen::Index>(i)] = e->as_floating_point()->get();
-    } else if (e != nullptr && e->is_integer()) {
-      v[static_cast<Eigen::Index>(i)] = static_cast<double>(e->as_integer()->get());
-    } else {
-      errors_.push_back(Where(path, n) + ": element " + std::to_string(i) + " is " +
-                        (e != nullptr ? TypeName(*e) : std::string("missing")) + ", not a number");
-      return;
-    }
+  std::string problem;
+  if (!ReadVector<2>(n, &v, &problem)) {
+    errors_.push_back(Where(path, n) + ": " + problem);
+    return;
   }
   if (!v.allFinite() || v.cwiseAbs().maxCoeff() > limit) {
     errors_.push_back(Where(path, n) + ": elements must be finite with |x| <= " + std::to_string(limit));
     return;
   }
   *out = v;
+}
+
+void FieldReader::Vector3(const std::string& path, Vec3* out, double limit) {
+  const toml::node* n = Find(path);
+  if (n == nullptr) return;
+  Vec3 v;
+  std::string problem;
+  if (!ReadVector<3>(n, &v, &problem)) {
+    errors_.push_back(Where(path, n) + ": " + problem);
+    return;
+  }
+  if (!v.allFinite() || v.cwiseAbs().maxCoeff() > limit) {
+    errors_.push_back(Where(path, n) + ": elements must be finite with |x| <= " + std::to_string(limit));
+    return;
+  }
+  *out = v;
+}
+
+bool FieldReader::Has(const std::string& path) { return Find(path) != nullptr; }
+
+std::size_t FieldReader::Tables(const std::string& path, std::size_t max) {
+  const toml::node* n = Find(path);
+  if (n == nullptr) return 0;
+  const toml::array* a = n->as_array();
+  if (a == nullptr || !a->is_array_of_tables()) {
+    errors_.push_back(Where(path, n) + ": expected tables, written [[" + path + "]]");
+    return 0;
+  }
+  if (a->size() > max) {
+    errors_.push_back(Where(path, n) + ": at most " + std::to_string(max) + " entries (got " +
+                      std::to_string(a->size()) + ")");
+    return 0;
+  }
+  return a->size();
+}
+
+std::string FieldReader::JoinedErrors() const {
+  std::string out;
+  for (const auto& e : errors_) out += (out.empty() ? "" : "\n") + e;
+  return out;
 }
 
 void FieldReader::Walk(const toml::table& table, const std::string& prefix) {
@@ -191,9 +247,13 @@ void FieldReader::Walk(const toml::table& table, const std::string& prefix) {
       continue;
     }
     if (const toml::table* sub = node.as_table(); sub != nullptr) Walk(*sub, path);
+    // [[path]]: each table's keys are paths "path[i].key".
+    if (const toml::array* arr = node.as_array(); arr != nullptr && arr->is_array_of_tables()) {
+      for (std::size_t i = 0; i < arr->size(); ++i) Walk(*arr->get(i)->as_table(), path + "[" + std::to_string(i) + "]");
+    }
   }
 }
 
 void FieldReader::ReportUnknownKeys() { Walk(root_, ""); }
 
-}  // namespace swarmtrack::scenario::internal
+}  // namespace swarmtrack::scenario

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "field_reader.h"
+#include "swarmtrack/scenario/field_reader.h"
 
 namespace swarmtrack::scenario {
 

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <string>
 
 #include "swarmtrack/chameleon/geolocation.h"
@@ -43,6 +44,54 @@ TEST(ChameleonVehicle, ExperimentScenariosLoad) {
   std::string why;
   EXPECT_FALSE(LoadChameleonScenario("/nonexistent.toml", &sc, &why));
   EXPECT_FALSE(why.empty());
+}
+
+// The chameleon scenarios go through the scenarios' one field reader (scenario/field_reader.h): a
+// misspelt key or a value out of its range is an error naming the key and its place, not a silent
+// default; every shipped scenario loads.
+TEST(ChameleonVehicle, ScenarioTyposAndRangesAreErrorsNamingTheKey) {
+  for (const char* name : {"experiment1.toml", "experiment2.toml", "shared-eight.toml"}) {
+    ChameleonScenario sc;
+    std::string why;
+    EXPECT_TRUE(LoadChameleonScenario(ScenarioPath(name), &sc, &why)) << name << ": " << why;
+  }
+  const std::string dir = test::MakeTempDir("chameleon-toml");
+  ASSERT_FALSE(dir.empty());
+  const std::string head = "name = \"t\"\nsteps = 10\ndt_s = 0.5\n";
+  const std::string target = "[[targets]]\nkind = \"ellipse\"\ncenter = [0.0, 0.0]\nsemi_axes = [10.0, 5.0]\n";
+  auto load = [&](const std::string& file, const std::string& text, std::string* why) {
+    const std::string path = dir + "/" + file;
+    std::ofstream(path) << text;
+    ChameleonScenario sc;
+    return LoadChameleonScenario(path, &sc, why);
+  };
+  std::string why;
+  ASSERT_TRUE(load("good.toml", head + target + "[chameleon]\nmax_speed = 6.0\n", &why)) << why;
+  // A typo at the top, in a target and in [chameleon]: each named with its place.
+  EXPECT_FALSE(load("top.toml", head + "h_mni = 5.0\n" + target, &why));
+  EXPECT_NE(why.find("'h_mni'"), std::string::npos) << why;
+  EXPECT_NE(why.find("unknown field"), std::string::npos) << why;
+  EXPECT_NE(why.find("top.toml:4"), std::string::npos) << "line of the key: " << why;
+  EXPECT_FALSE(load("target.toml", head + target + "mean_sped = 2.0\n", &why));
+  EXPECT_NE(why.find("'targets[0].mean_sped'"), std::string::npos) << why;
+  EXPECT_FALSE(load("section.toml", head + target + "[chameleon]\nmax_sped = 6.0\n", &why));
+  EXPECT_NE(why.find("'chameleon.max_sped'"), std::string::npos) << why;
+  // A key of another target kind is no setting of this one.
+  EXPECT_FALSE(load("kind.toml", head + target + "speed = 2.0\n", &why));
+  EXPECT_NE(why.find("'targets[0].speed'"), std::string::npos) << why;
+  // Out of range, and of the wrong type.
+  EXPECT_FALSE(load("range.toml", head + target + "[chameleon]\nmax_speed = 500.0\n", &why));
+  EXPECT_NE(why.find("'chameleon.max_speed'"), std::string::npos) << why;
+  EXPECT_NE(why.find("must be in"), std::string::npos) << why;
+  EXPECT_FALSE(load("steps.toml", "name = \"t\"\nsteps = 0\n" + target, &why));
+  EXPECT_NE(why.find("'steps'"), std::string::npos) << why;
+  EXPECT_FALSE(load("type.toml", head + target + "focal_mm = \"fifty\"\n", &why));
+  EXPECT_NE(why.find("'targets[0].focal_mm'"), std::string::npos) << why;
+  EXPECT_NE(why.find("expected a number"), std::string::npos) << why;
+  EXPECT_FALSE(load("strategy.toml", head + target + "[chameleon]\nstrategy = \"best\"\n", &why));
+  EXPECT_NE(why.find("'chameleon.strategy'"), std::string::npos) << why;
+  EXPECT_FALSE(load("none.toml", head, &why));
+  EXPECT_NE(why.find("targets"), std::string::npos) << why;
 }
 
 TEST(ChameleonVehicle, InvalidConfigIsNamed) {

@@ -1,6 +1,9 @@
 #pragma once
-// Reads typed, range-checked fields out of a TOML table and reports every problem with its
-// location; remembers which keys it read so that unknown (misspelt) keys become errors too.
+/// Reads typed, range-checked fields out of a TOML table and reports every problem with its
+/// location; remembers which keys it read so that unknown (misspelt) keys become errors too. The one
+/// reader of every scenario file: the bearing-only scenarios (scenario.h) and the chameleon ones
+/// (chameleon/vehicle_model.h). Paths are dotted keys ("radio.loss"); an element of an array of
+/// tables is "targets[2].kind". An absent field leaves *out as it was (the default).
 
 #include <set>
 #include <string>
@@ -10,7 +13,7 @@
 
 #include "swarmtrack/core/types.h"
 
-namespace swarmtrack::scenario::internal {
+namespace swarmtrack::scenario {
 
 class FieldReader {
  public:
@@ -26,6 +29,14 @@ class FieldReader {
   /// A string that must be one of `allowed`; returns the index read or -1 when absent/invalid.
   int Choice(const std::string& path, const std::vector<std::string>& allowed);
   void Vector2(const std::string& path, Vec2* out, double limit);
+  /// [x, y, z], each finite with |x| <= limit.
+  void Vector3(const std::string& path, Vec3* out, double limit);
+
+  /// True when the field is present (and marks it known).
+  bool Has(const std::string& path);
+  /// Number of tables in the array of tables at `path` ([[path]]); 0 when absent. An error when
+  /// it is something else or has more than `max` entries (then 0).
+  std::size_t Tables(const std::string& path, std::size_t max);
 
   /// Adds an error for every key present in the table that no Read call asked for.
   void ReportUnknownKeys();
@@ -33,6 +44,8 @@ class FieldReader {
   void Error(const std::string& path, const std::string& reason);
 
   std::vector<std::string>& errors() { return errors_; }
+  /// The errors, one per line ("" when none).
+  std::string JoinedErrors() const;
 
  private:
   const toml::node* Find(const std::string& path);
@@ -47,4 +60,8 @@ class FieldReader {
   std::vector<std::string> errors_;
 };
 
+}  // namespace swarmtrack::scenario
+
+namespace swarmtrack::scenario::internal {
+using scenario::FieldReader;  // its former home
 }  // namespace swarmtrack::scenario::internal
