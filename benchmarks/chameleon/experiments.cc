@@ -47,9 +47,9 @@ struct Scenario {
 /// The experiment's targets and index parameters, read by the library's loader (the one reader of
 /// chameleon scenarios: a typo is an error naming the key).
 Scenario Load(const fs::path& file) {
-  ch::ChameleonScenario cs;
-  std::string why;
-  if (!ch::LoadChameleonScenario(file.string(), &cs, &why)) throw std::runtime_error(why);
+  auto loaded = ch::LoadChameleonScenario(file.string());
+  if (!loaded) throw std::runtime_error(loaded.error().message);
+  const ch::ChameleonScenario& cs = loaded.value();
   Scenario s;
   s.name = cs.name;
   s.steps = cs.steps;
@@ -93,7 +93,7 @@ int Run(const Scenario& sc, const fs::path& out, std::ostream& report, bool* fin
       ch::SolveOptions o;
       if (prev[s].allFinite()) o.initial_guess = prev[s];  // the previous reference, as on board
       const auto r = ch::SolvePositioning(pb, kStrategies[s], o);
-      if (r.status != ch::Status::kOk) {
+      if (r.status != ch::ErrorCode::kOk) {
         ++failures;
         std::cerr << sc.name << " step " << k << " " << ch::StrategyName(kStrategies[s]) << ": "
                   << ch::StatusName(r.status) << " " << r.message << "\n";
@@ -214,13 +214,13 @@ int main(int argc, char** argv) {
   // The simulated vehicle (noisy cameras, gimbals, allocation) on Experiment 1, as `launch` flies it.
   bool vehicle_ok = false;
   {
-    ch::ChameleonScenario sc;
-    std::string why;
     const std::string path = (dir / "experiment1.toml").string();
-    if (!ch::LoadChameleonScenario(path, &sc, &why)) {
-      std::cerr << "chameleon_experiments: " << path << ": " << why << "\n";
+    auto loaded = ch::LoadChameleonScenario(path);
+    if (!loaded) {
+      std::cerr << "chameleon_experiments: " << path << ": " << loaded.error().message << "\n";
       return 2;
     }
+    ch::ChameleonScenario& sc = loaded.value();
     const auto records = ch::RunInProcess(sc, sc.steps);
     double mean = 0.0;
     double max = 0.0;

@@ -91,7 +91,7 @@ nlohmann::json RunReport() {
           ch::SolveOptions o;
           if (warm) o.initial_guess = ch::SolvePositioning(in.problem, s).position;
           const auto res = ch::SolvePositioning(in.moved, s, o);
-          ok = ok && res.status == ch::Status::kOk;
+          ok = ok && res.status == ch::ErrorCode::kOk;
           worst_median = std::max(worst_median, TimeMedianUs(in.moved, s, o, 401));
           if (iterative) {
             const bool mm = s == ch::Strategy::kOptMinMax;

@@ -116,8 +116,9 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
     if (!protocol::IsValid(p, why)) return false;
     if (p.header.sender == id && p.target >= nt)
       return (*why = "own estimate of target " + std::to_string(p.target) + ": not in the scenario", false);
-    ch::TargetReport rep;
-    if (p.valid && !ch::DecodeEstimate(p, &rep, why)) return false;
+    if (p.valid) {
+      if (auto rep = ch::DecodeEstimate(p); !rep) return (*why = rep.error().message, false);
+    }
     return true;
   });
   auto sw = t.CreateWriter<SetpointPacket>({.topic = ch::SetpointTopic(id), .qos = service::LockstepDataQos()});
@@ -164,8 +165,9 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
           ++ignored;
           return;
         }
-        ch::TargetReport r;
-        if (!p.valid || !ch::DecodeEstimate(p, &r, nullptr)) {  // "no estimate at this time"
+        auto decoded = p.valid ? ch::DecodeEstimate(p) : core::Result<ch::TargetReport>(ch::TargetReport{});
+        ch::TargetReport r = decoded.ok() ? decoded.value() : ch::TargetReport{};
+        if (!p.valid || !decoded.ok()) {  // "no estimate at this time"
           r = ch::TargetReport{};
           r.source = p.header.sender;
           r.target = p.target;
@@ -185,8 +187,9 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
       }
       if (own[p.target]) ++stale;  // duplicate
       own[p.target] = true;
-      ch::TargetReport r;
-      if (p.valid && ch::DecodeEstimate(p, &r, nullptr)) reports.push_back(r);
+      if (p.valid) {
+        if (auto r = ch::DecodeEstimate(p)) reports.push_back(r.value());
+      }
     };
     {
       std::vector<TargetEstimatePacket> early;
@@ -232,7 +235,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
     }
     peer_used += from_peers;
     const ch::ControlOutput co = ch::ControlStep(cfg, nt, reports, &state);
-    if (co.result.status != ch::Status::kOk) ++failures;
+    if (co.result.status != ch::ErrorCode::kOk) ++failures;
     SetpointPacket sp;
     sp.header = {id, ++seq, static_cast<std::int64_t>(std::llround((k + 1) * cfg.dt_s * 1e9))};
     sp.vehicle = id;

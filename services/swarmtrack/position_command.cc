@@ -68,25 +68,30 @@ int RunPosition(int argc, char** argv) {
     return Fail("--strategy: unknown strategy '" + strategy_text +
                 "' (expected naive-uniform, naive-hull, analytic, opt-uniform or opt-minmax)");
   ch::PositioningProblem pb;
-  std::string why;
-  if (!ch::ParseTargets(targets_text, &pb.targets, &why)) return Fail("--targets: " + why);
-  std::vector<double> focal_mm;
-  if (!ch::ParseDoubleList(focal_text, &focal_mm, &why)) return Fail("--focal-mm: " + why);
-  for (double f : focal_mm) pb.focal_m.push_back(f * 1e-3);  // the index wants metres (f = 0.05)
-  if (!weights_text.empty() && !ch::ParseDoubleList(weights_text, &pb.weights, &why))
-    return Fail("--weights: " + why);
+  auto parsed_targets = ch::ParseTargets(targets_text);
+  if (!parsed_targets) return Fail("--targets: " + parsed_targets.error().message);
+  pb.targets = std::move(parsed_targets).value();
+  auto focal_mm = ch::ParseDoubleList(focal_text);
+  if (!focal_mm) return Fail("--focal-mm: " + focal_mm.error().message);
+  for (double f : focal_mm.value()) pb.focal_m.push_back(f * 1e-3);  // the index wants metres (f = 0.05)
+  if (!weights_text.empty()) {
+    auto weights = ch::ParseDoubleList(weights_text);
+    if (!weights) return Fail("--weights: " + weights.error().message);
+    pb.weights = std::move(weights).value();
+  }
   if (!std::isfinite(gamma_lim_deg)) return Fail("--gamma-lim-deg must be finite");
   pb.h_min = h_min;
   pb.h_max = h_max;
   pb.gamma_lim_rad = DegToRad(gamma_lim_deg);
   pb.r_lim = r_lim;
+  std::string why;
   if (!pb.IsValid(&why)) return Fail(why);
 
   const auto t0 = std::chrono::steady_clock::now();
   const ch::PositioningResult res = ch::SolvePositioning(pb, strategy);
   const auto t1 = std::chrono::steady_clock::now();
   const double solve_us = std::chrono::duration<double, std::micro>(t1 - t0).count();
-  if (res.status != ch::Status::kOk && res.status != ch::Status::kNotConverged) {
+  if (res.status != ch::ErrorCode::kOk && res.status != ch::ErrorCode::kNotConverged) {
     std::cerr << "swarmtrack position: solver failed (" << ch::StatusName(res.status) << "): "
               << res.message << "\n";
     return 1;

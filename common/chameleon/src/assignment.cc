@@ -72,7 +72,7 @@ Assignment SolveAssignment(const Eigen::MatrixXd& cost) {
   out.row_to_col.assign(rows, -1);
   out.col_to_row.assign(cols, -1);
   if (!cost.allFinite()) {
-    out.status = Status::kInvalidInput;
+    out.status = ErrorCode::kInvalidInput;
     return out;
   }
   if (rows == 0 || cols == 0) return out;

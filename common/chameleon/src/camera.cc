@@ -61,11 +61,11 @@ CameraIntrinsics CameraIntrinsics::WithFocal(double focal) {
   return c;
 }
 
-Status Project(const CameraIntrinsics& cam, const Vec3& p_c, Eigen::Vector2d* uv) {
-  if (!(p_c.z() > 0.0)) return Status::kBehindCamera;
+core::Status Project(const CameraIntrinsics& cam, const Vec3& p_c, Eigen::Vector2d* uv) {
+  if (!(p_c.z() > 0.0)) return Fail(ErrorCode::kBehindCamera, "point not in front of the camera (z_c <= 0)");
   const Vec3 h = cam.Matrix() * p_c;
   *uv = Eigen::Vector2d(h.x() / h.z(), h.y() / h.z());
-  return Status::kOk;
+  return core::Status::Ok();
 }
 
 Vec3 BackProject(const CameraIntrinsics& cam, const Eigen::Vector2d& uv) {

@@ -109,7 +109,7 @@ PositioningResult SolveOptMinMax(const PositioningProblem& pb, const Vec3& start
     const double j = MinMaxIndex(pb, p);
     const double j0 = MinMaxIndex(pb, start);
     if (!p.allFinite() || !std::isfinite(j)) {
-      out.status = Status::kNumericalFailure;
+      out.status = ErrorCode::kNumericalFailure;
       out.message = "SLSQP returned a non-finite point";
       out.position = start;
       out.index = j0;
@@ -124,10 +124,10 @@ PositioningResult SolveOptMinMax(const PositioningProblem& pb, const Vec3& start
       out.position = p;
       out.index = j;
     }
-    out.status = res == nlopt::MAXEVAL_REACHED ? Status::kNotConverged : Status::kOk;
-    if (out.status != Status::kOk) out.message = "SLSQP stopped on its evaluation limit";
+    out.status = res == nlopt::MAXEVAL_REACHED ? ErrorCode::kNotConverged : ErrorCode::kOk;
+    if (out.status != ErrorCode::kOk) out.message = "SLSQP stopped on its evaluation limit";
   } catch (const std::exception& e) {
-    out.status = Status::kNumericalFailure;
+    out.status = ErrorCode::kNumericalFailure;
     out.message = std::string("SLSQP: ") + e.what();
     out.position = start;
     out.index = MinMaxIndex(pb, start);

@@ -99,7 +99,7 @@ PositioningResult SolveOptUniform(const PositioningProblem& pb, const Vec3& star
   out.iterations = static_cast<int>(summary.iterations.size());
   const Vec3 p(x[0], x[1], x[2]);
   if (!summary.IsSolutionUsable() || !p.allFinite()) {
-    out.status = Status::kNumericalFailure;
+    out.status = ErrorCode::kNumericalFailure;
     out.message = summary.message;
     out.position = start;
     out.index = UniformIndex(pb, start);
@@ -107,8 +107,8 @@ PositioningResult SolveOptUniform(const PositioningProblem& pb, const Vec3& star
   }
   out.position = p;
   out.index = UniformIndex(pb, p);
-  out.status = summary.termination_type == ceres::CONVERGENCE ? Status::kOk : Status::kNotConverged;
-  if (out.status != Status::kOk) out.message = summary.message;
+  out.status = summary.termination_type == ceres::CONVERGENCE ? ErrorCode::kOk : ErrorCode::kNotConverged;
+  if (out.status != ErrorCode::kOk) out.message = summary.message;
   return out;
 }
 

@@ -44,53 +44,42 @@ bool ParseDouble(std::string_view text, double* value) {
   return true;
 }
 
-bool ParseDoubleList(std::string_view text, std::vector<double>* values, std::string* why) {
-  values->clear();
-  if (Trim(text).empty()) {
-    if (why) *why = "empty list";
-    return false;
-  }
+core::Result<std::vector<double>> ParseDoubleList(std::string_view text) {
+  std::vector<double> values;
+  if (Trim(text).empty()) return MakeError(ErrorCode::kInvalidInput, "empty list");
   const auto parts = Split(text, ',');
   for (std::size_t i = 0; i < parts.size(); ++i) {
     double v = 0.0;
     if (!ParseDouble(parts[i], &v)) {
-      if (why) {
-        std::ostringstream m;
-        m << "entry " << i + 1 << " ('" << Trim(parts[i]) << "') is not a finite number";
-        *why = m.str();
-      }
-      return false;
+      std::ostringstream m;
+      m << "entry " << i + 1 << " ('" << Trim(parts[i]) << "') is not a finite number";
+      return MakeError(ErrorCode::kInvalidInput, m.str());
     }
-    values->push_back(v);
+    values.push_back(v);
   }
-  return true;
+  return values;
 }
 
-bool ParseTargets(std::string_view text, std::vector<Vec3>* targets, std::string* why) {
-  targets->clear();
-  if (Trim(text).empty()) {
-    if (why) *why = "no targets given";
-    return false;
-  }
+core::Result<std::vector<Vec3>> ParseTargets(std::string_view text) {
+  std::vector<Vec3> targets;
+  if (Trim(text).empty()) return MakeError(ErrorCode::kInvalidInput, "no targets given");
   const auto entries = Split(text, ';');
   for (std::size_t i = 0; i < entries.size(); ++i) {
     std::ostringstream m;
     m << "target " << i + 1 << " ('" << Trim(entries[i]) << "'): ";
     const auto coords = Split(entries[i], ',');
-    if (coords.size() != 3) {
-      if (why) *why = m.str() + "expected x,y,z, got " + std::to_string(coords.size()) + " value(s)";
-      return false;
-    }
+    if (coords.size() != 3)
+      return MakeError(ErrorCode::kInvalidInput,
+                       m.str() + "expected x,y,z, got " + std::to_string(coords.size()) + " value(s)");
     Vec3 p;
     for (Eigen::Index k = 0; k < 3; ++k) {
-      if (!ParseDouble(coords[static_cast<std::size_t>(k)], &p[k])) {
-        if (why) *why = m.str() + "coordinate " + std::to_string(k + 1) + " is not a finite number";
-        return false;
-      }
+      if (!ParseDouble(coords[static_cast<std::size_t>(k)], &p[k]))
+        return MakeError(ErrorCode::kInvalidInput,
+                         m.str() + "coordinate " + std::to_string(k + 1) + " is not a finite number");
     }
-    targets->push_back(p);
+    targets.push_back(p);
   }
-  return true;
+  return targets;
 }
 
 }  // namespace swarmtrack::chameleon

@@ -288,7 +288,7 @@ Vec2 AnalyticGroundPoint(const PositioningProblem& pb, double z) {
   return acc / sa;
 }
 
-Status AnalyticUnconstrained(const PositioningProblem& pb, Vec3* out) {
+core::Status AnalyticUnconstrained(const PositioningProblem& pb, Vec3* out) {
   const double zbar = MeanTargetZ(pb);
   double a0 = 0, a1 = 0, bx0 = 0, bx1 = 0, by0 = 0, by1 = 0, qw = 0;
   // Centre the coordinates: the moments below then stay of the order of the spread, which keeps
@@ -321,7 +321,7 @@ Status AnalyticUnconstrained(const PositioningProblem& pb, Vec3* out) {
     // No horizontal spread: J' decreases all the way to h -> 0 above the (single) ground point.
     const Vec2 g = Vec2(bx1, by1) / wsum + origin;
     *out = Vec3(g.x(), g.y(), zbar);
-    return Status::kOk;
+    return core::Status::Ok();
   }
   // Solve in a scaled variable u = s * v with s the curvature-free guess 1/h0^2,
   // h0^4 = sum w rho^2 / C at the plain weighted centre, so that the roots are O(1).
@@ -332,12 +332,12 @@ Status AnalyticUnconstrained(const PositioningProblem& pb, Vec3* out) {
   for (std::size_t k = 0; k < F.size(); ++k, scale *= s) G[k] = F[k] * scale;
   while (G.size() > 1 && G.back() == 0.0) G.pop_back();
   const std::size_t deg = G.size() - 1;
-  if (deg < 1) return Status::kNumericalFailure;
+  if (deg < 1) return Fail(ErrorCode::kNumericalFailure);
   Eigen::MatrixXd comp = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(deg), static_cast<Eigen::Index>(deg));
   for (std::size_t k = 0; k < deg; ++k) comp(0, static_cast<Eigen::Index>(k)) = -G[deg - 1 - k] / G[deg];
   for (std::size_t k = 1; k < deg; ++k) comp(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k - 1)) = 1.0;
   Eigen::EigenSolver<Eigen::MatrixXd> es(comp, false);
-  if (es.info() != Eigen::Success) return Status::kNumericalFailure;
+  if (es.info() != Eigen::Success) return Fail(ErrorCode::kNumericalFailure);
   Poly dG(deg);
   for (std::size_t k = 1; k <= deg; ++k) dG[k - 1] = static_cast<double>(k) * G[k];
   double best_j = std::numeric_limits<double>::infinity();
@@ -362,7 +362,7 @@ Status AnalyticUnconstrained(const PositioningProblem& pb, Vec3* out) {
       found = true;
     }
   }
-  return found ? Status::kOk : Status::kNumericalFailure;
+  return found ? core::Status::Ok() : Fail(ErrorCode::kNumericalFailure, "no real root of the quartic in range");
 }
 
 namespace {
@@ -370,14 +370,14 @@ namespace {
 // Constrained optimum of the approximate index: J' is convex (quadratic-over-linear plus a
 // quadratic), so minimising out (x, y) leaves a convex function of z and the constrained
 // altitude is the clamped unconstrained one.
-Status AnalyticClamped(const PositioningProblem& pb, Vec3* p) {
+core::Status AnalyticClamped(const PositioningProblem& pb, Vec3* p) {
   Vec3 u;
-  const Status s = AnalyticUnconstrained(pb, &u);
-  if (s != Status::kOk) return s;
+  const core::Status s = AnalyticUnconstrained(pb, &u);
+  if (s != ErrorCode::kOk) return s;
   const double z = std::clamp(u.z(), pb.h_min, pb.h_max);
   const Vec2 g = AnalyticGroundPoint(pb, z);
   *p = Vec3(g.x(), g.y(), z);
-  return p->allFinite() ? Status::kOk : Status::kNumericalFailure;
+  return p->allFinite() ? core::Status::Ok() : Fail(ErrorCode::kNumericalFailure, "clamped position not finite");
 }
 
 }  // namespace
@@ -387,7 +387,7 @@ PositioningResult SolvePositioning(const PositioningProblem& pb, Strategy strate
   PositioningResult r;
   std::string why;
   if (!pb.IsValid(&why)) {
-    r.status = Status::kInvalidInput;
+    r.status = ErrorCode::kInvalidInput;
     r.message = why;
     return r;
   }
@@ -395,7 +395,7 @@ PositioningResult SolvePositioning(const PositioningProblem& pb, Strategy strate
   auto finish_closed_form = [&](const Vec3& p) {
     r.position = p;
     r.index = UniformIndex(pb, p);
-    r.status = std::isfinite(r.index) ? Status::kOk : Status::kNumericalFailure;
+    r.status = std::isfinite(r.index) ? ErrorCode::kOk : ErrorCode::kNumericalFailure;
     return r;
   };
   switch (strategy) {
@@ -409,9 +409,9 @@ PositioningResult SolvePositioning(const PositioningProblem& pb, Strategy strate
     }
     case Strategy::kAnalytic: {
       Vec3 p;
-      const Status s = AnalyticClamped(pb, &p);
-      if (s != Status::kOk) {
-        r.status = s;
+      const core::Status s = AnalyticClamped(pb, &p);
+      if (s != ErrorCode::kOk) {
+        r.status = CodeOf(s);
         r.message = "approximate-index quartic has no positive root";
         return r;
       }
@@ -423,13 +423,13 @@ PositioningResult SolvePositioning(const PositioningProblem& pb, Strategy strate
       if (options.initial_guess) {
         start = *options.initial_guess;
         if (!start.allFinite()) {
-          r.status = Status::kInvalidInput;
+          r.status = ErrorCode::kInvalidInput;
           r.message = "initial_guess is not finite";
           return r;
         }
       } else {
         Vec3 a;
-        if (AnalyticClamped(pb, &a) != Status::kOk) {
+        if (AnalyticClamped(pb, &a) != ErrorCode::kOk) {
           const Vec2 c = TargetCentroid(pb.targets);
           a = Vec3(c.x(), c.y(), h_mean);
         }
@@ -441,7 +441,7 @@ PositioningResult SolvePositioning(const PositioningProblem& pb, Strategy strate
                                                : internal::SolveOptMinMax(pb, start, options);
     }
   }
-  r.status = Status::kInvalidInput;
+  r.status = ErrorCode::kInvalidInput;
   r.message = "unknown strategy";
   return r;
 }

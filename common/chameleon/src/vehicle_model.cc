@@ -43,7 +43,7 @@ Mat3 WorldFromCamera(const Mat3& c_prime_r_c) { return WorldFromPrimed() * c_pri
 
 Mat3 CentralOrientation(const SensingState& s) {
   CentralGimbalSolution sol;
-  if (CentralGimbalJoints(s.pose.rotation_w_b, &sol) != Status::kOk) return Mat3::Identity();
+  if (CentralGimbalJoints(s.pose.rotation_w_b, &sol) != ErrorCode::kOk) return Mat3::Identity();
   return RotZ(sol.camera_yaw);
 }
 
@@ -118,14 +118,15 @@ std::vector<Vec3> ChameleonScenario::TruthAt(int step) const {
   return out;
 }
 
-bool LoadChameleonScenario(const std::string& path, ChameleonScenario* out, std::string* why) {
+core::Result<ChameleonScenario> LoadChameleonScenario(const std::string& path) {
+  const auto fail = [](std::string message) { return MakeError(ErrorCode::kInvalidInput, std::move(message)); };
   toml::table tbl;
   try {
     tbl = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
     std::ostringstream s;
     s << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
-    return Fail(why, s.str());
+    return fail(s.str());
   }
   // Every field through the scenarios' one reader: typed, range-checked, located, and a key it was
   // not asked for (a typo) is an error, not a silent default. The bounds are the loader's; the
@@ -223,7 +224,7 @@ bool LoadChameleonScenario(const std::string& path, ChameleonScenario* out, std:
   v.initial_position = Vec3(0.0, 0.0, 0.5 * (v.base.h_min + v.base.h_max));
   r.Vector3("chameleon.initial_position", &v.initial_position, 1e6);
   r.ReportUnknownKeys();
-  if (!r.errors().empty()) return Fail(why, r.JoinedErrors());
+  if (!r.errors().empty()) return fail(r.JoinedErrors());
   // Tracking cameras on a ring of radius `arm` below the body, camera i paired with target i.
   for (std::size_t i = 0; i < n; ++i) {
     const double a = 2 * kPi * static_cast<double>(i) / static_cast<double>(n);
@@ -233,9 +234,8 @@ bool LoadChameleonScenario(const std::string& path, ChameleonScenario* out, std:
     v.tracking.push_back(cam);
   }
   std::string w;
-  if (!v.IsValid(&w)) return Fail(why, path + ": " + w);
-  *out = std::move(s);
-  return true;
+  if (!v.IsValid(&w)) return fail(path + ": " + w);
+  return s;
 }
 
 SensingState InitialSensingState(const VehicleConfig& config, std::size_t target_count) {
@@ -253,7 +253,7 @@ std::optional<Eigen::Vector2d> ObservePixel(const CameraIntrinsics& cam, const V
                                             const Mat3& c_prime_r_c, const Vec3& point_w) {
   const Vec3 p_c = WorldFromCamera(c_prime_r_c).transpose() * (point_w - camera_w);
   Eigen::Vector2d uv;
-  if (Project(cam, p_c, &uv) != Status::kOk) return std::nullopt;
+  if (Project(cam, p_c, &uv) != ErrorCode::kOk) return std::nullopt;
   if (!(uv.x() >= 0.0 && uv.x() < cam.n_pix_w && uv.y() >= 0.0 && uv.y() < cam.n_pix_h)) return std::nullopt;
   return uv;
 }
@@ -275,14 +275,14 @@ std::vector<TargetEstimate> SensingStep(const VehicleConfig& config, const std::
   const Vec3 c0 = CentralCameraPosition(config, s);
   const Mat3 r0 = CentralOrientation(s);
   CentralGimbalSolution csol;
-  const double cam_yaw = CentralGimbalJoints(s.pose.rotation_w_b, &csol) == Status::kOk ? csol.camera_yaw : 0.0;
+  const double cam_yaw = CentralGimbalJoints(s.pose.rotation_w_b, &csol) == ErrorCode::kOk ? csol.camera_yaw : 0.0;
   for (std::size_t j = 0; j < nt; ++j) {
     const Eigen::Vector2d noise(s.pixel_noise.Normal(0.0, config.pixel_sigma), s.pixel_noise.Normal(0.0, config.pixel_sigma));
     const auto uv = ObservePixel(config.central, c0, r0, truth[j]);
     if (!uv) continue;
     const Eigen::Vector2d z = *uv + noise;
     Vec3 p;
-    if (GeolocateCentral(config.central, z, c0, cam_yaw, &p) != Status::kOk || !p.allFinite()) continue;
+    if (GeolocateCentral(config.central, z, c0, cam_yaw, &p) != ErrorCode::kOk || !p.allFinite()) continue;
     est[j].source = EstimateSource::kCentral;
     est[j].position = p;
     est[j].variance_m2 = GeolocationVariance(config.central, c0, p, config.pixel_sigma);
@@ -299,7 +299,7 @@ std::vector<TargetEstimate> SensingStep(const VehicleConfig& config, const std::
     const auto uv = ObservePixel(cam, ci, ri, truth[ju]);
     if (!uv) continue;
     Vec3 p;
-    if (GeolocateTracking(cam, *uv + noise, ci, ri, &p) != Status::kOk || !p.allFinite()) continue;
+    if (GeolocateTracking(cam, *uv + noise, ci, ri, &p) != ErrorCode::kOk || !p.allFinite()) continue;
     est[ju].source = EstimateSource::kTracking;
     est[ju].camera = static_cast<int>(i);
     est[ju].position = p;
@@ -328,7 +328,7 @@ std::vector<TargetEstimate> SensingStep(const VehicleConfig& config, const std::
       }
     }
     const Assignment a = SolveAssignment(cost);
-    if (a.status == Status::kOk) {
+    if (a.status == ErrorCode::kOk) {
       // Targets that lost their estimate keep their camera (it keeps pointing at the last estimate).
       std::vector<bool> kept(s.gimbals.size(), false);
       for (std::size_t i = 0; i < s.gimbals.size(); ++i) {
@@ -369,8 +369,8 @@ void AdvanceVehicle(const VehicleConfig& config, const Vec3& setpoint, SensingSt
         const Vec3 m = WorldFromPrimed().transpose() * (aim - TrackingCameraPosition(config, s, i));
         GimbalAngles ref;
         GimbalAngles joints;
-        if (AimAtDirection(m, &ref, g.joints.yaw) == Status::kOk &&
-            TrackingGimbalJoints(s.pose.rotation_w_b, GimbalRotation(ref), &joints) == Status::kOk) {
+        if (AimAtDirection(m, &ref, g.joints.yaw) == ErrorCode::kOk &&
+            TrackingGimbalJoints(s.pose.rotation_w_b, GimbalRotation(ref), &joints) == ErrorCode::kOk) {
           g.command = joints;
         }
       }
@@ -477,14 +477,14 @@ ControlOutput ControlStep(const VehicleConfig& config, std::size_t target_count,
   // Hold: the previous setpoint, or the start position before the first solution.
   out.setpoint = state->previous.allFinite() ? state->previous : config.initial_position;
   if (pb.targets.empty()) {
-    out.result.status = Status::kInvalidInput;
+    out.result.status = ErrorCode::kInvalidInput;
     out.result.message = "no target estimate";
     return out;
   }
   SolveOptions o;
   if (state->previous.allFinite()) o.initial_guess = state->previous;
   out.result = SolvePositioning(pb, config.strategy, o);
-  if ((out.result.status == Status::kOk || out.result.status == Status::kNotConverged) &&
+  if ((out.result.status == ErrorCode::kOk || out.result.status == ErrorCode::kNotConverged) &&
       out.result.position.allFinite()) {
     out.setpoint = out.result.position;
     state->previous = out.setpoint;

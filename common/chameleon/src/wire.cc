@@ -31,11 +31,10 @@ protocol::TargetEstimatePacket EncodeEstimate(VehicleId vehicle, std::uint32_t t
   return p;
 }
 
-bool DecodeEstimate(const protocol::TargetEstimatePacket& p, TargetReport* report, std::string* why) {
-  auto fail = [why](const char* text) {
-    if (why != nullptr) *why = text;
-    return false;
-  };
+core::Result<TargetReport> DecodeEstimate(const protocol::TargetEstimatePacket& p) {
+  auto fail = [](const char* text) { return MakeError(ErrorCode::kInvalidInput, text); };
+  TargetReport out;
+  TargetReport* report = &out;
   if (!p.valid) return fail("no estimate");
   if (!p.position.allFinite()) return fail("position not finite");
   if (!p.covariance.allFinite()) return fail("covariance not finite");
@@ -63,7 +62,7 @@ bool DecodeEstimate(const protocol::TargetEstimatePacket& p, TargetReport* repor
   report->velocity = has_velocity ? p.velocity : Vec2::Zero();
   report->position_velocity_covariance = has_velocity ? Mat2(p.covariance.topRightCorner<2, 2>()) : Mat2::Zero();
   report->velocity_covariance = has_velocity ? vv : Mat2::Zero();
-  return true;
+  return out;
 }
 
 }  // namespace swarmtrack::chameleon

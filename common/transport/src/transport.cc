@@ -110,13 +110,6 @@ bool ParseUdpAddress(const std::string& text, std::string* host, std::uint16_t* 
   return true;
 }
 
-std::string TransportError::ToString() const {
-  std::ostringstream s;
-  s << transport::ToString(vendor) << ": " << operation << " failed (code " << code << ")";
-  if (!message.empty()) s << ": " << message;
-  return s.str();
-}
-
 const char* ToString(MessageKind kind) {
   switch (kind) {
     case MessageKind::kVehicleState: return "VehicleState";
@@ -293,7 +286,7 @@ Result<std::unique_ptr<Transport>> MakeTransport(Vendor vendor, const TransportO
     if (Status st = options.security->check_files ? CheckSecurityFiles(options.security->files) : Status::Ok();
         !st.ok()) {
       TransportError e = st.error();
-      e.vendor = vendor;
+      e.source = ToString(vendor);
       e.operation = "MakeTransport";
       return e;
     }

@@ -78,9 +78,9 @@ void RunPair(const std::string& dds, int domain, const std::string& strategy, Ru
 }
 
 void CheckAgainstInProcess(const RunResult& r, Strategy strategy) {
-  ChameleonScenario sc;
-  std::string why;
-  ASSERT_TRUE(LoadChameleonScenario(Scenario(), &sc, &why)) << why;
+  auto loaded = LoadChameleonScenario(Scenario());
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  ChameleonScenario sc = std::move(loaded).value();
   sc.vehicle.strategy = strategy;
   const auto ref = RunInProcess(sc, sc.steps);
   const auto ctrl = ReadCsv(r.dir + "/control.csv");
@@ -228,9 +228,9 @@ TEST(ChameleonServices, TwoChameleonsShareEveryTargetLikeTheInProcessTeam) {
     ASSERT_GT(pids[i], 0);
     EXPECT_EQ(WaitExit(pids[i]), 0) << ReadFile(logs[i]);
   }
-  ChameleonScenario sc;
-  std::string why;
-  ASSERT_TRUE(LoadChameleonScenario(Scenario(), &sc, &why)) << why;
+  auto loaded = LoadChameleonScenario(Scenario());
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  ChameleonScenario sc = std::move(loaded).value();
   std::vector<VehicleConfig> team{sc.vehicle, sc.vehicle};
   team[0].vehicle = 0;
   team[0].seed = 1;

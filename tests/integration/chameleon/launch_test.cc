@@ -30,9 +30,9 @@ TEST(ChameleonLaunch, MatchesTheInProcessRun) {
   const nlohmann::json j = nlohmann::json::parse(in);
   ASSERT_TRUE(j.at("ok").get<bool>());
 
-  ChameleonScenario sc;
-  std::string why;
-  ASSERT_TRUE(LoadChameleonScenario(scenario, &sc, &why)) << why;
+  auto loaded = LoadChameleonScenario(scenario);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  ChameleonScenario sc = std::move(loaded).value();
   const auto records = RunInProcess(sc, j.at("steps").get<int>());
   double mean = 0.0;
   double max = 0.0;

@@ -120,7 +120,7 @@ int main(int argc, char** argv) {
   if (!t.ok()) {
     std::printf("REFUSED %s\n", t.error().ToString().c_str());
   } else {
-    Result<std::unique_ptr<Writer<ConsensusPacket>>> w1 = TransportError{vendor, "--no-write", -1, "a reader only"};
+    Result<std::unique_ptr<Writer<ConsensusPacket>>> w1 = MakeError(vendor, "--no-write", -1, "a reader only");
     if (!no_write) w1 = (*t)->CreateWriter<ConsensusPacket>();
     EndpointOptions others;
     others.ignore_own_participant = true;  // what it counts came over the network

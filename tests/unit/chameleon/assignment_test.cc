@@ -50,7 +50,7 @@ TEST(Hungarian, KnownSquareInstance) {
        2, 0, 5,
        3, 2, 2;
   const Assignment a = SolveAssignment(c);
-  ASSERT_EQ(a.status, Status::kOk);
+  ASSERT_EQ(a.status, ErrorCode::kOk);
   EXPECT_DOUBLE_EQ(a.total_cost, 5.0);  // (0,1) + (1,0) + (2,2) = 1 + 2 + 2
   EXPECT_EQ(a.row_to_col, (std::vector<int>{1, 0, 2}));
 }
@@ -74,7 +74,7 @@ TEST(Hungarian, MatchesBruteForceOnRandomInstances) {
       for (Eigen::Index j = 0; j < cols; ++j)
         c(i, j) = integer ? std::floor(rng.Uniform(0, 4)) : rng.Uniform(-10, 10);
     const Assignment a = SolveAssignment(c);
-    ASSERT_EQ(a.status, Status::kOk) << "seed " << seed;
+    ASSERT_EQ(a.status, ErrorCode::kOk) << "seed " << seed;
     CheckValid(a, c);
     EXPECT_NEAR(a.total_cost, BruteForce(c), 1e-9) << "seed " << seed << " (" << rows << "x" << cols << ")\n" << c;
   }
@@ -83,8 +83,8 @@ TEST(Hungarian, MatchesBruteForceOnRandomInstances) {
 TEST(Hungarian, RejectsNonFinite) {
   Eigen::MatrixXd c = Eigen::MatrixXd::Ones(2, 2);
   c(1, 0) = kNaN;
-  EXPECT_EQ(SolveAssignment(c).status, Status::kInvalidInput);
-  EXPECT_EQ(SolveAssignment(Eigen::MatrixXd(0, 3)).status, Status::kOk);
+  EXPECT_EQ(SolveAssignment(c).status, ErrorCode::kInvalidInput);
+  EXPECT_EQ(SolveAssignment(Eigen::MatrixXd(0, 3)).status, ErrorCode::kOk);
 }
 
 TEST(Allocation, MaximisesVerticality) {

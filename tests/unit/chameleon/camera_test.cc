@@ -31,14 +31,14 @@ TEST(Camera, IntrinsicMatrixFromSensor) {
 TEST(Camera, ProjectKnownPoint) {
   CameraIntrinsics c;  // defaults: 6.17 x 4.55 mm, 4000 x 3000, f = 50 mm
   Eigen::Vector2d uv;
-  ASSERT_EQ(Project(c, Vec3(0, 0, 10), &uv), Status::kOk);
+  ASSERT_EQ(Project(c, Vec3(0, 0, 10), &uv), ErrorCode::kOk);
   EXPECT_NEAR(uv.x(), c.u0_pix, 1e-9);
   EXPECT_NEAR(uv.y(), c.v0_pix, 1e-9);
   // 1 m right at 100 m depth: u = u0 + f_w / 100.
-  ASSERT_EQ(Project(c, Vec3(1, 0, 100), &uv), Status::kOk);
+  ASSERT_EQ(Project(c, Vec3(1, 0, 100), &uv), ErrorCode::kOk);
   EXPECT_NEAR(uv.x(), c.u0_pix + c.FocalWidthPix() / 100.0, 1e-9);
-  EXPECT_EQ(Project(c, Vec3(1, 0, -1), &uv), Status::kBehindCamera);
-  EXPECT_EQ(Project(c, Vec3(1, 0, 0), &uv), Status::kBehindCamera);
+  EXPECT_EQ(Project(c, Vec3(1, 0, -1), &uv), ErrorCode::kBehindCamera);
+  EXPECT_EQ(Project(c, Vec3(1, 0, 0), &uv), ErrorCode::kBehindCamera);
 }
 
 TEST(Camera, ProjectionBackProjectionRoundTrip) {
@@ -49,13 +49,13 @@ TEST(Camera, ProjectionBackProjectionRoundTrip) {
   for (int k = 0; k < 1000; ++k) {
     const Vec3 p(rng.Uniform(-50, 50), rng.Uniform(-50, 50), rng.Uniform(1, 300));
     Eigen::Vector2d uv;
-    ASSERT_EQ(Project(c, p, &uv), Status::kOk);
+    ASSERT_EQ(Project(c, p, &uv), ErrorCode::kOk);
     const Vec3 m = BackProject(c, uv);
     EXPECT_DOUBLE_EQ(m.z(), 1.0);
     EXPECT_LT((p.z() * m - p).norm(), 1e-9 * p.norm()) << "seed " << seed << " k " << k;
     EXPECT_LT((BackProjectUnit(c, uv) - p.normalized()).norm(), 1e-12) << "seed " << seed;
     Eigen::Vector2d uv2;
-    ASSERT_EQ(Project(c, m, &uv2), Status::kOk);
+    ASSERT_EQ(Project(c, m, &uv2), ErrorCode::kOk);
     EXPECT_LT((uv2 - uv).norm(), 1e-8);
   }
 }

@@ -59,7 +59,7 @@ TEST(Problem, IsValidNamesTheBadField) {
   auto p = pb;
   p.h_max = 5;
   const auto r = SolvePositioning(p, Strategy::kOptUniform);
-  EXPECT_EQ(r.status, Status::kInvalidInput);
+  EXPECT_EQ(r.status, ErrorCode::kInvalidInput);
   EXPECT_NE(r.message.find("h_min"), std::string::npos);
 }
 
@@ -96,7 +96,7 @@ TEST(Index, HandComputedValues) {
 TEST(Reproduction, Section422OptimumAltitude) {
   const PositioningProblem pb = FourSymmetric();
   const auto r = SolvePositioning(pb, Strategy::kOptUniform);
-  ASSERT_EQ(r.status, Status::kOk) << r.message;
+  ASSERT_EQ(r.status, ErrorCode::kOk) << r.message;
   std::cout << "[§4.2.2] ours: h* = " << r.position.z() << " m at (" << r.position.x() << ", "
             << r.position.y() << "), J = " << r.index << "; paper: h* = 74.8 m\n";
   EXPECT_NEAR(r.position.z(), 74.8, 0.05);
@@ -119,7 +119,7 @@ TEST(Analytic, EqualFocalClosedForm) {
   // (The §4.2.3 summary writes eps_g / eps_d in front, which double-counts eps_d = r_lim^2.)
   const PositioningProblem pb = FourSymmetric();
   Vec3 p;
-  ASSERT_EQ(AnalyticUnconstrained(pb, &p), Status::kOk);
+  ASSERT_EQ(AnalyticUnconstrained(pb, &p), ErrorCode::kOk);
   const double trv = 2500.0;  // var(x) + var(y) = 1250 + 1250
   const double h = std::pow(pb.EpsGamma() * std::pow(0.05 / pb.RLim() - 10.0, 2) * trv, 0.25);
   EXPECT_NEAR(p.z(), h, 1e-9);
@@ -138,7 +138,7 @@ TEST(Analytic, StationaryPointOfApproximateIndexUnequalFocals) {
       for (std::size_t i = 0; i < pb.size(); ++i) pb.weights.push_back(rng.Uniform(0.2, 2.0));
     }
     Vec3 p;
-    ASSERT_EQ(AnalyticUnconstrained(pb, &p), Status::kOk) << "seed " << seed << " k " << k;
+    ASSERT_EQ(AnalyticUnconstrained(pb, &p), ErrorCode::kOk) << "seed " << seed << " k " << k;
     // Central differences of J' vanish at the closed-form point.
     const double j = ApproximateIndex(pb, p);
     for (int ax = 0; ax < 3; ++ax) {
@@ -156,14 +156,14 @@ TEST(OptUniform, MatchesBruteForceAndAnalyticIsClose) {
   for (int k = 0; k < 12; ++k) {
     PositioningProblem pb = RandomProblem(rng, 3 + static_cast<std::size_t>(k % 6), k % 2 == 1);
     const auto r = SolvePositioning(pb, Strategy::kOptUniform);
-    ASSERT_EQ(r.status, Status::kOk) << "seed " << seed << " k " << k << ": " << r.message;
+    ASSERT_EQ(r.status, ErrorCode::kOk) << "seed " << seed << " k " << k << ": " << r.message;
     const Vec3 b = BruteForceMinimum(pb, false);
     const double jb = UniformIndex(pb, b);
     EXPECT_LT(Rel(r.index, jb), 1e-6) << "seed " << seed << " k " << k;
     EXPECT_LE(r.index, jb * (1 + 1e-9)) << "seed " << seed << " k " << k;
     // The analytic approximation is a good warm start: within a few percent in index.
     const auto a = SolvePositioning(pb, Strategy::kAnalytic);
-    ASSERT_EQ(a.status, Status::kOk);
+    ASSERT_EQ(a.status, ErrorCode::kOk);
     EXPECT_LT(Rel(a.index, r.index), 0.05) << "seed " << seed << " k " << k;
     EXPECT_LT((a.position - r.position).norm(), 0.15 * r.position.z()) << "seed " << seed << " k " << k;
     // No strategy beats the optimum.
@@ -176,7 +176,7 @@ TEST(OptUniform, AltitudeBoundIsActive) {
   PositioningProblem pb = FourSymmetric();
   pb.h_max = 40;  // unconstrained optimum is 74.8 m
   const auto r = SolvePositioning(pb, Strategy::kOptUniform);
-  ASSERT_EQ(r.status, Status::kOk);
+  ASSERT_EQ(r.status, ErrorCode::kOk);
   EXPECT_NEAR(r.position.z(), 40, 1e-9);
   // dJ/dz at z = h_min over a tight cluster is ~ rho^2 (c/2 - eps_g/h_min^2) / h_min: the lower
   // bound binds once h_min > sqrt(2 eps_g / c) (52 m here), so take h_min = 200 m.
@@ -187,7 +187,7 @@ TEST(OptUniform, AltitudeBoundIsActive) {
   close.h_max = 300;
   close.r_lim = 1.66e-4;
   const auto r2 = SolvePositioning(close, Strategy::kOptUniform);
-  ASSERT_EQ(r2.status, Status::kOk);
+  ASSERT_EQ(r2.status, ErrorCode::kOk);
   EXPECT_NEAR(r2.position.z(), 200, 1e-9);
   const auto m2 = SolvePositioning(close, Strategy::kOptMinMax);
   EXPECT_NEAR(m2.position.z(), 200, 1e-9);
@@ -199,7 +199,7 @@ TEST(OptMinMax, MatchesDenseGridBruteForce) {
   for (int k = 0; k < 12; ++k) {
     PositioningProblem pb = RandomProblem(rng, 3 + static_cast<std::size_t>(k % 6), k % 2 == 0);
     const auto r = SolvePositioning(pb, Strategy::kOptMinMax);
-    ASSERT_EQ(r.status, Status::kOk) << "seed " << seed << " k " << k << ": " << r.message;
+    ASSERT_EQ(r.status, ErrorCode::kOk) << "seed " << seed << " k " << k << ": " << r.message;
     const Vec3 b = BruteForceMinimum(pb, true);
     const double jb = MinMaxIndex(pb, b);
     // Never worse than the dense reference; where the reference is better it is by < 1e-6.
@@ -219,7 +219,7 @@ TEST(OptMinMax, SixTargetExampleOfFigure11) {
   pb.focal_m.assign(6, 0.05);
   const auto mm = SolvePositioning(pb, Strategy::kOptMinMax);
   const auto un = SolvePositioning(pb, Strategy::kOptUniform);
-  ASSERT_EQ(mm.status, Status::kOk);
+  ASSERT_EQ(mm.status, ErrorCode::kOk);
   std::cout << "[Fig. 11] min-max optimum (" << mm.position.transpose() << "), uniform ("
             << un.position.transpose() << ")\n";
   EXPECT_NEAR(mm.position.x(), mm.position.y(), 1e-5);  // symmetric about x = y
@@ -238,7 +238,7 @@ TEST(Strategies, TrivialCases) {
   one.focal_m = {0.05};
   for (Strategy s : {Strategy::kAnalytic, Strategy::kOptUniform, Strategy::kOptMinMax}) {
     const auto r = SolvePositioning(one, s);
-    ASSERT_EQ(r.status, Status::kOk) << StrategyName(s) << ": " << r.message;
+    ASSERT_EQ(r.status, ErrorCode::kOk) << StrategyName(s) << ": " << r.message;
     EXPECT_LT((r.position - Vec3(12, -7, 10)).norm(), 1e-4) << StrategyName(s);
   }
   // Two equal targets: over the midpoint for both optimisations.
@@ -307,7 +307,7 @@ TEST(Strategies, WarmStartGivesSameOptimum) {
     EXPECT_LT(Rel(warm.index, cold.index), 1e-8) << StrategyName(s);
   }
   o.initial_guess = Vec3(kNaN, 0, 0);
-  EXPECT_EQ(SolvePositioning(pb, Strategy::kOptUniform, o).status, Status::kInvalidInput);
+  EXPECT_EQ(SolvePositioning(pb, Strategy::kOptUniform, o).status, ErrorCode::kInvalidInput);
 }
 
 TEST(Strategies, Names) {

@@ -16,6 +16,17 @@
 namespace swarmtrack::chameleon {
 namespace {
 
+/// LoadChameleonScenario into *sc; false with the error's message in *why.
+bool Load(const std::string& path, ChameleonScenario* sc, std::string* why) {
+  auto r = LoadChameleonScenario(path);
+  if (!r) {
+    *why = r.error().message;
+    return false;
+  }
+  *sc = std::move(r).value();
+  return true;
+}
+
 std::string ScenarioPath(const std::string& name) {
   const std::string src = test::SourceDir();
   return (src.empty() ? std::string(".") : src) + "/scenarios/chameleon/" + name;
@@ -35,14 +46,14 @@ TEST(ChameleonVehicle, ExperimentScenariosLoad) {
   for (const char* name : {"experiment1.toml", "experiment2.toml"}) {
     ChameleonScenario sc;
     std::string why;
-    ASSERT_TRUE(LoadChameleonScenario(ScenarioPath(name), &sc, &why)) << name << ": " << why;
+    ASSERT_TRUE(Load(ScenarioPath(name), &sc, &why)) << name << ": " << why;
     EXPECT_EQ(sc.targets.size(), 4u);
     EXPECT_EQ(sc.vehicle.tracking.size(), 4u);
     EXPECT_EQ(sc.steps, 200);
   }
   ChameleonScenario sc;
   std::string why;
-  EXPECT_FALSE(LoadChameleonScenario("/nonexistent.toml", &sc, &why));
+  EXPECT_FALSE(Load("/nonexistent.toml", &sc, &why));
   EXPECT_FALSE(why.empty());
 }
 
@@ -53,7 +64,7 @@ TEST(ChameleonVehicle, ScenarioTyposAndRangesAreErrorsNamingTheKey) {
   for (const char* name : {"experiment1.toml", "experiment2.toml", "shared-eight.toml"}) {
     ChameleonScenario sc;
     std::string why;
-    EXPECT_TRUE(LoadChameleonScenario(ScenarioPath(name), &sc, &why)) << name << ": " << why;
+    EXPECT_TRUE(Load(ScenarioPath(name), &sc, &why)) << name << ": " << why;
   }
   const std::string dir = test::MakeTempDir("chameleon-toml");
   ASSERT_FALSE(dir.empty());
@@ -63,7 +74,7 @@ TEST(ChameleonVehicle, ScenarioTyposAndRangesAreErrorsNamingTheKey) {
     const std::string path = dir + "/" + file;
     std::ofstream(path) << text;
     ChameleonScenario sc;
-    return LoadChameleonScenario(path, &sc, why);
+    return Load(path, &sc, why);
   };
   std::string why;
   ASSERT_TRUE(load("good.toml", head + target + "[chameleon]\nmax_speed = 6.0\n", &why)) << why;
@@ -192,7 +203,7 @@ TEST(ChameleonVehicle, TargetOutsideEveryFovIsNotGeolocated) {
   ControlState cs;
   const auto co = ControlStep(c, 2, {}, &cs);
   EXPECT_EQ(co.setpoint, c.initial_position);
-  EXPECT_NE(co.result.status, Status::kOk);
+  EXPECT_NE(co.result.status, ErrorCode::kOk);
 }
 
 TargetReport Report(VehicleId source, Vec2 p, Mat2 cov, std::int64_t stamp_ns = 0) {
@@ -286,7 +297,7 @@ TEST(ChameleonVehicle, PeerReportsPickTheNewestNotAfterTheConsumersTime) {
 TEST(ChameleonVehicle, SharedEstimateBringsAnUnseenTargetIntoView) {
   ChameleonScenario sc;
   std::string why;
-  ASSERT_TRUE(LoadChameleonScenario(ScenarioPath("shared-eight.toml"), &sc, &why)) << why;
+  ASSERT_TRUE(Load(ScenarioPath("shared-eight.toml"), &sc, &why)) << why;
   ASSERT_TRUE(sc.targets[0].motion.has_value());
   for (const auto& r : RunInProcess(sc, sc.steps)) EXPECT_EQ(r.geolocated, 2) << "step " << r.step;
 
@@ -315,7 +326,7 @@ TEST(ChameleonVehicle, SharedEstimateBringsAnUnseenTargetIntoView) {
 TEST(ChameleonVehicle, Experiment1InProcessTracksAllTargets) {
   ChameleonScenario sc;
   std::string why;
-  ASSERT_TRUE(LoadChameleonScenario(ScenarioPath("experiment1.toml"), &sc, &why)) << why;
+  ASSERT_TRUE(Load(ScenarioPath("experiment1.toml"), &sc, &why)) << why;
   ASSERT_EQ(sc.vehicle.strategy, Strategy::kOptUniform);
   const auto run = RunInProcess(sc, sc.steps);
   ASSERT_EQ(run.size(), 200u);

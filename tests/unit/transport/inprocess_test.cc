@@ -153,7 +153,7 @@ TEST(InProcessTransport, SameTopicNameWithAnotherTypeIsAnError) {
   auto w = W<ClockTickPacket>(*t, WithTopic("x"));
   auto r = t->CreateReader<StepDonePacket>(WithTopic("x"));
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().vendor, Vendor::kInProcess);
+  EXPECT_EQ(r.error().source, ToString(Vendor::kInProcess));
   EXPECT_NE(r.error().ToString().find("another type"), std::string::npos);
 }
 

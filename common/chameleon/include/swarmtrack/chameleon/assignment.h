@@ -12,7 +12,7 @@ namespace swarmtrack::chameleon {
 
 /// Solution of a rectangular linear assignment problem.
 struct Assignment {
-  Status status = Status::kOk;
+  ErrorCode status = ErrorCode::kOk;
   /// row_to_col[r] = column given to row r, or -1 when there are more rows than columns.
   std::vector<int> row_to_col;
   /// col_to_row[c] = row given column c, or -1.

@@ -61,7 +61,7 @@ struct CameraIntrinsics {
 
 /// Eq. (1): pixel [u, v] of a point ^cp expressed in the camera frame [m]. kBehindCamera if
 /// ^cp_z <= 0 (the projection would be mirrored).
-Status Project(const CameraIntrinsics& cam, const Vec3& p_c, Eigen::Vector2d* uv);
+core::Status Project(const CameraIntrinsics& cam, const Vec3& p_c, Eigen::Vector2d* uv);
 
 /// ^cm' = A^{-1} [u, v, 1]^T: back-projected ray with third component exactly 1, so that the
 /// point at depth z_c is z_c * ^cm' (eq. 4).

@@ -27,12 +27,12 @@ Mat3 GimbalRotation(const GimbalAngles& a);
 /// Decomposes R = Rot_z(psi) Rot_y(phi) Rot_x(gamma). Returns kGimbalLock when |cos phi| is
 /// below lock_tolerance: then only psi -+ gamma is observable; *angles gets phi = +-pi/2, the
 /// combination in pitch, yaw = 0.
-Status DecomposeGimbal(const Mat3& r, GimbalAngles* angles, double lock_tolerance = 1e-9);
+core::Status DecomposeGimbal(const Mat3& r, GimbalAngles* angles, double lock_tolerance = 1e-9);
 
 /// Joint angles of a tracking gimbal (base fixed to the body) that realise the inertial
 /// orientation ^{c'}R_c = desired_c_prime_c while the body has attitude ^wR_b.
 /// kGimbalLock when the middle joint would sit at +-pi/2.
-Status TrackingGimbalJoints(const Mat3& rotation_w_b, const Mat3& desired_c_prime_c,
+core::Status TrackingGimbalJoints(const Mat3& rotation_w_b, const Mat3& desired_c_prime_c,
                             GimbalAngles* joints, double lock_tolerance = 1e-9);
 
 /// Joint angles of the 2-DOF central gimbal (roll about y, then pitch about x; no yaw joint).
@@ -45,7 +45,7 @@ struct CentralGimbalSolution {
 /// Keeps the central camera exactly zenithal (z_{c0} = -z_W) for body attitude ^wR_b. Without a
 /// yaw joint the camera yaw follows the body: for a level body camera_yaw = -psi_b (§3.4.1).
 /// kGimbalLock if the body is tilted by pi/2 (the joints cannot reach the vertical uniquely).
-Status CentralGimbalJoints(const Mat3& rotation_w_b, CentralGimbalSolution* solution,
+core::Status CentralGimbalJoints(const Mat3& rotation_w_b, CentralGimbalSolution* solution,
                            double lock_tolerance = 1e-9);
 
 /// ^{c'}R_c of a camera whose gimbal base is fixed to the body with the given joint angles.

@@ -96,7 +96,7 @@ struct SolveOptions {
 };
 
 struct PositioningResult {
-  Status status = Status::kOk;
+  ErrorCode status = ErrorCode::kOk;
   Vec3 position = Vec3::Constant(kNaN);  ///< ^wp_b* [m]
   /// The index the strategy stands for: max_i J_i for OptMinMax, sum_i J_i otherwise.
   double index = kNaN;
@@ -124,7 +124,7 @@ Vec2 HullCentroid(const std::vector<Vec3>& targets);
 /// x, y = sum (c_i + eps_i eps_g u) (x_i, y_i) / sum (c_i + eps_i eps_g u). Altitudes are
 /// measured from the mean target height. Returns kNumericalFailure if no positive root exists
 /// (all targets on one vertical, where the unconstrained optimum is h -> 0).
-Status AnalyticUnconstrained(const PositioningProblem& problem, Vec3* p);
+core::Status AnalyticUnconstrained(const PositioningProblem& problem, Vec3* p);
 /// x, y minimising the approximate index at a fixed altitude z (the weighted average above).
 Vec2 AnalyticGroundPoint(const PositioningProblem& problem, double z);
 

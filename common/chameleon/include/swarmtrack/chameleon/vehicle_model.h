@@ -84,8 +84,10 @@ struct ChameleonScenario {
   std::vector<Vec3> TruthAt(int step) const;
 };
 
-/// Parses a scenario TOML file; false with the reason (field named) in *why. Never throws.
-bool LoadChameleonScenario(const std::string& path, ChameleonScenario* out, std::string* why);
+/// Parses a scenario TOML file through the scenarios' field reader (scenario/field_reader.h): the
+/// scenario, or an error (code ErrorCode::kInvalidInput) whose message names the file, line and
+/// field of every problem, one per line (an unknown key too). Never throws.
+core::Result<ChameleonScenario> LoadChameleonScenario(const std::string& path);
 
 /// State of one gimbal: joints now, joint command, tracked target (-1 = idle).
 struct GimbalState {

@@ -45,8 +45,8 @@ protocol::TargetEstimatePacket EncodeEstimate(VehicleId vehicle, std::uint32_t t
 
 /// Checks what protocol::IsValid does not (a positive definite position covariance with variances
 /// in (0, 1e8) m^2, a positive semi-definite velocity block when the velocity is known: variance
-/// < kVelocityVariance / 2) and converts; false + reason otherwise. Accepts chameleon and
-/// bearing-only packets alike.
-bool DecodeEstimate(const protocol::TargetEstimatePacket& p, TargetReport* report, std::string* why);
+/// < kVelocityVariance / 2) and converts; an error (ErrorCode::kInvalidInput, the reason in its
+/// message) otherwise. Accepts chameleon and bearing-only packets alike.
+core::Result<TargetReport> DecodeEstimate(const protocol::TargetEstimatePacket& p);
 
 }  // namespace swarmtrack::chameleon

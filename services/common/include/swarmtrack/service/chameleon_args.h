@@ -25,8 +25,9 @@ inline int LoadChameleonService(const std::string& name, const ServiceArgs& args
   if (args.loss >= 0.0) return fail("--loss is not supported by the chameleon services");
   if (args.vehicle < 0 || args.vehicle > 0xFFFF) return fail("--vehicle: expected 0..65535");
   if (!(step_timeout_s > 0.0 && step_timeout_s < 3600.0)) return fail("--step-timeout: expected (0, 3600) s");
-  std::string why;
-  if (!chameleon::LoadChameleonScenario(args.scenario_path, sc, &why)) return fail("--scenario: " + why);
+  auto loaded = chameleon::LoadChameleonScenario(args.scenario_path);
+  if (!loaded) return fail("--scenario: " + loaded.error().message);
+  *sc = std::move(loaded).value();
   if (steps == 0 || steps < -1 || steps > 1000000) return fail("--steps: expected 1..1000000");
   if (steps > 0) sc->steps = steps;
   sc->vehicle.vehicle = static_cast<VehicleId>(args.vehicle);
