@@ -6,7 +6,6 @@
 #include "swarmtrack/service/heartbeat.h"
 
 #include <gtest/gtest.h>
-
 #include <signal.h>
 
 #include <chrono>
@@ -125,8 +124,8 @@ TEST(Heartbeat, ChameleonAndVideographyServicesBeat) {
 
   const std::string chameleon = src + "/scenarios/chameleon/experiment1.toml";
   const std::string videography = src + "/scenarios/videography/overlap-team.toml";
-  const std::vector<std::string> dds{"--dds", "cyclonedds", "--domain", std::to_string(kDomain),
-                                     "--discovery-timeout", "60"};
+  const std::vector<std::string> dds{"--dds", "cyclonedds", "--domain", std::to_string(kDomain), "--discovery-timeout",
+                                     "60"};
   struct Service {
     std::string binary;
     std::vector<std::string> args;

@@ -58,8 +58,8 @@ TEST(ObservationValidation, BearingOnlyNeedsHeadingAndBearing) {
 TEST(ObservationValidation, GimballedGivesAllThreeJointsInRange) {
   EXPECT_EQ(Why(Gimballed()), "");
   EXPECT_TRUE(Gimballed().HasGimbal());
-  for (double ObservationPacket::*field :
-       {&ObservationPacket::gimbal_yaw_rad, &ObservationPacket::gimbal_roll_rad, &ObservationPacket::gimbal_pitch_rad}) {
+  for (double ObservationPacket::*field : {&ObservationPacket::gimbal_yaw_rad, &ObservationPacket::gimbal_roll_rad,
+                                           &ObservationPacket::gimbal_pitch_rad}) {
     auto p = Gimballed();
     p.*field = kNaN;
     EXPECT_NE(Why(p).find("gimbal_"), std::string::npos) << "one joint missing: " << Why(p);

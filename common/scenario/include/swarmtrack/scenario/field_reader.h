@@ -5,11 +5,11 @@
 /// (chameleon/vehicle_model.h). Paths are dotted keys ("radio.loss"); an element of an array of
 /// tables is "targets[2].kind". An absent field leaves *out as it was (the default).
 
+#include <toml++/toml.h>
+
 #include <set>
 #include <string>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "swarmtrack/core/types.h"
 
