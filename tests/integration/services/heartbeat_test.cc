@@ -131,10 +131,13 @@ TEST(Heartbeat, ChameleonAndVideographyServicesBeat) {
     std::vector<std::string> args;
     std::pair<std::uint32_t, ProcessKind> key;
   };
-  // Chameleon vehicle 7: not the videography drone 0 of the same process kinds.
+  // Chameleon sensing of vehicle 7 and control of vehicle 8 (not the videography drone 0 of the
+  // same process kinds): neither has its partner, so both stay in discovery, beating, instead of
+  // flying the scenario in a second (a best-effort beat sent before the monitor matched is lost).
+  // Likewise the videography drone 0 and its sensing wait for the scenario's other drones.
   const std::vector<Service> services{
       {"swarmtrack-chameleon-sensing", {"--vehicle", "7", "--scenario", chameleon}, {7, ProcessKind::kSensing}},
-      {"swarmtrack-chameleon-control", {"--vehicle", "7", "--scenario", chameleon}, {7, ProcessKind::kControl}},
+      {"swarmtrack-chameleon-control", {"--vehicle", "8", "--scenario", chameleon}, {8, ProcessKind::kControl}},
       {"swarmtrack-videography-world", {"--scenario", videography}, {protocol::kWorldSender, ProcessKind::kWorld}},
       {"swarmtrack-videography-planner", {"--scenario", videography}, {protocol::kPlannerSender, ProcessKind::kTool}},
       {"swarmtrack-videography-sensing", {"--vehicle", "0", "--scenario", videography}, {0, ProcessKind::kSensing}},
