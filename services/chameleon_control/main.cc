@@ -34,6 +34,7 @@
 #include "swarmtrack/chameleon/vehicle_model.h"
 #include "swarmtrack/chameleon/wire.h"
 #include "swarmtrack/service/chameleon_args.h"
+#include "swarmtrack/service/heartbeat.h"
 #include "swarmtrack/service/service.h"
 
 using namespace swarmtrack;  // NOLINT
@@ -115,18 +116,28 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
     if (!protocol::IsValid(p, why)) return false;
     if (p.header.sender == id && p.target >= nt)
       return (*why = "own estimate of target " + std::to_string(p.target) + ": not in the scenario", false);
-    ch::TargetReport rep;
-    if (p.valid && !ch::DecodeEstimate(p, &rep, why)) return false;
+    if (p.valid) {
+      if (auto rep = ch::DecodeEstimate(p); !rep) return (*why = rep.error().message, false);
+    }
     return true;
   });
   auto sw = t.CreateWriter<SetpointPacket>({.topic = ch::SetpointTopic(id), .qos = service::LockstepDataQos()});
   if (!sw) return (std::cerr << kName << ": " << sw.error().ToString() << "\n", 1);
   auto& setpoints = *sw.value();
 
+  // About 1 Hz from here on, as every process of the swarm (after the endpoints: it reads them).
+  service::Heartbeat heartbeat(t, {id, transport::ProcessKind::kControl});
+  heartbeat.Count(reader);
+  heartbeat.Count(setpoints);
+  if (!heartbeat.ok()) std::cerr << kName << ": vehicle " << id << ": no heartbeats: " << heartbeat.error() << "\n";
+  heartbeat.Start();
+
   const std::vector<service::MatchCheck> checks{service::Writers("target_estimate", reader, 1 + peers.size()),
                                                 service::Readers("setpoint", setpoints, 1)};
   const auto discovery = service::Now() + core::Seconds(args.discovery_timeout_s);
   if (!service::WaitMatched(kName, checks, discovery)) return service::StopRequested() ? 0 : 1;
+
+  heartbeat.SetState(transport::ProcessState::kRunning);
 
   std::ofstream csv;
   if (!opt.out.empty()) {
@@ -153,8 +164,9 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
           ++ignored;
           return;
         }
-        ch::TargetReport r;
-        if (!p.valid || !ch::DecodeEstimate(p, &r, nullptr)) {  // "no estimate at this time"
+        auto decoded = p.valid ? ch::DecodeEstimate(p) : core::Result<ch::TargetReport>(ch::TargetReport{});
+        ch::TargetReport r = decoded.ok() ? decoded.value() : ch::TargetReport{};
+        if (!p.valid || !decoded.ok()) {  // "no estimate at this time"
           r = ch::TargetReport{};
           r.source = p.header.sender;
           r.target = p.target;
@@ -174,8 +186,9 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
       }
       if (own[p.target]) ++stale;  // duplicate
       own[p.target] = true;
-      ch::TargetReport r;
-      if (p.valid && ch::DecodeEstimate(p, &r, nullptr)) reports.push_back(r);
+      if (p.valid) {
+        if (auto r = ch::DecodeEstimate(p)) reports.push_back(r.value());
+      }
     };
     {
       std::vector<TargetEstimatePacket> early;
@@ -221,7 +234,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
     }
     peer_used += from_peers;
     const ch::ControlOutput co = ch::ControlStep(cfg, nt, reports, &state);
-    if (co.result.status != ch::Status::kOk) ++failures;
+    if (co.result.status != ch::ErrorCode::kOk) ++failures;
     SetpointPacket sp;
     sp.header = {id, ++seq, static_cast<std::int64_t>(std::llround((k + 1) * cfg.dt_s * 1e9))};
     sp.vehicle = id;
@@ -233,7 +246,9 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
           << Fmt(co.result.index) << "," << co.targets_used.size() << "," << from_peers << ","
           << ch::StatusName(co.result.status) << "\n";
     }
+    heartbeat.SetLastStep(step);
   }
+  heartbeat.SetState(transport::ProcessState::kStopping);
   // Linger until the sensing process has left (it exits once it has the last setpoint), bounded.
   const auto linger = service::Now() + std::chrono::seconds(5);
   service::WaitUntil(
@@ -242,6 +257,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
         auto m = setpoints.MatchedReaders();
         return !m.ok() || m.value() == 0;
       });
+  heartbeat.Stop();
   const transport::LinkCounters tot = reader.Total();
   // The launcher parses this line.
   const nlohmann::json summary{{"process", kName},

@@ -26,6 +26,7 @@
 #include "swarmtrack/chameleon/vehicle_model.h"
 #include "swarmtrack/chameleon/wire.h"
 #include "swarmtrack/service/chameleon_args.h"
+#include "swarmtrack/service/heartbeat.h"
 #include "swarmtrack/service/service.h"
 
 using namespace swarmtrack;  // NOLINT
@@ -75,11 +76,22 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
     return true;
   });
 
+  // About 1 Hz from here on, as every process of the swarm (after the endpoints: it reads them).
+  service::Heartbeat heartbeat(t, {id, transport::ProcessKind::kSensing});
+  heartbeat.Count(estimates_w);
+  for (const auto& w : cam_w) heartbeat.Count(*w);
+  heartbeat.Count(*state_w.value());
+  heartbeat.Count(setpoints);
+  if (!heartbeat.ok()) std::cerr << kName << ": vehicle " << id << ": no heartbeats: " << heartbeat.error() << "\n";
+  heartbeat.Start();
+
   std::vector<service::MatchCheck> checks;
   checks.push_back(service::Readers("target_estimate", estimates_w, static_cast<std::size_t>(opt.consumers)));
   checks.push_back(service::Writers("setpoint", setpoints, 1));
   const auto discovery = service::Now() + core::Seconds(args.discovery_timeout_s);
   if (!service::WaitMatched(kName, checks, discovery)) return service::StopRequested() ? 0 : 1;
+
+  heartbeat.SetState(transport::ProcessState::kRunning);
 
   std::ofstream csv;
   if (!opt.out.empty()) {
@@ -114,8 +126,10 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
       const int j = s.gimbals[i].target;
       o.target_visible = j >= 0 && est[static_cast<std::size_t>(j)].source == ch::EstimateSource::kTracking &&
                          est[static_cast<std::size_t>(j)].camera == static_cast<int>(i);
-      o.bearing_rad = s.gimbals[i].joints.pitch;
-      o.yaw_rad = s.gimbals[i].joints.yaw;
+      // A gimballed camera: its joints, no bearing or heading measurement (ObservationPacket).
+      o.gimbal_yaw_rad = s.gimbals[i].joints.yaw;
+      o.gimbal_roll_rad = s.gimbals[i].joints.roll;
+      o.gimbal_pitch_rad = s.gimbals[i].joints.pitch;
       o.gps_position = ch::TrackingCameraPosition(cfg, s, i);
       (void)cam_w[i]->Write(o);  // best-effort state: a lost sample is fine
     }
@@ -159,7 +173,9 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
       return 1;
     }
     ch::AdvanceVehicle(cfg, setpoint, &s);
+    heartbeat.SetLastStep(step);
   }
+  heartbeat.Stop();
   const auto tot = setpoints.Total();
   // The launcher parses this line (nlohmann writes NaN as null).
   const nlohmann::json summary{{"process", kName},

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <string>
 
 #include "swarmtrack/chameleon/geolocation.h"
@@ -14,6 +15,17 @@
 
 namespace swarmtrack::chameleon {
 namespace {
+
+/// LoadChameleonScenario into *sc; false with the error's message in *why.
+bool Load(const std::string& path, ChameleonScenario* sc, std::string* why) {
+  auto r = LoadChameleonScenario(path);
+  if (!r) {
+    *why = r.error().message;
+    return false;
+  }
+  *sc = std::move(r).value();
+  return true;
+}
 
 std::string ScenarioPath(const std::string& name) {
   const std::string src = test::SourceDir();
@@ -34,15 +46,63 @@ TEST(ChameleonVehicle, ExperimentScenariosLoad) {
   for (const char* name : {"experiment1.toml", "experiment2.toml"}) {
     ChameleonScenario sc;
     std::string why;
-    ASSERT_TRUE(LoadChameleonScenario(ScenarioPath(name), &sc, &why)) << name << ": " << why;
+    ASSERT_TRUE(Load(ScenarioPath(name), &sc, &why)) << name << ": " << why;
     EXPECT_EQ(sc.targets.size(), 4u);
     EXPECT_EQ(sc.vehicle.tracking.size(), 4u);
     EXPECT_EQ(sc.steps, 200);
   }
   ChameleonScenario sc;
   std::string why;
-  EXPECT_FALSE(LoadChameleonScenario("/nonexistent.toml", &sc, &why));
+  EXPECT_FALSE(Load("/nonexistent.toml", &sc, &why));
   EXPECT_FALSE(why.empty());
+}
+
+// The chameleon scenarios go through the scenarios' one field reader (scenario/field_reader.h): a
+// misspelt key or a value out of its range is an error naming the key and its place, not a silent
+// default; every shipped scenario loads.
+TEST(ChameleonVehicle, ScenarioTyposAndRangesAreErrorsNamingTheKey) {
+  for (const char* name : {"experiment1.toml", "experiment2.toml", "shared-eight.toml"}) {
+    ChameleonScenario sc;
+    std::string why;
+    EXPECT_TRUE(Load(ScenarioPath(name), &sc, &why)) << name << ": " << why;
+  }
+  const std::string dir = test::MakeTempDir("chameleon-toml");
+  ASSERT_FALSE(dir.empty());
+  const std::string head = "name = \"t\"\nsteps = 10\ndt_s = 0.5\n";
+  const std::string target = "[[targets]]\nkind = \"ellipse\"\ncenter = [0.0, 0.0]\nsemi_axes = [10.0, 5.0]\n";
+  auto load = [&](const std::string& file, const std::string& text, std::string* why) {
+    const std::string path = dir + "/" + file;
+    std::ofstream(path) << text;
+    ChameleonScenario sc;
+    return Load(path, &sc, why);
+  };
+  std::string why;
+  ASSERT_TRUE(load("good.toml", head + target + "[chameleon]\nmax_speed = 6.0\n", &why)) << why;
+  // A typo at the top, in a target and in [chameleon]: each named with its place.
+  EXPECT_FALSE(load("top.toml", head + "h_mni = 5.0\n" + target, &why));
+  EXPECT_NE(why.find("'h_mni'"), std::string::npos) << why;
+  EXPECT_NE(why.find("unknown field"), std::string::npos) << why;
+  EXPECT_NE(why.find("top.toml:4"), std::string::npos) << "line of the key: " << why;
+  EXPECT_FALSE(load("target.toml", head + target + "mean_sped = 2.0\n", &why));
+  EXPECT_NE(why.find("'targets[0].mean_sped'"), std::string::npos) << why;
+  EXPECT_FALSE(load("section.toml", head + target + "[chameleon]\nmax_sped = 6.0\n", &why));
+  EXPECT_NE(why.find("'chameleon.max_sped'"), std::string::npos) << why;
+  // A key of another target kind is no setting of this one.
+  EXPECT_FALSE(load("kind.toml", head + target + "speed = 2.0\n", &why));
+  EXPECT_NE(why.find("'targets[0].speed'"), std::string::npos) << why;
+  // Out of range, and of the wrong type.
+  EXPECT_FALSE(load("range.toml", head + target + "[chameleon]\nmax_speed = 500.0\n", &why));
+  EXPECT_NE(why.find("'chameleon.max_speed'"), std::string::npos) << why;
+  EXPECT_NE(why.find("must be in"), std::string::npos) << why;
+  EXPECT_FALSE(load("steps.toml", "name = \"t\"\nsteps = 0\n" + target, &why));
+  EXPECT_NE(why.find("'steps'"), std::string::npos) << why;
+  EXPECT_FALSE(load("type.toml", head + target + "focal_mm = \"fifty\"\n", &why));
+  EXPECT_NE(why.find("'targets[0].focal_mm'"), std::string::npos) << why;
+  EXPECT_NE(why.find("expected a number"), std::string::npos) << why;
+  EXPECT_FALSE(load("strategy.toml", head + target + "[chameleon]\nstrategy = \"best\"\n", &why));
+  EXPECT_NE(why.find("'chameleon.strategy'"), std::string::npos) << why;
+  EXPECT_FALSE(load("none.toml", head, &why));
+  EXPECT_NE(why.find("targets"), std::string::npos) << why;
 }
 
 TEST(ChameleonVehicle, InvalidConfigIsNamed) {
@@ -143,7 +203,7 @@ TEST(ChameleonVehicle, TargetOutsideEveryFovIsNotGeolocated) {
   ControlState cs;
   const auto co = ControlStep(c, 2, {}, &cs);
   EXPECT_EQ(co.setpoint, c.initial_position);
-  EXPECT_NE(co.result.status, Status::kOk);
+  EXPECT_NE(co.result.status, ErrorCode::kOk);
 }
 
 TargetReport Report(VehicleId source, Vec2 p, Mat2 cov, std::int64_t stamp_ns = 0) {
@@ -237,7 +297,7 @@ TEST(ChameleonVehicle, PeerReportsPickTheNewestNotAfterTheConsumersTime) {
 TEST(ChameleonVehicle, SharedEstimateBringsAnUnseenTargetIntoView) {
   ChameleonScenario sc;
   std::string why;
-  ASSERT_TRUE(LoadChameleonScenario(ScenarioPath("shared-eight.toml"), &sc, &why)) << why;
+  ASSERT_TRUE(Load(ScenarioPath("shared-eight.toml"), &sc, &why)) << why;
   ASSERT_TRUE(sc.targets[0].motion.has_value());
   for (const auto& r : RunInProcess(sc, sc.steps)) EXPECT_EQ(r.geolocated, 2) << "step " << r.step;
 
@@ -266,7 +326,7 @@ TEST(ChameleonVehicle, SharedEstimateBringsAnUnseenTargetIntoView) {
 TEST(ChameleonVehicle, Experiment1InProcessTracksAllTargets) {
   ChameleonScenario sc;
   std::string why;
-  ASSERT_TRUE(LoadChameleonScenario(ScenarioPath("experiment1.toml"), &sc, &why)) << why;
+  ASSERT_TRUE(Load(ScenarioPath("experiment1.toml"), &sc, &why)) << why;
   ASSERT_EQ(sc.vehicle.strategy, Strategy::kOptUniform);
   const auto run = RunInProcess(sc, sc.steps);
   ASSERT_EQ(run.size(), 200u);

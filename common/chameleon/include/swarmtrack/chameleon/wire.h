@@ -17,8 +17,9 @@
 /// geolocation variance [m^2]. Bearing-only packets carry their DKF velocity and full covariance.
 /// Setpoints: transport SetpointPacket on SetpointTopic(v), vehicle = v, step = k + 1, position.
 /// Camera/gimbal state: transport ObservationPacket on CameraTopic(v, i), one per tracking camera
-///   and step: target_visible = its target is in its FOV, bearing_rad = pitch joint [rad],
-///   yaw_rad = yaw joint [rad], gps_position = nodal point of the camera (W, m).
+///   and step: target_visible = its target is in its FOV, gimbal_yaw_rad / gimbal_roll_rad /
+///   gimbal_pitch_rad = the joint angles [rad] (gimbal.h), bearing_rad = yaw_rad = NaN (a
+///   gimballed camera measures neither), gps_position = nodal point of the camera (W, m).
 /// Vehicle state: protocol::VehicleStatePacket on kVehicleStateTopic (true pose, mode kTrack).
 
 #include <cstdint>
@@ -44,8 +45,8 @@ protocol::TargetEstimatePacket EncodeEstimate(VehicleId vehicle, std::uint32_t t
 
 /// Checks what protocol::IsValid does not (a positive definite position covariance with variances
 /// in (0, 1e8) m^2, a positive semi-definite velocity block when the velocity is known: variance
-/// < kVelocityVariance / 2) and converts; false + reason otherwise. Accepts chameleon and
-/// bearing-only packets alike.
-bool DecodeEstimate(const protocol::TargetEstimatePacket& p, TargetReport* report, std::string* why);
+/// < kVelocityVariance / 2) and converts; an error (ErrorCode::kInvalidInput, the reason in its
+/// message) otherwise. Accepts chameleon and bearing-only packets alike.
+core::Result<TargetReport> DecodeEstimate(const protocol::TargetEstimatePacket& p);
 
 }  // namespace swarmtrack::chameleon
