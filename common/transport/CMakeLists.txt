@@ -11,7 +11,7 @@ if(SWARMTRACK_WITH_DDS AND EXISTS ${PROJECT_SOURCE_DIR}/idl/CMakeLists.txt)
   set(transport_dds ON)
 endif()
 
-set(transport_deps swarmtrack::core)
+set(transport_deps swarmtrack::core swarmtrack::radio)
 if(TARGET swarmtrack::protocol)
   list(APPEND transport_deps swarmtrack::protocol)
 endif()

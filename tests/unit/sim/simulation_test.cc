@@ -80,7 +80,7 @@ TEST(Radio, NeverDeliversBeyondRangeAndCountsPerLink) {
   EXPECT_TRUE(radio.Deliver(Channel::kState, 0, Vec3(0, 0, 10), 1, Vec3(29.9, 0, 10), 1));
   EXPECT_FALSE(radio.Deliver(Channel::kState, 0, Vec3(0, 0, 10), 2, Vec3(30.1, 0, 10), 1));
   const auto links = radio.links();
-  EXPECT_EQ(links.at({0, 1}).delivered, 1U);
+  EXPECT_EQ(links.at({0, 1}).accepted, 1U);
   EXPECT_EQ(links.at({0, 2}).dropped_range, 1U);
 }
 
@@ -135,7 +135,7 @@ TEST(Radio, LossGrowsWithDistance) {
   const auto links = radio.links();
   EXPECT_NEAR(static_cast<double>(links.at({0, 1}).dropped_loss) / 10000.0, 0.10, 0.015);
   EXPECT_NEAR(static_cast<double>(links.at({0, 2}).dropped_loss) / 10000.0, 0.40, 0.015);
-  EXPECT_EQ(links.at({0, 3}).delivered, 0U);
+  EXPECT_EQ(links.at({0, 3}).accepted, 0U);
   EXPECT_EQ(links.at({0, 3}).dropped_loss, 10000U);
 }
 

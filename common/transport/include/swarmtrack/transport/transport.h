@@ -27,9 +27,9 @@
 /// The application's validator and filter always run in the thread that calls Take().
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
@@ -46,6 +46,7 @@
 
 #include "swarmtrack/core/random.h"
 #include "swarmtrack/core/types.h"
+#include "swarmtrack/radio/radio.h"
 #include "swarmtrack/transport/backend.h"
 #include "swarmtrack/transport/messages.h"
 #include "swarmtrack/transport/result.h"
@@ -122,19 +123,9 @@ struct TransportOptions {
   std::optional<SecurityOptions> security;
 };
 
-/// Counters of one link (sender -> this reader).
-struct LinkCounters {
-  std::uint64_t received = 0;       ///< every sample that arrived from the sender
-  std::uint64_t accepted = 0;       ///< handed to the application by Take()
-  std::uint64_t dropped_range = 0;  ///< dropped by the range filter / filter predicate
-  std::uint64_t dropped_loss = 0;   ///< dropped by emulated random loss
-  std::uint64_t rejected = 0;       ///< failed conversion or validation
-  std::uint64_t delayed = 0;        ///< held by the emulated delay (delay > 0) when it arrived
-  double delay_sum_s = 0.0;         ///< sum of the delays applied to the delayed samples, s
-  double delay_max_s = 0.0;         ///< largest delay applied, s
-  /// Mean delay applied to the delayed samples (0 when none), s.
-  double mean_delay_s() const { return delayed > 0 ? delay_sum_s / static_cast<double>(delayed) : 0.0; }
-};
+/// Counters of one link (sender -> this reader): radio::LinkCounters (received, accepted,
+/// dropped_range, dropped_loss, rejected, delayed, delay_sum_s, delay_max_s).
+using LinkCounters = radio::LinkCounters;
 
 /// Radio range of the reader's vehicle: own position (updated by the owner) and C_r. Thread-safe.
 class RadioRange {
@@ -156,22 +147,18 @@ class RadioRange {
   /// 3D distance from the own position to `sender`; NaN when either is not finite.
   double Distance(const Vec3& sender) const {
     std::lock_guard lock(mu_);
-    if (!sender.allFinite() || !own_.allFinite()) return kNaN;
-    return (sender - own_).norm();
+    return radio::Distance(sender, own_);
   }
   /// True if `sender` is within C_r of the own position (3D distance). False when either position
   /// is not finite: a message whose origin cannot be placed is never used.
   bool InRange(const Vec3& sender) const {
     std::lock_guard lock(mu_);
-    return Within(own_, sender, range_m_);
+    return radio::Within(own_, sender, range_m_);
   }
   /// The range test itself: |a - b| <= range_m (3D), false when either is not finite. One function
   /// for the readers' filter and for the network's range controller (swarmtrack netlab), so both
   /// decide alike on the same positions.
-  static bool Within(const Vec3& a, const Vec3& b, double range_m) {
-    if (!a.allFinite() || !b.allFinite()) return false;
-    return (a - b).norm() <= range_m;
-  }
+  static bool Within(const Vec3& a, const Vec3& b, double range_m) { return radio::Within(a, b, range_m); }
 
  private:
   mutable std::mutex mu_;
@@ -179,42 +166,27 @@ class RadioRange {
   Vec3 own_;
 };
 
-/// Seeded random loss per link: a sample from `sender` to `receiver` is dropped with probability
-/// `probability` (or `probability_of(sample)` if set), plus the reader's loss per metre
-/// (Reader::SetLossPerMetre) times the link distance, clamped to [0, 1]; drawn from
-/// Rng::Stream(seed, kRadioLoss, {sender, receiver}) in arrival order.
+/// Seeded random loss per link (Reader::SetLoss): radio::LossModel. A sample from `sender` to
+/// `receiver` is dropped with probability `probability` (or `probability_of(sample)` if set), plus
+/// the reader's loss per metre (Reader::SetLossPerMetre) times the link distance, clamped to [0, 1];
+/// drawn from Rng::Stream(seed, kRadioLoss, {sender, receiver}) in arrival order, or with
+/// `packet_id` set KeyedUniform(seed, {kRadioLoss, channel, sender, receiver, packet_id(sample)}): a
+/// function of the seed, the link and the packet, never of the order or time in which samples
+/// arrive (sim::Radio draws the same, so a lossy lockstep run loses exactly the packets
+/// `swarmtrack simulate` loses).
 template <typename T>
-///
-/// With `packet_id` set the draw is instead KeyedUniform(seed, {kRadioLoss, channel, sender,
-/// receiver, packet_id(sample)}): a function of the seed, the link and the packet, never of the
-/// order or time in which samples arrive (the in-process simulator's sim::LossDrops is the same
-/// function, so a lossy lockstep run loses exactly the packets `swarmtrack simulate` loses).
-struct LossModel {
-  std::uint64_t seed = 0;
-  VehicleId receiver = kInvalidVehicle;
-  double probability = 0.0;
-  std::function<double(const T&)> probability_of;
-  std::function<std::uint64_t(const T&)> packet_id;
-  std::uint64_t channel = 0;
-};
+using LossModel = radio::LossModel<T>;
 
-/// Seeded emulated delay per link (receiver side, the same for every vendor): a sample from
-/// `sender` != `receiver` is held for base_s + per_m_s * distance + U[0, jitter_s), the jitter drawn
-/// from Rng::Stream(seed, kRadioDelay, {sender, receiver, MessageKind}) in arrival order (one draw per
-/// sample). The distance is the link's at arrival (SenderPosition of the sample to the own position,
-/// see Reader::SetOwnPositionSource); unknown = 0. Samples of the receiver's own vehicle and of types
-/// without a sender position never cross the radio and are not delayed (types without a position: the
-/// distance term is 0, but they are delayed if a model is set on them explicitly).
-/// Arrival is when the reader's pump thread drains the sample from the vendor (woken by the vendor's
-/// data signal), independent of when the application reads.
-struct DelayModel {
-  std::uint64_t seed = 0;
-  VehicleId receiver = kInvalidVehicle;
-  double base_s = 0.0;
-  double per_m_s = 0.0;
-  double jitter_s = 0.0;
-  bool active() const { return base_s > 0.0 || per_m_s > 0.0 || jitter_s > 0.0; }
-};
+/// Seeded emulated delay per link (receiver side, the same for every vendor): radio::DelayModel. A
+/// sample from `sender` != `receiver` is held for base_s + per_m_s * distance + U[0, jitter_s), the
+/// jitter drawn from Rng::Stream(seed, kRadioDelay, {sender, receiver, MessageKind}) in arrival order
+/// (one draw per sample). The distance is the link's at arrival (SenderPosition of the sample to the
+/// own position, see Reader::SetOwnPositionSource); unknown = 0. Samples of the receiver's own
+/// vehicle and of types without a sender position never cross the radio and are not delayed (types
+/// without a position: the distance term is 0, but they are delayed if a model is set on them
+/// explicitly). Arrival is when the reader's pump thread drains the sample from the vendor (woken by
+/// the vendor's data signal), independent of when the application reads.
+using DelayModel = radio::DelayModel;
 
 template <typename T>
 class Writer {
@@ -260,7 +232,7 @@ class Reader {
 
   /// At most this many samples are held by the emulated delay; one more arriving is dropped (counted
   /// as dropped_loss: the radio's queue overflowed), so a flooding writer cannot exhaust memory.
-  static constexpr std::size_t kMaxHeld = 65536;
+  static constexpr std::size_t kMaxHeld = radio::DelayLine<int>::kMaxHeld;
 
   /// Non-blocking: every new sample that is due (emulated delay) and passed validation, filter and
   /// loss, in arrival order per link (across links: in due order).
@@ -294,10 +266,11 @@ class Reader {
     std::unique_lock lock(mu_);
     for (;;) {
       const auto now = Clock::now();
-      if (!held_.empty() && held_.begin()->first <= now) return true;
+      if (held_.HasDue(now)) return true;
       if (!pump_status_.ok()) return true;  // Take() reports it
       if (now >= deadline) return false;
-      const auto until = held_.empty() ? deadline : std::min(held_.begin()->first, deadline);
+      const auto next_due = held_.NextDue();
+      const auto until = next_due ? std::min(*next_due, deadline) : deadline;
       if (pumped_.load()) {
         held_cv_.wait_until(lock, until);  // woken by the pump on arrival, else at the due time
       } else {
@@ -372,22 +345,21 @@ class Reader {
   /// Seeded random loss per link; std::nullopt disables.
   void SetLoss(std::optional<LossModel<T>> loss) {
     std::lock_guard lock(mu_);
-    loss_ = std::move(loss);
-    link_rng_.clear();
+    loss_.Set(std::move(loss));
   }
   /// Loss probability added per metre of link distance (>= 0) to the LossModel's; applies only while
   /// a LossModel is set (it gives the seed and the stream).
   void SetLossPerMetre(double per_m) {
     std::lock_guard lock(mu_);
-    loss_per_m_ = std::isfinite(per_m) && per_m > 0.0 ? per_m : 0.0;
+    loss_.SetPerMetre(per_m);
   }
   /// Seeded emulated delay per link; std::nullopt (or an inactive model) disables it for samples that
   /// arrive from now on (the held ones are still delivered at their due time).
   /// The first active model starts the reader's pump thread (it drains the vendor on arrival).
   void SetDelay(std::optional<DelayModel> delay) {
     std::lock_guard lock(mu_);
-    delay_ = delay && delay->active() ? delay : std::nullopt;
-    delay_rng_.clear();
+    delay_.reset();
+    if (delay && delay->active()) delay_.emplace(*delay, static_cast<std::uint64_t>(MessageTraits<T>::kKind));
     if (delay_ && !pump_.joinable()) {
       pumped_.store(true);
       pump_ = std::thread([this] { Pump(); });
@@ -413,18 +385,7 @@ class Reader {
   }
   LinkCounters Total() const {
     std::lock_guard lock(mu_);
-    LinkCounters t;
-    for (const auto& [sender, c] : counters_) {
-      t.received += c.received;
-      t.accepted += c.accepted;
-      t.dropped_range += c.dropped_range;
-      t.dropped_loss += c.dropped_loss;
-      t.rejected += c.rejected;
-      t.delayed += c.delayed;
-      t.delay_sum_s += c.delay_sum_s;
-      t.delay_max_s = std::max(t.delay_max_s, c.delay_max_s);
-    }
-    return t;
+    return radio::Sum(counters_);
   }
   std::string LastRejection() const {
     std::lock_guard lock(mu_);
@@ -497,45 +458,18 @@ class Reader {
     const VehicleId sender = s.header.sender;
     LinkCounters& c = counters_[sender];
     ++c.received;
-    double delay_s = 0.0;
-    if (delay_ && sender != delay_->receiver) {
-      auto it = delay_rng_.find(sender);
-      if (it == delay_rng_.end()) {
-        it = delay_rng_.emplace(sender, Rng::Stream(delay_->seed, StreamPurpose::kRadioDelay,
-                                                     {sender, delay_->receiver,
-                                                      static_cast<std::uint64_t>(MessageTraits<T>::kKind)}))
-                 .first;
-      }
-      const double jitter = it->second.Uniform() * delay_->jitter_s;  // one draw per sample: reproducible
-      const double d = LinkDistance(s);
-      delay_s = delay_->base_s + jitter + (std::isfinite(d) ? delay_->per_m_s * d : 0.0);
-    }
-    if (held_.size() >= kMaxHeld) {
-      ++c.dropped_loss;
-      return;
-    }
-    Clock::time_point due = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(delay_s));
-    // First in first out per link: never before the previous sample of the same sender.
-    auto last = last_due_.find(sender);
-    if (last != last_due_.end()) due = std::max(due, last->second);
-    last_due_[sender] = due;
-    const double applied_s = std::chrono::duration<double>(due - now).count();
-    if (applied_s > 0.0) {
-      ++c.delayed;
-      c.delay_sum_s += applied_s;
-      c.delay_max_s = std::max(c.delay_max_s, applied_s);
-    }
-    held_.emplace(due, HeldSample{std::move(s), writer});  // equal due times keep arrival order (multimap)
+    // The delay is drawn before the line may overflow: one draw per arrival, as ever.
+    const double delay_s = delay_ ? delay_->Draw(sender, delay_->model().per_m_s > 0.0 ? LinkDistance(s) : kNaN) : 0.0;
+    held_.Admit(sender, HeldSample{std::move(s), writer}, now, delay_s, &c);
   }
 
   /// Runs every held sample due at `now` through validation, range, filter and loss (mu_ held).
   std::vector<T> ReleaseDue(Clock::time_point now, std::vector<detail::SampleMeta>* meta) {
     std::vector<T> out;
-    while (!held_.empty() && held_.begin()->first <= now) {
-      T s = std::move(held_.begin()->second.sample);
-      const detail::SampleMeta sample_meta = held_.begin()->second.meta;
+    while (std::optional<HeldSample> due = held_.PopDue(now)) {
+      T s = std::move(due->sample);
+      const detail::SampleMeta sample_meta = due->meta;
       const std::uint64_t writer = sample_meta.writer;
-      held_.erase(held_.begin());
       const VehicleId sender = s.header.sender;
       LinkCounters& c = counters_[sender];
       std::string why;
@@ -556,7 +490,7 @@ class Reader {
         ++c.dropped_range;
         continue;
       }
-      if (loss_ && Lost(sender, s)) {
+      if (loss_.Lost(sender, s, [&] { return LinkDistance(s); })) {
         ++c.dropped_loss;
         continue;
       }
@@ -564,7 +498,6 @@ class Reader {
       out.push_back(std::move(s));
       if (meta != nullptr) meta->push_back(sample_meta);
     }
-    if (held_.empty()) last_due_.clear();
     return out;
   }
 
@@ -587,44 +520,20 @@ class Reader {
     }
     return !filter_ || filter_(s);
   }
-  bool Lost(VehicleId sender, const T& s) {
-    double p = loss_->probability_of ? loss_->probability_of(s) : loss_->probability;
-    if (loss_per_m_ > 0.0) {
-      const double d = LinkDistance(s);
-      if (std::isfinite(d)) p += loss_per_m_ * d;
-    }
-    p = std::isfinite(p) ? std::clamp(p, 0.0, 1.0) : 1.0;
-    if (loss_->packet_id) {
-      if (!(p > 0.0)) return false;
-      return KeyedUniform(loss_->seed, {static_cast<std::uint64_t>(StreamPurpose::kRadioLoss), loss_->channel, sender,
-                                        loss_->receiver, loss_->packet_id(s)}) < p;
-    }
-    auto it = link_rng_.find(sender);
-    if (it == link_rng_.end()) {
-      it = link_rng_.emplace(sender, Rng::Stream(loss_->seed, StreamPurpose::kRadioLoss,
-                                                 {sender, loss_->receiver}))
-               .first;
-    }
-    return it->second.Uniform() < p;  // one draw per sample, whatever p is: reproducible
-  }
 
   std::unique_ptr<detail::ReaderBackend<T>> backend_;
   mutable std::mutex mu_;
   Filter filter_;
   Validator validator_;
   std::shared_ptr<const RadioRange> range_;
-  std::optional<LossModel<T>> loss_;
-  double loss_per_m_ = 0.0;
-  std::map<VehicleId, Rng> link_rng_;
-  std::optional<DelayModel> delay_;
-  std::map<VehicleId, Rng> delay_rng_;
+  radio::LinkLoss<T> loss_;                 ///< SetLoss, SetLossPerMetre
+  std::optional<radio::LinkDelays> delay_;  ///< SetDelay (active models only)
   struct HeldSample {
     T sample;
     detail::SampleMeta meta;  ///< writer (ReaderBackend::TakeWithMeta identity, 0 unknown), source time
   };
   WriterCheck writer_check_;
-  std::multimap<Clock::time_point, HeldSample> held_;  ///< the delay line, by due time
-  std::map<VehicleId, Clock::time_point> last_due_;   ///< per link: due time of its newest held sample
+  radio::DelayLine<HeldSample> held_;  ///< the delay line (every sample passes it; due = arrival without delay)
   std::shared_ptr<RadioRange> own_position_;
   VehicleId learn_from_ = kInvalidVehicle;
   std::map<VehicleId, LinkCounters> counters_;
