@@ -41,8 +41,9 @@ Simulation::Simulation(const scenario::Scenario& scenario, std::uint64_t run_see
       total_steps_(scenario.steps()),
       timeout_steps_(static_cast<std::uint64_t>(std::llround(scenario.radio.neighbour_timeout_s / scenario.dt_s))),
       world_(scenario, run_seed),
-      radio_(RadioParams{scenario.radio.range_m, scenario.radio.loss, scenario.radio.loss_per_m}, run_seed,
-             static_cast<std::size_t>(scenario.vehicles)) {
+      radio_(RadioParams{scenario.radio.range_m, scenario.radio.loss, scenario.radio.loss_per_m, scenario.radio.delay_s,
+                         scenario.radio.delay_per_m_s, scenario.radio.delay_jitter_s},
+             run_seed, static_cast<std::size_t>(scenario.vehicles)) {
   const auto placement = InitialPlacement(scenario_, run_seed);
   vehicles_.reserve(placement.size());
   for (std::size_t i = 0; i < placement.size(); ++i) {
@@ -89,14 +90,25 @@ bool Simulation::Step() {
   if (observer_ != nullptr) {
     for (const auto& s : states) observer_->OnVehicleState(s);
   }
+  // The run time of this step: with a radio delay, what was sent at an earlier step and is due by
+  // now is heard now (sim::Radio: everything of a step happens at its run time).
+  const core::TimePoint now{std::chrono::nanoseconds(stamp_ns)};
+  const bool delayed = radio_.has_delay();
   for (std::size_t r = 0; r < n; ++r) {
     for (std::size_t i = 0; i < n; ++i) {
       if (i == r) continue;
-      if (radio_.Deliver(Channel::kState, states[i].header.sender, states[i].position, vehicles_[r].id,
-                         vehicles_[r].reading.gps_position, states[i].header.sequence)) {
+      if (delayed) {
+        radio_.SendState(states[i], vehicles_[r].id, vehicles_[r].reading.gps_position, now);
+      } else if (radio_.Deliver(Channel::kState, states[i].header.sender, states[i].position, vehicles_[r].id,
+                                vehicles_[r].reading.gps_position, states[i].header.sequence)) {
         vehicles_[r].control.Hear(states[i], step_);
         if (observer_ != nullptr) observer_->OnDelivered(Channel::kState, states[i].header.sender, vehicles_[r].id);
       }
+    }
+    if (!delayed) continue;
+    while (const std::optional<protocol::VehicleStatePacket> s = radio_.PopState(vehicles_[r].id, now)) {
+      vehicles_[r].control.Hear(*s, step_);
+      if (observer_ != nullptr) observer_->OnDelivered(Channel::kState, s->header.sender, vehicles_[r].id);
     }
   }
 
@@ -117,8 +129,11 @@ bool Simulation::Step() {
       inbox.clear();
       for (std::size_t i = 0; i < n; ++i) {
         if (i == r) continue;
-        if (radio_.Deliver(Channel::kConsensus, outbox[i].header.sender, outbox[i].sender_position, vehicles_[r].id,
-                           vehicles_[r].reading.gps_position, outbox[i].header.sequence)) {
+        const bool heard =
+            delayed ? radio_.SendConsensus(outbox[i], vehicles_[r].id, vehicles_[r].reading.gps_position, now)
+                    : radio_.Deliver(Channel::kConsensus, outbox[i].header.sender, outbox[i].sender_position,
+                                     vehicles_[r].id, vehicles_[r].reading.gps_position, outbox[i].header.sequence);
+        if (heard) {
           inbox.push_back(&outbox[i]);
           if (observer_ != nullptr) observer_->OnDelivered(Channel::kConsensus, outbox[i].header.sender, vehicles_[r].id);
         }

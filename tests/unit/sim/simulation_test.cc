@@ -159,5 +159,111 @@ TEST(Metrics, ConvergenceNeedsTheErrorToStayLow) {
   EXPECT_DOUBLE_EQ(m.convergence_time_s, 4.0);
 }
 
+// The radio delay on the run's clock (sim::Radio with a delay): step k happens at run time k dt.
+
+core::TimePoint RunTime(double s) { return core::TimePoint{} + core::Seconds(s); }
+
+protocol::VehicleStatePacket State(VehicleId sender, std::uint64_t sequence, const Vec3& position) {
+  protocol::VehicleStatePacket s;
+  s.header.sender = sender;
+  s.header.sequence = sequence;
+  s.step = sequence;
+  s.position = position;
+  return s;
+}
+
+TEST(Radio, DelayedStateIsHeardAtTheFirstStepItIsDueAndConsensusIsLate) {
+  RadioParams p;
+  p.range_m = 1e6;
+  p.delay_s = 0.02;
+  Radio air(p, 7, 2);
+  ASSERT_TRUE(air.has_delay());
+  const Vec3 rx(10, 0, 10);
+  air.SendState(State(0, 1, Vec3(0, 0, 10)), 1, rx, RunTime(1.0));
+  EXPECT_FALSE(air.PopState(1, RunTime(1.0)).has_value()) << "not at its own step";
+  EXPECT_FALSE(air.PopState(1, RunTime(1.0199)).has_value()) << "not before send + delay";
+  const auto got = air.PopState(1, RunTime(1.05));  // the next step (dt = 0.05 s)
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(got->header.sequence, 1U);
+  EXPECT_FALSE(air.PopState(1, RunTime(1.05)).has_value());
+
+  protocol::ConsensusPacket c;
+  c.header.sender = 0;
+  c.header.sequence = 5;
+  c.sender_position = Vec3(0, 0, 10);
+  EXPECT_FALSE(air.SendConsensus(c, 1, rx, RunTime(1.05))) << "a round is over at its step's run time";
+  const radio::LinkCounters l = air.links().at({0, 1});
+  EXPECT_EQ(l.received, 2U);
+  EXPECT_EQ(l.accepted, 1U);
+  EXPECT_EQ(l.late, 1U);
+  EXPECT_EQ(l.delayed, 2U);
+  EXPECT_NEAR(l.delay_max_s, 0.02, 1e-9);
+  EXPECT_EQ(air.Totals().delivered, 1U);
+}
+
+TEST(Radio, DelayDrawsAreTheTransportReadersStreamsAndFirstInFirstOut) {
+  constexpr std::uint64_t kSeed = 9;
+  SCOPED_TRACE("seed " + std::to_string(kSeed));
+  RadioParams p;
+  p.range_m = 1e6;
+  p.delay_per_m_s = 1e-3;
+  p.delay_jitter_s = 0.2;  // much longer than the 10 ms between sends: later draws are held behind earlier ones
+  Radio air(p, kSeed, 3);
+  radio::LinkDelays ref(radio::DelayModel{kSeed, 2, 0.0, 1e-3, 0.2}, kStateDelayKind);
+  const Vec3 rx(0, 0, 10);
+  const Vec3 tx(10, 0, 10);  // 10 m: + 10 ms
+  double last_due = 0.0;
+  double sum = 0.0;
+  for (std::uint64_t k = 0; k < 200; ++k) {
+    const double t = 0.01 * static_cast<double>(k);
+    air.SendState(State(1, k + 1, tx), 2, rx, RunTime(t));
+    last_due = std::max(last_due, t + ref.Draw(1, 10.0));
+    sum += last_due - t;
+  }
+  const radio::LinkCounters l = air.links().at({1, 2});
+  EXPECT_NEAR(l.delay_sum_s, sum, 1e-6) << "the applied delays are the reader's draws, held first in first out";
+  std::uint64_t expected = 1;
+  for (double t = 0.0; t < 10.0; t += 0.05) {
+    while (const auto s = air.PopState(2, RunTime(t))) ASSERT_EQ(s->header.sequence, expected++) << "overtaken";
+  }
+  EXPECT_EQ(expected, 201U);
+}
+
+double Rmse(const Simulation& sim) { return ComputeRunMetrics(sim.scenario(), sim.errors()).rmse_m; }
+
+TEST(Simulation, RadioDelayFollowsTheRunClockSeededAndCostsTheConsensus) {
+  const std::vector<scenario::Override> base{{"duration_s", "20"}, {"metrics.steady_after_s", "5"}};
+  std::vector<scenario::Override> with_delay = base;
+  with_delay.push_back({"radio.delay_s", "0.02"});
+  with_delay.push_back({"radio.delay_jitter_s", "0.005"});
+  const auto s = Load("tracking-eight", base);
+  const auto sd = Load("tracking-eight", with_delay);
+  constexpr std::uint64_t kSeed = 4;
+  SCOPED_TRACE("run seed " + std::to_string(kSeed));
+  Simulation ref(s, kSeed, true);
+  Simulation a(sd, kSeed, true);
+  Simulation b(sd, kSeed, true);
+  ref.RunToEnd();
+  a.RunToEnd();
+  b.RunToEnd();
+  for (std::size_t k = 0; k < a.trace().estimate.size(); ++k) {
+    for (std::size_t v = 0; v < a.trace().estimate[k].size(); ++v) {
+      const Vec2& x = a.trace().estimate[k][v];
+      const Vec2& y = b.trace().estimate[k][v];
+      ASSERT_TRUE((x.array().isNaN() && y.array().isNaN()).all() || x == y) << "step " << k << " vehicle " << v;
+    }
+  }
+  // 20 ms < dt = 50 ms: every state is heard one step late, no consensus packet is in time.
+  radio::LinkCounters t;
+  for (const auto& [link, c] : a.radio().links()) t.Add(c);
+  EXPECT_GT(t.late, 0U);
+  EXPECT_EQ(t.delayed, t.received - t.dropped_range - t.dropped_loss) << "every packet heard was delayed";
+  // What is neither dropped, heard nor late is still held at the end: the states of the last step only.
+  const std::uint64_t held_at_end = t.received - t.dropped_range - t.dropped_loss - t.accepted - t.late;
+  EXPECT_GT(held_at_end, 0U);
+  EXPECT_LE(held_at_end, a.radio().links().size());
+  EXPECT_GT(Rmse(a), Rmse(ref)) << "without its consensus a vehicle tracks worse";
+}
+
 }  // namespace
 }  // namespace swarmtrack::sim

@@ -28,20 +28,21 @@ struct StartParams {
   double radius_m = 0.0;          ///< initial circle radius, m (0: the orbit radius)
 };
 
-/// Radio emulation. range_m, loss, loss_per_m and neighbour_timeout_s apply to the in-process simulation
-/// and to the DDS services; the delay only to the DDS services (`swarmtrack launch`), where every
-/// receiver applies it per link in its transport reader (seeded per link, the same on every vendor).
-/// In lockstep mode a delay only shifts arrival in wall time (every step waits for its data anyway);
-/// it changes the outcome only in real-time mode (--realtime), where a late packet misses its round.
+/// Radio emulation (swarmtrack::radio), every field in the in-process simulation (sim::Radio) and in
+/// the DDS services (their transport readers, seeded per link, the same on every vendor). The delay
+/// is measured on the run's clock: in `simulate` (lockstep: step k at run time k dt, all of a step at
+/// that instant) a packet sent at t is available from the first step whose run time is >= t + delay,
+/// so a consensus packet with any delay misses its round; see sim::Radio and QOS.md ("Radio
+/// emulation") for `launch`.
 struct RadioParams {
   double range_m = 60.0;        ///< communication range C_r, m
   double loss = 0.0;            ///< independent loss probability per packet and link
   double neighbour_timeout_s = 1.0;  ///< a vehicle not heard for longer leaves the neighbour table
   double loss_per_m = 0.0;      ///< loss probability added per metre of link distance (total clamped to 1), 1/m;
                                 ///< on the consensus and vehicle-state links (DDS: the estimators' readers)
-  double delay_s = 0.0;         ///< emulated delay per packet and link, base part, s (DDS only)
-  double delay_per_m_s = 0.0;   ///< delay added per metre of link distance, s/m (DDS only)
-  double delay_jitter_s = 0.0;  ///< seeded jitter U[0, delay_jitter_s) added per packet, s (DDS only)
+  double delay_s = 0.0;         ///< emulated delay per packet and link, base part, s
+  double delay_per_m_s = 0.0;   ///< delay added per metre of link distance, s/m
+  double delay_jitter_s = 0.0;  ///< seeded jitter U[0, delay_jitter_s) added per packet, s
   bool has_delay() const { return delay_s > 0.0 || delay_per_m_s > 0.0 || delay_jitter_s > 0.0; }
 };
 
