@@ -152,7 +152,8 @@ std::optional<transport::RadioEmulation> RadioEmulationOf(const ServiceArgs& arg
   if (!sc.radio.has_delay() && !(sc.radio.loss_per_m > 0.0)) return std::nullopt;
   transport::RadioEmulation r;
   r.receiver = static_cast<VehicleId>(args.vehicle);
-  r.seed = sc.seed;
+  // Run 0's seed, as the loss models and `simulate`'s first run: the same jitter draws per link.
+  r.seed = sim::RunSeed(sc.seed, 0);
   r.delay_s = sc.radio.delay_s;
   r.delay_per_m_s = sc.radio.delay_per_m_s;
   r.delay_jitter_s = sc.radio.delay_jitter_s;

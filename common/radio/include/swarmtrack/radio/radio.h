@@ -152,6 +152,12 @@ struct DelayModel {
   bool active() const { return base_s > 0.0 || per_m_s > 0.0 || jitter_s > 0.0; }
 };
 
+/// Packet kinds of the two radio topics in the delay streams' key: the transport's MessageKind
+/// values (transport.h asserts they agree), so a receiver's jitter draws are the same in
+/// `simulate` (sim::Radio) and in a transport reader.
+inline constexpr std::uint64_t kVehicleStateKind = 0;
+inline constexpr std::uint64_t kConsensusKind = 3;
+
 /// The delay draws of one receiver and one packet kind: Rng::Stream(seed, kRadioDelay, {sender,
 /// receiver, kind}) per sender, one draw per packet.
 class LinkDelays {

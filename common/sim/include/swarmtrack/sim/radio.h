@@ -50,11 +50,10 @@ struct RadioParams {
   bool has_delay() const { return delay_s > 0.0 || delay_per_m_s > 0.0 || delay_jitter_s > 0.0; }
 };
 
-/// The delay streams' packet kinds: the transport's MessageKind of the two radio topics
-/// (kVehicleState, kConsensus), so that a receiver draws the same jitter here and in a transport
-/// reader (transport.h checks they agree).
-inline constexpr std::uint64_t kStateDelayKind = 0;
-inline constexpr std::uint64_t kConsensusDelayKind = 3;
+/// The delay streams' packet kinds: the transport's MessageKind of the two radio topics, so that a
+/// receiver draws the same jitter here and in a transport reader.
+inline constexpr std::uint64_t kStateDelayKind = radio::kVehicleStateKind;
+inline constexpr std::uint64_t kConsensusDelayKind = radio::kConsensusKind;
 
 /// True when the loss emulation drops this packet.
 bool LossDrops(std::uint64_t seed, Channel channel, VehicleId sender, VehicleId receiver, std::uint64_t sequence,

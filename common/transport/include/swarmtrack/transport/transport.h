@@ -545,6 +545,11 @@ class Reader {
   std::thread pump_;                 ///< last member: it uses all the others
 };
 
+// The delay streams are keyed by MessageKind; sim::Radio keys them by the radio component's kinds.
+static_assert(static_cast<std::uint64_t>(MessageKind::kVehicleState) == radio::kVehicleStateKind &&
+                  static_cast<std::uint64_t>(MessageKind::kConsensus) == radio::kConsensusKind,
+              "the radio's delay stream kinds must be the transport's MessageKind values");
+
 /// The inter-vehicle topics: what a vehicle receives over its radio (TransportOptions::radio).
 template <typename T>
 inline constexpr bool kIsRadioTopic = std::is_same_v<T, ConsensusPacket> || std::is_same_v<T, VehicleStatePacket>;

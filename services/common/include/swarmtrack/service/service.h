@@ -79,7 +79,8 @@ bool LoadScenario(const std::string& name, const ServiceArgs& args, scenario::Sc
 std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, const ServiceArgs& args, int vehicles = 0);
 
 /// The radio emulation of vehicle `args.vehicle` from the scenario's [radio] section (delay, loss per
-/// metre; seeded from the scenario seed), or std::nullopt when there is none to emulate or the process
+/// metre; seeded with run 0's seed sim::RunSeed(seed, 0), as `simulate`'s first run, so each link
+/// draws the same jitter in both), or std::nullopt when there is none to emulate or the process
 /// is not a vehicle's. Every vehicle service's transport applies it to its radio readers (consensus,
 /// vehicle state): the same on every vendor, counted per link (LinkCounters::delayed, delay_*_s).
 std::optional<transport::RadioEmulation> RadioEmulationOf(const ServiceArgs& args, const scenario::Scenario& sc);
