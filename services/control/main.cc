@@ -64,6 +64,11 @@ class ControlService {
       state_seen_[p.header.sender] = std::max(state_seen_[p.header.sender], p.step + 1);
       return true;
     });
+    // Lockstep with a radio delay: a state the delay makes due after its own step has arrived (nothing
+    // waits for it); it is heard at the step it comes due (transport::Reader::SetLateHook).
+    states_->SetLateHook([this](const VehicleStatePacket& p) {
+      state_seen_[p.header.sender] = std::max(state_seen_[p.header.sender], p.step + 1);
+    });
     const double loss = args.loss >= 0.0 ? args.loss : sc.radio.loss;
     if (loss > 0.0 || sc.radio.loss_per_m > 0.0) {
       // The estimator's loss on the same links: in the simulator the two share one neighbour table.
@@ -114,6 +119,7 @@ class ControlService {
     // those the truth puts within C_r (the others' states are dropped by the network).
     auto expected = [&](VehicleId j) { return j == id_ || !network_range_ || network_range_->Reachable(j); };
     std::map<VehicleId, VehicleStatePacket> states;
+    std::vector<VehicleStatePacket> late;  // of earlier steps, due now (radio delay on the run clock)
     std::optional<TargetEstimatePacket> estimate;
     {
       std::vector<VehicleStatePacket> later;
@@ -139,6 +145,7 @@ class ControlService {
             for (auto& s : got.value()) {
               if (s.step == k) states[s.header.sender] = s;
               if (s.step > k) early_states_.push_back(s);  // e.g. a duplicate that came early: keep it
+              if (s.step < k && late_states_heard_) late.push_back(s);
             }
           }
           if (auto e = estimates_->Take(); e.ok()) {
@@ -175,6 +182,9 @@ class ControlService {
     }
     const Vec3 gps = own->second.position;
     range_.SetOwnPosition(gps);
+    for (const auto& s : late) {
+      if (s.header.sender != id_ && (network_range_ || range_.InRange(s.position))) control_.Hear(s, k);
+    }
     for (const auto& [j, s] : states) {
       if (j == id_) continue;
       if (network_range_) {
@@ -211,11 +221,12 @@ class ControlService {
   std::unique_ptr<transport::Reader<VehicleStatePacket>> states_;
   std::unique_ptr<transport::Writer<SetpointPacket>> setpoints_;
   std::set<VehicleId> alive_;
+  bool late_states_heard_ = sc_.radio.has_delay() && !args_.realtime;  ///< see states_->SetLateHook
   std::map<VehicleId, std::uint64_t> state_seen_;  // 1 + newest step of a state that arrived (before loss)
   std::uint64_t current_step_ = 0;
   service::StepAdmission<TargetEstimatePacket> estimate_admission_{id_, 0, {.behind = 0, .ahead = 1}, &current_step_};
   service::StepAdmission<VehicleStatePacket> state_admission_{
-      kInvalidVehicle, n_, {.behind = 0, .ahead = 1}, &current_step_};
+      kInvalidVehicle, n_, {.behind = RunClockDelaySteps(args_, sc_), .ahead = 1}, &current_step_};
   bool estimator_alive_ = true;
   std::vector<VehicleStatePacket> early_states_;  // taken during an earlier step
   std::uint64_t sequence_ = 0;

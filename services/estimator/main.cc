@@ -137,6 +137,18 @@ class EstimatorService {
       return in_range;
     });
     consensus_->SetValidator([this](const ConsensusPacket& p, std::string* why) { return rounds_.Validate(p, why); });
+    // Lockstep with a radio delay (transport::Reader::SetLateHook): a packet the delay makes due after
+    // its own step cannot be used there; it is counted as arrived so that nothing waits for it (as
+    // sim::Radio: a round proceeds without a packet that is not there), and it comes out later.
+    states_->SetLateHook([this](const VehicleStatePacket& p) {
+      if (p.header.sender != id_)
+        rounds_.StateArrived(p.header.sender, p.step, network_range_ || range_->InRange(p.position));
+    });
+    consensus_->SetLateHook([this](const ConsensusPacket& p) {
+      std::string why;
+      if (rounds_.Validate(p, &why) && (network_range_ || range_->InRange(p.sender_position)))
+        rounds_.ConsensusArrived(p);
+    });
     // Stateful checks only for what passed the stateless ones: the writer that speaks for the
     // sender, then one packet per key (the same again is a duplicate, a different one from that
     // writer a conflict: neither copy is used).
@@ -294,6 +306,7 @@ class EstimatorService {
     {
       std::vector<VehicleStatePacket> later;
       for (auto& s : early_states_) {
+        if (s.step < k && late_states_heard_) table_.Update(s, k);
         if (s.step == k) {
           if (network_range_ && beyond(s.header.sender, s.position)) ++states_beyond_range_;
           table_.Update(s, k);
@@ -311,6 +324,7 @@ class EstimatorService {
           if (!got.ok()) return;
           for (auto& s : got.value()) {
             if (s.step > k) early_states_.push_back(s);  // a sample of a later step (e.g. a duplicate) is kept for it
+            if (s.step < k && late_states_heard_) table_.Update(s, k);  // delayed on the run clock: heard now
             if (s.step != k) continue;
             if (network_range_ && beyond(s.header.sender, s.position)) ++states_beyond_range_;
             table_.Update(s, k);
@@ -392,8 +406,11 @@ class EstimatorService {
   std::unique_ptr<transport::Writer<TargetEstimatePacket>> shared_;  ///< swarmtrack/target_estimate
   service::StepAdmission<ObservationPacket> obs_admission_{id_, 0, {.behind = 0, .ahead = 1}, &rounds_.step()};
   service::StepAdmission<VehicleStatePacket> state_admission_{
-      kInvalidVehicle, n_, {.behind = 0, .ahead = 1}, &rounds_.step()};
+      kInvalidVehicle, n_, {.behind = RunClockDelaySteps(args_, sc_), .ahead = 1}, &rounds_.step()};
   std::vector<VehicleStatePacket> early_states_;  // taken during an earlier step
+  /// Lockstep with a radio delay: a state of an earlier step is heard at the step it comes due (as
+  /// sim::Simulation hears it), not dropped as stale.
+  bool late_states_heard_ = sc_.radio.has_delay() && !args_.realtime;
   std::uint64_t est_sequence_ = 0;
   std::uint64_t nan_estimates_ = 0;
   std::uint64_t accepted_beyond_range_ = 0;

@@ -72,18 +72,34 @@ void Radio::SendState(const protocol::VehicleStatePacket& state, VehicleId recei
   SWARMTRACK_CHECK(has_delay(), "Radio::SendState without a delay: use Deliver");
   const VehicleId sender = state.header.sender;
   radio::LinkCounters& c = Link(sender, receiver);
+  ++c.received;
   // Drawn for every packet offered to the link, before range and loss, as a transport reader
   // draws on arrival: the link's stream does not depend on which packets are then dropped.
   const double delay_s = state_delays_[receiver].Draw(sender, radio::Distance(state.position, receiver_position));
-  if (!Hears(Channel::kState, sender, state.position, receiver, receiver_position, state.header.sequence)) return;
   held_states_[receiver].Admit(sender, state, now, delay_s, &c);
 }
 
-std::optional<protocol::VehicleStatePacket> Radio::PopState(VehicleId receiver, core::TimePoint now) {
+std::optional<protocol::VehicleStatePacket> Radio::PopState(VehicleId receiver, const Vec3& receiver_position,
+                                                            core::TimePoint now) {
   SWARMTRACK_CHECK(receiver < held_states_.size(), "Radio::PopState without a delay or receiver out of range");
-  std::optional<protocol::VehicleStatePacket> s = held_states_[receiver].PopDue(now);
-  if (s) ++Link(s->header.sender, receiver).accepted;
-  return s;
+  while (std::optional<protocol::VehicleStatePacket> s = held_states_[receiver].PopDue(now)) {
+    // Range and loss when it is due, from the receiver's position then, as a transport reader
+    // decides them when its delay line releases the sample (received was counted when sent).
+    radio::LinkCounters& c = Link(s->header.sender, receiver);
+    if (!radio::Within(s->position, receiver_position, params_.range_m)) {
+      ++c.dropped_range;
+      continue;
+    }
+    const double loss =
+        radio::LossProbability(params_.loss, params_.loss_per_m, radio::Distance(s->position, receiver_position));
+    if (LossDrops(seed_, Channel::kState, s->header.sender, receiver, s->header.sequence, loss)) {
+      ++c.dropped_loss;
+      continue;
+    }
+    ++c.accepted;
+    return s;
+  }
+  return std::nullopt;
 }
 
 bool Radio::SendConsensus(const protocol::ConsensusPacket& packet, VehicleId receiver, const Vec3& receiver_position,

@@ -106,7 +106,8 @@ bool Simulation::Step() {
       }
     }
     if (!delayed) continue;
-    while (const std::optional<protocol::VehicleStatePacket> s = radio_.PopState(vehicles_[r].id, now)) {
+    while (const std::optional<protocol::VehicleStatePacket> s =
+               radio_.PopState(vehicles_[r].id, vehicles_[r].reading.gps_position, now)) {
       vehicles_[r].control.Hear(*s, step_);
       if (observer_ != nullptr) observer_->OnDelivered(Channel::kState, s->header.sender, vehicles_[r].id);
     }

@@ -158,7 +158,14 @@ std::optional<transport::RadioEmulation> RadioEmulationOf(const ServiceArgs& arg
   r.delay_per_m_s = sc.radio.delay_per_m_s;
   r.delay_jitter_s = sc.radio.delay_jitter_s;
   r.loss_per_m = sc.radio.loss_per_m;
+  r.run_time = !args.realtime;  // lockstep: the delay follows the run's clock (QOS.md, "Radio emulation")
   return r;
+}
+
+std::uint64_t RunClockDelaySteps(const ServiceArgs& args, const scenario::Scenario& sc) {
+  if (args.realtime || !sc.radio.has_delay() || !(sc.dt_s > 0.0)) return 0;
+  const double max_s = sc.radio.delay_s + sc.radio.delay_per_m_s * 2.0 * sc.radio.range_m + sc.radio.delay_jitter_s;
+  return static_cast<std::uint64_t>(std::ceil(max_s / sc.dt_s));
 }
 
 transport::LossModel<protocol::ConsensusPacket> ConsensusLoss(const scenario::Scenario& sc, VehicleId receiver,
@@ -269,7 +276,7 @@ std::string ToString(const ProcessId& p) {
   return s;
 }
 
-Participant::Participant(transport::Transport& t, ProcessId id) : id_(id) {
+Participant::Participant(transport::Transport& t, ProcessId id) : id_(id), run_clock_(t.run_clock()) {
   auto r = t.CreateReader<transport::ClockTickPacket>({.topic = std::nullopt, .qos = DeepReaderQos(transport::QosClass::kClock)});
   auto w = t.CreateWriter<transport::StepDonePacket>({.topic = StepDoneTopic(id.kind), .qos = std::nullopt});
   if (!r || !w) {
@@ -334,6 +341,7 @@ std::optional<transport::ClockTickPacket> Participant::NextTick() {
     if (best) {
       have_last_ = true;
       last_step_ = best->step;
+      run_clock_->Set(best->sim_time_ns);  // the radio readers' delay runs on the step's time
       Trace(ToString(id_), "tick", best->step);
       return best;
     }

@@ -25,7 +25,11 @@ using test::Env;
 
 const std::vector<std::string> kSets{"vehicles=5", "duration_s=5", "metrics.steady_after_s=2"};
 
-void CheckEquivalence(const std::string& dds, int domain) {
+/// `extra`: more --set overrides for both; `min_valid`: the fraction of estimates that must be valid.
+void CheckEquivalence(const std::string& dds, int domain, const std::vector<std::string>& extra = {},
+                      double min_valid = 0.5) {
+  std::vector<std::string> sets = kSets;
+  sets.insert(sets.end(), extra.begin(), extra.end());
   const std::string src = Env("SWARMTRACK_SOURCE_DIR");
   const std::string bin = Env("SWARMTRACK_BIN_DIR");
   ASSERT_FALSE(src.empty());
@@ -34,12 +38,12 @@ void CheckEquivalence(const std::string& dds, int domain) {
   const std::string run_dir = "/tmp/swarmtrack-equivalence-" + dds + "-" + std::to_string(::getpid());
   std::string cmd = bin + "/swarmtrack launch " + scenario_path + " --quiet --dds " + dds + " --domain " +
                     std::to_string(domain) + " --run-dir " + run_dir + " --json " + run_dir + "/report.json";
-  for (const auto& s : kSets) cmd += " --set " + s;
+  for (const auto& s : sets) cmd += " --set " + s;
   cmd += " > " + run_dir + ".out 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd << "\n(see " << run_dir << ".out and " << run_dir << "/*.log)";
 
   std::vector<scenario::Override> overrides;
-  for (const auto& s : kSets) {
+  for (const auto& s : sets) {
     scenario::Override o;
     std::string why;
     ASSERT_TRUE(scenario::ParseOverride(s, &o, &why)) << why;
@@ -83,7 +87,7 @@ void CheckEquivalence(const std::string& dds, int domain) {
     EXPECT_LE(d, 1e-6) << "step " << k << " vehicle " << i;
   }
   EXPECT_EQ(rows, trace.estimate.size() * static_cast<std::size_t>(sc.vehicles));
-  EXPECT_GT(valid, rows / 2);
+  EXPECT_GT(static_cast<double>(valid), min_valid * static_cast<double>(rows));
   std::cout << dds << ": " << rows << " estimates compared, max difference " << max_diff << " m\n";
 }
 
@@ -93,6 +97,12 @@ TEST(ServicesEquivalence, CycloneDds) { CheckEquivalence("cyclonedds", 172); }
 // Fast DDS 2.9.1's statistics code (OutputTrafficManager.hpp:87: no output channel for a locator)
 // because Cyclone announced multicast locators; the Cyclone config is unicast-only now.
 TEST(ServicesEquivalence, Mixed) { CheckEquivalence("mixed", 173); }
+
+// A radio delay on the lockstep run clock (QOS.md, "Radio emulation"): 20 ms < dt, so every state is
+// heard one step late and no consensus packet makes its round, in the services as in sim::Radio.
+TEST(ServicesEquivalence, CycloneDdsWithRadioDelay) {
+  CheckEquivalence("cyclonedds", 174, {"radio.delay_s=0.02"}, 0.0);
+}
 
 }  // namespace
 }  // namespace swarmtrack

@@ -180,12 +180,12 @@ TEST(Radio, DelayedStateIsHeardAtTheFirstStepItIsDueAndConsensusIsLate) {
   ASSERT_TRUE(air.has_delay());
   const Vec3 rx(10, 0, 10);
   air.SendState(State(0, 1, Vec3(0, 0, 10)), 1, rx, RunTime(1.0));
-  EXPECT_FALSE(air.PopState(1, RunTime(1.0)).has_value()) << "not at its own step";
-  EXPECT_FALSE(air.PopState(1, RunTime(1.0199)).has_value()) << "not before send + delay";
-  const auto got = air.PopState(1, RunTime(1.05));  // the next step (dt = 0.05 s)
+  EXPECT_FALSE(air.PopState(1, rx, RunTime(1.0)).has_value()) << "not at its own step";
+  EXPECT_FALSE(air.PopState(1, rx, RunTime(1.0199)).has_value()) << "not before send + delay";
+  const auto got = air.PopState(1, rx, RunTime(1.05));  // the next step (dt = 0.05 s)
   ASSERT_TRUE(got.has_value());
   EXPECT_EQ(got->header.sequence, 1U);
-  EXPECT_FALSE(air.PopState(1, RunTime(1.05)).has_value());
+  EXPECT_FALSE(air.PopState(1, rx, RunTime(1.05)).has_value());
 
   protocol::ConsensusPacket c;
   c.header.sender = 0;
@@ -224,7 +224,7 @@ TEST(Radio, DelayDrawsAreTheTransportReadersStreamsAndFirstInFirstOut) {
   EXPECT_NEAR(l.delay_sum_s, sum, 1e-6) << "the applied delays are the reader's draws, held first in first out";
   std::uint64_t expected = 1;
   for (double t = 0.0; t < 10.0; t += 0.05) {
-    while (const auto s = air.PopState(2, RunTime(t))) ASSERT_EQ(s->header.sequence, expected++) << "overtaken";
+    while (const auto s = air.PopState(2, rx, RunTime(t))) ASSERT_EQ(s->header.sequence, expected++) << "overtaken";
   }
   EXPECT_EQ(expected, 201U);
 }

@@ -305,5 +305,51 @@ TEST(ReaderDelay, HeldSamplesAreBoundedAgainstAFlood) {
   EXPECT_TRUE(r->Take().value().empty());
 }
 
+// Lockstep (RadioEmulation::run_time): the delay is measured on the Transport's RunClock from the
+// samples' send stamps, so it costs no wall time; what the delay makes due after its own step is told
+// to the late hook (nothing waits for it) and comes out once the clock has reached send + delay.
+TEST(ReaderDelay, OnTheRunClockDueBySendStampPlusDelayAndToldLate) {
+  RadioEmulation radio;
+  radio.receiver = 0;
+  radio.seed = 5;
+  radio.delay_s = 0.02;
+  radio.run_time = true;
+  auto t = Make(131, radio);
+  auto w = W<ConsensusPacket>(*t);
+  auto r = R<ConsensusPacket>(*t);
+  std::vector<std::uint64_t> late;
+  r->SetLateHook([&](const ConsensusPacket& p) { late.push_back(p.header.sequence); });
+  const std::int64_t step_ns = 50'000'000;  // dt = 0.05 s
+  t->run_clock()->Set(0);
+  for (std::uint64_t i = 1; i <= 3; ++i) {
+    ConsensusPacket p = From(1, i);
+    p.header.stamp_ns = 0;  // sent at step 0
+    ASSERT_TRUE(w->Write(p).ok());
+  }
+  ASSERT_TRUE(r->WaitFor(3, 10s).value());
+  EXPECT_TRUE(r->Take().value().empty()) << "due at 0.02 s of run time, the clock reads 0";
+  EXPECT_EQ(late, (std::vector<std::uint64_t>{1001, 1002, 1003})) << "each told late once, at arrival";
+  EXPECT_EQ(r->Held(), 3U);
+  t->run_clock()->Set(step_ns - 1);  // just before step 1: still due (0.02 s < 0.05 s)
+  const auto got = r->Take().value();
+  ASSERT_EQ(got.size(), 3U);
+  for (std::size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i].header.sequence, 1001 + i) << "first in first out";
+  const LinkCounters c = r->Counters().at(1);
+  EXPECT_EQ(c.delayed, 3U);
+  EXPECT_NEAR(c.delay_max_s, 0.02, 1e-9);
+  EXPECT_EQ(c.accepted, 3U);
+
+  // Sent at step 1 with the clock still at step 0 (a faster sender): not late if not delayed past
+  // its own stamp, i.e. the own vehicle's packets (no delay) are due at their stamp, not before.
+  ConsensusPacket own = From(0, 9);
+  own.header.stamp_ns = step_ns;
+  ASSERT_TRUE(w->Write(own).ok());
+  ASSERT_TRUE(r->WaitFor(1, 10s).value());
+  EXPECT_TRUE(r->Take().value().empty()) << "the run clock has not reached its step";
+  EXPECT_EQ(late.size(), 3U) << "the own packet is not delayed, so not late";
+  t->run_clock()->Set(step_ns);
+  EXPECT_EQ(r->Take().value().size(), 1U);
+}
+
 }  // namespace
 }  // namespace swarmtrack::transport

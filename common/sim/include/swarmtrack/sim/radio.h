@@ -13,8 +13,9 @@
 /// delay d (radio::LinkDelays: base + per metre + seeded jitter, the transport readers' draw) is
 /// available from run time t + d, first in first out per link: a vehicle state at the first step
 /// whose run time is >= t + d (and heard then), a consensus packet with d > 0 never in time for
-/// its round (the round is over at t; counted as `late`, not used). Range and loss are decided when
-/// the packet is sent (from the positions of that step).
+/// its round (the round is over at t; counted as `late`, not used). Range and loss of a held state
+/// are decided when it is due, from the receiver's position then (a transport reader decides them
+/// when its delay line releases a sample).
 
 #include <cstdint>
 #include <map>
@@ -68,12 +69,14 @@ class Radio {
                const Vec3& receiver_position, std::uint64_t sequence);
   /// True when the parameters ask for a delay (then use SendState / SendConsensus).
   bool has_delay() const { return params_.has_delay(); }
-  /// A vehicle state sent at run time `now` to `receiver` (at `receiver_position`): the delay is
-  /// drawn, then range and loss decided; a heard state is held until it is due (PopState).
+  /// A vehicle state sent at run time `now` to `receiver` (at `receiver_position`, for the
+  /// per-metre delay): the delay is drawn and the state held until it is due (PopState).
   void SendState(const protocol::VehicleStatePacket& state, VehicleId receiver, const Vec3& receiver_position,
                  core::TimePoint now);
-  /// The next state due at run time `now` for `receiver` (counted as accepted), if any.
-  std::optional<protocol::VehicleStatePacket> PopState(VehicleId receiver, core::TimePoint now);
+  /// The next state due at run time `now` for `receiver`, now at `receiver_position`, that passes
+  /// range and loss (decided now, as a transport reader decides them on release), if any.
+  std::optional<protocol::VehicleStatePacket> PopState(VehicleId receiver, const Vec3& receiver_position,
+                                                       core::TimePoint now);
   /// A consensus packet sent at run time `now` to `receiver`: true when it arrives in time for its
   /// round (delay 0 and not behind a late packet of the same sender); a late one is counted `late`.
   bool SendConsensus(const protocol::ConsensusPacket& packet, VehicleId receiver, const Vec3& receiver_position,

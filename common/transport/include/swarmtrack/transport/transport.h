@@ -55,6 +55,19 @@
 
 namespace swarmtrack::transport {
 
+/// The run time of a lockstep run: the current step's simulated time (ClockTick sim_time_ns), set by
+/// the process's lockstep loop (service::Participant) and read by its radio readers when
+/// RadioEmulation::run_time is set. Before the first Set nothing held is due. Thread-safe.
+class RunClock {
+ public:
+  /// The run time is now `sim_time_ns` (ns since the run's start).
+  void Set(std::int64_t sim_time_ns) { ns_.store(sim_time_ns, std::memory_order_release); }
+  core::TimePoint Now() const { return core::TimePoint{std::chrono::nanoseconds(ns_.load(std::memory_order_acquire))}; }
+
+ private:
+  std::atomic<std::int64_t> ns_{std::numeric_limits<std::int64_t>::min()};
+};
+
 /// Radio emulation a Transport applies by default to every reader of the inter-vehicle (radio)
 /// topics it creates (ConsensusPacket, VehicleStatePacket): the delay, the loss per metre (added to the
 /// loss the application sets with SetLoss; without a LossModel there is no loss) and the own position
@@ -67,6 +80,9 @@ struct RadioEmulation {
   double delay_per_m_s = 0.0;
   double delay_jitter_s = 0.0;
   double loss_per_m = 0.0;
+  /// Lockstep: the delay is measured on the Transport's RunClock (Reader::SetRunClock), from the
+  /// samples' send stamps, instead of the steady clock.
+  bool run_time = false;
 };
 
 /// How the participants of a domain find each other (QOS.md, "Discovery").
@@ -217,6 +233,8 @@ class Reader {
  public:
   /// Keep-predicate on the converted sample; false = "dropped by range".
   using Filter = std::function<bool(const T&)>;
+  /// Told of a sample the run-clock delay makes due after its own send time (SetLateHook).
+  using LateHook = std::function<void(const T&)>;
   /// Validation on the converted sample (e.g. protocol::IsValid); false = "rejected".
   using Validator = std::function<bool(const T&, std::string* why)>;
   /// Writer check on a validated sample (see SetWriterCheck).
@@ -251,6 +269,15 @@ class Reader {
   /// still all be dropped by Take()'s filters.
   Result<bool> Wait(std::chrono::nanoseconds timeout) {
     timeout = std::clamp<std::chrono::nanoseconds>(timeout, std::chrono::nanoseconds::zero(), std::chrono::hours(24));
+    if (std::shared_ptr<const RunClock> run = RunClockOf()) {
+      // Run time moves only between steps: a held sample becomes due when the clock is set, never
+      // while this waits, so only new arrivals (drained by Take) are waited for.
+      {
+        std::lock_guard lock(mu_);
+        if (held_.HasDue(run->Now())) return true;
+      }
+      return backend_->Wait(timeout);
+    }
     if (!pumped_.load()) {
       {
         std::unique_lock lock(mu_);
@@ -291,6 +318,13 @@ class Reader {
   /// also one that Take() will then drop, so the wait never outlasts the samples it needs.
   /// True if any sample is available. With an emulated delay (samples held) it is Wait().
   Result<bool> WaitFor(std::size_t count, std::chrono::nanoseconds timeout) {
+    if (std::shared_ptr<const RunClock> run = RunClockOf()) {
+      {
+        std::lock_guard lock(mu_);
+        if (held_.HasDue(run->Now())) return true;
+      }
+      return backend_->WaitFor(count, timeout);  // every arrival counts, a late one too (SetLateHook)
+    }
     if (count > 1 && !pumped_.load()) {
       std::unique_lock lock(mu_);
       if (held_.empty()) {
@@ -360,10 +394,25 @@ class Reader {
     std::lock_guard lock(mu_);
     delay_.reset();
     if (delay && delay->active()) delay_.emplace(*delay, static_cast<std::uint64_t>(MessageTraits<T>::kKind));
-    if (delay_ && !pump_.joinable()) {
+    if (delay_ && !run_clock_ && !pump_.joinable()) {
       pumped_.store(true);
       pump_ = std::thread([this] { Pump(); });
     }
+  }
+  /// Measures the emulated delay on `clock` (a lockstep run's time) instead of the steady clock:
+  /// a sample sent at run time t (its header.stamp_ns) with delay d is held until the clock reads
+  /// >= t + d (first in first out per sender), so the delay costs no wall time. No pump thread:
+  /// Take() drains the vendor. Set it before SetDelay.
+  void SetRunClock(std::shared_ptr<const RunClock> clock) {
+    std::lock_guard lock(mu_);
+    run_clock_ = std::move(clock);
+  }
+  /// With a run clock: `hook` is told (in the thread that calls Take(), before validation) of every
+  /// sample that arrives with a delay that makes it due after its own send time, i.e. not usable at
+  /// the step it was sent for: whoever waits for it can stop waiting (it comes out at a later step).
+  void SetLateHook(LateHook hook) {
+    std::lock_guard lock(mu_);
+    late_hook_ = std::move(hook);
   }
   /// Own position for the link distance when no RadioRange is set. With `learn_from` a vehicle id,
   /// every validated sample of that sender with a finite SenderPosition() updates it.
@@ -427,7 +476,7 @@ class Reader {
       pump_status_ = Status::Ok();
       return e;
     }
-    return ReleaseDue(Clock::now(), meta);
+    return ReleaseDue(run_clock_ ? run_clock_->Now() : Clock::now(), meta);
   }
 
   /// Drains the vendor (non-blocking) into the delay line; arrival time = now. Called by the pump
@@ -460,6 +509,16 @@ class Reader {
     ++c.received;
     // The delay is drawn before the line may overflow: one draw per arrival, as ever.
     const double delay_s = delay_ ? delay_->Draw(sender, delay_->model().per_m_s > 0.0 ? LinkDistance(s) : kNaN) : 0.0;
+    if (run_clock_) {
+      // On the run clock the arrival is the send time: the line holds it until send + delay.
+      const core::TimePoint sent{std::chrono::nanoseconds(s.header.stamp_ns)};
+      const std::uint64_t delayed_before = c.delayed;
+      std::optional<T> late;
+      if (late_hook_) late = s;
+      held_.Admit(sender, HeldSample{std::move(s), writer}, sent, delay_s, &c);
+      if (late && c.delayed > delayed_before) late_hook_(*late);
+      return;
+    }
     held_.Admit(sender, HeldSample{std::move(s), writer}, now, delay_s, &c);
   }
 
@@ -501,6 +560,11 @@ class Reader {
     return out;
   }
 
+  std::shared_ptr<const RunClock> RunClockOf() const {
+    std::lock_guard lock(mu_);
+    return run_clock_;
+  }
+
   /// Distance of the link the sample came over: its SenderPosition() to the own position (the
   /// RadioRange's, else the own-position source); NaN when unknown.
   double LinkDistance(const T& s) const {
@@ -533,6 +597,8 @@ class Reader {
     detail::SampleMeta meta;  ///< writer (ReaderBackend::TakeWithMeta identity, 0 unknown), source time
   };
   WriterCheck writer_check_;
+  std::shared_ptr<const RunClock> run_clock_;  ///< SetRunClock: delay on the run time
+  LateHook late_hook_;
   radio::DelayLine<HeldSample> held_;  ///< the delay line (every sample passes it; due = arrival without delay)
   std::shared_ptr<RadioRange> own_position_;
   VehicleId learn_from_ = kInvalidVehicle;
@@ -591,7 +657,9 @@ class Transport {
     if constexpr (kIsRadioTopic<T>) {
       if (options_.radio) {
         const RadioEmulation& r = *options_.radio;
-        reader->SetDelay(DelayModel{r.seed, r.receiver, r.delay_s, r.delay_per_m_s, r.delay_jitter_s});
+        const DelayModel delay{r.seed, r.receiver, r.delay_s, r.delay_per_m_s, r.delay_jitter_s};
+        if (r.run_time && delay.active()) reader->SetRunClock(run_clock_);  // else nothing is held
+        reader->SetDelay(delay);
         reader->SetLossPerMetre(r.loss_per_m);
         reader->SetOwnPositionSource(own_position_, r.receiver);
       }
@@ -602,6 +670,8 @@ class Transport {
   /// The own position the radio emulation measures link distances from (learnt from the own
   /// vehicle's samples; an application may also set it).
   std::shared_ptr<RadioRange> own_position() const { return own_position_; }
+  /// The run clock of the readers with RadioEmulation::run_time (the lockstep loop sets it).
+  std::shared_ptr<RunClock> run_clock() const { return run_clock_; }
 
  private:
   template <typename T>
@@ -616,6 +686,7 @@ class Transport {
   std::unique_ptr<detail::ParticipantBackend> backend_;
   TransportOptions options_;
   std::shared_ptr<RadioRange> own_position_;
+  std::shared_ptr<RunClock> run_clock_ = std::make_shared<RunClock>();
 };
 
 /// Creates a participant of `vendor`. Errors (unknown vendor, vendor not built, participant

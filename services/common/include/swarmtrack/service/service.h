@@ -85,6 +85,12 @@ std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, con
 /// vehicle state): the same on every vendor, counted per link (LinkCounters::delayed, delay_*_s).
 std::optional<transport::RadioEmulation> RadioEmulationOf(const ServiceArgs& args, const scenario::Scenario& sc);
 
+/// Steps a radio delay on the lockstep run clock can hold a vehicle state for (its largest delay,
+/// delay_s + delay_per_m_s * 2 C_r + delay_jitter_s, in steps, rounded up): the state admission
+/// windows accept that many steps behind, so a late state is heard when it comes due, as in
+/// sim::Simulation. 0 without a delay or with --realtime.
+std::uint64_t RunClockDelaySteps(const ServiceArgs& args, const scenario::Scenario& sc);
+
 /// The emulated loss of a vehicle's radio links (probability `loss`, plus the scenario's per-metre
 /// term that the transport adds): keyed by (run seed, channel, sender, receiver, header.sequence)
 /// exactly as sim::Radio, so whether a packet is lost depends on the packet, never on when or in which
@@ -268,6 +274,7 @@ class Participant {
 
  private:
   ProcessId id_;
+  std::shared_ptr<transport::RunClock> run_clock_;  ///< set to each tick's sim_time_ns
   protocol::WriterPin clock_pin_{0};  ///< never rebinds: the world does not restart
   std::unique_ptr<transport::Reader<transport::ClockTickPacket>> ticks_;
   std::unique_ptr<transport::Writer<transport::StepDonePacket>> done_;
