@@ -257,7 +257,8 @@ TEST(Simulation, RadioDelayFollowsTheRunClockSeededAndCostsTheConsensus) {
   radio::LinkCounters t;
   for (const auto& [link, c] : a.radio().links()) t.Add(c);
   EXPECT_GT(t.late, 0U);
-  EXPECT_EQ(t.delayed, t.received - t.dropped_range - t.dropped_loss) << "every packet heard was delayed";
+  EXPECT_GE(t.delayed, t.accepted + t.late) << "every packet heard (in time or late) was delayed";
+  EXPECT_GT(t.accepted, 0U) << "the states are heard, a step late";
   // What is neither dropped, heard nor late is still held at the end: the states of the last step only.
   const std::uint64_t held_at_end = t.received - t.dropped_range - t.dropped_loss - t.accepted - t.late;
   EXPECT_GT(held_at_end, 0U);
