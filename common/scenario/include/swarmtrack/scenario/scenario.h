@@ -32,8 +32,8 @@ struct StartParams {
 /// the DDS services (their transport readers, seeded per link, the same on every vendor). The delay
 /// is measured on the run's clock: in `simulate` (lockstep: step k at run time k dt, all of a step at
 /// that instant) a packet sent at t is available from the first step whose run time is >= t + delay,
-/// so a consensus packet with any delay misses its round; see sim::Radio and QOS.md ("Radio
-/// emulation") for `launch`.
+/// so a consensus packet with any delay misses its round; a lockstep `launch` does the same on its
+/// RunClock, `--realtime` holds on the steady clock (QOS.md, "Radio emulation").
 struct RadioParams {
   double range_m = 60.0;        ///< communication range C_r, m
   double loss = 0.0;            ///< independent loss probability per packet and link

@@ -21,6 +21,9 @@
 ///   2. delay (SetDelay): held until arrival + base + per_m * distance + jitter, first in first out per
 ///      link (a sample never overtakes an earlier one of the same sender). The whole radio delivers
 ///      late, so what the application sees (its validator, filter and Take) happens at the due time.
+///      With a RunClock (SetRunClock, a lockstep run) the line holds a sample from its send stamp
+///      until the run clock reads >= stamp + delay, and SetLateHook hears of each sample that cannot
+///      make its own step (QOS.md, "Radio emulation"). The decisions are swarmtrack::radio's.
 ///   3. validation (SetValidator), range (SetRadioRange) and filter (SetFilter), loss (SetLoss).
 ///   4. Take() hands it to the application; counted as accepted.
 /// Wait() wakes when a held sample becomes due (a timed wait on a condition variable, no polling).

@@ -83,6 +83,7 @@ std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, con
 /// draws the same jitter in both), or std::nullopt when there is none to emulate or the process
 /// is not a vehicle's. Every vehicle service's transport applies it to its radio readers (consensus,
 /// vehicle state): the same on every vendor, counted per link (LinkCounters::delayed, delay_*_s).
+/// In lockstep (no --realtime) the delay is on the transport's RunClock (RadioEmulation::run_time).
 std::optional<transport::RadioEmulation> RadioEmulationOf(const ServiceArgs& args, const scenario::Scenario& sc);
 
 /// Steps a radio delay on the lockstep run clock can hold a vehicle state for (its largest delay,
