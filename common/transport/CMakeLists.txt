@@ -6,7 +6,7 @@
 # own generated headers (both generators write swarmtrack/msg/X.h); vendor libraries are private
 # link dependencies: no vendor header is reachable from include/.
 
-set(transport_deps swarmtrack::core)
+set(transport_deps swarmtrack::core swarmtrack::radio)
 if(TARGET swarmtrack::protocol)
   list(APPEND transport_deps swarmtrack::protocol)
 endif()

@@ -93,10 +93,18 @@ bool LoadScenario(const std::string& name, const ServiceArgs& args, scenario::Sc
 std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, const ServiceArgs& args, int vehicles = 0);
 
 /// The radio emulation of vehicle `args.vehicle` from the scenario's [radio] section (delay, loss per
-/// metre; seeded from the scenario seed), or std::nullopt when there is none to emulate or the process
+/// metre; seeded with run 0's seed sim::RunSeed(seed, 0), as `simulate`'s first run, so each link
+/// draws the same jitter in both), or std::nullopt when there is none to emulate or the process
 /// is not a vehicle's. Every vehicle service's transport applies it to its radio readers (consensus,
 /// vehicle state): the same on every vendor, counted per link (LinkCounters::delayed, delay_*_s).
+/// In lockstep (no --realtime) the delay is on the transport's RunClock (RadioEmulation::run_time).
 std::optional<transport::RadioEmulation> RadioEmulationOf(const ServiceArgs& args, const scenario::Scenario& sc);
+
+/// Steps a radio delay on the lockstep run clock can hold a vehicle state for (its largest delay,
+/// delay_s + delay_per_m_s * 2 C_r + delay_jitter_s, in steps, rounded up): the state admission
+/// windows accept that many steps behind, so a late state is heard when it comes due, as in
+/// sim::Simulation. 0 without a delay or with --realtime.
+std::uint64_t RunClockDelaySteps(const ServiceArgs& args, const scenario::Scenario& sc);
 
 /// The emulated loss of a vehicle's radio links (probability `loss`, plus the scenario's per-metre
 /// term that the transport adds): keyed by (run seed, channel, sender, receiver, header.sequence)
@@ -280,6 +288,7 @@ class Participant {
 
  private:
   ProcessId id_;
+  std::shared_ptr<transport::RunClock> run_clock_;  ///< set to each tick's sim_time_ns
   protocol::WriterPin clock_pin_{0};  ///< never rebinds: the world does not restart
   std::unique_ptr<transport::Reader<transport::ClockTickPacket>> ticks_;
   std::unique_ptr<transport::Writer<transport::StepDonePacket>> done_;
