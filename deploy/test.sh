@@ -3,8 +3,8 @@
 #   format   every tracked C++ file against .clang-format (report only, see below)
 #   werror   warnings-as-errors build, every test (unit, integration, fault; not the scale label)
 #   tidy     clang-tidy (.clang-tidy) over common/ and services/ with the werror build's flags
-#   asan     AddressSanitizer + UndefinedBehaviorSanitizer build with DDS: unit and integration tests
-#   tsan     ThreadSanitizer build with DDS: the transport and services tests (the readers' threads)
+#   asan     AddressSanitizer + UndefinedBehaviorSanitizer build without DDS: the unit tests
+#   tsan     ThreadSanitizer build without DDS: the in-process transport tests (the readers' threads)
 #   bench    a short smoke run of the benchmarks
 # A test that skipped (GTEST_SKIP) shows as skipped in CTest; every stage says how many did, and why.
 # Assumes deploy/install-deps.sh has run. Usage: deploy/test.sh [BUILD_ROOT]
@@ -63,26 +63,29 @@ run_ctest "$root/werror" --timeout 600 -LE 'scale|loss_sweep'
 end werror
 
 # Report only for now: the findings are listed in the README ("CI stages") for their owners. Over
-# the whole tree clang-tidy takes longer than the build on 2 cores; CI checks the files the last
-# 30 commits touched (TIDY=all: every file).
+# the whole tree clang-tidy takes longer than the build on 2 cores; CI checks the 20 files changed
+# most recently in the last 30 commits (~8 s each; TIDY=all: every file).
 begin tidy
 if [[ "${TIDY:-recent}" == all ]]; then
   bash deploy/check-tidy.sh "$root/werror" --report-only
 else
-  bash deploy/check-tidy.sh "$root/werror" --report-only --recent 30
+  bash deploy/check-tidy.sh "$root/werror" --report-only --recent 30 --max-files 20
 fi
 end tidy
 
 # The sanitizer stages cover what has been seen clean under them: the unit tests (ASan+UBSan) and
-# the in-process transport's threads (TSan), both without DDS. Over the DDS integration tests they
-# have not been run clean yet (README, "Tests and CI"): widen them here once they are.
+# the in-process transport's threads (TSan), both without DDS. Over the DDS integration tests
+# ASan stops in Fast DDS 2.9.1 itself (new-delete-type-mismatch deleting a StatisticsReaderImpl as
+# an RTPSReader, at every reader's deletion): README, "Tests and CI".
 begin asan
 # -O0 (Debug): at -O1, GCC 12 reports a false maybe-uninitialized inside std::regex under ASan, and
-# -Werror makes it fatal.
-cmake -S . -B "$root/asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSWARMTRACK_WERROR=ON \
-  -DSWARMTRACK_SANITIZE=address \
+# -Werror makes it fatal. -g1: line tables for the reports' stacks, less build time than -g.
+cmake -S . -B "$root/asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" \
+  -DCMAKE_C_FLAGS_DEBUG="-O0 -g1" -DSWARMTRACK_WERROR=ON -DSWARMTRACK_SANITIZE=address \
   -DSWARMTRACK_WITH_DDS=OFF -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build "$root/asan" -j "$jobs"
+# Only what the stage runs: bin/ and the selected tests' binaries (deploy/ci-targets.py).
+mapfile -t asan_targets < <(python3 deploy/ci-targets.py "$root/asan" -L unit -LE heavy)
+cmake --build "$root/asan" -j "$jobs" --target "${asan_targets[@]}"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # Not the `heavy` label (the MPC and the in-process videography flight: Ceres solves by the
 # thousand, minutes each under ASan on 2 cores): ctest --test-dir build-ci/asan -L heavy by hand.
