@@ -11,7 +11,8 @@
 // message acknowledges both of the drone's processes. That is the only pacing, the drones never
 // wait for each other's current step. --result FILE: the trial's result for launch --runs. The last step's target
 // carries stop: the drones answer with their final state and exit. --realtime: steps at dt on the wall clock; the
-// metrics use each drone's latest state, and the report counts the steps where it was not that step's (late_states).
+// metrics use each drone's latest state, and the report counts the steps where it was not that step's (late_states) and
+// the steps not observed because a drone had not been heard from at all yet (unobserved_steps).
 // --recorder (launch --record): `swarmtrack record` is one more lockstep participant: the world
 // starts once it announced ready (every writer matched, the assignment recorded) and publishes step
 // k+1 once it also acknowledged step k, so no keep-last history can drop a sample before it was
@@ -126,7 +127,7 @@ int main(int argc, char** argv) {
   const auto steps = static_cast<std::uint64_t>(std::floor(duration / dt + 1e-9));
   std::map<std::uint64_t, std::map<VehicleId, protocol::PredictedTrajectoryPacket>> by_step;
   std::vector<std::optional<protocol::PredictedTrajectoryPacket>> latest(drones);
-  std::uint64_t seq = 0, late_states = 0, stale = 0, current = 0;
+  std::uint64_t seq = 0, late_states = 0, unobserved_steps = 0, stale = 0, current = 0;
   const auto take = [&](std::chrono::nanoseconds timeout) {
     auto got = trajectories.WaitTake(timeout);
     if (!got) return;
@@ -151,6 +152,7 @@ int main(int argc, char** argv) {
     if (!targets.Write(vg::EncodeTarget(ts, k, k == steps, ++seq)).ok())
       return (std::cerr << kName << ": target write failed at step " << k << "\n", 1);
     std::vector<vg::DroneState> x(drones);
+    bool all_known = true;
     if (!args.realtime) {
       const bool all = service::WaitUntil(sv::After(args.lease_s), take,
                                           [&] { return by_step.count(k) != 0 && by_step[k].size() == drones; });
@@ -187,11 +189,18 @@ int main(int argc, char** argv) {
           x[d] = vg::DecodeStep(*latest[d], &solved).state;
         } else {
           ++late_states;
+          all_known = false;
         }
       }
       by_step.erase(k);
     }
-    metrics.Observe(tk, ts.position, ts.heading_rad, x);
+    // A drone never heard from yet (real time, a slow start) is nowhere known: its zero state would
+    // count as a position (two such drones "meet" at the origin), so the step is not observed.
+    if (all_known) {
+      metrics.Observe(tk, ts.position, ts.heading_rad, x);
+    } else {
+      ++unobserved_steps;
+    }
     if (recorder && !args.realtime) {
       // Step k is recorded before step k+1 is published (lockstep only: in real time the world
       // does not wait for anyone).
@@ -240,6 +249,7 @@ int main(int argc, char** argv) {
   j["mpc_solves"] = r.solves;
   j["mpc_failures"] = r.failures;
   j["late_states"] = late_states;
+  j["unobserved_steps"] = unobserved_steps;
   j["stale_states"] = stale;
   j["speed_x_realtime"] = duration / std::max(1e-9, r.wall_s);
   const auto rej = trajectories.Total();
