@@ -170,27 +170,23 @@ std::uint64_t InstanceKey(const FilmedTargetPacket& /*m*/) { return 0; }
 std::uint64_t InstanceKey(const TargetPredictionPacket& m) { return KeyOf(m.header.sender); }
 
 namespace {
-/// The compiled-in vendors that have `feature` (every one for nullptr), e.g. "fastdds, cyclonedds".
-std::string VendorsWith(bool detail::BackendInfo::*feature) {
+/// The compiled-in vendors whose entry satisfies `has`, e.g. "fastdds, cyclonedds" ("none" if none).
+template <typename Pred>
+std::string VendorsWhere(Pred has) {
   std::string out;
   for (const detail::BackendInfo& b : detail::Backends()) {
-    if (feature != nullptr && !(b.*feature)) continue;
+    if (!has(b)) continue;
     if (!out.empty()) out += ", ";
     out += ToString(b.vendor);
   }
   return out.empty() ? "none" : out;
 }
+bool HasDiscoveryServer(const detail::BackendInfo& b) { return b.make_discovery_server != nullptr; }
 }  // namespace
 
 std::string NoDiscoveryServerText(Vendor vendor) {
-  std::string with;
-  for (const detail::BackendInfo& b : detail::Backends()) {
-    if (b.make_discovery_server == nullptr) continue;
-    with += with.empty() ? "" : ", ";
-    with += ToString(b.vendor);
-  }
   return std::string("discovery 'server' is not available on ") + ToString(vendor) +
-         " (it has no discovery-server client; vendors with one in this build: " + (with.empty() ? "none" : with) +
+         " (it has no discovery-server client; vendors with one in this build: " + VendorsWhere(HasDiscoveryServer) +
          "): use unicast or multicast";
 }
 
@@ -247,7 +243,7 @@ Result<std::unique_ptr<Transport>> MakeTransport(Vendor vendor, const TransportO
   if (options.security && !entry->security) {
     return MakeError(vendor, "MakeTransport", -1,
                      std::string("DDS Security needs a DDS vendor with the security plugins (in this build: ") +
-                         VendorsWith(&detail::BackendInfo::security) + ")");
+                         VendorsWhere([](const detail::BackendInfo& b) { return b.security; }) + ")");
   }
   Result<std::unique_ptr<detail::ParticipantBackend>> backend = entry->make_participant(options);
   if (!backend.ok()) return backend.error();
@@ -264,7 +260,8 @@ Result<std::unique_ptr<DiscoveryServer>> MakeDiscoveryServer(const TransportOpti
     if (b.make_discovery_server != nullptr) return b.make_discovery_server(options);
   }
   return MakeError(Vendor::kFastDds, "MakeDiscoveryServer", -1,
-                   "no vendor with a discovery server in this build (" + VendorsWith(nullptr) + ")");
+                   "no vendor with a discovery server in this build (" +
+                       VendorsWhere([](const detail::BackendInfo&) { return true; }) + ")");
 }
 
 }  // namespace swarmtrack::transport
