@@ -260,6 +260,13 @@ class FdsWriter final : public WriterBackend<T> {
     // No heartbeat piggybacked on data: each one makes every matched reader answer with an ACKNACK,
     // doubling the datagrams of a lockstep step; the periodic heartbeat above still repairs losses.
     q.reliable_writer_qos().disable_heartbeat_piggyback = true;
+    // A NACK within one heartbeat period of a sample's send is not answered (the sample is likely
+    // still in flight; the next heartbeat's NACK repairs it). With the default 0 the suppression
+    // timer is restarted, and fires, once per write per matched reader, and each restart of the idle
+    // timer wakes the participant's event thread: ~60 % of its wake-ups in a lockstep step (uprobes on
+    // TimedEvent::restart_timer, README "Consensus rounds and lockstep speed"). A running timer's
+    // restart is free, so this wakes it at most once per period per matched reader.
+    q.reliable_writer_qos().times.nackSupressionDuration = q.reliable_writer_qos().times.heartbeatPeriod;
     writer_ = core_->publisher->create_datawriter(topic, q, &listener_, dds::StatusMask::publication_matched());
     if (writer_ == nullptr) return FdsError("create_datawriter " + topic_, -1, "returned null");
     return {};
