@@ -108,17 +108,12 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
     const std::vector<Vec3> truth = sc.TruthAt(k);
     const Vec3 position = s.pose.position_w;
     const auto est = ch::SensingStep(cfg, truth, &s);
-    int geolocated = 0, tracking = 0;
-    double max_err = 0.0;
     for (std::size_t j = 0; j < nt; ++j) {
       if (!estimates_w.Write(ch::EncodeEstimate(id, static_cast<std::uint32_t>(j), step, cfg.dt_s, est[j], ++seq)).ok())
         return (std::cerr << kName << ": write failed at step " << k << "\n", 1);
-      if (!est[j].valid()) continue;
-      ++geolocated;
-      tracking += est[j].source == ch::EstimateSource::kTracking ? 1 : 0;
-      max_err = std::max(max_err, (est[j].position - truth[j]).norm());
     }
-    worst_err = std::max(worst_err, max_err);
+    const ch::SensingOutcome outcome = ch::EvaluateSensing(cfg, truth, position, est);
+    worst_err = std::max(worst_err, outcome.max_geolocation_error_m);
     for (std::size_t i = 0; i < cam_w.size(); ++i) {
       ObservationPacket o;
       o.header = {id, ++cam_seq, static_cast<std::int64_t>(std::llround(k * cfg.dt_s * 1e9))};
@@ -142,11 +137,9 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
     vs.mode = protocol::FlightMode::kTrack;
     (void)state_w.value()->Write(vs);
     if (csv) {
-      ch::PositioningProblem pb = cfg.base;
-      pb.targets = truth;
-      const auto m = ch::Summarise(ch::EvaluateTargets(pb, position));
-      csv << k << "," << Fmt(position.x()) << "," << Fmt(position.y()) << "," << Fmt(position.z()) << "," << geolocated
-          << "," << tracking << "," << Fmt(max_err) << "," << Fmt(m.mean_j) << "," << Fmt(m.max_j) << "\n";
+      csv << k << "," << Fmt(position.x()) << "," << Fmt(position.y()) << "," << Fmt(position.z()) << ","
+          << outcome.geolocated << "," << outcome.tracking << "," << Fmt(outcome.max_geolocation_error_m) << ","
+          << Fmt(outcome.truth_metrics.mean_j) << "," << Fmt(outcome.truth_metrics.max_j) << "\n";
     }
     // Wait for the setpoint of step k+1 (older ones are stale duplicates: counted, ignored).
     Vec3 setpoint = Vec3::Constant(kNaN);

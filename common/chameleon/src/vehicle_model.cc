@@ -3,7 +3,6 @@
 #include <toml++/toml.h>
 
 #include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -12,6 +11,7 @@
 
 #include "swarmtrack/chameleon/assignment.h"
 #include "swarmtrack/chameleon/geolocation.h"
+#include "swarmtrack/core/check.h"
 #include "swarmtrack/scenario/field_reader.h"
 
 namespace swarmtrack::chameleon {
@@ -492,6 +492,22 @@ ControlOutput ControlStep(const VehicleConfig& config, std::size_t target_count,
   return out;
 }
 
+SensingOutcome EvaluateSensing(const VehicleConfig& config, const std::vector<Vec3>& truth, const Vec3& position,
+                               const std::vector<TargetEstimate>& estimates) {
+  SWARMTRACK_CHECK(estimates.size() == truth.size(), "one estimate per true target");
+  SensingOutcome out;
+  for (std::size_t j = 0; j < estimates.size(); ++j) {
+    if (!estimates[j].valid()) continue;
+    ++out.geolocated;
+    out.tracking += estimates[j].source == EstimateSource::kTracking ? 1 : 0;
+    out.max_geolocation_error_m = std::max(out.max_geolocation_error_m, (estimates[j].position - truth[j]).norm());
+  }
+  PositioningProblem truth_problem = config.base;
+  truth_problem.targets = truth;
+  out.truth_metrics = Summarise(EvaluateTargets(truth_problem, position));
+  return out;
+}
+
 std::vector<StepRecord> RunInProcess(const ChameleonScenario& scenario, int steps) {
   return RunInProcessTeam(scenario, {scenario.vehicle}, steps).front();
 }
@@ -512,14 +528,10 @@ std::vector<std::vector<StepRecord>> RunInProcessTeam(const ChameleonScenario& s
       rec[v].step = static_cast<std::uint64_t>(k);
       rec[v].position = s[v].pose.position_w;
       const auto est = SensingStep(cfg, truth, &s[v]);
-      for (std::size_t j = 0; j < est.size(); ++j) {
-        if (!est[j].valid()) continue;
-        ++rec[v].geolocated;
-        rec[v].max_geolocation_error_m = std::max(rec[v].max_geolocation_error_m, (est[j].position - truth[j]).norm());
-      }
-      PositioningProblem truth_pb = cfg.base;
-      truth_pb.targets = truth;
-      rec[v].truth_metrics = Summarise(EvaluateTargets(truth_pb, rec[v].position));
+      const SensingOutcome outcome = EvaluateSensing(cfg, truth, rec[v].position, est);
+      rec[v].geolocated = outcome.geolocated;
+      rec[v].max_geolocation_error_m = outcome.max_geolocation_error_m;
+      rec[v].truth_metrics = outcome.truth_metrics;
       for (auto& r : ToReports(cfg.vehicle, rec[v].step, cfg.dt_s, est)) all.push_back(r);
     }
     for (std::size_t v = 0; v < n; ++v) {

@@ -206,6 +206,32 @@ TEST(ChameleonVehicle, TargetOutsideEveryFovIsNotGeolocated) {
   EXPECT_NE(co.result.status, ErrorCode::kOk);
 }
 
+TEST(ChameleonVehicle, SensingOutcomeCountsAndScoresTheValidEstimates) {
+  const VehicleConfig c = OneCameraConfig(0.05);
+  const std::vector<Vec3> truth = {Vec3(10.0, 0.0, 0.0), Vec3(0.0, 20.0, 0.0), Vec3(-5.0, -5.0, 0.0)};
+  std::vector<TargetEstimate> est(3);
+  est[0].source = EstimateSource::kTracking;
+  est[0].camera = 0;
+  est[0].position = Vec3(10.0, 0.3, 0.0);  // 0.3 m off
+  est[1].source = EstimateSource::kCentral;
+  est[1].position = Vec3(0.0, 21.5, 0.0);  // 1.5 m off: the worst
+  // est[2] invalid: its (NaN) position must not reach the error
+  const Vec3 position(1.0, 2.0, 60.0);
+  const SensingOutcome o = EvaluateSensing(c, truth, position, est);
+  EXPECT_EQ(o.geolocated, 2);
+  EXPECT_EQ(o.tracking, 1);
+  EXPECT_NEAR(o.max_geolocation_error_m, 1.5, 1e-12);
+  // The metrics are those of the vehicle's position on the TRUE targets: moving the estimates
+  // changes nothing, moving the vehicle does.
+  est[1].position = Vec3(0.0, 40.0, 0.0);
+  const SensingOutcome moved_estimate = EvaluateSensing(c, truth, position, est);
+  EXPECT_EQ(moved_estimate.truth_metrics.mean_j, o.truth_metrics.mean_j);
+  EXPECT_EQ(moved_estimate.truth_metrics.max_j, o.truth_metrics.max_j);
+  const SensingOutcome moved_vehicle = EvaluateSensing(c, truth, Vec3(80.0, 2.0, 60.0), est);
+  EXPECT_NE(moved_vehicle.truth_metrics.max_j, o.truth_metrics.max_j);
+  EXPECT_TRUE(std::isfinite(o.truth_metrics.mean_j) && o.truth_metrics.mean_j > 0.0);
+}
+
 TargetReport Report(VehicleId source, Vec2 p, Mat2 cov, std::int64_t stamp_ns = 0) {
   TargetReport r;
   r.source = source;

@@ -137,6 +137,20 @@ Vec3 CentralCameraPosition(const VehicleConfig& config, const SensingState& s);
 std::vector<TargetEstimate> SensingStep(const VehicleConfig& config, const std::vector<Vec3>& truth,
                                         SensingState* state);
 
+/// What one step's sensing achieved against the true targets: the figures the in-process run
+/// records (StepRecord) and the sensing service writes per step (`--out` CSV), from one place.
+struct SensingOutcome {
+  int geolocated = 0;                    ///< targets with a valid estimate
+  int tracking = 0;                      ///< of those, geolocated by a tracking camera
+  double max_geolocation_error_m = 0.0;  ///< max over geolocated targets of |estimate - truth|, m
+  MetricsSummary truth_metrics;          ///< §5 metrics of the vehicle at `position` on the true targets
+};
+
+/// Scores `estimates` (SensingStep's output at the step whose body position was `position`) against
+/// `truth`, and the vehicle's position on the true targets (EvaluateTargets over config.base).
+SensingOutcome EvaluateSensing(const VehicleConfig& config, const std::vector<Vec3>& truth, const Vec3& position,
+                               const std::vector<TargetEstimate>& estimates);
+
 /// Step 3: moves the body towards the setpoint (speed limit), re-aims every gimbal at its
 /// target's predicted position from the new pose and moves its joints towards that command by at
 /// most gimbal_rate * dt per joint. A non-finite setpoint holds position. step += 1.
