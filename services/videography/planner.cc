@@ -8,7 +8,6 @@
 // time limit without a solution: the diagnosis is printed, as plan-shots does).
 
 #include <iostream>
-#include <thread>
 
 #include "common.h"
 
@@ -56,6 +55,6 @@ int main(int argc, char** argv) {
             << "\", \"objective\": " << plan.result.objective << ", \"assigned\": " << plan.result.assignment.size()
             << "}" << std::endl;
   // Transient-local: the sample lives as long as its writer. Stay until the run is over.
-  while (!service::StopRequested()) service::SleepFor(std::chrono::milliseconds(50));
+  service::WaitForStop();
   return 0;
 }

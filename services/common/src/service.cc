@@ -1,14 +1,20 @@
 #include "swarmtrack/service/service.h"
 
+#include <semaphore.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 
+#include "swarmtrack/core/check.h"
 #include "swarmtrack/core/clock.h"
 #include "swarmtrack/protocol/topic_names.h"
 #include "swarmtrack/service/heartbeat.h"
@@ -18,7 +24,16 @@
 namespace swarmtrack::service {
 namespace {
 std::atomic<bool> g_stop{false};
-extern "C" void OnStopSignal(int /*sig*/) { g_stop.store(true); }
+// Posted by the handler (sem_post is async-signal-safe), so WaitForStop sleeps instead of polling.
+sem_t g_stop_posted;
+std::once_flag g_stop_posted_init;
+void InitStopSemaphore() {
+  std::call_once(g_stop_posted_init, [] { SWARMTRACK_CHECK(sem_init(&g_stop_posted, 0, 0) == 0, "sem_init"); });
+}
+extern "C" void OnStopSignal(int /*sig*/) {
+  g_stop.store(true);
+  sem_post(&g_stop_posted);
+}
 }  // namespace
 
 int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle, ServiceArgs* out,
@@ -231,6 +246,7 @@ std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, con
 }
 
 void InstallStopHandler() {
+  InitStopSemaphore();
   struct sigaction sa {};
   sa.sa_handler = OnStopSignal;
   sigemptyset(&sa.sa_mask);
@@ -238,6 +254,13 @@ void InstallStopHandler() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 bool StopRequested() { return g_stop.load(); }
+void WaitForStop() {
+  InitStopSemaphore();
+  while (!g_stop.load()) {
+    if (sem_wait(&g_stop_posted) != 0) SWARMTRACK_CHECK(errno == EINTR, "sem_wait");
+  }
+  sem_post(&g_stop_posted);  // wake the next waiter too: one signal stops every WaitForStop
+}
 
 transport::Qos LockstepDataQos() { return transport::QosFor(transport::QosClass::kExchange); }
 

@@ -124,6 +124,8 @@ std::unique_ptr<transport::Transport> MakeTransport(const std::string& name, con
 /// SIGINT/SIGTERM set this flag (installed by InstallStopHandler).
 void InstallStopHandler();
 bool StopRequested();
+/// Blocks until SIGINT/SIGTERM (InstallStopHandler first), without waking in between.
+void WaitForStop();
 
 /// QoS of per-step data in lockstep: reliable, transient-local, keep-last 32 per key (QOS.md).
 transport::Qos LockstepDataQos();
