@@ -2,7 +2,8 @@
 //   a. one consensus round (own write -> last expected neighbour packet, measured in every
 //      estimator) across 5 and 12 vehicles per vendor, median and p99, beside the raw round trip
 //      of swarmtrack_dds_latency (swarmtrack transport ping/pong per vendor, ddsperf for Cyclone);
-//   b. lockstep speed (simulated s per wall s) for 5 and 12 vehicles per vendor (and mixed),
+//   b. lockstep speed (simulated s per wall s) for 5 and 12 vehicles per vendor (and mixed), the
+//      median of --repeats launches (a and c are that launch's figures),
 //      beside `swarmtrack simulate` on the same scenario;
 //   c. time until every participant has discovered every other (the world's start-up wait until
 //      all 3n processes reported every endpoint matched), 12 vehicles.
@@ -18,6 +19,7 @@
 //
 //   swarmtrack_services_bench [--json FILE] [--bin-dir DIR] [--source-dir DIR] [--duration-s S]
 //                             [--scale | --security] [--vehicles 12,25,50] [--dds fastdds,cyclonedds,mixed] [--strict]
+//                             [--repeats N]
 //
 // --strict: exit 1 when a figure the README states is not met (a-c: the lockstep speed per vendor of
 // StatedSpeed (Cyclone: the targets >= 10x at 5 vehicles and >= 3x at 12; Fast DDS and mixed: 6x and
@@ -243,6 +245,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> vendors{"fastdds", "cyclonedds", "mixed"};
   std::vector<int> sizes{12, 25, 50};
   bool strict = false;
+  int repeats = 3;
   std::string vendor_list;
   std::string size_list;
   CLI::App app{"Benchmarks of the distributed run: consensus round, lockstep speed, discovery (--scale: large swarms)."};
@@ -256,6 +259,9 @@ int main(int argc, char** argv) {
   app.add_option("--dds", vendor_list, "--scale, --security: vendors, e.g. fastdds,cyclonedds,mixed");
   app.add_option("--vehicles", size_list, "--scale: swarm sizes, e.g. 12,25,50");
   app.add_flag("--strict", strict, "exit 1 when a figure the README states is not met (a-c)");
+  app.add_option("--repeats", repeats,
+                 "a-c: launches per vendor and size, interleaved; the launch of median speed is reported (default 3)")
+      ->check(CLI::Range(1, 20));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -295,10 +301,32 @@ int main(int argc, char** argv) {
   // printed figure, which is half a round trip).
   const double floor_raw = floor_of("ddsperf ping/pong waitset (raw Cyclone)");
 
+  // One launch's speed varies by +-20 % on a quiet 2-core host (the other processes' scheduling):
+  // `repeats` launches per configuration, interleaved so that a slow minute of the host hits every
+  // vendor alike, and the launch of median speed stands for its configuration.
+  std::vector<std::vector<LaunchResult>> tries;
+  for (int rep = 0; rep < repeats; ++rep) {
+    std::size_t i = 0;
+    for (const char* dds : {"fastdds", "cyclonedds", "mixed"}) {
+      for (int n : {5, 12}) {
+        if (tries.size() <= i) tries.emplace_back();
+        tries[i].push_back(Launch(bin, scenario, dds, n, duration, 191 + static_cast<int>(i)));
+        ++i;
+      }
+    }
+  }
   std::vector<LaunchResult> runs;
-  int domain = 191;
-  for (const char* dds : {"fastdds", "cyclonedds", "mixed"}) {
-    for (int n : {5, 12}) runs.push_back(Launch(bin, scenario, dds, n, duration, domain++));
+  std::vector<std::vector<double>> speeds;  // per configuration, every launch's, ascending
+  for (auto& t : tries) {
+    std::sort(t.begin(), t.end(), [](const LaunchResult& a, const LaunchResult& b) {
+      return a.ok != b.ok ? !a.ok : a.speed < b.speed;  // a failed launch sorts first: never the median
+    });
+    std::vector<double> v;
+    for (const auto& r : t) v.push_back(r.ok ? r.speed : 0.0);
+    speeds.push_back(v);
+    LaunchResult median = t[t.size() / 2];
+    median.ok = std::all_of(t.begin(), t.end(), [](const LaunchResult& r) { return r.ok; });
+    runs.push_back(median);
   }
   const double sim5 = SimulateSpeed(bin, scenario, 5, duration);
   const double sim12 = SimulateSpeed(bin, scenario, 12, duration);
@@ -319,14 +347,22 @@ int main(int argc, char** argv) {
                   {"x_floor", f > 0 ? r.round_median_us / f : 0.0}});
   }
   std::printf("   raw ddsperf ping/pong round trip (Cyclone, waitset) median %.0f us\n", floor_raw);
-  std::printf("b. lockstep speed (simulated s / wall s), %g s of tracking-eight\n", duration);
-  std::printf("%-11s %4s %10s %10s %8s\n", "dds", "n", "launch_x", "simulate_x", "ratio");
+  std::printf("b. lockstep speed (simulated s / wall s), %g s of tracking-eight, median of %d launches\n", duration,
+              repeats);
+  std::printf("%-11s %4s %10s %8s %8s %10s %8s\n", "dds", "n", "launch_x", "min_x", "max_x", "simulate_x", "ratio");
   json jb = json::array();
-  for (const auto& r : runs) {
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const auto& r = runs[i];
     const double sim = r.vehicles == 5 ? sim5 : sim12;
-    std::printf("%-11s %4d %10.2f %10.0f %8.5f\n", r.dds.c_str(), r.vehicles, r.speed, sim, sim > 0 ? r.speed / sim : 0.0);
-    jb.push_back({{"dds", r.dds}, {"vehicles", r.vehicles}, {"speed_x_realtime", r.speed}, {"simulate_x_realtime", sim},
-                  {"ratio", sim > 0 ? r.speed / sim : 0.0}, {"ok", r.ok}});
+    std::printf("%-11s %4d %10.2f %8.2f %8.2f %10.0f %8.5f\n", r.dds.c_str(), r.vehicles, r.speed, speeds[i].front(),
+                speeds[i].back(), sim, sim > 0 ? r.speed / sim : 0.0);
+    jb.push_back({{"dds", r.dds},
+                  {"vehicles", r.vehicles},
+                  {"speed_x_realtime", r.speed},
+                  {"speeds", speeds[i]},
+                  {"simulate_x_realtime", sim},
+                  {"ratio", sim > 0 ? r.speed / sim : 0.0},
+                  {"ok", r.ok}});
   }
   std::printf("c. discovery (all 3n+1 participants matched), 12 vehicles\n");
   json jc = json::array();
