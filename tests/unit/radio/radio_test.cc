@@ -6,8 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
+
+#include "swarmtrack/radio/hop_schedule.h"
 
 namespace swarmtrack::radio {
 namespace {
@@ -162,6 +166,58 @@ TEST(RadioDelay, LineOverflowIsCountedAsLoss) {
   EXPECT_FALSE(line.Admit(2, 0, At(0.0), 1.0, &c));
   EXPECT_EQ(c.dropped_loss, 1U);
   EXPECT_EQ(line.size(), DelayLine<int>::kMaxHeld);
+}
+
+std::int64_t Ns(core::TimePoint t) { return t.time_since_epoch().count(); }
+
+TEST(HopSchedule, EachHopOfAStepHasItsSlotOfTheRoundBudget) {
+  const HopSchedule s(0.05, 3);  // tracking-eight: dt = 0.05 s, 3 rounds
+  EXPECT_EQ(s.hop().count(), 6'250'000) << "h = 0.5 dt / (3 + 1)";
+  EXPECT_EQ(s.rounds_per_step(), 3);
+  const core::TimePoint t = s.StepStart(7);
+  EXPECT_EQ(Ns(t), 350'000'000) << "t_k = k dt, the stamp of the step's packets";
+  EXPECT_EQ(Ns(s.State(t).sent), 350'000'000);
+  EXPECT_EQ(Ns(s.State(t).needed), 356'250'000);
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_EQ(Ns(s.Round(t, r).sent), 350'000'000 + (r + 1) * 6'250'000) << "round " << r;
+    EXPECT_EQ(Ns(s.Round(t, r).needed), 350'000'000 + (r + 2) * 6'250'000) << "round " << r;
+  }
+  EXPECT_EQ(s.State(t).needed, s.Round(t, 0).sent) << "the states are read where round 0 is sent";
+  EXPECT_EQ(s.Round(t, 1).needed, s.Round(t, 2).sent);
+  EXPECT_EQ(Ns(s.Round(t, 2).needed), 350'000'000 + 25'000'000) << "the last round is read at t_k + 0.5 dt";
+  EXPECT_LT(s.Round(t, 2).needed, s.StepStart(8)) << "before the next step";
+  // StepStart rounds like the stamps (llround(k dt 1e9)), also where k dt is not exact in binary.
+  const HopSchedule odd(0.1, 1, 0.3);
+  EXPECT_EQ(Ns(odd.StepStart(3)), std::llround(3 * 0.1 * 1e9));
+  EXPECT_EQ(odd.hop().count(), 15'000'000) << "0.3 dt over 2 hops";
+}
+
+TEST(HopSchedule, AHostileStampOrRoundSaturatesInsteadOfOverflowing) {
+  const HopSchedule s(0.05, 3);
+  const core::TimePoint end = core::TimePoint::max();
+  EXPECT_EQ(s.State(end).needed, end);
+  EXPECT_EQ(s.Round(end - core::Duration(1), 0).sent, end);
+  EXPECT_EQ(s.Round(core::TimePoint{}, 1000).sent.time_since_epoch().count(), 1001 * 6'250'000LL);
+  EXPECT_EQ(s.Round(core::TimePoint{}, -5).sent, s.Round(core::TimePoint{}, 0).sent) << "no negative rounds";
+  const core::TimePoint early{core::Duration(std::numeric_limits<std::int64_t>::min())};
+  EXPECT_EQ(Ns(s.State(early).needed), std::numeric_limits<std::int64_t>::min() + 6'250'000);
+}
+
+// A delay line on the schedule: due = sent + delay, and the read of the hop says late or not.
+TEST(HopSchedule, ADelayUpToAHopIsInTimeForItsReadALongerOneIsLate) {
+  const HopSchedule s(0.05, 3);
+  DelayLine<int> line;
+  LinkCounters c;
+  const core::TimePoint t = s.StepStart(2);
+  core::TimePoint due{};
+  ASSERT_TRUE(line.Admit(1, 10, s.Round(t, 0).sent, 0.006, &c, &due));
+  EXPECT_LE(due, s.Round(t, 0).needed) << "6 ms < h: in time";
+  ASSERT_TRUE(line.Admit(2, 20, s.Round(t, 0).sent, 0.0063, &c, &due));
+  EXPECT_GT(due, s.Round(t, 0).needed) << "6.3 ms > h: late";
+  EXPECT_EQ(line.PopDue(s.Round(t, 0).needed).value_or(-1), 10);
+  EXPECT_FALSE(line.PopDue(s.Round(t, 0).needed).has_value());
+  EXPECT_EQ(line.PopDue(s.Round(t, 1).needed).value_or(-1), 20)
+      << "out at the next read (a round that does not use it)";
 }
 
 TEST(RadioCounters, SumAddsCountsAndTakesTheLargestMaximum) {

@@ -42,7 +42,8 @@ struct LinkCounters {
   std::uint64_t dropped_loss = 0;   ///< dropped by emulated random loss (or the delay line overflowing)
   std::uint64_t rejected = 0;       ///< failed conversion or validation (transport readers)
   std::uint64_t delayed = 0;        ///< held by the emulated delay (applied delay > 0) when it arrived
-  std::uint64_t late = 0;           ///< delivered after the moment it was needed (see sim::Radio), so unused
+  std::uint64_t late = 0;           ///< due after the read of the hop it was sent for (radio::HopSchedule): a
+                                    ///< consensus packet unused, a vehicle state heard at a later step
   double delay_sum_s = 0.0;         ///< sum of the delays applied to the delayed packets, s
   double delay_max_s = 0.0;         ///< largest delay applied, s
   /// Mean delay applied to the delayed packets (0 when none), s.
@@ -188,8 +189,10 @@ class DelayLine {
 
   /// Holds `item` from `sender`, arrived at `now`, until now + delay_s, but never before the
   /// sender's previous held item. Counts on `c`: `delayed` and the delay sums when the applied delay
-  /// (due - now) is > 0, `dropped_loss` when full. False when dropped.
-  bool Admit(VehicleId sender, Item item, core::TimePoint now, double delay_s, LinkCounters* c) {
+  /// (due - now) is > 0, `dropped_loss` when full. False when dropped; else `*due` (if given) is
+  /// the time it comes out.
+  bool Admit(VehicleId sender, Item item, core::TimePoint now, double delay_s, LinkCounters* c,
+             core::TimePoint* due_out = nullptr) {
     if (held_.size() >= kMaxHeld) {
       ++c->dropped_loss;
       return false;
@@ -205,6 +208,7 @@ class DelayLine {
       c->delay_max_s = std::max(c->delay_max_s, applied_s);
     }
     held_.emplace(due, std::move(item));  // equal due times keep arrival order (multimap)
+    if (due_out != nullptr) *due_out = due;
     return true;
   }
   /// The earliest held item, if it is due at `now`, removed; std::nullopt otherwise.
