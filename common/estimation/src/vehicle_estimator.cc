@@ -75,9 +75,16 @@ void VehicleEstimator::SetInitialCentre(const Vec2& centre) {
   estimate_.velocity = Vec2::Zero();
 }
 
-int VehicleEstimator::rounds_per_step() const {
-  return params_.kind == EstimatorKind::kStatic ? params_.wls_rounds : 3 * params_.rounds_per_exchange;
+int RoundsPerStep(const EstimatorParams& params) {
+  return params.kind == EstimatorKind::kStatic ? params.wls_rounds : 3 * params.rounds_per_exchange;
 }
+
+int RoundInStep(const EstimatorParams& params, Exchange exchange, int round) {
+  if (params.kind == EstimatorKind::kStatic) return round;  // one exchange, the WLS
+  return static_cast<int>(exchange) * params.rounds_per_exchange + round;
+}
+
+int VehicleEstimator::rounds_per_step() const { return RoundsPerStep(params_); }
 
 std::optional<Vec2> VehicleEstimator::Centre() const {
   if (stage_ == FlightMode::kTrack && filter_.initialized()) return Vec2(filter_.mean().head<2>());

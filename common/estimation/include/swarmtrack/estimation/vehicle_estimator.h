@@ -61,6 +61,14 @@ struct EstimatorParams {
   bool IsValid(std::string* why) const;
 };
 
+/// Consensus rounds (packets) of one step: `wls_rounds` (static), 3 exchanges of
+/// `rounds_per_exchange` (dynamic). The same for every vehicle of a scenario.
+int RoundsPerStep(const EstimatorParams& params);
+/// The 0-based index within its step of the round a packet of `exchange`, round `round` of it, belongs
+/// to (exchanges in their order, each of RoundsPerStep / exchanges rounds): the round whose radio hop
+/// carries it (radio::HopSchedule).
+int RoundInStep(const EstimatorParams& params, protocol::Exchange exchange, int round);
+
 /// What a vehicle believes about the target after a step.
 struct TargetEstimate {
   bool valid = false;
