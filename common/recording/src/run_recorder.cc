@@ -472,6 +472,10 @@ void RunRecorder::OnRunEnd(const sim::Simulation& simulation) {
   j["kind"] = "end";
   j["steps"] = simulation.step();
   j["radio"] = {{"delivered", t.delivered}, {"dropped_range", t.dropped_range}, {"dropped_loss", t.dropped_loss}};
+  if (simulation.scenario().radio.has_delay()) {  // as simulate's report: only then
+    j["radio"]["late"] = t.late;
+    j["radio"]["late_states"] = t.late_states;
+  }
   j["unused_consensus_packets"] = simulation.unused_packets();
   j["wall_s"] = wall_.ElapsedSeconds();
   end_json_ = j.dump();

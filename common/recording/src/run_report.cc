@@ -153,6 +153,9 @@ bool ReportFromRecording(const McapReader& reader, RecordedRun* out, std::string
     r.radio.delivered = radio.value("delivered", std::uint64_t{0});
     r.radio.dropped_range = radio.value("dropped_range", std::uint64_t{0});
     r.radio.dropped_loss = radio.value("dropped_loss", std::uint64_t{0});
+    r.radio_delay = radio.contains("late");  // written only for a run with a radio delay
+    r.radio.late = radio.value("late", std::uint64_t{0});
+    r.radio.late_states = radio.value("late_states", std::uint64_t{0});
     r.unused_packets = end.value("unused_consensus_packets", std::uint64_t{0});
     r.wall_s = end.value("wall_s", 0.0);
     r.speed_x_realtime = r.wall_s > 0.0 ? metrics.simulated_s / r.wall_s : 0.0;

@@ -27,6 +27,10 @@ nlohmann::json ToJson(const sim::BatchReport& r) {
   j["radio"] = {{"delivered", r.radio.delivered},
                 {"dropped_range", r.radio.dropped_range},
                 {"dropped_loss", r.radio.dropped_loss}};
+  if (r.radio_delay) {  // only then: a report without a delay stays what it was
+    j["radio"]["late"] = r.radio.late;
+    j["radio"]["late_states"] = r.radio.late_states;
+  }
   j["unused_consensus_packets"] = r.unused_packets;
   nlohmann::json runs = nlohmann::json::array();
   for (const auto& m : r.per_run) {
@@ -61,6 +65,10 @@ void PrintTable(std::ostream& out, const sim::BatchReport& r) {
   out << "speed               " << num(r.speed_x_realtime, r.speed_x_realtime < 10.0 ? 2 : 0) << " x real time\n";
   out << "radio               " << r.radio.delivered << " delivered, " << r.radio.dropped_range
       << " beyond range, " << r.radio.dropped_loss << " lost\n";
+  if (r.radio_delay) {
+    out << "radio delay         " << r.radio.late << " consensus packets late for their round, " << r.radio.late_states
+        << " states heard a step late or more\n";
+  }
 }
 
 bool WriteJsonFile(const std::string& path, const nlohmann::json& j, std::string* why) {

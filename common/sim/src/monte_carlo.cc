@@ -15,6 +15,7 @@ BatchReport RunBatch(const scenario::Scenario& scenario, const BatchOptions& opt
   report.seed = options.seed;
   report.vehicles = scenario.vehicles;
   report.estimator = estimation::ToString(scenario.estimator.kind);
+  report.radio_delay = scenario.radio.has_delay();
   const core::Stopwatch wall;
   double simulated = 0.0;
   std::vector<double> rmse;
@@ -39,6 +40,8 @@ BatchReport RunBatch(const scenario::Scenario& scenario, const BatchOptions& opt
     report.radio.delivered += t.delivered;
     report.radio.dropped_range += t.dropped_range;
     report.radio.dropped_loss += t.dropped_loss;
+    report.radio.late += t.late;
+    report.radio.late_states += t.late_states;
     report.unused_packets += sim.unused_packets();
     if (r == 0 && first_trace != nullptr) *first_trace = sim.trace();
     if (r == 0 && first_errors != nullptr) *first_errors = sim.errors();

@@ -67,8 +67,22 @@ bool Radio::Deliver(Channel channel, VehicleId sender, const Vec3& sender_positi
   return true;
 }
 
+radio::HopSchedule HopScheduleOf(const scenario::Scenario& s) {
+  return radio::HopSchedule(s.dt_s, estimation::RoundsPerStep(s.estimator));
+}
+
+radio::Hop StateHop(const radio::HopSchedule& schedule, const protocol::VehicleStatePacket& p) {
+  return schedule.State(core::TimePoint{core::Duration(p.header.stamp_ns)});
+}
+
+radio::Hop ConsensusHop(const radio::HopSchedule& schedule, const estimation::EstimatorParams& params,
+                        const protocol::ConsensusPacket& p) {
+  return schedule.Round(core::TimePoint{core::Duration(p.header.stamp_ns)},
+                        estimation::RoundInStep(params, p.exchange, p.round));
+}
+
 void Radio::SendState(const protocol::VehicleStatePacket& state, VehicleId receiver, const Vec3& receiver_position,
-                      core::TimePoint now) {
+                      const radio::Hop& hop) {
   SWARMTRACK_CHECK(has_delay(), "Radio::SendState without a delay: use Deliver");
   const VehicleId sender = state.header.sender;
   radio::LinkCounters& c = Link(sender, receiver);
@@ -76,56 +90,74 @@ void Radio::SendState(const protocol::VehicleStatePacket& state, VehicleId recei
   // Drawn for every packet offered to the link, before range and loss, as a transport reader
   // draws on arrival: the link's stream does not depend on which packets are then dropped.
   const double delay_s = state_delays_[receiver].Draw(sender, radio::Distance(state.position, receiver_position));
-  held_states_[receiver].Admit(sender, state, now, delay_s, &c);
+  core::TimePoint due{};
+  if (held_states_[receiver].Admit(sender, state, hop.sent, delay_s, &c, &due) && due > hop.needed) {
+    ++c.late;  // heard at a later step's state read (a transport reader counts it alike)
+    ++late_states_;
+  }
 }
 
 std::optional<protocol::VehicleStatePacket> Radio::PopState(VehicleId receiver, const Vec3& receiver_position,
-                                                            core::TimePoint now) {
+                                                            core::TimePoint read) {
   SWARMTRACK_CHECK(receiver < held_states_.size(), "Radio::PopState without a delay or receiver out of range");
-  while (std::optional<protocol::VehicleStatePacket> s = held_states_[receiver].PopDue(now)) {
+  while (std::optional<protocol::VehicleStatePacket> s = held_states_[receiver].PopDue(read)) {
     // Range and loss when it is due, from the receiver's position then, as a transport reader
     // decides them when its delay line releases the sample (received was counted when sent).
-    radio::LinkCounters& c = Link(s->header.sender, receiver);
-    if (!radio::Within(s->position, receiver_position, params_.range_m)) {
-      ++c.dropped_range;
-      continue;
-    }
-    const double loss =
-        radio::LossProbability(params_.loss, params_.loss_per_m, radio::Distance(s->position, receiver_position));
-    if (LossDrops(seed_, Channel::kState, s->header.sender, receiver, s->header.sequence, loss)) {
-      ++c.dropped_loss;
-      continue;
-    }
-    ++c.accepted;
-    return s;
+    if (Passes(Channel::kState, s->header.sender, s->position, receiver, receiver_position, s->header.sequence))
+      return s;
   }
   return std::nullopt;
 }
 
+bool Radio::Passes(Channel channel, VehicleId sender, const Vec3& sender_position, VehicleId receiver,
+                   const Vec3& receiver_position, std::uint64_t sequence) {
+  radio::LinkCounters& c = Link(sender, receiver);
+  if (!radio::Within(sender_position, receiver_position, params_.range_m)) {
+    ++c.dropped_range;
+    return false;
+  }
+  const double loss =
+      radio::LossProbability(params_.loss, params_.loss_per_m, radio::Distance(sender_position, receiver_position));
+  if (LossDrops(seed_, channel, sender, receiver, sequence, loss)) {
+    ++c.dropped_loss;
+    return false;
+  }
+  ++c.accepted;
+  return true;
+}
+
 bool Radio::SendConsensus(const protocol::ConsensusPacket& packet, VehicleId receiver, const Vec3& receiver_position,
-                          core::TimePoint now) {
+                          const radio::Hop& hop) {
   SWARMTRACK_CHECK(has_delay(), "Radio::SendConsensus without a delay: use Deliver");
   const VehicleId sender = packet.header.sender;
   radio::LinkCounters& c = Link(sender, receiver);
+  ++c.received;
+  // Every packet offered to the link enters the line (range and loss are decided when it leaves,
+  // as a transport reader decides them on release), so a packet out of range holds its sender's
+  // next ones as it does in a reader.
   const double delay_s =
       consensus_delays_[receiver].Draw(sender, radio::Distance(packet.sender_position, receiver_position));
-  if (!Hears(Channel::kConsensus, sender, packet.sender_position, receiver, receiver_position,
-             packet.header.sequence)) {
-    return false;
+  radio::DelayLine<HeldConsensus>& line = held_consensus_[receiver];
+  core::TimePoint due{};
+  if (!line.Admit(sender, HeldConsensus{sender, packet.header.sequence, packet.sender_position}, hop.sent, delay_s, &c,
+                  &due)) {
+    return false;  // the line overflowed (dropped_loss)
   }
-  radio::DelayLine<std::pair<VehicleId, std::uint64_t>>& line = held_consensus_[receiver];
-  const std::pair<VehicleId, std::uint64_t> key{sender, packet.header.sequence};
-  line.Admit(sender, key, now, delay_s, &c);
-  // Everything due now leaves the line: this packet if it is in time, and late packets of earlier
-  // rounds that come due only now (counted late when they were sent).
-  bool in_time = false;
-  while (const auto due = line.PopDue(now)) in_time = in_time || *due == key;
-  if (in_time) {
-    ++c.accepted;
-  } else {
-    ++c.late;
+  if (due > hop.needed) {
+    ++c.late;  // due after its round's read: never used
+    ++late_consensus_;
   }
-  return in_time;
+  // Everything due by the round's read leaves the line: this packet if it is in time, and late
+  // packets of earlier rounds that come due only now (counted like a reader's: heard, range, loss,
+  // then discarded as another round's). Whether this one is in time does not depend on what left
+  // before: a packet that left by now was due by now, so it cannot hold this one past this read.
+  bool heard = false;
+  while (const auto out = line.PopDue(hop.needed)) {
+    const bool passes =
+        Passes(Channel::kConsensus, out->sender, out->position, receiver, receiver_position, out->sequence);
+    if (out->sender == sender && out->sequence == packet.header.sequence) heard = passes;
+  }
+  return heard;
 }
 
 LinkCounters Radio::Totals() const {
@@ -135,6 +167,8 @@ LinkCounters Radio::Totals() const {
   t.delivered = sum.accepted;
   t.dropped_range = sum.dropped_range;
   t.dropped_loss = sum.dropped_loss;
+  t.late = late_consensus_;
+  t.late_states = late_states_;
   return t;
 }
 

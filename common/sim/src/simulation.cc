@@ -43,7 +43,8 @@ Simulation::Simulation(const scenario::Scenario& scenario, std::uint64_t run_see
       world_(scenario, run_seed),
       radio_(RadioParams{scenario.radio.range_m, scenario.radio.loss, scenario.radio.loss_per_m, scenario.radio.delay_s,
                          scenario.radio.delay_per_m_s, scenario.radio.delay_jitter_s},
-             run_seed, static_cast<std::size_t>(scenario.vehicles)) {
+             run_seed, static_cast<std::size_t>(scenario.vehicles)),
+      hops_(HopScheduleOf(scenario)) {
   const auto placement = InitialPlacement(scenario_, run_seed);
   vehicles_.reserve(placement.size());
   for (std::size_t i = 0; i < placement.size(); ++i) {
@@ -90,15 +91,17 @@ bool Simulation::Step() {
   if (observer_ != nullptr) {
     for (const auto& s : states) observer_->OnVehicleState(s);
   }
-  // The run time of this step: with a radio delay, what was sent at an earlier step and is due by
-  // now is heard now (sim::Radio: everything of a step happens at its run time).
-  const core::TimePoint now{std::chrono::nanoseconds(stamp_ns)};
+  // With a radio delay each hop of the step has its run time (radio::HopSchedule): the states are
+  // sent at the step's start and read one hop later, where what is due by then is heard, this
+  // step's states or earlier ones that a longer delay held.
+  const core::TimePoint step_start{std::chrono::nanoseconds(stamp_ns)};
+  const radio::Hop state_hop = hops_.State(step_start);
   const bool delayed = radio_.has_delay();
   for (std::size_t r = 0; r < n; ++r) {
     for (std::size_t i = 0; i < n; ++i) {
       if (i == r) continue;
       if (delayed) {
-        radio_.SendState(states[i], vehicles_[r].id, vehicles_[r].reading.gps_position, now);
+        radio_.SendState(states[i], vehicles_[r].id, vehicles_[r].reading.gps_position, StateHop(hops_, states[i]));
       } else if (radio_.Deliver(Channel::kState, states[i].header.sender, states[i].position, vehicles_[r].id,
                                 vehicles_[r].reading.gps_position, states[i].header.sequence)) {
         vehicles_[r].control.Hear(states[i], step_);
@@ -107,7 +110,7 @@ bool Simulation::Step() {
     }
     if (!delayed) continue;
     while (const std::optional<protocol::VehicleStatePacket> s =
-               radio_.PopState(vehicles_[r].id, vehicles_[r].reading.gps_position, now)) {
+               radio_.PopState(vehicles_[r].id, vehicles_[r].reading.gps_position, state_hop.needed)) {
       vehicles_[r].control.Hear(*s, step_);
       if (observer_ != nullptr) observer_->OnDelivered(Channel::kState, s->header.sender, vehicles_[r].id);
     }
@@ -131,7 +134,8 @@ bool Simulation::Step() {
       for (std::size_t i = 0; i < n; ++i) {
         if (i == r) continue;
         const bool heard =
-            delayed ? radio_.SendConsensus(outbox[i], vehicles_[r].id, vehicles_[r].reading.gps_position, now)
+            delayed ? radio_.SendConsensus(outbox[i], vehicles_[r].id, vehicles_[r].reading.gps_position,
+                                           ConsensusHop(hops_, scenario_.estimator, outbox[i]))
                     : radio_.Deliver(Channel::kConsensus, outbox[i].header.sender, outbox[i].sender_position,
                                      vehicles_[r].id, vehicles_[r].reading.gps_position, outbox[i].header.sequence);
         if (heard) {

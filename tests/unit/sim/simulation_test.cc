@@ -159,7 +159,8 @@ TEST(Metrics, ConvergenceNeedsTheErrorToStayLow) {
   EXPECT_DOUBLE_EQ(m.convergence_time_s, 4.0);
 }
 
-// The radio delay on the run's clock (sim::Radio with a delay): step k happens at run time k dt.
+// The radio delay on the run's clock (sim::Radio with a delay): step k starts at run time k dt and
+// each radio hop of it has its own run time (radio::HopSchedule: dt = 0.05 s, 3 rounds, h = 6.25 ms).
 
 core::TimePoint RunTime(double s) { return core::TimePoint{} + core::Seconds(s); }
 
@@ -172,33 +173,61 @@ protocol::VehicleStatePacket State(VehicleId sender, std::uint64_t sequence, con
   return s;
 }
 
-TEST(Radio, DelayedStateIsHeardAtTheFirstStepItIsDueAndConsensusIsLate) {
+TEST(Radio, DelayedStateIsHeardAtTheFirstStateReadItIsDueAndConsensusIsLateAfterItsRoundsRead) {
   RadioParams p;
   p.range_m = 1e6;
   p.delay_s = 0.02;
   Radio air(p, 7, 2);
   ASSERT_TRUE(air.has_delay());
+  const radio::HopSchedule hops(0.05, 3);
   const Vec3 rx(10, 0, 10);
-  air.SendState(State(0, 1, Vec3(0, 0, 10)), 1, rx, RunTime(1.0));
-  EXPECT_FALSE(air.PopState(1, rx, RunTime(1.0)).has_value()) << "not at its own step";
+  const radio::Hop state = hops.State(RunTime(1.0));
+  air.SendState(State(0, 1, Vec3(0, 0, 10)), 1, rx, state);
+  EXPECT_FALSE(air.PopState(1, rx, state.needed).has_value()) << "20 ms > h: not at its own step's read";
   EXPECT_FALSE(air.PopState(1, rx, RunTime(1.0199)).has_value()) << "not before send + delay";
-  const auto got = air.PopState(1, rx, RunTime(1.05));  // the next step (dt = 0.05 s)
+  const auto got = air.PopState(1, rx, hops.State(RunTime(1.05)).needed);  // the next step's read
   ASSERT_TRUE(got.has_value());
   EXPECT_EQ(got->header.sequence, 1U);
-  EXPECT_FALSE(air.PopState(1, rx, RunTime(1.05)).has_value());
+  EXPECT_FALSE(air.PopState(1, rx, RunTime(1.05625)).has_value());
 
   protocol::ConsensusPacket c;
   c.header.sender = 0;
   c.header.sequence = 5;
   c.sender_position = Vec3(0, 0, 10);
-  EXPECT_FALSE(air.SendConsensus(c, 1, rx, RunTime(1.05))) << "a round is over at its step's run time";
+  EXPECT_FALSE(air.SendConsensus(c, 1, rx, hops.Round(RunTime(1.05), 0)))
+      << "due 20 ms after its send, read 6.25 ms after";
   const radio::LinkCounters l = air.links().at({0, 1});
   EXPECT_EQ(l.received, 2U);
   EXPECT_EQ(l.accepted, 1U);
-  EXPECT_EQ(l.late, 1U);
+  EXPECT_EQ(l.late, 2U) << "the state heard a step late and the consensus packet";
   EXPECT_EQ(l.delayed, 2U);
   EXPECT_NEAR(l.delay_max_s, 0.02, 1e-9);
   EXPECT_EQ(air.Totals().delivered, 1U);
+  EXPECT_EQ(air.Totals().late, 1U);
+  EXPECT_EQ(air.Totals().late_states, 1U);
+}
+
+TEST(Radio, ADelayWithinItsHopCostsNothing) {
+  RadioParams p;
+  p.range_m = 1e6;
+  p.delay_s = 0.006;  // < h = 6.25 ms
+  Radio air(p, 7, 2);
+  const radio::HopSchedule hops(0.05, 3);
+  const Vec3 rx(10, 0, 10);
+  const radio::Hop state = hops.State(RunTime(1.0));
+  air.SendState(State(0, 1, Vec3(0, 0, 10)), 1, rx, state);
+  EXPECT_FALSE(air.PopState(1, rx, RunTime(1.0059)).has_value()) << "not before send + delay";
+  EXPECT_TRUE(air.PopState(1, rx, state.needed).has_value()) << "heard at its own step's read";
+  protocol::ConsensusPacket c;
+  c.header.sender = 0;
+  c.sender_position = Vec3(0, 0, 10);
+  for (int r = 0; r < 3; ++r) {
+    c.header.sequence = 10 + static_cast<std::uint64_t>(r);
+    EXPECT_TRUE(air.SendConsensus(c, 1, rx, hops.Round(RunTime(1.0), r))) << "round " << r;
+  }
+  EXPECT_EQ(air.Totals().late, 0U);
+  EXPECT_EQ(air.Totals().late_states, 0U);
+  EXPECT_EQ(air.links().at({0, 1}).delayed, 4U);
 }
 
 TEST(Radio, DelayDrawsAreTheTransportReadersStreamsAndFirstInFirstOut) {
@@ -216,7 +245,7 @@ TEST(Radio, DelayDrawsAreTheTransportReadersStreamsAndFirstInFirstOut) {
   double sum = 0.0;
   for (std::uint64_t k = 0; k < 200; ++k) {
     const double t = 0.01 * static_cast<double>(k);
-    air.SendState(State(1, k + 1, tx), 2, rx, RunTime(t));
+    air.SendState(State(1, k + 1, tx), 2, rx, radio::Hop{RunTime(t), RunTime(t)});
     last_due = std::max(last_due, t + ref.Draw(1, 10.0));
     sum += last_due - t;
   }
@@ -231,21 +260,9 @@ TEST(Radio, DelayDrawsAreTheTransportReadersStreamsAndFirstInFirstOut) {
 
 double Rmse(const Simulation& sim) { return ComputeRunMetrics(sim.scenario(), sim.errors()).rmse_m; }
 
-TEST(Simulation, RadioDelayFollowsTheRunClockSeededAndCostsTheConsensus) {
-  const std::vector<scenario::Override> base{{"duration_s", "20"}, {"metrics.steady_after_s", "5"}};
-  std::vector<scenario::Override> with_delay = base;
-  with_delay.push_back({"radio.delay_s", "0.02"});
-  with_delay.push_back({"radio.delay_jitter_s", "0.005"});
-  const auto s = Load("tracking-eight", base);
-  const auto sd = Load("tracking-eight", with_delay);
-  constexpr std::uint64_t kSeed = 4;
-  SCOPED_TRACE("run seed " + std::to_string(kSeed));
-  Simulation ref(s, kSeed, true);
-  Simulation a(sd, kSeed, true);
-  Simulation b(sd, kSeed, true);
-  ref.RunToEnd();
-  a.RunToEnd();
-  b.RunToEnd();
+/// Two runs' estimates are equal, step by step (NaN where neither has one).
+void ExpectSameEstimates(const Simulation& a, const Simulation& b) {
+  ASSERT_EQ(a.trace().estimate.size(), b.trace().estimate.size());
   for (std::size_t k = 0; k < a.trace().estimate.size(); ++k) {
     for (std::size_t v = 0; v < a.trace().estimate[k].size(); ++v) {
       const Vec2& x = a.trace().estimate[k][v];
@@ -253,17 +270,79 @@ TEST(Simulation, RadioDelayFollowsTheRunClockSeededAndCostsTheConsensus) {
       ASSERT_TRUE((x.array().isNaN() && y.array().isNaN()).all() || x == y) << "step " << k << " vehicle " << v;
     }
   }
-  // 20 ms < dt = 50 ms: every state is heard one step late, no consensus packet is in time.
-  radio::LinkCounters t;
-  for (const auto& [link, c] : a.radio().links()) t.Add(c);
-  EXPECT_GT(t.late, 0U);
-  EXPECT_GE(t.delayed, t.accepted + t.late) << "every packet heard (in time or late) was delayed";
-  EXPECT_GT(t.accepted, 0U) << "the states are heard, a step late";
-  // What is neither dropped, heard nor late is still held at the end: the states of the last step only.
-  const std::uint64_t held_at_end = t.received - t.dropped_range - t.dropped_loss - t.accepted - t.late;
-  EXPECT_GT(held_at_end, 0U);
-  EXPECT_LE(held_at_end, a.radio().links().size());
-  EXPECT_GT(Rmse(a), Rmse(ref)) << "without its consensus a vehicle tracks worse";
+}
+
+/// Consensus packets the estimators used over the run.
+std::uint64_t UsedConsensus(const Simulation& sim) {
+  std::uint64_t n = 0;
+  for (int i = 0; i < sim.scenario().vehicles; ++i) n += sim.estimator(static_cast<std::size_t>(i)).counters().accepted;
+  return n;
+}
+
+const std::vector<scenario::Override> kShort{{"duration_s", "20"}, {"metrics.steady_after_s", "5"}};
+
+std::vector<scenario::Override> WithDelay(double base_s, double jitter_s) {
+  std::vector<scenario::Override> o = kShort;
+  o.push_back({"radio.delay_s", std::to_string(base_s)});
+  if (jitter_s > 0.0) o.push_back({"radio.delay_jitter_s", std::to_string(jitter_s)});
+  return o;
+}
+
+// Within its hop (h = 0.5 dt / 4 = 6.25 ms) a delay changes no estimate: every packet is due by the
+// read of its hop, even with a jitter that reorders the senders' arrivals.
+TEST(Simulation, RadioDelayWithinAHopChangesNothing) {
+  constexpr std::uint64_t kSeed = 4;
+  SCOPED_TRACE("run seed " + std::to_string(kSeed));
+  const auto s = Load("tracking-eight", kShort);
+  const auto sd = Load("tracking-eight", WithDelay(0.003, 0.003));
+  ASSERT_LT(0.006, std::chrono::duration<double>(HopScheduleOf(sd).hop()).count());
+  Simulation ref(s, kSeed, true);
+  Simulation a(sd, kSeed, true);
+  ref.RunToEnd();
+  a.RunToEnd();
+  ExpectSameEstimates(ref, a);
+  const LinkCounters t = a.radio().Totals();
+  EXPECT_EQ(t.late, 0U);
+  EXPECT_EQ(t.late_states, 0U);
+  EXPECT_EQ(t.delivered, ref.radio().Totals().delivered);
+  EXPECT_EQ(UsedConsensus(a), UsedConsensus(ref));
+  radio::LinkCounters all;
+  for (const auto& [link, c] : a.radio().links()) all.Add(c);
+  EXPECT_GT(all.delayed, 0U);
+}
+
+// Longer than a hop, a delay costs rounds: a jitter across h makes some packets late (counted, not
+// used) and leaves others in time; seeded, so the same run twice is the same.
+TEST(Simulation, RadioDelayBeyondAHopLosesRoundsCountedAndSeeded) {
+  constexpr std::uint64_t kSeed = 4;
+  SCOPED_TRACE("run seed " + std::to_string(kSeed));
+  const auto s = Load("tracking-eight", kShort);
+  const auto sd = Load("tracking-eight", WithDelay(0.004, 0.005));  // U[4, 9) ms around h = 6.25 ms
+  Simulation ref(s, kSeed, true);
+  Simulation a(sd, kSeed, true);
+  Simulation b(sd, kSeed, true);
+  ref.RunToEnd();
+  a.RunToEnd();
+  b.RunToEnd();
+  ExpectSameEstimates(a, b);
+  const LinkCounters t = a.radio().Totals();
+  EXPECT_GT(t.late, 0U) << "some consensus packets are due after their round's read";
+  EXPECT_GT(t.late_states, 0U) << "some states are heard a step late";
+  const std::uint64_t used = UsedConsensus(a);
+  EXPECT_GT(used, UsedConsensus(ref) / 4) << "a delay <= h (45 % of the draws) costs nothing";
+  EXPECT_LT(used, UsedConsensus(ref));
+
+  // All of them late: a constant delay in (h, 2 h] makes every consensus packet miss its round, and
+  // every state its step's read.
+  const auto sl = Load("tracking-eight", WithDelay(0.007, 0.0));
+  Simulation c(sl, kSeed, true);
+  c.RunToEnd();
+  const LinkCounters tc = c.radio().Totals();
+  EXPECT_GT(tc.late, 0U);
+  EXPECT_EQ(UsedConsensus(c), 0U);
+  const std::uint64_t n = static_cast<std::uint64_t>(sl.vehicles);
+  EXPECT_EQ(tc.late_states, c.step() * n * (n - 1)) << "every state offered to every link";
+  EXPECT_GT(Rmse(c), Rmse(ref)) << "without its consensus a vehicle tracks worse";
 }
 
 }  // namespace

@@ -30,10 +30,12 @@ struct StartParams {
 
 /// Radio emulation (swarmtrack::radio), every field in the in-process simulation (sim::Radio) and in
 /// the DDS services (their transport readers, seeded per link, the same on every vendor). The delay
-/// is measured on the run's clock: in `simulate` (lockstep: step k at run time k dt, all of a step at
-/// that instant) a packet sent at t is available from the first step whose run time is >= t + delay,
-/// so a consensus packet with any delay misses its round; a lockstep `launch` does the same on its
-/// RunClock, `--realtime` holds on the steady clock (QOS.md, "Radio emulation").
+/// is measured on the run's clock: in `simulate` and a lockstep `launch` (its RunClock) each radio
+/// hop of step k has its run time (radio::HopSchedule: the states sent at k dt, round r at
+/// k dt + (r + 1) h, each read one hop h = 0.5 dt / (rounds + 1) later), and a packet is heard at the
+/// first read at or after its send time + delay, a consensus packet only at its own round's: a delay
+/// up to h costs nothing, a longer one the rounds it makes late. `--realtime` holds on the steady
+/// clock (QOS.md, "Radio emulation").
 struct RadioParams {
   double range_m = 60.0;        ///< communication range C_r, m
   double loss = 0.0;            ///< independent loss probability per packet and link

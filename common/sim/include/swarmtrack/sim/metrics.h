@@ -40,6 +40,7 @@ struct BatchReport {
   double speed_x_realtime = 0.0;   ///< simulated seconds per wall second (all runs)
   double wall_s = 0.0;
   LinkCounters radio;              ///< totals over all runs
+  bool radio_delay = false;        ///< the scenario emulates a radio delay (the report then has radio.late*)
   std::uint64_t unused_packets = 0;
   std::vector<RunMetrics> per_run;
 };

@@ -109,6 +109,7 @@ class Simulation {
   std::uint64_t timeout_steps_;
   WorldProcess world_;
   Radio radio_;
+  radio::HopSchedule hops_;  ///< with a radio delay: when each hop of a step happens on the run clock
   std::vector<Vehicle> vehicles_;
   Trace trace_;
   ErrorSeries errors_;
