@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "samples.h"
+#include "swarmtrack/radio/hop_schedule.h"
 #include "swarmtrack/transport/transport.h"
 
 namespace swarmtrack::transport {
@@ -349,6 +350,53 @@ TEST(ReaderDelay, OnTheRunClockDueBySendStampPlusDelayAndToldLate) {
   EXPECT_EQ(late.size(), 3U) << "the own packet is not delayed, so not late";
   t->run_clock()->Set(step_ns);
   EXPECT_EQ(r->Take().value().size(), 1U);
+}
+
+// With a hop schedule (radio::HopSchedule, as the lockstep estimator sets it) the delay counts from
+// each sample's hop and it is late only if due after the read of that hop, so a delay within a hop
+// (h = 6.25 ms at dt = 0.05 s, 3 rounds) costs nothing and a longer one is told late and counted.
+TEST(ReaderDelay, OnTheRunClockWithAHopScheduleLateOnlyAfterItsHopsRead) {
+  const radio::HopSchedule hops(0.05, 3);
+  RadioEmulation emulation;
+  emulation.receiver = 0;
+  emulation.seed = 5;
+  emulation.delay_s = 0.006;         // < h
+  emulation.delay_jitter_s = 0.001;  // U[6, 7) ms: in time or late by the draw
+  emulation.run_time = true;
+  auto t = Make(132, emulation);
+  auto w = W<ConsensusPacket>(*t);
+  auto r = R<ConsensusPacket>(*t);
+  std::vector<std::uint64_t> late;
+  r->SetLateHook([&](const ConsensusPacket& p) { late.push_back(p.header.sequence); });
+  // The packet's `round` field is its round within the step here (one exchange of 3 rounds).
+  r->SetHopSchedule([&](const ConsensusPacket& p) {
+    return hops.Round(core::TimePoint{std::chrono::nanoseconds(p.header.stamp_ns)}, p.round);
+  });
+  radio::LinkDelays draws(radio::DelayModel{5, 0, 0.006, 0.0, 0.001}, radio::kConsensusKind);
+  const core::TimePoint step{std::chrono::nanoseconds(50'000'000)};
+  constexpr int kPackets = 30;
+  std::vector<std::uint64_t> expect_late;
+  core::TimePoint last_due{};
+  for (int i = 0; i < kPackets; ++i) {
+    ConsensusPacket p = From(1, static_cast<std::uint64_t>(i));
+    p.header.stamp_ns = step.time_since_epoch().count();
+    p.round = static_cast<std::uint8_t>(i % 3);
+    const radio::Hop hop = hops.Round(step, p.round);
+    last_due = std::max(last_due, hop.sent + core::Seconds(draws.Draw(1, kNaN)));  // first in first out
+    if (last_due > hop.needed) expect_late.push_back(p.header.sequence);
+    ASSERT_TRUE(w->Write(p).ok());
+  }
+  t->run_clock()->Set(step.time_since_epoch().count());
+  ASSERT_TRUE(r->WaitFor(kPackets, 10s).value());
+  EXPECT_TRUE(r->Take().value().empty()) << "nothing is due at the step's start";
+  EXPECT_EQ(late, expect_late) << "told late exactly when due after its round's read";
+  EXPECT_FALSE(expect_late.empty()) << "the jitter crosses h: pick another seed";
+  EXPECT_LT(expect_late.size(), static_cast<std::size_t>(kPackets)) << "the jitter crosses h: pick another seed";
+  EXPECT_EQ(r->Counters().at(1).late, expect_late.size());
+  t->run_clock()->Set(hops.State(step).needed.time_since_epoch().count());
+  EXPECT_TRUE(r->Take().value().empty()) << "round 0 is sent at the states' read: nothing due yet";
+  t->run_clock()->Set(100'000'000);
+  EXPECT_EQ(r->Take().value().size(), static_cast<std::size_t>(kPackets)) << "all out by the next step";
 }
 
 }  // namespace

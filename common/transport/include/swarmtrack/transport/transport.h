@@ -22,8 +22,9 @@
 ///      link (a sample never overtakes an earlier one of the same sender). The whole radio delivers
 ///      late, so what the application sees (its validator, filter and Take) happens at the due time.
 ///      With a RunClock (SetRunClock, a lockstep run) the line holds a sample from its send stamp
-///      until the run clock reads >= stamp + delay, and SetLateHook hears of each sample that cannot
-///      make its own step (QOS.md, "Radio emulation"). The decisions are swarmtrack::radio's.
+///      (or its hop's send time, SetHopSchedule) until the run clock reads >= that + delay, and
+///      SetLateHook hears of each sample due after the hop that needs it (QOS.md, "Radio
+///      emulation"). The decisions are swarmtrack::radio's.
 ///   3. validation (SetValidator), range (SetRadioRange) and filter (SetFilter), loss (SetLoss).
 ///   4. Take() hands it to the application; counted as accepted.
 /// Wait() wakes when a held sample becomes due (a timed wait on a condition variable, no polling).
@@ -49,6 +50,7 @@
 
 #include "swarmtrack/core/random.h"
 #include "swarmtrack/core/types.h"
+#include "swarmtrack/radio/hop_schedule.h"
 #include "swarmtrack/radio/radio.h"
 #include "swarmtrack/transport/backend.h"
 #include "swarmtrack/transport/messages.h"
@@ -59,8 +61,10 @@
 namespace swarmtrack::transport {
 
 /// The run time of a lockstep run: the current step's simulated time (ClockTick sim_time_ns), set by
-/// the process's lockstep loop (service::Participant) and read by its radio readers when
-/// RadioEmulation::run_time is set. Before the first Set nothing held is due. Thread-safe.
+/// the process's lockstep loop (service::Participant) and moved on within the step to each radio
+/// hop's read by the process that reads the hop (radio::HopSchedule: the estimator per round), and
+/// read by its radio readers when RadioEmulation::run_time is set. Before the first Set nothing
+/// held is due. Thread-safe.
 class RunClock {
  public:
   /// The run time is now `sim_time_ns` (ns since the run's start).
@@ -143,7 +147,7 @@ struct TransportOptions {
 };
 
 /// Counters of one link (sender -> this reader): radio::LinkCounters (received, accepted,
-/// dropped_range, dropped_loss, rejected, delayed, delay_sum_s, delay_max_s).
+/// dropped_range, dropped_loss, rejected, delayed, late, delay_sum_s, delay_max_s).
 using LinkCounters = radio::LinkCounters;
 
 /// Radio range of the reader's vehicle: own position (updated by the owner) and C_r. Thread-safe.
@@ -236,8 +240,10 @@ class Reader {
  public:
   /// Keep-predicate on the converted sample; false = "dropped by range".
   using Filter = std::function<bool(const T&)>;
-  /// Told of a sample the run-clock delay makes due after its own send time (SetLateHook).
+  /// Told of a sample the run-clock delay makes due after the hop that needs it (SetLateHook).
   using LateHook = std::function<void(const T&)>;
+  /// When a sample crosses the radio on the run clock (SetHopSchedule).
+  using HopOf = std::function<radio::Hop(const T&)>;
   /// Validation on the converted sample (e.g. protocol::IsValid); false = "rejected".
   using Validator = std::function<bool(const T&, std::string* why)>;
   /// Writer check on a validated sample (see SetWriterCheck).
@@ -411,11 +417,20 @@ class Reader {
     run_clock_ = std::move(clock);
   }
   /// With a run clock: `hook` is told (in the thread that calls Take(), before validation) of every
-  /// sample that arrives with a delay that makes it due after its own send time, i.e. not usable at
-  /// the step it was sent for: whoever waits for it can stop waiting (it comes out at a later step).
+  /// sample that arrives with a delay that makes it due after the hop that needs it (SetHopSchedule;
+  /// without one, after its own send stamp), i.e. not usable at the read it was sent for: whoever
+  /// waits for it can stop waiting (it comes out later). Counted `late` with or without a hook.
   void SetLateHook(LateHook hook) {
     std::lock_guard lock(mu_);
     late_hook_ = std::move(hook);
+  }
+  /// With a run clock: `hop` says when each sample leaves (its delay counts from hop.sent) and by
+  /// when it is needed (hop.needed, the read of its hop; later is late), e.g. radio::HopSchedule's
+  /// hops of a lockstep step. Unset: both are the sample's send stamp (header.stamp_ns), so any
+  /// delay makes it late. Called before validation: it must accept any sample.
+  void SetHopSchedule(HopOf hop) {
+    std::lock_guard lock(mu_);
+    hop_of_ = std::move(hop);
   }
   /// Own position for the link distance when no RadioRange is set. With `learn_from` a vehicle id,
   /// every validated sample of that sender with a finite SenderPosition() updates it.
@@ -514,12 +529,15 @@ class Reader {
     const double delay_s = delay_ ? delay_->Draw(sender, delay_->model().per_m_s > 0.0 ? LinkDistance(s) : kNaN) : 0.0;
     if (run_clock_) {
       // On the run clock the arrival is the send time: the line holds it until send + delay.
-      const core::TimePoint sent{std::chrono::nanoseconds(s.header.stamp_ns)};
-      const std::uint64_t delayed_before = c.delayed;
+      const core::TimePoint stamp{std::chrono::nanoseconds(s.header.stamp_ns)};
+      const radio::Hop hop = hop_of_ ? hop_of_(s) : radio::Hop{stamp, stamp};
       std::optional<T> late;
       if (late_hook_) late = s;
-      held_.Admit(sender, HeldSample{std::move(s), writer}, sent, delay_s, &c);
-      if (late && c.delayed > delayed_before) late_hook_(*late);
+      core::TimePoint due{};
+      if (held_.Admit(sender, HeldSample{std::move(s), writer}, hop.sent, delay_s, &c, &due) && due > hop.needed) {
+        ++c.late;
+        if (late) late_hook_(*late);
+      }
       return;
     }
     held_.Admit(sender, HeldSample{std::move(s), writer}, now, delay_s, &c);
@@ -602,6 +620,7 @@ class Reader {
   WriterCheck writer_check_;
   std::shared_ptr<const RunClock> run_clock_;  ///< SetRunClock: delay on the run time
   LateHook late_hook_;
+  HopOf hop_of_;                       ///< SetHopSchedule: each sample's hop on the run clock
   radio::DelayLine<HeldSample> held_;  ///< the delay line (every sample passes it; due = arrival without delay)
   std::shared_ptr<RadioRange> own_position_;
   VehicleId learn_from_ = kInvalidVehicle;
