@@ -34,6 +34,7 @@ class ControlService {
                      ? 0U
                      : static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
         range_(sc.radio.range_m),
+        run_clock_(t.run_clock()),
         lockstep_(t, {id_, transport::ProcessKind::kControl}),
         heartbeat_(t, {id_, transport::ProcessKind::kControl}) {
     if (args.radio_in_network) network_range_.emplace(t, id_, sc.radio.range_m);
@@ -69,6 +70,8 @@ class ControlService {
     states_->SetLateHook([this](const VehicleStatePacket& p) {
       state_seen_[p.header.sender] = std::max(state_seen_[p.header.sender], p.step + 1);
     });
+    // The states' hop of a step on the run clock, as the estimator's and sim::Simulation's.
+    if (hops_) states_->SetHopSchedule([s = *hops_](const VehicleStatePacket& p) { return sim::StateHop(s, p); });
     const double loss = args.loss >= 0.0 ? args.loss : sc.radio.loss;
     if (loss > 0.0 || sc.radio.loss_per_m > 0.0) {
       // The estimator's loss on the same links: in the simulator the two share one neighbour table.
@@ -111,6 +114,11 @@ class ControlService {
   void StepOnce(const transport::ClockTickPacket& tick) {
     const std::uint64_t k = tick.step;
     current_step_ = k;
+    // The step's state read (radio::HopSchedule): what the radio delay makes due by then is heard.
+    if (hops_) {
+      const core::TimePoint step_start{std::chrono::nanoseconds(tick.sim_time_ns)};
+      run_clock_->Set(hops_->State(step_start).needed.time_since_epoch().count());
+    }
     if (network_range_ && !network_range_->Update(k, Deadline())) {
       std::cerr << "swarmtrack-control: no ground truth for step " << k << ": waiting for every live vehicle\n";
     }
@@ -215,12 +223,16 @@ class ControlService {
   static constexpr double kNoRange = 1e300;   ///< table range with --radio-range network
   std::optional<NetworkRange> network_range_;  ///< --radio-range network: whom to wait for
   std::uint64_t accepted_beyond_range_ = 0;    ///< --radio-range network: states used from beyond C_r
+  std::shared_ptr<transport::RunClock> run_clock_;  ///< the states reader's run time (see hops_)
   Participant lockstep_;
   std::unique_ptr<transport::Reader<TargetEstimatePacket>> estimates_;
   std::unique_ptr<transport::Reader<VehicleStatePacket>> states_;
   std::unique_ptr<transport::Writer<SetpointPacket>> setpoints_;
   std::set<VehicleId> alive_;
   bool late_states_heard_ = sc_.radio.has_delay() && !args_.realtime;  ///< see states_->SetLateHook
+  /// Lockstep with a radio delay: when a step's states are sent and read on the run clock.
+  std::optional<radio::HopSchedule> hops_ =
+      late_states_heard_ ? std::optional<radio::HopSchedule>(sim::HopScheduleOf(sc_)) : std::nullopt;
   std::map<VehicleId, std::uint64_t> state_seen_;  // 1 + newest step of a state that arrived (before loss)
   std::uint64_t current_step_ = 0;
   service::StepAdmission<TargetEstimatePacket> estimate_admission_{id_, 0, {.behind = 0, .ahead = 1}, &current_step_};

@@ -80,7 +80,8 @@ class EstimatorService {
         rounds_({.self = id_,
                  .vehicles = n_,
                  .rounds_per_step = estimator_.rounds_per_step(),
-                 .step_budget = core::Seconds(0.5 * (args.realtime ? sc.dt_s : args.lease_s))}),
+                 .step_budget =
+                     core::Seconds(radio::HopSchedule::kBudgetFraction * (args.realtime ? sc.dt_s : args.lease_s))}),
         // --radio-range network: the network applies C_r; the neighbours are those heard this step
         // (the lockstep step waits for every reachable one), not those heard within the timeout: a
         // stale entry of a vehicle now out of range would count in the consensus degree.
@@ -89,6 +90,7 @@ class EstimatorService {
                    ? 0U
                    : static_cast<std::uint64_t>(std::llround(sc.radio.neighbour_timeout_s / sc.dt_s))),
         range_(std::make_shared<transport::RadioRange>(sc.radio.range_m)),
+        run_clock_(t.run_clock()),
         lockstep_(t, {id_, transport::ProcessKind::kEstimator}),
         heartbeat_(t, {id_, transport::ProcessKind::kEstimator}) {
     if (args.radio_in_network) network_range_.emplace(t, id_, sc.radio.range_m);
@@ -149,6 +151,11 @@ class EstimatorService {
       if (rounds_.Validate(p, &why) && (network_range_ || range_->InRange(p.sender_position)))
         rounds_.ConsensusArrived(p);
     });
+    if (hops_) {  // each hop of a step at its own run time, as sim::Simulation (radio::HopSchedule)
+      states_->SetHopSchedule([s = *hops_](const VehicleStatePacket& p) { return sim::StateHop(s, p); });
+      consensus_->SetHopSchedule(
+          [s = *hops_, e = sc.estimator](const ConsensusPacket& p) { return sim::ConsensusHop(s, e, p); });
+    }
     // Stateful checks only for what passed the stateless ones: the writer that speaks for the
     // sender, then one packet per key (the same again is a duplicate, a different one from that
     // writer a conflict: neither copy is used).
@@ -299,6 +306,9 @@ class EstimatorService {
     auto beyond = [&](VehicleId j, const Vec3& sender_position) {
       return network_range_ ? !network_range_->Reachable(j) : !range_->InRange(sender_position);
     };
+    // The state read of the step (radio::HopSchedule): what the delay makes due by then comes out.
+    const core::TimePoint step_start{std::chrono::nanoseconds(tick.sim_time_ns)};
+    if (hops_) run_clock_->Set(hops_->State(step_start).needed.time_since_epoch().count());
     // States of step k from every other live vehicle (in range or not).
     std::set<VehicleId> fresh;
     {
@@ -344,6 +354,7 @@ class EstimatorService {
       packet.send_mono_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(round_start.time_since_epoch()).count();
       (void)out_->Write(packet);
       rounds_.BeginRound(packet, round_start);
+      if (hops_) run_clock_->Set(hops_->Round(step_start, round).needed.time_since_epoch().count());  // its read
       // Wake when every missing packet can have arrived: one wake-up per round, not one per packet
       // (each a context switch; with 3n+1 processes on 2 cores they were much of a round's time).
       // Nothing completes the round before that many samples arrived, so this never waits longer.
@@ -395,6 +406,7 @@ class EstimatorService {
   std::shared_ptr<transport::RadioRange> range_;
   static constexpr double kNoRange = 1e300;   ///< table range with --radio-range network
   std::optional<NetworkRange> network_range_;  ///< --radio-range network: whom to wait for
+  std::shared_ptr<transport::RunClock> run_clock_;  ///< the radio readers' run time (set per hop, see hops_)
   Participant lockstep_;
   std::unique_ptr<transport::Reader<ObservationPacket>> obs_;
   std::unique_ptr<transport::Reader<VehicleStatePacket>> states_;
@@ -409,6 +421,10 @@ class EstimatorService {
   /// Lockstep with a radio delay: a state of an earlier step is heard at the step it comes due (as
   /// sim::Simulation hears it), not dropped as stale.
   bool late_states_heard_ = sc_.radio.has_delay() && !args_.realtime;
+  /// Lockstep with a radio delay: the run time of each hop of a step (the states' read, each round's
+  /// read), the schedule sim::Simulation follows.
+  std::optional<radio::HopSchedule> hops_ =
+      late_states_heard_ ? std::optional<radio::HopSchedule>(sim::HopScheduleOf(sc_)) : std::nullopt;
   std::uint64_t est_sequence_ = 0;
   std::uint64_t nan_estimates_ = 0;
   std::uint64_t accepted_beyond_range_ = 0;

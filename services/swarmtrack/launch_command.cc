@@ -705,6 +705,11 @@ int LaunchRuns(int argc, char** argv, int runs, std::uint64_t seed, std::string 
     total.radio.delivered += radio.value("delivered", std::uint64_t{0});
     total.radio.dropped_range += radio.value("dropped_range", std::uint64_t{0});
     total.radio.dropped_loss += radio.value("dropped_loss", std::uint64_t{0});
+    if (radio.contains("late")) {
+      total.radio_delay = true;
+      total.radio.late += radio.value("late", std::uint64_t{0});
+      total.radio.late_states += radio.value("late_states", std::uint64_t{0});
+    }
   }
   if (total.per_run.empty()) return worst != 0 ? worst : 1;
   double sum = 0.0;
@@ -1153,6 +1158,7 @@ int RunLaunch(int argc, char** argv) {
   r.seed = sc.seed;
   r.vehicles = sc.vehicles;
   r.estimator = estimation::ToString(sc.estimator.kind);
+  r.radio_delay = sc.radio.has_delay();
   sim::RunMetrics m;
   m.rmse_m = num(result["rmse_m"]);
   m.converged = result.value("converged", false);
@@ -1180,6 +1186,7 @@ int RunLaunch(int argc, char** argv) {
       r.radio.delivered += k.value("accepted", std::uint64_t{0});
       r.radio.dropped_range += k.value("dropped_range", std::uint64_t{0});
       r.radio.dropped_loss += k.value("dropped_loss", std::uint64_t{0});
+      r.radio.late += k.value("late", std::uint64_t{0});
       nlohmann::json l = k;
       l["sender"] = std::stoul(sender);
       l["receiver"] = i;
@@ -1187,6 +1194,7 @@ int RunLaunch(int argc, char** argv) {
       links.push_back(l);
     }
     for (auto& [sender, k] : c["vehicle_state"].items()) {
+      r.radio.late_states += k.value("late", std::uint64_t{0});
       nlohmann::json l = k;
       l["sender"] = std::stoul(sender);
       l["receiver"] = i;

@@ -390,6 +390,7 @@ nlohmann::json CountersJson(const std::map<VehicleId, transport::LinkCounters>& 
                                  {"dropped_loss", k.dropped_loss},
                                  {"rejected", k.rejected},
                                  {"delayed", k.delayed},
+                                 {"late", k.late},
                                  {"delay_mean_s", k.mean_delay_s()},
                                  {"delay_max_s", k.delay_max_s}};
   }

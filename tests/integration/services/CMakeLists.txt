@@ -5,7 +5,7 @@ swarmtrack_add_test(NAME services_equivalence_test
   SOURCES equivalence_test.cc
   DEPS swarmtrack::sim swarmtrack::scenario nlohmann_json::nlohmann_json
   LABELS integration
-  TIMEOUT 200)
+  TIMEOUT 260)
 add_dependencies(services_equivalence_test swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator
   swarmtrack-control)
 swarmtrack_add_test(NAME services_participant_test

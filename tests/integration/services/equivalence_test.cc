@@ -2,19 +2,18 @@
 // (same scenario, same seed) within 1e-6 m, on Fast DDS, Cyclone DDS and mixed.
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "swarmtrack/scenario/scenario.h"
+#include "swarmtrack/sim/metrics.h"
 #include "swarmtrack/sim/simulation.h"
 #include "swarmtrack/test_support/support.h"
 
@@ -88,7 +87,23 @@ void CheckEquivalence(const std::string& dds, int domain, const std::vector<std:
   }
   EXPECT_EQ(rows, trace.estimate.size() * static_cast<std::size_t>(sc.vehicles));
   EXPECT_GT(static_cast<double>(valid), min_valid * static_cast<double>(rows));
-  std::cout << dds << ": " << rows << " estimates compared, max difference " << max_diff << " m\n";
+  std::ifstream report_file(run_dir + "/report.json");
+  const nlohmann::json report = nlohmann::json::parse(report_file, nullptr, false);
+  if (sc.radio.has_delay()) {
+    // The same packets late in the readers as in sim::Radio (radio::HopSchedule on both sides), but
+    // for the last step's consensus packets from senders beyond range: no round waits for those, so
+    // an estimator may exit before they arrive (seen: 2 of 6000).
+    ASSERT_TRUE(report.is_object() && report["radio"].contains("late")) << "the launch report counts late packets";
+    const auto late = report["radio"]["late"].get<std::uint64_t>();
+    const std::uint64_t last_step =
+        static_cast<std::uint64_t>(estimation::RoundsPerStep(sc.estimator) * sc.vehicles * (sc.vehicles - 1));
+    EXPECT_LE(late, reference.radio().Totals().late) << "consensus";
+    EXPECT_GE(late + last_step, reference.radio().Totals().late) << "consensus";
+    EXPECT_EQ(report["radio"]["late_states"].get<std::uint64_t>(), reference.radio().Totals().late_states) << "states";
+  }
+  const double rmse = report.is_object() && report["rmse_m"].is_number() ? report["rmse_m"].get<double>() : kNaN;
+  std::cout << dds << ": " << rows << " estimates compared, max difference " << max_diff << " m (launch RMSE " << rmse
+            << " m, simulate " << sim::ComputeRunMetrics(sc, reference.errors()).rmse_m << " m)\n";
 }
 
 TEST(ServicesEquivalence, FastDds) { CheckEquivalence("fastdds", 171); }
@@ -98,10 +113,16 @@ TEST(ServicesEquivalence, CycloneDds) { CheckEquivalence("cyclonedds", 172); }
 // because Cyclone announced multicast locators; the Cyclone config is unicast-only now.
 TEST(ServicesEquivalence, Mixed) { CheckEquivalence("mixed", 173); }
 
-// A radio delay on the lockstep run clock (QOS.md, "Radio emulation"): 20 ms < dt, so every state is
-// heard one step late and no consensus packet makes its round, in the services as in sim::Radio.
+// A radio delay on the lockstep run clock, each hop of a step at its own run time (radio::HopSchedule,
+// QOS.md "Radio emulation"; h = 0.5 dt / 4 = 6.25 ms): 20 ms > h, so every state is heard one step
+// late and no consensus packet makes its round, in the services as in sim::Radio.
 TEST(ServicesEquivalence, CycloneDdsWithRadioDelay) {
   CheckEquivalence("cyclonedds", 174, {"radio.delay_s=0.02"}, 0.0);
+}
+// A delay of U[4, 9) ms straddles h: some packets make their round, others are late (and hold their
+// sender's next ones, first in first out), the same ones in the services' readers as in sim::Radio.
+TEST(ServicesEquivalence, CycloneDdsWithRadioDelayAcrossAHop) {
+  CheckEquivalence("cyclonedds", 178, {"radio.delay_s=0.004", "radio.delay_jitter_s=0.005"}, 0.0);
 }
 
 }  // namespace
