@@ -62,6 +62,14 @@ endfunction()
 # test support library (tests/support) and its main(), which prints SWARMTRACK_TEST_SKIPPED_REGEX's
 # line when a test was skipped and none failed: CTest then reports the binary as skipped.
 set(SWARMTRACK_TEST_SKIPPED_REGEX "swarmtrack-test: [0-9]+ of [0-9]+ tests skipped")
+# A test's CTest timeout is for a build without sanitizers; under one (ASan+UBSan at -O0, TSan) the
+# same test runs several times slower, so its timeout is multiplied by this (ctest --timeout applies
+# only to a test without a TIMEOUT of its own).
+if(SWARMTRACK_SANITIZE)
+  set(SWARMTRACK_TEST_TIMEOUT_FACTOR 3)
+else()
+  set(SWARMTRACK_TEST_TIMEOUT_FACTOR 1)
+endif()
 function(swarmtrack_add_test)
   cmake_parse_arguments(ARG "" "NAME;TIMEOUT;RESOURCE_LOCK" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
@@ -72,6 +80,7 @@ function(swarmtrack_add_test)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
+  math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * ${SWARMTRACK_TEST_TIMEOUT_FACTOR}")
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
   endif()

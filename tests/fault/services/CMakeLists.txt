@@ -18,13 +18,20 @@ target_compile_definitions(services_fault_test PRIVATE
   SWARMTRACK_HOSTILE_PATH="$<TARGET_FILE:swarmtrack_hostile_writer>")
 add_dependencies(services_fault_test swarmtrack_hostile_writer swarmtrack swarmtrack-world swarmtrack-sensing
   swarmtrack-estimator swarmtrack-control)
+# Hostile input into a swarm of each vendor, also under ASan+UBSan (label sanitize_dds: deploy/test.sh).
+set(sanitize_dds_cases HostileWriter AttackImpersonate)
+math(EXPR fault_timeout "90 * ${SWARMTRACK_TEST_TIMEOUT_FACTOR}")
 foreach(case HostileWriter AttackStateFarFuture AttackConsensusAhead AttackRestamp AttackStop AttackImpersonate LaunchInterrupted LauncherKilledChildrenStop
     LossyEquivalenceFastDds LossyEquivalenceCycloneDds LossyEquivalenceMixed
     EstimatorCrashAndRejoin LaunchRestartsCrashedEstimator RendezvousRange Loss20Percent RealtimeConverges RealtimeWithRadioDelay)
   add_test(NAME services_fault_${case} COMMAND services_fault_test --gtest_filter=ServicesFault.${case})
+  set(labels fault)
+  if(case IN_LIST sanitize_dds_cases)
+    list(APPEND labels sanitize_dds)
+  endif()
   # A case that skips itself (the real-time ones on a host that cannot keep real time) shows as
   # skipped, never passed.
-  set_tests_properties(services_fault_${case} PROPERTIES TIMEOUT 90 LABELS fault
+  set_tests_properties(services_fault_${case} PROPERTIES TIMEOUT ${fault_timeout} LABELS "${labels}"
     SKIP_REGULAR_EXPRESSION "${SWARMTRACK_TEST_SKIPPED_REGEX}"
     ENVIRONMENT "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin")
 endforeach()

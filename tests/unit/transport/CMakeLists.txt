@@ -1,7 +1,8 @@
+# sanitize_thread: deploy/test.sh's TSan stage runs these (the readers' pump threads).
 swarmtrack_add_test(NAME transport_inprocess_test
   SOURCES inprocess_test.cc
   DEPS swarmtrack::transport
-  LABELS unit TIMEOUT 60)
+  LABELS unit sanitize_thread TIMEOUT 60)
 
 if(TARGET swarmtrack_transport_fastdds_obj OR (SWARMTRACK_WITH_DDS AND EXISTS ${PROJECT_SOURCE_DIR}/idl/CMakeLists.txt))
   # The conversions are internal to the transport (src/): the tests include them directly and
@@ -23,4 +24,4 @@ endif()
 swarmtrack_add_test(NAME transport_reader_delay_test
   SOURCES reader_delay_test.cc
   DEPS swarmtrack::transport
-  LABELS unit TIMEOUT 60)
+  LABELS unit sanitize_thread TIMEOUT 60)
