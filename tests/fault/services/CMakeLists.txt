@@ -18,8 +18,9 @@ target_compile_definitions(services_fault_test PRIVATE
   SWARMTRACK_HOSTILE_PATH="$<TARGET_FILE:swarmtrack_hostile_writer>")
 add_dependencies(services_fault_test swarmtrack_hostile_writer swarmtrack swarmtrack-world swarmtrack-sensing
   swarmtrack-estimator swarmtrack-control)
-# Hostile input into a swarm of each vendor, also under ASan+UBSan (label sanitize_dds: deploy/test.sh).
-set(sanitize_dds_cases HostileWriter AttackImpersonate)
+# Hostile input into a swarm of each vendor, also under ASan+UBSan (label sanitize_dds: deploy/test.sh):
+# the flood into Fast DDS from Cyclone, targeted attacks into Fast DDS and into Cyclone.
+set(sanitize_dds_cases HostileWriter AttackConsensusAhead AttackImpersonate)
 math(EXPR fault_timeout "90 * ${SWARMTRACK_TEST_TIMEOUT_FACTOR}")
 foreach(case HostileWriter AttackStateFarFuture AttackConsensusAhead AttackRestamp AttackStop AttackImpersonate LaunchInterrupted LauncherKilledChildrenStop
     LossyEquivalenceFastDds LossyEquivalenceCycloneDds LossyEquivalenceMixed
@@ -46,6 +47,7 @@ set_target_properties(bad_input_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJE
 target_compile_definitions(bad_input_test PRIVATE SWARMTRACK_HOSTILE_PATH="$<TARGET_FILE:swarmtrack_hostile_writer>")
 add_dependencies(bad_input_test swarmtrack_hostile_writer swarmtrack swarmtrack-estimator)
 add_test(NAME services_bad_input COMMAND bad_input_test)
-set_tests_properties(services_bad_input PROPERTIES TIMEOUT 120 LABELS integration
+math(EXPR bad_input_timeout "120 * ${SWARMTRACK_TEST_TIMEOUT_FACTOR}")
+set_tests_properties(services_bad_input PROPERTIES TIMEOUT ${bad_input_timeout} LABELS "integration;sanitize_dds"
   SKIP_REGULAR_EXPRESSION "${SWARMTRACK_TEST_SKIPPED_REGEX}"
   ENVIRONMENT "SWARMTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR};SWARMTRACK_BIN_DIR=${PROJECT_BINARY_DIR}/bin")

@@ -1,17 +1,18 @@
 if(NOT TARGET swarmtrack-world OR NOT TARGET swarmtrack)
   return()
 endif()
+# sanitize_dds: also under ASan+UBSan (deploy/test.sh): swarms on each vendor, mixed and delayed.
 swarmtrack_add_test(NAME services_equivalence_test
   SOURCES equivalence_test.cc
   DEPS swarmtrack::sim swarmtrack::scenario nlohmann_json::nlohmann_json
-  LABELS integration
+  LABELS integration sanitize_dds
   TIMEOUT 200)
 add_dependencies(services_equivalence_test swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator
   swarmtrack-control)
 swarmtrack_add_test(NAME services_participant_test
   SOURCES participant_test.cc
   DEPS swarmtrack::service
-  LABELS integration)
+  LABELS integration sanitize_thread)
 # In process, and the chameleon and videography services over Cyclone DDS (domain 201).
 swarmtrack_add_test(NAME services_heartbeat_test
   SOURCES heartbeat_test.cc
@@ -24,7 +25,7 @@ add_dependencies(services_heartbeat_test swarmtrack-chameleon-sensing swarmtrack
 swarmtrack_add_test(NAME services_arguments_test
   SOURCES arguments_test.cc
   DEPS swarmtrack::transport
-  LABELS integration)
+  LABELS integration sanitize_dds)
 add_dependencies(services_arguments_test swarmtrack swarmtrack-estimator swarmtrack-discovery)
 # launch --seed / --runs against simulate (domains 175, 176).
 swarmtrack_add_test(NAME services_launch_runs_test
