@@ -63,43 +63,100 @@ run_ctest "$root/werror" --timeout 600 -LE 'scale|loss_sweep'
 end werror
 
 # Report only for now: the findings are listed in the README ("CI stages") for their owners. Over
-# the whole tree clang-tidy takes longer than the build on 2 cores; CI checks the 20 files changed
-# most recently in the last 30 commits (~8 s each; TIDY=all: every file).
+# the whole tree clang-tidy takes longer than the build on 2 cores; CI checks the 10 files changed
+# most recently in the last 30 commits (~10 s each; TIDY=all: every file).
 begin tidy
 if [[ "${TIDY:-recent}" == all ]]; then
   bash deploy/check-tidy.sh "$root/werror" --report-only
 else
-  bash deploy/check-tidy.sh "$root/werror" --report-only --recent 30 --max-files 20
+  bash deploy/check-tidy.sh "$root/werror" --report-only --recent 30 --max-files 10
 fi
 end tidy
 
-# The sanitizer stages cover what has been seen clean under them: the unit tests (ASan+UBSan) and
-# the in-process transport's threads (TSan), both without DDS. Over the DDS integration tests
-# ASan stops in Fast DDS 2.9.1 itself (new-delete-type-mismatch deleting a StatisticsReaderImpl as
-# an RTPSReader, at every reader's deletion): README, "Tests and CI".
+# Sanitizer reports go to files (log_path=DIR/NAME.PID), one per process that had one: a service
+# that a test spawns reports there too, even when the test only reads its output. Prints them and
+# fails when there is one.
+check_sanitizer_reports() {
+  local dir="$1"
+  local reports=()
+  mapfile -t reports < <(find "$dir" -type f 2>/dev/null | sort)
+  ((${#reports[@]} == 0)) && return 0
+  echo "-- ${#reports[@]} processes reported under a sanitizer ($dir):"
+  local f
+  for f in "${reports[@]}"; do
+    echo "   == $f"
+    head -80 "$f" | sed 's/^/   /'
+  done
+  return 1
+}
+
+# ASan+UBSan: the unit tests, then the DDS integration tests labelled sanitize_dds (the transport on
+# both vendors, the services under hostile input); one build, only the targets these need.
 begin asan
 # -O0 (Debug): at -O1, GCC 12 reports a false maybe-uninitialized inside std::regex under ASan, and
 # -Werror makes it fatal. -g1: line tables for the reports' stacks, less build time than -g.
 cmake -S . -B "$root/asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" \
   -DCMAKE_C_FLAGS_DEBUG="-O0 -g1" -DSWARMTRACK_WERROR=ON -DSWARMTRACK_SANITIZE=address \
-  -DSWARMTRACK_WITH_DDS=OFF -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
-# Only what the stage runs: bin/ and the selected tests' binaries (deploy/ci-targets.py).
-mapfile -t asan_targets < <(python3 deploy/ci-targets.py "$root/asan" -L unit -LE heavy)
-cmake --build "$root/asan" -j "$jobs" --target "${asan_targets[@]}"
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
+# Only what the stage runs: the selected tests' binaries with what their CMake says they spawn
+# (deploy/ci-targets.py), and the CLI, which the unit tests' scripts run.
+mapfile -t asan_targets < <(python3 deploy/ci-targets.py "$root/asan" --tests-only -L 'unit|sanitize_dds' -LE heavy)
+cmake --build "$root/asan" -j "$jobs" --target "${asan_targets[@]}" swarmtrack
+asan_reports="$(cd "$root/asan" && pwd)/sanitizer-reports"
+rm -rf "$asan_reports"
+mkdir -p "$asan_reports"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$asan_reports/ubsan"
 # Not the `heavy` label (the MPC and the in-process videography flight: Ceres solves by the
 # thousand, minutes each under ASan on 2 cores): ctest --test-dir build-ci/asan -L heavy by hand.
-run_ctest "$root/asan" -L unit -LE heavy --timeout 900
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:log_path=$asan_reports/asan"
+san_rc=0
+run_ctest "$root/asan" -L unit -LE heavy --timeout 900 || san_rc=$?
+check_sanitizer_reports "$asan_reports" || san_rc=1
+((san_rc == 0)) || exit "$san_rc"
+# new_delete_type_mismatch=0 for the DDS tests only: Fast DDS 2.9.1 (Debian 12) deletes every
+# reader's StatisticsReaderImpl (64 bytes) as an RTPSReader (56) in RTPSReader::~RTPSReader, called
+# from DataReaderImpl::stop, a bug of the library that ASan reports at every reader's deletion and
+# that stops the process. The unit tests above keep the check.
+export ASAN_OPTIONS="$ASAN_OPTIONS:new_delete_type_mismatch=0"
+run_ctest "$root/asan" -L sanitize_dds --timeout 900 || san_rc=$?
+check_sanitizer_reports "$asan_reports" || san_rc=1
+((san_rc == 0)) || exit "$san_rc"
 unset ASAN_OPTIONS UBSAN_OPTIONS
 end asan
 
+# TSan: the transport tests on every vendor (the readers' pump threads, the vendors' listener
+# threads calling ours) and the bearing-only services in two launches (mixed vendors: lockstep,
+# and real time with an emulated radio delay, where every reader runs a pump thread). Only those
+# targets are built; the launcher is the werror build's (it only supervises the services).
 begin tsan
-cmake -S . -B "$root/tsan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSWARMTRACK_WERROR=ON \
-  -DSWARMTRACK_SANITIZE=thread -DSWARMTRACK_WITH_DDS=OFF -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
-tsan_tests='^transport_(inprocess|reader_delay)_test$'
-cmake --build "$root/tsan" -j "$jobs" --target transport_inprocess_test transport_reader_delay_test
-export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/deploy/tsan.supp"
-run_ctest "$root/tsan" -R "$tsan_tests" --timeout 900
+cmake -S . -B "$root/tsan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+  -DSWARMTRACK_WERROR=ON -DSWARMTRACK_SANITIZE=thread -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
+tsan_services=(swarmtrack-world swarmtrack-sensing swarmtrack-estimator swarmtrack-control)
+mapfile -t tsan_targets < <(python3 deploy/ci-targets.py "$root/tsan" --tests-only -L sanitize_thread)
+cmake --build "$root/tsan" -j "$jobs" --target "${tsan_targets[@]}" "${tsan_services[@]}"
+tsan_reports="$(cd "$root/tsan" && pwd)/sanitizer-reports"
+rm -rf "$tsan_reports"
+mkdir -p "$tsan_reports"
+# Fast DDS and Cyclone DDS are not built with TSan: ignore_noninstrumented_modules=1 keeps TSan
+# from reporting on the libc calls they make, whose synchronisation it cannot see (deploy/tsan.supp
+# says what it reported without the flag); suppressions there are of vendor frames only.
+export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 ignore_noninstrumented_modules=1 suppressions=$PWD/deploy/tsan.supp log_path=$tsan_reports/tsan"
+san_rc=0
+run_ctest "$root/tsan" -L sanitize_thread --timeout 900 || san_rc=$?
+tsan_launch() {
+  local name="$1"
+  shift
+  echo "-- tsan launch $name: $*"
+  "$root/werror/bin/swarmtrack" launch scenarios/paper/tracking-eight.toml --quiet --dds mixed \
+    --bin-dir "$root/tsan/bin" --run-dir "$root/tsan/launch-$name" --prefix "tsan$$$name/" "$@" ||
+    { echo "tsan launch $name failed (logs: $root/tsan/launch-$name)"; return 1; }
+}
+tsan_launch lockstep --domain 230 --set vehicles=3 --set duration_s=5 --set metrics.steady_after_s=2 || san_rc=1
+tsan_launch realtime-delay --domain 231 --realtime --set vehicles=3 --set duration_s=5 --set metrics.steady_after_s=2 \
+  --set dt_s=0.25 --set radio.delay_s=0.02 --set radio.delay_jitter_s=0.005 --set radio.delay_per_m_s=1e-5 || san_rc=1
+check_sanitizer_reports "$tsan_reports" || san_rc=1
+((san_rc == 0)) || exit "$san_rc"
 unset TSAN_OPTIONS
 end tsan
 
