@@ -57,6 +57,26 @@ std::vector<T> TakeAtLeast(Reader<T>& r, std::size_t want) {
 
 class EndpointOptionsTest : public ::testing::TestWithParam<Case> {};
 
+// A topic prefix Cyclone DDS cannot take in a topic name is refused at the participant, naming the
+// prefix (it used to fail only at the first endpoint, reported by a service as "endpoint creation
+// failed"); Fast DDS and in-process take it.
+TEST_P(EndpointOptionsTest, TopicPrefixCycloneCannotTakeIsNamed) {
+  TransportOptions o;
+  o.domain_id = GetParam().domain;
+  o.topic_prefix = "run-1/";
+  o.name = "bad-prefix";
+  auto t = MakeTransport(GetParam().vendor, o);
+  if (GetParam().vendor != Vendor::kCycloneDds) {
+    ASSERT_TRUE(t.ok()) << t.error().ToString();
+    EXPECT_TRUE(t.value()->CreateReader<ConsensusPacket>().ok());
+    return;
+  }
+  ASSERT_FALSE(t.ok());
+  EXPECT_NE(t.error().ToString().find("topic prefix 'run-1/'"), std::string::npos) << t.error().ToString();
+  o.topic_prefix = "1run/";
+  EXPECT_FALSE(MakeTransport(GetParam().vendor, o).ok());
+}
+
 TEST_P(EndpointOptionsTest, ReaderIgnoresItsOwnParticipant) {
   auto a = Make(GetParam(), "a");
   auto b = Make(GetParam(), "b");

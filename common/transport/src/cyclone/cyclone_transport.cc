@@ -8,6 +8,7 @@
 #include <dds/dds.h>
 
 #include <algorithm>
+#include <cctype>
 #include <condition_variable>
 #include <filesystem>
 #include <map>
@@ -399,6 +400,19 @@ class CddsParticipant final : public ParticipantBackend {
   Vendor vendor() const override { return Vendor::kCycloneDds; }
 
   Status Init() {
+    // Cyclone refuses a topic name with any other character (dds_create_topic: BAD_PARAMETER, at the
+    // first endpoint, where a service only said "endpoint creation failed"); Fast DDS takes them,
+    // so a prefix such as "run-1/" worked on Fast DDS and failed only on a mixed swarm's Cyclone side.
+    const std::string& prefix = options_.topic_prefix;
+    const auto bad = std::find_if(prefix.begin(), prefix.end(), [](char c) {
+      return !(std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '/');
+    });
+    if (bad != prefix.end() || (!prefix.empty() && std::isdigit(static_cast<unsigned char>(prefix[0])) != 0)) {
+      return MakeError(
+          Vendor::kCycloneDds, "create_participant", -1,
+          "topic prefix '" + prefix +
+              "': Cyclone DDS topic names take only letters, digits, '_' and '/', not starting with a digit");
+    }
     auto domain = AcquireDomain(options_);
     if (!domain.ok()) return domain.error();
     core_->domain_id = options_.domain_id;
