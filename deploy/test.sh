@@ -3,8 +3,10 @@
 #   format   every tracked C++ file against .clang-format (report only, see below)
 #   werror   warnings-as-errors build, every test (unit, integration, fault; not the scale label)
 #   tidy     clang-tidy (.clang-tidy) over common/ and services/ with the werror build's flags
-#   asan     AddressSanitizer + UndefinedBehaviorSanitizer build without DDS: the unit tests
-#   tsan     ThreadSanitizer build without DDS: the in-process transport tests (the readers' threads)
+#   asan     AddressSanitizer + UndefinedBehaviorSanitizer build with DDS: the unit tests, then the
+#            DDS tests labelled sanitize_dds (transport on both vendors, swarms under hostile input)
+#   tsan     ThreadSanitizer build of the transport and the bearing-only services: the tests
+#            labelled sanitize_thread (transport on every vendor) and two mixed-vendor launches
 #   bench    a short smoke run of the benchmarks
 # A test that skipped (GTEST_SKIP) shows as skipped in CTest; every stage says how many did, and why.
 # Assumes deploy/install-deps.sh has run. Usage: deploy/test.sh [BUILD_ROOT]
@@ -144,16 +146,18 @@ mkdir -p "$tsan_reports"
 export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 ignore_noninstrumented_modules=1 suppressions=$PWD/deploy/tsan.supp log_path=$tsan_reports/tsan"
 san_rc=0
 run_ctest "$root/tsan" -L sanitize_thread --timeout 900 || san_rc=$?
+tsan_dir="$(cd "$root/tsan" && pwd)"
 tsan_launch() {
   local name="$1"
   shift
   echo "-- tsan launch $name: $*"
   "$root/werror/bin/swarmtrack" launch scenarios/paper/tracking-eight.toml --quiet --dds mixed \
-    --bin-dir "$root/tsan/bin" --run-dir "$root/tsan/launch-$name" --prefix "tsan$$$name/" "$@" ||
-    { echo "tsan launch $name failed (logs: $root/tsan/launch-$name)"; return 1; }
+    --bin-dir "$tsan_dir/bin" --run-dir "$tsan_dir/launch-$name" --prefix "tsan$$$name/" "$@" \
+    >"$tsan_dir/launch-$name.out" 2>&1 ||
+    { cat "$tsan_dir/launch-$name.out"; echo "tsan launch $name failed (logs: $tsan_dir/launch-$name)"; return 1; }
 }
 tsan_launch lockstep --domain 230 --set vehicles=3 --set duration_s=5 --set metrics.steady_after_s=2 || san_rc=1
-tsan_launch realtime-delay --domain 231 --realtime --set vehicles=3 --set duration_s=5 --set metrics.steady_after_s=2 \
+tsan_launch realtime --domain 231 --realtime --set vehicles=3 --set duration_s=5 --set metrics.steady_after_s=2 \
   --set dt_s=0.25 --set radio.delay_s=0.02 --set radio.delay_jitter_s=0.005 --set radio.delay_per_m_s=1e-5 || san_rc=1
 check_sanitizer_reports "$tsan_reports" || san_rc=1
 ((san_rc == 0)) || exit "$san_rc"
