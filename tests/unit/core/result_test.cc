@@ -51,5 +51,17 @@ TEST(Status, OkOrError) {
   EXPECT_EQ(MakeError("just a message").code, -1);
 }
 
+// A loader reports every problem of a file in one Error, one per line.
+TEST(Error, SeveralProblemsOnePerLine) {
+  const Error e = MakeError("scenario", "", 4, JoinLines({"a.toml:1:1: first", "a.toml:2:1: second"}));
+  EXPECT_EQ(e.message, "a.toml:1:1: first\na.toml:2:1: second");
+  EXPECT_EQ(e.Lines(), (std::vector<std::string>{"a.toml:1:1: first", "a.toml:2:1: second"}));
+  EXPECT_EQ(MakeError("one").Lines(), std::vector<std::string>{"one"});
+  EXPECT_TRUE(MakeError("").Lines().empty());
+  EXPECT_EQ(MakeError("x\n").Lines(), std::vector<std::string>{"x"});
+  EXPECT_EQ(MakeError("x\n\ny").Lines(), (std::vector<std::string>{"x", "", "y"}));
+  EXPECT_EQ(JoinLines({}), "");
+}
+
 }  // namespace
 }  // namespace swarmtrack::core

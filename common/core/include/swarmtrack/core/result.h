@@ -1,14 +1,18 @@
 #pragma once
 /// The one way a library reports failure: a value or an Error (code and message), as Result<T>,
 /// or success or an Error, as Status. Nothing throws across a library boundary. Used by the
-/// transport (transport::Result / transport::Status are these), the chameleon geometry and solvers
-/// and the loaders. Configuration validation keeps its predicate style, `bool IsValid(std::string*
-/// why)`, which a loader turns into an Error when it fails.
+/// transport (transport::Result / transport::Status are these), the chameleon geometry and solvers,
+/// the scenario and recording loaders, the planners, the sinks and writers. Each library names its
+/// errors with its `source` and an ErrorCode enum of its own (e.g. scenario/error.h,
+/// chameleon/status.h) as `code`. A loader that finds several problems in one file reports them in
+/// one Error, one per line (Lines()). Configuration validation keeps its predicate style, `bool
+/// IsValid(std::string* why)`, which a loader turns into an Error when it fails.
 
 #include <cstdint>
 #include <string>
 #include <utility>
 #include <variant>
+#include <vector>
 
 namespace swarmtrack::core {
 
@@ -36,6 +40,20 @@ struct Error {
     if (!message.empty()) s += (s.empty() ? "" : ": ") + message;
     return s;
   }
+
+  /// The message's lines (none for an empty message): a loader that finds several problems in
+  /// one file reports them all, one per line, e.g. to print each with the caller's prefix.
+  std::vector<std::string> Lines() const {
+    std::vector<std::string> lines;
+    std::size_t start = 0;
+    while (start < message.size()) {
+      std::size_t end = message.find('\n', start);
+      if (end == std::string::npos) end = message.size();
+      lines.push_back(message.substr(start, end - start));
+      start = end + 1;
+    }
+    return lines;
+  }
 };
 
 inline Error MakeError(std::string source, std::string operation, std::int32_t code, std::string message) {
@@ -43,6 +61,13 @@ inline Error MakeError(std::string source, std::string operation, std::int32_t c
 }
 /// An error with a message alone (code -1).
 inline Error MakeError(std::string message) { return Error{{}, {}, -1, std::move(message)}; }
+
+/// `lines` joined by '\n': one message reporting several problems (Error::Lines() splits it).
+inline std::string JoinLines(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const auto& l : lines) s += (s.empty() ? "" : "\n") + l;
+  return s;
+}
 
 /// Value or Error (std::expected is C++23).
 template <typename T>
