@@ -38,13 +38,12 @@ struct Context {
 };
 
 Scenario Load(const Context& c, const std::string& name, const std::vector<Override>& overrides) {
-  Scenario s;
-  std::vector<std::string> errors;
-  if (!swarmtrack::scenario::LoadScenario((c.scenarios / (name + ".toml")).string(), overrides, &s, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = swarmtrack::scenario::LoadScenario((c.scenarios / (name + ".toml")).string(), overrides);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     std::exit(2);
   }
-  return s;
+  return std::move(loaded).value();
 }
 
 swarmtrack::sim::BatchReport Batch(const Context& c, const Scenario& s, const std::string& label, int runs = -1) {

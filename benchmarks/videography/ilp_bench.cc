@@ -109,11 +109,12 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   vg::VideographyScenario base;
-  std::vector<std::string> errors;
-  if (!vg::LoadVideographyScenario(scenario, {}, &base, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = vg::LoadVideographyScenario(scenario, {});
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  base = std::move(loaded).value();
   std::vector<Row> rows;
   rows.push_back(Measure("paper", base, 20, 2, repeats, time_limit_s));
   if (!quick) {

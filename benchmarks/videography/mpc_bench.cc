@@ -82,11 +82,12 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   vg::VideographyScenario s;
-  std::vector<std::string> errors;
-  if (!vg::LoadVideographyScenario(scenario, {}, &s, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = vg::LoadVideographyScenario(scenario, {});
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  s = std::move(loaded).value();
   vg::Plan plan;
   std::string why;
   vg::IlpOptions io;

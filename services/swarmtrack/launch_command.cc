@@ -374,11 +374,12 @@ int LaunchVideography(int argc, char** argv) {
   }
   if (seed >= 0) sets.push_back("seed=" + std::to_string(seed));
   videography::VideographyScenario sc;
-  std::vector<std::string> errors;
-  if (!videography::LoadVideographyScenario(scenario_path, sets, &sc, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = videography::LoadVideographyScenario(scenario_path, sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  sc = std::move(loaded).value();
   if (const int rc = PrepareRun({"swarmtrack-videography-planner", "swarmtrack-videography-world",
                                  "swarmtrack-videography-sensing", "swarmtrack-videography-drone"},
                                 bin_dir, &domain, &run_dir, &prefix);
@@ -848,11 +849,12 @@ int RunLaunch(int argc, char** argv) {
   if (runs > 1) {
     if (seed_opt->count() == 0) {
       scenario::Scenario sc;
-      std::vector<std::string> errors;
-      if (!scenario::LoadScenarioWithSets(scenario_path, sets, &sc, &errors)) {
-        for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+      auto loaded = scenario::LoadScenarioWithSets(scenario_path, sets);
+      if (!loaded) {
+        for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
         return 2;
       }
+      sc = std::move(loaded).value();
       seed = sc.seed;
     }
     return LaunchRuns(argc, argv, runs, seed, run_dir, json_path);
@@ -921,11 +923,12 @@ int RunLaunch(int argc, char** argv) {
     return 2;
   }
   scenario::Scenario sc;
-  std::vector<std::string> errors;
-  if (!scenario::LoadScenarioWithSets(scenario_path, sets, &sc, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = scenario::LoadScenarioWithSets(scenario_path, sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  sc = std::move(loaded).value();
   // One source for the limit: the services' (GroundTruth carries transport::kMaxTruthVehicles), checked
   // here before any process starts.
   if (sc.vehicles > static_cast<int>(transport::kMaxTruthVehicles)) {

@@ -610,11 +610,12 @@ int RunNetlab(int argc, char** argv) {
     return 2;
   }
   scenario::Scenario sc;
-  std::vector<std::string> errors;
-  if (!scenario::LoadScenarioWithSets(o.scenario_path, o.sets, &sc, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = scenario::LoadScenarioWithSets(o.scenario_path, o.sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  sc = std::move(loaded).value();
   const int n = sc.vehicles;
   if (n < 1 || n > 200) {
     std::cerr << "swarmtrack netlab: 1..200 vehicles\n";

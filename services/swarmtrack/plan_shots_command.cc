@@ -177,11 +177,12 @@ int RunPlanShots(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   vg::VideographyScenario sc;
-  std::vector<std::string> errors;
-  if (!vg::LoadVideographyScenario(scenario_path, sets, &sc, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = vg::LoadVideographyScenario(scenario_path, sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  sc = std::move(loaded).value();
   vg::IlpOptions options;
   options.time_limit_s = sc.planner.time_limit_s;
   options.lp_path = lp_path;

@@ -314,11 +314,12 @@ int RunRecord(int argc, char** argv) {
   recording::RunInfo info;
   info.command = command;
   if (!scenario_path.empty()) {
-    std::vector<std::string> errors;
-    if (!scenario::LoadScenarioWithSets(scenario_path, sets, &sc, &errors)) {
-      for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+    auto loaded = scenario::LoadScenarioWithSets(scenario_path, sets);
+    if (!loaded) {
+      for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
       return 2;
     }
+    sc = std::move(loaded).value();
     std::ifstream in(scenario_path);
     std::stringstream text;
     text << in.rdbuf();

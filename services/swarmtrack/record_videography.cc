@@ -120,11 +120,12 @@ nlohmann::json Stats(const Topic<T>& tp, std::uint64_t* missed, std::uint64_t* b
 int RunRecordVideography(const VideographyRecordArgs& a) {
   namespace vg = videography;
   vg::VideographyScenario sc;
-  std::vector<std::string> errors;
-  if (!vg::LoadVideographyScenario(a.scenario_path, a.sets, &sc, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = vg::LoadVideographyScenario(a.scenario_path, a.sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  sc = std::move(loaded).value();
   recording::VideographyRunInfo info;
   info.command = a.command;
   info.scenario_path = a.scenario_path;

@@ -132,11 +132,12 @@ int RunSimulate(int argc, char** argv) {
   }
 
   scenario::Scenario sc;
-  std::vector<std::string> errors;
-  if (!scenario::LoadScenarioWithSets(scenario_path, sets, &sc, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = scenario::LoadScenarioWithSets(scenario_path, sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  sc = std::move(loaded).value();
   sim::BatchOptions options;
   options.runs = runs > 0 ? runs : sc.runs;
   options.seed = seed_given ? seed : sc.seed;

@@ -156,11 +156,12 @@ int RunSimulateVideography(int argc, char** argv) {
   }
   if (seed >= 0) sets.push_back("seed=" + std::to_string(seed));
   vg::VideographyScenario sc;
-  std::vector<std::string> errors;
-  if (!vg::LoadVideographyScenario(scenario_path, sets, &sc, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = vg::LoadVideographyScenario(scenario_path, sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  sc = std::move(loaded).value();
   vg::IlpOptions options;
   options.time_limit_s = sc.planner.time_limit_s;
   vg::Plan plan;

@@ -29,11 +29,12 @@ int Parse(int argc, char** argv, const std::string& name, const std::string& rol
   if (rc >= 0) return rc;
   std::vector<std::string> sets = args->sets;
   if (opt->seed >= 0) sets.push_back("seed=" + std::to_string(opt->seed));
-  std::vector<std::string> errors;
-  if (!vg::LoadVideographyScenario(args->scenario_path, sets, sc, &errors)) {
-    for (const auto& e : errors) std::cerr << name << ": " << e << "\n";
+  auto loaded = vg::LoadVideographyScenario(args->scenario_path, sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << name << ": " << e << "\n";
     return 2;
   }
+  *sc = std::move(loaded).value();
   if ((role == "drone" || role == "sensing") && args->vehicle >= sc->drones) {
     std::cerr << name << ": --vehicle " << args->vehicle << ": the scenario has " << sc->drones << " drones\n";
     return 2;

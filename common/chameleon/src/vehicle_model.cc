@@ -152,7 +152,8 @@ core::Result<ChameleonScenario> LoadChameleonScenario(const std::string& path) {
   for (std::size_t i = 0; i < n; ++i) {
     const std::string t = "targets[" + std::to_string(i) + "].";
     TargetTrajectory tr;
-    const int kind = r.Choice(t + "kind", {"ellipse", "line", "static", "constant-velocity", "figure-eight"});
+    const std::optional<int> kind =
+        r.Choice(t + "kind", {"ellipse", "line", "static", "constant-velocity", "figure-eight"});
     double focal_mm = 50.0;
     r.Real(t + "focal_mm", &focal_mm, 1e-3, 1e4);
     tr.focal_m = focal_mm * 1e-3;
@@ -202,11 +203,12 @@ core::Result<ChameleonScenario> LoadChameleonScenario(const std::string& path) {
   std::uint64_t seed = 1;
   r.U64("chameleon.seed", &seed);
   v.seed = seed;
-  const int strategy = r.Choice("chameleon.strategy", {"naive-uniform", "naive-hull", "analytic", "opt-uniform", "opt-minmax"});
+  const std::optional<int> strategy =
+      r.Choice("chameleon.strategy", {"naive-uniform", "naive-hull", "analytic", "opt-uniform", "opt-minmax"});
   v.strategy = Strategy::kOptUniform;
-  if (strategy >= 0) {
+  if (strategy) {
     const char* names[] = {"naive-uniform", "naive-hull", "analytic", "opt-uniform", "opt-minmax"};
-    (void)ParseStrategy(names[strategy], &v.strategy);
+    (void)ParseStrategy(names[*strategy], &v.strategy);
   }
   double central_focal_mm = 2.0;
   r.Real("chameleon.central_focal_mm", &central_focal_mm, 1e-3, 1e4);

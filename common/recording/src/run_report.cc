@@ -57,17 +57,19 @@ bool ReportFromRecording(const McapReader& reader, RecordedRun* out, std::string
   }
   std::vector<scenario::Override> overrides;
   for (const auto& s : start.value("sets", std::vector<std::string>{})) {
-    scenario::Override o;
-    if (!scenario::ParseOverride(s, &o, why)) return false;
-    overrides.push_back(o);
+    auto o = scenario::ParseOverride(s);
+    if (!o) return (*why = o.error().message, false);
+    overrides.push_back(std::move(o).value());
   }
-  std::vector<std::string> errors;
   out->scenario_path = start.value("scenario_path", "");
-  if (!scenario::ParseScenario(start.value("scenario_toml", ""), out->scenario_path + " (recorded)", overrides,
-                               &out->scenario, &errors)) {
+  auto parsed =
+      scenario::ParseScenario(start.value("scenario_toml", ""), out->scenario_path + " (recorded)", overrides);
+  if (!parsed) {
+    const std::vector<std::string> errors = parsed.error().Lines();
     *why = "recorded scenario: " + (errors.empty() ? std::string("invalid") : errors.front());
     return false;
   }
+  out->scenario = std::move(parsed).value();
   const scenario::Scenario& sc = out->scenario;
   const std::size_t n = static_cast<std::size_t>(sc.vehicles);
 

@@ -140,19 +140,19 @@ void FieldReader::String(const std::string& path, std::string* out) {
   *out = n->as_string()->get();
 }
 
-int FieldReader::Choice(const std::string& path, const std::vector<std::string>& allowed) {
+std::optional<int> FieldReader::Choice(const std::string& path, const std::vector<std::string>& allowed) {
   const toml::node* n = root_.at_path(path).node();
   std::string value;
   const std::size_t before = errors_.size();
   String(path, &value);
-  if (n == nullptr || errors_.size() != before) return -1;
+  if (n == nullptr || errors_.size() != before) return std::nullopt;
   for (std::size_t i = 0; i < allowed.size(); ++i) {
     if (allowed[i] == value) return static_cast<int>(i);
   }
   std::string list;
   for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
   errors_.push_back(Where(path, n) + ": '" + value + "' is not one of: " + list);
-  return -1;
+  return std::nullopt;
 }
 
 namespace {

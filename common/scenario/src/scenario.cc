@@ -43,15 +43,12 @@ bool Scenario::IsValid(std::string* why) const {
   return true;
 }
 
-bool ParseOverride(const std::string& text, Override* out, std::string* why) {
+core::Result<Override> ParseOverride(const std::string& text) {
   const std::size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == text.size()) {
-    if (why != nullptr) *why = "--set expects key=value, got '" + text + "'";
-    return false;
+    return MakeError(ErrorCode::kBadOverride, "--set expects key=value, got '" + text + "'");
   }
-  out->key = text.substr(0, eq);
-  out->value = text.substr(eq + 1);
-  return true;
+  return Override{text.substr(0, eq), text.substr(eq + 1)};
 }
 
 namespace {
@@ -95,14 +92,14 @@ void Read(FieldReader& r, Scenario& s) {
   r.Real("dt_s", &s.dt_s, 1e-4, 10.0);
   r.U64("seed", &s.seed);
   r.Int("runs", &s.runs, 1, 100000);
-  if (int k = r.Choice("estimator", {"static", "dynamic"}); k >= 0) {
-    s.estimator.kind = k == 0 ? estimation::EstimatorKind::kStatic : estimation::EstimatorKind::kDynamic;
+  if (const auto k = r.Choice("estimator", {"static", "dynamic"})) {
+    s.estimator.kind = *k == 0 ? estimation::EstimatorKind::kStatic : estimation::EstimatorKind::kDynamic;
   }
 
-  if (int k = r.Choice("target.motion", {"static", "constant-velocity", "figure-eight", "singer"}); k >= 0) {
-    target::ParseMotionKind(std::vector<std::string>{"static", "constant-velocity", "figure-eight", "singer"}
-                                [static_cast<std::size_t>(k)],
-                            &s.target.kind);
+  if (const auto k = r.Choice("target.motion", {"static", "constant-velocity", "figure-eight", "singer"})) {
+    target::ParseMotionKind(
+        std::vector<std::string>{"static", "constant-velocity", "figure-eight", "singer"}[static_cast<std::size_t>(*k)],
+        &s.target.kind);
   }
   r.Vector2("target.position", &s.target.initial_position, 1e6);
   r.Real("target.speed", &s.target.speed_mps, 0.0, 100.0);
@@ -134,8 +131,8 @@ void Read(FieldReader& r, Scenario& s) {
   r.Real("measurement.dynamic_saturation", &s.estimator.measurement.dynamic_saturation, 0.0, 1.999999);
   r.Real("measurement.along_los_ratio", &s.estimator.measurement.along_los_ratio, 1.0, 1e6);
   r.Int("measurement.forget_after_steps", &s.estimator.forget_after_steps, 0, 10000000);
-  if (int k = r.Choice("consensus.scheme", {"ratio", "metropolis"}); k >= 0) {
-    s.estimator.scheme = k == 0 ? estimation::ConsensusScheme::kRatio : estimation::ConsensusScheme::kMetropolis;
+  if (const auto k = r.Choice("consensus.scheme", {"ratio", "metropolis"})) {
+    s.estimator.scheme = *k == 0 ? estimation::ConsensusScheme::kRatio : estimation::ConsensusScheme::kMetropolis;
   }
   r.Int("consensus.wls_rounds", &s.estimator.wls_rounds, 1, 50);
   r.Int("consensus.rounds_per_exchange", &s.estimator.rounds_per_exchange, 1, 50);
@@ -165,8 +162,8 @@ void Read(FieldReader& r, Scenario& s) {
   r.Vector2("patrol.area_max", &s.patrol.area_max, 1e6);
   r.Real("patrol.speed_mps", &s.patrol.speed_mps, 1e-3, 100.0);
 
-  if (int m = r.Choice("start.mode", {"circle", "random"}); m >= 0) {
-    s.start.mode = m == 0 ? StartMode::kCircle : StartMode::kRandom;
+  if (const auto m = r.Choice("start.mode", {"circle", "random"})) {
+    s.start.mode = *m == 0 ? StartMode::kCircle : StartMode::kRandom;
   }
   r.Real("start.centre_offset_m", &s.start.centre_offset_m, 0.0, 1e5);
   r.Real("start.radius_m", &s.start.radius_m, 0.0, 1e5);
@@ -189,21 +186,20 @@ void Derive(Scenario& s) {
 /// Top-level fields every scenario file must set itself (LoadScenario).
 constexpr const char* kRequiredFileKeys[] = {"name", "vehicles", "duration_s", "dt_s"};
 
-bool ParseScenario(const std::string& toml_text, const std::string& source_name,
-                   const std::vector<Override>& overrides, Scenario* out, std::vector<std::string>* errors) {
-  errors->clear();
+core::Result<Scenario> ParseScenario(const std::string& toml_text, const std::string& source_name,
+                                     const std::vector<Override>& overrides) {
   toml::table root;
   try {
     root = toml::parse(toml_text, source_name);
   } catch (const toml::parse_error& e) {
     std::ostringstream s;
     s << source_name << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
-    errors->push_back(s.str());
-    return false;
+    return MakeError(ErrorCode::kSyntax, s.str());
   }
+  std::vector<std::string> errors;
   std::set<std::string> overridden;
   for (const Override& o : overrides) {
-    if (ApplyOverride(root, o, errors)) overridden.insert(o.key);
+    if (ApplyOverride(root, o, &errors)) overridden.insert(o.key);
   }
   Scenario s;
   FieldReader reader(root, source_name, overridden);
@@ -212,24 +208,18 @@ bool ParseScenario(const std::string& toml_text, const std::string& source_name,
   Derive(s);
   std::string why;
   if (reader.errors().empty() && !s.IsValid(&why)) reader.errors().push_back(source_name + ": " + why);
-  for (auto& e : reader.errors()) errors->push_back(std::move(e));
-  if (!errors->empty()) return false;
-  *out = std::move(s);
-  return true;
+  for (auto& e : reader.errors()) errors.push_back(std::move(e));
+  if (!errors.empty()) return MakeError(ErrorCode::kInvalid, core::JoinLines(errors));
+  return s;
 }
 
-bool LoadScenario(const std::string& path, const std::vector<Override>& overrides, Scenario* out,
-                  std::vector<std::string>* errors) {
+core::Result<Scenario> LoadScenario(const std::string& path, const std::vector<Override>& overrides) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
-    errors->assign({path + ": is a directory, not a scenario file"});
-    return false;
+    return MakeError(ErrorCode::kCannotRead, path + ": is a directory, not a scenario file");
   }
   std::ifstream in(path);
-  if (!in) {
-    errors->assign({path + ": cannot open scenario file"});
-    return false;
-  }
+  if (!in) return MakeError(ErrorCode::kCannotRead, path + ": cannot open scenario file");
   std::stringstream buffer;
   buffer << in.rdbuf();
   const std::string text = buffer.str();
@@ -245,31 +235,29 @@ bool LoadScenario(const std::string& path, const std::vector<Override>& override
     if (!missing.empty()) {
       std::string list;
       for (const auto& m : missing) list += (list.empty() ? "'" : ", '") + m + "'";
-      errors->assign({path + ": not a complete scenario file (empty, comments only or truncated?): field" +
-                      (missing.size() > 1 ? "s " : " ") + list + " missing"});
-      return false;
+      return MakeError(ErrorCode::kIncomplete,
+                       path + ": not a complete scenario file (empty, comments only or truncated?): field" +
+                           (missing.size() > 1 ? "s " : " ") + list + " missing");
     }
   } catch (const toml::parse_error&) {
     // reported by ParseScenario with its position
   }
-  return ParseScenario(text, path, overrides, out, errors);
+  return ParseScenario(text, path, overrides);
 }
 
-bool LoadScenarioWithSets(const std::string& path, const std::vector<std::string>& sets, Scenario* out,
-                  std::vector<std::string>* errors) {
+core::Result<Scenario> LoadScenarioWithSets(const std::string& path, const std::vector<std::string>& sets) {
   std::vector<Override> overrides;
-  errors->clear();
+  std::vector<std::string> malformed;
   for (const auto& text : sets) {
-    Override o;
-    std::string why;
-    if (ParseOverride(text, &o, &why)) {
-      overrides.push_back(std::move(o));
+    auto o = ParseOverride(text);
+    if (o) {
+      overrides.push_back(std::move(o).value());
     } else {
-      errors->push_back(why);
+      malformed.push_back(o.error().message);
     }
   }
-  if (!errors->empty()) return false;
-  return LoadScenario(path, overrides, out, errors);
+  if (!malformed.empty()) return MakeError(ErrorCode::kBadOverride, core::JoinLines(malformed));
+  return LoadScenario(path, overrides);
 }
 
 std::string ToToml(const Scenario& s) {

@@ -122,19 +122,19 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
 bool LoadScenario(const std::string& name, const ServiceArgs& args, scenario::Scenario* sc) {
   std::vector<scenario::Override> overrides;
   for (const auto& s : args.sets) {
-    scenario::Override o;
-    std::string why;
-    if (!scenario::ParseOverride(s, &o, &why)) {
-      std::cerr << name << ": " << why << "\n";
+    auto o = scenario::ParseOverride(s);
+    if (!o) {
+      std::cerr << name << ": " << o.error().message << "\n";
       return false;
     }
-    overrides.push_back(o);
+    overrides.push_back(std::move(o).value());
   }
-  std::vector<std::string> errors;
-  if (!scenario::LoadScenario(args.scenario_path, overrides, sc, &errors)) {
-    for (const auto& e : errors) std::cerr << name << ": error: " << e << "\n";
+  auto loaded = scenario::LoadScenario(args.scenario_path, overrides);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << name << ": error: " << e << "\n";
     return false;
   }
+  *sc = std::move(loaded).value();
   if (args.vehicle >= sc->vehicles) {
     std::cerr << name << ": --vehicle " << args.vehicle << ": the scenario has " << sc->vehicles << " vehicles\n";
     return false;

@@ -46,6 +46,7 @@
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/service/service.h"
 #include "swarmtrack/sim/simulation.h"
+#include "swarmtrack/test_support/result.h"
 #include "swarmtrack/test_support/support.h"
 #include "swarmtrack/transport/transport.h"
 
@@ -441,17 +442,10 @@ void CheckLossyEquivalence(const std::string& dds, int domain) {
   // A long lease: a loaded host must not drop anybody (a drop is a different run, not a difference).
   LaunchRun run("lossy" + dds, dds, domain, "paper/tracking-eight.toml", sets, {"--lease", "10"});
   ASSERT_EQ(run.Wait(), 0) << run.Where();
-  std::vector<scenario::Override> overrides;
-  for (const auto& s : sets) {
-    scenario::Override o;
-    std::string why;
-    ASSERT_TRUE(scenario::ParseOverride(s, &o, &why)) << why;
-    overrides.push_back(o);
-  }
-  scenario::Scenario sc;
-  std::vector<std::string> errors;
-  ASSERT_TRUE(scenario::LoadScenario(Env("SWARMTRACK_SOURCE_DIR") + "/scenarios/paper/tracking-eight.toml", overrides,
-                                     &sc, &errors));
+  const auto loaded =
+      scenario::LoadScenarioWithSets(Env("SWARMTRACK_SOURCE_DIR") + "/scenarios/paper/tracking-eight.toml", sets);
+  ASSERT_TRUE(test::Ok(loaded));
+  const scenario::Scenario& sc = *loaded;
   sim::Simulation reference(sc, sim::RunSeed(sc.seed, 0), true);
   reference.RunToEnd();
   const auto& trace = reference.trace();

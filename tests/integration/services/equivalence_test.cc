@@ -2,20 +2,19 @@
 // (same scenario, same seed) within 1e-6 m, on Fast DDS, Cyclone DDS and mixed.
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/sim/simulation.h"
+#include "swarmtrack/test_support/result.h"
 #include "swarmtrack/test_support/support.h"
 
 namespace swarmtrack {
@@ -42,16 +41,9 @@ void CheckEquivalence(const std::string& dds, int domain, const std::vector<std:
   cmd += " > " + run_dir + ".out 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd << "\n(see " << run_dir << ".out and " << run_dir << "/*.log)";
 
-  std::vector<scenario::Override> overrides;
-  for (const auto& s : sets) {
-    scenario::Override o;
-    std::string why;
-    ASSERT_TRUE(scenario::ParseOverride(s, &o, &why)) << why;
-    overrides.push_back(o);
-  }
-  scenario::Scenario sc;
-  std::vector<std::string> errors;
-  ASSERT_TRUE(scenario::LoadScenario(scenario_path, overrides, &sc, &errors));
+  const auto loaded = scenario::LoadScenarioWithSets(scenario_path, sets);
+  ASSERT_TRUE(test::Ok(loaded));
+  const scenario::Scenario& sc = *loaded;
   sim::Simulation reference(sc, sim::RunSeed(sc.seed, 0), true);
   reference.RunToEnd();
   const auto& trace = reference.trace();

@@ -15,6 +15,7 @@
 #include "swarmtrack/recording/run_report.h"
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/sim/monte_carlo.h"
+#include "swarmtrack/test_support/result.h"
 
 namespace swarmtrack::recording {
 namespace {
@@ -34,9 +35,9 @@ class RecordedReport : public ::testing::TestWithParam<Case> {};
 TEST_P(RecordedReport, EqualsTheLiveReport) {
   const Case c = GetParam();
   const std::string path = SourceDir() + "/scenarios/paper/" + c.scenario;
-  scenario::Scenario sc;
-  std::vector<std::string> errors;
-  ASSERT_TRUE(scenario::LoadScenarioWithSets(path, c.sets, &sc, &errors)) << (errors.empty() ? "" : errors[0]);
+  const auto loaded = scenario::LoadScenarioWithSets(path, c.sets);
+  ASSERT_TRUE(test::Ok(loaded));
+  const scenario::Scenario& sc = *loaded;
   std::ifstream in(path);
   std::ostringstream text;
   text << in.rdbuf();

@@ -1,5 +1,7 @@
 // End-to-end checks of the in-process simulator on the paper's scenarios (short runs).
 
+#include "swarmtrack/sim/simulation.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -8,7 +10,7 @@
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/sim/metrics.h"
 #include "swarmtrack/sim/monte_carlo.h"
-#include "swarmtrack/sim/simulation.h"
+#include "swarmtrack/test_support/result.h"
 #include "swarmtrack/test_support/support.h"
 
 namespace swarmtrack::sim {
@@ -17,11 +19,10 @@ namespace {
 scenario::Scenario Load(const std::string& name, const std::vector<scenario::Override>& overrides = {}) {
   const std::string root = test::SourceDir();
   EXPECT_FALSE(root.empty());
-  scenario::Scenario s;
-  std::vector<std::string> errors;
   const auto path = std::filesystem::path(root.empty() ? std::string(".") : root) / "scenarios" / "paper" / (name + ".toml");
-  EXPECT_TRUE(scenario::LoadScenario(path.string(), overrides, &s, &errors)) << (errors.empty() ? "" : errors[0]);
-  return s;
+  const auto loaded = scenario::LoadScenario(path.string(), overrides);
+  EXPECT_TRUE(test::Ok(loaded));
+  return loaded.ok() ? loaded.value() : scenario::Scenario{};
 }
 
 TEST(Simulation, DeterministicForASeedAndDifferentAcrossSeeds) {

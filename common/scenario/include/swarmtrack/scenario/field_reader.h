@@ -7,6 +7,7 @@
 
 #include <toml++/toml.h>
 
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -26,8 +27,9 @@ class FieldReader {
   void U64(const std::string& path, std::uint64_t* out);
   void Bool(const std::string& path, bool* out);
   void String(const std::string& path, std::string* out);
-  /// A string that must be one of `allowed`; returns the index read or -1 when absent/invalid.
-  int Choice(const std::string& path, const std::vector<std::string>& allowed);
+  /// A string that must be one of `allowed`: the index read; none when absent or invalid (then an
+  /// error is added).
+  std::optional<int> Choice(const std::string& path, const std::vector<std::string>& allowed);
   void Vector2(const std::string& path, Vec2* out, double limit);
   /// [x, y, z], each finite with |x| <= limit.
   void Vector3(const std::string& path, Vec3* out, double limit);

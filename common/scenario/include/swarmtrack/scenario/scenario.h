@@ -10,7 +10,9 @@
 #include "swarmtrack/control/multirotor.h"
 #include "swarmtrack/control/orbit_controller.h"
 #include "swarmtrack/control/patrol.h"
+#include "swarmtrack/core/result.h"
 #include "swarmtrack/estimation/vehicle_estimator.h"
+#include "swarmtrack/scenario/error.h"
 #include "swarmtrack/sensing/bearing_camera.h"
 #include "swarmtrack/target/target_motion.h"
 
@@ -83,22 +85,21 @@ struct Override {
   std::string key;
   std::string value;
 };
-/// Splits "key=value"; false with a reason when malformed.
-bool ParseOverride(const std::string& text, Override* out, std::string* why);
+/// Splits "key=value"; an error (ErrorCode::kBadOverride) when malformed.
+core::Result<Override> ParseOverride(const std::string& text);
 
-/// Loads and validates a scenario file with overrides applied. On failure returns false and
-/// `errors` lists every problem as "FILE:LINE:COL: field 'a.b': reason" (or "--set a.b=...: ...").
-bool LoadScenario(const std::string& path, const std::vector<Override>& overrides, Scenario* out,
-                  std::vector<std::string>* errors);
+/// Loads and validates a scenario file with overrides applied: the scenario, or an error
+/// (scenario/error.h) whose message lists every problem, one per line (Error::Lines()), as
+/// "FILE:LINE:COL: field 'a.b': reason" (or "--set a.b=...: ...").
+core::Result<Scenario> LoadScenario(const std::string& path, const std::vector<Override>& overrides);
 
-/// LoadScenario with overrides given as raw "key=value" strings (the command lines' --set);
-/// a malformed one is reported in `errors` like any other problem.
-bool LoadScenarioWithSets(const std::string& path, const std::vector<std::string>& sets, Scenario* out,
-                  std::vector<std::string>* errors);
+/// LoadScenario with overrides given as raw "key=value" strings (the command lines' --set); a
+/// malformed one is reported like any other problem (every malformed one, one per line).
+core::Result<Scenario> LoadScenarioWithSets(const std::string& path, const std::vector<std::string>& sets);
 
 /// Same from TOML text (tests); `source_name` appears in the messages.
-bool ParseScenario(const std::string& toml_text, const std::string& source_name,
-                   const std::vector<Override>& overrides, Scenario* out, std::vector<std::string>* errors);
+core::Result<Scenario> ParseScenario(const std::string& toml_text, const std::string& source_name,
+                                     const std::vector<Override>& overrides);
 
 /// The scenario as TOML (every field, resolved), for reports and reproducibility.
 std::string ToToml(const Scenario& s);
