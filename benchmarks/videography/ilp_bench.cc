@@ -59,12 +59,12 @@ Row Measure(const std::string& sweep, vg::VideographyScenario s, int samples, in
   row.shots = static_cast<int>(s.shots.size());
   row.samples = samples;
   row.drones = drones;
-  vg::Plan plan;
-  std::string why;
-  if (!vg::BuildProblem(s, &plan, &why)) {
-    row.status = "error: " + why;
+  auto built = vg::BuildProblem(s);
+  if (!built) {
+    row.status = "error: " + built.error().message;
     return row;
   }
+  const vg::Plan plan = std::move(built).value();
   row.build_s = plan.heuristic_time_s;
   std::vector<double> times;
   vg::AssignmentResult r;

@@ -88,15 +88,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   s = std::move(loaded).value();
-  vg::Plan plan;
-  std::string why;
   vg::IlpOptions io;
   io.time_limit_s = s.planner.time_limit_s;
-  if (!vg::PlanShots(s, io, &plan, &why) || plan.result.assignment.empty()) {
-    std::cerr << "error: planning " << scenario << ": " << (why.empty() ? vg::ToString(plan.result.status) : why)
-              << "\n";
+  auto planned = vg::PlanShots(s, io);
+  if (!planned || planned->result.assignment.empty()) {
+    std::cerr << "error: planning " << scenario << ": "
+              << (planned ? std::string(vg::ToString(planned->result.status)) : planned.error().message) << "\n";
     return 2;
   }
+  const vg::Plan plan = std::move(planned).value();
   vg::FlightParams fp;
   fp.mpc = s.mpc;
   if (max_iterations > 0) fp.mpc.max_iterations = max_iterations;
@@ -109,11 +109,12 @@ int main(int argc, char** argv) {
   const double load_before = Load1();
   const double cpu0 = ProcessCpuS();
   for (int k = 0; k < trials; ++k) {
-    vg::TrialResult r;
-    if (!vg::FlyTrial(s, plan, fp, k, false, &r, &why)) {
-      std::cerr << "error: " << why << "\n";
+    const auto flown = vg::FlyTrial(s, plan, fp, k, false);
+    if (!flown) {
+      std::cerr << "error: " << flown.error().message << "\n";
       return 1;
     }
+    const vg::TrialResult& r = *flown;
     wall.insert(wall.end(), r.solve_ms.begin(), r.solve_ms.end());
     cpu.insert(cpu.end(), r.solve_cpu_ms.begin(), r.solve_cpu_ms.end());
     cuts += r.budget_cuts;

@@ -583,15 +583,18 @@ int LaunchVideography(int argc, char** argv) {
     nlohmann::json tj;
     if (!fly(k, rdir, prefix + "trial" + std::to_string(k) + "/", k == 0 ? trace_path : std::string(), &tj)) return 1;
     const bool ok = tj.value("ok", false);
-    videography::TrialResult r;
     std::ifstream rin(rdir + "/videography_result.txt");
     std::stringstream text;
     text << rin.rdbuf();
-    if (ok && !videography::ParseTrialSummary(text.str(), &r, &why)) {
-      std::cerr << "swarmtrack launch: trial " << k + 1 << ": " << rdir << "/videography_result.txt: " << why << "\n";
-      all_ok = false;
-    } else if (ok) {
-      results.push_back(std::move(r));
+    if (ok) {
+      auto r = videography::ParseTrialSummary(text.str());
+      if (!r) {
+        std::cerr << "swarmtrack launch: trial " << k + 1 << ": " << rdir
+                  << "/videography_result.txt: " << r.error().message << "\n";
+        all_ok = false;
+      } else {
+        results.push_back(std::move(r).value());
+      }
     }
     all_ok = all_ok && ok;
     late_predictions += tj.value("late_peer_predictions", std::uint64_t{0});

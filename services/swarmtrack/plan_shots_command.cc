@@ -87,8 +87,9 @@ bool WriteFig4(const std::string& dir, const vg::VideographyScenario& s, const v
 bool WriteFig6(const std::string& dir, const vg::VideographyScenario& s, const vg::Plan& plan, std::string* png,
                std::string* why) {
   const std::string dat = dir + "/fig6_paths.dat", gp = dir + "/fig6_paths.gp";
-  const std::unique_ptr<vg::Roadmap> map = vg::Roadmap::Build(s.obstacles, vg::RoadmapParamsOf(s), why);
-  if (!map) return false;
+  auto built = vg::Roadmap::Build(s.obstacles, vg::RoadmapParamsOf(s));
+  if (!built) return (*why = built.error().message, false);
+  const std::unique_ptr<vg::Roadmap> map = std::move(built).value();
   std::ofstream d(dat);
   d << "# obstacles\n";
   for (const vg::Ellipsoid& o : s.obstacles) {
@@ -124,7 +125,8 @@ bool WriteFig6(const std::string& dir, const vg::VideographyScenario& s, const v
     // The reference paths between shots the drone flies (the PRM* paths of FlyTrial).
     d << "\n# drone " << drone + 1 << " transitions (PRM reference paths)\n";
     vg::DroneSchedule sched = vg::ScheduleOf(plan, drone);
-    if (!vg::PlanTransitions(*map, &sched, why)) return false;
+    if (const core::Status paths = vg::PlanTransitions(*map, &sched); !paths.ok())
+      return (*why = paths.error().message, false);
     for (std::size_t i = 1; i < sched.shots.size(); ++i) {
       for (const Vec3& p : sched.shots[i].approach) d << p.x() << " " << p.y() << "\n";
       d << "\n";
@@ -186,12 +188,13 @@ int RunPlanShots(int argc, char** argv) {
   vg::IlpOptions options;
   options.time_limit_s = sc.planner.time_limit_s;
   options.lp_path = lp_path;
-  vg::Plan plan;
-  std::string why;
-  if (!vg::PlanShots(sc, options, &plan, &why)) {
-    std::cerr << "error: " << scenario_path << ": " << why << "\n";
+  auto planned = vg::PlanShots(sc, options);
+  if (!planned) {
+    std::cerr << "error: " << scenario_path << ": " << planned.error().message << "\n";
     return 2;
   }
+  const vg::Plan plan = std::move(planned).value();
+  std::string why;
   const vg::AssignmentResult& r = plan.result;
   std::cout << "scenario            " << sc.name << " (" << sc.drones << " drones, " << sc.shots.size() << " shots, "
             << sc.planner.samples_per_shot << " starts sampled per shot)\n"

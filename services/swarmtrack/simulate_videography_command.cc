@@ -42,8 +42,9 @@ const char* kTerminal = "set terminal pngcairo size 1200,900 enhanced font 'sans
 // ones of plan-shots --plot), so a detour can be told from a tracking error.
 bool WriteFig6Flown(const std::string& dir, const vg::VideographyScenario& s, const vg::Plan& plan,
                     const vg::TrialResult& run, std::vector<std::string>* pngs, std::string* why) {
-  const std::unique_ptr<vg::Roadmap> map = vg::Roadmap::Build(s.obstacles, vg::RoadmapParamsOf(s), why);
-  if (!map) return false;
+  auto built = vg::Roadmap::Build(s.obstacles, vg::RoadmapParamsOf(s));
+  if (!built) return (*why = built.error().message, false);
+  const std::unique_ptr<vg::Roadmap> map = std::move(built).value();
   std::ofstream d(dir + "/fig6_flown.dat");
   for (const vg::Ellipsoid& o : s.obstacles) {
     for (int k = 0; k <= 72; ++k) {
@@ -69,7 +70,8 @@ bool WriteFig6Flown(const std::string& dir, const vg::VideographyScenario& s, co
   std::vector<std::size_t> with_paths;
   for (std::size_t k = 0; k < run.trace.size(); ++k) {
     vg::DroneSchedule sched = vg::ScheduleOf(plan, static_cast<int>(k));
-    if (!vg::PlanTransitions(*map, &sched, why)) return false;
+    if (const core::Status paths = vg::PlanTransitions(*map, &sched); !paths.ok())
+      return (*why = paths.error().message, false);
     bool any = false;
     for (std::size_t i = 1; i < sched.shots.size(); ++i) any = any || !sched.shots[i].approach.empty();
     if (!any) continue;
@@ -164,12 +166,13 @@ int RunSimulateVideography(int argc, char** argv) {
   sc = std::move(loaded).value();
   vg::IlpOptions options;
   options.time_limit_s = sc.planner.time_limit_s;
-  vg::Plan plan;
-  std::string why;
-  if (!vg::PlanShots(sc, options, &plan, &why)) {
-    std::cerr << "error: " << scenario_path << ": " << why << "\n";
+  auto planned = vg::PlanShots(sc, options);
+  if (!planned) {
+    std::cerr << "error: " << scenario_path << ": " << planned.error().message << "\n";
     return 2;
   }
+  const vg::Plan plan = std::move(planned).value();
+  std::string why;
   if (plan.result.assignment.empty()) {
     std::cerr << "swarmtrack simulate: no shot assignment to fly (" << vg::ToString(plan.result.status) << ")"
               << (plan.result.diagnosis.empty() ? "" : ": " + plan.result.diagnosis) << "\n";
@@ -234,7 +237,6 @@ int RunSimulateVideography(int argc, char** argv) {
   std::vector<vg::TrialResult> results;
   report::ProgressBar bar("simulate " + sc.name, runs, !quiet);
   for (int k = 0; k < runs; ++k) {
-    vg::TrialResult r;
     vg::FlightParams run_params = fp;
     const auto wall0 = CliClock().Now();
     if (k == 0 && (recording || pace > 0.0)) {
@@ -246,11 +248,12 @@ int RunSimulateVideography(int argc, char** argv) {
         }
       };
     }
-    if (!vg::FlyTrial(sc, plan, run_params, k, want_plots, &r, &why)) {
-      std::cerr << "swarmtrack simulate: " << why << "\n";
+    auto flown = vg::FlyTrial(sc, plan, run_params, k, want_plots);
+    if (!flown) {
+      std::cerr << "swarmtrack simulate: " << flown.error().message << "\n";
       return 2;
     }
-    results.push_back(std::move(r));
+    results.push_back(std::move(flown).value());
     bar.Update(k + 1);
   }
   bar.Finish();

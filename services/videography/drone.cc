@@ -92,10 +92,10 @@ int main(int argc, char** argv) {
   {
     // The reference paths between its shots, on the scenario's roadmap: the same function of the
     // scenario and the assignment as in `swarmtrack simulate` (FlyTrial), hence the same paths.
-    std::string why;
-    const auto map = vg::Roadmap::Build(sc.obstacles, vg::RoadmapParamsOf(sc), &why);
-    if (!map || !vg::PlanTransitions(*map, &(*schedules)[self], &why))
-      return (std::cerr << kName << ": reference paths between shots: " << why << "\n", 2);
+    const auto map = vg::Roadmap::Build(sc.obstacles, vg::RoadmapParamsOf(sc));
+    const core::Status paths = map ? vg::PlanTransitions(*map.value(), &(*schedules)[self]) : map.error();
+    if (!paths.ok())
+      return (std::cerr << kName << ": reference paths between shots: " << paths.error().message << "\n", 2);
   }
   std::vector<service::MatchCheck> checks = {service::Writers("target prediction", targets, drones),
                                              service::Readers("trajectory", mine, drones + 1),

@@ -28,9 +28,10 @@ int main(int argc, char** argv) {
   service::InstallStopHandler();
   vg::IlpOptions io;
   io.time_limit_s = sc.planner.time_limit_s;
-  vg::Plan plan;
+  auto planned = vg::PlanShots(sc, io);
+  if (!planned) return (std::cerr << kName << ": " << planned.error().message << "\n", 2);
+  const vg::Plan plan = std::move(planned).value();
   std::string why;
-  if (!vg::PlanShots(sc, io, &plan, &why)) return (std::cerr << kName << ": " << why << "\n", 2);
   if (plan.result.assignment.empty()) {
     std::cerr << kName << ": no shot assignment (" << vg::ToString(plan.result.status) << ")"
               << (plan.result.diagnosis.empty() ? "" : ": " + plan.result.diagnosis) << "\n";

@@ -20,13 +20,13 @@ bool FlightParams::IsValid(std::string* why) const {
   return mpc.IsValid(why);
 }
 
-bool FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams& params, int trial, bool keep_trace,
-              TrialResult* out, std::string* why) {
-  *out = TrialResult();
-  if (!params.IsValid(why)) return false;
+core::Result<TrialResult> FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams& params,
+                                   int trial, bool keep_trace) {
+  std::string why;
+  if (!params.IsValid(&why)) return MakeError(ErrorCode::kInvalidInput, why);
   if (plan.result.assignment.empty()) {
-    if (why != nullptr) *why = "the plan has no assignment (status " + std::string(ToString(plan.result.status)) + ")";
-    return false;
+    return MakeError(ErrorCode::kInvalidInput,
+                     "the plan has no assignment (status " + std::string(ToString(plan.result.status)) + ")");
   }
   const core::Stopwatch wall;
   const TargetTruth truth(DriveLap(s.target, s.seed, params.trial_lap_offset + static_cast<std::uint64_t>(trial)));
@@ -39,11 +39,13 @@ bool FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams
   std::vector<DroneControl> control;
   // The reference paths between shots (PRM*, roadmap.h): the roadmap is a function of the
   // scenario alone, so each drone process builds the same one and plans the same paths.
-  const std::unique_ptr<Roadmap> map = Roadmap::Build(s.obstacles, RoadmapParamsOf(s), why);
-  if (!map) return false;
+  auto built = Roadmap::Build(s.obstacles, RoadmapParamsOf(s));
+  if (!built) return built.error();
+  const std::unique_ptr<Roadmap> map = std::move(built).value();
   for (std::size_t d = 0; d < drones; ++d) {
     schedules.push_back(ScheduleOf(plan, static_cast<int>(d)));
-    if (!schedules.back().IsValid(s.shots.size(), why) || !PlanTransitions(*map, &schedules.back(), why)) return false;
+    if (!schedules.back().IsValid(s.shots.size(), &why)) return MakeError(ErrorCode::kInvalidInput, why);
+    if (const core::Status paths = PlanTransitions(*map, &schedules.back()); !paths.ok()) return paths.error();
   }
   control.reserve(drones);
   for (std::size_t d = 0; d < drones; ++d) control.emplace_back(s, mp, schedules[d], truth.Position(0.0));
@@ -100,10 +102,11 @@ bool FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams
       for (std::size_t e = 0; e < drones; ++e) peers[e].Add(next[d]);
     }
   }
-  metrics.Finish(out);
-  out->target = truth.lap();
-  out->wall_s = wall.ElapsedSeconds();
-  return true;
+  auto out = TrialResult();
+  metrics.Finish(&out);
+  out.target = truth.lap();
+  out.wall_s = wall.ElapsedSeconds();
+  return out;
 }
 
 }  // namespace swarmtrack::videography

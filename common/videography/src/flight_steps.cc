@@ -217,25 +217,26 @@ RoadmapParams RoadmapParamsOf(const VideographyScenario& s) {
   return r;
 }
 
-bool PlanTransitions(const Roadmap& map, DroneSchedule* schedule, std::string* why) {
+core::Status PlanTransitions(const Roadmap& map, DroneSchedule* schedule) {
   std::vector<std::vector<Vec3>> paths(schedule->shots.size());
   for (std::size_t i = 1; i < schedule->shots.size(); ++i) {
     const ScheduledShot &p = schedule->shots[i - 1], &l = schedule->shots[i];
     const Vec3 a = ReferenceAt(*schedule, p, p.end_s), b = ReferenceAt(*schedule, l, l.start_s);
     const std::string what = "drone " + std::to_string(schedule->drone + 1) + ", from shot " +
                              std::to_string(p.shot + 1) + " to shot " + std::to_string(l.shot + 1) + ": ";
-    Vec3 a1, b1;
-    std::string w;
-    if (!map.Exit(a, &a1, &w) || !map.Exit(b, &b1, &w)) return Fail(why, what + w);
-    std::vector<Vec3> mid;
-    if (!map.Path(a1, b1, &mid, &w)) return Fail(why, what + w);
+    const auto a1 = map.Exit(a);
+    if (!a1) return MakeError(ErrorCode::kNoPath, what + a1.error().message);
+    const auto b1 = map.Exit(b);
+    if (!b1) return MakeError(ErrorCode::kNoPath, what + b1.error().message);
+    const auto mid = map.Path(*a1, *b1);
+    if (!mid) return MakeError(ErrorCode::kNoPath, what + mid.error().message);
     std::vector<Vec3>& path = paths[i];
-    if (a1 != a) path.push_back(a);
-    path.insert(path.end(), mid.begin(), mid.end());
-    if (b1 != b) path.push_back(b);
+    if (*a1 != a) path.push_back(a);
+    path.insert(path.end(), mid->begin(), mid->end());
+    if (*b1 != b) path.push_back(b);
   }
   for (std::size_t i = 1; i < schedule->shots.size(); ++i) schedule->shots[i].approach = std::move(paths[i]);
-  return true;
+  return core::Status::Ok();
 }
 
 std::vector<Vec3> ShiftedTo(const PeerPrediction& p, std::uint64_t now, std::size_t horizon) {
@@ -499,15 +500,15 @@ std::string TrialSummaryText(const TrialResult& r) {
   return s.str();
 }
 
-bool ParseTrialSummary(const std::string& text, TrialResult* out, std::string* why) {
-  *out = TrialResult();
+core::Result<TrialResult> ParseTrialSummary(const std::string& text) {
+  auto result = TrialResult();
+  TrialResult* out = &result;
   std::istringstream in(text);
   std::string line;
   int n = 0;
   bool ended = false;
   const auto bad = [&](const std::string& what) {
-    if (why != nullptr) *why = "trial summary line " + std::to_string(n) + " ('" + line + "'): " + what;
-    return false;
+    return MakeError(ErrorCode::kMalformed, "trial summary line " + std::to_string(n) + " ('" + line + "'): " + what);
   };
   // %.17g writes inf and nan, which operator>> does not read: strtod does.
   const auto num = [](std::istringstream& f, double* v) {
@@ -558,7 +559,7 @@ bool ParseTrialSummary(const std::string& text, TrialResult* out, std::string* w
   }
   if (n == 0) return bad("empty");
   if (!ended) return bad("no 'end' line (truncated)");
-  return true;
+  return result;
 }
 
 }  // namespace swarmtrack::videography

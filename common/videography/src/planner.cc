@@ -71,10 +71,12 @@ bool VideographyScenario::IsValid(std::string* why) const {
   return true;
 }
 
-bool BuildProblem(const VideographyScenario& s, Plan* plan, std::string* why) {
+core::Result<Plan> BuildProblem(const VideographyScenario& s) {
   const core::Stopwatch t0;
-  *plan = Plan();
-  if (!s.IsValid(why)) return false;
+  std::string why;
+  if (!s.IsValid(&why)) return MakeError(ErrorCode::kInvalidScenario, why);
+  Plan result;
+  Plan* plan = &result;
   const PlannerParams& p = s.planner;
   for (int lap = 0; lap < p.warmup_laps; ++lap)
     plan->warmup.push_back(DriveLap(s.target, s.seed, static_cast<std::uint64_t>(lap)));
@@ -90,8 +92,7 @@ bool BuildProblem(const VideographyScenario& s, Plan* plan, std::string* why) {
   for (std::size_t j = 0; j < s.shots.size(); ++j) {
     std::string w;
     if (!ComputeShotHeuristic(s.shots[j], plan->samples, plan->mean, s.obstacles, p.q_dis, &(*heuristics)[j], &w)) {
-      if (why != nullptr) *why = "shots[" + std::to_string(j) + "]: " + w;
-      return false;
+      return MakeError(ErrorCode::kPlanFailed, "shots[" + std::to_string(j) + "]: " + w);
     }
     Rng irng(DeriveSeed(s.seed, {kImportanceTag, j}));
     const ShotHeuristic& h = (*heuristics)[j];
@@ -110,17 +111,17 @@ bool BuildProblem(const VideographyScenario& s, Plan* plan, std::string* why) {
     return TransitionCost(hj, hj.first_step + (*sampled)[j][a], hk, hk.first_step + (*sampled)[k][b], dt, vmax, w);
   };
   plan->heuristic_time_s = t0.ElapsedSeconds();
-  return true;
+  return result;
 }
 
-bool PlanShots(const VideographyScenario& s, const IlpOptions& options, Plan* plan, std::string* why) {
-  if (!BuildProblem(s, plan, why)) return false;
+core::Result<Plan> PlanShots(const VideographyScenario& s, const IlpOptions& options) {
+  auto plan = BuildProblem(s);
+  if (!plan) return plan;
   plan->result = SolveIlp(plan->problem, options);
   if (plan->result.status == AssignmentStatus::kInvalidInput) {
-    if (why != nullptr) *why = plan->result.diagnosis;
-    return false;
+    return MakeError(ErrorCode::kPlanFailed, plan->result.diagnosis);
   }
-  return true;
+  return plan;
 }
 
 }  // namespace swarmtrack::videography

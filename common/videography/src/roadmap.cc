@@ -92,6 +92,8 @@ bool Fail(std::string* why, const std::string& text) {
   return false;
 }
 
+core::Error NoWay(std::string text) { return MakeError(ErrorCode::kNoPath, std::move(text)); }
+
 }  // namespace
 
 struct Roadmap::Impl {
@@ -120,15 +122,14 @@ Roadmap::Roadmap(const std::vector<Ellipsoid>& obstacles, const RoadmapParams& p
     : params_(params), obstacles_(obstacles), impl_(std::make_unique<Impl>()) {}
 Roadmap::~Roadmap() = default;
 
-std::unique_ptr<Roadmap> Roadmap::Build(const std::vector<Ellipsoid>& obstacles, const RoadmapParams& params,
-                                        std::string* why) {
-  if (!params.IsValid(why)) return nullptr;
+core::Result<std::unique_ptr<Roadmap>> Roadmap::Build(const std::vector<Ellipsoid>& obstacles,
+                                                      const RoadmapParams& params) {
+  std::string why;
+  if (!params.IsValid(&why)) return MakeError(ErrorCode::kInvalidInput, why);
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     std::string w;
-    if (!obstacles[i].IsValid(&w)) {
-      Fail(why, "obstacles[" + std::to_string(i) + "]." + w);
-      return nullptr;
-    }
+    if (!obstacles[i].IsValid(&w))
+      return MakeError(ErrorCode::kInvalidInput, "obstacles[" + std::to_string(i) + "]." + w);
   }
   std::unique_ptr<Roadmap> map(new Roadmap(obstacles, params));
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);  // PRM's progress messages are not ours to print
@@ -244,14 +245,11 @@ std::string Blocked(const std::vector<Ellipsoid>& obstacles, const Vec3& p, doub
 }
 }  // namespace
 
-bool Roadmap::Path(const Vec3& a, const Vec3& b, std::vector<Vec3>* path, std::string* why) const {
-  if (!a.allFinite() || !b.allFinite()) return Fail(why, "the start and the goal must be finite");
-  if (!IsClear(a)) return Fail(why, Blocked(obstacles_, a, params_.clearance_m, "start"));
-  if (!IsClear(b)) return Fail(why, Blocked(obstacles_, b, params_.clearance_m, "goal"));
-  if (SegmentClear(a, b)) {
-    *path = {a, b};
-    return true;
-  }
+core::Result<std::vector<Vec3>> Roadmap::Path(const Vec3& a, const Vec3& b) const {
+  if (!a.allFinite() || !b.allFinite()) return NoWay("the start and the goal must be finite");
+  if (!IsClear(a)) return NoWay(Blocked(obstacles_, a, params_.clearance_m, "start"));
+  if (!IsClear(b)) return NoWay(Blocked(obstacles_, b, params_.clearance_m, "goal"));
+  if (SegmentClear(a, b)) return std::vector<Vec3>{a, b};
   const Impl& m = *impl_;
   const std::size_t n = m.vertex.size();
   // The ends join the nearest milestones they see (at most kConnect each), nearest first.
@@ -270,8 +268,8 @@ bool Roadmap::Path(const Vec3& a, const Vec3& b, std::vector<Vec3>* path, std::s
     return out;
   };
   const auto from_a = connect(a), from_b = connect(b);
-  if (from_a.empty()) return Fail(why, "the start " + Str(a) + " sees no milestone of the roadmap");
-  if (from_b.empty()) return Fail(why, "the goal " + Str(b) + " sees no milestone of the roadmap");
+  if (from_a.empty()) return NoWay("the start " + Str(a) + " sees no milestone of the roadmap");
+  if (from_b.empty()) return NoWay("the goal " + Str(b) + " sees no milestone of the roadmap");
   // Dijkstra over the milestones (node n = the goal), seeded with the start's connections.
   const std::size_t goal = n;
   std::vector<double> dist(n + 1, std::numeric_limits<double>::infinity());
@@ -303,8 +301,8 @@ bool Roadmap::Path(const Vec3& a, const Vec3& b, std::vector<Vec3>* path, std::s
     if (std::isfinite(to_goal[u])) relax(goal, to_goal[u]);
   }
   if (!std::isfinite(dist[goal])) {
-    return Fail(why, "no path on the roadmap from the start " + Str(a) + " to the goal " + Str(b) +
-                         " (they lie in parts of it that are not connected; more milestones may join them)");
+    return NoWay("no path on the roadmap from the start " + Str(a) + " to the goal " + Str(b) +
+                 " (they lie in parts of it that are not connected; more milestones may join them)");
   }
   std::vector<Vec3> raw = {b};
   for (std::size_t v = prev[goal]; v != std::numeric_limits<std::size_t>::max(); v = prev[v])
@@ -320,12 +318,11 @@ bool Roadmap::Path(const Vec3& a, const Vec3& b, std::vector<Vec3>* path, std::s
     out.push_back(raw[j]);
     i = j;
   }
-  *path = std::move(out);
-  return true;
+  return out;
 }
 
-bool Roadmap::Exit(const Vec3& p, Vec3* out, std::string* why) const {
-  if (!p.allFinite()) return Fail(why, "the point must be finite");
+core::Result<Vec3> Roadmap::Exit(const Vec3& p) const {
+  if (!p.allFinite()) return NoWay("the point must be finite");
   const double r = params_.clearance_m + 0.5 * params_.check_step_m;
   Vec3 q = p;
   for (std::size_t round = 0; round <= obstacles_.size(); ++round) {
@@ -335,15 +332,15 @@ bool Roadmap::Exit(const Vec3& p, Vec3* out, std::string* why) const {
     }
     if (hit == obstacles_.size()) break;
     if (round > 0) {
-      return Fail(why, "the way out of the clearance of one obstacle from " + Str(p) + " meets obstacles[" +
-                           std::to_string(hit) + "]");
+      return NoWay("the way out of the clearance of one obstacle from " + Str(p) + " meets obstacles[" +
+                   std::to_string(hit) + "]");
     }
     const Ellipsoid& o = obstacles_[hit];
     // Inside is allowed: x̃ is cast up to an obstacle's surface, and interpolated between two grid
     // points it lies on a chord, inside the convex obstacle, deep inside where one point is cast
     // short by the obstacle and the next is not. Only the centre has no way out.
     if (o.Level(q) < 1e-12)
-      return Fail(why, "the point " + Str(p) + " is at the centre of obstacles[" + std::to_string(hit) + "]");
+      return NoWay("the point " + Str(p) + " is at the centre of obstacles[" + std::to_string(hit) + "]");
     // Along c + t (q - c), t >= 1, the distance to the convex obstacle grows: bisect for the
     // first t with distance >= r (plus a hair so that IsClear agrees).
     const Vec3 u = q - o.centre;
@@ -361,15 +358,14 @@ bool Roadmap::Exit(const Vec3& p, Vec3* out, std::string* why) const {
       const auto n = static_cast<std::size_t>(std::max(1.0, std::ceil(len / params_.check_step_m)));
       for (std::size_t k = 0; k <= n; ++k) {
         if (obstacles_[i].DistanceOutside(q + (next - q) * (static_cast<double>(k) / static_cast<double>(n))) < r) {
-          return Fail(why, "the way out of the clearance of obstacles[" + std::to_string(hit) + "] from " + Str(p) +
-                               " meets obstacles[" + std::to_string(i) + "]");
+          return NoWay("the way out of the clearance of obstacles[" + std::to_string(hit) + "] from " + Str(p) +
+                       " meets obstacles[" + std::to_string(i) + "]");
         }
       }
     }
     q = next;
   }
-  *out = q;
-  return true;
+  return q;
 }
 
 double PathLength(const std::vector<Vec3>& path) {

@@ -287,46 +287,43 @@ void ReadScenario(const toml::table& root, Reader& r, VideographyScenario* s) {
 
 }  // namespace
 
-bool ParseVideographyScenario(const std::string& toml_text, const std::string& source_name,
-                              const std::vector<std::string>& sets, VideographyScenario* out,
-                              std::vector<std::string>* errors) {
-  errors->clear();
+core::Result<VideographyScenario> ParseVideographyScenario(const std::string& toml_text, const std::string& source_name,
+                                                           const std::vector<std::string>& sets) {
   toml::table root;
   try {
     root = toml::parse(toml_text, source_name);
   } catch (const toml::parse_error& e) {
     std::ostringstream s;
     s << source_name << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
-    errors->push_back(s.str());
-    return false;
+    return MakeError(ErrorCode::kInvalidScenario, s.str());
   }
+  std::vector<std::string> errors;
   std::set<std::string> overridden;
   for (const std::string& text : sets) {
     std::string key, why;
     if (ApplySet(root, text, &key, &why)) {
       overridden.insert(key);
     } else {
-      errors->push_back(why);
+      errors.push_back(why);
     }
   }
-  if (!errors->empty()) return false;
+  if (!errors.empty()) return MakeError(ErrorCode::kInvalidScenario, core::JoinLines(errors));
   Reader r(source_name, overridden);
   VideographyScenario s;
   ReadScenario(root, r, &s);
-  *errors = r.errors;
-  if (errors->empty()) {
+  errors = r.errors;
+  if (errors.empty()) {
     std::string why;
     if (!s.IsValid(&why)) {
       // Every reason starts with the field it names: locate it in the file (or the --set).
       const std::size_t colon = why.find(": ");
       const std::string field = why.substr(0, colon);
       const std::string reason = colon == std::string::npos ? why : why.substr(colon + 2);
-      errors->push_back(r.Where(field, root.at_path(field).node()) + ": " + reason);
+      errors.push_back(r.Where(field, root.at_path(field).node()) + ": " + reason);
     }
   }
-  if (!errors->empty()) return false;
-  *out = s;
-  return true;
+  if (!errors.empty()) return MakeError(ErrorCode::kInvalidScenario, core::JoinLines(errors));
+  return s;
 }
 
 bool IsVideographyScenarioFile(const std::string& path) {
@@ -338,16 +335,13 @@ bool IsVideographyScenarioFile(const std::string& path) {
   }
 }
 
-bool LoadVideographyScenario(const std::string& path, const std::vector<std::string>& sets, VideographyScenario* out,
-                             std::vector<std::string>* errors) {
+core::Result<VideographyScenario> LoadVideographyScenario(const std::string& path,
+                                                          const std::vector<std::string>& sets) {
   std::ifstream in(path);
-  if (!in) {
-    errors->assign(1, path + ": cannot open the scenario file");
-    return false;
-  }
+  if (!in) return MakeError(ErrorCode::kCannotRead, path + ": cannot open the scenario file");
   std::stringstream text;
   text << in.rdbuf();
-  return ParseVideographyScenario(text.str(), path, sets, out, errors);
+  return ParseVideographyScenario(text.str(), path, sets);
 }
 
 }  // namespace swarmtrack::videography

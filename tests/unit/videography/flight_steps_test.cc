@@ -3,6 +3,7 @@
 // prediction is shifted by its age, a schedule that does not cover its shot is rejected, and
 // DroneControl stepped by hand with one-step-late predictions reproduces FlyTrial exactly.
 
+#include "swarmtrack/test_support/result.h"
 #include "swarmtrack/videography/flight_steps.h"
 
 #include <gtest/gtest.h>
@@ -28,11 +29,12 @@ std::string Scenario(const char* name) {
 class FlightSteps : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::vector<std::string> errors;
-    ASSERT_TRUE(LoadVideographyScenario(Scenario("overlap-team.toml"), {"mpc.max_iterations=3"}, &s_, &errors))
-        << (errors.empty() ? "" : errors.front());
-    std::string why;
-    ASSERT_TRUE(PlanShots(s_, IlpOptions{}, &plan_, &why)) << why;
+    auto loaded = LoadVideographyScenario(Scenario("overlap-team.toml"), {"mpc.max_iterations=3"});
+    ASSERT_TRUE(test::Ok(loaded));
+    s_ = std::move(loaded).value();
+    auto planned = PlanShots(s_, IlpOptions{});
+    ASSERT_TRUE(test::Ok(planned));
+    plan_ = std::move(planned).value();
     ASSERT_EQ(plan_.result.status, AssignmentStatus::kOptimal);
   }
   VideographyScenario s_;
@@ -105,10 +107,10 @@ TEST(TrialSummary, RoundTripsEveryFieldExactlyAndRejectsDamage) {
   r.shots.push_back({0, 0, 0.5, 5.5, kNaN, 2.0, 1.0 / 7.0, 0.0, 0});
   r.solve_ms = {0.125, 1e-9, 7.0 / 3.0, 12.0};
   r.solve_cpu_ms = {0.1, 0.2, kNaN, 11.0};
-  TrialResult back;
-  std::string why;
   const std::string text = TrialSummaryText(r);
-  ASSERT_TRUE(ParseTrialSummary(text, &back, &why)) << why << "\n" << text;
+  const auto parsed = ParseTrialSummary(text);
+  ASSERT_TRUE(test::Ok(parsed)) << text;
+  const TrialResult& back = *parsed;
   EXPECT_EQ(TrialSummaryText(back), text);
   const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
   EXPECT_TRUE(same(back.min_separation_m, r.min_separation_m));
@@ -129,15 +131,17 @@ TEST(TrialSummary, RoundTripsEveryFieldExactlyAndRejectsDamage) {
   for (std::size_t i = 0; i < 4; ++i) EXPECT_TRUE(same(back.solve_ms[i], r.solve_ms[i])) << i;
   EXPECT_TRUE(std::isnan(back.solve_cpu_ms[2]));
 
-  EXPECT_FALSE(ParseTrialSummary(text.substr(0, text.size() - 4), &back, &why));  // no "end"
-  EXPECT_NE(why.find("truncated"), std::string::npos) << why;
+  const auto cut = ParseTrialSummary(text.substr(0, text.size() - 4));  // no "end"
+  ASSERT_FALSE(cut.ok());
+  EXPECT_EQ(cut.error().source, "videography");
+  EXPECT_EQ(cut.error().code, static_cast<int>(ErrorCode::kMalformed));
+  EXPECT_NE(test::Why(cut).find("truncated"), std::string::npos) << test::Why(cut);
   std::string damaged = text;
   damaged.replace(damaged.find("counts 3"), 8, "counts x");
-  EXPECT_FALSE(ParseTrialSummary(damaged, &back, &why));
+  const std::string why = test::Why(ParseTrialSummary(damaged));
   EXPECT_NE(why.find("line 4"), std::string::npos) << why;
   EXPECT_NE(why.find("counts"), std::string::npos) << why;
-  EXPECT_FALSE(ParseTrialSummary("hello\n", &back, &why));
-  EXPECT_NE(why.find("line 1"), std::string::npos) << why;
+  EXPECT_NE(test::Why(ParseTrialSummary("hello\n")).find("line 1"), std::string::npos);
 }
 
 // The sensing step (§IV): constant speed and yaw rate in the target's body frame over the horizon.
@@ -245,15 +249,17 @@ TEST_F(FlightSteps, DroneControlByHandEqualsFlyTrial) {
   fp.duration_s = 3.0;
   TrialResult r;
   std::string why;
-  ASSERT_TRUE(FlyTrial(s_, plan_, fp, 0, true, &r, &why)) << why;
+  auto flown_r = FlyTrial(s_, plan_, fp, 0, true);
+  ASSERT_TRUE(test::Ok(flown_r));
+  r = std::move(flown_r).value();
   const TargetTruth truth(DriveLap(s_.target, s_.seed, fp.trial_lap_offset));
   std::vector<DroneControl> c;
   c.reserve(2);
-  const auto map = Roadmap::Build(s_.obstacles, RoadmapParamsOf(s_), &why);
-  ASSERT_NE(map, nullptr) << why;
+  const auto map = Roadmap::Build(s_.obstacles, RoadmapParamsOf(s_));
+  ASSERT_TRUE(test::Ok(map));
   for (int d = 0; d < 2; ++d) {
     DroneSchedule sc = ScheduleOf(plan_, d);
-    ASSERT_TRUE(PlanTransitions(*map, &sc, &why)) << why;
+    ASSERT_TRUE(test::Ok(PlanTransitions(**map, &sc)));
     c.emplace_back(s_, fp.mpc, sc, truth.Position(0.0));
   }
   std::vector<PeerPrediction> last(2);
@@ -296,12 +302,12 @@ TEST_F(FlightSteps, DroneControlByHandEqualsFlyTrial) {
 TEST_F(FlightSteps, TransitionsFollowTheRoadmapPathClearOfTheObstacles) {
   std::string why;
   const RoadmapParams rp = RoadmapParamsOf(s_);
-  const auto map = Roadmap::Build(s_.obstacles, rp, &why);
-  ASSERT_NE(map, nullptr) << why;
+  const auto map = Roadmap::Build(s_.obstacles, rp);
+  ASSERT_TRUE(test::Ok(map));
   int transitions = 0;
   for (int d = 0; d < s_.drones; ++d) {
     DroneSchedule sc = ScheduleOf(plan_, d);
-    ASSERT_TRUE(PlanTransitions(*map, &sc, &why)) << why;
+    ASSERT_TRUE(test::Ok(PlanTransitions(**map, &sc)));
     ASSERT_TRUE(sc.IsValid(s_.shots.size(), &why)) << why;
     EXPECT_TRUE(sc.shots.front().approach.empty());
     for (std::size_t i = 1; i < sc.shots.size(); ++i) {
@@ -312,8 +318,8 @@ TEST_F(FlightSteps, TransitionsFollowTheRoadmapPathClearOfTheObstacles) {
       EXPECT_EQ(a.front(), ShotReferenceAt(sc, p, p.end_s));
       EXPECT_EQ(a.back(), ShotReferenceAt(sc, l, l.start_s));
       for (std::size_t j = 1; j < a.size(); ++j) {
-        const bool first_leg_out = j == 1 && !map->IsClear(a.front());
-        const bool last_leg_in = j + 1 == a.size() && !map->IsClear(a.back());
+        const bool first_leg_out = j == 1 && !(*map)->IsClear(a.front());
+        const bool last_leg_in = j + 1 == a.size() && !(*map)->IsClear(a.back());
         double last = -1.0;
         for (int k = 0; k <= 400; ++k) {
           const double f = k / 400.0;
@@ -346,14 +352,14 @@ TEST_F(FlightSteps, TransitionsFromTheWireEqualTheInProcessOnes) {
   ASSERT_TRUE(EncodeAssignment(plan_, s_.drones, s_.shots.size(), 1, &packet, &why)) << why;
   std::vector<DroneSchedule> decoded;
   ASSERT_TRUE(DecodeAssignment(packet, s_.drones, s_.shots.size(), &decoded, &why)) << why;
-  const auto in_process = Roadmap::Build(s_.obstacles, RoadmapParamsOf(s_), &why);
-  const auto in_drone = Roadmap::Build(s_.obstacles, RoadmapParamsOf(s_), &why);
-  ASSERT_NE(in_process, nullptr) << why;
-  ASSERT_NE(in_drone, nullptr) << why;
+  const auto in_process = Roadmap::Build(s_.obstacles, RoadmapParamsOf(s_));
+  const auto in_drone = Roadmap::Build(s_.obstacles, RoadmapParamsOf(s_));
+  ASSERT_TRUE(test::Ok(in_process));
+  ASSERT_TRUE(test::Ok(in_drone));
   for (int d = 0; d < s_.drones; ++d) {
     DroneSchedule a = ScheduleOf(plan_, d), b = decoded[static_cast<std::size_t>(d)];
-    ASSERT_TRUE(PlanTransitions(*in_process, &a, &why)) << why;
-    ASSERT_TRUE(PlanTransitions(*in_drone, &b, &why)) << why;
+    ASSERT_TRUE(test::Ok(PlanTransitions(**in_process, &a)));
+    ASSERT_TRUE(test::Ok(PlanTransitions(**in_drone, &b)));
     ASSERT_EQ(a.shots.size(), b.shots.size());
     for (std::size_t i = 0; i < a.shots.size(); ++i) {
       ASSERT_EQ(a.shots[i].approach.size(), b.shots[i].approach.size()) << "drone " << d << " shot " << i;

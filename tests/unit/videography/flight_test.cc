@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 
+#include "swarmtrack/test_support/result.h"
 #include "swarmtrack/videography/scenario.h"
 
 namespace swarmtrack::videography {
@@ -18,12 +19,13 @@ std::string Scenario(const char* name) {
 class Flight : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::vector<std::string> errors;
-    ASSERT_TRUE(LoadVideographyScenario(Scenario("overlap-team.toml"), {"mpc.max_iterations=4"}, &s_, &errors))
-        << (errors.empty() ? "" : errors.front());
+    auto loaded = LoadVideographyScenario(Scenario("overlap-team.toml"), {"mpc.max_iterations=4"});
+    ASSERT_TRUE(test::Ok(loaded));
+    s_ = std::move(loaded).value();
     IlpOptions io;
-    std::string why;
-    ASSERT_TRUE(PlanShots(s_, io, &plan_, &why)) << why;
+    auto planned = PlanShots(s_, io);
+    ASSERT_TRUE(test::Ok(planned));
+    plan_ = std::move(planned).value();
     ASSERT_EQ(plan_.result.status, AssignmentStatus::kOptimal);
     fp_.mpc = s_.mpc;
     fp_.duration_s = 40.0;
@@ -35,8 +37,9 @@ class Flight : public ::testing::Test {
 
 TEST_F(Flight, FilmsTheAssignedShotsWithoutCollisions) {
   TrialResult r;
-  std::string why;
-  ASSERT_TRUE(FlyTrial(s_, plan_, fp_, 0, true, &r, &why)) << why;
+  auto flown_r = FlyTrial(s_, plan_, fp_, 0, true);
+  ASSERT_TRUE(test::Ok(flown_r));
+  r = std::move(flown_r).value();
   ASSERT_EQ(r.shots.size(), plan_.result.assignment.size());
   EXPECT_EQ(r.solves, 2 * 400);
   EXPECT_EQ(r.failures, 0);
@@ -64,10 +67,15 @@ TEST_F(Flight, FilmsTheAssignedShotsWithoutCollisions) {
 TEST_F(Flight, IsDeterministicAndTrialsDiffer) {
   fp_.duration_s = 8.0;
   TrialResult a, b, c;
-  std::string why;
-  ASSERT_TRUE(FlyTrial(s_, plan_, fp_, 0, true, &a, &why)) << why;
-  ASSERT_TRUE(FlyTrial(s_, plan_, fp_, 0, true, &b, &why)) << why;
-  ASSERT_TRUE(FlyTrial(s_, plan_, fp_, 1, true, &c, &why)) << why;
+  auto flown_a = FlyTrial(s_, plan_, fp_, 0, true);
+  ASSERT_TRUE(test::Ok(flown_a));
+  a = std::move(flown_a).value();
+  auto flown_b = FlyTrial(s_, plan_, fp_, 0, true);
+  ASSERT_TRUE(test::Ok(flown_b));
+  b = std::move(flown_b).value();
+  auto flown_c = FlyTrial(s_, plan_, fp_, 1, true);
+  ASSERT_TRUE(test::Ok(flown_c));
+  c = std::move(flown_c).value();
   ASSERT_EQ(a.trace[0].size(), b.trace[0].size());
   for (std::size_t k = 0; k < a.trace[0].size(); ++k) {
     EXPECT_EQ(a.trace[0][k].position, b.trace[0][k].position) << k;  // bit for bit
@@ -81,9 +89,12 @@ TEST_F(Flight, DronesOnThreadsFlyTheSameBitsAsInTurn) {
   in_turn.parallel_drones = false;
   fp_.parallel_drones = true;
   TrialResult a, b;
-  std::string why;
-  ASSERT_TRUE(FlyTrial(s_, plan_, fp_, 0, true, &a, &why)) << why;
-  ASSERT_TRUE(FlyTrial(s_, plan_, in_turn, 0, true, &b, &why)) << why;
+  auto flown_a = FlyTrial(s_, plan_, fp_, 0, true);
+  ASSERT_TRUE(test::Ok(flown_a));
+  a = std::move(flown_a).value();
+  auto flown_b = FlyTrial(s_, plan_, in_turn, 0, true);
+  ASSERT_TRUE(test::Ok(flown_b));
+  b = std::move(flown_b).value();
   ASSERT_EQ(a.trace.size(), b.trace.size());
   for (std::size_t d = 0; d < a.trace.size(); ++d) {
     ASSERT_EQ(a.trace[d].size(), b.trace[d].size());
@@ -98,12 +109,12 @@ TEST_F(Flight, DronesOnThreadsFlyTheSameBitsAsInTurn) {
 TEST_F(Flight, RejectsAPlanWithoutAssignment) {
   Plan empty = plan_;
   empty.result.assignment.clear();
-  TrialResult r;
-  std::string why;
-  EXPECT_FALSE(FlyTrial(s_, empty, fp_, 0, false, &r, &why));
-  EXPECT_NE(why.find("no assignment"), std::string::npos) << why;
+  const auto none = FlyTrial(s_, empty, fp_, 0, false);
+  ASSERT_FALSE(none.ok());
+  EXPECT_EQ(none.error().code, static_cast<int>(ErrorCode::kInvalidInput));
+  EXPECT_NE(test::Why(none).find("no assignment"), std::string::npos) << test::Why(none);
   fp_.duration_s = -1;
-  EXPECT_FALSE(FlyTrial(s_, plan_, fp_, 0, false, &r, &why));
+  const std::string why = test::Why(FlyTrial(s_, plan_, fp_, 0, false));
   EXPECT_NE(why.find("duration_s"), std::string::npos) << why;
 }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "swarmtrack/core/random.h"
+#include "swarmtrack/test_support/result.h"
 
 namespace swarmtrack::videography {
 namespace {
@@ -41,6 +42,12 @@ std::vector<Ellipsoid> PaperObstacles() {
           Ellipsoid::FromYaw(Vec3(4.4, 0, 2), Vec3(1.4, 1.0, 2.0), 20.0 * kPi / 180.0)};
 }
 
+// The roadmap built, or null with the error reported.
+std::unique_ptr<Roadmap> Built(core::Result<std::unique_ptr<Roadmap>> r) {
+  EXPECT_TRUE(test::Ok(r));
+  return r.ok() ? std::move(r).value() : nullptr;
+}
+
 TEST(Roadmap, PathsClearEveryObstacleByTheMarginOnRandomScenes) {
   const std::uint64_t seed = 20261222;
   Rng rng(seed);
@@ -54,9 +61,8 @@ TEST(Roadmap, PathsClearEveryObstacleByTheMarginOnRandomScenes) {
     }
     RoadmapParams params = Volume();
     params.seed = static_cast<std::uint32_t>(scene + 1);
-    std::string why;
-    const auto map = Roadmap::Build(obs, params, &why);
-    ASSERT_NE(map, nullptr) << why;
+    const auto map = Built(Roadmap::Build(obs, params));
+    ASSERT_NE(map, nullptr);
     EXPECT_GE(map->milestones(), 300u);
     for (int q = 0; q < 10; ++q) {
       Vec3 a, b;
@@ -66,11 +72,12 @@ TEST(Roadmap, PathsClearEveryObstacleByTheMarginOnRandomScenes) {
       do {
         b = Vec3(rng.Uniform(-9, 9), rng.Uniform(-9, 9), rng.Uniform(0.6, 4.9));
       } while (!map->IsClear(b));
-      std::vector<Vec3> path;
-      if (!map->Path(a, b, &path, &why)) {
-        ADD_FAILURE() << "seed " << seed << " scene " << scene << " query " << q << ": " << why;
+      const auto found_path = map->Path(a, b);
+      if (!found_path) {
+        ADD_FAILURE() << "seed " << seed << " scene " << scene << " query " << q << ": " << found_path.error().message;
         continue;
       }
+      const std::vector<Vec3>& path = *found_path;
       ++found;
       detours += path.size() > 2 ? 1 : 0;
       ASSERT_GE(path.size(), 2u);
@@ -86,14 +93,14 @@ TEST(Roadmap, PathsClearEveryObstacleByTheMarginOnRandomScenes) {
 
 TEST(Roadmap, GoesAroundAnObstacleInTheWay) {
   const std::vector<Ellipsoid> obs = PaperObstacles();
-  std::string why;
-  const auto map = Roadmap::Build(obs, Volume(), &why);
-  ASSERT_NE(map, nullptr) << why;
+  const auto map = Built(Roadmap::Build(obs, Volume()));
+  ASSERT_NE(map, nullptr);
   // Either side of the left obstacle at its mid-height: the straight segment runs through it.
   const Vec3 a(-8, 0, 2), b(-1, 0, 2);
   ASSERT_TRUE(obs[0].SegmentIntersects(a, b));
-  std::vector<Vec3> path;
-  ASSERT_TRUE(map->Path(a, b, &path, &why)) << why;
+  const auto found = map->Path(a, b);
+  ASSERT_TRUE(test::Ok(found));
+  const std::vector<Vec3>& path = *found;
   EXPECT_GT(path.size(), 2u);
   EXPECT_GE(MinClearance(path, obs), 0.5 - 1e-9);
   // Around (not over: 4 m tall, the volume ends at 5 m) a 1.4 + 0.5 m half-width: at least the
@@ -105,49 +112,51 @@ TEST(Roadmap, GoesAroundAnObstacleInTheWay) {
 
 TEST(Roadmap, RepeatableWithTheSameSeedWhateverOmplDrewBefore) {
   const std::vector<Ellipsoid> obs = PaperObstacles();
-  std::string why;
-  const auto first = Roadmap::Build(obs, Volume(), &why);
-  ASSERT_NE(first, nullptr) << why;
+  const auto first = Built(Roadmap::Build(obs, Volume()));
+  ASSERT_NE(first, nullptr);
   // Other OMPL random numbers drawn in between move OMPL's process-wide seed sequence (which a
   // roadmap seeded only by ompl::RNG::setSeed would follow); ours has its own seed.
   for (int i = 0; i < 5; ++i) {
     ompl::RNG other;
     (void)other.uniform01();
   }
-  const auto second = Roadmap::Build(obs, Volume(), &why);
-  ASSERT_NE(second, nullptr) << why;
+  const auto second = Built(Roadmap::Build(obs, Volume()));
+  ASSERT_NE(second, nullptr);
   ASSERT_EQ(first->milestones(), second->milestones());
   EXPECT_EQ(first->edges(), second->edges());
   const auto m1 = first->MilestonePositions(), m2 = second->MilestonePositions();
   for (std::size_t i = 0; i < m1.size(); ++i) ASSERT_EQ(m1[i], m2[i]) << "milestone " << i;
-  std::vector<Vec3> p1, p2;
-  ASSERT_TRUE(first->Path(Vec3(-8, 0, 2), Vec3(8, 1, 2.5), &p1, &why)) << why;
-  ASSERT_TRUE(second->Path(Vec3(-8, 0, 2), Vec3(8, 1, 2.5), &p2, &why)) << why;
+  const auto found1 = first->Path(Vec3(-8, 0, 2), Vec3(8, 1, 2.5));
+  const auto found2 = second->Path(Vec3(-8, 0, 2), Vec3(8, 1, 2.5));
+  ASSERT_TRUE(test::Ok(found1));
+  ASSERT_TRUE(test::Ok(found2));
+  const std::vector<Vec3>&p1 = *found1, &p2 = *found2;
   ASSERT_EQ(p1.size(), p2.size());
   for (std::size_t i = 0; i < p1.size(); ++i) EXPECT_EQ(p1[i], p2[i]) << "waypoint " << i;
 
   RoadmapParams other = Volume();
   other.seed = 8;
-  const auto third = Roadmap::Build(obs, other, &why);
-  ASSERT_NE(third, nullptr) << why;
+  const auto third = Built(Roadmap::Build(obs, other));
+  ASSERT_NE(third, nullptr);
   EXPECT_NE(third->MilestonePositions().front(), m1.front()) << "another seed, another roadmap";
 }
 
 TEST(Roadmap, AnUnreachableEndIsAClearError) {
   const std::vector<Ellipsoid> obs = PaperObstacles();
-  std::string why;
-  const auto map = Roadmap::Build(obs, Volume(), &why);
-  ASSERT_NE(map, nullptr) << why;
-  std::vector<Vec3> path = {Vec3(1, 2, 3)};
-  EXPECT_FALSE(map->Path(Vec3(0, 5, 2), Vec3(-4.4, 0, 2), &path, &why));  // the goal at the centre
+  const auto map = Built(Roadmap::Build(obs, Volume()));
+  ASSERT_NE(map, nullptr);
+  const auto centre = map->Path(Vec3(0, 5, 2), Vec3(-4.4, 0, 2));  // the goal at the centre
+  ASSERT_FALSE(centre.ok());
+  EXPECT_EQ(centre.error().source, "videography");
+  EXPECT_EQ(centre.error().code, static_cast<int>(ErrorCode::kNoPath));
+  std::string why = centre.error().message;
   EXPECT_NE(why.find("goal"), std::string::npos) << why;
   EXPECT_NE(why.find("inside obstacles[0]"), std::string::npos) << why;
-  EXPECT_EQ(path.size(), 1u) << "the path is left untouched";
-  EXPECT_FALSE(map->Path(Vec3(4.4, 0, 4.2), Vec3(0, 5, 2), &path, &why));  // 0.2 m above the right one
+  why = test::Why(map->Path(Vec3(4.4, 0, 4.2), Vec3(0, 5, 2)));  // 0.2 m above the right one
   EXPECT_NE(why.find("start"), std::string::npos) << why;
   EXPECT_NE(why.find("within the clearance 0.5 m"), std::string::npos) << why;
   EXPECT_NE(why.find("obstacles[1]"), std::string::npos) << why;
-  EXPECT_FALSE(map->Path(Vec3(0, kNaN, 2), Vec3(0, 5, 2), &path, &why));
+  why = test::Why(map->Path(Vec3(0, kNaN, 2), Vec3(0, 5, 2)));
   EXPECT_NE(why.find("finite"), std::string::npos) << why;
   // A goal sealed off: a shell of obstacles around it leaves it clear but unreachable.
   std::vector<Ellipsoid> box;
@@ -155,26 +164,27 @@ TEST(Roadmap, AnUnreachableEndIsAClearError) {
     box.push_back(Ellipsoid::FromYaw(Vec3(5 + 1.6 * s, 5, 2.5), Vec3(0.5, 3, 3), 0));
     box.push_back(Ellipsoid::FromYaw(Vec3(5, 5 + 1.6 * s, 2.5), Vec3(3, 0.5, 3), 0));
   }
-  const auto sealed = Roadmap::Build(box, Volume(), &why);
-  ASSERT_NE(sealed, nullptr) << why;
+  const auto sealed = Built(Roadmap::Build(box, Volume()));
+  ASSERT_NE(sealed, nullptr);
   const Vec3 inside(5, 5, 2.5);
   ASSERT_TRUE(sealed->IsClear(inside));
-  EXPECT_FALSE(sealed->Path(Vec3(-5, -5, 2), inside, &path, &why));
+  why = test::Why(sealed->Path(Vec3(-5, -5, 2), inside));
   EXPECT_NE(why.find("goal"), std::string::npos) << why;
 }
 
 TEST(Roadmap, ExitLeavesTheClearanceStraightAway) {
   const std::vector<Ellipsoid> obs = PaperObstacles();
-  std::string why;
-  const auto map = Roadmap::Build(obs, Volume(), &why);
-  ASSERT_NE(map, nullptr) << why;
+  const auto map = Built(Roadmap::Build(obs, Volume()));
+  ASSERT_NE(map, nullptr);
   const Vec3 clear(0, 5, 2);
-  Vec3 out;
-  ASSERT_TRUE(map->Exit(clear, &out, &why)) << why;
-  EXPECT_EQ(out, clear);
+  const auto same = map->Exit(clear);
+  ASSERT_TRUE(test::Ok(same));
+  EXPECT_EQ(*same, clear);
   const Vec3 close(-4.4, 1.2, 2.0);  // 0.2 m beside the left obstacle
   ASSERT_FALSE(map->IsClear(close));
-  ASSERT_TRUE(map->Exit(close, &out, &why)) << why;
+  const auto left = map->Exit(close);
+  ASSERT_TRUE(test::Ok(left));
+  Vec3 out = *left;
   EXPECT_TRUE(map->IsClear(out));
   EXPECT_LT((out - close).norm(), 0.5) << "it leaves by the shortest way here (along the axis)";
   // The distance only grows along the way out.
@@ -187,33 +197,33 @@ TEST(Roadmap, ExitLeavesTheClearanceStraightAway) {
   // Inside (on a chord of the surface) leaves the same way; the centre has no way out.
   for (const double x : {1.39, 0.7}) {
     const Vec3 chord(-4.4 + x, 0.0, 2.0);
-    ASSERT_TRUE(map->Exit(chord, &out, &why)) << why;
+    const auto way_out = map->Exit(chord);
+    ASSERT_TRUE(test::Ok(way_out));
+    out = *way_out;
     EXPECT_TRUE(map->IsClear(out));
     EXPECT_NEAR(out.y(), 0.0, 1e-12);
     EXPECT_GT(out.x(), -4.4 + 1.4 + 0.5);
   }
-  EXPECT_FALSE(map->Exit(Vec3(-4.4, 0, 2), &out, &why));
+  const std::string why = test::Why(map->Exit(Vec3(-4.4, 0, 2)));
   EXPECT_NE(why.find("centre of obstacles[0]"), std::string::npos) << why;
 }
 
 TEST(Roadmap, BadParametersAreNamed) {
-  std::string why;
   RoadmapParams p = Volume();
   p.upper.z() = 0.0;
-  EXPECT_EQ(Roadmap::Build({}, p, &why), nullptr);
-  EXPECT_NE(why.find("upper"), std::string::npos) << why;
+  const auto flat = Roadmap::Build({}, p);
+  ASSERT_FALSE(flat.ok());
+  EXPECT_EQ(flat.error().code, static_cast<int>(ErrorCode::kInvalidInput));
+  EXPECT_NE(test::Why(flat).find("upper"), std::string::npos) << test::Why(flat);
   p = Volume();
   p.milestones = 1;
-  EXPECT_EQ(Roadmap::Build({}, p, &why), nullptr);
-  EXPECT_NE(why.find("milestones"), std::string::npos) << why;
+  EXPECT_NE(test::Why(Roadmap::Build({}, p)).find("milestones"), std::string::npos);
   p = Volume();
   p.check_step_m = 0.0;
-  EXPECT_EQ(Roadmap::Build({}, p, &why), nullptr);
-  EXPECT_NE(why.find("check_step_m"), std::string::npos) << why;
+  EXPECT_NE(test::Why(Roadmap::Build({}, p)).find("check_step_m"), std::string::npos);
   Ellipsoid bad;
   bad.semi_axes.x() = -1;
-  EXPECT_EQ(Roadmap::Build({bad}, Volume(), &why), nullptr);
-  EXPECT_NE(why.find("obstacles[0].semi_axes"), std::string::npos) << why;
+  EXPECT_NE(test::Why(Roadmap::Build({bad}, Volume())).find("obstacles[0].semi_axes"), std::string::npos);
 }
 
 TEST(Roadmap, PointAlongIsUniformInLength) {

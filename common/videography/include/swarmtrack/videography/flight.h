@@ -85,10 +85,10 @@ struct TrialResult {
   Trajectory target;                             ///< the lap the car drove
 };
 
-/// Flies trial `trial` of `plan` (which must hold an assignment). False with a reason when the
-/// parameters are invalid or the plan has no assignment; MPC failures are counted, not fatal (the
-/// drone hovers on the fallback inputs).
-bool FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams& params, int trial, bool keep_trace,
-              TrialResult* out, std::string* why);
+/// Flies trial `trial` of `plan` (which must hold an assignment). An error (ErrorCode::kInvalidInput,
+/// or kNoPath for a reference path between shots) when the parameters are invalid or the plan has
+/// no assignment; MPC failures are counted, not fatal (the drone hovers on the fallback inputs).
+core::Result<TrialResult> FlyTrial(const VideographyScenario& s, const Plan& plan, const FlightParams& params,
+                                   int trial, bool keep_trace);
 
 }  // namespace swarmtrack::videography

@@ -132,10 +132,9 @@ RoadmapParams RoadmapParamsOf(const VideographyScenario& s);
 /// the roadmap path between x̃ at one shot's end and x̃ at the next one's start. An end within the
 /// clearance of an obstacle (x̃ is cast up to the obstacles, so it may touch one, and interpolated
 /// across an occlusion's edge it may even lie inside) is first taken straight out of it
-/// (Roadmap::Exit) and the path starts or ends with that leg. False with the
-/// reason (which drone and shots, and why: an end inside an obstacle, no path) and the schedule
-/// untouched.
-bool PlanTransitions(const Roadmap& map, DroneSchedule* schedule, std::string* why);
+/// (Roadmap::Exit) and the path starts or ends with that leg. An error (ErrorCode::kNoPath) saying
+/// which drone and shots and why (an end inside an obstacle, no path), the schedule untouched.
+core::Status PlanTransitions(const Roadmap& map, DroneSchedule* schedule);
 
 /// The latest predicted trajectory heard from another drone: positions x_{step+1}..x_{step+N}.
 struct PeerPrediction {
@@ -251,8 +250,8 @@ std::string TraceCsv(const TrialResult& r);
 /// with every double in %.17g, so ParseTrialSummary gives back the same bits: how a distributed
 /// trial (the world process) hands its result to `swarmtrack launch --runs K`.
 std::string TrialSummaryText(const TrialResult& r);
-/// The inverse of TrialSummaryText (trace and target left empty). False with the line and what is
-/// wrong with it when the text is not one.
-bool ParseTrialSummary(const std::string& text, TrialResult* out, std::string* why);
+/// The inverse of TrialSummaryText (trace and target left empty). An error (ErrorCode::kMalformed)
+/// naming the line and what is wrong with it when the text is not one.
+core::Result<TrialResult> ParseTrialSummary(const std::string& text);
 
 }  // namespace swarmtrack::videography

@@ -8,8 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "swarmtrack/core/result.h"
 #include "swarmtrack/videography/assignment.h"
 #include "swarmtrack/videography/ellipsoid.h"
+#include "swarmtrack/videography/error.h"
 #include "swarmtrack/videography/heuristic.h"
 #include "swarmtrack/videography/mpc.h"
 #include "swarmtrack/videography/shot.h"
@@ -60,11 +62,12 @@ struct Plan {
   double heuristic_time_s = 0.0;                  ///< laps, distribution, H_shot, sampling (not H_trans), s
 };
 
-/// Runs Algorithm 1. False with a reason when the scenario is invalid or a shot window does not
-/// fit the trajectory; an infeasible ILP is not a failure (see plan->result.status).
-bool PlanShots(const VideographyScenario& s, const IlpOptions& options, Plan* plan, std::string* why);
+/// Runs Algorithm 1: the plan, or an error when the scenario is invalid (kInvalidScenario) or a shot
+/// window does not fit the trajectory (kPlanFailed); an infeasible ILP is not a failure (see
+/// Plan::result.status).
+core::Result<Plan> PlanShots(const VideographyScenario& s, const IlpOptions& options);
 
 /// Builds only the PDAG instance (everything but the ILP): the benchmark times solvers on it.
-bool BuildProblem(const VideographyScenario& s, Plan* plan, std::string* why);
+core::Result<Plan> BuildProblem(const VideographyScenario& s);
 
 }  // namespace swarmtrack::videography

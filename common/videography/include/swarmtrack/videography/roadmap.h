@@ -24,7 +24,9 @@
 #include <string>
 #include <vector>
 
+#include "swarmtrack/core/result.h"
 #include "swarmtrack/videography/ellipsoid.h"
+#include "swarmtrack/videography/error.h"
 
 namespace swarmtrack::videography {
 
@@ -42,9 +44,10 @@ struct RoadmapParams {
 class Roadmap {
  public:
   /// Builds the roadmap (milestones drawn in the volume, each joined to its PRM* neighbours by
-  /// valid straight motions). nullptr with a reason for bad parameters or obstacles.
-  static std::unique_ptr<Roadmap> Build(const std::vector<Ellipsoid>& obstacles, const RoadmapParams& params,
-                                        std::string* why);
+  /// valid straight motions). An error (ErrorCode::kInvalidInput) naming the field for bad
+  /// parameters or obstacles.
+  static core::Result<std::unique_ptr<Roadmap>> Build(const std::vector<Ellipsoid>& obstacles,
+                                                      const RoadmapParams& params);
   ~Roadmap();
   Roadmap(const Roadmap&) = delete;
   Roadmap& operator=(const Roadmap&) = delete;
@@ -62,17 +65,17 @@ class Roadmap {
 
   /// The shortest path on the roadmap from `a` to `b` (exactly the first and the last point),
   /// shortcut greedily (each point joined to the farthest later one it sees). A straight segment
-  /// when a sees b. False with a reason, path untouched: an end that is not clear ("the goal
+  /// when a sees b. An error (ErrorCode::kNoPath) saying why: an end that is not clear ("the goal
   /// (x, y, z) is 0.2 m from obstacles[1], within the clearance 0.5 m"), an end that sees no
   /// milestone, or ends in parts of the roadmap that are not connected.
-  bool Path(const Vec3& a, const Vec3& b, std::vector<Vec3>* path, std::string* why) const;
+  core::Result<std::vector<Vec3>> Path(const Vec3& a, const Vec3& b) const;
 
   /// `p` moved straight away from the centre of each obstacle whose clearance it lacks until it
   /// is clear (along such a ray the distance to the convex obstacle only grows): `p` itself when
   /// clear. Points inside an obstacle leave the same way (x̃ interpolated across the edge of an
-  /// occlusion lies inside). False with a reason when `p` is at an obstacle's centre (no way out)
-  /// or the way out meets another obstacle.
-  bool Exit(const Vec3& p, Vec3* out, std::string* why) const;
+  /// occlusion lies inside). An error (ErrorCode::kNoPath) when `p` is at an obstacle's centre (no
+  /// way out) or the way out meets another obstacle.
+  core::Result<Vec3> Exit(const Vec3& p) const;
 
  private:
   struct Impl;

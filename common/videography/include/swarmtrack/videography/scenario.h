@@ -10,22 +10,23 @@
 #include <string>
 #include <vector>
 
+#include "swarmtrack/core/result.h"
+#include "swarmtrack/videography/error.h"
 #include "swarmtrack/videography/planner.h"
 
 namespace swarmtrack::videography {
 
-/// Loads, applies the `sets` ("key=value") and validates. On failure returns false with every
-/// problem in `errors`.
-bool LoadVideographyScenario(const std::string& path, const std::vector<std::string>& sets, VideographyScenario* out,
-                             std::vector<std::string>* errors);
+/// Loads, applies the `sets` ("key=value") and validates: the scenario, or an error
+/// (videography/error.h) whose message lists every problem, one per line (Error::Lines()).
+core::Result<VideographyScenario> LoadVideographyScenario(const std::string& path,
+                                                          const std::vector<std::string>& sets);
 
 /// True when `path` is a TOML file with a `shots` array: a videography scenario (what `swarmtrack
 /// simulate` dispatches on). False for anything else, unreadable files included.
 bool IsVideographyScenarioFile(const std::string& path);
 
 /// Same from TOML text (tests); `source_name` appears in the messages.
-bool ParseVideographyScenario(const std::string& toml_text, const std::string& source_name,
-                              const std::vector<std::string>& sets, VideographyScenario* out,
-                              std::vector<std::string>* errors);
+core::Result<VideographyScenario> ParseVideographyScenario(const std::string& toml_text, const std::string& source_name,
+                                                           const std::vector<std::string>& sets);
 
 }  // namespace swarmtrack::videography
