@@ -30,10 +30,8 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   o.domain_id = static_cast<std::uint32_t>(domain);
-  std::string host, why;
-  std::uint16_t port = 0;
-  if (!st::ParseUdpAddress(o.discovery_server, &host, &port, &why)) {
-    std::cerr << "swarmtrack-discovery: --listen: " << why << "\n";
+  if (const auto address = st::ParseUdpAddress(o.discovery_server); !address) {
+    std::cerr << "swarmtrack-discovery: --listen: " << address.error().message << "\n";
     return 2;
   }
   // Signals are taken synchronously (sigtimedwait) so the wait below is also the stop check.

@@ -140,19 +140,18 @@ bool HostOptions::IsValid(std::string* why) const {
   if (!transport::ParseDiscovery(discovery, &d)) {
     return (*why = "--discovery: expected unicast, multicast or server, got '" + discovery + "'", false);
   }
-  std::string host, w;
-  std::uint16_t port = 0;
   if (d == transport::Discovery::kServer) {
     if (dds != "fastdds") return (*why = "--discovery server needs --dds fastdds (Cyclone DDS has no client)", false);
-    if (!transport::ParseUdpAddress(discovery_server, &host, &port, &w))
-      return (*why = "--discovery-server: " + w, false);
+    if (const auto address = transport::ParseUdpAddress(discovery_server); !address)
+      return (*why = "--discovery-server: " + address.error().message, false);
   } else if (!discovery_server.empty()) {
     return (*why = "--discovery-server needs --discovery server", false);
   }
   if (!peers.empty() && d != transport::Discovery::kUnicast)
     return (*why = "--peers is for --discovery unicast", false);
   for (const auto& p : peers) {
-    if (!transport::ParseUdpAddress(p + ":7400", &host, &port, &w)) return (*why = "--peers: '" + p + "': " + w, false);
+    if (const auto address = transport::ParseUdpAddress(p + ":7400"); !address)
+      return (*why = "--peers: '" + p + "': " + address.error().message, false);
   }
   if (!(lease_s > 0.0 && lease_s < 600.0)) return (*why = "--lease: expected (0, 600) s", false);
   if (!(discovery_timeout_s > 0.0 && discovery_timeout_s < 3600.0)) {
@@ -166,7 +165,7 @@ bool HostOptions::IsValid(std::string* why) const {
   if (!supervisor::ParseRestart(restart, &r)) {
     return (*why = "--restart: expected never, on-failure or always, got '" + restart + "'", false);
   }
-  if (!PolicyOf(*this).IsValid(&w)) return (*why = w, false);
+  if (std::string w; !PolicyOf(*this).IsValid(&w)) return (*why = w, false);
   if (!security_dir.empty() && d == transport::Discovery::kServer) {
     return (*why = "--security with --discovery server is not supported (use unicast or multicast)", false);
   }

@@ -38,10 +38,8 @@ int RunWorld(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   if (!serve.empty()) {
-    std::string host, why;
-    std::uint16_t port = 0;
-    if (!transport::ParseUdpAddress(serve, &host, &port, &why)) {
-      std::cerr << "swarmtrack world: --serve-discovery: " << why << "\n";
+    if (const auto address = transport::ParseUdpAddress(serve); !address) {
+      std::cerr << "swarmtrack world: --serve-discovery: " << address.error().message << "\n";
       return 2;
     }
   }

@@ -82,12 +82,10 @@ std::uint16_t FreeLoopbackUdpPort() {
   return port;
 }
 
-bool ParseUdpAddress(const std::string& text, std::string* host, std::uint16_t* port, std::string* why) {
+Result<UdpAddress> ParseUdpAddress(const std::string& text) {
+  const auto bad = [](std::string message) { return core::MakeError("transport", "", -1, std::move(message)); };
   const auto colon = text.rfind(':');
-  if (colon == std::string::npos || colon == 0) {
-    *why = "expected A.B.C.D:PORT, got '" + text + "'";
-    return false;
-  }
+  if (colon == std::string::npos || colon == 0) return bad("expected A.B.C.D:PORT, got '" + text + "'");
   const std::string h = text.substr(0, colon);
   const std::string p = text.substr(colon + 1);
   int dots = 0;
@@ -95,19 +93,11 @@ bool ParseUdpAddress(const std::string& text, std::string* host, std::uint16_t* 
     if (c == '.') ++dots;
     else if (c < '0' || c > '9') dots = -100;
   }
-  if (dots != 3) {
-    *why = "'" + h + "' is not an IPv4 address (A.B.C.D)";
-    return false;
-  }
+  if (dots != 3) return bad("'" + h + "' is not an IPv4 address (A.B.C.D)");
   char* end = nullptr;
   const long v = p.empty() ? 0 : std::strtol(p.c_str(), &end, 10);
-  if (p.empty() || *end != '\0' || v < 1 || v > 65535) {
-    *why = "port '" + p + "' is not in 1..65535";
-    return false;
-  }
-  *host = h;
-  *port = static_cast<std::uint16_t>(v);
-  return true;
+  if (p.empty() || *end != '\0' || v < 1 || v > 65535) return bad("port '" + p + "' is not in 1..65535");
+  return UdpAddress{h, static_cast<std::uint16_t>(v)};
 }
 
 const char* ToString(MessageKind kind) {
@@ -203,10 +193,8 @@ Result<std::unique_ptr<Transport>> MakeTransport(Vendor vendor, const TransportO
     return MakeError(vendor, "MakeTransport", -1, "domain_id must be 0..232");
   }
   if (options.discovery == Discovery::kServer) {
-    std::string host, why;
-    std::uint16_t port = 0;
-    if (!ParseUdpAddress(options.discovery_server, &host, &port, &why)) {
-      return MakeError(vendor, "MakeTransport", -1, "discovery server address: " + why);
+    if (const auto address = ParseUdpAddress(options.discovery_server); !address) {
+      return MakeError(vendor, "MakeTransport", -1, "discovery server address: " + address.error().message);
     }
   }
   if (options.security) {
@@ -251,10 +239,8 @@ Result<std::unique_ptr<Transport>> MakeTransport(Vendor vendor, const TransportO
 }
 
 Result<std::unique_ptr<DiscoveryServer>> MakeDiscoveryServer(const TransportOptions& options) {
-  std::string host, why;
-  std::uint16_t port = 0;
-  if (!ParseUdpAddress(options.discovery_server, &host, &port, &why)) {
-    return MakeError(Vendor::kFastDds, "MakeDiscoveryServer", -1, why);
+  if (const auto address = ParseUdpAddress(options.discovery_server); !address) {
+    return MakeError(Vendor::kFastDds, "MakeDiscoveryServer", -1, address.error().message);
   }
   for (const detail::BackendInfo& b : detail::Backends()) {
     if (b.make_discovery_server != nullptr) return b.make_discovery_server(options);

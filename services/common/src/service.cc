@@ -78,14 +78,12 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
     return 2;
   }
   if (out->discovery == transport::Discovery::kServer) {
-    std::string host, why;
-    std::uint16_t port = 0;
     if (!transport::CapabilitiesOf(out->vendor).discovery_server) {
       std::cerr << name << ": --discovery: " << transport::NoDiscoveryServerText(out->vendor) << "\n";
       return 2;
     }
-    if (!transport::ParseUdpAddress(out->discovery_server, &host, &port, &why)) {
-      std::cerr << name << ": --discovery-server: " << why << "\n";
+    if (const auto address = transport::ParseUdpAddress(out->discovery_server); !address) {
+      std::cerr << name << ": --discovery-server: " << address.error().message << "\n";
       return 2;
     }
   } else if (!out->discovery_server.empty()) {
@@ -93,10 +91,8 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
     return 2;
   }
   for (const auto& peer : out->peers) {
-    std::string host, why;
-    std::uint16_t port = 0;
-    if (!transport::ParseUdpAddress(peer + ":7400", &host, &port, &why)) {
-      std::cerr << name << ": --dds-peers: '" << peer << "': " << why << "\n";
+    if (const auto address = transport::ParseUdpAddress(peer + ":7400"); !address) {
+      std::cerr << name << ": --dds-peers: '" << peer << "': " << address.error().message << "\n";
       return 2;
     }
   }

@@ -368,16 +368,16 @@ TEST(Transport, DiscoveryNamesRoundTrip) {
 }
 
 TEST(Transport, UdpAddressParsingNamesWhatIsWrong) {
-  std::string host, why;
-  std::uint16_t port = 0;
-  ASSERT_TRUE(ParseUdpAddress("127.0.0.1:11811", &host, &port, &why)) << why;
-  EXPECT_EQ(host, "127.0.0.1");
-  EXPECT_EQ(port, 11811);
+  const auto a = ParseUdpAddress("127.0.0.1:11811");
+  ASSERT_TRUE(a.ok()) << a.error().ToString();
+  EXPECT_EQ(a->host, "127.0.0.1");
+  EXPECT_EQ(a->port, 11811);
   for (const char* bad : {"127.0.0.1", ":11811", "127.0.0.1:", "127.0.0.1:0", "127.0.0.1:65536", "127.0.0.1:80x",
                           "localhost:11811", "1.2.3:11811"}) {
-    why.clear();
-    EXPECT_FALSE(ParseUdpAddress(bad, &host, &port, &why)) << bad;
-    EXPECT_FALSE(why.empty()) << bad;
+    const auto r = ParseUdpAddress(bad);
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_EQ(r.error().source, "transport") << bad;
+    EXPECT_FALSE(r.error().message.empty()) << bad;
   }
 }
 

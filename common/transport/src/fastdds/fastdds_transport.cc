@@ -95,8 +95,10 @@ eprosima::fastrtps::rtps::GuidPrefix_t ServerGuidPrefix(std::uint16_t port) {
 /// The discovery server's locator; false (and *why) for a bad address.
 bool ServerLocator(const std::string& address, eprosima::fastrtps::rtps::Locator_t* loc, std::uint16_t* port,
                    std::string* why) {
-  std::string host;
-  if (!ParseUdpAddress(address, &host, port, why)) return false;
+  const auto parsed = ParseUdpAddress(address);
+  if (!parsed) return (*why = parsed.error().message, false);
+  const std::string& host = parsed->host;
+  *port = parsed->port;
   if (!eprosima::fastrtps::rtps::IPLocator::setIPv4(*loc, host)) {
     *why = "bad IPv4 address " + host;
     return false;

@@ -719,8 +719,14 @@ Result<std::unique_ptr<DiscoveryServer>> MakeDiscoveryServer(const TransportOpti
 /// server fail, with an error naming the address).
 std::uint16_t FreeLoopbackUdpPort();
 
-/// Parses "A.B.C.D:PORT" (port 1..65535). False with *why set on error.
-bool ParseUdpAddress(const std::string& text, std::string* host, std::uint16_t* port, std::string* why);
+/// An IPv4 address and UDP port, e.g. a discovery server's.
+struct UdpAddress {
+  std::string host;        ///< "A.B.C.D"
+  std::uint16_t port = 0;  ///< 1..65535
+};
+/// Parses "A.B.C.D:PORT" (port 1..65535); an error (source "transport", code -1) naming what is
+/// wrong ("'x.y' is not an IPv4 address (A.B.C.D)").
+Result<UdpAddress> ParseUdpAddress(const std::string& text);
 
 /// True if this build has `vendor` (kInProcess always).
 bool VendorAvailable(Vendor vendor);
