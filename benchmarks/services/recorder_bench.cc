@@ -166,9 +166,8 @@ int main(int argc, char** argv) {
               rec_ran);
   std::printf("%s\n", out.dump().c_str());
   if (!json_path.empty()) {
-    std::string why;
-    if (!swarmtrack::report::WriteJsonFile(json_path, out, &why)) {
-      std::fprintf(stderr, "swarmtrack_recorder_bench: %s\n", why.c_str());
+    if (const swarmtrack::core::Status written = swarmtrack::report::WriteJsonFile(json_path, out); !written.ok()) {
+      std::fprintf(stderr, "swarmtrack_recorder_bench: %s\n", written.error().message.c_str());
       return 1;
     }
   }

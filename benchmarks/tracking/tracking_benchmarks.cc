@@ -72,8 +72,8 @@ void Check(Context& c, nlohmann::json& targets, const std::string& what, bool ok
 
 void Plot(const Context& c, const std::string& script) {
   if (!c.plots) return;
-  std::string why;
-  if (!swarmtrack::report::RunGnuplot((c.out / script).string(), &why)) std::cerr << "plot: " << why << "\n";
+  if (const auto drawn = swarmtrack::report::RunGnuplot((c.out / script).string()); !drawn.ok())
+    std::cerr << "plot: " << drawn.error().message << "\n";
 }
 
 nlohmann::json BenchmarkA(Context& c, nlohmann::json& targets) {
@@ -116,10 +116,10 @@ nlohmann::json BenchmarkA(Context& c, nlohmann::json& targets) {
     const Scenario s = Load(c, "tracking-eight", {{"vehicles", "5"}});
     swarmtrack::sim::Simulation sim(s, swarmtrack::sim::RunSeed(c.seed, 0), true);
     sim.RunToEnd();
-    std::string why;
-    if (!swarmtrack::report::WriteRunPlots((c.out / "tracking-eight").string(), s, sim.trace(), sim.errors(), nullptr,
-                                           &why)) {
-      std::cerr << "plot: " << why << "\n";
+    if (const auto drawn = swarmtrack::report::WriteRunPlots((c.out / "tracking-eight").string(), s, sim.trace(),
+                                                             sim.errors(), nullptr);
+        !drawn.ok()) {
+      std::cerr << "plot: " << drawn.error().message << "\n";
     }
   }
   const double d5 = by_n[5].second.rmse_m;
@@ -203,9 +203,10 @@ nlohmann::json BenchmarkC(Context& c, nlohmann::json& targets) {
     if (c.plots) {
       swarmtrack::sim::Simulation sim(s, swarmtrack::sim::RunSeed(c.seed, 0), true);
       sim.RunToEnd();
-      std::string why;
-      if (!swarmtrack::report::WriteRunPlots((c.out / name).string(), s, sim.trace(), sim.errors(), nullptr, &why)) {
-        std::cerr << "plot: " << why << "\n";
+      if (const auto drawn =
+              swarmtrack::report::WriteRunPlots((c.out / name).string(), s, sim.trace(), sim.errors(), nullptr);
+          !drawn.ok()) {
+        std::cerr << "plot: " << drawn.error().message << "\n";
       }
     }
   }

@@ -289,8 +289,8 @@ int LaunchChameleon(const std::string& scenario_path, const std::string& dds, in
   }
   j["ok"] = failures == 0 && g_signal == 0;
   if (!json_path.empty()) {
-    if (!report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack launch: " << written.error().message << "\n";
       return 1;
     }
   }
@@ -560,9 +560,11 @@ int LaunchVideography(int argc, char** argv) {
                 << "peer predictions late " << j["late_peer_predictions"] << ", lost " << j["lost_peer_predictions"]
                 << "\n";
     }
-    if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
-      return 1;
+    if (!json_path.empty()) {
+      if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+        std::cerr << "swarmtrack launch: " << written.error().message << "\n";
+        return 1;
+      }
     }
     if (g_signal != 0) return 130;
     return j["ok"].get<bool>() ? 0 : 1;
@@ -629,9 +631,11 @@ int LaunchVideography(int argc, char** argv) {
   j["ok"] = all_ok && g_signal == 0 && static_cast<int>(results.size()) == runs;
   std::cout << "trials              " << results.size() << " of " << runs << " flown distributed (" << run_dir
             << "/trial-K); peer predictions late " << late_predictions << ", lost " << lost_predictions << "\n";
-  if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
-    std::cerr << "swarmtrack launch: " << why << "\n";
-    return 1;
+  if (!json_path.empty()) {
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack launch: " << written.error().message << "\n";
+      return 1;
+    }
   }
   if (g_signal != 0) return 130;
   return j["ok"].get<bool>() ? 0 : 1;
@@ -738,8 +742,8 @@ int LaunchRuns(int argc, char** argv, int runs, std::uint64_t seed, std::string 
     j["mode"] = "launch";
     j["run_dir"] = run_dir;
     std::string why;
-    if (!report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack launch: " << written.error().message << "\n";
       return 1;
     }
   }
@@ -1272,8 +1276,8 @@ int RunLaunch(int argc, char** argv) {
     j["interrupted"] = interrupted;
     j["late_steps"] = result["late_steps"];
     j["commands"] = run_dir + "/commands.sh";
-    if (!report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack launch: " << written.error().message << "\n";
       return 1;
     }
   }

@@ -1085,9 +1085,11 @@ int RunNetlab(int argc, char** argv) {
             << memory_baseline << " (" << r["memory"]["growth_max_process"].get<std::string>() << ")\n"
             << "faults              " << fault_log.size() << " applied, " << fault_errors << " failed\n"
             << "run directory       " << o.run_dir << "\n";
-  if (!json_path.empty() && !report::WriteJsonFile(json_path, r, &why)) {
-    std::cerr << "swarmtrack netlab: " << why << "\n";
-    return 1;
+  if (!json_path.empty()) {
+    if (const core::Status written = report::WriteJsonFile(json_path, r); !written.ok()) {
+      std::cerr << "swarmtrack netlab: " << written.error().message << "\n";
+      return 1;
+    }
   }
   if (interrupted) return 130;
   return r["ok"].get<bool>() ? 0 : 1;

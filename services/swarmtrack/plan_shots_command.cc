@@ -78,7 +78,8 @@ bool WriteFig4(const std::string& dir, const vg::VideographyScenario& s, const v
   g << "unset multiplot\n";
   g.close();
   *png = dir + "/fig4_shot_cost.png";
-  return report::RunGnuplot(gp, why);
+  if (const core::Status drawn = report::RunGnuplot(gp); !drawn.ok()) return (*why = drawn.error().message, false);
+  return true;
 }
 
 // Fig. 6 (top view): obstacles (horizontal section through the centre), warm-up laps, the mean path
@@ -157,7 +158,8 @@ bool WriteFig6(const std::string& dir, const vg::VideographyScenario& s, const v
   g << "\n";
   g.close();
   *png = dir + "/fig6_paths.png";
-  return report::RunGnuplot(gp, why);
+  if (const core::Status drawn = report::RunGnuplot(gp); !drawn.ok()) return (*why = drawn.error().message, false);
+  return true;
 }
 }  // namespace
 
@@ -233,8 +235,8 @@ int RunPlanShots(int argc, char** argv) {
     j["ilp_variables"] = r.variables;
     j["ilp_constraints"] = r.constraints;
     j["solve_time_s"] = r.solve_time_s;
-    if (!report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack plan-shots: " << why << "\n";
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack plan-shots: " << written.error().message << "\n";
       return 1;
     }
   }

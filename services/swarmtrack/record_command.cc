@@ -708,9 +708,11 @@ int RunRecord(int argc, char** argv) {
     const auto bytes = std::filesystem::file_size(out_path, size_ec);
     if (!size_ec) stats["file_bytes"] = bytes;
   }
-  if (!stats_path.empty() && !report::WriteJsonFile(stats_path, stats, &why)) {
-    std::cerr << "swarmtrack record: " << why << "\n";
-    return 1;
+  if (!stats_path.empty()) {
+    if (const core::Status written = report::WriteJsonFile(stats_path, stats); !written.ok()) {
+      std::cerr << "swarmtrack record: " << written.error().message << "\n";
+      return 1;
+    }
   }
   return 0;
 }

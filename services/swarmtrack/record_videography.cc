@@ -306,9 +306,11 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
                           {"messages_dropped", ls.messages_dropped},
                           {"clients", ls.clients_connected}};
   }
-  if (!a.stats_path.empty() && !report::WriteJsonFile(a.stats_path, stats, &why)) {
-    std::cerr << "swarmtrack record: " << why << "\n";
-    return 1;
+  if (!a.stats_path.empty()) {
+    if (const core::Status written = report::WriteJsonFile(a.stats_path, stats); !written.ok()) {
+      std::cerr << "swarmtrack record: " << written.error().message << "\n";
+      return 1;
+    }
   }
   return 0;
 }

@@ -1108,9 +1108,11 @@ int RunReplay(int argc, char** argv) {
       }
     }
   }
-  if (!stats_path.empty() && !report::WriteJsonFile(stats_path, stats, &why)) {
-    std::cerr << me << why << "\n";
-    return 1;
+  if (!stats_path.empty()) {
+    if (const core::Status written = report::WriteJsonFile(stats_path, stats); !written.ok()) {
+      std::cerr << me << written.error().message << "\n";
+      return 1;
+    }
   }
   return failed ? 1 : 0;
 }

@@ -57,9 +57,11 @@ int RunReport(int argc, char** argv) {
     j["recording"] = path;
     j["recorded_by"] = run.command;
     j["trial"] = run.trial;
-    if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack report: " << why << "\n";
-      return 1;
+    if (!json_path.empty()) {
+      if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+        std::cerr << "swarmtrack report: " << written.error().message << "\n";
+        return 1;
+      }
     }
     if (!plot_dir.empty()) {
       // Fig. 5 (viewpoint against the shots' references); Fig. 6 needs the planner's mean path,
@@ -67,8 +69,8 @@ int RunReport(int argc, char** argv) {
       std::error_code ec;
       std::filesystem::create_directories(plot_dir, ec);
       std::vector<std::string> pngs;
-      if (!WriteVideographyFig5(plot_dir, run.scenario, {run.result}, &pngs, &why)) {
-        std::cerr << "swarmtrack report: plots: " << why << "\n";
+      if (const core::Status drawn = WriteVideographyFig5(plot_dir, run.scenario, {run.result}, &pngs); !drawn.ok()) {
+        std::cerr << "swarmtrack report: plots: " << drawn.error().message << "\n";
         return 1;
       }
       for (const auto& p : pngs) std::cout << "plot                " << p << "\n";
@@ -86,15 +88,15 @@ int RunReport(int argc, char** argv) {
     j["source"] = run.scenario_path;
     j["mode"] = "simulate";
     j["recording"] = path;
-    if (!report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack report: " << why << "\n";
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack report: " << written.error().message << "\n";
       return 1;
     }
   }
   if (!plot_dir.empty()) {
     std::vector<std::string> pngs;
-    if (!report::WriteRunPlots(plot_dir, run.scenario, run.trace, run.errors, &pngs, &why)) {
-      std::cerr << "swarmtrack report: plots: " << why << "\n";
+    if (const core::Status drawn = report::WriteRunPlots(plot_dir, run.scenario, run.trace, run.errors, &pngs); !drawn.ok()) {
+      std::cerr << "swarmtrack report: plots: " << drawn.error().message << "\n";
       return 1;
     }
     for (const auto& p : pngs) std::cout << "plot                " << p << "\n";

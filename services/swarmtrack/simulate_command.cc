@@ -224,16 +224,16 @@ int RunSimulate(int argc, char** argv) {
     nlohmann::json j = report::ToJson(r);
     j["source"] = scenario_path;
     j["mode"] = "simulate";
-    if (!report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack simulate: " << why << "\n";
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack simulate: " << written.error().message << "\n";
       return 1;
     }
   }
   if (want_plots) {
     std::string why;
     std::vector<std::string> pngs;
-    if (!report::WriteRunPlots(plot_dir, sc, trace, series, &pngs, &why)) {
-      std::cerr << "swarmtrack simulate: plots: " << why << "\n";
+    if (const core::Status drawn = report::WriteRunPlots(plot_dir, sc, trace, series, &pngs); !drawn.ok()) {
+      std::cerr << "swarmtrack simulate: plots: " << drawn.error().message << "\n";
       return 1;
     }
     for (const auto& p : pngs) std::cout << "plot                " << p << "\n";

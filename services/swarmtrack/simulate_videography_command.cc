@@ -108,7 +108,8 @@ bool WriteFig6Flown(const std::string& dir, const vg::VideographyScenario& s, co
   }
   g << "\n";
   g.close();
-  if (!report::RunGnuplot(dir + "/fig6_flown.gp", why)) return false;
+  if (const core::Status drawn = report::RunGnuplot(dir + "/fig6_flown.gp"); !drawn.ok())
+    return (*why = drawn.error().message, false);
   pngs->push_back(dir + "/fig6_flown.png");
   return true;
 }
@@ -289,16 +290,21 @@ int RunSimulateVideography(int argc, char** argv) {
       return 1;
     }
   }
-  if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
-    std::cerr << "swarmtrack simulate: " << why << "\n";
-    return 1;
+  if (!json_path.empty()) {
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack simulate: " << written.error().message << "\n";
+      return 1;
+    }
   }
   if (!plot_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(plot_dir, ec);
     std::vector<std::string> pngs;
-    if (!WriteVideographyFig5(plot_dir, sc, results, &pngs, &why) ||
-        !WriteFig6Flown(plot_dir, sc, plan, results.front(), &pngs, &why)) {
+    if (const core::Status drawn = WriteVideographyFig5(plot_dir, sc, results, &pngs); !drawn.ok()) {
+      std::cerr << "swarmtrack simulate: plots: " << drawn.error().message << "\n";
+      return 1;
+    }
+    if (!WriteFig6Flown(plot_dir, sc, plan, results.front(), &pngs, &why)) {
       std::cerr << "swarmtrack simulate: plots: " << why << "\n";
       return 1;
     }

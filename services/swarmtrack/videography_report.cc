@@ -36,8 +36,8 @@ const char* kTerminal = "set terminal pngcairo size 1200,900 enhanced font 'sans
 
 // Fig. 5: per drone, ψ, θ, ρ against time (mean ± std over the runs), the reference during each
 // shot, shot windows shaded.
-bool WriteVideographyFig5(const std::string& dir, const vg::VideographyScenario& s,
-                          const std::vector<vg::TrialResult>& runs, std::vector<std::string>* pngs, std::string* why) {
+core::Status WriteVideographyFig5(const std::string& dir, const vg::VideographyScenario& s,
+                                  const std::vector<vg::TrialResult>& runs, std::vector<std::string>* pngs) {
   for (int d = 0; d < s.drones; ++d) {
     const auto di = static_cast<std::size_t>(d);
     const std::string base = "fig5_drone" + std::to_string(d + 1);
@@ -59,10 +59,7 @@ bool WriteVideographyFig5(const std::string& dir, const vg::VideographyScenario&
         << (r0[k].shot >= 0 ? 1 : 0) << "\n";
     }
     f.close();
-    if (!f) {
-      *why = "cannot write " + dir + "/" + base + ".dat";
-      return false;
-    }
+    if (!f) return report::MakeError(report::ErrorCode::kCannotWrite, "cannot write " + dir + "/" + base + ".dat");
     std::ofstream g(dir + "/" + base + ".gp");
     g << kTerminal << "set output '" << base << ".png'\nset datafile missing 'nan'\n"
       << "set multiplot layout 3,1 title 'Fig. 5: drone " << d + 1 << " viewpoint (mean ± std over " << runs.size()
@@ -88,10 +85,10 @@ bool WriteVideographyFig5(const std::string& dir, const vg::VideographyScenario&
     }
     g << "unset multiplot\n";
     g.close();
-    if (!report::RunGnuplot(dir + "/" + base + ".gp", why)) return false;
+    if (core::Status drawn = report::RunGnuplot(dir + "/" + base + ".gp"); !drawn.ok()) return drawn;
     pngs->push_back(dir + "/" + base + ".png");
   }
-  return true;
+  return core::Status::Ok();
 }
 
 nlohmann::json VideographyReport(const vg::VideographyScenario& sc, const std::string& scenario_path,

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "swarmtrack/core/result.h"
 #include "swarmtrack/videography/flight.h"
 #include "swarmtrack/videography/planner.h"
 
@@ -23,9 +24,8 @@ nlohmann::json VideographyReport(const videography::VideographyScenario& sc, con
 
 /// Fig. 5 per drone into `dir` (gnuplot, PNG): ψ, θ, ρ against time (mean ± std over `runs`, which
 /// must hold traces), the shot's reference while filming, shot windows shaded; the PNGs' paths are
-/// appended to `pngs`. False with `why` when a file cannot be written or gnuplot fails.
-bool WriteVideographyFig5(const std::string& dir, const videography::VideographyScenario& s,
-                          const std::vector<videography::TrialResult>& runs, std::vector<std::string>* pngs,
-                          std::string* why);
+/// appended to `pngs`. An error (report/error.h) when a file cannot be written or gnuplot fails.
+core::Status WriteVideographyFig5(const std::string& dir, const videography::VideographyScenario& s,
+                                  const std::vector<videography::TrialResult>& runs, std::vector<std::string>* pngs);
 
 }  // namespace swarmtrack::cli

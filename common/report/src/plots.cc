@@ -26,7 +26,7 @@ bool GnuplotAvailable() {
   return false;
 }
 
-bool RunGnuplot(const std::string& script, std::string* why) {
+core::Status RunGnuplot(const std::string& script) {
   const fs::path p = fs::absolute(script);
   std::string arg = p.string();
   char* argv[] = {const_cast<char*>("gnuplot"), arg.data(), nullptr};
@@ -39,17 +39,12 @@ bool RunGnuplot(const std::string& script, std::string* why) {
   pid_t pid = 0;
   const int rc = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    if (why != nullptr) *why = "cannot start gnuplot (apt-get install gnuplot-nox)";
-    return false;
-  }
+  if (rc != 0) return MakeError(ErrorCode::kNoGnuplot, "cannot start gnuplot (apt-get install gnuplot-nox)");
   int status = 0;
   waitpid(pid, &status, 0);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    if (why != nullptr) *why = "gnuplot failed on " + arg;
-    return false;
-  }
-  return true;
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    return MakeError(ErrorCode::kGnuplotFailed, "gnuplot failed on " + arg);
+  return core::Status::Ok();
 }
 
 namespace {
@@ -66,14 +61,11 @@ const char* kTerminal = "set terminal pngcairo size 1000,700 enhanced font 'sans
 
 }  // namespace
 
-bool WriteRunPlots(const std::string& dir, const scenario::Scenario& s, const sim::Trace& trace,
-                   const sim::ErrorSeries& errors, std::vector<std::string>* pngs, std::string* why) {
+core::Status WriteRunPlots(const std::string& dir, const scenario::Scenario& s, const sim::Trace& trace,
+                           const sim::ErrorSeries& errors, std::vector<std::string>* pngs) {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) {
-    if (why != nullptr) *why = "cannot create " + dir + ": " + ec.message();
-    return false;
-  }
+  if (ec) return MakeError(ErrorCode::kCannotWrite, "cannot create " + dir + ": " + ec.message());
   const fs::path d(dir);
   const std::size_t n_vehicles = trace.vehicle_position.empty() ? 0 : trace.vehicle_position.front().size();
   {
@@ -140,10 +132,10 @@ bool WriteRunPlots(const std::string& dir, const scenario::Scenario& s, const si
       << "plot for [i=2:" << (n_vehicles + 1) << "] 'circle_distance.dat' using 1:i with lines title sprintf('UAV %d', i-1)\n";
   }
   for (const char* name : {"trajectories", "estimate", "error", "circle_distance"}) {
-    if (!RunGnuplot((d / (std::string(name) + ".gp")).string(), why)) return false;
+    if (core::Status drawn = RunGnuplot((d / (std::string(name) + ".gp")).string()); !drawn.ok()) return drawn;
     if (pngs != nullptr) pngs->push_back((d / (std::string(name) + ".png")).string());
   }
-  return true;
+  return core::Status::Ok();
 }
 
 }  // namespace swarmtrack::report

@@ -63,18 +63,12 @@ void PrintTable(std::ostream& out, const sim::BatchReport& r) {
       << " beyond range, " << r.radio.dropped_loss << " lost\n";
 }
 
-bool WriteJsonFile(const std::string& path, const nlohmann::json& j, std::string* why) {
+core::Status WriteJsonFile(const std::string& path, const nlohmann::json& j) {
   std::ofstream f(path);
-  if (!f) {
-    if (why != nullptr) *why = "cannot write " + path;
-    return false;
-  }
+  if (!f) return MakeError(ErrorCode::kCannotWrite, "cannot write " + path);
   f << j.dump(2) << "\n";
-  if (!f) {
-    if (why != nullptr) *why = "write to " + path + " failed";
-    return false;
-  }
-  return true;
+  if (!f) return MakeError(ErrorCode::kCannotWrite, "write to " + path + " failed");
+  return core::Status::Ok();
 }
 
 nlohmann::json ReadJsonFile(const std::string& path) {

@@ -1,12 +1,13 @@
 #pragma once
 /// Tables and JSON of a batch report (the same keys for `swarmtrack simulate` and `launch`).
 
+#include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "swarmtrack/core/result.h"
+#include "swarmtrack/report/error.h"
 #include "swarmtrack/sim/metrics.h"
 
 namespace swarmtrack::report {
@@ -16,8 +17,8 @@ namespace swarmtrack::report {
 nlohmann::json ToJson(const sim::BatchReport& r);
 void PrintTable(std::ostream& out, const sim::BatchReport& r);
 
-/// Writes `j` to `path`; false with a reason on I/O failure.
-bool WriteJsonFile(const std::string& path, const nlohmann::json& j, std::string* why);
+/// Writes `j` to `path`; an error (ErrorCode::kCannotWrite) naming the file on I/O failure.
+core::Status WriteJsonFile(const std::string& path, const nlohmann::json& j);
 /// The JSON document in `path`; null when the file is missing or not valid JSON (never throws).
 nlohmann::json ReadJsonFile(const std::string& path);
 
