@@ -225,13 +225,13 @@ int LaunchChameleon(const std::string& scenario_path, const std::string& dds, in
     }
     c.restart.when = supervisor::Restart::kNever;  // the pair paces each other: a lone restart would wait in vain
     std::filesystem::remove(run_dir + "/" + c.name + ".log");
-    if (!s.Add(std::move(c), &why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
+    if (const core::Status added = s.Add(std::move(c)); !added.ok()) {
+      std::cerr << "swarmtrack launch: " << added.error().message << "\n";
       return 1;
     }
   }
-  if (!s.Start(&why)) {
-    std::cerr << "swarmtrack launch: " << why << "\n";
+  if (const core::Status started = s.Start(); !started.ok()) {
+    std::cerr << "swarmtrack launch: " << started.error().message << "\n";
     return 1;
   }
   CrashReporter crashes(run_dir);
@@ -399,6 +399,7 @@ int LaunchVideography(int argc, char** argv) {
     std::filesystem::remove(world_result);
     std::ofstream sup_log(rdir + "/supervisor.log");
     supervisor::Supervisor s(LaunchSupervisorOptions(rdir, &sup_log));
+    core::Status status;  // the first failure of Add / Start
     const auto add = [&](const std::string& name, const std::string& role, int drone, const std::string& vendor) {
       supervisor::ChildSpec c;
       c.name = name;
@@ -440,7 +441,8 @@ int LaunchVideography(int argc, char** argv) {
       }
       c.restart.when = supervisor::Restart::kNever;  // lockstep: a restarted drone would have lost its MPC's state
       std::filesystem::remove(rdir + "/" + c.name + ".log");
-      return s.Add(std::move(c), &why);
+      status = s.Add(std::move(c));
+      return status.ok();
     };
     const auto vendor_of = [&](int drone) {
       if (dds != "mixed") return dds;
@@ -479,7 +481,8 @@ int LaunchVideography(int argc, char** argv) {
       }
       r.restart.when = supervisor::Restart::kNever;  // a restarted recorder would miss what was written meanwhile
       std::filesystem::remove(rdir + "/record.log");
-      ok = s.Add(std::move(r), &why);
+      status = s.Add(std::move(r));
+      ok = status.ok();
     }
     ok = ok && add("videography-planner", "planner", -1, vendor_of(-1)) &&
          add("videography-world", "world", -1, dds == "mixed" ? std::string("cyclonedds") : dds);
@@ -488,8 +491,9 @@ int LaunchVideography(int argc, char** argv) {
       ok = add("videography-sensing-" + std::to_string(d + 1), "sensing", d, vendor_of(d)) &&
            add("videography-drone-" + std::to_string(d + 1), "drone", d, vendor_of(d));
     }
-    if (!ok || !s.Start(&why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
+    if (ok) status = s.Start();
+    if (!status.ok()) {
+      std::cerr << "swarmtrack launch: " << status.error().message << "\n";
       return false;
     }
     if (live_view.enabled()) {
@@ -1085,13 +1089,13 @@ int RunLaunch(int argc, char** argv) {
   std::string why;
   for (auto& c : specs) {
     std::filesystem::remove(run_dir + "/" + c.name + ".log");  // a reused run directory: this run's logs only
-    if (!sup.Add(std::move(c), &why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
+    if (const core::Status added = sup.Add(std::move(c)); !added.ok()) {
+      std::cerr << "swarmtrack launch: " << added.error().message << "\n";
       return 1;
     }
   }
-  if (!sup.Start(&why)) {
-    std::cerr << "swarmtrack launch: " << why << "\n";
+  if (const core::Status started = sup.Start(); !started.ok()) {
+    std::cerr << "swarmtrack launch: " << started.error().message << "\n";
     return 1;
   }
   if (live_view.enabled()) {

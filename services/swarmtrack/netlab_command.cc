@@ -781,20 +781,20 @@ int RunNetlab(int argc, char** argv) {
     c.restart.when = supervisor::Restart::kNever;  // each host supervises its own processes
     return c;
   };
-  ok = sup.Add(host_spec("world", lab.Name("w"), WorldHostCommand(o, layout)), &why);
+  core::Status added = sup.Add(host_spec("world", lab.Name("w"), WorldHostCommand(o, layout)));
   std::map<int, core::TimePoint> late_at;
   const auto t0 = CliClock().Now();
-  for (int i = 0; ok && i < n; ++i) {
+  for (int i = 0; added.ok() && i < n; ++i) {
     if (late.count(i)) {
       late_at[i] = t0 + std::chrono::milliseconds(static_cast<long>(late[i] * 1e3));
       continue;
     }
-    ok = sup.Add(
-        host_spec("vehicle-" + std::to_string(i), lab.Name("v" + std::to_string(i)), VehicleHostCommand(o, layout, i)),
-        &why);
+    added = sup.Add(
+        host_spec("vehicle-" + std::to_string(i), lab.Name("v" + std::to_string(i)), VehicleHostCommand(o, layout, i)));
   }
-  if (!ok || !sup.Start(&why)) {
-    std::cerr << "swarmtrack netlab: " << why << "\n";
+  if (added.ok()) added = sup.Start();
+  if (!added.ok()) {
+    std::cerr << "swarmtrack netlab: " << added.error().message << "\n";
     return 1;
   }
   const std::string world_dir = o.run_dir + "/world";
@@ -856,8 +856,10 @@ int RunNetlab(int argc, char** argv) {
       }
       const int i = it->first;
       std::cerr << "swarmtrack netlab: vehicle " << i << " joins late\n";
-      if (!sup.Add(host_spec("vehicle-" + std::to_string(i), vns(i), VehicleHostCommand(o, layout, i)), &why)) {
-        std::cerr << "swarmtrack netlab: " << why << "\n";
+      if (const core::Status joined =
+              sup.Add(host_spec("vehicle-" + std::to_string(i), vns(i), VehicleHostCommand(o, layout, i)));
+          !joined.ok()) {
+        std::cerr << "swarmtrack netlab: " << joined.error().message << "\n";
         ++fault_errors;
       }
       fault_log.push_back({{"fault", "late:" + std::to_string(i)},
@@ -876,8 +878,8 @@ int RunNetlab(int argc, char** argv) {
     for (int i : std::set<int>(restarting)) {
       const std::string name = "vehicle-" + std::to_string(i);
       if (sup.PidOf(name) < 0) {
-        if (!sup.StartAgain(name, &why)) {
-          std::cerr << "swarmtrack netlab: " << why << "\n";
+        if (const core::Status started = sup.StartAgain(name); !started.ok()) {
+          std::cerr << "swarmtrack netlab: " << started.error().message << "\n";
           ++fault_errors;
         }
         restarting.erase(i);

@@ -46,13 +46,13 @@ int RunVehicle(int argc, char** argv) {
       {.run_dir = o.run_dir, .log = &std::cerr, .log_name = "swarmtrack vehicle " + std::to_string(id)});
   std::string why;
   for (auto& c : VehicleProcesses(o, id)) {
-    if (!s.Add(std::move(c), &why)) {
-      std::cerr << "swarmtrack vehicle: " << why << "\n";
+    if (const core::Status added = s.Add(std::move(c)); !added.ok()) {
+      std::cerr << "swarmtrack vehicle: " << added.error().message << "\n";
       return 2;
     }
   }
-  if (!s.Start(&why)) {
-    std::cerr << "swarmtrack vehicle: " << why << "\n";
+  if (const core::Status started = s.Start(); !started.ok()) {
+    std::cerr << "swarmtrack vehicle: " << started.error().message << "\n";
     return 1;
   }
   std::cerr << "swarmtrack vehicle " << id << ": run directory " << o.run_dir << ", domain " << o.domain << ", "

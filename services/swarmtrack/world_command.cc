@@ -54,13 +54,14 @@ int RunWorld(int argc, char** argv) {
   }
   supervisor::Supervisor::InstallStopSignals();
   supervisor::Supervisor s({.run_dir = o.run_dir, .log = &std::cerr, .log_name = "swarmtrack world"});
-  std::string why;
-  if ((!serve.empty() && !s.Add(DiscoveryProcess(o, serve), &why)) || !s.Add(WorldProcess(o), &why)) {
-    std::cerr << "swarmtrack world: " << why << "\n";
+  core::Status added = serve.empty() ? core::Status::Ok() : s.Add(DiscoveryProcess(o, serve));
+  if (added.ok()) added = s.Add(WorldProcess(o));
+  if (!added.ok()) {
+    std::cerr << "swarmtrack world: " << added.error().message << "\n";
     return 2;
   }
-  if (!s.Start(&why)) {
-    std::cerr << "swarmtrack world: " << why << "\n";
+  if (const core::Status started = s.Start(); !started.ok()) {
+    std::cerr << "swarmtrack world: " << started.error().message << "\n";
     return 1;
   }
   std::cerr << "swarmtrack world: run directory " << o.run_dir << ", domain " << o.domain << ", " << o.discovery

@@ -100,6 +100,10 @@ std::string Quote(const std::string& a) {
   return out + "'";
 }
 
+core::Error Fail(ErrorCode c, std::string message) {
+  return core::MakeError("supervisor", "", static_cast<std::int32_t>(c), std::move(message));
+}
+
 }  // namespace
 
 const char* ToString(Restart r) {
@@ -207,10 +211,10 @@ void Supervisor::Say(const std::string& line) const {
   if (options_.log != nullptr) *options_.log << options_.log_name << ": " << line << std::endl;
 }
 
-bool Supervisor::Add(ChildSpec spec, std::string* why) {
-  if (!spec.IsValid(why)) return false;
+core::Status Supervisor::Add(ChildSpec spec) {
+  if (std::string why; !spec.IsValid(&why)) return Fail(ErrorCode::kInvalid, why);
   for (const auto& c : children_) {
-    if (c.spec.name == spec.name) return (*why = "child " + spec.name + ": duplicate name", false);
+    if (c.spec.name == spec.name) return Fail(ErrorCode::kInvalid, "child " + spec.name + ": duplicate name");
   }
   Child c;
   c.state.name = spec.name;
@@ -224,18 +228,18 @@ bool Supervisor::Add(ChildSpec spec, std::string* why) {
     if (!stopping_) Spawn(&children_.back());
     WriteState();
   }
-  return true;
+  return core::Status::Ok();
 }
 
-bool Supervisor::Start(std::string* why) {
-  if (!options_.IsValid(why)) return false;
-  if (started_) return (*why = "supervisor: already started", false);
+core::Status Supervisor::Start() {
+  if (std::string why; !options_.IsValid(&why)) return Fail(ErrorCode::kInvalid, why);
+  if (started_) return Fail(ErrorCode::kOutOfTurn, "supervisor: already started");
   std::error_code ec;
   std::filesystem::create_directories(options_.run_dir, ec);
-  if (ec) return (*why = "supervisor: run directory " + options_.run_dir + ": " + ec.message(), false);
+  if (ec) return Fail(ErrorCode::kRunDir, "supervisor: run directory " + options_.run_dir + ": " + ec.message());
   {
     std::ofstream cmds(options_.run_dir + "/commands.sh", std::ios::trunc);
-    if (!cmds) return (*why = "supervisor: cannot write " + options_.run_dir + "/commands.sh", false);
+    if (!cmds) return Fail(ErrorCode::kRunDir, "supervisor: cannot write " + options_.run_dir + "/commands.sh");
     cmds << "#!/bin/sh\n# Exact command lines of the supervised processes (environment additions first).\n";
     for (const auto& c : children_) {
       cmds << "# " << c.spec.name << "\n"
@@ -247,7 +251,7 @@ bool Supervisor::Start(std::string* why) {
     if (!stopping_) Spawn(&c);
   }
   WriteState();
-  return true;
+  return core::Status::Ok();
 }
 
 bool Supervisor::Spawn(Child* c) {
@@ -461,19 +465,20 @@ bool Supervisor::Signal(const std::string& name, int sig) {
   return false;
 }
 
-bool Supervisor::StartAgain(const std::string& name, std::string* why) {
-  if (!started_ || stopping_) return (*why = "supervisor: not running (not started, or stopping)", false);
+core::Status Supervisor::StartAgain(const std::string& name) {
+  if (!started_ || stopping_)
+    return Fail(ErrorCode::kNotStartable, "supervisor: not running (not started, or stopping)");
   for (auto& c : children_) {
     if (c.spec.name != name) continue;
-    if (c.state.running) return (*why = "child " + name + " is running", false);
+    if (c.state.running) return Fail(ErrorCode::kNotStartable, "child " + name + " is running");
     c.state.gave_up = false;
     c.state.consecutive_restarts = 0;
     const bool ok = Spawn(&c);
     WriteState();
-    if (!ok) *why = "child " + name + ": fork failed";
-    return ok;
+    if (!ok) return Fail(ErrorCode::kNotStartable, "child " + name + ": fork failed");
+    return core::Status::Ok();
   }
-  return (*why = "no child named " + name, false);
+  return Fail(ErrorCode::kNotStartable, "no child named " + name);
 }
 
 pid_t Supervisor::PidOf(const std::string& name) const {

@@ -16,6 +16,8 @@
 #include <sstream>
 #include <string>
 
+#include "swarmtrack/test_support/result.h"
+
 namespace swarmtrack::supervisor {
 namespace {
 
@@ -83,12 +85,14 @@ TEST(Validation, NamesWhatIsWrong) {
   EXPECT_NE(why.find("KEY=VALUE"), std::string::npos) << why;
 
   Supervisor s({.run_dir = FreshDir("dup")});
-  EXPECT_TRUE(s.Add({"a", {"/bin/true"}, {}, {}}, &why)) << why;
-  EXPECT_FALSE(s.Add({"a", {"/bin/true"}, {}, {}}, &why));
+  EXPECT_TRUE(test::Ok(s.Add({"a", {"/bin/true"}, {}, {}})));
+  why = test::Why(s.Add({"a", {"/bin/true"}, {}, {}}));
+  EXPECT_FALSE(why.empty());
   EXPECT_NE(why.find("duplicate"), std::string::npos) << why;
 
   Supervisor none({.run_dir = ""});
-  EXPECT_FALSE(none.Start(&why));
+  why = test::Why(none.Start());
+  EXPECT_FALSE(why.empty());
   EXPECT_NE(why.find("run directory"), std::string::npos) << why;
 
   Restart r = Restart::kNever;
@@ -102,13 +106,11 @@ TEST(Supervisor, CleanExitIsNotRestartedAndIsLogged) {
   const std::string dir = FreshDir("clean");
   Supervisor s({.run_dir = dir});
   std::string why;
-  ASSERT_TRUE(s.Add({"hello",
-                     {"/bin/sh", "-c", "echo \"out $GREETING\"; echo err >&2"},
-                     {"GREETING=it's me"},
-                     Fast(Restart::kOnFailure, 5)},
-                    &why))
-      << why;
-  ASSERT_TRUE(s.Start(&why)) << why;
+  ASSERT_TRUE(test::Ok(s.Add({"hello",
+                              {"/bin/sh", "-c", "echo \"out $GREETING\"; echo err >&2"},
+                              {"GREETING=it's me"},
+                              Fast(Restart::kOnFailure, 5)})));
+  ASSERT_TRUE(test::Ok(s.Start()));
   const Outcome o = s.Run();
   EXPECT_EQ(o.ExitCode(), 0);
   const auto st = s.States();
@@ -134,8 +136,8 @@ TEST(Supervisor, CrashIsRestartedUntilGivenUp) {
   Supervisor s({.run_dir = dir});
   std::string why;
   // Each start appends a line, so the log proves every start ran the command.
-  ASSERT_TRUE(s.Add({"crasher", {"/bin/sh", "-c", "echo ran; exit 3"}, {}, Fast(Restart::kOnFailure, 3)}, &why));
-  ASSERT_TRUE(s.Start(&why)) << why;
+  ASSERT_TRUE(test::Ok(s.Add({"crasher", {"/bin/sh", "-c", "echo ran; exit 3"}, {}, Fast(Restart::kOnFailure, 3)})));
+  ASSERT_TRUE(test::Ok(s.Start()));
   const Outcome o = s.Run();
   EXPECT_EQ(o.ExitCode(), 1);
   EXPECT_EQ(o.gave_up, 1);
@@ -154,9 +156,9 @@ TEST(Supervisor, KilledBySignalCountsAsFailureAndAlwaysRestartsCleanExits) {
   const std::string dir = FreshDir("always");
   Supervisor s({.run_dir = dir});
   std::string why;
-  ASSERT_TRUE(s.Add({"selfkill", {"/bin/sh", "-c", "kill -9 $$"}, {}, Fast(Restart::kOnFailure, 1)}, &why));
-  ASSERT_TRUE(s.Add({"ok", {"/bin/true"}, {}, Fast(Restart::kAlways, 2)}, &why));
-  ASSERT_TRUE(s.Start(&why)) << why;
+  ASSERT_TRUE(test::Ok(s.Add({"selfkill", {"/bin/sh", "-c", "kill -9 $$"}, {}, Fast(Restart::kOnFailure, 1)})));
+  ASSERT_TRUE(test::Ok(s.Add({"ok", {"/bin/true"}, {}, Fast(Restart::kAlways, 2)})));
+  ASSERT_TRUE(test::Ok(s.Start()));
   const Outcome o = s.Run();
   const auto st = s.States();
   EXPECT_EQ(st[0].starts, 2);
@@ -175,8 +177,8 @@ TEST(Supervisor, CrashesAreCountedAndAStopEndIsNotACrash) {
   // Crashes twice (the marker files count its starts), then stays up until stopped.
   const std::string script = "n=$(ls " + dir + "/mark.* 2>/dev/null | wc -l); touch " + dir +
                              "/mark.$$; [ \"$n\" -ge 2 ] || exit 5; echo third-start-is-up; exec sleep 100";
-  ASSERT_TRUE(s.Add({"flaky", {"/bin/sh", "-c", script}, {}, Fast(Restart::kOnFailure, -1)}, &why));
-  ASSERT_TRUE(s.Start(&why)) << why;
+  ASSERT_TRUE(test::Ok(s.Add({"flaky", {"/bin/sh", "-c", script}, {}, Fast(Restart::kOnFailure, -1)})));
+  ASSERT_TRUE(test::Ok(s.Start()));
   const auto deadline = core::SteadyClock::Instance().Now() + 30s;
   while (core::SteadyClock::Instance().Now() < deadline &&
          ReadFile(dir + "/flaky.log").find("third-start-is-up") == std::string::npos)
@@ -198,15 +200,17 @@ TEST(Supervisor, StartAgainAfterGivingUp) {
   const std::string dir = FreshDir("again");
   Supervisor s({.run_dir = dir});
   std::string why;
-  ASSERT_TRUE(s.Add({"once", {"/bin/sh", "-c", "exit 1"}, {}, Fast(Restart::kOnFailure, 0)}, &why));
-  EXPECT_FALSE(s.StartAgain("once", &why));  // not started yet
-  ASSERT_TRUE(s.Start(&why)) << why;
+  ASSERT_TRUE(test::Ok(s.Add({"once", {"/bin/sh", "-c", "exit 1"}, {}, Fast(Restart::kOnFailure, 0)})));
+  why = test::Why(s.StartAgain("once"));
+  EXPECT_FALSE(why.empty());  // not started yet
+  ASSERT_TRUE(test::Ok(s.Start()));
   while (s.Step(100ms)) {
   }
   ASSERT_TRUE(s.States()[0].gave_up);
-  EXPECT_FALSE(s.StartAgain("nobody", &why));
+  why = test::Why(s.StartAgain("nobody"));
+  EXPECT_FALSE(why.empty());
   EXPECT_NE(why.find("nobody"), std::string::npos);
-  ASSERT_TRUE(s.StartAgain("once", &why)) << why;
+  ASSERT_TRUE(test::Ok(s.StartAgain("once")));
   EXPECT_FALSE(s.States()[0].gave_up);
   s.Run();
   EXPECT_EQ(s.States()[0].starts, 2);
@@ -216,8 +220,8 @@ TEST(Supervisor, ExecFailureIsAFailedStart) {
   const std::string dir = FreshDir("exec");
   Supervisor s({.run_dir = dir});
   std::string why;
-  ASSERT_TRUE(s.Add({"missing", {dir + "/no-such-binary"}, {}, Fast(Restart::kNever, 0)}, &why));
-  ASSERT_TRUE(s.Start(&why)) << why;
+  ASSERT_TRUE(test::Ok(s.Add({"missing", {dir + "/no-such-binary"}, {}, Fast(Restart::kNever, 0)})));
+  ASSERT_TRUE(test::Ok(s.Start()));
   EXPECT_EQ(s.Run().ExitCode(), 1);
   EXPECT_EQ(WEXITSTATUS(s.States()[0].last_status), 127);
   EXPECT_NE(ReadFile(dir + "/missing.log").find("exec failed"), std::string::npos);
@@ -228,18 +232,16 @@ TEST(Supervisor, StopTermsThenKillsAndReachesGrandchildren) {
   Supervisor s({.run_dir = dir, .stop_timeout_s = 0.5});
   std::string why;
   // A polite child, one that ignores SIGTERM, and one whose grandchild would outlive a plain kill.
-  ASSERT_TRUE(s.Add({"polite", {"/bin/sleep", "100"}, {}, Fast(Restart::kAlways, -1)}, &why));
-  ASSERT_TRUE(s.Add({"stubborn",
-                     {"/bin/sh", "-c", "trap '' TERM; echo armed; while :; do sleep 1; done"},
-                     {},
-                     Fast(Restart::kAlways, -1)},
-                    &why));
-  ASSERT_TRUE(s.Add({"parent",
-                     {"/bin/sh", "-c", "sleep 100 & echo $! > " + dir + "/grandchild.pid; wait"},
-                     {},
-                     Fast(Restart::kAlways, -1)},
-                    &why));
-  ASSERT_TRUE(s.Start(&why)) << why;
+  ASSERT_TRUE(test::Ok(s.Add({"polite", {"/bin/sleep", "100"}, {}, Fast(Restart::kAlways, -1)})));
+  ASSERT_TRUE(test::Ok(s.Add({"stubborn",
+                              {"/bin/sh", "-c", "trap '' TERM; echo armed; while :; do sleep 1; done"},
+                              {},
+                              Fast(Restart::kAlways, -1)})));
+  ASSERT_TRUE(test::Ok(s.Add({"parent",
+                              {"/bin/sh", "-c", "sleep 100 & echo $! > " + dir + "/grandchild.pid; wait"},
+                              {},
+                              Fast(Restart::kAlways, -1)})));
+  ASSERT_TRUE(test::Ok(s.Start()));
   // The stubborn child must have installed its trap before the stop, or SIGTERM would just kill it.
   const auto deadline = core::SteadyClock::Instance().Now() + 30s;
   while (core::SteadyClock::Instance().Now() < deadline &&
@@ -268,9 +270,9 @@ TEST(Supervisor, StopSignalEndsTheRun) {
   Supervisor s({.run_dir = dir, .stop_timeout_s = 5.0});
   std::string why;
   // The child itself sends the supervisor (its parent) SIGTERM, as an operator would.
-  ASSERT_TRUE(
-      s.Add({"operator", {"/bin/sh", "-c", "kill -TERM $PPID; exec sleep 100"}, {}, Fast(Restart::kAlways, -1)}, &why));
-  ASSERT_TRUE(s.Start(&why)) << why;
+  ASSERT_TRUE(test::Ok(
+      s.Add({"operator", {"/bin/sh", "-c", "kill -TERM $PPID; exec sleep 100"}, {}, Fast(Restart::kAlways, -1)})));
+  ASSERT_TRUE(test::Ok(s.Start()));
   const Outcome o = s.Run();
   EXPECT_TRUE(o.stop_requested);
   EXPECT_EQ(o.ExitCode(), 130);
@@ -295,9 +297,9 @@ TEST(Supervisor, ChildrenDieWithTheSupervisor) {
     close(ready[0]);
     Supervisor s({.run_dir = dir});
     std::string why;
-    if (!s.Add({"orphan", {"/bin/sh", "-c", "trap '' TERM; echo armed; exec sleep 100"}, {}, Fast(Restart::kNever, 0)},
-               &why) ||
-        !s.Start(&why)) {
+    if (!s.Add({"orphan", {"/bin/sh", "-c", "trap '' TERM; echo armed; exec sleep 100"}, {}, Fast(Restart::kNever, 0)})
+             .ok() ||
+        !s.Start().ok()) {
       _exit(3);
     }
     // The child is past its PR_SET_PDEATHSIG once it runs its command (it prints "armed").

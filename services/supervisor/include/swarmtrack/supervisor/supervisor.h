@@ -31,8 +31,18 @@
 #include <vector>
 
 #include "swarmtrack/core/clock.h"
+#include "swarmtrack/core/result.h"
 
 namespace swarmtrack::supervisor {
+
+/// Codes of the supervisor's errors (core::Error source "supervisor").
+enum class ErrorCode : std::int32_t {
+  kOk = 0,            ///< no error
+  kInvalid = 1,       ///< a child spec or the options fail their IsValid(), a duplicate name
+  kRunDir = 2,        ///< the run directory or commands.sh cannot be written
+  kNotStartable = 3,  ///< StartAgain: not running, the child is running or unknown, or its start failed
+  kOutOfTurn = 4,     ///< Start() called twice
+};
 
 /// When a child that ended is started again.
 enum class Restart {
@@ -132,13 +142,13 @@ class Supervisor {
   Supervisor(const Supervisor&) = delete;
   Supervisor& operator=(const Supervisor&) = delete;
 
-  /// Registers a child (before or after Start(); after Start() it is started at once). False with
-  /// *why on an invalid spec or a duplicate name.
-  bool Add(ChildSpec spec, std::string* why);
-  /// Creates the run directory, writes commands.sh and starts every registered child. False with
-  /// *why when the run directory cannot be written (a child whose exec fails is an ordinary failed
-  /// start: exit status 127 in its log, restarted per its policy).
-  bool Start(std::string* why);
+  /// Registers a child (before or after Start(); after Start() it is started at once). An error
+  /// (kInvalid) on an invalid spec or a duplicate name.
+  core::Status Add(ChildSpec spec);
+  /// Creates the run directory, writes commands.sh and starts every registered child. An error
+  /// (kRunDir) when the run directory cannot be written (a child whose exec fails is an ordinary
+  /// failed start: exit status 127 in its log, restarted per its policy).
+  core::Status Start();
 
   /// One pass of the loop: reaps children that ended, schedules or performs restarts, advances a
   /// stop in progress; blocks at most `max_wait` (woken early by SIGCHLD or RequestStop()).
@@ -167,9 +177,9 @@ class Supervisor {
   /// Sends `sig` to the child's process group (fault injection, tests). False if not running.
   bool Signal(const std::string& name, int sig);
   /// Starts a child that is not running now (ended, given up or waiting for its back-off), with
-  /// a fresh back-off count: an operator's "start it again". False with *why if it is running, unknown
-  /// or a stop is in progress.
-  bool StartAgain(const std::string& name, std::string* why);
+  /// a fresh back-off count: an operator's "start it again". An error (kNotStartable) if it is
+  /// running, unknown or a stop is in progress.
+  core::Status StartAgain(const std::string& name);
   /// Current pid of a running child, else -1.
   pid_t PidOf(const std::string& name) const;
   std::vector<ChildState> States() const;
