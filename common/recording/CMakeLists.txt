@@ -4,6 +4,7 @@ pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 swarmtrack_add_library(NAME recording
   SOURCES src/mcap.cc src/sink.cc
+  DEPS swarmtrack::core
   PRIVATE_DEPS PkgConfig::ZSTD PkgConfig::LZ4)
 
 # Runs as MCAP files with Protobuf messages that Foxglove opens: wire messages, 3D scene, plots,

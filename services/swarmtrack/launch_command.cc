@@ -354,9 +354,8 @@ int LaunchVideography(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   if (live_view.enabled()) {
-    std::string why;
-    if (!ProbeLiveViewPort(&live_view, &why)) {
-      std::cerr << "swarmtrack launch: --foxglove: " << why << "\n";
+    if (const core::Status probed = ProbeLiveViewPort(&live_view); !probed.ok()) {
+      std::cerr << "swarmtrack launch: --foxglove: " << probed.error().message << "\n";
       return 2;
     }
   }
@@ -847,9 +846,8 @@ int RunLaunch(int argc, char** argv) {
     return 2;
   }
   if (live_view.enabled()) {
-    std::string why;
-    if (!ProbeLiveViewPort(&live_view, &why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
+    if (const core::Status probed = ProbeLiveViewPort(&live_view); !probed.ok()) {
+      std::cerr << "swarmtrack launch: " << probed.error().message << "\n";
       return 1;
     }
   }

@@ -43,8 +43,8 @@ std::unique_ptr<live::FoxgloveServer> StartLiveView(const std::string& command, 
     std::cerr << "swarmtrack " << command << ": live view: " << line << "\n";
   };
   auto server = std::make_unique<live::FoxgloveServer>();
-  std::string why;
-  if (!server->Start(so, &why)) {
+  if (const core::Status started = server->Start(so); !started.ok()) {
+    const std::string& why = started.error().message;
     std::cerr << "swarmtrack " << command << ": --foxglove: cannot serve on " << why
               << (why.find("in use") != std::string::npos ? " (another process listens there: pick another port, or "
                                                             "0 for any free one)"
@@ -57,7 +57,9 @@ std::unique_ptr<live::FoxgloveServer> StartLiveView(const std::string& command, 
   return server;
 }
 
-bool ProbeLiveViewPort(LiveViewOptions* o, std::string* why) {
+core::Status ProbeLiveViewPort(LiveViewOptions* o) {
+  std::string why;  // set on failure
+  const auto result = [&why](bool ok) { return ok ? core::Status::Ok() : core::Status(core::MakeError(why)); };
   const std::string where = o->address + ":" + std::to_string(o->port);
   sockaddr_in a4{};
   sockaddr_in6 a6{};
@@ -76,20 +78,20 @@ bool ProbeLiveViewPort(LiveViewOptions* o, std::string* why) {
     addr = reinterpret_cast<sockaddr*>(&a6);
     len = sizeof a6;
   } else {
-    *why = "--foxglove-address: '" + o->address + "' is not an IPv4 or IPv6 address";
-    return false;
+    why = "--foxglove-address: '" + o->address + "' is not an IPv4 or IPv6 address";
+    return result(false);
   }
   const int fd = socket(family, SOCK_STREAM, 0);
   if (fd < 0) {
-    *why = std::string("socket: ") + std::strerror(errno);
-    return false;
+    why = std::string("socket: ") + std::strerror(errno);
+    return result(false);
   }
   const int one = 1;
   (void)setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);  // as the server binds
   bool ok = bind(fd, addr, len) == 0 && listen(fd, 1) == 0;
   if (!ok) {
-    *why = "--foxglove: cannot serve on " + where + ": " + std::strerror(errno) +
-           (errno == EADDRINUSE ? " (another process listens there: pick another port, or 0 for any free one)" : "");
+    why = "--foxglove: cannot serve on " + where + ": " + std::strerror(errno) +
+          (errno == EADDRINUSE ? " (another process listens there: pick another port, or 0 for any free one)" : "");
   } else if (o->port == 0) {
     sockaddr_storage got{};
     socklen_t got_len = sizeof got;
@@ -98,11 +100,11 @@ bool ProbeLiveViewPort(LiveViewOptions* o, std::string* why) {
       o->port = ntohs(family == AF_INET ? reinterpret_cast<sockaddr_in*>(&got)->sin_port
                                         : reinterpret_cast<sockaddr_in6*>(&got)->sin6_port);
     } else {
-      *why = std::string("getsockname: ") + std::strerror(errno);
+      why = std::string("getsockname: ") + std::strerror(errno);
     }
   }
   close(fd);
-  return ok;
+  return result(ok);
 }
 
 void WaitForLiveViewer(const std::string& command, const LiveViewOptions& o, live::FoxgloveServer& server) {

@@ -28,8 +28,8 @@ std::unique_ptr<live::FoxgloveServer> StartLiveView(const std::string& command, 
 
 /// For a live view served by another process (launch -> record): checks that ADDRESS:PORT can be
 /// bound now (port 0: asks the kernel for a free port and sets `options->port` to it), so a port in
-/// use is reported before the run starts. False with `why`.
-bool ProbeLiveViewPort(LiveViewOptions* options, std::string* why);
+/// use is reported before the run starts. An error (source "", the message naming the option).
+core::Status ProbeLiveViewPort(LiveViewOptions* options);
 
 /// With --foxglove-wait: blocks until a client subscribed (or the wait ran out), saying so.
 void WaitForLiveViewer(const std::string& command, const LiveViewOptions& options, live::FoxgloveServer& server);

@@ -381,8 +381,8 @@ int RunRecord(int argc, char** argv) {
   std::vector<recording::MessageSink*> sinks;
   recording::McapWriter file;
   if (!out_path.empty()) {
-    if (!file.Open(out_path, wopts, &why)) {
-      std::cerr << "swarmtrack record: " << why << "\n";
+    if (const core::Status opened = file.Open(out_path, wopts); !opened.ok()) {
+      std::cerr << "swarmtrack record: " << opened.error().message << "\n";
       return 1;
     }
     sinks.push_back(&file);
@@ -397,8 +397,10 @@ int RunRecord(int argc, char** argv) {
     sinks.push_back(server.get());
   }
   recording::TeeSink tee(sinks);
-  if (!rec.Open(sinks.size() > 1 ? static_cast<recording::MessageSink*>(&tee) : sinks.front(), sc, info, &why)) {
-    std::cerr << "swarmtrack record: " << why << "\n";
+  if (const core::Status opened =
+          rec.Open(sinks.size() > 1 ? static_cast<recording::MessageSink*>(&tee) : sinks.front(), sc, info);
+      !opened.ok()) {
+    std::cerr << "swarmtrack record: " << opened.error().message << "\n";
     return 1;
   }
 
@@ -690,8 +692,8 @@ int RunRecord(int argc, char** argv) {
   nlohmann::json end{
       {"recorder", {{"messages", total}, {"missed", missed_total}, {"missed_before_first", late_start_total}}}};
   rec.EndRun(steps_seen, wall_s, end.dump());
-  if (!rec.Close(&why)) {
-    std::cerr << "swarmtrack record: " << why << "\n";
+  if (const core::Status closed = rec.Close(); !closed.ok()) {
+    std::cerr << "swarmtrack record: " << closed.error().message << "\n";
     return 1;
   }
   std::cerr << "swarmtrack record: " << total << " messages, " << steps_seen << " steps, missed " << missed_total

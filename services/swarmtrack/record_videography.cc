@@ -154,8 +154,8 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
   recording::McapWriter file;
   std::string why;
   if (!a.out_path.empty()) {
-    if (!file.Open(a.out_path, a.writer, &why)) {
-      std::cerr << "swarmtrack record: " << why << "\n";
+    if (const core::Status opened = file.Open(a.out_path, a.writer); !opened.ok()) {
+      std::cerr << "swarmtrack record: " << opened.error().message << "\n";
       return 1;
     }
     sinks.push_back(&file);
@@ -180,8 +180,10 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
                        {"/" + target.topic, target.meta},
                        {"/" + trajectory.topic, trajectory.meta},
                        {"/" + prediction.topic, prediction.meta}});
-  if (!rec.Open(sinks.size() > 1 ? static_cast<recording::MessageSink*>(&tee) : sinks.front(), sc, info, &why)) {
-    std::cerr << "swarmtrack record: " << why << "\n";
+  if (const core::Status opened =
+          rec.Open(sinks.size() > 1 ? static_cast<recording::MessageSink*>(&tee) : sinks.front(), sc, info);
+      !opened.ok()) {
+    std::cerr << "swarmtrack record: " << opened.error().message << "\n";
     return 1;
   }
   std::unique_ptr<transport::Writer<transport::StepDonePacket>> done_w;
@@ -286,8 +288,8 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
   }
   nlohmann::json end{{"recorder", {{"messages", total}, {"missed", missed}, {"missed_before_first", before_first}}}};
   rec.EndRun(wall_s, end.dump());
-  if (!rec.Close(&why)) {
-    std::cerr << "swarmtrack record: " << why << "\n";
+  if (const core::Status closed = rec.Close(); !closed.ok()) {
+    std::cerr << "swarmtrack record: " << closed.error().message << "\n";
     return 1;
   }
   std::cerr << "swarmtrack record: " << total << " messages, " << rec.steps_written() << " steps, missed " << missed

@@ -143,8 +143,10 @@ class TypedPlayer final : public Player {
   bool Add(const std::string& bytes, std::optional<std::uint64_t>* step, std::string* why) override {
     typename ProtoOf<T>::Type m;
     if (!m.ParseFromString(bytes)) return (*why = "not a valid " + m.GetDescriptor()->full_name() + " message", false);
-    T p;
-    if (!AnyFromProto(m, &p, why) || !CheckSample(p, why)) return false;
+    auto decoded = AnyFromProto<T>(m);
+    if (!decoded) return (*why = decoded.error().message, false);
+    const T& p = *decoded;
+    if (!CheckSample(p, why)) return false;
     if constexpr (kHasStep<T>) {
       *step = p.step;
     } else {
@@ -410,8 +412,8 @@ int RunReplay(int argc, char** argv) {
   // The file: read whole and checked end to end (CRCs, indexes) by the reader.
   recording::McapReader reader;
   std::string why;
-  if (!reader.Open(path, &why)) {
-    std::cerr << me << why << "\n";
+  if (const core::Status opened = reader.Open(path); !opened.ok()) {
+    std::cerr << me << opened.error().message << "\n";
     return 1;
   }
   if (!reader.info().complete) {
@@ -439,7 +441,8 @@ int RunReplay(int argc, char** argv) {
   }
   if (wire_channels.empty()) {
     // A videography flight's messages (swarmtrack.wire.ShotAssignment, ...) have no player yet.
-    const bool videography = reader.ChannelId(protocol::topic::Channel(protocol::topic::kVideographyTrajectory)) >= 0;
+    const bool videography =
+        reader.ChannelId(protocol::topic::Channel(protocol::topic::kVideographyTrajectory)).has_value();
     std::cerr << me << path << " has no wire channels (swarmtrack.wire.* messages) to replay"
               << (videography ? ": a videography recording, whose topics replay does not publish yet" : "") << "\n";
     return 1;
@@ -510,9 +513,8 @@ int RunReplay(int argc, char** argv) {
   if (lockstep && !clock_player) {
     std::cerr << me << "--lockstep: the replay is the world, so it needs the clock (" << protocol::topic::kClock
               << ") among the replayed topics"
-              << (reader.ChannelId(protocol::topic::Channel(protocol::topic::kClock)) < 0
-                      ? ", and " + path + " has none"
-                      : std::string())
+              << (!reader.ChannelId(protocol::topic::Channel(protocol::topic::kClock)) ? ", and " + path + " has none"
+                                                                                       : std::string())
               << "\n";
     return 2;
   }
@@ -538,9 +540,10 @@ int RunReplay(int argc, char** argv) {
     const std::string& schema = schema_of[m.channel_id];
     if (schema == "swarmtrack.wire.TargetEstimate" && wc->second.rfind(kEstimatePrefix, 0) == 0) {
       wire::TargetEstimate e;
-      protocol::TargetEstimatePacket p;
-      if (!e.ParseFromString(m.data) || !recording::FromProto(e, &p, &why)) return fail("undecodable estimate: " + why);
-      recorded_estimates[{p.header.sender, p.step}] = p;
+      if (!e.ParseFromString(m.data)) return fail("undecodable estimate: not a swarmtrack.wire.TargetEstimate");
+      const auto p = recording::FromProto(e);
+      if (!p) return fail("undecodable estimate: " + p.error().message);
+      recorded_estimates[{p->header.sender, p->step}] = *p;
     }
     if (schema == "swarmtrack.wire.StepDone") {
       wire::StepDone d;
@@ -636,21 +639,21 @@ int RunReplay(int argc, char** argv) {
     if (!server) return 1;
     std::map<std::uint16_t, std::uint16_t> live_schema;
     for (const auto& [id, sc] : reader.schemas()) {
-      const std::uint16_t got = server->AddSchema(sc.name, sc.encoding, sc.data, &why);
-      if (got == 0) {
-        std::cerr << me << "--foxglove: schema " << sc.name << ": " << why << "\n";
+      const auto got = server->AddSchema(sc.name, sc.encoding, sc.data);
+      if (!got) {
+        std::cerr << me << "--foxglove: schema " << sc.name << ": " << got.error().message << "\n";
         return 1;
       }
-      live_schema[id] = got;
+      live_schema[id] = *got;
     }
     for (const auto& [id, ch] : reader.channels()) {
       const std::uint16_t schema = ch.schema_id == 0 ? 0 : live_schema[ch.schema_id];
-      const std::uint16_t got = server->AddChannel(ch.topic, ch.message_encoding, schema, ch.metadata, &why);
-      if (got == recording::kInvalidChannel) {
-        std::cerr << me << "--foxglove: channel " << ch.topic << ": " << why << "\n";
+      const auto got = server->AddChannel(ch.topic, ch.message_encoding, schema, ch.metadata);
+      if (!got) {
+        std::cerr << me << "--foxglove: channel " << ch.topic << ": " << got.error().message << "\n";
         return 1;
       }
-      live_channel[id] = got;
+      live_channel[id] = *got;
     }
   }
   const auto& file_messages = reader.messages();
@@ -663,8 +666,9 @@ int RunReplay(int argc, char** argv) {
       const auto& m = file_messages[served];
       auto c = live_channel.find(m.channel_id);
       if (c == live_channel.end()) continue;
-      if (!server->Write(c->second, m.log_time_ns, m.publish_time_ns, m.data, &why)) {
-        std::cerr << me << "--foxglove: " << why << "\n";
+      if (const core::Status written = server->Write(c->second, m.log_time_ns, m.publish_time_ns, m.data);
+          !written.ok()) {
+        std::cerr << me << "--foxglove: " << written.error().message << "\n";
         live_failed = true;
         return;
       }
@@ -1027,7 +1031,8 @@ int RunReplay(int argc, char** argv) {
   if (!failed && !service::StopRequested()) serve_until(file_messages.size());  // the file's tail (/run_info's end)
   if (server) {
     // The queued frames go out (up to the flush timeout), then every viewer is told the replay ended.
-    if (!server->Close(&why)) std::cerr << me << "--foxglove: " << why << "\n";
+    if (const core::Status closed = server->Close(); !closed.ok())
+      std::cerr << me << "--foxglove: " << closed.error().message << "\n";
     const live::ServerStats ls = server->stats();
     stats["live_view"] = {{"messages_in", ls.messages_in},
                           {"messages_sent", ls.messages_sent},

@@ -33,9 +33,8 @@ int RunReport(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   recording::McapReader reader;
-  std::string why;
-  if (!reader.Open(path, &why)) {
-    std::cerr << "swarmtrack report: " << why << "\n";
+  if (const core::Status opened = reader.Open(path); !opened.ok()) {
+    std::cerr << "swarmtrack report: " << opened.error().message << "\n";
     return 1;
   }
   if (!reader.info().complete) {
@@ -43,11 +42,12 @@ int RunReport(int argc, char** argv) {
   }
   if (recording::IsVideographyRecording(reader)) {
     // A videography flight (simulate --record, launch --record): simulate's report of one run.
-    recording::VideographyRecordedRun run;
-    if (!recording::VideographyReportFromRecording(reader, &run, &why)) {
-      std::cerr << "swarmtrack report: " << path << ": " << why << "\n";
+    auto recorded = recording::VideographyReportFromRecording(reader);
+    if (!recorded) {
+      std::cerr << "swarmtrack report: " << path << ": " << recorded.error().message << "\n";
       return 1;
     }
+    const recording::VideographyRecordedRun& run = *recorded;
     const double lap = run.scenario.target.lap_s;
     const double flown_s = run.duration_s > 0.0 ? std::min(run.duration_s, lap) : lap;
     nlohmann::json j = VideographyReport(run.scenario, run.scenario_path,
@@ -77,11 +77,12 @@ int RunReport(int argc, char** argv) {
     }
     return 0;
   }
-  recording::RecordedRun run;
-  if (!recording::ReportFromRecording(reader, &run, &why)) {
-    std::cerr << "swarmtrack report: " << path << ": " << why << "\n";
+  auto recorded = recording::ReportFromRecording(reader);
+  if (!recorded) {
+    std::cerr << "swarmtrack report: " << path << ": " << recorded.error().message << "\n";
     return 1;
   }
+  const recording::RecordedRun& run = *recorded;
   report::PrintTable(std::cout, run.report);
   if (!json_path.empty()) {
     nlohmann::json j = report::ToJson(run.report);
@@ -95,7 +96,8 @@ int RunReport(int argc, char** argv) {
   }
   if (!plot_dir.empty()) {
     std::vector<std::string> pngs;
-    if (const core::Status drawn = report::WriteRunPlots(plot_dir, run.scenario, run.trace, run.errors, &pngs); !drawn.ok()) {
+    if (const core::Status drawn = report::WriteRunPlots(plot_dir, run.scenario, run.trace, run.errors, &pngs);
+        !drawn.ok()) {
       std::cerr << "swarmtrack report: plots: " << drawn.error().message << "\n";
       return 1;
     }

@@ -167,8 +167,8 @@ int RunSimulate(int argc, char** argv) {
       recording::WriterOptions wo;
       recording::ParseCompression(record_compression, &wo.compression);
       file = std::make_unique<recording::McapWriter>();
-      if (!file->Open(record_path, wo, &why)) {
-        std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+      if (const core::Status opened = file->Open(record_path, wo); !opened.ok()) {
+        std::cerr << "swarmtrack simulate: --record: " << opened.error().message << "\n";
         return 1;
       }
       sinks.push_back(file.get());
@@ -184,8 +184,8 @@ int RunSimulate(int argc, char** argv) {
       tee = std::make_unique<recording::TeeSink>(sinks);
       sink = tee.get();
     }
-    if (!recorder.Open(sink, sc, info, &why)) {
-      std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+    if (const core::Status opened = recorder.Open(sink, sc, info); !opened.ok()) {
+      std::cerr << "swarmtrack simulate: --record: " << opened.error().message << "\n";
       return 1;
     }
     options.first_run_observer = &recorder;
@@ -204,8 +204,8 @@ int RunSimulate(int argc, char** argv) {
   report::PrintTable(std::cout, r);
   if (!record_path.empty() || server) {
     std::string why;
-    if (!recorder.Close(&why)) {
-      std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+    if (const core::Status closed = recorder.Close(); !closed.ok()) {
+      std::cerr << "swarmtrack simulate: --record: " << closed.error().message << "\n";
       return 1;
     }
   }

@@ -207,8 +207,8 @@ int RunSimulateVideography(int argc, char** argv) {
       recording::WriterOptions wo;
       recording::ParseCompression(record_compression, &wo.compression);
       file = std::make_unique<recording::McapWriter>();
-      if (!file->Open(record_path, wo, &why)) {
-        std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+      if (const core::Status opened = file->Open(record_path, wo); !opened.ok()) {
+        std::cerr << "swarmtrack simulate: --record: " << opened.error().message << "\n";
         return 1;
       }
       sinks.push_back(file.get());
@@ -223,8 +223,8 @@ int RunSimulateVideography(int argc, char** argv) {
       tee = std::make_unique<recording::TeeSink>(sinks);
       sink = tee.get();
     }
-    if (!recorder.Open(sink, sc, info, &why)) {
-      std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+    if (const core::Status opened = recorder.Open(sink, sc, info); !opened.ok()) {
+      std::cerr << "swarmtrack simulate: --record: " << opened.error().message << "\n";
       return 1;
     }
     protocol::ShotAssignmentPacket assignment;
@@ -265,8 +265,8 @@ int RunSimulateVideography(int argc, char** argv) {
   nlohmann::json j = VideographyReport(sc, scenario_path, plan_line.str(), results, flown_s, std::cout);
   if (recording) {
     recorder.EndRun(results.front().wall_s, "");
-    if (!recorder.Close(&why)) {
-      std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+    if (const core::Status closed = recorder.Close(); !closed.ok()) {
+      std::cerr << "swarmtrack simulate: --record: " << closed.error().message << "\n";
       return 1;
     }
     if (server) {

@@ -93,9 +93,13 @@ void ToProto(const HeartbeatPacket& in, wire::Heartbeat* out) {
   out->set_messages_dropped(in.messages_dropped);
 }
 
-bool FromProto(const wire::GroundTruth& in, GroundTruthPacket* out, std::string* why) {
+namespace {
+
+// Each message's decoding keeps the reason string its field helpers share; FromProto makes it the
+// Error.
+bool Decode(const wire::GroundTruth& in, GroundTruthPacket* out, std::string* why) {
   if (!in.has_header()) return (*why = "no header", false);
-  recording::FromProto(in.header(), &out->header, why);
+  out->header = recording::FromProto(in.header());
   out->step = in.step();
   out->sim_time_s = in.sim_time_s();
   if (!Narrow(in.target_count(), "target_count", &out->target_count, why) ||
@@ -128,9 +132,9 @@ bool FromProto(const wire::GroundTruth& in, GroundTruthPacket* out, std::string*
   }
   return true;
 }
-bool FromProto(const wire::Setpoint& in, SetpointPacket* out, std::string* why) {
+bool Decode(const wire::Setpoint& in, SetpointPacket* out, std::string* why) {
   if (!in.has_header()) return (*why = "no header", false);
-  recording::FromProto(in.header(), &out->header, why);
+  out->header = recording::FromProto(in.header());
   out->vehicle = in.vehicle();
   out->step = in.step();
   out->yaw_rad = in.yaw_rad();
@@ -139,9 +143,9 @@ bool FromProto(const wire::Setpoint& in, SetpointPacket* out, std::string* why) 
          recording::GetFixed(in.velocity(), "velocity", &out->velocity, why) &&
          recording::GetFixed(in.look_at(), "look_at", &out->look_at, why);
 }
-bool FromProto(const wire::ClockTick& in, ClockTickPacket* out, std::string* why) {
+bool Decode(const wire::ClockTick& in, ClockTickPacket* out, std::string* why) {
   if (!in.has_header()) return (*why = "no header", false);
-  recording::FromProto(in.header(), &out->header, why);
+  out->header = recording::FromProto(in.header());
   out->step = in.step();
   out->sim_time_ns = in.sim_time_ns();
   out->step_period_ns = in.step_period_ns();
@@ -149,17 +153,17 @@ bool FromProto(const wire::ClockTick& in, ClockTickPacket* out, std::string* why
   out->stop = in.stop();
   return true;
 }
-bool FromProto(const wire::StepDone& in, StepDonePacket* out, std::string* why) {
+bool Decode(const wire::StepDone& in, StepDonePacket* out, std::string* why) {
   if (!in.has_header()) return (*why = "no header", false);
-  recording::FromProto(in.header(), &out->header, why);
+  out->header = recording::FromProto(in.header());
   out->vehicle = in.vehicle();
   out->step = in.step();
   out->compute_ns = in.compute_ns();
   return Process(in.process(), &out->process, why);
 }
-bool FromProto(const wire::Heartbeat& in, HeartbeatPacket* out, std::string* why) {
+bool Decode(const wire::Heartbeat& in, HeartbeatPacket* out, std::string* why) {
   if (!in.has_header()) return (*why = "no header", false);
-  recording::FromProto(in.header(), &out->header, why);
+  out->header = recording::FromProto(in.header());
   out->vehicle = in.vehicle();
   std::uint8_t state = 0;
   if (!Process(in.process(), &out->process, why) || !Narrow(in.state(), "state", &state, why)) return false;
@@ -173,5 +177,21 @@ bool FromProto(const wire::Heartbeat& in, HeartbeatPacket* out, std::string* why
   out->messages_dropped = in.messages_dropped();
   return true;
 }
+
+template <typename Packet, typename Message>
+core::Result<Packet> Decoded(const Message& in) {
+  auto p = Packet();
+  std::string why;
+  if (!Decode(in, &p, &why)) return recording::MakeError(recording::ErrorCode::kUndecodable, why);
+  return p;
+}
+
+}  // namespace
+
+core::Result<GroundTruthPacket> FromProto(const wire::GroundTruth& in) { return Decoded<GroundTruthPacket>(in); }
+core::Result<SetpointPacket> FromProto(const wire::Setpoint& in) { return Decoded<SetpointPacket>(in); }
+core::Result<ClockTickPacket> FromProto(const wire::ClockTick& in) { return Decoded<ClockTickPacket>(in); }
+core::Result<StepDonePacket> FromProto(const wire::StepDone& in) { return Decoded<StepDonePacket>(in); }
+core::Result<HeartbeatPacket> FromProto(const wire::Heartbeat& in) { return Decoded<HeartbeatPacket>(in); }
 
 }  // namespace swarmtrack::cli

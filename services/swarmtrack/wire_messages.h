@@ -2,9 +2,10 @@
 /// The transport's own messages (transport/messages.h: ground truth, setpoint, clock tick, step
 /// acknowledgement, heartbeat) as their Protobuf mirrors (proto/swarmtrack/msg) and back, shared by
 /// `swarmtrack record` (wire -> file) and `swarmtrack replay` (file -> wire). The protocol packets'
-/// conversions are recording/wire_proto.h. FromProto returns false with `why` naming the field when
-/// a message cannot be the packet (a vector of the wrong length, too many entries, a value beyond
-/// its wire type); it does not judge the values.
+/// conversions are recording/wire_proto.h. FromProto returns the packet or an error
+/// (recording::ErrorCode::kUndecodable) naming the field when a message cannot be the packet (a
+/// vector of the wrong length, too many entries, a value beyond its wire type); it does not judge
+/// the values.
 
 #include <string>
 
@@ -22,11 +23,11 @@ void ToProto(const transport::ClockTickPacket& in, wire::ClockTick* out);
 void ToProto(const transport::StepDonePacket& in, wire::StepDone* out);
 void ToProto(const transport::HeartbeatPacket& in, wire::Heartbeat* out);
 
-bool FromProto(const wire::GroundTruth& in, transport::GroundTruthPacket* out, std::string* why);
-bool FromProto(const wire::Setpoint& in, transport::SetpointPacket* out, std::string* why);
-bool FromProto(const wire::ClockTick& in, transport::ClockTickPacket* out, std::string* why);
-bool FromProto(const wire::StepDone& in, transport::StepDonePacket* out, std::string* why);
-bool FromProto(const wire::Heartbeat& in, transport::HeartbeatPacket* out, std::string* why);
+core::Result<transport::GroundTruthPacket> FromProto(const wire::GroundTruth& in);
+core::Result<transport::SetpointPacket> FromProto(const wire::Setpoint& in);
+core::Result<transport::ClockTickPacket> FromProto(const wire::ClockTick& in);
+core::Result<transport::StepDonePacket> FromProto(const wire::StepDone& in);
+core::Result<transport::HeartbeatPacket> FromProto(const wire::Heartbeat& in);
 
 /// The Protobuf mirror of each wire type.
 template <typename T>
@@ -78,11 +79,11 @@ void AnyToProto(const T& in, typename ProtoOf<T>::Type* out) {
   }
 }
 template <typename T>
-bool AnyFromProto(const typename ProtoOf<T>::Type& in, T* out, std::string* why) {
-  if constexpr (requires { recording::FromProto(in, out, why); }) {
-    return recording::FromProto(in, out, why);
+core::Result<T> AnyFromProto(const typename ProtoOf<T>::Type& in) {
+  if constexpr (requires { recording::FromProto(in); }) {
+    return recording::FromProto(in);
   } else {
-    return FromProto(in, out, why);
+    return FromProto(in);
   }
 }
 

@@ -287,20 +287,22 @@ bool IsValid(const ServerOptions& o, std::string* why) {
   return true;
 }
 
+namespace {
+core::Error Fail(ErrorCode c, std::string message) {
+  return core::MakeError("live", "", static_cast<std::int32_t>(c), std::move(message));
+}
+}  // namespace
+
 FoxgloveServer::FoxgloveServer() : impl_(std::make_unique<Impl>()) {}
 
 FoxgloveServer::~FoxgloveServer() {
-  std::string ignored;
-  if (impl_->running) Close(&ignored);
+  if (impl_->running) (void)Close();
 }
 
-bool FoxgloveServer::Start(const ServerOptions& options, std::string* why) {
+core::Status FoxgloveServer::Start(const ServerOptions& options) {
   Impl& m = *impl_;
-  if (m.running) {
-    *why = "the server is already running";
-    return false;
-  }
-  if (!IsValid(options, why)) return false;
+  if (m.running) return Fail(ErrorCode::kUsage, "the server is already running");
+  if (std::string why; !IsValid(options, &why)) return Fail(ErrorCode::kInvalidOptions, why);
   m.options = options;
   m.ws.clear_access_channels(websocketpp::log::alevel::all);
   m.ws.clear_error_channels(websocketpp::log::elevel::all);
@@ -319,15 +321,9 @@ bool FoxgloveServer::Start(const ServerOptions& options, std::string* why) {
     m.ws.listen(ep, ec);
   }
   if (!ec) m.ws.start_accept(ec);
-  if (ec) {
-    *why = where + ": " + ec.message();
-    return false;
-  }
+  if (ec) return Fail(ErrorCode::kCannotListen, where + ": " + ec.message());
   const auto local = m.ws.get_local_endpoint(ec);
-  if (ec) {
-    *why = where + ": " + ec.message();
-    return false;
-  }
+  if (ec) return Fail(ErrorCode::kCannotListen, where + ": " + ec.message());
   m.port = local.port();
   m.running = true;
   m.io = std::thread([&m] {
@@ -337,7 +333,7 @@ bool FoxgloveServer::Start(const ServerOptions& options, std::string* why) {
       m.Log(std::string("I/O thread stopped: ") + e.what());
     }
   });
-  return true;
+  return core::Status::Ok();
 }
 
 int FoxgloveServer::port() const { return impl_->port; }
@@ -358,30 +354,24 @@ ServerStats FoxgloveServer::stats() const {
   return impl_->stats;
 }
 
-std::uint16_t FoxgloveServer::AddSchema(std::string_view name, std::string_view encoding, std::string_view data,
-                                        std::string* why) {
+core::Result<std::uint16_t> FoxgloveServer::AddSchema(std::string_view name, std::string_view encoding,
+                                                      std::string_view data) {
   std::lock_guard<std::mutex> lock(impl_->mu);
-  if (impl_->schemas.size() >= 0xFFFE) {
-    *why = "too many schemas";
-    return 0;
-  }
+  if (impl_->schemas.size() >= 0xFFFE) return Fail(ErrorCode::kUsage, "too many schemas");
   impl_->schemas.push_back({std::string(name), std::string(encoding), std::string(data)});
   return static_cast<std::uint16_t>(impl_->schemas.size());
 }
 
-std::uint16_t FoxgloveServer::AddChannel(std::string_view topic, std::string_view message_encoding,
-                                         std::uint16_t schema_id, const std::map<std::string, std::string>&,
-                                         std::string* why) {
+core::Result<std::uint16_t> FoxgloveServer::AddChannel(std::string_view topic, std::string_view message_encoding,
+                                                       std::uint16_t schema_id,
+                                                       const std::map<std::string, std::string>&) {
   Impl& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mu);
   if (schema_id > m.schemas.size()) {
-    *why = "channel '" + std::string(topic) + "': unknown schema id " + std::to_string(schema_id);
-    return recording::kInvalidChannel;
+    return Fail(ErrorCode::kUsage,
+                "channel '" + std::string(topic) + "': unknown schema id " + std::to_string(schema_id));
   }
-  if (m.channels.size() >= recording::kInvalidChannel) {
-    *why = "too many channels";
-    return recording::kInvalidChannel;
-  }
+  if (m.channels.size() >= recording::kInvalidChannel) return Fail(ErrorCode::kUsage, "too many channels");
   ChannelInfo c;
   c.id = static_cast<std::uint16_t>(m.channels.size());
   c.topic = std::string(topic);
@@ -402,17 +392,13 @@ std::uint16_t FoxgloveServer::AddChannel(std::string_view topic, std::string_vie
   return c.id;
 }
 
-bool FoxgloveServer::Write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uint64_t /*publish_time_ns*/,
-                           std::string_view data, std::string* why) {
+core::Status FoxgloveServer::Write(std::uint16_t channel_id, std::uint64_t log_time_ns,
+                                   std::uint64_t /*publish_time_ns*/, std::string_view data) {
   Impl& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mu);
-  if (!m.running) {
-    *why = "the live server is not running";
-    return false;
-  }
+  if (!m.running) return Fail(ErrorCode::kNotRunning, "the live server is not running");
   if (channel_id >= m.channels.size()) {
-    *why = "write on unknown channel " + std::to_string(channel_id);
-    return false;
+    return Fail(ErrorCode::kUsage, "write on unknown channel " + std::to_string(channel_id));
   }
   ++m.stats.messages_in;
   const bool new_time = !m.time_sent || log_time_ns > m.last_time_ns;
@@ -446,15 +432,12 @@ bool FoxgloveServer::Write(std::uint16_t channel_id, std::uint64_t log_time_ns, 
     f.bytes.append(data.data(), data.size());
     m.Enqueue(hdl, c, std::move(f));
   }
-  return true;
+  return core::Status::Ok();
 }
 
-bool FoxgloveServer::Close(std::string* why) {
+core::Status FoxgloveServer::Close() {
   Impl& m = *impl_;
-  if (!m.running) {
-    *why = "the live server is not running";
-    return false;
-  }
+  if (!m.running) return Fail(ErrorCode::kNotRunning, "the live server is not running");
   // Let the clients have what is queued, then close them and let the I/O loop run out.
   core::Clock& clock = core::SteadyClock::Instance();
   const core::TimePoint deadline = clock.Now() + core::Seconds(m.options.flush_timeout_s);
@@ -497,8 +480,7 @@ bool FoxgloveServer::Close(std::string* why) {
   m.Log("served " + std::to_string(s.messages_sent) + " messages (" + std::to_string(s.bytes_sent) + " bytes) to " +
         std::to_string(s.clients_connected) + " clients, " + std::to_string(s.messages_dropped) +
         " dropped to slow clients");
-  (void)why;
-  return true;
+  return core::Status::Ok();
 }
 
 }  // namespace swarmtrack::live

@@ -248,11 +248,13 @@ std::uint32_t Crc32(std::uint32_t crc, const void* data, std::size_t size) {
 
 // ==== writer ====================================================================================
 
+namespace {
+core::Error Io(std::string message) { return MakeError(ErrorCode::kIo, std::move(message)); }
+core::Error Usage(std::string message) { return MakeError(ErrorCode::kUsage, std::move(message)); }
+}  // namespace
+
 McapWriter::~McapWriter() {
-  if (file_ != nullptr) {
-    std::string ignored;
-    Close(&ignored);
-  }
+  if (file_ != nullptr) (void)Close();
 }
 
 bool McapWriter::Fail(std::string* why, const std::string& message) {
@@ -262,26 +264,16 @@ bool McapWriter::Fail(std::string* why, const std::string& message) {
   return false;
 }
 
-bool McapWriter::Open(const std::string& path, const WriterOptions& options, std::string* why) {
-  if (file_ != nullptr) {
-    *why = path + ": writer already open on " + path_;
-    return false;
-  }
-  if (options.chunk_size_bytes == 0) {
-    *why = "chunk size must be > 0";
-    return false;
-  }
+core::Status McapWriter::Open(const std::string& path, const WriterOptions& options) {
+  if (file_ != nullptr) return Usage(path + ": writer already open on " + path_);
+  if (options.chunk_size_bytes == 0) return Usage("chunk size must be > 0");
   if (options.zstd_level < 1 || options.zstd_level > 19) {
-    *why = "zstd level must be in [1, 19] (got " + std::to_string(options.zstd_level) + ")";
-    return false;
+    return Usage("zstd level must be in [1, 19] (got " + std::to_string(options.zstd_level) + ")");
   }
   path_ = path;
   options_ = options;
   file_ = std::fopen(path.c_str(), "wb");
-  if (file_ == nullptr) {
-    *why = path + ": cannot open for writing: " + std::strerror(errno);
-    return false;
-  }
+  if (file_ == nullptr) return Io(path + ": cannot open for writing: " + std::strerror(errno));
   offset_ = 0;
   data_crc_ = 0;
   crc_data_ = true;
@@ -292,12 +284,13 @@ bool McapWriter::Open(const std::string& path, const WriterOptions& options, std
   chunk_index_.clear();
   chunk_indexes_.clear();
   stats_ = Statistics{};
-  if (!WriteBytes(kMagic.data(), kMagic.size(), why)) return false;
+  std::string why;
+  if (!WriteBytes(kMagic.data(), kMagic.size(), &why)) return Io(why);
   std::string body;
   PutString(&body, options_.profile);
   PutString(&body, options_.library);
-  if (!WriteRecord(kHeader, body, why)) return false;
-  return true;
+  if (!WriteRecord(kHeader, body, &why)) return Io(why);
+  return core::Status::Ok();
 }
 
 bool McapWriter::WriteBytes(const void* data, std::size_t size, std::string* why) {
@@ -319,73 +312,52 @@ bool McapWriter::WriteRecord(std::uint8_t opcode, const std::string& body, std::
   return WriteBytes(head.data(), head.size(), why) && WriteBytes(body.data(), body.size(), why);
 }
 
-std::uint16_t McapWriter::AddSchema(std::string_view name, std::string_view encoding, std::string_view data,
-                                    std::string* why) {
-  if (file_ == nullptr) {
-    *why = path_ + ": writer is not open";
-    return 0;
-  }
-  if (schemas_.size() >= 0xFFFE) {
-    *why = "too many schemas";
-    return 0;
-  }
+core::Result<std::uint16_t> McapWriter::AddSchema(std::string_view name, std::string_view encoding,
+                                                  std::string_view data) {
+  if (file_ == nullptr) return Usage(path_ + ": writer is not open");
+  if (schemas_.size() >= 0xFFFE) return Usage("too many schemas");
   Schema s;
   s.id = static_cast<std::uint16_t>(schemas_.size() + 1);
   s.name = name;
   s.encoding = encoding;
   s.data = data;
-  if (!WriteRecord(kSchema, SchemaBody(s), why)) return 0;
+  if (std::string why; !WriteRecord(kSchema, SchemaBody(s), &why)) return Io(why);
   schemas_.push_back(std::move(s));
   stats_.schema_count = static_cast<std::uint16_t>(schemas_.size());
   return schemas_.back().id;
 }
 
-std::uint16_t McapWriter::AddChannel(std::string_view topic, std::string_view message_encoding, std::uint16_t schema_id,
-                                     const std::map<std::string, std::string>& metadata, std::string* why) {
-  if (file_ == nullptr) {
-    *why = path_ + ": writer is not open";
-    return 0xFFFF;
-  }
+core::Result<std::uint16_t> McapWriter::AddChannel(std::string_view topic, std::string_view message_encoding,
+                                                   std::uint16_t schema_id,
+                                                   const std::map<std::string, std::string>& metadata) {
+  if (file_ == nullptr) return Usage(path_ + ": writer is not open");
   if (schema_id > schemas_.size()) {
-    *why = "channel '" + std::string(topic) + "': unknown schema id " + std::to_string(schema_id);
-    return 0xFFFF;
+    return Usage("channel '" + std::string(topic) + "': unknown schema id " + std::to_string(schema_id));
   }
-  if (channels_.size() >= 0xFFFF) {
-    *why = "too many channels";
-    return 0xFFFF;
-  }
+  if (channels_.size() >= 0xFFFF) return Usage("too many channels");
   Channel c;
   c.id = static_cast<std::uint16_t>(channels_.size());
   c.schema_id = schema_id;
   c.topic = topic;
   c.message_encoding = message_encoding;
   c.metadata = metadata;
-  if (!WriteRecord(kChannel, ChannelBody(c), why)) return 0xFFFF;
+  if (std::string why; !WriteRecord(kChannel, ChannelBody(c), &why)) return Io(why);
   channels_.push_back(std::move(c));
   next_sequence_.push_back(1);
   stats_.channel_count = static_cast<std::uint32_t>(channels_.size());
   return channels_.back().id;
 }
 
-bool McapWriter::Write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
-                       std::string_view data, std::string* why) {
-  if (channel_id >= channels_.size()) {
-    *why = path_ + ": unknown channel id " + std::to_string(channel_id);
-    return false;
-  }
-  return WriteWithSequence(channel_id, next_sequence_[channel_id], log_time_ns, publish_time_ns, data, why);
+core::Status McapWriter::Write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
+                               std::string_view data) {
+  if (channel_id >= channels_.size()) return Usage(path_ + ": unknown channel id " + std::to_string(channel_id));
+  return WriteWithSequence(channel_id, next_sequence_[channel_id], log_time_ns, publish_time_ns, data);
 }
 
-bool McapWriter::WriteWithSequence(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,
-                                   std::uint64_t publish_time_ns, std::string_view data, std::string* why) {
-  if (file_ == nullptr) {
-    *why = path_ + ": writer is not open";
-    return false;
-  }
-  if (channel_id >= channels_.size()) {
-    *why = path_ + ": unknown channel id " + std::to_string(channel_id);
-    return false;
-  }
+core::Status McapWriter::WriteWithSequence(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,
+                                           std::uint64_t publish_time_ns, std::string_view data) {
+  if (file_ == nullptr) return Usage(path_ + ": writer is not open");
+  if (channel_id >= channels_.size()) return Usage(path_ + ": unknown channel id " + std::to_string(channel_id));
   next_sequence_[channel_id] = sequence + 1;
   if (chunk_.empty()) {
     chunk_start_time_ = log_time_ns;
@@ -409,8 +381,10 @@ bool McapWriter::WriteWithSequence(std::uint16_t channel_id, std::uint32_t seque
   stats_.message_end_time_ns = std::max(stats_.message_end_time_ns, log_time_ns);
   ++stats_.message_count;
   ++stats_.channel_message_counts[channel_id];
-  if (chunk_.size() >= options_.chunk_size_bytes) return CloseChunk(why);
-  return true;
+  if (chunk_.size() >= options_.chunk_size_bytes) {
+    if (std::string why; !CloseChunk(&why)) return Io(why);
+  }
+  return core::Status::Ok();
 }
 
 bool McapWriter::CloseChunk(std::string* why) {
@@ -455,19 +429,19 @@ bool McapWriter::CloseChunk(std::string* why) {
   return true;
 }
 
-bool McapWriter::Flush(std::string* why) {
-  if (file_ == nullptr) {
-    *why = path_ + ": writer is not open";
-    return false;
-  }
-  return CloseChunk(why);
+core::Status McapWriter::Flush() {
+  if (file_ == nullptr) return Usage(path_ + ": writer is not open");
+  if (std::string why; !CloseChunk(&why)) return Io(why);
+  return core::Status::Ok();
 }
 
-bool McapWriter::Close(std::string* why) {
-  if (file_ == nullptr) {
-    *why = path_ + ": writer is not open";
-    return false;
-  }
+core::Status McapWriter::Close() {
+  if (file_ == nullptr) return Usage(path_ + ": writer is not open");
+  if (std::string why; !WriteSummaryAndClose(&why)) return Io(why);
+  return core::Status::Ok();
+}
+
+bool McapWriter::WriteSummaryAndClose(std::string* why) {
   if (!CloseChunk(why)) return false;
   {
     std::string body;
@@ -574,18 +548,15 @@ bool McapWriter::Close(std::string* why) {
 
 // ==== reader ====================================================================================
 
-bool McapReader::Open(const std::string& path, std::string* why) {
+core::Status McapReader::Open(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    *why = path + ": cannot open: " + std::strerror(errno);
-    return false;
-  }
+  if (!in) return Io(path + ": cannot open: " + std::strerror(errno));
   std::ostringstream buffer;
   buffer << in.rdbuf();
-  return OpenBytes(std::move(buffer).str(), path, why);
+  return OpenBytes(std::move(buffer).str(), path);
 }
 
-bool McapReader::OpenBytes(std::string bytes, const std::string& name, std::string* why) {
+core::Status McapReader::OpenBytes(std::string bytes, const std::string& name) {
   name_ = name;
   bytes_ = std::move(bytes);
   info_ = ReadInfo{};
@@ -596,18 +567,15 @@ bool McapReader::OpenBytes(std::string bytes, const std::string& name, std::stri
   in_chunk_.clear();
   chunks_.clear();
   info_.file_size = bytes_.size();
-  if (!Parse(why)) {
-    *why = name_ + ": " + *why;
-    return false;
-  }
-  return true;
+  if (std::string why; !Parse(&why)) return MakeError(ErrorCode::kCorrupt, name_ + ": " + why);
+  return core::Status::Ok();
 }
 
-int McapReader::ChannelId(std::string_view topic) const {
+std::optional<std::uint16_t> McapReader::ChannelId(std::string_view topic) const {
   for (const auto& [id, c] : channels_) {
     if (c.topic == topic) return id;
   }
-  return -1;
+  return std::nullopt;
 }
 
 bool McapReader::ParseDataRecords(std::string_view records, std::uint64_t base, bool in_chunk, std::string* why) {

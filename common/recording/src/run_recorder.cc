@@ -84,38 +84,44 @@ const char* ModeName(int mode) {
 RunRecorder::RunRecorder() : ch_(new Channels) {}
 RunRecorder::~RunRecorder() { delete ch_; }
 
-bool RunRecorder::Open(const std::string& path, const scenario::Scenario& scenario, const RunInfo& info,
-                       const WriterOptions& options, std::string* why) {
+core::Status RunRecorder::Open(const std::string& path, const scenario::Scenario& scenario, const RunInfo& info,
+                               const WriterOptions& options) {
   own_writer_ = std::make_unique<McapWriter>();
-  if (!own_writer_->Open(path, options, why)) return false;
-  return Open(own_writer_.get(), scenario, info, why);
+  if (core::Status opened = own_writer_->Open(path, options); !opened.ok()) return opened;
+  return Open(own_writer_.get(), scenario, info);
 }
 
-bool RunRecorder::Open(MessageSink* sink, const scenario::Scenario& scenario, const RunInfo& info, std::string* why) {
+core::Status RunRecorder::Open(MessageSink* sink, const scenario::Scenario& scenario, const RunInfo& info) {
   scenario_ = scenario;
   sink_ = sink;
   command_ = "swarmtrack " + info.command;
   std::map<std::string, std::uint16_t>& schema_ids = schema_ids_;
+  std::optional<core::Error> failed;  // the first error of a schema or channel
   auto schema = [&](const google::protobuf::Descriptor* d) -> std::uint16_t {
     auto it = schema_ids.find(d->full_name());
     if (it != schema_ids.end()) return it->second;
-    const std::uint16_t id = sink_->AddSchema(d->full_name(), "protobuf", FileDescriptorSetOf(d), why);
-    schema_ids[d->full_name()] = id;
-    return id;
-  };
-  bool ok = true;
-  auto channel = [&](const std::string& topic, const google::protobuf::Descriptor* d) -> std::uint16_t {
-    const std::uint16_t s = schema(d);
-    if (s == 0) {
-      ok = false;
+    auto id = sink_->AddSchema(d->full_name(), "protobuf", FileDescriptorSetOf(d));
+    if (!id) {
+      failed = id.error();
       return 0;
     }
-    const std::uint16_t c = sink_->AddChannel(topic, "protobuf", s, {}, why);
-    if (c == kInvalidChannel) ok = false;
-    return c;
+    schema_ids[d->full_name()] = *id;
+    return *id;
   };
-  ch_->run_info = sink_->AddChannel(kRunInfoTopic, "json", 0, {}, why);
-  if (ch_->run_info == kInvalidChannel) return false;
+  auto channel = [&](const std::string& topic, const google::protobuf::Descriptor* d) -> std::uint16_t {
+    if (failed) return kInvalidChannel;
+    const std::uint16_t s = schema(d);
+    if (failed) return kInvalidChannel;
+    auto c = sink_->AddChannel(topic, "protobuf", s, {});
+    if (!c) {
+      failed = c.error();
+      return kInvalidChannel;
+    }
+    return *c;
+  };
+  auto run_info = sink_->AddChannel(kRunInfoTopic, "json", 0, {});
+  if (!run_info) return run_info.error();
+  ch_->run_info = *run_info;
   if (wire_channels_) {
     ch_->vehicle_state =
         channel(protocol::topic::Channel(protocol::topic::kVehicleState), wire::VehicleState::descriptor());
@@ -134,7 +140,7 @@ bool RunRecorder::Open(MessageSink* sink, const scenario::Scenario& scenario, co
   ch_->estimates = channel("/target/estimates", foxglove::PosesInFrame::descriptor());
   ch_->metrics = channel(kMetricsTopic, viz::StepMetrics::descriptor());
   ch_->log = channel("/log", foxglove::Log::descriptor());
-  if (!ok) return false;
+  if (failed) return *failed;
   nlohmann::json j;
   j["kind"] = "start";
   j["command"] = info.command;
@@ -146,38 +152,39 @@ bool RunRecorder::Open(MessageSink* sink, const scenario::Scenario& scenario, co
   j["scenario"] = scenario.name;
   j["vehicles"] = scenario.vehicles;
   j["dt_s"] = scenario.dt_s;
-  if (!sink_->Write(ch_->run_info, 0, 0, j.dump(), why)) return false;
+  if (core::Status written = sink_->Write(ch_->run_info, 0, 0, j.dump()); !written.ok()) return written;
   last_mode_.assign(static_cast<std::size_t>(scenario.vehicles), -1);
   estimates_.assign(static_cast<std::size_t>(scenario.vehicles), estimation::TargetEstimate{});
   Log(foxglove::INFO, "run of '" + scenario.name + "' (" + std::to_string(scenario.vehicles) + " vehicles, seed " +
                           std::to_string(info.seed) + ", run " + std::to_string(info.run_index) + ")");
-  return error_.empty();
+  if (error_) return *error_;
+  return core::Status::Ok();
 }
 
 void RunRecorder::PutWire(const std::string& topic, const google::protobuf::Descriptor* schema,
                           const std::string& bytes, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
                           const std::map<std::string, std::string>& metadata) {
-  if (!error_.empty() || sink_ == nullptr) return;
-  std::string why;
+  if (error_ || sink_ == nullptr) return;
   auto it = wire_topics_.find(topic);
   if (it == wire_topics_.end()) {
     auto s = schema_ids_.find(schema->full_name());
     if (s == schema_ids_.end()) {
-      const std::uint16_t id = sink_->AddSchema(schema->full_name(), "protobuf", FileDescriptorSetOf(schema), &why);
-      if (id == 0) {
-        error_ = why;
+      auto id = sink_->AddSchema(schema->full_name(), "protobuf", FileDescriptorSetOf(schema));
+      if (!id) {
+        error_ = id.error();
         return;
       }
-      s = schema_ids_.emplace(schema->full_name(), id).first;
+      s = schema_ids_.emplace(schema->full_name(), *id).first;
     }
-    const std::uint16_t c = sink_->AddChannel(topic, "protobuf", s->second, metadata, &why);
-    if (c == kInvalidChannel) {
-      error_ = why;
+    auto c = sink_->AddChannel(topic, "protobuf", s->second, metadata);
+    if (!c) {
+      error_ = c.error();
       return;
     }
-    it = wire_topics_.emplace(topic, c).first;
+    it = wire_topics_.emplace(topic, *c).first;
   }
-  if (!sink_->Write(it->second, log_time_ns, publish_time_ns, bytes, &why)) error_ = why;
+  if (core::Status written = sink_->Write(it->second, log_time_ns, publish_time_ns, bytes); !written.ok())
+    error_ = written.error();
 }
 
 void RunRecorder::EndRun(std::uint64_t steps, double wall_s, const std::string& extra) {
@@ -194,10 +201,10 @@ void RunRecorder::EndRun(std::uint64_t steps, double wall_s, const std::string& 
 }
 
 void RunRecorder::Put(std::uint16_t channel, const std::string& bytes) {
-  if (!error_.empty() || sink_ == nullptr) return;
+  if (error_ || sink_ == nullptr) return;
   if (channel == kNoChannel) return;  // a wire channel that was not opened (PutWire mode)
-  std::string why;
-  if (!sink_->Write(channel, log_time_ns_, log_time_ns_, bytes, &why)) error_ = why;
+  if (core::Status written = sink_->Write(channel, log_time_ns_, log_time_ns_, bytes); !written.ok())
+    error_ = written.error();
 }
 
 void RunRecorder::Log(int level, const std::string& text) {
@@ -478,21 +485,16 @@ void RunRecorder::OnRunEnd(const sim::Simulation& simulation) {
   Log(foxglove::INFO, "run ended after " + std::to_string(simulation.step()) + " steps");
 }
 
-bool RunRecorder::Close(std::string* why) {
-  if (sink_ == nullptr) {
-    *why = error_.empty() ? "recorder is not open" : error_;
-    return false;
-  }
+core::Status RunRecorder::Close() {
+  if (sink_ == nullptr) return error_ ? *error_ : MakeError(ErrorCode::kUsage, "recorder is not open");
   if (!end_json_.empty()) Put(ch_->run_info, end_json_);
   MessageSink* sink = sink_;
   sink_ = nullptr;
-  if (!error_.empty()) {
-    *why = error_;
-    std::string ignored;
-    sink->Close(&ignored);
-    return false;
+  if (error_) {
+    (void)sink->Close();  // the run's first error is the one to report
+    return *error_;
   }
-  return sink->Close(why);
+  return sink->Close();
 }
 
 }  // namespace swarmtrack::recording

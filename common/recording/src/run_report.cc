@@ -11,13 +11,13 @@
 namespace swarmtrack::recording {
 namespace {
 
-bool CheckSchema(const McapReader& r, int channel, const std::string& topic, const std::string& schema,
-                 std::string* why) {
-  if (channel < 0) {
+bool CheckSchema(const McapReader& r, std::optional<std::uint16_t> channel, const std::string& topic,
+                 const std::string& schema, std::string* why) {
+  if (!channel) {
     *why = "recording has no " + topic + " channel";
     return false;
   }
-  const auto& c = r.channels().at(static_cast<std::uint16_t>(channel));
+  const auto& c = r.channels().at(*channel);
   auto s = r.schemas().find(c.schema_id);
   if (c.message_encoding != "protobuf" || s == r.schemas().end() || s->second.name != schema) {
     *why = topic + ": expected protobuf " + schema;
@@ -26,13 +26,12 @@ bool CheckSchema(const McapReader& r, int channel, const std::string& topic, con
   return true;
 }
 
-}  // namespace
-
-bool ReportFromRecording(const McapReader& reader, RecordedRun* out, std::string* why) {
-  const int info_ch = reader.ChannelId(kRunInfoTopic);
-  const int truth_ch = reader.ChannelId(kGroundTruthTopic);
-  const int est_ch = reader.ChannelId(kTargetEstimateTopic);
-  if (info_ch < 0) {
+// The report, its reason in `why` when the recording lacks what it needs.
+bool Report(const McapReader& reader, RecordedRun* out, std::string* why) {
+  const auto info_ch = reader.ChannelId(kRunInfoTopic);
+  const auto truth_ch = reader.ChannelId(kGroundTruthTopic);
+  const auto est_ch = reader.ChannelId(kTargetEstimateTopic);
+  if (!info_ch) {
     *why = std::string("recording has no ") + kRunInfoTopic + " channel (not written by swarmtrack simulate --record?)";
     return false;
   }
@@ -160,6 +159,15 @@ bool ReportFromRecording(const McapReader& reader, RecordedRun* out, std::string
     r.speed_x_realtime = r.wall_s > 0.0 ? metrics.simulated_s / r.wall_s : 0.0;
   }
   return true;
+}
+
+}  // namespace
+
+core::Result<RecordedRun> ReportFromRecording(const McapReader& reader) {
+  RecordedRun run;
+  std::string why;
+  if (!Report(reader, &run, &why)) return MakeError(ErrorCode::kIncomplete, why);
+  return run;
 }
 
 }  // namespace swarmtrack::recording

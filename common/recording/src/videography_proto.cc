@@ -116,9 +116,13 @@ void ToProto(const protocol::TargetPredictionPacket& in, wire::TargetPrediction*
   }
 }
 
-bool FromProto(const wire::ShotAssignment& in, protocol::ShotAssignmentPacket* out, std::string* why) {
+namespace {
+
+// Each message's decoding keeps the reason string its field helpers share; FromProto makes it the
+// Error.
+bool Decode(const wire::ShotAssignment& in, protocol::ShotAssignmentPacket* out, std::string* why) {
   *out = protocol::ShotAssignmentPacket();
-  if (!FromProto(in.header(), &out->header, why)) return false;
+  out->header = FromProto(in.header());
   out->drones = in.drones();
   out->shots = in.shots();
   out->grid_dt_s = in.grid_dt_s();
@@ -162,9 +166,9 @@ bool FromProto(const wire::ShotAssignment& in, protocol::ShotAssignmentPacket* o
   return true;
 }
 
-bool FromProto(const wire::PredictedTrajectory& in, protocol::PredictedTrajectoryPacket* out, std::string* why) {
+bool Decode(const wire::PredictedTrajectory& in, protocol::PredictedTrajectoryPacket* out, std::string* why) {
   *out = protocol::PredictedTrajectoryPacket();
-  if (!FromProto(in.header(), &out->header, why)) return false;
+  out->header = FromProto(in.header());
   if (in.drone() != in.header().sender()) {
     *why = "drone: " + std::to_string(in.drone()) + " but header.sender " + std::to_string(in.header().sender());
     return false;
@@ -192,9 +196,9 @@ bool FromProto(const wire::PredictedTrajectory& in, protocol::PredictedTrajector
   return true;
 }
 
-bool FromProto(const wire::FilmedTarget& in, protocol::FilmedTargetPacket* out, std::string* why) {
+bool Decode(const wire::FilmedTarget& in, protocol::FilmedTargetPacket* out, std::string* why) {
   *out = protocol::FilmedTargetPacket();
-  if (!FromProto(in.header(), &out->header, why)) return false;
+  out->header = FromProto(in.header());
   out->step = in.step();
   out->sim_time_s = in.sim_time_s();
   if (!GetFixed(in.position(), "position", &out->position, why)) return false;
@@ -205,9 +209,9 @@ bool FromProto(const wire::FilmedTarget& in, protocol::FilmedTargetPacket* out, 
   return true;
 }
 
-bool FromProto(const wire::TargetPrediction& in, protocol::TargetPredictionPacket* out, std::string* why) {
+bool Decode(const wire::TargetPrediction& in, protocol::TargetPredictionPacket* out, std::string* why) {
   *out = protocol::TargetPredictionPacket();
-  if (!FromProto(in.header(), &out->header, why)) return false;
+  out->header = FromProto(in.header());
   if (in.drone() != in.header().sender()) {
     *why = "drone: " + std::to_string(in.drone()) + " but header.sender " + std::to_string(in.header().sender());
     return false;
@@ -235,6 +239,29 @@ bool FromProto(const wire::TargetPrediction& in, protocol::TargetPredictionPacke
     out->headings[i] = in.headings(k);
   }
   return true;
+}
+
+template <typename Packet, typename Message>
+core::Result<Packet> Decoded(const Message& in) {
+  auto p = Packet();
+  std::string why;
+  if (!Decode(in, &p, &why)) return MakeError(ErrorCode::kUndecodable, why);
+  return p;
+}
+
+}  // namespace
+
+core::Result<protocol::ShotAssignmentPacket> FromProto(const wire::ShotAssignment& in) {
+  return Decoded<protocol::ShotAssignmentPacket>(in);
+}
+core::Result<protocol::PredictedTrajectoryPacket> FromProto(const wire::PredictedTrajectory& in) {
+  return Decoded<protocol::PredictedTrajectoryPacket>(in);
+}
+core::Result<protocol::FilmedTargetPacket> FromProto(const wire::FilmedTarget& in) {
+  return Decoded<protocol::FilmedTargetPacket>(in);
+}
+core::Result<protocol::TargetPredictionPacket> FromProto(const wire::TargetPrediction& in) {
+  return Decoded<protocol::TargetPredictionPacket>(in);
 }
 
 }  // namespace swarmtrack::recording

@@ -82,15 +82,16 @@ void Text(foxglove::SceneEntity* e, const Vec3& at, const std::string& text) {
 
 }  // namespace
 
-bool VideographyRecorder::Open(MessageSink* sink, const vg::VideographyScenario& scenario,
-                               const VideographyRunInfo& info, std::string* why) {
+core::Status VideographyRecorder::Open(MessageSink* sink, const vg::VideographyScenario& scenario,
+                                       const VideographyRunInfo& info) {
   sink_ = sink;
   sc_ = scenario;
   command_ = "swarmtrack " + info.command;
   sequence_drone_.assign(static_cast<std::size_t>(std::max(0, scenario.drones)), 0);
   last_shot_.assign(static_cast<std::size_t>(std::max(0, scenario.drones)), -1);
-  run_info_ = sink_->AddChannel("/run_info", "json", 0, {}, why);
-  if (run_info_ == kInvalidChannel) return false;
+  auto run_info = sink_->AddChannel("/run_info", "json", 0, {});
+  if (!run_info) return run_info.error();
+  run_info_ = *run_info;
   // Wire channels first (in a fixed order, whatever sample comes first), then the derived ones.
   const auto meta = [&](const std::string& topic) {
     auto it = wire_metadata_.find(topic);
@@ -104,10 +105,7 @@ bool VideographyRecorder::Open(MessageSink* sink, const vg::VideographyScenario&
   tf_ = WireChannel("/tf", foxglove::FrameTransforms::descriptor(), {});
   metrics_ = WireChannel("/metrics", viz::VideographyMetrics::descriptor(), {});
   log_ = WireChannel("/log", foxglove::Log::descriptor(), {});
-  if (!error_.empty()) {
-    *why = error_;
-    return false;
-  }
+  if (error_) return *error_;
   nlohmann::json j;
   j["kind"] = "start";
   j["paper"] = "videography";
@@ -125,8 +123,8 @@ bool VideographyRecorder::Open(MessageSink* sink, const vg::VideographyScenario&
   Log(foxglove::INFO, "videography flight of '" + scenario.name + "' (" + std::to_string(scenario.drones) +
                           " drones, " + std::to_string(scenario.shots.size()) + " shots, seed " +
                           std::to_string(scenario.seed) + ", trial " + std::to_string(info.trial) + ")");
-  if (!error_.empty()) *why = error_;
-  return error_.empty();
+  if (error_) return *error_;
+  return core::Status::Ok();
 }
 
 // Channels are keyed by topic and added once (Open() adds them all, with SetWireMetadata's).
@@ -134,32 +132,32 @@ std::uint16_t VideographyRecorder::WireChannel(const std::string& topic, const g
                                                const Metadata& metadata) {
   auto it = channels_.find(topic);
   if (it != channels_.end()) return it->second;
-  if (!error_.empty()) return kInvalidChannel;
-  std::string why;
+  if (error_) return kInvalidChannel;
   auto s = schema_ids_.find(d->full_name());
   if (s == schema_ids_.end()) {
-    const std::uint16_t id = sink_->AddSchema(d->full_name(), "protobuf", FileDescriptorSetOf(d), &why);
-    if (id == 0) {
-      error_ = why;
+    auto id = sink_->AddSchema(d->full_name(), "protobuf", FileDescriptorSetOf(d));
+    if (!id) {
+      error_ = id.error();
       return kInvalidChannel;
     }
-    s = schema_ids_.emplace(d->full_name(), id).first;
+    s = schema_ids_.emplace(d->full_name(), *id).first;
   }
-  const std::uint16_t c = sink_->AddChannel(topic, "protobuf", s->second, metadata, &why);
-  if (c == kInvalidChannel) {
-    error_ = why;
-    return c;
+  auto c = sink_->AddChannel(topic, "protobuf", s->second, metadata);
+  if (!c) {
+    error_ = c.error();
+    return kInvalidChannel;
   }
-  channels_[topic] = c;
-  return c;
+  channels_[topic] = *c;
+  return *c;
 }
 
 void VideographyRecorder::Write(std::uint16_t channel, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
                                 const std::string& bytes) {
-  if (!error_.empty() || sink_ == nullptr || channel == kInvalidChannel) return;
-  std::string why;
-  if (!sink_->Write(channel, log_time_ns, publish_time_ns == 0 ? log_time_ns : publish_time_ns, bytes, &why))
-    error_ = why;
+  if (error_ || sink_ == nullptr || channel == kInvalidChannel) return;
+  if (core::Status written = sink_->Write(channel, log_time_ns, publish_time_ns == 0 ? log_time_ns : publish_time_ns,
+                                          bytes);
+      !written.ok())
+    error_ = written.error();
 }
 
 std::uint64_t VideographyRecorder::StepTimeNs(std::uint64_t k) const {
@@ -246,8 +244,8 @@ void VideographyRecorder::PutFlightStep(const vg::FlightStepView& v) {
     std::string why;
     if (vg::EncodePrediction(static_cast<int>(d), tp, last, ++sequence_sensing_[d], &p, &why)) {
       PutPrediction(p, 0, {});
-    } else if (error_.empty()) {
-      error_ = "the target prediction of step " + std::to_string(v.step) + ": " + why;
+    } else if (!error_) {
+      error_ = MakeError(ErrorCode::kUndecodable, "the target prediction of step " + std::to_string(v.step) + ": " + why);
     }
   }
   for (std::size_t d = 0; d < v.outputs->size(); ++d) {
@@ -517,30 +515,25 @@ void VideographyRecorder::EndRun(double wall_s, const std::string& extra) {
   Log(foxglove::INFO, "flight ended after " + std::to_string(steps_written_) + " steps");
 }
 
-bool VideographyRecorder::Close(std::string* why) {
-  if (sink_ == nullptr) {
-    *why = error_.empty() ? "recorder is not open" : error_;
-    return false;
-  }
+core::Status VideographyRecorder::Close() {
+  if (sink_ == nullptr) return error_ ? *error_ : MakeError(ErrorCode::kUsage, "recorder is not open");
   Advance(true);
   if (!end_json_.empty()) Write(run_info_, log_time_ns_, log_time_ns_, end_json_);
   MessageSink* sink = sink_;
   sink_ = nullptr;
-  if (!error_.empty()) {
-    *why = error_;
-    std::string ignored;
-    sink->Close(&ignored);
-    return false;
+  if (error_) {
+    (void)sink->Close();  // the run's first error is the one to report
+    return *error_;
   }
-  return sink->Close(why);
+  return sink->Close();
 }
 
 // ---- the report from a recording ----------------------------------------------------------------
 
 namespace {
 bool RunInfoRecords(const McapReader& reader, nlohmann::json* start, nlohmann::json* end) {
-  const int ch = reader.ChannelId("/run_info");
-  if (ch < 0) return false;
+  const auto ch = reader.ChannelId("/run_info");
+  if (!ch) return false;
   for (const auto& m : reader.messages()) {
     if (m.channel_id != ch) continue;
     nlohmann::json j = nlohmann::json::parse(m.data, nullptr, false);
@@ -551,20 +544,31 @@ bool RunInfoRecords(const McapReader& reader, nlohmann::json* start, nlohmann::j
   return start->is_object();
 }
 
-int ChannelOf(const McapReader& r, const std::string& topic, const std::string& schema, std::string* why) {
-  const int c = r.ChannelId(topic);
-  if (c < 0) {
+std::optional<std::uint16_t> ChannelOf(const McapReader& r, const std::string& topic, const std::string& schema,
+                                       std::string* why) {
+  const auto c = r.ChannelId(topic);
+  if (!c) {
     *why = std::string("recording has no ") + topic + " channel";
-    return -1;
+    return std::nullopt;
   }
-  const auto& ch = r.channels().at(static_cast<std::uint16_t>(c));
+  const auto& ch = r.channels().at(*c);
   auto s = r.schemas().find(ch.schema_id);
   if (ch.message_encoding != "protobuf" || s == r.schemas().end() || s->second.name != schema) {
     *why = std::string(topic) + ": expected protobuf " + schema;
-    return -1;
+    return std::nullopt;
   }
   return c;
 }
+
+// FromProto with its reason in `why` (the report's checks are chained).
+template <typename Message, typename Packet>
+bool Decode(const Message& pb, Packet* p, std::string* why) {
+  auto r = FromProto(pb);
+  if (!r) return (*why = r.error().message, false);
+  *p = std::move(r).value();
+  return true;
+}
+
 }  // namespace
 
 bool IsVideographyRecording(const McapReader& reader) {
@@ -572,7 +576,10 @@ bool IsVideographyRecording(const McapReader& reader) {
   return RunInfoRecords(reader, &start, &end) && start.value("paper", "") == "videography";
 }
 
-bool VideographyReportFromRecording(const McapReader& reader, VideographyRecordedRun* out, std::string* why) {
+namespace {
+
+// The report, its reason in `why` when the recording lacks what it needs.
+bool Report(const McapReader& reader, VideographyRecordedRun* out, std::string* why) {
   nlohmann::json start, end;
   if (!RunInfoRecords(reader, &start, &end) || start.value("paper", "") != "videography") {
     *why = "/run_info: no videography start record";
@@ -582,18 +589,21 @@ bool VideographyReportFromRecording(const McapReader& reader, VideographyRecorde
   out->command = start.value("command", "");
   out->trial = start.value("trial", 0);
   out->duration_s = start.value("duration_s", 0.0);
-  std::vector<std::string> errors;
-  if (!vg::ParseVideographyScenario(start.value("scenario_toml", ""), out->scenario_path + " (recorded)",
-                                    start.value("sets", std::vector<std::string>{}), &out->scenario, &errors)) {
+  auto parsed = vg::ParseVideographyScenario(start.value("scenario_toml", ""), out->scenario_path + " (recorded)",
+                                             start.value("sets", std::vector<std::string>{}));
+  if (!parsed) {
+    const std::vector<std::string> errors = parsed.error().Lines();
     *why = "recorded scenario: " + (errors.empty() ? std::string("invalid") : errors.front());
     return false;
   }
+  out->scenario = std::move(parsed).value();
   const vg::VideographyScenario& sc = out->scenario;
-  const int a_ch = ChannelOf(reader, kVideographyAssignmentTopic, "swarmtrack.wire.ShotAssignment", why);
-  const int t_ch = a_ch < 0 ? -1 : ChannelOf(reader, kVideographyTargetTopic, "swarmtrack.wire.FilmedTarget", why);
-  const int p_ch =
-      t_ch < 0 ? -1 : ChannelOf(reader, kVideographyTrajectoryTopic, "swarmtrack.wire.PredictedTrajectory", why);
-  if (p_ch < 0) return false;
+  const auto a_ch = ChannelOf(reader, kVideographyAssignmentTopic, "swarmtrack.wire.ShotAssignment", why);
+  const auto t_ch =
+      a_ch ? ChannelOf(reader, kVideographyTargetTopic, "swarmtrack.wire.FilmedTarget", why) : std::nullopt;
+  const auto p_ch = t_ch ? ChannelOf(reader, kVideographyTrajectoryTopic, "swarmtrack.wire.PredictedTrajectory", why)
+                         : std::nullopt;
+  if (!p_ch) return false;
   std::vector<vg::DroneSchedule> schedules;
   std::map<std::uint64_t, protocol::FilmedTargetPacket> targets;
   std::map<std::uint64_t, std::map<std::uint32_t, protocol::PredictedTrajectoryPacket>> steps;
@@ -608,7 +618,7 @@ bool VideographyReportFromRecording(const McapReader& reader, VideographyRecorde
     if (m.channel_id == a_ch && schedules.empty()) {
       wire::ShotAssignment pb;
       protocol::ShotAssignmentPacket p;
-      if (!pb.ParseFromString(m.data) || !FromProto(pb, &p, &w) || !protocol::IsValid(p, &w) ||
+      if (!pb.ParseFromString(m.data) || !Decode(pb, &p, &w) || !protocol::IsValid(p, &w) ||
           !vg::DecodeAssignment(p, sc.drones, sc.shots.size(), &schedules, &w)) {
         *why = where(kVideographyAssignmentTopic) + (w.empty() ? "undecodable" : w);
         return false;
@@ -616,7 +626,7 @@ bool VideographyReportFromRecording(const McapReader& reader, VideographyRecorde
     } else if (m.channel_id == t_ch) {
       wire::FilmedTarget pb;
       protocol::FilmedTargetPacket p;
-      if (!pb.ParseFromString(m.data) || !FromProto(pb, &p, &w) || !protocol::IsValid(p, &w)) {
+      if (!pb.ParseFromString(m.data) || !Decode(pb, &p, &w) || !protocol::IsValid(p, &w)) {
         *why = where(kVideographyTargetTopic) + (w.empty() ? "undecodable" : w);
         return false;
       }
@@ -624,7 +634,7 @@ bool VideographyReportFromRecording(const McapReader& reader, VideographyRecorde
     } else if (m.channel_id == p_ch) {
       wire::PredictedTrajectory pb;
       protocol::PredictedTrajectoryPacket p;
-      if (!pb.ParseFromString(m.data) || !FromProto(pb, &p, &w) || !protocol::IsValid(p, &w)) {
+      if (!pb.ParseFromString(m.data) || !Decode(pb, &p, &w) || !protocol::IsValid(p, &w)) {
         *why = where(kVideographyTrajectoryTopic) + (w.empty() ? "undecodable" : w);
         return false;
       }
@@ -681,6 +691,15 @@ bool VideographyReportFromRecording(const McapReader& reader, VideographyRecorde
   out->wall_s = end.is_object() ? end.value("wall_s", 0.0) : 0.0;
   out->result.wall_s = out->wall_s;
   return true;
+}
+
+}  // namespace
+
+core::Result<VideographyRecordedRun> VideographyReportFromRecording(const McapReader& reader) {
+  VideographyRecordedRun run;
+  std::string why;
+  if (!Report(reader, &run, &why)) return MakeError(ErrorCode::kIncomplete, why);
+  return run;
 }
 
 }  // namespace swarmtrack::recording

@@ -92,17 +92,21 @@ bool SameVehicle(std::uint32_t vehicle, const protocol::Header& h, std::string* 
 }
 }  // namespace
 
-bool FromProto(const wire::MessageHeader& in, protocol::Header* out, std::string* why) {
-  out->sender = in.sender();
-  out->sequence = in.sequence();
-  out->stamp_ns = in.stamp_ns();
-  (void)why;
-  return true;
+protocol::Header FromProto(const wire::MessageHeader& in) {
+  protocol::Header out;
+  out.sender = in.sender();
+  out.sequence = in.sequence();
+  out.stamp_ns = in.stamp_ns();
+  return out;
 }
 
-bool FromProto(const wire::VehicleState& in, protocol::VehicleStatePacket* out, std::string* why) {
+namespace {
+
+// Each message's decoding keeps the reason string its field helpers (GetFixed, Narrow) share;
+// FromProto makes it the Error.
+bool Decode(const wire::VehicleState& in, protocol::VehicleStatePacket* out, std::string* why) {
   if (!in.has_header()) return (*why = "no header", false);
-  FromProto(in.header(), &out->header, why);
+  out->header = FromProto(in.header());
   out->step = in.step();
   out->yaw_rad = in.yaw_rad();
   out->has_centre = in.has_centre();
@@ -115,9 +119,9 @@ bool FromProto(const wire::VehicleState& in, protocol::VehicleStatePacket* out, 
   return true;
 }
 
-bool FromProto(const wire::Consensus& in, protocol::ConsensusPacket* out, std::string* why) {
+bool Decode(const wire::Consensus& in, protocol::ConsensusPacket* out, std::string* why) {
   if (!in.has_header()) return (*why = "no header", false);
-  FromProto(in.header(), &out->header, why);
+  out->header = FromProto(in.header());
   out->step = in.step();
   std::uint8_t exchange = 0;
   if (!SameVehicle(in.vehicle(), out->header, why) || !Narrow(in.exchange(), "exchange", &exchange, why) ||
@@ -136,9 +140,9 @@ bool FromProto(const wire::Consensus& in, protocol::ConsensusPacket* out, std::s
   return true;
 }
 
-bool FromProto(const wire::Observation& in, protocol::ObservationPacket* out, std::string* why) {
+bool Decode(const wire::Observation& in, protocol::ObservationPacket* out, std::string* why) {
   if (!in.has_header()) return (*why = "no header", false);
-  FromProto(in.header(), &out->header, why);
+  out->header = FromProto(in.header());
   out->step = in.step();
   out->target_visible = in.target_visible();
   out->bearing_rad = in.bearing_rad();
@@ -150,9 +154,9 @@ bool FromProto(const wire::Observation& in, protocol::ObservationPacket* out, st
          GetFixed(in.gps_position(), "gps_position", &out->gps_position, why);
 }
 
-bool FromProto(const wire::TargetEstimate& in, protocol::TargetEstimatePacket* out, std::string* why) {
+bool Decode(const wire::TargetEstimate& in, protocol::TargetEstimatePacket* out, std::string* why) {
   if (!in.has_header()) return (*why = "no header", false);
-  FromProto(in.header(), &out->header, why);
+  out->header = FromProto(in.header());
   out->target = in.target();
   out->step = in.step();
   out->valid = in.valid();
@@ -170,6 +174,29 @@ bool FromProto(const wire::TargetEstimate& in, protocol::TargetEstimatePacket* o
     for (int c = 0; c < 4; ++c) out->covariance(r, c) = in.covariance(r * 4 + c);
   }
   return true;
+}
+
+template <typename Packet, typename Message>
+core::Result<Packet> Decoded(const Message& in) {
+  auto p = Packet();
+  std::string why;
+  if (!Decode(in, &p, &why)) return MakeError(ErrorCode::kUndecodable, why);
+  return p;
+}
+
+}  // namespace
+
+core::Result<protocol::VehicleStatePacket> FromProto(const wire::VehicleState& in) {
+  return Decoded<protocol::VehicleStatePacket>(in);
+}
+core::Result<protocol::ConsensusPacket> FromProto(const wire::Consensus& in) {
+  return Decoded<protocol::ConsensusPacket>(in);
+}
+core::Result<protocol::ObservationPacket> FromProto(const wire::Observation& in) {
+  return Decoded<protocol::ObservationPacket>(in);
+}
+core::Result<protocol::TargetEstimatePacket> FromProto(const wire::TargetEstimate& in) {
+  return Decoded<protocol::TargetEstimatePacket>(in);
 }
 
 }  // namespace swarmtrack::recording

@@ -17,6 +17,7 @@
 #include "swarmtrack/msg/System.pb.h"
 #include "swarmtrack/recording/mcap.h"
 #include "swarmtrack/report/report.h"
+#include "swarmtrack/test_support/result.h"
 #include "swarmtrack/test_support/support.h"
 #include "swarmtrack/transport/transport.h"
 
@@ -99,13 +100,12 @@ void LaunchRecordsEverything(const std::string& dds, int domain, const std::stri
 
   // The file: complete, every step's data of every writer, the derived channels.
   recording::McapReader reader;
-  std::string why;
-  ASSERT_TRUE(reader.Open(mcap, &why)) << why;
+  ASSERT_TRUE(test::Ok(reader.Open(mcap)));
   ASSERT_TRUE(reader.info().complete) << reader.info().incomplete_reason;
   auto count = [&](const std::string& topic) {
-    const int c = reader.ChannelId(topic);
-    if (c < 0) return std::uint64_t{0};
-    auto it = reader.statistics().channel_message_counts.find(static_cast<std::uint16_t>(c));
+    const auto c = reader.ChannelId(topic);
+    if (!c) return std::uint64_t{0};
+    auto it = reader.statistics().channel_message_counts.find(*c);
     return it == reader.statistics().channel_message_counts.end() ? std::uint64_t{0} : it->second;
   };
   const auto total = static_cast<std::uint64_t>(steps);
@@ -124,9 +124,10 @@ void LaunchRecordsEverything(const std::string& dds, int domain, const std::stri
   EXPECT_GT(count("/log"), 0U);
   // Every process acknowledged every step, and the recorder has each acknowledgement.
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::set<std::uint64_t>> acks;
-  std::set<int> done_channels;
-  for (const char* kind : {"1", "2", "3"})
-    done_channels.insert(reader.ChannelId(std::string("/swarmtrack/step_done/") + kind));
+  std::set<std::uint16_t> done_channels;
+  for (const char* kind : {"1", "2", "3"}) {
+    if (const auto c = reader.ChannelId(std::string("/swarmtrack/step_done/") + kind)) done_channels.insert(*c);
+  }
   wire::StepDone d;
   for (const auto& m : reader.messages()) {
     if (!done_channels.count(m.channel_id)) continue;
@@ -137,11 +138,11 @@ void LaunchRecordsEverything(const std::string& dds, int domain, const std::stri
   EXPECT_EQ(acks.size(), 3 * n);
   // Heartbeats: every process's (about 1 Hz and one when it stops), each one's uptime, last
   // completed step and samples sent never going back, the last step at most the run's last.
-  const int hb_channel = reader.ChannelId("/swarmtrack/heartbeat");
+  const auto hb_channel = reader.ChannelId("/swarmtrack/heartbeat");
   std::map<std::pair<std::uint32_t, std::uint32_t>, wire::Heartbeat> last_beat;
   wire::Heartbeat hb;
   for (const auto& m : reader.messages()) {
-    if (static_cast<int>(m.channel_id) != hb_channel) continue;
+    if (m.channel_id != hb_channel) continue;
     ASSERT_TRUE(hb.ParseFromString(m.data));
     const auto key = std::make_pair(hb.vehicle(), hb.process());
     EXPECT_LE(hb.state(), 3U) << "starting, running or stopping";

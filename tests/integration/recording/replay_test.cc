@@ -22,6 +22,7 @@
 #include "swarmtrack/msg/Estimation.pb.h"
 #include "swarmtrack/recording/mcap.h"
 #include "swarmtrack/report/report.h"
+#include "swarmtrack/test_support/result.h"
 #include "swarmtrack/test_support/support.h"
 #include "swarmtrack/transport/transport.h"
 
@@ -46,8 +47,8 @@ using Estimates = std::map<std::pair<int, std::uint64_t>, Numbers>;  // (vehicle
 Estimates RecordedEstimates(const recording::McapReader& reader) {
   Estimates out;
   for (int v = 0; v < kVehicles; ++v) {
-    const int ch = reader.ChannelId("/swarmtrack/target_estimate/v" + std::to_string(v));
-    if (ch < 0) continue;
+    const auto ch = reader.ChannelId("/swarmtrack/target_estimate/v" + std::to_string(v));
+    if (!ch) continue;
     for (const auto& m : reader.messages()) {
       if (m.channel_id != ch) continue;
       wire::TargetEstimate e;
@@ -154,8 +155,7 @@ void Record(const std::string& dir, const std::string& dds, int domain, Estimate
                                     " --run-dir " + dir + "/run --json " + dir + "/launch.json 2>&1");
   ASSERT_EQ(rec.status, 0) << rec.output;
   recording::McapReader reader;
-  std::string why;
-  ASSERT_TRUE(reader.Open(mcap, &why)) << why;
+  ASSERT_TRUE(test::Ok(reader.Open(mcap)));
   *recorded = RecordedEstimates(reader);
   ASSERT_EQ(recorded->size(), static_cast<std::size_t>(kVehicles * kSteps));
 }
@@ -269,8 +269,7 @@ TEST(SecuredReplay, RecordAndReplayWithTheirOwnIdentities) {
   // What the secured recorder got of the secured swarm: the ticks and estimates (all that came after
   // it matched; each equal to the original run's).
   recording::McapReader reader;
-  std::string why;
-  ASSERT_TRUE(reader.Open(secured_mcap, &why)) << why;
+  ASSERT_TRUE(test::Ok(reader.Open(secured_mcap)));
   EXPECT_TRUE(reader.info().complete) << reader.info().incomplete_reason;
   const Estimates heard = RecordedEstimates(reader);
   EXPECT_GT(heard.size(), 0U) << test::ReadFile(dir + "/record.log");
@@ -279,9 +278,9 @@ TEST(SecuredReplay, RecordAndReplayWithTheirOwnIdentities) {
     ASSERT_NE(it, recorded.end());
     EXPECT_TRUE(Same(numbers, it->second)) << "vehicle " << key.first << " step " << key.second;
   }
-  const int clock = reader.ChannelId("/swarmtrack/clock");
-  ASSERT_GE(clock, 0);
-  EXPECT_GT(reader.statistics().channel_message_counts.at(static_cast<std::uint16_t>(clock)), 0U);
+  const auto clock = reader.ChannelId("/swarmtrack/clock");
+  ASSERT_TRUE(clock.has_value());
+  EXPECT_GT(reader.statistics().channel_message_counts.at(*clock), 0U);
 
   // The recorder identity writes nothing but its lockstep acknowledgement: DDS Security refuses its
   // other writers (an estimator's acknowledgement, the clock); an estimator identity's consensus
@@ -337,10 +336,12 @@ TEST(Replay, BadInputIsAClearError) {
   const std::string good = dir + "/obs.mcap";
   {
     recording::McapWriter w;
-    std::string why;
-    ASSERT_TRUE(w.Open(good, {}, &why)) << why;
-    const auto schema = w.AddSchema("swarmtrack.wire.Observation", "protobuf", "", &why);
-    const auto ch = w.AddChannel("/swarmtrack/observation/v0", "protobuf", schema, {}, &why);
+    ASSERT_TRUE(test::Ok(w.Open(good, {})));
+    const auto schema = w.AddSchema("swarmtrack.wire.Observation", "protobuf", "");
+    ASSERT_TRUE(test::Ok(schema));
+    const auto channel = w.AddChannel("/swarmtrack/observation/v0", "protobuf", *schema, {});
+    ASSERT_TRUE(test::Ok(channel));
+    const std::uint16_t ch = *channel;
     for (int k = 0; k < 2; ++k) {
       wire::Observation o;
       o.set_vehicle(0);
@@ -352,9 +353,9 @@ TEST(Replay, BadInputIsAClearError) {
       o.add_gps_position(1.0);
       o.add_gps_position(k == 0 ? 2.0 : std::nan(""));
       o.add_gps_position(10.0);
-      ASSERT_TRUE(w.Write(ch, static_cast<std::uint64_t>(k) * 50000000U, 1, o.SerializeAsString(), &why)) << why;
+      ASSERT_TRUE(test::Ok(w.Write(ch, static_cast<std::uint64_t>(k) * 50000000U, 1, o.SerializeAsString())));
     }
-    ASSERT_TRUE(w.Close(&why)) << why;
+    ASSERT_TRUE(test::Ok(w.Close()));
   }
   const auto invalid = run(good);
   EXPECT_EQ(invalid.status, 1) << invalid.output;

@@ -19,6 +19,7 @@
 #include "swarmtrack/msg/Videography.pb.h"
 #include "swarmtrack/recording/mcap.h"
 #include "swarmtrack/report/report.h"
+#include "swarmtrack/test_support/result.h"
 #include "swarmtrack/test_support/support.h"
 #include "swarmtrack/viz/Videography.pb.h"
 
@@ -79,8 +80,7 @@ test::CommandResult VideographyRecording::sim_;
 
 TEST_F(VideographyRecording, SimulateRecordsEveryStepAndTheReportFromTheFileIsTheLiveOne) {
   recording::McapReader r;
-  std::string why;
-  ASSERT_TRUE(r.Open(dir_ + "/simulate.mcap", &why)) << why;
+  ASSERT_TRUE(test::Ok(r.Open(dir_ + "/simulate.mcap")));
   EXPECT_TRUE(r.info().complete) << r.info().incomplete_reason;
   const auto n = Counts(r);
   const auto schemas = Schemas(r);
@@ -104,7 +104,7 @@ TEST_F(VideographyRecording, SimulateRecordsEveryStepAndTheReportFromTheFileIsTh
 
   // What the 3D panel gets at step 50: the obstacles, the car, each drone with a camera frustum
   // (8 segments from the gimbal's direction), its predicted trajectory (N + 1 points) and x̃.
-  const int scene_ch = r.ChannelId("/scene"), metrics_ch = r.ChannelId("/metrics");
+  const auto scene_ch = r.ChannelId("/scene"), metrics_ch = r.ChannelId("/metrics");
   std::size_t k = 0;
   bool checked = false, plotted = false;
   for (const auto& m : r.messages()) {
@@ -189,21 +189,27 @@ TEST_F(VideographyRecording, ACutFileIsAnErrorNamingTheMissingStep) {
   const std::string bytes = test::ReadFile(dir_ + "/simulate.mcap");
   ASSERT_GT(bytes.size(), 1000U);
   recording::McapReader r;
-  std::string why;
   // A recording without its last steps (the flight's stop never recorded) is not a report.
-  ASSERT_TRUE(r.Open(dir_ + "/simulate.mcap", &why)) << why;
+  ASSERT_TRUE(test::Ok(r.Open(dir_ + "/simulate.mcap")));
   recording::McapWriter w;
-  ASSERT_TRUE(w.Open(dir_ + "/short.mcap", {}, &why)) << why;
+  ASSERT_TRUE(test::Ok(w.Open(dir_ + "/short.mcap", {})));
   std::map<std::uint16_t, std::uint16_t> schema, channel;
-  for (const auto& [id, s] : r.schemas()) schema[id] = w.AddSchema(s.name, s.encoding, s.data, &why);
-  for (const auto& [id, c] : r.channels())
-    channel[id] =
-        w.AddChannel(c.topic, c.message_encoding, c.schema_id == 0 ? 0 : schema[c.schema_id], c.metadata, &why);
+  for (const auto& [id, s] : r.schemas()) {
+    const auto added = w.AddSchema(s.name, s.encoding, s.data);
+    ASSERT_TRUE(test::Ok(added));
+    schema[id] = *added;
+  }
+  for (const auto& [id, c] : r.channels()) {
+    const auto added =
+        w.AddChannel(c.topic, c.message_encoding, c.schema_id == 0 ? 0 : schema[c.schema_id], c.metadata);
+    ASSERT_TRUE(test::Ok(added));
+    channel[id] = *added;
+  }
   for (const auto& m : r.messages()) {
     if (m.log_time_ns > 6'000'000'000ULL) continue;
-    ASSERT_TRUE(w.Write(channel[m.channel_id], m.log_time_ns, m.publish_time_ns, m.data, &why)) << why;
+    ASSERT_TRUE(test::Ok(w.Write(channel[m.channel_id], m.log_time_ns, m.publish_time_ns, m.data)));
   }
-  ASSERT_TRUE(w.Close(&why)) << why;
+  ASSERT_TRUE(test::Ok(w.Close()));
   const auto rep = test::RunCommand(test::BinDir() + "/swarmtrack report " + dir_ + "/short.mcap");
   EXPECT_EQ(rep.status, 1) << rep.output;
   EXPECT_NE(rep.output.find("stop not set"), std::string::npos) << rep.output;
@@ -269,9 +275,8 @@ TEST_P(VideographyLaunchRecording, RecordsEverySampleAndReportsTheLiveReport) {
   EXPECT_EQ(writers["swarmtrack/videography/target_prediction"], kDrones);  // one sensing process per drone
 
   recording::McapReader sim, dist;
-  std::string why;
-  ASSERT_TRUE(sim.Open(dir_ + "/simulate.mcap", &why)) << why;
-  ASSERT_TRUE(dist.Open(tag + ".mcap", &why)) << why;
+  ASSERT_TRUE(test::Ok(sim.Open(dir_ + "/simulate.mcap")));
+  ASSERT_TRUE(test::Ok(dist.Open(tag + ".mcap")));
   EXPECT_TRUE(dist.info().complete) << dist.info().incomplete_reason;
   // The same channels and schemas, the same number of messages on each but /log.
   EXPECT_EQ(Schemas(dist), Schemas(sim));
@@ -280,9 +285,9 @@ TEST_P(VideographyLaunchRecording, RecordsEverySampleAndReportsTheLiveReport) {
   nd.erase("/log");
   EXPECT_EQ(nd, ns);
   // Source timestamps from DDS as publish times.
-  const int tch = dist.ChannelId("/swarmtrack/videography/trajectory");
-  ASSERT_GE(tch, 0);
-  EXPECT_EQ(dist.channels().at(static_cast<std::uint16_t>(tch)).metadata.count("dds_topic"), 1U);
+  const auto tch = dist.ChannelId("/swarmtrack/videography/trajectory");
+  ASSERT_TRUE(tch.has_value());
+  EXPECT_EQ(dist.channels().at(*tch).metadata.count("dds_topic"), 1U);
   std::size_t stamped = 0;
   for (const auto& m : dist.messages()) stamped += m.channel_id == tch && m.publish_time_ns > 1'000'000'000'000ULL;
   EXPECT_EQ(stamped, kDrones * kSteps);

@@ -14,6 +14,8 @@
 #include <random>
 #include <sstream>
 
+#include "swarmtrack/test_support/result.h"
+
 namespace swarmtrack::recording {
 namespace {
 
@@ -42,29 +44,31 @@ struct Written {
 
 Written WriteSample(const std::string& path, Compression compression, std::uint64_t chunk_size, int messages) {
   McapWriter w;
-  std::string why;
   WriterOptions o;
   o.compression = compression;
   o.chunk_size_bytes = chunk_size;
   o.profile = "";
-  EXPECT_TRUE(w.Open(path, o, &why)) << why;
-  const std::uint16_t s = w.AddSchema("test.Thing", "protobuf",
-                                      std::string("\x0a\x03"
-                                                  "abc",
-                                                  5),
-                                      &why);
+  EXPECT_TRUE(test::Ok(w.Open(path, o)));
+  const auto schema = w.AddSchema("test.Thing", "protobuf",
+                                  std::string("\x0a\x03"
+                                              "abc",
+                                              5));
+  EXPECT_TRUE(test::Ok(schema));
+  const std::uint16_t s = schema.ok() ? *schema : 0;
   EXPECT_EQ(s, 1);
-  const std::uint16_t a = w.AddChannel("/a", "protobuf", s, {{"k", "v"}}, &why);
-  const std::uint16_t b = w.AddChannel("/b", "json", 0, {}, &why);
-  EXPECT_EQ(a, 0);
-  EXPECT_EQ(b, 1);
+  const auto a = w.AddChannel("/a", "protobuf", s, {{"k", "v"}});
+  const auto b = w.AddChannel("/b", "json", 0, {});
+  EXPECT_TRUE(test::Ok(a));
+  EXPECT_TRUE(test::Ok(b));
+  if (!a || !b) return {0};
+  EXPECT_EQ(*a, 0);
+  EXPECT_EQ(*b, 1);
   for (int k = 0; k < messages; ++k) {
-    const int c = k % 3 == 0 ? b : a;
-    EXPECT_TRUE(w.Write(static_cast<std::uint16_t>(c), 1000u * static_cast<std::uint64_t>(k),
-                        7u + static_cast<std::uint64_t>(k), Payload(c, static_cast<std::uint32_t>(k)), &why))
-        << why;
+    const int c = k % 3 == 0 ? *b : *a;
+    EXPECT_TRUE(test::Ok(w.Write(static_cast<std::uint16_t>(c), 1000u * static_cast<std::uint64_t>(k),
+                                 7u + static_cast<std::uint64_t>(k), Payload(c, static_cast<std::uint32_t>(k)))));
   }
-  EXPECT_TRUE(w.Close(&why)) << why;
+  EXPECT_TRUE(test::Ok(w.Close()));
   return {messages};
 }
 
@@ -90,8 +94,7 @@ TEST_P(McapRoundTrip, WritesAndReadsBackEverythingWithValidSummary) {
   const std::string path = TempPath("roundtrip.mcap");
   WriteSample(path, GetParam(), 4096, 2000);
   McapReader r;
-  std::string why;
-  ASSERT_TRUE(r.Open(path, &why)) << why;
+  ASSERT_TRUE(test::Ok(r.Open(path)));
   EXPECT_TRUE(r.info().complete) << r.info().incomplete_reason;
   EXPECT_TRUE(r.info().has_summary);
   EXPECT_EQ(r.info().library, "swarmtrack");
@@ -103,7 +106,7 @@ TEST_P(McapRoundTrip, WritesAndReadsBackEverythingWithValidSummary) {
   ASSERT_EQ(r.channels().size(), 2u);
   EXPECT_EQ(r.channels().at(0).metadata.at("k"), "v");
   EXPECT_EQ(r.ChannelId("/b"), 1);
-  EXPECT_EQ(r.ChannelId("/nope"), -1);
+  EXPECT_EQ(r.ChannelId("/nope"), std::nullopt);
   CheckMessages(r, 0, true, 2000);
   EXPECT_EQ(r.statistics().message_count, 2000u);
   EXPECT_GT(r.statistics().chunk_count, 10u);  // chunked at 4 KiB
@@ -136,8 +139,11 @@ TEST(Mcap, CorruptChunkIsAClearError) {
   ASSERT_NE(at, std::string::npos);
   bytes[at + 2] = 'X';
   McapReader r;
-  std::string why;
-  EXPECT_FALSE(r.OpenBytes(bytes, "corrupt.mcap", &why));
+  const core::Status opened = r.OpenBytes(bytes, "corrupt.mcap");
+  ASSERT_FALSE(opened.ok());
+  EXPECT_EQ(opened.error().source, "recording");
+  EXPECT_EQ(opened.error().code, static_cast<int>(ErrorCode::kCorrupt));
+  const std::string& why = opened.error().message;
   EXPECT_NE(why.find("CRC mismatch"), std::string::npos) << why;
   EXPECT_NE(why.find("chunk at byte"), std::string::npos) << why;
   std::filesystem::remove(path);
@@ -149,29 +155,31 @@ TEST(Mcap, CorruptSummaryIsAClearError) {
   std::string bytes = ReadAll(path);
   bytes[bytes.size() - 60] = static_cast<char>(bytes[bytes.size() - 60] ^ 0x40);
   McapReader r;
-  std::string why;
-  EXPECT_FALSE(r.OpenBytes(bytes, "corrupt-summary.mcap", &why));
+  const std::string why = test::Why(r.OpenBytes(bytes, "corrupt-summary.mcap"));
   EXPECT_NE(why.find("summary CRC mismatch"), std::string::npos) << why;
   std::filesystem::remove(path);
 }
 
 TEST(Mcap, NotAnMcapFile) {
   McapReader r;
-  std::string why;
-  EXPECT_FALSE(r.OpenBytes("hello world, not mcap", "x.txt", &why));
+  std::string why = test::Why(r.OpenBytes("hello world, not mcap", "x.txt"));
   EXPECT_NE(why.find("not an MCAP file"), std::string::npos) << why;
-  EXPECT_FALSE(r.Open(TempPath("does-not-exist.mcap"), &why));
+  const core::Status missing = r.Open(TempPath("does-not-exist.mcap"));
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().code, static_cast<int>(ErrorCode::kIo));
+  why = missing.error().message;
   EXPECT_NE(why.find("cannot open"), std::string::npos) << why;
 }
 
 TEST(Mcap, WriterRejectsUnknownChannelAndSchema) {
   const std::string path = TempPath("reject.mcap");
   McapWriter w;
-  std::string why;
-  ASSERT_TRUE(w.Open(path, WriterOptions{}, &why)) << why;
-  EXPECT_EQ(w.AddChannel("/x", "protobuf", 5, {}, &why), 0xFFFF);
-  EXPECT_NE(why.find("unknown schema"), std::string::npos) << why;
-  EXPECT_FALSE(w.Write(3, 0, 0, "x", &why));
+  ASSERT_TRUE(test::Ok(w.Open(path, WriterOptions{})));
+  const auto channel = w.AddChannel("/x", "protobuf", 5, {});
+  ASSERT_FALSE(channel.ok());
+  EXPECT_EQ(channel.error().code, static_cast<int>(ErrorCode::kUsage));
+  EXPECT_NE(test::Why(channel).find("unknown schema"), std::string::npos) << test::Why(channel);
+  const std::string why = test::Why(w.Write(3, 0, 0, "x"));
   EXPECT_NE(why.find("unknown channel"), std::string::npos) << why;
   std::filesystem::remove(path);
 }
@@ -183,12 +191,11 @@ TEST(Mcap, FileCutAtAnyByteReadsUpToLastCompleteChunk) {
   WriteSample(path, Compression::kZstd, 512, 300);
   const std::string bytes = ReadAll(path);
   McapReader full;
-  std::string why;
-  ASSERT_TRUE(full.OpenBytes(bytes, "full", &why)) << why;
+  ASSERT_TRUE(test::Ok(full.OpenBytes(bytes, "full")));
   std::size_t previous = 0;
   for (std::size_t cut = 8; cut < bytes.size(); cut += 7) {
     McapReader r;
-    ASSERT_TRUE(r.OpenBytes(bytes.substr(0, cut), "cut", &why)) << "cut at " << cut << ": " << why;
+    ASSERT_TRUE(test::Ok(r.OpenBytes(bytes.substr(0, cut), "cut"))) << "cut at " << cut;
     EXPECT_FALSE(r.info().complete) << "cut at " << cut;
     EXPECT_FALSE(r.info().incomplete_reason.empty());
     EXPECT_GE(r.messages().size(), previous) << "cut at " << cut;
@@ -210,17 +217,19 @@ TEST(Mcap, WriterKilledMidWriteLeavesReadableFile) {
   if (child == 0) {
     ::close(pipefd[0]);
     McapWriter w;
-    std::string why;
     WriterOptions o;
     o.chunk_size_bytes = 2048;
-    if (!w.Open(path, o, &why)) ::_exit(3);
-    const std::uint16_t s = w.AddSchema("test.Thing", "protobuf", "x", &why);
-    const std::uint16_t a = w.AddChannel("/a", "protobuf", s, {}, &why);
-    const std::uint16_t b = w.AddChannel("/b", "json", 0, {}, &why);
+    if (!w.Open(path, o).ok()) ::_exit(3);
+    const auto s = w.AddSchema("test.Thing", "protobuf", "x");
+    if (!s) ::_exit(3);
+    const auto channel_a = w.AddChannel("/a", "protobuf", *s, {});
+    const auto channel_b = w.AddChannel("/b", "json", 0, {});
+    if (!channel_a || !channel_b) ::_exit(3);
+    const std::uint16_t a = *channel_a, b = *channel_b;
     std::uint64_t reported = 0;
     for (std::uint32_t k = 0;; ++k) {
       const int c = k % 3 == 0 ? b : a;
-      if (!w.Write(static_cast<std::uint16_t>(c), 1000u * k, 7u + k, Payload(c, k), &why)) ::_exit(4);
+      if (!w.Write(static_cast<std::uint16_t>(c), 1000u * k, 7u + k, Payload(c, k)).ok()) ::_exit(4);
       // Tell the parent how many messages are safely in flushed chunks, once, after 20 chunks.
       if (reported == 0 && w.statistics().chunk_count >= 20) {
         // Messages written so far minus those of the still-open chunk: at least those before the
@@ -247,8 +256,7 @@ TEST(Mcap, WriterKilledMidWriteLeavesReadableFile) {
   ASSERT_TRUE(WIFSIGNALED(status)) << "child exited with " << WEXITSTATUS(status) << " before the kill";
   const int flushed = std::stoi(std::string(buf, got));
   McapReader r;
-  std::string why;
-  ASSERT_TRUE(r.Open(path, &why)) << why;
+  ASSERT_TRUE(test::Ok(r.Open(path)));
   EXPECT_FALSE(r.info().complete);
   std::cout << "killed writer: " << r.info().file_size << " bytes, " << r.messages().size() << " messages in "
             << r.info().chunks_read << " chunks; " << r.info().incomplete_reason << "\n";

@@ -51,21 +51,21 @@ TEST_P(RecordedReport, EqualsTheLiveReport) {
                            ("swarmtrack-run-" + std::to_string(::getpid()) + "-" + sc.name + ".mcap"))
                               .string();
   RunRecorder recorder;
-  std::string why;
-  ASSERT_TRUE(recorder.Open(out, sc, info, WriterOptions{}, &why)) << why;
+  ASSERT_TRUE(test::Ok(recorder.Open(out, sc, info, WriterOptions{})));
   sim::BatchOptions options;
   options.runs = 1;
   options.seed = sc.seed;
   options.first_run_observer = &recorder;
   std::cout << "scenario " << c.scenario << ", seed " << sc.seed << "\n";
   const sim::BatchReport live = sim::RunBatch(sc, options);
-  ASSERT_TRUE(recorder.Close(&why)) << why;
+  ASSERT_TRUE(test::Ok(recorder.Close()));
 
   McapReader reader;
-  ASSERT_TRUE(reader.Open(out, &why)) << why;
+  ASSERT_TRUE(test::Ok(reader.Open(out)));
   ASSERT_TRUE(reader.info().complete) << reader.info().incomplete_reason;
-  RecordedRun run;
-  ASSERT_TRUE(ReportFromRecording(reader, &run, &why)) << why;
+  const auto recorded = ReportFromRecording(reader);
+  ASSERT_TRUE(test::Ok(recorded));
+  const RecordedRun& run = *recorded;
   nlohmann::json a = report::ToJson(live);
   nlohmann::json b = report::ToJson(run.report);
   for (auto* j : {&a, &b}) {
@@ -78,12 +78,12 @@ TEST_P(RecordedReport, EqualsTheLiveReport) {
 
   // The file carries what a viewer shows: one scene per step with every vehicle, and the wire
   // consensus packets of every round.
-  const int scene = reader.ChannelId("/scene");
-  const int consensus = reader.ChannelId("/swarmtrack/consensus");
-  ASSERT_GE(scene, 0);
-  ASSERT_GE(consensus, 0);
-  EXPECT_EQ(reader.statistics().channel_message_counts.at(static_cast<std::uint16_t>(scene)), sc.steps());
-  EXPECT_GE(reader.statistics().channel_message_counts.at(static_cast<std::uint16_t>(consensus)),
+  const auto scene = reader.ChannelId("/scene");
+  const auto consensus = reader.ChannelId("/swarmtrack/consensus");
+  ASSERT_TRUE(scene.has_value());
+  ASSERT_TRUE(consensus.has_value());
+  EXPECT_EQ(reader.statistics().channel_message_counts.at(*scene), sc.steps());
+  EXPECT_GE(reader.statistics().channel_message_counts.at(*consensus),
             sc.steps() * static_cast<std::uint64_t>(sc.vehicles));
   for (const auto& m : reader.messages()) {
     if (m.channel_id != scene) continue;
@@ -115,14 +115,15 @@ TEST(RecordedReport, MissingTopicIsAClearError) {
   const std::string out =
       (std::filesystem::temp_directory_path() / ("swarmtrack-empty-" + std::to_string(::getpid()) + ".mcap")).string();
   McapWriter w;
-  std::string why;
-  ASSERT_TRUE(w.Open(out, WriterOptions{}, &why)) << why;
-  ASSERT_TRUE(w.Close(&why)) << why;
+  ASSERT_TRUE(test::Ok(w.Open(out, WriterOptions{})));
+  ASSERT_TRUE(test::Ok(w.Close()));
   McapReader reader;
-  ASSERT_TRUE(reader.Open(out, &why)) << why;
-  RecordedRun run;
-  EXPECT_FALSE(ReportFromRecording(reader, &run, &why));
-  EXPECT_NE(why.find("/run_info"), std::string::npos) << why;
+  ASSERT_TRUE(test::Ok(reader.Open(out)));
+  const auto run = ReportFromRecording(reader);
+  ASSERT_FALSE(run.ok());
+  EXPECT_EQ(run.error().source, "recording");
+  EXPECT_EQ(run.error().code, static_cast<int>(ErrorCode::kIncomplete));
+  EXPECT_NE(run.error().message.find("/run_info"), std::string::npos) << run.error().message;
   std::filesystem::remove(out);
 }
 

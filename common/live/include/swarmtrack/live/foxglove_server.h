@@ -27,9 +27,19 @@
 #include <string>
 #include <string_view>
 
+#include "swarmtrack/core/result.h"
 #include "swarmtrack/recording/sink.h"
 
 namespace swarmtrack::live {
+
+/// Codes of the live server's errors (core::Error source "live").
+enum class ErrorCode : std::int32_t {
+  kOk = 0,              ///< no error
+  kInvalidOptions = 1,  ///< ServerOptions out of range (port, address, queue bounds, flush timeout)
+  kCannotListen = 2,    ///< the address cannot be bound or listened on (in use, no permission)
+  kNotRunning = 3,      ///< a call before Start() or after Close()
+  kUsage = 4,           ///< already running, an unknown schema or channel id, too many of them
+};
 
 struct ServerOptions {
   /// Address to bind: loopback by default (the protocol has no authentication); "0.0.0.0" serves
@@ -69,9 +79,9 @@ class FoxgloveServer final : public recording::MessageSink {
   FoxgloveServer(const FoxgloveServer&) = delete;
   FoxgloveServer& operator=(const FoxgloveServer&) = delete;
 
-  /// Binds, listens and starts the I/O thread. False with `why`: a bad address or port, the port
-  /// in use ("127.0.0.1:8765: address already in use"), no permission.
-  bool Start(const ServerOptions& options, std::string* why);
+  /// Binds, listens and starts the I/O thread. An error: bad options (kInvalidOptions), the port in
+  /// use ("127.0.0.1:8765: address already in use") or no permission (kCannotListen).
+  core::Status Start(const ServerOptions& options);
   /// The port listened on (the kernel's choice with port 0); 0 before Start().
   int port() const;
   /// "ws://ADDRESS:PORT".
@@ -80,17 +90,18 @@ class FoxgloveServer final : public recording::MessageSink {
   bool WaitForSubscriber(std::chrono::milliseconds timeout);
   ServerStats stats() const;
 
-  std::uint16_t AddSchema(std::string_view name, std::string_view encoding, std::string_view data,
-                          std::string* why) override;
-  std::uint16_t AddChannel(std::string_view topic, std::string_view message_encoding, std::uint16_t schema_id,
-                           const std::map<std::string, std::string>& metadata, std::string* why) override;
-  /// Queues the message for every client subscribed to `channel_id`. False only for an unknown
+  core::Result<std::uint16_t> AddSchema(std::string_view name, std::string_view encoding,
+                                        std::string_view data) override;
+  core::Result<std::uint16_t> AddChannel(std::string_view topic, std::string_view message_encoding,
+                                         std::uint16_t schema_id,
+                                         const std::map<std::string, std::string>& metadata) override;
+  /// Queues the message for every client subscribed to `channel_id`. An error only for an unknown
   /// channel or a server that is not running; a slow client's loss is counted, not an error.
-  bool Write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uint64_t publish_time_ns, std::string_view data,
-             std::string* why) override;
+  core::Status Write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
+                     std::string_view data) override;
   /// Sends what is queued (up to ServerOptions::flush_timeout_s), closes every connection (going
   /// away), stops listening and joins the I/O thread. Logs a summary line.
-  bool Close(std::string* why) override;
+  core::Status Close() override;
 
  private:
   struct Impl;

@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -76,8 +77,8 @@ struct WriterOptions {
   std::string library = "swarmtrack";
 };
 
-/// Writes one MCAP file. Not thread-safe. Every method returns false with `why` on an I/O or
-/// usage error (unknown channel, writer closed); the writer is then unusable.
+/// Writes one MCAP file. Not thread-safe. Every method returns an error (ErrorCode::kIo, or kUsage:
+/// unknown channel, writer not open) naming the file; after an I/O error the writer is unusable.
 class McapWriter final : public MessageSink {
  public:
   McapWriter() = default;
@@ -85,26 +86,26 @@ class McapWriter final : public MessageSink {
   McapWriter(const McapWriter&) = delete;
   McapWriter& operator=(const McapWriter&) = delete;
 
-  bool Open(const std::string& path, const WriterOptions& options, std::string* why);
+  core::Status Open(const std::string& path, const WriterOptions& options);
   bool is_open() const { return file_ != nullptr; }
 
-  /// Registers a schema and writes its record; returns its id (1, 2, ...), 0 on error.
-  std::uint16_t AddSchema(std::string_view name, std::string_view encoding, std::string_view data,
-                          std::string* why) override;
-  /// Registers a channel (schema_id from AddSchema, or 0) and writes its record; returns its id
-  /// (0, 1, ...), or 0xFFFF on error.
-  std::uint16_t AddChannel(std::string_view topic, std::string_view message_encoding, std::uint16_t schema_id,
-                           const std::map<std::string, std::string>& metadata, std::string* why) override;
+  /// Registers a schema and writes its record: its id (1, 2, ...).
+  core::Result<std::uint16_t> AddSchema(std::string_view name, std::string_view encoding,
+                                        std::string_view data) override;
+  /// Registers a channel (schema_id from AddSchema, or 0) and writes its record: its id (0, 1, ...).
+  core::Result<std::uint16_t> AddChannel(std::string_view topic, std::string_view message_encoding,
+                                         std::uint16_t schema_id,
+                                         const std::map<std::string, std::string>& metadata) override;
   /// Appends a message to the open chunk (sequence numbered per channel from 1).
-  bool Write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uint64_t publish_time_ns, std::string_view data,
-             std::string* why) override;
+  core::Status Write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
+                     std::string_view data) override;
   /// Same with the caller's sequence number (e.g. the DDS writer's).
-  bool WriteWithSequence(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,
-                         std::uint64_t publish_time_ns, std::string_view data, std::string* why);
+  core::Status WriteWithSequence(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,
+                                 std::uint64_t publish_time_ns, std::string_view data);
   /// Closes the open chunk now and flushes it to the kernel (it survives a crash from here on).
-  bool Flush(std::string* why);
+  core::Status Flush();
   /// Writes the last chunk, DataEnd, the summary and the footer, and closes the file.
-  bool Close(std::string* why) override;
+  core::Status Close() override;
 
   const Statistics& statistics() const { return stats_; }
   std::uint64_t bytes_written() const { return offset_; }
@@ -115,9 +116,11 @@ class McapWriter final : public MessageSink {
     std::map<std::uint16_t, std::uint64_t> message_index_offsets;
     std::uint64_t message_index_length = 0, compressed_size = 0, uncompressed_size = 0;
   };
+  // The file-level steps keep a reason string; the public methods make it an Error.
   bool WriteBytes(const void* data, std::size_t size, std::string* why);
   bool WriteRecord(std::uint8_t opcode, const std::string& body, std::string* why);
   bool CloseChunk(std::string* why);
+  bool WriteSummaryAndClose(std::string* why);
   bool Fail(std::string* why, const std::string& message);
 
   std::FILE* file_ = nullptr;
@@ -152,12 +155,13 @@ struct ReadInfo {
 /// the chunk it points at, and the statistics against the messages found. A file without footer
 /// (a crash) is read up to its last complete record, and ReadInfo says where it stopped.
 /// Corruption (a CRC mismatch, a record running past its parent, an unknown compression, a
-/// message of an unknown channel) is an error naming the record and its byte offset.
+/// message of an unknown channel) is an error (ErrorCode::kCorrupt) naming the record and its byte
+/// offset; a file that cannot be read is ErrorCode::kIo.
 class McapReader {
  public:
-  bool Open(const std::string& path, std::string* why);
+  core::Status Open(const std::string& path);
   /// Same from bytes in memory (`name` appears in error messages).
-  bool OpenBytes(std::string bytes, const std::string& name, std::string* why);
+  core::Status OpenBytes(std::string bytes, const std::string& name);
 
   const ReadInfo& info() const { return info_; }
   const std::map<std::uint16_t, Schema>& schemas() const { return schemas_; }
@@ -166,8 +170,8 @@ class McapReader {
   const Statistics& statistics() const { return stats_; }
   /// Every message in file order (which is log-time order for our writer).
   const std::vector<Message>& messages() const { return messages_; }
-  /// Channel id of `topic`, or -1.
-  int ChannelId(std::string_view topic) const;
+  /// Channel id of `topic`; none when the file has no such channel.
+  std::optional<std::uint16_t> ChannelId(std::string_view topic) const;
 
  private:
   bool Parse(std::string* why);

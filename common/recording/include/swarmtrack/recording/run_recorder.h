@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -62,11 +63,11 @@ class RunRecorder : public sim::StepObserver {
   /// they were received (a DDS recorder: `swarmtrack record`). Call before Open().
   void SetWireChannels(bool wire_channels) { wire_channels_ = wire_channels; }
   /// Records into a new MCAP file at `path`.
-  bool Open(const std::string& path, const scenario::Scenario& scenario, const RunInfo& info,
-            const WriterOptions& options, std::string* why);
+  core::Status Open(const std::string& path, const scenario::Scenario& scenario, const RunInfo& info,
+                    const WriterOptions& options);
   /// Records into `sink` (not owned; e.g. a TeeSink of a file and a live server), which Close()
-  /// closes.
-  bool Open(MessageSink* sink, const scenario::Scenario& scenario, const RunInfo& info, std::string* why);
+  /// closes. The sink's error when a channel cannot be added.
+  core::Status Open(MessageSink* sink, const scenario::Scenario& scenario, const RunInfo& info);
   /// One received wire message on `topic` (its channel is added on first use, with `schema` and
   /// `metadata`). Log time = `log_time_ns`, publish time = `publish_time_ns` (e.g. the DDS source
   /// timestamp). Errors are kept for Close().
@@ -80,9 +81,9 @@ class RunRecorder : public sim::StepObserver {
   /// The end-of-run record for a run without an in-process Simulation (no radio totals): steps
   /// done and wall time, plus `extra` (a JSON object's text, "" none) merged into it.
   void EndRun(std::uint64_t steps, double wall_s, const std::string& extra);
-  /// Writes the end-of-run record and the summary. False with `why` if any write failed during
-  /// the run (the first error) or now.
-  bool Close(std::string* why);
+  /// Writes the end-of-run record and the summary. The first error if any write failed during the
+  /// run, or the sink's now.
+  core::Status Close();
   /// The file's statistics when opened with a path (empty otherwise).
   const Statistics& statistics() const { return own_writer_ ? own_writer_->statistics() : no_statistics_; }
 
@@ -105,7 +106,7 @@ class RunRecorder : public sim::StepObserver {
   std::unique_ptr<McapWriter> own_writer_;  ///< Open(path): the file
   MessageSink* sink_ = nullptr;             ///< where messages go; null when not open
   Statistics no_statistics_;
-  std::string error_;
+  std::optional<core::Error> error_;  ///< the first write that failed
   scenario::Scenario scenario_;
   Channels* ch_ = nullptr;
   std::uint64_t step_ = 0;

@@ -20,8 +20,9 @@ struct RecordedRun {
   sim::Trace trace;
 };
 
-/// False with `why` naming the topic and step when the recording lacks what the report needs or
-/// carries something malformed (unknown vehicle, missing step, undecodable message).
-bool ReportFromRecording(const McapReader& reader, RecordedRun* out, std::string* why);
+/// The run, or an error (ErrorCode::kIncomplete) naming the topic and step when the recording
+/// lacks what the report needs or carries something malformed (unknown vehicle, missing step,
+/// undecodable message).
+core::Result<RecordedRun> ReportFromRecording(const McapReader& reader);
 
 }  // namespace swarmtrack::recording

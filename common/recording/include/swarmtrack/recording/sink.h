@@ -11,42 +11,47 @@
 #include <string_view>
 #include <vector>
 
+#include "swarmtrack/core/result.h"
+#include "swarmtrack/recording/error.h"
+
 namespace swarmtrack::recording {
 
-/// Channel id meaning "no channel" (AddChannel's error value).
+/// Channel id meaning "no channel" (a channel not added).
 inline constexpr std::uint16_t kInvalidChannel = 0xFFFF;
 
+/// Every call reports failure as a core::Error of the sink's own library (source "recording" for a
+/// file, "live" for a live server); after one the sink is unusable.
 class MessageSink {
  public:
   virtual ~MessageSink() = default;
-  /// Registers a schema (`encoding` e.g. "protobuf", `data` e.g. a binary FileDescriptorSet);
-  /// returns its id (> 0), 0 on error with `why`.
-  virtual std::uint16_t AddSchema(std::string_view name, std::string_view encoding, std::string_view data,
-                                  std::string* why) = 0;
-  /// Registers a channel (`schema_id` from AddSchema, or 0 for a schemaless one such as JSON);
-  /// returns its id, kInvalidChannel on error with `why`.
-  virtual std::uint16_t AddChannel(std::string_view topic, std::string_view message_encoding, std::uint16_t schema_id,
-                                   const std::map<std::string, std::string>& metadata, std::string* why) = 0;
+  /// Registers a schema (`encoding` e.g. "protobuf", `data` e.g. a binary FileDescriptorSet):
+  /// its id (> 0).
+  virtual core::Result<std::uint16_t> AddSchema(std::string_view name, std::string_view encoding,
+                                                std::string_view data) = 0;
+  /// Registers a channel (`schema_id` from AddSchema, or 0 for a schemaless one such as JSON): its id.
+  virtual core::Result<std::uint16_t> AddChannel(std::string_view topic, std::string_view message_encoding,
+                                                 std::uint16_t schema_id,
+                                                 const std::map<std::string, std::string>& metadata) = 0;
   /// One message on `channel_id`: log time (the time a viewer plays by) and publish time, ns.
-  /// False with `why` if the sink failed (it is then unusable).
-  virtual bool Write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
-                     std::string_view data, std::string* why) = 0;
+  virtual core::Status Write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
+                             std::string_view data) = 0;
   /// Ends the stream (an MCAP file gets its summary; a live server its last frames flushed).
-  virtual bool Close(std::string* why) = 0;
+  virtual core::Status Close() = 0;
 };
 
 /// Fans every call out to several sinks (not owned), mapping its own ids to each sink's.
 class TeeSink final : public MessageSink {
  public:
   explicit TeeSink(std::vector<MessageSink*> sinks) : sinks_(std::move(sinks)) {}
-  std::uint16_t AddSchema(std::string_view name, std::string_view encoding, std::string_view data,
-                          std::string* why) override;
-  std::uint16_t AddChannel(std::string_view topic, std::string_view message_encoding, std::uint16_t schema_id,
-                           const std::map<std::string, std::string>& metadata, std::string* why) override;
-  bool Write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uint64_t publish_time_ns, std::string_view data,
-             std::string* why) override;
-  /// Closes every sink (all of them, even after one failed); the first error in `why`.
-  bool Close(std::string* why) override;
+  core::Result<std::uint16_t> AddSchema(std::string_view name, std::string_view encoding,
+                                        std::string_view data) override;
+  core::Result<std::uint16_t> AddChannel(std::string_view topic, std::string_view message_encoding,
+                                         std::uint16_t schema_id,
+                                         const std::map<std::string, std::string>& metadata) override;
+  core::Status Write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
+                     std::string_view data) override;
+  /// Closes every sink (all of them, even after one failed); the first error.
+  core::Status Close() override;
 
  private:
   std::vector<MessageSink*> sinks_;

@@ -66,9 +66,10 @@ class VideographyRecorder {
   /// Channel metadata of the wire topics (by MCAP topic, e.g. a DDS recorder's dds_topic and QoS);
   /// call before Open(), which adds every channel.
   void SetWireMetadata(std::map<std::string, Metadata> by_topic) { wire_metadata_ = std::move(by_topic); }
-  /// Records into `sink` (not owned; Close() closes it). False with `why` on a sink error.
-  bool Open(MessageSink* sink, const videography::VideographyScenario& scenario, const VideographyRunInfo& info,
-            std::string* why);
+  /// Records into `sink` (not owned; Close() closes it). The sink's error when a channel cannot be
+  /// added.
+  core::Status Open(MessageSink* sink, const videography::VideographyScenario& scenario,
+                    const VideographyRunInfo& info);
   /// One wire sample; `publish_time_ns` e.g. the DDS source timestamp (0: the log time). The
   /// channels exist from Open() on: `metadata` is kept only for a channel not added yet.
   void PutAssignment(const protocol::ShotAssignmentPacket& p, std::uint64_t publish_time_ns, const Metadata& metadata);
@@ -89,8 +90,8 @@ class VideographyRecorder {
   /// The end record of /run_info: steps, wall time, plus `extra` (a JSON object's text, "" none).
   void EndRun(double wall_s, const std::string& extra);
   /// Writes what is pending (a last incomplete step: with the drones there are), the end record,
-  /// and closes the sink. False with the first error of the run.
-  bool Close(std::string* why);
+  /// and closes the sink. The first error of the run, or the sink's now.
+  core::Status Close();
 
  private:
   struct Pending {
@@ -105,7 +106,7 @@ class VideographyRecorder {
   std::uint64_t StepTimeNs(std::uint64_t k) const;
 
   MessageSink* sink_ = nullptr;
-  std::string error_;
+  std::optional<core::Error> error_;  ///< the first write or encoding that failed
   videography::VideographyScenario sc_;
   std::map<std::string, std::uint16_t> schema_ids_, channels_;
   std::map<std::string, Metadata> wire_metadata_;
@@ -141,8 +142,8 @@ struct VideographyRecordedRun {
 bool IsVideographyRecording(const McapReader& reader);
 /// The flight report from the file: the scenario from /run_info, the schedules from the
 /// assignment, per step the target and every drone's state x_k and MPC statistics from the
-/// trajectories, fed to FlightMetrics (the flight's own class). False with `why` naming the topic
-/// and step when something the report needs is missing or malformed.
-bool VideographyReportFromRecording(const McapReader& reader, VideographyRecordedRun* out, std::string* why);
+/// trajectories, fed to FlightMetrics (the flight's own class). An error (ErrorCode::kIncomplete)
+/// naming the topic and step when something the report needs is missing or malformed.
+core::Result<VideographyRecordedRun> VideographyReportFromRecording(const McapReader& reader);
 
 }  // namespace swarmtrack::recording

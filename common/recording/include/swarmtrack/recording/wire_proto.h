@@ -1,17 +1,19 @@
 #pragma once
 /// Wire packets (swarmtrack::protocol) as their Protobuf mirrors (proto/swarmtrack/msg), field
 /// for field; variable-length arrays keep only their used entries. FromProto is the way back (a
-/// recording replayed on DDS): false with `why` naming the field when the message cannot be a
-/// packet (a vector of the wrong length, a value beyond its wire type); it does not judge the
-/// values (protocol::IsValid does).
+/// recording replayed on DDS): the packet, or an error (ErrorCode::kUndecodable) naming the field
+/// when the message cannot be one (a vector of the wrong length, a value beyond its wire type); it
+/// does not judge the values (protocol::IsValid does).
 
 #include <string>
 
+#include "swarmtrack/core/result.h"
 #include "swarmtrack/msg/Estimation.pb.h"
 #include "swarmtrack/msg/Header.pb.h"
 #include "swarmtrack/msg/System.pb.h"
 #include "swarmtrack/msg/Vehicle.pb.h"
 #include "swarmtrack/protocol/packets.h"
+#include "swarmtrack/recording/error.h"
 
 namespace swarmtrack::recording {
 
@@ -21,14 +23,16 @@ void ToProto(const protocol::ConsensusPacket& in, wire::Consensus* out);
 void ToProto(const protocol::ObservationPacket& in, wire::Observation* out);
 void ToProto(const protocol::TargetEstimatePacket& in, wire::TargetEstimate* out);
 
-bool FromProto(const wire::MessageHeader& in, protocol::Header* out, std::string* why);
-bool FromProto(const wire::VehicleState& in, protocol::VehicleStatePacket* out, std::string* why);
-bool FromProto(const wire::Consensus& in, protocol::ConsensusPacket* out, std::string* why);
-bool FromProto(const wire::Observation& in, protocol::ObservationPacket* out, std::string* why);
-bool FromProto(const wire::TargetEstimate& in, protocol::TargetEstimatePacket* out, std::string* why);
+/// Every header is one (no field can be out of range).
+protocol::Header FromProto(const wire::MessageHeader& in);
+core::Result<protocol::VehicleStatePacket> FromProto(const wire::VehicleState& in);
+core::Result<protocol::ConsensusPacket> FromProto(const wire::Consensus& in);
+core::Result<protocol::ObservationPacket> FromProto(const wire::Observation& in);
+core::Result<protocol::TargetEstimatePacket> FromProto(const wire::TargetEstimate& in);
 
 /// A repeated double field of exactly `n` entries into `out` (Eigen vector of size n); false with
-/// `why` naming `field` otherwise. Shared by the FromProto of other wire messages.
+/// `why` naming `field` otherwise. A building block of the FromProto implementations (here, the
+/// videography messages' and the CLI's), which turn its reason into their Error.
 template <typename Repeated, typename Vec>
 bool GetFixed(const Repeated& in, const char* field, Vec* out, std::string* why) {
   if (in.size() != out->size()) {
