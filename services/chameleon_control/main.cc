@@ -283,7 +283,7 @@ int main(int argc, char** argv) {
     service::ServiceArgs args;
     Options opt;
     ch::ChameleonScenario sc;
-    const int rc = service::ParseChameleonService(
+    const auto rc = service::ParseChameleonService(
         argc, argv, kName, "chameleon_control", "setpoint, index", &args, &opt, &sc, [&opt](CLI::App* a) {
           a->add_option("--strategy", opt.strategy, "positioning strategy (default: the scenario's [chameleon] strategy)");
           a->add_option("--peers", opt.peers,
@@ -292,7 +292,7 @@ int main(int argc, char** argv) {
           a->add_option("--peer-lease", opt.peer_lease_s, "seconds a peer may lag behind before it is dropped")
               ->check(CLI::Range(0.01, 600.0));
         });
-    if (rc >= 0) return rc;
+    if (rc) return *rc;
     if (!opt.strategy.empty() && !ch::ParseStrategy(opt.strategy, &sc.vehicle.strategy))
       return (std::cerr << kName << ": --strategy: expected naive-uniform, naive-hull, analytic, opt-uniform or "
                                     "opt-minmax, got '" << opt.strategy << "'\n", 2);

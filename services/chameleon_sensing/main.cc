@@ -197,7 +197,7 @@ int main(int argc, char** argv) {
     service::ServiceArgs args;
     Options opt;
     ch::ChameleonScenario sc;
-    const int rc = service::ParseChameleonService(
+    const auto rc = service::ParseChameleonService(
         argc, argv, kName, "chameleon_sensing", "pose, geolocation error, true metrics", &args, &opt, &sc,
         [&opt](CLI::App* a) {
           a->add_option("--seed", opt.seed, "run seed (default: the scenario's [chameleon] seed)");
@@ -207,7 +207,7 @@ int main(int argc, char** argv) {
                         "a sample written before a reader matched may never reach it)")
               ->check(CLI::Range(1, 1024));
         });
-    if (rc >= 0) return rc;
+    if (rc) return *rc;
     if (opt.seed < -1) return (std::cerr << kName << ": --seed: expected >= 0\n", 2);
     if (opt.seed >= 0) sc.vehicle.seed = static_cast<std::uint64_t>(opt.seed);
     service::InstallStopHandler();

@@ -5,9 +5,9 @@
 
 namespace swarmtrack::service::videography {
 
-int Parse(int argc, char** argv, const std::string& name, const std::string& role, ServiceArgs* args,
-          VideographyOptions* opt, vg::VideographyScenario* sc) {
-  const int rc = ParseArgs(argc, argv, name, role == "drone" || role == "sensing", args, [&](CLI::App& cli) {
+std::optional<int> Parse(int argc, char** argv, const std::string& name, const std::string& role, ServiceArgs* args,
+                         VideographyOptions* opt, vg::VideographyScenario* sc) {
+  const auto rc = ParseArgs(argc, argv, name, role == "drone" || role == "sensing", args, [&](CLI::App& cli) {
     auto* app = &cli;
     app->add_option("--seed", opt->seed, "the scenario's seed (warm-up and trial laps), as simulate --seed")
         ->check(CLI::Range(0LL, 2147483647LL));
@@ -26,7 +26,7 @@ int Parse(int argc, char** argv, const std::string& name, const std::string& rol
                     "step, so it records every sample");
     }
   });
-  if (rc >= 0) return rc;
+  if (rc) return rc;
   std::vector<std::string> sets = args->sets;
   if (opt->seed >= 0) sets.push_back("seed=" + std::to_string(opt->seed));
   auto loaded = vg::LoadVideographyScenario(args->scenario_path, sets);
@@ -43,7 +43,7 @@ int Parse(int argc, char** argv, const std::string& name, const std::string& rol
     std::cerr << name << ": --vehicle: expected >= 0\n";
     return 2;
   }
-  return -1;
+  return std::nullopt;
 }
 
 transport::Qos AssignmentQos() { return transport::QosFor(transport::QosClass::kCommand); }

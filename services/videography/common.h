@@ -30,9 +30,9 @@ struct VideographyOptions {
 };
 
 /// ParseArgs plus the options above (those that `role` takes) and the videography scenario (its
-/// --set overrides, --seed). -1 to continue, else the exit status (0 --help, 2 bad input).
-int Parse(int argc, char** argv, const std::string& name, const std::string& role, ServiceArgs* args,
-          VideographyOptions* opt, vg::VideographyScenario* sc);
+/// --set overrides, --seed). None to go on, else the exit status (0 --help, 2 bad input).
+std::optional<int> Parse(int argc, char** argv, const std::string& name, const std::string& role, ServiceArgs* args,
+                         VideographyOptions* opt, vg::VideographyScenario* sc);
 
 /// Endpoints' QoS: the assignment is a command (reliable, transient-local: a late drone gets it);
 /// trajectories reliable and transient-local keep-last 32 (a peer that matches late still gets the

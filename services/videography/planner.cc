@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   service::ServiceArgs args;
   sv::VideographyOptions opt;
   vg::VideographyScenario sc;
-  if (const int rc = sv::Parse(argc, argv, kName, "planner", &args, &opt, &sc); rc >= 0) return rc;
+  if (const auto rc = sv::Parse(argc, argv, kName, "planner", &args, &opt, &sc)) return *rc;
   service::InstallStopHandler();
   vg::IlpOptions io;
   io.time_limit_s = sc.planner.time_limit_s;

@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   service::ServiceArgs args;
   sv::VideographyOptions opt;
   vg::VideographyScenario sc;
-  if (const int rc = sv::Parse(argc, argv, kName, "sensing", &args, &opt, &sc); rc >= 0) return rc;
+  if (const auto rc = sv::Parse(argc, argv, kName, "sensing", &args, &opt, &sc)) return *rc;
   service::InstallStopHandler();
   auto t = service::MakeTransport(kName, args);
   if (!t) return 1;

@@ -636,19 +636,14 @@ int main(int argc, char** argv) {
   ServiceArgs args;
   std::string result, radio_control;
   bool recorder = false;
-  if (const int rc = ParseArgs(argc, argv, "swarmtrack-world", false, &args,
-                               [&](CLI::App& app) {
-                                 app.add_option("--result", result, "write the run's result JSON here");
-                                 app.add_option(
-                                     "--radio-control", radio_control,
-                                     "Unix socket of a range controller (swarmtrack netlab --radio-range network): "
-                                     "each step's positions are applied to the network before the step");
-                                 app.add_flag(
-                                     "--recorder", recorder,
-                                     "wait for `swarmtrack record` at start-up and at every step (lockstep)");
-                               });
-      rc >= 0) {
-    return rc;
+  if (const auto rc = ParseArgs(argc, argv, "swarmtrack-world", false, &args, [&](CLI::App& app) {
+        app.add_option("--result", result, "write the run's result JSON here");
+        app.add_option("--radio-control", radio_control,
+                       "Unix socket of a range controller (swarmtrack netlab --radio-range network): "
+                       "each step's positions are applied to the network before the step");
+        app.add_flag("--recorder", recorder, "wait for `swarmtrack record` at start-up and at every step (lockstep)");
+      })) {
+    return *rc;
   }
   scenario::Scenario sc;
   if (!LoadScenario("swarmtrack-world", args, &sc)) return 2;

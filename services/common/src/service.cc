@@ -21,8 +21,8 @@ std::atomic<bool> g_stop{false};
 extern "C" void OnStopSignal(int /*sig*/) { g_stop.store(true); }
 }  // namespace
 
-int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle, ServiceArgs* out,
-              const std::function<void(CLI::App&)>& extra) {
+std::optional<int> ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle, ServiceArgs* out,
+                             const std::function<void(CLI::App&)>& extra) {
   CLI::App app{name + ": swarmtrack service", name};
   std::string dds = "fastdds";
   int domain = 0;
@@ -112,7 +112,7 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
     std::cerr << name << ": --loss: expected a probability in [0, 1]\n";
     return 2;
   }
-  return -1;
+  return std::nullopt;
 }
 
 bool LoadScenario(const std::string& name, const ServiceArgs& args, scenario::Scenario* sc) {

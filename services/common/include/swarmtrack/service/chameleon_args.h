@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "swarmtrack/chameleon/vehicle_model.h"
@@ -12,10 +13,10 @@
 namespace swarmtrack::service {
 
 /// Rejects what the chameleon services do not support (--set, --realtime, --loss), checks
-/// --vehicle, --step-timeout and --steps, and loads the scenario with --steps applied. Returns -1
-/// on success, else the exit status (2) after printing the reason.
-inline int LoadChameleonService(const std::string& name, const ServiceArgs& args, double step_timeout_s, int steps,
-                                chameleon::ChameleonScenario* sc) {
+/// --vehicle, --step-timeout and --steps, and loads the scenario with --steps applied. None on
+/// success, else the exit status (2) after printing the reason.
+inline std::optional<int> LoadChameleonService(const std::string& name, const ServiceArgs& args, double step_timeout_s,
+                                               int steps, chameleon::ChameleonScenario* sc) {
   auto fail = [&name](const std::string& m) {
     std::cerr << name << ": " << m << "\n";
     return 2;
@@ -31,7 +32,7 @@ inline int LoadChameleonService(const std::string& name, const ServiceArgs& args
   if (steps == 0 || steps < -1 || steps > 1000000) return fail("--steps: expected 1..1000000");
   if (steps > 0) sc->steps = steps;
   sc->vehicle.vehicle = static_cast<VehicleId>(args.vehicle);
-  return -1;
+  return std::nullopt;
 }
 
 /// What both chameleon services take besides ServiceArgs.
@@ -43,13 +44,13 @@ struct ChameleonOptions {
 
 /// Parses a chameleon service's command line: ServiceArgs, the ChameleonOptions and what
 /// `add_options(CLI::App*)` adds; loads and checks the scenario (LoadChameleonService); defaults
-/// --out to RUN_DIR/<csv_stem>_v<N>.csv with --run-dir. Returns -1 to go on, else the exit status
-/// (0 after --help, 2 for bad arguments).
+/// --out to RUN_DIR/<csv_stem>_v<N>.csv with --run-dir. None to go on, else the exit status (0
+/// after --help, 2 for bad arguments).
 template <typename AddOptions>
-int ParseChameleonService(int argc, char** argv, const std::string& name, const std::string& csv_stem,
-                          const std::string& csv_content, ServiceArgs* args, ChameleonOptions* opt,
-                          chameleon::ChameleonScenario* sc, AddOptions&& add_options) {
-  const int rc = ParseArgs(argc, argv, name, true, args, [&](CLI::App& app) {
+std::optional<int> ParseChameleonService(int argc, char** argv, const std::string& name, const std::string& csv_stem,
+                                         const std::string& csv_content, ServiceArgs* args, ChameleonOptions* opt,
+                                         chameleon::ChameleonScenario* sc, AddOptions&& add_options) {
+  const auto rc = ParseArgs(argc, argv, name, true, args, [&](CLI::App& app) {
     auto* a = &app;
     a->add_option("--steps", opt->steps, "number of steps (default: the scenario's)");
     a->add_option("--step-timeout", opt->step_timeout_s, "seconds to wait for a step's input before failing");
@@ -57,11 +58,11 @@ int ParseChameleonService(int argc, char** argv, const std::string& name, const 
                   "per-step CSV (default with --run-dir: RUN_DIR/" + csv_stem + "_vN.csv; " + csv_content + ")");
     add_options(a);
   });
-  if (rc >= 0) return rc == 0 ? 0 : 2;  // CLI11 parse errors have their own codes: bad arguments = 2
-  if (const int bad = LoadChameleonService(name, *args, opt->step_timeout_s, opt->steps, sc); bad >= 0) return bad;
+  if (rc) return *rc == 0 ? 0 : 2;  // CLI11 parse errors have their own codes: bad arguments = 2
+  if (const auto bad = LoadChameleonService(name, *args, opt->step_timeout_s, opt->steps, sc)) return bad;
   if (opt->out.empty() && !args->run_dir.empty())
     opt->out = args->run_dir + "/" + csv_stem + "_v" + std::to_string(args->vehicle) + ".csv";
-  return -1;
+  return std::nullopt;
 }
 
 }  // namespace swarmtrack::service

@@ -79,10 +79,10 @@ struct ServiceArgs {
 /// otherwise, where role is the service name without "swarmtrack-" ("world", "estimator", ...).
 std::string SecurityRole(const std::string& service_name, int vehicle);
 
-/// Parses the common options (plus `extra`, which adds a service's own options to the parser). Returns -1 to continue, else an exit
-/// status (0 for --help, 2 for bad arguments) with the message printed.
-int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle, ServiceArgs* out,
-              const std::function<void(CLI::App&)>& extra = {});
+/// Parses the common options (plus `extra`, which adds a service's own options to the parser).
+/// None to go on, else the exit status (0 for --help, 2 for bad arguments) with the message printed.
+std::optional<int> ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle, ServiceArgs* out,
+                             const std::function<void(CLI::App&)>& extra = {});
 
 /// Loads the scenario with overrides; prints errors. False = exit 2.
 bool LoadScenario(const std::string& name, const ServiceArgs& args, scenario::Scenario* sc);
@@ -378,7 +378,7 @@ void WriteRunFile(const ServiceArgs& args, const std::string& file, const std::s
 template <typename Service>
 int RunVehicleService(int argc, char** argv, const std::string& name) {
   ServiceArgs args;
-  if (const int rc = ParseArgs(argc, argv, name, true, &args); rc >= 0) return rc;
+  if (const auto rc = ParseArgs(argc, argv, name, true, &args)) return *rc;
   scenario::Scenario sc;
   if (!LoadScenario(name, args, &sc)) return 2;
   InstallStopHandler();
