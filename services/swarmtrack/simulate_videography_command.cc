@@ -227,12 +227,12 @@ int RunSimulateVideography(int argc, char** argv) {
       std::cerr << "swarmtrack simulate: --record: " << opened.error().message << "\n";
       return 1;
     }
-    protocol::ShotAssignmentPacket assignment;
-    if (!vg::EncodeAssignment(plan, sc.drones, sc.shots.size(), 1, &assignment, &why)) {
-      std::cerr << "swarmtrack simulate: --record: the assignment: " << why << "\n";
+    const auto assignment = vg::EncodeAssignment(plan, sc.drones, sc.shots.size(), 1);
+    if (!assignment) {
+      std::cerr << "swarmtrack simulate: --record: the assignment: " << assignment.error().message << "\n";
       return 1;
     }
-    recorder.PutAssignment(assignment, 0, {});
+    recorder.PutAssignment(*assignment, 0, {});
     if (server) WaitForLiveViewer("simulate", live_view, *server);
   }
   std::vector<vg::TrialResult> results;

@@ -80,13 +80,12 @@ std::optional<std::vector<vg::DroneSchedule>> AwaitAssignment(const std::string&
     }
     return std::nullopt;
   }
-  std::vector<vg::DroneSchedule> out;
-  std::string why;
-  if (!vg::DecodeAssignment(*got, sc.drones, sc.shots.size(), &out, &why)) {
-    std::cerr << name << ": the planner's assignment does not fit this scenario: " << why << "\n";
+  auto decoded = vg::DecodeAssignment(*got, sc.drones, sc.shots.size());
+  if (!decoded) {
+    std::cerr << name << ": the planner's assignment does not fit this scenario: " << decoded.error().message << "\n";
     return std::nullopt;
   }
-  return out;
+  return std::move(decoded).value();
 }
 
 }  // namespace swarmtrack::service::videography

@@ -31,16 +31,14 @@ int main(int argc, char** argv) {
   auto planned = vg::PlanShots(sc, io);
   if (!planned) return (std::cerr << kName << ": " << planned.error().message << "\n", 2);
   const vg::Plan plan = std::move(planned).value();
-  std::string why;
   if (plan.result.assignment.empty()) {
     std::cerr << kName << ": no shot assignment (" << vg::ToString(plan.result.status) << ")"
               << (plan.result.diagnosis.empty() ? "" : ": " + plan.result.diagnosis) << "\n";
     return 3;
   }
-  protocol::ShotAssignmentPacket packet;
-  if (!vg::EncodeAssignment(plan, sc.drones, sc.shots.size(), 1, &packet, &why)) {
-    return (std::cerr << kName << ": " << why << "\n", 2);
-  }
+  const auto encoded = vg::EncodeAssignment(plan, sc.drones, sc.shots.size(), 1);
+  if (!encoded) return (std::cerr << kName << ": " << encoded.error().message << "\n", 2);
+  const protocol::ShotAssignmentPacket& packet = *encoded;
   auto t = service::MakeTransport(kName, args);
   if (!t) return 1;
   auto w = t->CreateWriter<protocol::ShotAssignmentPacket>({.topic = std::nullopt, .qos = sv::AssignmentQos()});

@@ -75,12 +75,11 @@ int main(int argc, char** argv) {
     if (tp.step < next_step) continue;                            // a duplicate
     if (args.realtime && !pending.empty() && !tp.stop) continue;  // real time: only the newest target matters
     next_step = tp.step + 1;
-    protocol::TargetPredictionPacket p;
     const vg::TargetPrediction prediction = tp.stop ? vg::TargetPrediction{tp.step, vg::DecodeTarget(tp), {}, {}}
                                                     : sensing.Step(tp.step, vg::DecodeTarget(tp));
-    if (!vg::EncodePrediction(args.vehicle, prediction, tp.stop, ++seq, &p, &why))
-      return (std::cerr << kName << ": step " << tp.step << ": " << why << "\n", 2);
-    if (!out.Write(p).ok()) return (std::cerr << kName << ": write failed at step " << tp.step << "\n", 1);
+    const auto p = vg::EncodePrediction(args.vehicle, prediction, tp.stop, ++seq);
+    if (!p) return (std::cerr << kName << ": step " << tp.step << ": " << p.error().message << "\n", 2);
+    if (!out.Write(*p).ok()) return (std::cerr << kName << ": write failed at step " << tp.step << "\n", 1);
     if (tp.stop) {
       // Stay until the drone has taken it (a transient-local sample dies with its writer): the
       // drone leaves once the world is gone, at most --lease.

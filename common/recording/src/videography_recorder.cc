@@ -154,8 +154,8 @@ std::uint16_t VideographyRecorder::WireChannel(const std::string& topic, const g
 void VideographyRecorder::Write(std::uint16_t channel, std::uint64_t log_time_ns, std::uint64_t publish_time_ns,
                                 const std::string& bytes) {
   if (error_ || sink_ == nullptr || channel == kInvalidChannel) return;
-  if (core::Status written = sink_->Write(channel, log_time_ns, publish_time_ns == 0 ? log_time_ns : publish_time_ns,
-                                          bytes);
+  if (core::Status written =
+          sink_->Write(channel, log_time_ns, publish_time_ns == 0 ? log_time_ns : publish_time_ns, bytes);
       !written.ok())
     error_ = written.error();
 }
@@ -180,12 +180,13 @@ void VideographyRecorder::PutAssignment(const protocol::ShotAssignmentPacket& p,
   Write(WireChannel(kVideographyAssignmentTopic, wire::ShotAssignment::descriptor(), metadata), 0, publish_time_ns,
         m.SerializeAsString());
   if (!schedules_.empty()) return;  // the planner repeats nothing, but a second copy changes nothing
-  std::string why;
-  if (!vg::DecodeAssignment(p, sc_.drones, sc_.shots.size(), &schedules_, &why)) {
+  auto decoded = vg::DecodeAssignment(p, sc_.drones, sc_.shots.size());
+  if (!decoded) {
     schedules_.clear();
-    Log(foxglove::ERROR, "assignment does not fit the scenario: " + why);
+    Log(foxglove::ERROR, "assignment does not fit the scenario: " + decoded.error().message);
     return;
   }
+  schedules_ = std::move(decoded).value();
   std::string text = "assignment (objective " + std::to_string(p.objective) + "):";
   for (const vg::DroneSchedule& s : schedules_) {
     text += " drone " + std::to_string(s.drone + 1) + ":";
@@ -240,12 +241,12 @@ void VideographyRecorder::PutFlightStep(const vg::FlightStepView& v) {
     // What drone d's sensing process publishes (swarmtrack-videography-sensing: the same class).
     const vg::TargetPrediction tp =
         last ? vg::TargetPrediction{v.step, *v.target, {}, {}} : sensing.Step(v.step, *v.target);
-    protocol::TargetPredictionPacket p;
-    std::string why;
-    if (vg::EncodePrediction(static_cast<int>(d), tp, last, ++sequence_sensing_[d], &p, &why)) {
-      PutPrediction(p, 0, {});
+    const auto p = vg::EncodePrediction(static_cast<int>(d), tp, last, ++sequence_sensing_[d]);
+    if (p) {
+      PutPrediction(*p, 0, {});
     } else if (!error_) {
-      error_ = MakeError(ErrorCode::kUndecodable, "the target prediction of step " + std::to_string(v.step) + ": " + why);
+      error_ = MakeError(ErrorCode::kUndecodable,
+                         "the target prediction of step " + std::to_string(v.step) + ": " + p.error().message);
     }
   }
   for (std::size_t d = 0; d < v.outputs->size(); ++d) {
@@ -560,6 +561,15 @@ std::optional<std::uint16_t> ChannelOf(const McapReader& r, const std::string& t
   return c;
 }
 
+// DecodeAssignment with its reason in `why` (the report's checks are chained).
+bool DecodeSchedules(const protocol::ShotAssignmentPacket& p, const vg::VideographyScenario& sc,
+                     std::vector<vg::DroneSchedule>* out, std::string* why) {
+  auto r = vg::DecodeAssignment(p, sc.drones, sc.shots.size());
+  if (!r) return (*why = r.error().message, false);
+  *out = std::move(r).value();
+  return true;
+}
+
 // FromProto with its reason in `why` (the report's checks are chained).
 template <typename Message, typename Packet>
 bool Decode(const Message& pb, Packet* p, std::string* why) {
@@ -601,8 +611,8 @@ bool Report(const McapReader& reader, VideographyRecordedRun* out, std::string* 
   const auto a_ch = ChannelOf(reader, kVideographyAssignmentTopic, "swarmtrack.wire.ShotAssignment", why);
   const auto t_ch =
       a_ch ? ChannelOf(reader, kVideographyTargetTopic, "swarmtrack.wire.FilmedTarget", why) : std::nullopt;
-  const auto p_ch = t_ch ? ChannelOf(reader, kVideographyTrajectoryTopic, "swarmtrack.wire.PredictedTrajectory", why)
-                         : std::nullopt;
+  const auto p_ch =
+      t_ch ? ChannelOf(reader, kVideographyTrajectoryTopic, "swarmtrack.wire.PredictedTrajectory", why) : std::nullopt;
   if (!p_ch) return false;
   std::vector<vg::DroneSchedule> schedules;
   std::map<std::uint64_t, protocol::FilmedTargetPacket> targets;
@@ -619,7 +629,7 @@ bool Report(const McapReader& reader, VideographyRecordedRun* out, std::string* 
       wire::ShotAssignment pb;
       protocol::ShotAssignmentPacket p;
       if (!pb.ParseFromString(m.data) || !Decode(pb, &p, &w) || !protocol::IsValid(p, &w) ||
-          !vg::DecodeAssignment(p, sc.drones, sc.shots.size(), &schedules, &w)) {
+          !DecodeSchedules(p, sc, &schedules, &w)) {
         *why = where(kVideographyAssignmentTopic) + (w.empty() ? "undecodable" : w);
         return false;
       }

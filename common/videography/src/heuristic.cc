@@ -39,13 +39,12 @@ ShotPath ComputeShotPath(const Shot& shot, const Trajectory& target, const std::
   return p;
 }
 
-bool ComputeShotHeuristic(const Shot& shot, const std::vector<Trajectory>& samples, const Trajectory& mean,
-                          const std::vector<Ellipsoid>& obstacles, double q_dis, ShotHeuristic* out, std::string* why) {
-  *out = ShotHeuristic();
-  if (samples.empty() || mean.size() == 0) {
-    if (why != nullptr) *why = "no sampled trajectories";
-    return false;
-  }
+core::Result<ShotHeuristic> ComputeShotHeuristic(const Shot& shot, const std::vector<Trajectory>& samples,
+                                                 const Trajectory& mean, const std::vector<Ellipsoid>& obstacles,
+                                                 double q_dis) {
+  auto result = ShotHeuristic();
+  ShotHeuristic* out = &result;
+  if (samples.empty() || mean.size() == 0) return MakeError(ErrorCode::kPlanFailed, "no sampled trajectories");
   const double dt = mean.dt_s;
   const std::size_t n = mean.size();
   out->duration_steps = static_cast<std::size_t>(std::lround(shot.tau_s / dt));
@@ -55,8 +54,7 @@ bool ComputeShotHeuristic(const Shot& shot, const std::vector<Trajectory>& sampl
     std::ostringstream s;
     s << "window [" << shot.t0_s << ", " << shot.tf_s << "] s with tau " << shot.tau_s << " s holds no start on the "
       << dt << " s grid within the " << static_cast<double>(n - 1) * dt << " s trajectory";
-    if (why != nullptr) *why = s.str();
-    return false;
+    return MakeError(ErrorCode::kPlanFailed, s.str());
   }
   for (std::size_t k = out->first_step; static_cast<double>(k) * dt <= last_start + 1e-9 && k + out->duration_steps < n;
        ++k) {
@@ -82,7 +80,7 @@ bool ComputeShotHeuristic(const Shot& shot, const std::vector<Trajectory>& sampl
     for (const auto& h : headings) alpha += DesiredDirection(shot, h[k]);
     out->reference[k] = RayCast(mean.Position(k), alpha.normalized(), shot.rho_m, obstacles);
   }
-  return true;
+  return result;
 }
 
 std::vector<std::size_t> ImportanceSampleStarts(const std::vector<double>& h, std::size_t p, Rng& rng) {

@@ -75,7 +75,7 @@ core::Result<Plan> BuildProblem(const VideographyScenario& s) {
   const core::Stopwatch t0;
   std::string why;
   if (!s.IsValid(&why)) return MakeError(ErrorCode::kInvalidScenario, why);
-  Plan result;
+  auto result = Plan();
   Plan* plan = &result;
   const PlannerParams& p = s.planner;
   for (int lap = 0; lap < p.warmup_laps; ++lap)
@@ -90,10 +90,11 @@ core::Result<Plan> BuildProblem(const VideographyScenario& s) {
   AssignmentProblem& problem = plan->problem;
   problem.drones = s.drones;
   for (std::size_t j = 0; j < s.shots.size(); ++j) {
-    std::string w;
-    if (!ComputeShotHeuristic(s.shots[j], plan->samples, plan->mean, s.obstacles, p.q_dis, &(*heuristics)[j], &w)) {
-      return MakeError(ErrorCode::kPlanFailed, "shots[" + std::to_string(j) + "]: " + w);
+    auto computed = ComputeShotHeuristic(s.shots[j], plan->samples, plan->mean, s.obstacles, p.q_dis);
+    if (!computed) {
+      return MakeError(ErrorCode::kPlanFailed, "shots[" + std::to_string(j) + "]: " + computed.error().message);
     }
+    (*heuristics)[j] = std::move(computed).value();
     Rng irng(DeriveSeed(s.seed, {kImportanceTag, j}));
     const ShotHeuristic& h = (*heuristics)[j];
     plan->sampled[j] = ImportanceSampleStarts(h.h_shot, static_cast<std::size_t>(p.samples_per_shot), irng);

@@ -13,8 +13,11 @@ bool Fail(std::string* why, const std::string& text) {
 }
 }  // namespace
 
-bool EncodeAssignment(const Plan& plan, int drones, std::size_t shots, std::uint64_t sequence,
-                      protocol::ShotAssignmentPacket* out, std::string* why) {
+namespace {
+
+// The encoders keep the reason string of their checks; the public functions make it the Error.
+bool EncodeAssignmentInto(const Plan& plan, int drones, std::size_t shots, std::uint64_t sequence,
+                          protocol::ShotAssignmentPacket* out, std::string* why) {
   *out = protocol::ShotAssignmentPacket();
   if (plan.result.assignment.empty()) return Fail(why, "the plan has no assignment");
   if (drones < 1 || static_cast<std::uint32_t>(drones) > protocol::kMaxVideographyDrones)
@@ -54,8 +57,8 @@ bool EncodeAssignment(const Plan& plan, int drones, std::size_t shots, std::uint
   return true;
 }
 
-bool DecodeAssignment(const protocol::ShotAssignmentPacket& p, int drones, std::size_t shots,
-                      std::vector<DroneSchedule>* out, std::string* why) {
+bool DecodeAssignmentInto(const protocol::ShotAssignmentPacket& p, int drones, std::size_t shots,
+                          std::vector<DroneSchedule>* out, std::string* why) {
   out->clear();
   if (p.drones != static_cast<std::uint32_t>(drones))
     return Fail(why, "the assignment is for " + std::to_string(p.drones) + " drones, the scenario has " +
@@ -87,6 +90,24 @@ bool DecodeAssignment(const protocol::ShotAssignmentPacket& p, int drones, std::
     if (!s.IsValid(shots, &w)) return Fail(why, "drone " + std::to_string(s.drone + 1) + ": " + w);
   }
   return true;
+}
+
+}  // namespace
+
+core::Result<protocol::ShotAssignmentPacket> EncodeAssignment(const Plan& plan, int drones, std::size_t shots,
+                                                              std::uint64_t sequence) {
+  auto p = protocol::ShotAssignmentPacket();
+  std::string why;
+  if (!EncodeAssignmentInto(plan, drones, shots, sequence, &p, &why)) return MakeError(ErrorCode::kDoesNotFit, why);
+  return p;
+}
+
+core::Result<std::vector<DroneSchedule>> DecodeAssignment(const protocol::ShotAssignmentPacket& p, int drones,
+                                                          std::size_t shots) {
+  std::vector<DroneSchedule> schedules;
+  std::string why;
+  if (!DecodeAssignmentInto(p, drones, shots, &schedules, &why)) return MakeError(ErrorCode::kDoesNotFit, why);
+  return schedules;
 }
 
 protocol::PredictedTrajectoryPacket EncodeStep(int drone, const DroneStepOutput& o, bool solved, double dt_s,
@@ -151,16 +172,18 @@ TargetState DecodeTarget(const protocol::FilmedTargetPacket& p) {
   return {p.sim_time_s, p.position, p.heading_rad, p.speed_mps, p.yaw_rate_rad_s};
 }
 
-bool EncodePrediction(int drone, const TargetPrediction& t, bool stop, std::uint64_t sequence,
-                      protocol::TargetPredictionPacket* out, std::string* why) {
-  *out = protocol::TargetPredictionPacket();
+core::Result<protocol::TargetPredictionPacket> EncodePrediction(int drone, const TargetPrediction& t, bool stop,
+                                                                std::uint64_t sequence) {
+  auto result = protocol::TargetPredictionPacket();
+  protocol::TargetPredictionPacket* out = &result;
   if (drone < 0 || static_cast<std::uint32_t>(drone) >= protocol::kMaxVideographyDrones)
-    return Fail(why, "drone " + std::to_string(drone) + " does not fit the message (0..15)");
+    return MakeError(ErrorCode::kDoesNotFit, "drone " + std::to_string(drone) + " does not fit the message (0..15)");
   if (t.positions.size() != t.headings.size())
-    return Fail(why, "the prediction has " + std::to_string(t.positions.size()) + " positions and " +
-                         std::to_string(t.headings.size()) + " headings");
+    return MakeError(ErrorCode::kDoesNotFit, "the prediction has " + std::to_string(t.positions.size()) +
+                                                 " positions and " + std::to_string(t.headings.size()) + " headings");
   if (t.positions.size() > protocol::kMaxPredictionPoints)
-    return Fail(why, "a horizon of " + std::to_string(t.positions.size()) + " does not fit the message (64)");
+    return MakeError(ErrorCode::kDoesNotFit,
+                     "a horizon of " + std::to_string(t.positions.size()) + " does not fit the message (64)");
   const TargetState& m = t.measured;
   out->header = {static_cast<VehicleId>(drone), sequence, static_cast<std::int64_t>(std::llround(m.t_s * 1e9))};
   out->step = t.step;
@@ -170,13 +193,13 @@ bool EncodePrediction(int drone, const TargetPrediction& t, bool stop, std::uint
   out->speed_mps = m.speed_mps;
   out->yaw_rate_rad_s = m.yaw_rate_rad_s;
   out->stop = stop;
-  if (stop) return true;
+  if (stop) return result;
   out->point_count = static_cast<std::uint8_t>(t.positions.size());
   for (std::size_t k = 0; k < t.positions.size(); ++k) {
     out->points[k] = t.positions[k];
     out->headings[k] = t.headings[k];
   }
-  return true;
+  return result;
 }
 
 TargetPrediction DecodePrediction(const protocol::TargetPredictionPacket& p, bool* stop) {

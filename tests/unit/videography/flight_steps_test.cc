@@ -3,7 +3,6 @@
 // prediction is shifted by its age, a schedule that does not cover its shot is rejected, and
 // DroneControl stepped by hand with one-step-late predictions reproduces FlyTrial exactly.
 
-#include "swarmtrack/test_support/result.h"
 #include "swarmtrack/videography/flight_steps.h"
 
 #include <gtest/gtest.h>
@@ -15,6 +14,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "swarmtrack/test_support/result.h"
 #include "swarmtrack/videography/scenario.h"
 #include "swarmtrack/videography/wire.h"
 
@@ -280,8 +280,9 @@ TEST_F(FlightSteps, DroneControlByHandEqualsFlyTrial) {
       if (d == 0) {
         o = c[0].Step(k, measured, last);
       } else {
-        protocol::TargetPredictionPacket p;
-        ASSERT_TRUE(EncodePrediction(d, TargetSensing(fp.mpc).Step(k, measured), false, k + 1, &p, &why)) << why;
+        const auto encoded = EncodePrediction(d, TargetSensing(fp.mpc).Step(k, measured), false, k + 1);
+        ASSERT_TRUE(test::Ok(encoded));
+        const protocol::TargetPredictionPacket& p = *encoded;
         ASSERT_TRUE(protocol::IsValid(p, &why)) << why;
         bool stop = true;
         o = c[1].Step(k, DecodePrediction(p, &stop), last);
@@ -347,11 +348,11 @@ TEST_F(FlightSteps, TransitionsFollowTheRoadmapPathClearOfTheObstacles) {
 // The drones' processes plan their transitions from the decoded assignment; that must give the
 // in-process schedules' paths bit for bit (the lockstep runs equal the in-process run).
 TEST_F(FlightSteps, TransitionsFromTheWireEqualTheInProcessOnes) {
-  std::string why;
-  protocol::ShotAssignmentPacket packet;
-  ASSERT_TRUE(EncodeAssignment(plan_, s_.drones, s_.shots.size(), 1, &packet, &why)) << why;
-  std::vector<DroneSchedule> decoded;
-  ASSERT_TRUE(DecodeAssignment(packet, s_.drones, s_.shots.size(), &decoded, &why)) << why;
+  const auto packet = EncodeAssignment(plan_, s_.drones, s_.shots.size(), 1);
+  ASSERT_TRUE(test::Ok(packet));
+  const auto schedules = DecodeAssignment(*packet, s_.drones, s_.shots.size());
+  ASSERT_TRUE(test::Ok(schedules));
+  const std::vector<DroneSchedule>& decoded = *schedules;
   const auto in_process = Roadmap::Build(s_.obstacles, RoadmapParamsOf(s_));
   const auto in_drone = Roadmap::Build(s_.obstacles, RoadmapParamsOf(s_));
   ASSERT_TRUE(test::Ok(in_process));

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "swarmtrack/test_support/result.h"
+
 namespace swarmtrack::videography {
 namespace {
 
@@ -50,9 +52,9 @@ TEST(Heuristic, ShotCostIsTheWindowMeanOfTheBlockedDistance) {
   Ellipsoid s;
   s.centre = Vec3(3, 10, 0);  // unit sphere beside the road at y = 10
   const Trajectory t = North();
-  ShotHeuristic h;
-  std::string why;
-  ASSERT_TRUE(ComputeShotHeuristic(shot, {t, t}, t, {s}, 0.0, &h, &why)) << why;
+  const auto computed = ComputeShotHeuristic(shot, {t, t}, t, {s}, 0.0);
+  ASSERT_TRUE(test::Ok(computed));
+  const ShotHeuristic& h = *computed;
   ASSERT_EQ(h.start_s.front(), 2.0);
   ASSERT_EQ(h.start_s.back(), 15.0);
   ASSERT_EQ(h.duration_steps, 6u);
@@ -73,7 +75,7 @@ TEST(Heuristic, ShotCostIsTheWindowMeanOfTheBlockedDistance) {
   // A window that does not fit is an error.
   shot.t0_s = 19;
   shot.tf_s = 30;
-  EXPECT_FALSE(ComputeShotHeuristic(shot, {t}, t, {s}, 0.0, &h, &why));
+  const std::string why = test::Why(ComputeShotHeuristic(shot, {t}, t, {s}, 0.0));
   EXPECT_NE(why.find("window"), std::string::npos) << why;
 }
 

@@ -19,6 +19,7 @@ enum class ErrorCode : std::int32_t {
   kNoPath = 4,           ///< no way on the roadmap (an end within an obstacle's clearance, unconnected parts)
   kMalformed = 5,        ///< a text that is not what it claims to be (a trial summary)
   kInvalidInput = 6,     ///< parameters that fail their IsValid(), a plan without an assignment
+  kDoesNotFit = 7,       ///< a plan or prediction too large for its message, a message for another scenario
 };
 
 /// core::Error::source of the videography library's errors.

@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "swarmtrack/core/random.h"
+#include "swarmtrack/core/result.h"
 #include "swarmtrack/videography/ellipsoid.h"
+#include "swarmtrack/videography/error.h"
 #include "swarmtrack/videography/shot.h"
 #include "swarmtrack/videography/target_model.h"
 
@@ -41,10 +43,11 @@ struct ShotHeuristic {
   std::vector<ShotPath> paths;     ///< per sampled trajectory
   std::vector<Vec3> reference;     ///< x̃ per step (mean path, mean α)
 };
-/// False (and an empty heuristic) when the shot's window holds no start on the grid or runs past
+/// An error (ErrorCode::kPlanFailed) when the shot's window holds no start on the grid or runs past
 /// the trajectories' end.
-bool ComputeShotHeuristic(const Shot& shot, const std::vector<Trajectory>& samples, const Trajectory& mean,
-                          const std::vector<Ellipsoid>& obstacles, double q_dis, ShotHeuristic* out, std::string* why);
+core::Result<ShotHeuristic> ComputeShotHeuristic(const Shot& shot, const std::vector<Trajectory>& samples,
+                                                 const Trajectory& mean, const std::vector<Ellipsoid>& obstacles,
+                                                 double q_dis);
 
 /// Importance sampling of p start indices (into `h`), without replacement, with probability
 /// ∝ exp(-(h - min h) / T), T the standard deviation of h over the window (uniform when h is

@@ -12,16 +12,16 @@
 
 namespace swarmtrack::videography {
 
-/// The plan's assignment as the planner publishes it: every drone's schedule (ScheduleOf). False
-/// with a reason when it does not fit the message (more than 32 shots assigned, a reference window
-/// longer than 40 grid points, more than 16 drones) or the plan has no assignment.
-bool EncodeAssignment(const Plan& plan, int drones, std::size_t shots, std::uint64_t sequence,
-                      protocol::ShotAssignmentPacket* out, std::string* why);
+/// The plan's assignment as the planner publishes it: every drone's schedule (ScheduleOf). An error
+/// (ErrorCode::kDoesNotFit) when it does not fit the message (more than 32 shots assigned, a
+/// reference window longer than 40 grid points, more than 16 drones) or the plan has no assignment.
+core::Result<protocol::ShotAssignmentPacket> EncodeAssignment(const Plan& plan, int drones, std::size_t shots,
+                                                              std::uint64_t sequence);
 /// Every drone's schedule from an assignment (which must pass protocol::IsValid) for a scenario with
-/// `drones` drones and `shots` shots; false with a reason when the two disagree or a schedule is
-/// not valid (DroneSchedule::IsValid).
-bool DecodeAssignment(const protocol::ShotAssignmentPacket& p, int drones, std::size_t shots,
-                      std::vector<DroneSchedule>* out, std::string* why);
+/// `drones` drones and `shots` shots; an error (ErrorCode::kDoesNotFit) when the two disagree or a
+/// schedule is not valid (DroneSchedule::IsValid).
+core::Result<std::vector<DroneSchedule>> DecodeAssignment(const protocol::ShotAssignmentPacket& p, int drones,
+                                                          std::size_t shots);
 
 protocol::PredictedTrajectoryPacket EncodeStep(int drone, const DroneStepOutput& o, bool solved, double dt_s,
                                                std::uint64_t sequence);
@@ -34,9 +34,9 @@ protocol::FilmedTargetPacket EncodeTarget(const TargetState& t, std::uint64_t st
 TargetState DecodeTarget(const protocol::FilmedTargetPacket& p);
 
 /// Drone `drone`'s sensing of step k as its sensing process publishes it (stop: the run is over,
-/// no prediction). False with a reason when the horizon does not fit the message (64).
-bool EncodePrediction(int drone, const TargetPrediction& t, bool stop, std::uint64_t sequence,
-                      protocol::TargetPredictionPacket* out, std::string* why);
+/// no prediction). An error (ErrorCode::kDoesNotFit) when the horizon does not fit the message (64).
+core::Result<protocol::TargetPredictionPacket> EncodePrediction(int drone, const TargetPrediction& t, bool stop,
+                                                                std::uint64_t sequence);
 /// The sensing's output a message carries (`stop` gets the message's stop).
 TargetPrediction DecodePrediction(const protocol::TargetPredictionPacket& p, bool* stop);
 
