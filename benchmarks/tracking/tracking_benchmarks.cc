@@ -38,13 +38,12 @@ struct Context {
 };
 
 Scenario Load(const Context& c, const std::string& name, const std::vector<Override>& overrides) {
-  Scenario s;
-  std::vector<std::string> errors;
-  if (!swarmtrack::scenario::LoadScenario((c.scenarios / (name + ".toml")).string(), overrides, &s, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = swarmtrack::scenario::LoadScenario((c.scenarios / (name + ".toml")).string(), overrides);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     std::exit(2);
   }
-  return s;
+  return std::move(loaded).value();
 }
 
 swarmtrack::sim::BatchReport Batch(const Context& c, const Scenario& s, const std::string& label, int runs = -1) {
@@ -73,8 +72,8 @@ void Check(Context& c, nlohmann::json& targets, const std::string& what, bool ok
 
 void Plot(const Context& c, const std::string& script) {
   if (!c.plots) return;
-  std::string why;
-  if (!swarmtrack::report::RunGnuplot((c.out / script).string(), &why)) std::cerr << "plot: " << why << "\n";
+  if (const auto drawn = swarmtrack::report::RunGnuplot((c.out / script).string()); !drawn.ok())
+    std::cerr << "plot: " << drawn.error().message << "\n";
 }
 
 nlohmann::json BenchmarkA(Context& c, nlohmann::json& targets) {
@@ -117,10 +116,10 @@ nlohmann::json BenchmarkA(Context& c, nlohmann::json& targets) {
     const Scenario s = Load(c, "tracking-eight", {{"vehicles", "5"}});
     swarmtrack::sim::Simulation sim(s, swarmtrack::sim::RunSeed(c.seed, 0), true);
     sim.RunToEnd();
-    std::string why;
-    if (!swarmtrack::report::WriteRunPlots((c.out / "tracking-eight").string(), s, sim.trace(), sim.errors(), nullptr,
-                                           &why)) {
-      std::cerr << "plot: " << why << "\n";
+    if (const auto drawn = swarmtrack::report::WriteRunPlots((c.out / "tracking-eight").string(), s, sim.trace(),
+                                                             sim.errors(), nullptr);
+        !drawn.ok()) {
+      std::cerr << "plot: " << drawn.error().message << "\n";
     }
   }
   const double d5 = by_n[5].second.rmse_m;
@@ -204,9 +203,10 @@ nlohmann::json BenchmarkC(Context& c, nlohmann::json& targets) {
     if (c.plots) {
       swarmtrack::sim::Simulation sim(s, swarmtrack::sim::RunSeed(c.seed, 0), true);
       sim.RunToEnd();
-      std::string why;
-      if (!swarmtrack::report::WriteRunPlots((c.out / name).string(), s, sim.trace(), sim.errors(), nullptr, &why)) {
-        std::cerr << "plot: " << why << "\n";
+      if (const auto drawn =
+              swarmtrack::report::WriteRunPlots((c.out / name).string(), s, sim.trace(), sim.errors(), nullptr);
+          !drawn.ok()) {
+        std::cerr << "plot: " << drawn.error().message << "\n";
       }
     }
   }

@@ -59,12 +59,12 @@ Row Measure(const std::string& sweep, vg::VideographyScenario s, int samples, in
   row.shots = static_cast<int>(s.shots.size());
   row.samples = samples;
   row.drones = drones;
-  vg::Plan plan;
-  std::string why;
-  if (!vg::BuildProblem(s, &plan, &why)) {
-    row.status = "error: " + why;
+  auto built = vg::BuildProblem(s);
+  if (!built) {
+    row.status = "error: " + built.error().message;
     return row;
   }
+  const vg::Plan plan = std::move(built).value();
   row.build_s = plan.heuristic_time_s;
   std::vector<double> times;
   vg::AssignmentResult r;
@@ -109,11 +109,12 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   vg::VideographyScenario base;
-  std::vector<std::string> errors;
-  if (!vg::LoadVideographyScenario(scenario, {}, &base, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = vg::LoadVideographyScenario(scenario, {});
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  base = std::move(loaded).value();
   std::vector<Row> rows;
   rows.push_back(Measure("paper", base, 20, 2, repeats, time_limit_s));
   if (!quick) {

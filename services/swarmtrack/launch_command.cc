@@ -225,13 +225,13 @@ int LaunchChameleon(const std::string& scenario_path, const std::string& dds, in
     }
     c.restart.when = supervisor::Restart::kNever;  // the pair paces each other: a lone restart would wait in vain
     std::filesystem::remove(run_dir + "/" + c.name + ".log");
-    if (!s.Add(std::move(c), &why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
+    if (const core::Status added = s.Add(std::move(c)); !added.ok()) {
+      std::cerr << "swarmtrack launch: " << added.error().message << "\n";
       return 1;
     }
   }
-  if (!s.Start(&why)) {
-    std::cerr << "swarmtrack launch: " << why << "\n";
+  if (const core::Status started = s.Start(); !started.ok()) {
+    std::cerr << "swarmtrack launch: " << started.error().message << "\n";
     return 1;
   }
   CrashReporter crashes(run_dir);
@@ -289,8 +289,8 @@ int LaunchChameleon(const std::string& scenario_path, const std::string& dds, in
   }
   j["ok"] = failures == 0 && g_signal == 0;
   if (!json_path.empty()) {
-    if (!report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack launch: " << written.error().message << "\n";
       return 1;
     }
   }
@@ -354,9 +354,8 @@ int LaunchVideography(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   if (live_view.enabled()) {
-    std::string why;
-    if (!ProbeLiveViewPort(&live_view, &why)) {
-      std::cerr << "swarmtrack launch: --foxglove: " << why << "\n";
+    if (const core::Status probed = ProbeLiveViewPort(&live_view); !probed.ok()) {
+      std::cerr << "swarmtrack launch: --foxglove: " << probed.error().message << "\n";
       return 2;
     }
   }
@@ -374,11 +373,12 @@ int LaunchVideography(int argc, char** argv) {
   }
   if (seed >= 0) sets.push_back("seed=" + std::to_string(seed));
   videography::VideographyScenario sc;
-  std::vector<std::string> errors;
-  if (!videography::LoadVideographyScenario(scenario_path, sets, &sc, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = videography::LoadVideographyScenario(scenario_path, sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  sc = std::move(loaded).value();
   if (const int rc = PrepareRun({"swarmtrack-videography-planner", "swarmtrack-videography-world",
                                  "swarmtrack-videography-sensing", "swarmtrack-videography-drone"},
                                 bin_dir, &domain, &run_dir, &prefix);
@@ -398,6 +398,7 @@ int LaunchVideography(int argc, char** argv) {
     std::filesystem::remove(world_result);
     std::ofstream sup_log(rdir + "/supervisor.log");
     supervisor::Supervisor s(LaunchSupervisorOptions(rdir, &sup_log));
+    core::Status status;  // the first failure of Add / Start
     const auto add = [&](const std::string& name, const std::string& role, int drone, const std::string& vendor) {
       supervisor::ChildSpec c;
       c.name = name;
@@ -439,7 +440,8 @@ int LaunchVideography(int argc, char** argv) {
       }
       c.restart.when = supervisor::Restart::kNever;  // lockstep: a restarted drone would have lost its MPC's state
       std::filesystem::remove(rdir + "/" + c.name + ".log");
-      return s.Add(std::move(c), &why);
+      status = s.Add(std::move(c));
+      return status.ok();
     };
     const auto vendor_of = [&](int drone) {
       if (dds != "mixed") return dds;
@@ -478,7 +480,8 @@ int LaunchVideography(int argc, char** argv) {
       }
       r.restart.when = supervisor::Restart::kNever;  // a restarted recorder would miss what was written meanwhile
       std::filesystem::remove(rdir + "/record.log");
-      ok = s.Add(std::move(r), &why);
+      status = s.Add(std::move(r));
+      ok = status.ok();
     }
     ok = ok && add("videography-planner", "planner", -1, vendor_of(-1)) &&
          add("videography-world", "world", -1, dds == "mixed" ? std::string("cyclonedds") : dds);
@@ -487,8 +490,9 @@ int LaunchVideography(int argc, char** argv) {
       ok = add("videography-sensing-" + std::to_string(d + 1), "sensing", d, vendor_of(d)) &&
            add("videography-drone-" + std::to_string(d + 1), "drone", d, vendor_of(d));
     }
-    if (!ok || !s.Start(&why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
+    if (ok) status = s.Start();
+    if (!status.ok()) {
+      std::cerr << "swarmtrack launch: " << status.error().message << "\n";
       return false;
     }
     if (live_view.enabled()) {
@@ -559,9 +563,11 @@ int LaunchVideography(int argc, char** argv) {
                 << "peer predictions late " << j["late_peer_predictions"] << ", lost " << j["lost_peer_predictions"]
                 << "\n";
     }
-    if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
-      return 1;
+    if (!json_path.empty()) {
+      if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+        std::cerr << "swarmtrack launch: " << written.error().message << "\n";
+        return 1;
+      }
     }
     if (g_signal != 0) return 130;
     return j["ok"].get<bool>() ? 0 : 1;
@@ -582,15 +588,18 @@ int LaunchVideography(int argc, char** argv) {
     nlohmann::json tj;
     if (!fly(k, rdir, prefix + "trial" + std::to_string(k) + "/", k == 0 ? trace_path : std::string(), &tj)) return 1;
     const bool ok = tj.value("ok", false);
-    videography::TrialResult r;
     std::ifstream rin(rdir + "/videography_result.txt");
     std::stringstream text;
     text << rin.rdbuf();
-    if (ok && !videography::ParseTrialSummary(text.str(), &r, &why)) {
-      std::cerr << "swarmtrack launch: trial " << k + 1 << ": " << rdir << "/videography_result.txt: " << why << "\n";
-      all_ok = false;
-    } else if (ok) {
-      results.push_back(std::move(r));
+    if (ok) {
+      auto r = videography::ParseTrialSummary(text.str());
+      if (!r) {
+        std::cerr << "swarmtrack launch: trial " << k + 1 << ": " << rdir
+                  << "/videography_result.txt: " << r.error().message << "\n";
+        all_ok = false;
+      } else {
+        results.push_back(std::move(r).value());
+      }
     }
     all_ok = all_ok && ok;
     late_predictions += tj.value("late_peer_predictions", std::uint64_t{0});
@@ -625,9 +634,11 @@ int LaunchVideography(int argc, char** argv) {
   j["ok"] = all_ok && g_signal == 0 && static_cast<int>(results.size()) == runs;
   std::cout << "trials              " << results.size() << " of " << runs << " flown distributed (" << run_dir
             << "/trial-K); peer predictions late " << late_predictions << ", lost " << lost_predictions << "\n";
-  if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
-    std::cerr << "swarmtrack launch: " << why << "\n";
-    return 1;
+  if (!json_path.empty()) {
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack launch: " << written.error().message << "\n";
+      return 1;
+    }
   }
   if (g_signal != 0) return 130;
   return j["ok"].get<bool>() ? 0 : 1;
@@ -739,8 +750,8 @@ int LaunchRuns(int argc, char** argv, int runs, std::uint64_t seed, std::string 
     j["mode"] = "launch";
     j["run_dir"] = run_dir;
     std::string why;
-    if (!report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack launch: " << written.error().message << "\n";
       return 1;
     }
   }
@@ -840,9 +851,8 @@ int RunLaunch(int argc, char** argv) {
     return 2;
   }
   if (live_view.enabled()) {
-    std::string why;
-    if (!ProbeLiveViewPort(&live_view, &why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
+    if (const core::Status probed = ProbeLiveViewPort(&live_view); !probed.ok()) {
+      std::cerr << "swarmtrack launch: " << probed.error().message << "\n";
       return 1;
     }
   }
@@ -853,11 +863,12 @@ int RunLaunch(int argc, char** argv) {
   if (runs > 1) {
     if (seed_opt->count() == 0) {
       scenario::Scenario sc;
-      std::vector<std::string> errors;
-      if (!scenario::LoadScenarioWithSets(scenario_path, sets, &sc, &errors)) {
-        for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+      auto loaded = scenario::LoadScenarioWithSets(scenario_path, sets);
+      if (!loaded) {
+        for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
         return 2;
       }
+      sc = std::move(loaded).value();
       seed = sc.seed;
     }
     return LaunchRuns(argc, argv, runs, seed, run_dir, json_path);
@@ -926,11 +937,12 @@ int RunLaunch(int argc, char** argv) {
     return 2;
   }
   scenario::Scenario sc;
-  std::vector<std::string> errors;
-  if (!scenario::LoadScenarioWithSets(scenario_path, sets, &sc, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = scenario::LoadScenarioWithSets(scenario_path, sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  sc = std::move(loaded).value();
   // One source for the limit: the services' (GroundTruth carries transport::kMaxTruthVehicles), checked
   // here before any process starts.
   if (sc.vehicles > static_cast<int>(transport::kMaxTruthVehicles)) {
@@ -1080,13 +1092,13 @@ int RunLaunch(int argc, char** argv) {
   std::string why;
   for (auto& c : specs) {
     std::filesystem::remove(run_dir + "/" + c.name + ".log");  // a reused run directory: this run's logs only
-    if (!sup.Add(std::move(c), &why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
+    if (const core::Status added = sup.Add(std::move(c)); !added.ok()) {
+      std::cerr << "swarmtrack launch: " << added.error().message << "\n";
       return 1;
     }
   }
-  if (!sup.Start(&why)) {
-    std::cerr << "swarmtrack launch: " << why << "\n";
+  if (const core::Status started = sup.Start(); !started.ok()) {
+    std::cerr << "swarmtrack launch: " << started.error().message << "\n";
     return 1;
   }
   if (live_view.enabled()) {
@@ -1274,8 +1286,8 @@ int RunLaunch(int argc, char** argv) {
     j["interrupted"] = interrupted;
     j["late_steps"] = result["late_steps"];
     j["commands"] = run_dir + "/commands.sh";
-    if (!report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack launch: " << why << "\n";
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack launch: " << written.error().message << "\n";
       return 1;
     }
   }

@@ -610,11 +610,12 @@ int RunNetlab(int argc, char** argv) {
     return 2;
   }
   scenario::Scenario sc;
-  std::vector<std::string> errors;
-  if (!scenario::LoadScenarioWithSets(o.scenario_path, o.sets, &sc, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = scenario::LoadScenarioWithSets(o.scenario_path, o.sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  sc = std::move(loaded).value();
   const int n = sc.vehicles;
   if (n < 1 || n > 200) {
     std::cerr << "swarmtrack netlab: 1..200 vehicles\n";
@@ -780,20 +781,20 @@ int RunNetlab(int argc, char** argv) {
     c.restart.when = supervisor::Restart::kNever;  // each host supervises its own processes
     return c;
   };
-  ok = sup.Add(host_spec("world", lab.Name("w"), WorldHostCommand(o, layout)), &why);
+  core::Status added = sup.Add(host_spec("world", lab.Name("w"), WorldHostCommand(o, layout)));
   std::map<int, core::TimePoint> late_at;
   const auto t0 = CliClock().Now();
-  for (int i = 0; ok && i < n; ++i) {
+  for (int i = 0; added.ok() && i < n; ++i) {
     if (late.count(i)) {
       late_at[i] = t0 + std::chrono::milliseconds(static_cast<long>(late[i] * 1e3));
       continue;
     }
-    ok = sup.Add(
-        host_spec("vehicle-" + std::to_string(i), lab.Name("v" + std::to_string(i)), VehicleHostCommand(o, layout, i)),
-        &why);
+    added = sup.Add(
+        host_spec("vehicle-" + std::to_string(i), lab.Name("v" + std::to_string(i)), VehicleHostCommand(o, layout, i)));
   }
-  if (!ok || !sup.Start(&why)) {
-    std::cerr << "swarmtrack netlab: " << why << "\n";
+  if (added.ok()) added = sup.Start();
+  if (!added.ok()) {
+    std::cerr << "swarmtrack netlab: " << added.error().message << "\n";
     return 1;
   }
   const std::string world_dir = o.run_dir + "/world";
@@ -855,8 +856,10 @@ int RunNetlab(int argc, char** argv) {
       }
       const int i = it->first;
       std::cerr << "swarmtrack netlab: vehicle " << i << " joins late\n";
-      if (!sup.Add(host_spec("vehicle-" + std::to_string(i), vns(i), VehicleHostCommand(o, layout, i)), &why)) {
-        std::cerr << "swarmtrack netlab: " << why << "\n";
+      if (const core::Status joined =
+              sup.Add(host_spec("vehicle-" + std::to_string(i), vns(i), VehicleHostCommand(o, layout, i)));
+          !joined.ok()) {
+        std::cerr << "swarmtrack netlab: " << joined.error().message << "\n";
         ++fault_errors;
       }
       fault_log.push_back({{"fault", "late:" + std::to_string(i)},
@@ -875,8 +878,8 @@ int RunNetlab(int argc, char** argv) {
     for (int i : std::set<int>(restarting)) {
       const std::string name = "vehicle-" + std::to_string(i);
       if (sup.PidOf(name) < 0) {
-        if (!sup.StartAgain(name, &why)) {
-          std::cerr << "swarmtrack netlab: " << why << "\n";
+        if (const core::Status started = sup.StartAgain(name); !started.ok()) {
+          std::cerr << "swarmtrack netlab: " << started.error().message << "\n";
           ++fault_errors;
         }
         restarting.erase(i);
@@ -1084,9 +1087,11 @@ int RunNetlab(int argc, char** argv) {
             << memory_baseline << " (" << r["memory"]["growth_max_process"].get<std::string>() << ")\n"
             << "faults              " << fault_log.size() << " applied, " << fault_errors << " failed\n"
             << "run directory       " << o.run_dir << "\n";
-  if (!json_path.empty() && !report::WriteJsonFile(json_path, r, &why)) {
-    std::cerr << "swarmtrack netlab: " << why << "\n";
-    return 1;
+  if (!json_path.empty()) {
+    if (const core::Status written = report::WriteJsonFile(json_path, r); !written.ok()) {
+      std::cerr << "swarmtrack netlab: " << written.error().message << "\n";
+      return 1;
+    }
   }
   if (interrupted) return 130;
   return r["ok"].get<bool>() ? 0 : 1;

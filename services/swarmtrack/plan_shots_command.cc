@@ -78,7 +78,8 @@ bool WriteFig4(const std::string& dir, const vg::VideographyScenario& s, const v
   g << "unset multiplot\n";
   g.close();
   *png = dir + "/fig4_shot_cost.png";
-  return report::RunGnuplot(gp, why);
+  if (const core::Status drawn = report::RunGnuplot(gp); !drawn.ok()) return (*why = drawn.error().message, false);
+  return true;
 }
 
 // Fig. 6 (top view): obstacles (horizontal section through the centre), warm-up laps, the mean path
@@ -87,8 +88,9 @@ bool WriteFig4(const std::string& dir, const vg::VideographyScenario& s, const v
 bool WriteFig6(const std::string& dir, const vg::VideographyScenario& s, const vg::Plan& plan, std::string* png,
                std::string* why) {
   const std::string dat = dir + "/fig6_paths.dat", gp = dir + "/fig6_paths.gp";
-  const std::unique_ptr<vg::Roadmap> map = vg::Roadmap::Build(s.obstacles, vg::RoadmapParamsOf(s), why);
-  if (!map) return false;
+  auto built = vg::Roadmap::Build(s.obstacles, vg::RoadmapParamsOf(s));
+  if (!built) return (*why = built.error().message, false);
+  const std::unique_ptr<vg::Roadmap> map = std::move(built).value();
   std::ofstream d(dat);
   d << "# obstacles\n";
   for (const vg::Ellipsoid& o : s.obstacles) {
@@ -124,7 +126,8 @@ bool WriteFig6(const std::string& dir, const vg::VideographyScenario& s, const v
     // The reference paths between shots the drone flies (the PRM* paths of FlyTrial).
     d << "\n# drone " << drone + 1 << " transitions (PRM reference paths)\n";
     vg::DroneSchedule sched = vg::ScheduleOf(plan, drone);
-    if (!vg::PlanTransitions(*map, &sched, why)) return false;
+    if (const core::Status paths = vg::PlanTransitions(*map, &sched); !paths.ok())
+      return (*why = paths.error().message, false);
     for (std::size_t i = 1; i < sched.shots.size(); ++i) {
       for (const Vec3& p : sched.shots[i].approach) d << p.x() << " " << p.y() << "\n";
       d << "\n";
@@ -155,7 +158,8 @@ bool WriteFig6(const std::string& dir, const vg::VideographyScenario& s, const v
   g << "\n";
   g.close();
   *png = dir + "/fig6_paths.png";
-  return report::RunGnuplot(gp, why);
+  if (const core::Status drawn = report::RunGnuplot(gp); !drawn.ok()) return (*why = drawn.error().message, false);
+  return true;
 }
 }  // namespace
 
@@ -177,20 +181,22 @@ int RunPlanShots(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   vg::VideographyScenario sc;
-  std::vector<std::string> errors;
-  if (!vg::LoadVideographyScenario(scenario_path, sets, &sc, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = vg::LoadVideographyScenario(scenario_path, sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  sc = std::move(loaded).value();
   vg::IlpOptions options;
   options.time_limit_s = sc.planner.time_limit_s;
   options.lp_path = lp_path;
-  vg::Plan plan;
-  std::string why;
-  if (!vg::PlanShots(sc, options, &plan, &why)) {
-    std::cerr << "error: " << scenario_path << ": " << why << "\n";
+  auto planned = vg::PlanShots(sc, options);
+  if (!planned) {
+    std::cerr << "error: " << scenario_path << ": " << planned.error().message << "\n";
     return 2;
   }
+  const vg::Plan plan = std::move(planned).value();
+  std::string why;
   const vg::AssignmentResult& r = plan.result;
   std::cout << "scenario            " << sc.name << " (" << sc.drones << " drones, " << sc.shots.size() << " shots, "
             << sc.planner.samples_per_shot << " starts sampled per shot)\n"
@@ -229,8 +235,8 @@ int RunPlanShots(int argc, char** argv) {
     j["ilp_variables"] = r.variables;
     j["ilp_constraints"] = r.constraints;
     j["solve_time_s"] = r.solve_time_s;
-    if (!report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack plan-shots: " << why << "\n";
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack plan-shots: " << written.error().message << "\n";
       return 1;
     }
   }

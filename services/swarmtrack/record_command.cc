@@ -314,11 +314,12 @@ int RunRecord(int argc, char** argv) {
   recording::RunInfo info;
   info.command = command;
   if (!scenario_path.empty()) {
-    std::vector<std::string> errors;
-    if (!scenario::LoadScenarioWithSets(scenario_path, sets, &sc, &errors)) {
-      for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+    auto loaded = scenario::LoadScenarioWithSets(scenario_path, sets);
+    if (!loaded) {
+      for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
       return 2;
     }
+    sc = std::move(loaded).value();
     std::ifstream in(scenario_path);
     std::stringstream text;
     text << in.rdbuf();
@@ -380,8 +381,8 @@ int RunRecord(int argc, char** argv) {
   std::vector<recording::MessageSink*> sinks;
   recording::McapWriter file;
   if (!out_path.empty()) {
-    if (!file.Open(out_path, wopts, &why)) {
-      std::cerr << "swarmtrack record: " << why << "\n";
+    if (const core::Status opened = file.Open(out_path, wopts); !opened.ok()) {
+      std::cerr << "swarmtrack record: " << opened.error().message << "\n";
       return 1;
     }
     sinks.push_back(&file);
@@ -396,8 +397,10 @@ int RunRecord(int argc, char** argv) {
     sinks.push_back(server.get());
   }
   recording::TeeSink tee(sinks);
-  if (!rec.Open(sinks.size() > 1 ? static_cast<recording::MessageSink*>(&tee) : sinks.front(), sc, info, &why)) {
-    std::cerr << "swarmtrack record: " << why << "\n";
+  if (const core::Status opened =
+          rec.Open(sinks.size() > 1 ? static_cast<recording::MessageSink*>(&tee) : sinks.front(), sc, info);
+      !opened.ok()) {
+    std::cerr << "swarmtrack record: " << opened.error().message << "\n";
     return 1;
   }
 
@@ -689,8 +692,8 @@ int RunRecord(int argc, char** argv) {
   nlohmann::json end{
       {"recorder", {{"messages", total}, {"missed", missed_total}, {"missed_before_first", late_start_total}}}};
   rec.EndRun(steps_seen, wall_s, end.dump());
-  if (!rec.Close(&why)) {
-    std::cerr << "swarmtrack record: " << why << "\n";
+  if (const core::Status closed = rec.Close(); !closed.ok()) {
+    std::cerr << "swarmtrack record: " << closed.error().message << "\n";
     return 1;
   }
   std::cerr << "swarmtrack record: " << total << " messages, " << steps_seen << " steps, missed " << missed_total
@@ -707,9 +710,11 @@ int RunRecord(int argc, char** argv) {
     const auto bytes = std::filesystem::file_size(out_path, size_ec);
     if (!size_ec) stats["file_bytes"] = bytes;
   }
-  if (!stats_path.empty() && !report::WriteJsonFile(stats_path, stats, &why)) {
-    std::cerr << "swarmtrack record: " << why << "\n";
-    return 1;
+  if (!stats_path.empty()) {
+    if (const core::Status written = report::WriteJsonFile(stats_path, stats); !written.ok()) {
+      std::cerr << "swarmtrack record: " << written.error().message << "\n";
+      return 1;
+    }
   }
   return 0;
 }

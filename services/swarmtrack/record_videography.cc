@@ -120,11 +120,12 @@ nlohmann::json Stats(const Topic<T>& tp, std::uint64_t* missed, std::uint64_t* b
 int RunRecordVideography(const VideographyRecordArgs& a) {
   namespace vg = videography;
   vg::VideographyScenario sc;
-  std::vector<std::string> errors;
-  if (!vg::LoadVideographyScenario(a.scenario_path, a.sets, &sc, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = vg::LoadVideographyScenario(a.scenario_path, a.sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  sc = std::move(loaded).value();
   recording::VideographyRunInfo info;
   info.command = a.command;
   info.scenario_path = a.scenario_path;
@@ -153,8 +154,8 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
   recording::McapWriter file;
   std::string why;
   if (!a.out_path.empty()) {
-    if (!file.Open(a.out_path, a.writer, &why)) {
-      std::cerr << "swarmtrack record: " << why << "\n";
+    if (const core::Status opened = file.Open(a.out_path, a.writer); !opened.ok()) {
+      std::cerr << "swarmtrack record: " << opened.error().message << "\n";
       return 1;
     }
     sinks.push_back(&file);
@@ -179,8 +180,10 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
                        {"/" + target.topic, target.meta},
                        {"/" + trajectory.topic, trajectory.meta},
                        {"/" + prediction.topic, prediction.meta}});
-  if (!rec.Open(sinks.size() > 1 ? static_cast<recording::MessageSink*>(&tee) : sinks.front(), sc, info, &why)) {
-    std::cerr << "swarmtrack record: " << why << "\n";
+  if (const core::Status opened =
+          rec.Open(sinks.size() > 1 ? static_cast<recording::MessageSink*>(&tee) : sinks.front(), sc, info);
+      !opened.ok()) {
+    std::cerr << "swarmtrack record: " << opened.error().message << "\n";
     return 1;
   }
   std::unique_ptr<transport::Writer<transport::StepDonePacket>> done_w;
@@ -285,8 +288,8 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
   }
   nlohmann::json end{{"recorder", {{"messages", total}, {"missed", missed}, {"missed_before_first", before_first}}}};
   rec.EndRun(wall_s, end.dump());
-  if (!rec.Close(&why)) {
-    std::cerr << "swarmtrack record: " << why << "\n";
+  if (const core::Status closed = rec.Close(); !closed.ok()) {
+    std::cerr << "swarmtrack record: " << closed.error().message << "\n";
     return 1;
   }
   std::cerr << "swarmtrack record: " << total << " messages, " << rec.steps_written() << " steps, missed " << missed
@@ -305,9 +308,11 @@ int RunRecordVideography(const VideographyRecordArgs& a) {
                           {"messages_dropped", ls.messages_dropped},
                           {"clients", ls.clients_connected}};
   }
-  if (!a.stats_path.empty() && !report::WriteJsonFile(a.stats_path, stats, &why)) {
-    std::cerr << "swarmtrack record: " << why << "\n";
-    return 1;
+  if (!a.stats_path.empty()) {
+    if (const core::Status written = report::WriteJsonFile(a.stats_path, stats); !written.ok()) {
+      std::cerr << "swarmtrack record: " << written.error().message << "\n";
+      return 1;
+    }
   }
   return 0;
 }

@@ -33,9 +33,8 @@ int RunReport(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   recording::McapReader reader;
-  std::string why;
-  if (!reader.Open(path, &why)) {
-    std::cerr << "swarmtrack report: " << why << "\n";
+  if (const core::Status opened = reader.Open(path); !opened.ok()) {
+    std::cerr << "swarmtrack report: " << opened.error().message << "\n";
     return 1;
   }
   if (!reader.info().complete) {
@@ -43,11 +42,12 @@ int RunReport(int argc, char** argv) {
   }
   if (recording::IsVideographyRecording(reader)) {
     // A videography flight (simulate --record, launch --record): simulate's report of one run.
-    recording::VideographyRecordedRun run;
-    if (!recording::VideographyReportFromRecording(reader, &run, &why)) {
-      std::cerr << "swarmtrack report: " << path << ": " << why << "\n";
+    auto recorded = recording::VideographyReportFromRecording(reader);
+    if (!recorded) {
+      std::cerr << "swarmtrack report: " << path << ": " << recorded.error().message << "\n";
       return 1;
     }
+    const recording::VideographyRecordedRun& run = *recorded;
     const double lap = run.scenario.target.lap_s;
     const double flown_s = run.duration_s > 0.0 ? std::min(run.duration_s, lap) : lap;
     nlohmann::json j = VideographyReport(run.scenario, run.scenario_path,
@@ -57,9 +57,11 @@ int RunReport(int argc, char** argv) {
     j["recording"] = path;
     j["recorded_by"] = run.command;
     j["trial"] = run.trial;
-    if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack report: " << why << "\n";
-      return 1;
+    if (!json_path.empty()) {
+      if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+        std::cerr << "swarmtrack report: " << written.error().message << "\n";
+        return 1;
+      }
     }
     if (!plot_dir.empty()) {
       // Fig. 5 (viewpoint against the shots' references); Fig. 6 needs the planner's mean path,
@@ -67,34 +69,36 @@ int RunReport(int argc, char** argv) {
       std::error_code ec;
       std::filesystem::create_directories(plot_dir, ec);
       std::vector<std::string> pngs;
-      if (!WriteVideographyFig5(plot_dir, run.scenario, {run.result}, &pngs, &why)) {
-        std::cerr << "swarmtrack report: plots: " << why << "\n";
+      if (const core::Status drawn = WriteVideographyFig5(plot_dir, run.scenario, {run.result}, &pngs); !drawn.ok()) {
+        std::cerr << "swarmtrack report: plots: " << drawn.error().message << "\n";
         return 1;
       }
       for (const auto& p : pngs) std::cout << "plot                " << p << "\n";
     }
     return 0;
   }
-  recording::RecordedRun run;
-  if (!recording::ReportFromRecording(reader, &run, &why)) {
-    std::cerr << "swarmtrack report: " << path << ": " << why << "\n";
+  auto recorded = recording::ReportFromRecording(reader);
+  if (!recorded) {
+    std::cerr << "swarmtrack report: " << path << ": " << recorded.error().message << "\n";
     return 1;
   }
+  const recording::RecordedRun& run = *recorded;
   report::PrintTable(std::cout, run.report);
   if (!json_path.empty()) {
     nlohmann::json j = report::ToJson(run.report);
     j["source"] = run.scenario_path;
     j["mode"] = "simulate";
     j["recording"] = path;
-    if (!report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack report: " << why << "\n";
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack report: " << written.error().message << "\n";
       return 1;
     }
   }
   if (!plot_dir.empty()) {
     std::vector<std::string> pngs;
-    if (!report::WriteRunPlots(plot_dir, run.scenario, run.trace, run.errors, &pngs, &why)) {
-      std::cerr << "swarmtrack report: plots: " << why << "\n";
+    if (const core::Status drawn = report::WriteRunPlots(plot_dir, run.scenario, run.trace, run.errors, &pngs);
+        !drawn.ok()) {
+      std::cerr << "swarmtrack report: plots: " << drawn.error().message << "\n";
       return 1;
     }
     for (const auto& p : pngs) std::cout << "plot                " << p << "\n";

@@ -132,11 +132,12 @@ int RunSimulate(int argc, char** argv) {
   }
 
   scenario::Scenario sc;
-  std::vector<std::string> errors;
-  if (!scenario::LoadScenarioWithSets(scenario_path, sets, &sc, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = scenario::LoadScenarioWithSets(scenario_path, sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  sc = std::move(loaded).value();
   sim::BatchOptions options;
   options.runs = runs > 0 ? runs : sc.runs;
   options.seed = seed_given ? seed : sc.seed;
@@ -166,8 +167,8 @@ int RunSimulate(int argc, char** argv) {
       recording::WriterOptions wo;
       recording::ParseCompression(record_compression, &wo.compression);
       file = std::make_unique<recording::McapWriter>();
-      if (!file->Open(record_path, wo, &why)) {
-        std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+      if (const core::Status opened = file->Open(record_path, wo); !opened.ok()) {
+        std::cerr << "swarmtrack simulate: --record: " << opened.error().message << "\n";
         return 1;
       }
       sinks.push_back(file.get());
@@ -183,8 +184,8 @@ int RunSimulate(int argc, char** argv) {
       tee = std::make_unique<recording::TeeSink>(sinks);
       sink = tee.get();
     }
-    if (!recorder.Open(sink, sc, info, &why)) {
-      std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+    if (const core::Status opened = recorder.Open(sink, sc, info); !opened.ok()) {
+      std::cerr << "swarmtrack simulate: --record: " << opened.error().message << "\n";
       return 1;
     }
     options.first_run_observer = &recorder;
@@ -203,8 +204,8 @@ int RunSimulate(int argc, char** argv) {
   report::PrintTable(std::cout, r);
   if (!record_path.empty() || server) {
     std::string why;
-    if (!recorder.Close(&why)) {
-      std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+    if (const core::Status closed = recorder.Close(); !closed.ok()) {
+      std::cerr << "swarmtrack simulate: --record: " << closed.error().message << "\n";
       return 1;
     }
   }
@@ -223,16 +224,16 @@ int RunSimulate(int argc, char** argv) {
     nlohmann::json j = report::ToJson(r);
     j["source"] = scenario_path;
     j["mode"] = "simulate";
-    if (!report::WriteJsonFile(json_path, j, &why)) {
-      std::cerr << "swarmtrack simulate: " << why << "\n";
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack simulate: " << written.error().message << "\n";
       return 1;
     }
   }
   if (want_plots) {
     std::string why;
     std::vector<std::string> pngs;
-    if (!report::WriteRunPlots(plot_dir, sc, trace, series, &pngs, &why)) {
-      std::cerr << "swarmtrack simulate: plots: " << why << "\n";
+    if (const core::Status drawn = report::WriteRunPlots(plot_dir, sc, trace, series, &pngs); !drawn.ok()) {
+      std::cerr << "swarmtrack simulate: plots: " << drawn.error().message << "\n";
       return 1;
     }
     for (const auto& p : pngs) std::cout << "plot                " << p << "\n";

@@ -42,8 +42,9 @@ const char* kTerminal = "set terminal pngcairo size 1200,900 enhanced font 'sans
 // ones of plan-shots --plot), so a detour can be told from a tracking error.
 bool WriteFig6Flown(const std::string& dir, const vg::VideographyScenario& s, const vg::Plan& plan,
                     const vg::TrialResult& run, std::vector<std::string>* pngs, std::string* why) {
-  const std::unique_ptr<vg::Roadmap> map = vg::Roadmap::Build(s.obstacles, vg::RoadmapParamsOf(s), why);
-  if (!map) return false;
+  auto built = vg::Roadmap::Build(s.obstacles, vg::RoadmapParamsOf(s));
+  if (!built) return (*why = built.error().message, false);
+  const std::unique_ptr<vg::Roadmap> map = std::move(built).value();
   std::ofstream d(dir + "/fig6_flown.dat");
   for (const vg::Ellipsoid& o : s.obstacles) {
     for (int k = 0; k <= 72; ++k) {
@@ -69,7 +70,8 @@ bool WriteFig6Flown(const std::string& dir, const vg::VideographyScenario& s, co
   std::vector<std::size_t> with_paths;
   for (std::size_t k = 0; k < run.trace.size(); ++k) {
     vg::DroneSchedule sched = vg::ScheduleOf(plan, static_cast<int>(k));
-    if (!vg::PlanTransitions(*map, &sched, why)) return false;
+    if (const core::Status paths = vg::PlanTransitions(*map, &sched); !paths.ok())
+      return (*why = paths.error().message, false);
     bool any = false;
     for (std::size_t i = 1; i < sched.shots.size(); ++i) any = any || !sched.shots[i].approach.empty();
     if (!any) continue;
@@ -106,7 +108,8 @@ bool WriteFig6Flown(const std::string& dir, const vg::VideographyScenario& s, co
   }
   g << "\n";
   g.close();
-  if (!report::RunGnuplot(dir + "/fig6_flown.gp", why)) return false;
+  if (const core::Status drawn = report::RunGnuplot(dir + "/fig6_flown.gp"); !drawn.ok())
+    return (*why = drawn.error().message, false);
   pngs->push_back(dir + "/fig6_flown.png");
   return true;
 }
@@ -156,19 +159,21 @@ int RunSimulateVideography(int argc, char** argv) {
   }
   if (seed >= 0) sets.push_back("seed=" + std::to_string(seed));
   vg::VideographyScenario sc;
-  std::vector<std::string> errors;
-  if (!vg::LoadVideographyScenario(scenario_path, sets, &sc, &errors)) {
-    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
+  auto loaded = vg::LoadVideographyScenario(scenario_path, sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << "error: " << e << "\n";
     return 2;
   }
+  sc = std::move(loaded).value();
   vg::IlpOptions options;
   options.time_limit_s = sc.planner.time_limit_s;
-  vg::Plan plan;
-  std::string why;
-  if (!vg::PlanShots(sc, options, &plan, &why)) {
-    std::cerr << "error: " << scenario_path << ": " << why << "\n";
+  auto planned = vg::PlanShots(sc, options);
+  if (!planned) {
+    std::cerr << "error: " << scenario_path << ": " << planned.error().message << "\n";
     return 2;
   }
+  const vg::Plan plan = std::move(planned).value();
+  std::string why;
   if (plan.result.assignment.empty()) {
     std::cerr << "swarmtrack simulate: no shot assignment to fly (" << vg::ToString(plan.result.status) << ")"
               << (plan.result.diagnosis.empty() ? "" : ": " + plan.result.diagnosis) << "\n";
@@ -202,8 +207,8 @@ int RunSimulateVideography(int argc, char** argv) {
       recording::WriterOptions wo;
       recording::ParseCompression(record_compression, &wo.compression);
       file = std::make_unique<recording::McapWriter>();
-      if (!file->Open(record_path, wo, &why)) {
-        std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+      if (const core::Status opened = file->Open(record_path, wo); !opened.ok()) {
+        std::cerr << "swarmtrack simulate: --record: " << opened.error().message << "\n";
         return 1;
       }
       sinks.push_back(file.get());
@@ -218,22 +223,21 @@ int RunSimulateVideography(int argc, char** argv) {
       tee = std::make_unique<recording::TeeSink>(sinks);
       sink = tee.get();
     }
-    if (!recorder.Open(sink, sc, info, &why)) {
-      std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+    if (const core::Status opened = recorder.Open(sink, sc, info); !opened.ok()) {
+      std::cerr << "swarmtrack simulate: --record: " << opened.error().message << "\n";
       return 1;
     }
-    protocol::ShotAssignmentPacket assignment;
-    if (!vg::EncodeAssignment(plan, sc.drones, sc.shots.size(), 1, &assignment, &why)) {
-      std::cerr << "swarmtrack simulate: --record: the assignment: " << why << "\n";
+    const auto assignment = vg::EncodeAssignment(plan, sc.drones, sc.shots.size(), 1);
+    if (!assignment) {
+      std::cerr << "swarmtrack simulate: --record: the assignment: " << assignment.error().message << "\n";
       return 1;
     }
-    recorder.PutAssignment(assignment, 0, {});
+    recorder.PutAssignment(*assignment, 0, {});
     if (server) WaitForLiveViewer("simulate", live_view, *server);
   }
   std::vector<vg::TrialResult> results;
   report::ProgressBar bar("simulate " + sc.name, runs, !quiet);
   for (int k = 0; k < runs; ++k) {
-    vg::TrialResult r;
     vg::FlightParams run_params = fp;
     const auto wall0 = CliClock().Now();
     if (k == 0 && (recording || pace > 0.0)) {
@@ -245,11 +249,12 @@ int RunSimulateVideography(int argc, char** argv) {
         }
       };
     }
-    if (!vg::FlyTrial(sc, plan, run_params, k, want_plots, &r, &why)) {
-      std::cerr << "swarmtrack simulate: " << why << "\n";
+    auto flown = vg::FlyTrial(sc, plan, run_params, k, want_plots);
+    if (!flown) {
+      std::cerr << "swarmtrack simulate: " << flown.error().message << "\n";
       return 2;
     }
-    results.push_back(std::move(r));
+    results.push_back(std::move(flown).value());
     bar.Update(k + 1);
   }
   bar.Finish();
@@ -260,8 +265,8 @@ int RunSimulateVideography(int argc, char** argv) {
   nlohmann::json j = VideographyReport(sc, scenario_path, plan_line.str(), results, flown_s, std::cout);
   if (recording) {
     recorder.EndRun(results.front().wall_s, "");
-    if (!recorder.Close(&why)) {
-      std::cerr << "swarmtrack simulate: --record: " << why << "\n";
+    if (const core::Status closed = recorder.Close(); !closed.ok()) {
+      std::cerr << "swarmtrack simulate: --record: " << closed.error().message << "\n";
       return 1;
     }
     if (server) {
@@ -285,16 +290,21 @@ int RunSimulateVideography(int argc, char** argv) {
       return 1;
     }
   }
-  if (!json_path.empty() && !report::WriteJsonFile(json_path, j, &why)) {
-    std::cerr << "swarmtrack simulate: " << why << "\n";
-    return 1;
+  if (!json_path.empty()) {
+    if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
+      std::cerr << "swarmtrack simulate: " << written.error().message << "\n";
+      return 1;
+    }
   }
   if (!plot_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(plot_dir, ec);
     std::vector<std::string> pngs;
-    if (!WriteVideographyFig5(plot_dir, sc, results, &pngs, &why) ||
-        !WriteFig6Flown(plot_dir, sc, plan, results.front(), &pngs, &why)) {
+    if (const core::Status drawn = WriteVideographyFig5(plot_dir, sc, results, &pngs); !drawn.ok()) {
+      std::cerr << "swarmtrack simulate: plots: " << drawn.error().message << "\n";
+      return 1;
+    }
+    if (!WriteFig6Flown(plot_dir, sc, plan, results.front(), &pngs, &why)) {
       std::cerr << "swarmtrack simulate: plots: " << why << "\n";
       return 1;
     }

@@ -5,9 +5,9 @@
 
 namespace swarmtrack::service::videography {
 
-int Parse(int argc, char** argv, const std::string& name, const std::string& role, ServiceArgs* args,
-          VideographyOptions* opt, vg::VideographyScenario* sc) {
-  const int rc = ParseArgs(argc, argv, name, role == "drone" || role == "sensing", args, [&](CLI::App& cli) {
+std::optional<int> Parse(int argc, char** argv, const std::string& name, const std::string& role, ServiceArgs* args,
+                         VideographyOptions* opt, vg::VideographyScenario* sc) {
+  const auto rc = ParseArgs(argc, argv, name, role == "drone" || role == "sensing", args, [&](CLI::App& cli) {
     auto* app = &cli;
     app->add_option("--seed", opt->seed, "the scenario's seed (warm-up and trial laps), as simulate --seed")
         ->check(CLI::Range(0LL, 2147483647LL));
@@ -26,14 +26,15 @@ int Parse(int argc, char** argv, const std::string& name, const std::string& rol
                     "step, so it records every sample");
     }
   });
-  if (rc >= 0) return rc;
+  if (rc) return rc;
   std::vector<std::string> sets = args->sets;
   if (opt->seed >= 0) sets.push_back("seed=" + std::to_string(opt->seed));
-  std::vector<std::string> errors;
-  if (!vg::LoadVideographyScenario(args->scenario_path, sets, sc, &errors)) {
-    for (const auto& e : errors) std::cerr << name << ": " << e << "\n";
+  auto loaded = vg::LoadVideographyScenario(args->scenario_path, sets);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << name << ": " << e << "\n";
     return 2;
   }
+  *sc = std::move(loaded).value();
   if ((role == "drone" || role == "sensing") && args->vehicle >= sc->drones) {
     std::cerr << name << ": --vehicle " << args->vehicle << ": the scenario has " << sc->drones << " drones\n";
     return 2;
@@ -42,7 +43,7 @@ int Parse(int argc, char** argv, const std::string& name, const std::string& rol
     std::cerr << name << ": --vehicle: expected >= 0\n";
     return 2;
   }
-  return -1;
+  return std::nullopt;
 }
 
 transport::Qos AssignmentQos() { return transport::QosFor(transport::QosClass::kCommand); }
@@ -79,13 +80,12 @@ std::optional<std::vector<vg::DroneSchedule>> AwaitAssignment(const std::string&
     }
     return std::nullopt;
   }
-  std::vector<vg::DroneSchedule> out;
-  std::string why;
-  if (!vg::DecodeAssignment(*got, sc.drones, sc.shots.size(), &out, &why)) {
-    std::cerr << name << ": the planner's assignment does not fit this scenario: " << why << "\n";
+  auto decoded = vg::DecodeAssignment(*got, sc.drones, sc.shots.size());
+  if (!decoded) {
+    std::cerr << name << ": the planner's assignment does not fit this scenario: " << decoded.error().message << "\n";
     return std::nullopt;
   }
-  return out;
+  return std::move(decoded).value();
 }
 
 }  // namespace swarmtrack::service::videography

@@ -11,13 +11,13 @@
 namespace swarmtrack::recording {
 namespace {
 
-bool CheckSchema(const McapReader& r, int channel, const std::string& topic, const std::string& schema,
-                 std::string* why) {
-  if (channel < 0) {
+bool CheckSchema(const McapReader& r, std::optional<std::uint16_t> channel, const std::string& topic,
+                 const std::string& schema, std::string* why) {
+  if (!channel) {
     *why = "recording has no " + topic + " channel";
     return false;
   }
-  const auto& c = r.channels().at(static_cast<std::uint16_t>(channel));
+  const auto& c = r.channels().at(*channel);
   auto s = r.schemas().find(c.schema_id);
   if (c.message_encoding != "protobuf" || s == r.schemas().end() || s->second.name != schema) {
     *why = topic + ": expected protobuf " + schema;
@@ -26,13 +26,12 @@ bool CheckSchema(const McapReader& r, int channel, const std::string& topic, con
   return true;
 }
 
-}  // namespace
-
-bool ReportFromRecording(const McapReader& reader, RecordedRun* out, std::string* why) {
-  const int info_ch = reader.ChannelId(kRunInfoTopic);
-  const int truth_ch = reader.ChannelId(kGroundTruthTopic);
-  const int est_ch = reader.ChannelId(kTargetEstimateTopic);
-  if (info_ch < 0) {
+// The report, its reason in `why` when the recording lacks what it needs.
+bool Report(const McapReader& reader, RecordedRun* out, std::string* why) {
+  const auto info_ch = reader.ChannelId(kRunInfoTopic);
+  const auto truth_ch = reader.ChannelId(kGroundTruthTopic);
+  const auto est_ch = reader.ChannelId(kTargetEstimateTopic);
+  if (!info_ch) {
     *why = std::string("recording has no ") + kRunInfoTopic + " channel (not written by swarmtrack simulate --record?)";
     return false;
   }
@@ -57,17 +56,19 @@ bool ReportFromRecording(const McapReader& reader, RecordedRun* out, std::string
   }
   std::vector<scenario::Override> overrides;
   for (const auto& s : start.value("sets", std::vector<std::string>{})) {
-    scenario::Override o;
-    if (!scenario::ParseOverride(s, &o, why)) return false;
-    overrides.push_back(o);
+    auto o = scenario::ParseOverride(s);
+    if (!o) return (*why = o.error().message, false);
+    overrides.push_back(std::move(o).value());
   }
-  std::vector<std::string> errors;
   out->scenario_path = start.value("scenario_path", "");
-  if (!scenario::ParseScenario(start.value("scenario_toml", ""), out->scenario_path + " (recorded)", overrides,
-                               &out->scenario, &errors)) {
+  auto parsed =
+      scenario::ParseScenario(start.value("scenario_toml", ""), out->scenario_path + " (recorded)", overrides);
+  if (!parsed) {
+    const std::vector<std::string> errors = parsed.error().Lines();
     *why = "recorded scenario: " + (errors.empty() ? std::string("invalid") : errors.front());
     return false;
   }
+  out->scenario = std::move(parsed).value();
   const scenario::Scenario& sc = out->scenario;
   const std::size_t n = static_cast<std::size_t>(sc.vehicles);
 
@@ -161,6 +162,15 @@ bool ReportFromRecording(const McapReader& reader, RecordedRun* out, std::string
     r.speed_x_realtime = r.wall_s > 0.0 ? metrics.simulated_s / r.wall_s : 0.0;
   }
   return true;
+}
+
+}  // namespace
+
+core::Result<RecordedRun> ReportFromRecording(const McapReader& reader) {
+  RecordedRun run;
+  std::string why;
+  if (!Report(reader, &run, &why)) return MakeError(ErrorCode::kIncomplete, why);
+  return run;
 }
 
 }  // namespace swarmtrack::recording

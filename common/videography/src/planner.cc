@@ -71,10 +71,12 @@ bool VideographyScenario::IsValid(std::string* why) const {
   return true;
 }
 
-bool BuildProblem(const VideographyScenario& s, Plan* plan, std::string* why) {
+core::Result<Plan> BuildProblem(const VideographyScenario& s) {
   const core::Stopwatch t0;
-  *plan = Plan();
-  if (!s.IsValid(why)) return false;
+  std::string why;
+  if (!s.IsValid(&why)) return MakeError(ErrorCode::kInvalidScenario, why);
+  auto result = Plan();
+  Plan* plan = &result;
   const PlannerParams& p = s.planner;
   for (int lap = 0; lap < p.warmup_laps; ++lap)
     plan->warmup.push_back(DriveLap(s.target, s.seed, static_cast<std::uint64_t>(lap)));
@@ -88,11 +90,11 @@ bool BuildProblem(const VideographyScenario& s, Plan* plan, std::string* why) {
   AssignmentProblem& problem = plan->problem;
   problem.drones = s.drones;
   for (std::size_t j = 0; j < s.shots.size(); ++j) {
-    std::string w;
-    if (!ComputeShotHeuristic(s.shots[j], plan->samples, plan->mean, s.obstacles, p.q_dis, &(*heuristics)[j], &w)) {
-      if (why != nullptr) *why = "shots[" + std::to_string(j) + "]: " + w;
-      return false;
+    auto computed = ComputeShotHeuristic(s.shots[j], plan->samples, plan->mean, s.obstacles, p.q_dis);
+    if (!computed) {
+      return MakeError(ErrorCode::kPlanFailed, "shots[" + std::to_string(j) + "]: " + computed.error().message);
     }
+    (*heuristics)[j] = std::move(computed).value();
     Rng irng(DeriveSeed(s.seed, {kImportanceTag, j}));
     const ShotHeuristic& h = (*heuristics)[j];
     plan->sampled[j] = ImportanceSampleStarts(h.h_shot, static_cast<std::size_t>(p.samples_per_shot), irng);
@@ -110,17 +112,17 @@ bool BuildProblem(const VideographyScenario& s, Plan* plan, std::string* why) {
     return TransitionCost(hj, hj.first_step + (*sampled)[j][a], hk, hk.first_step + (*sampled)[k][b], dt, vmax, w);
   };
   plan->heuristic_time_s = t0.ElapsedSeconds();
-  return true;
+  return result;
 }
 
-bool PlanShots(const VideographyScenario& s, const IlpOptions& options, Plan* plan, std::string* why) {
-  if (!BuildProblem(s, plan, why)) return false;
+core::Result<Plan> PlanShots(const VideographyScenario& s, const IlpOptions& options) {
+  auto plan = BuildProblem(s);
+  if (!plan) return plan;
   plan->result = SolveIlp(plan->problem, options);
   if (plan->result.status == AssignmentStatus::kInvalidInput) {
-    if (why != nullptr) *why = plan->result.diagnosis;
-    return false;
+    return MakeError(ErrorCode::kPlanFailed, plan->result.diagnosis);
   }
-  return true;
+  return plan;
 }
 
 }  // namespace swarmtrack::videography

@@ -36,8 +36,8 @@ extern "C" void OnStopSignal(int /*sig*/) {
 }
 }  // namespace
 
-int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle, ServiceArgs* out,
-              const std::function<void(CLI::App&)>& extra) {
+std::optional<int> ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle, ServiceArgs* out,
+                             const std::function<void(CLI::App&)>& extra) {
   CLI::App app{name + ": swarmtrack service", name};
   std::string dds = "fastdds";
   int domain = 0;
@@ -93,14 +93,12 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
     return 2;
   }
   if (out->discovery == transport::Discovery::kServer) {
-    std::string host, why;
-    std::uint16_t port = 0;
     if (!transport::CapabilitiesOf(out->vendor).discovery_server) {
       std::cerr << name << ": --discovery: " << transport::NoDiscoveryServerText(out->vendor) << "\n";
       return 2;
     }
-    if (!transport::ParseUdpAddress(out->discovery_server, &host, &port, &why)) {
-      std::cerr << name << ": --discovery-server: " << why << "\n";
+    if (const auto address = transport::ParseUdpAddress(out->discovery_server); !address) {
+      std::cerr << name << ": --discovery-server: " << address.error().message << "\n";
       return 2;
     }
   } else if (!out->discovery_server.empty()) {
@@ -108,10 +106,8 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
     return 2;
   }
   for (const auto& peer : out->peers) {
-    std::string host, why;
-    std::uint16_t port = 0;
-    if (!transport::ParseUdpAddress(peer + ":7400", &host, &port, &why)) {
-      std::cerr << name << ": --dds-peers: '" << peer << "': " << why << "\n";
+    if (const auto address = transport::ParseUdpAddress(peer + ":7400"); !address) {
+      std::cerr << name << ": --dds-peers: '" << peer << "': " << address.error().message << "\n";
       return 2;
     }
   }
@@ -131,25 +127,25 @@ int ParseArgs(int argc, char** argv, const std::string& name, bool needs_vehicle
     std::cerr << name << ": --loss: expected a probability in [0, 1]\n";
     return 2;
   }
-  return -1;
+  return std::nullopt;
 }
 
 bool LoadScenario(const std::string& name, const ServiceArgs& args, scenario::Scenario* sc) {
   std::vector<scenario::Override> overrides;
   for (const auto& s : args.sets) {
-    scenario::Override o;
-    std::string why;
-    if (!scenario::ParseOverride(s, &o, &why)) {
-      std::cerr << name << ": " << why << "\n";
+    auto o = scenario::ParseOverride(s);
+    if (!o) {
+      std::cerr << name << ": " << o.error().message << "\n";
       return false;
     }
-    overrides.push_back(o);
+    overrides.push_back(std::move(o).value());
   }
-  std::vector<std::string> errors;
-  if (!scenario::LoadScenario(args.scenario_path, overrides, sc, &errors)) {
-    for (const auto& e : errors) std::cerr << name << ": error: " << e << "\n";
+  auto loaded = scenario::LoadScenario(args.scenario_path, overrides);
+  if (!loaded) {
+    for (const auto& e : loaded.error().Lines()) std::cerr << name << ": error: " << e << "\n";
     return false;
   }
+  *sc = std::move(loaded).value();
   if (args.vehicle >= sc->vehicles) {
     std::cerr << name << ": --vehicle " << args.vehicle << ": the scenario has " << sc->vehicles << " vehicles\n";
     return false;
