@@ -497,6 +497,7 @@ ControlOutput ControlStep(const VehicleConfig& config, std::size_t target_count,
 SensingOutcome EvaluateSensing(const VehicleConfig& config, const std::vector<Vec3>& truth, const Vec3& position,
                                const std::vector<TargetEstimate>& estimates) {
   SWARMTRACK_CHECK(estimates.size() == truth.size(), "one estimate per true target");
+  SWARMTRACK_CHECK(config.base.focal_m.size() >= truth.size(), "one focal length per true target in config.base");
   SensingOutcome out;
   for (std::size_t j = 0; j < estimates.size(); ++j) {
     if (!estimates[j].valid()) continue;

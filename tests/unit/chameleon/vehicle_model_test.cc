@@ -207,8 +207,9 @@ TEST(ChameleonVehicle, TargetOutsideEveryFovIsNotGeolocated) {
 }
 
 TEST(ChameleonVehicle, SensingOutcomeCountsAndScoresTheValidEstimates) {
-  const VehicleConfig c = OneCameraConfig(0.05);
+  VehicleConfig c = OneCameraConfig(0.05);
   const std::vector<Vec3> truth = {Vec3(10.0, 0.0, 0.0), Vec3(0.0, 20.0, 0.0), Vec3(-5.0, -5.0, 0.0)};
+  c.base.focal_m = {0.05, 0.05, 0.05};  // the metrics' problem: one focal length per target
   std::vector<TargetEstimate> est(3);
   est[0].source = EstimateSource::kTracking;
   est[0].camera = 0;
