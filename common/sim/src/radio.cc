@@ -45,8 +45,13 @@ std::map<std::pair<VehicleId, VehicleId>, radio::LinkCounters> Radio::links() co
 
 bool Radio::Hears(Channel channel, VehicleId sender, const Vec3& sender_position, VehicleId receiver,
                   const Vec3& receiver_position, std::uint64_t sequence) {
+  ++Link(sender, receiver).received;
+  return InRangeAndNotLost(channel, sender, sender_position, receiver, receiver_position, sequence);
+}
+
+bool Radio::InRangeAndNotLost(Channel channel, VehicleId sender, const Vec3& sender_position, VehicleId receiver,
+                              const Vec3& receiver_position, std::uint64_t sequence) {
   radio::LinkCounters& c = Link(sender, receiver);
-  ++c.received;
   if (!radio::Within(sender_position, receiver_position, params_.range_m)) {
     ++c.dropped_range;
     return false;
@@ -111,18 +116,8 @@ std::optional<protocol::VehicleStatePacket> Radio::PopState(VehicleId receiver, 
 
 bool Radio::Passes(Channel channel, VehicleId sender, const Vec3& sender_position, VehicleId receiver,
                    const Vec3& receiver_position, std::uint64_t sequence) {
-  radio::LinkCounters& c = Link(sender, receiver);
-  if (!radio::Within(sender_position, receiver_position, params_.range_m)) {
-    ++c.dropped_range;
-    return false;
-  }
-  const double loss =
-      radio::LossProbability(params_.loss, params_.loss_per_m, radio::Distance(sender_position, receiver_position));
-  if (LossDrops(seed_, channel, sender, receiver, sequence, loss)) {
-    ++c.dropped_loss;
-    return false;
-  }
-  ++c.accepted;
+  if (!InRangeAndNotLost(channel, sender, sender_position, receiver, receiver_position, sequence)) return false;
+  ++Link(sender, receiver).accepted;
   return true;
 }
 

@@ -111,6 +111,9 @@ class Radio {
   std::size_t vehicles_;
   std::vector<radio::LinkCounters> links_;  ///< [sender * vehicles + receiver]
   radio::LinkCounters& Link(VehicleId sender, VehicleId receiver);
+  /// Range and loss of one packet, counted (dropped_*): the one decision of Hears and Passes.
+  bool InRangeAndNotLost(Channel channel, VehicleId sender, const Vec3& sender_position, VehicleId receiver,
+                         const Vec3& receiver_position, std::uint64_t sequence);
   /// Range and loss of one packet, counted (received, dropped_*).
   bool Hears(Channel channel, VehicleId sender, const Vec3& sender_position, VehicleId receiver,
              const Vec3& receiver_position, std::uint64_t sequence);
