@@ -24,7 +24,9 @@
 // --strict: exit 1 when a figure the README states is not met (a-c: the lockstep speed per vendor of
 // StatedSpeed (Cyclone: the targets >= 10x at 5 vehicles and >= 3x at 12; Fast DDS and mixed: 6x and
 // 1.3x, the targets printed as not met), discovery <= 3 s at 12 vehicles, every vendor and mixed;
-// the round's 3x-floor target is printed, not asserted: not met, see the README). The stated
+// the round's 3x-floor target is printed, not asserted: not met, see the README) and, where a speed
+// target is missed, whether the launch was CPU-bound (its host >= 90 % busy and its CPU per step
+// allowing less than the target: asserted for Fast DDS at 12 vehicles, the README's floor). The stated
 // figures are a quiet host's: on a loaded one --strict fails.
 
 #include <unistd.h>
@@ -67,6 +69,10 @@ struct LaunchResult {
   double after_last_write_median_us = 0.0;  ///< the same rounds from their latest write (no skew)
   double after_last_write_p99_us = 0.0;
   double rmse_m = 0.0;
+  // The launch's CPU over its run (launch's `cpu`: start-up and shutdown left out).
+  double cpu_ms_per_step = 0.0;      ///< CPU of all its processes per step, ms
+  double host_busy_fraction = 0.0;   ///< the host's cores busy meanwhile (any process), 0..1
+  double cpu_bound_speed_max = 0.0;  ///< the speed that CPU per step allows on the host's cores
 };
 
 /// The lockstep speed the README states for `dds` at `vehicles` (5 or 12) on a quiet 2-core host of
@@ -108,6 +114,11 @@ LaunchResult Launch(const std::string& bin, const std::string& scenario, const s
   const json res = swarmtrack::report::ReadJsonFile(dir + "/result.json");
   r.speed = rep.value("speed_x_realtime", 0.0);
   r.rmse_m = rep.value("rmse_m", 0.0);
+  if (const json cpu = rep.value("cpu", json::object()); cpu.is_object()) {
+    r.cpu_ms_per_step = cpu.value("cpu_ms_per_step", 0.0);
+    r.host_busy_fraction = cpu.value("host_busy_fraction", 0.0);
+    r.cpu_bound_speed_max = cpu.value("cpu_bound_speed_max", 0.0);
+  }
   r.discovery_s = res.value("discovery_s", 0.0);
   r.steps = res.value("steps", 0);
   r.total_steps = res.value("total_steps", 0);
@@ -349,19 +360,27 @@ int main(int argc, char** argv) {
   std::printf("   raw ddsperf ping/pong round trip (Cyclone, waitset) median %.0f us\n", floor_raw);
   std::printf("b. lockstep speed (simulated s / wall s), %g s of tracking-eight, median of %d launches\n", duration,
               repeats);
-  std::printf("%-11s %4s %10s %8s %8s %10s %8s\n", "dds", "n", "launch_x", "min_x", "max_x", "simulate_x", "ratio");
+  std::printf(
+      "   cpu_ms: CPU of all the launch's processes per step; busy: the host's cores busy meanwhile;\n"
+      "   cpu_max_x: the speed that CPU per step allows on this host's cores (a CPU-bound launch's floor)\n");
+  std::printf("%-11s %4s %10s %8s %8s %10s %8s %8s %6s %10s\n", "dds", "n", "launch_x", "min_x", "max_x", "simulate_x",
+              "ratio", "cpu_ms", "busy", "cpu_max_x");
   json jb = json::array();
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const auto& r = runs[i];
     const double sim = r.vehicles == 5 ? sim5 : sim12;
-    std::printf("%-11s %4d %10.2f %8.2f %8.2f %10.0f %8.5f\n", r.dds.c_str(), r.vehicles, r.speed, speeds[i].front(),
-                speeds[i].back(), sim, sim > 0 ? r.speed / sim : 0.0);
+    std::printf("%-11s %4d %10.2f %8.2f %8.2f %10.0f %8.5f %8.1f %5.0f%% %10.2f\n", r.dds.c_str(), r.vehicles, r.speed,
+                speeds[i].front(), speeds[i].back(), sim, sim > 0 ? r.speed / sim : 0.0, r.cpu_ms_per_step,
+                100.0 * r.host_busy_fraction, r.cpu_bound_speed_max);
     jb.push_back({{"dds", r.dds},
                   {"vehicles", r.vehicles},
                   {"speed_x_realtime", r.speed},
                   {"speeds", speeds[i]},
                   {"simulate_x_realtime", sim},
                   {"ratio", sim > 0 ? r.speed / sim : 0.0},
+                  {"cpu_ms_per_step", r.cpu_ms_per_step},
+                  {"host_busy_fraction", r.host_busy_fraction},
+                  {"cpu_bound_speed_max", r.cpu_bound_speed_max},
                   {"ok", r.ok}});
   }
   std::printf("c. discovery (all 3n+1 participants matched), 12 vehicles\n");
@@ -393,6 +412,19 @@ int main(int argc, char** argv) {
                 speed_ok ? "ok" : "FAILED", r.dds.c_str(), r.vehicles, r.speed, stated, target,
                 r.speed >= target ? "met" : "NOT MET");
     met = met && speed_ok;
+    if (r.speed < target) {
+      // A target missed where the host was busy throughout and the CPU per step allows less than the
+      // target is out of reach of this host, whatever the latency: the README states it for Fast DDS
+      // at 12 vehicles, so --strict asserts it there.
+      const bool cpu_bound =
+          r.host_busy_fraction >= 0.9 && r.cpu_bound_speed_max > 0.0 && r.cpu_bound_speed_max < target;
+      const bool stated_cpu_bound = r.dds == "fastdds" && r.vehicles == 12;
+      std::printf("  [%s] %s, %d vehicles: host %.0f %% busy, %.1f ms of CPU per step: at most %.2fx on %s (%s)\n",
+                  !stated_cpu_bound || cpu_bound ? "ok" : "FAILED", r.dds.c_str(), r.vehicles,
+                  100.0 * r.host_busy_fraction, r.cpu_ms_per_step, r.cpu_bound_speed_max, "this host",
+                  cpu_bound ? "CPU-bound: the target is out of reach at this CPU per step" : "not CPU-bound");
+      met = met && (!stated_cpu_bound || cpu_bound);
+    }
     if (r.vehicles == 12) {
       const bool disc_ok = r.ok && r.discovery_s <= 3.0;
       std::printf("  [%s] discovery, %s, 12 vehicles: %.2f s (target <= 3 s)\n", disc_ok ? "met" : "NOT MET",

@@ -24,6 +24,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -35,6 +36,7 @@
 #include "swarmtrack/report/report.h"
 #include "swarmtrack/scenario/scenario.h"
 #include "swarmtrack/sim/metrics.h"
+#include "swarmtrack/supervisor/cpu_usage.h"
 #include "swarmtrack/transport/transport.h"
 #include "swarmtrack/videography/flight_steps.h"
 #include "swarmtrack/videography/scenario.h"
@@ -1113,6 +1115,11 @@ int RunLaunch(int argc, char** argv) {
   CrashReporter crashes(run_dir);
   // Wakes on every child event (the supervisor's SIGCHLD pipe) and on a signal; at most every
   // 100 ms for the progress display.
+  // The processes' CPU per step over the run (start-up and shutdown left out), sampled about once
+  // a second: a scan of /proc, too costly per poll.
+  supervisor::RunCpuMeter cpu_meter(getpid());
+  core::Stopwatch since_cpu_sample;
+  int steps_shown = 0;
   while (sup.Step(std::chrono::milliseconds(100))) {
     crashes.Report(sup);
     for (const auto& c : sup.States()) {
@@ -1127,6 +1134,11 @@ int RunLaunch(int argc, char** argv) {
     std::ifstream p(run_dir + "/progress");
     int done = 0;
     if (p >> done) bar.Update(done);
+    if (done > steps_shown && !world_done && (steps_shown == 0 || since_cpu_sample.ElapsedSeconds() >= 1.0)) {
+      cpu_meter.Sample(static_cast<std::uint64_t>(done));
+      since_cpu_sample.Restart();
+      steps_shown = done;
+    }
   }
   crashes.Report(sup);
   bar.Finish();
@@ -1250,6 +1262,14 @@ int RunLaunch(int argc, char** argv) {
             << "dropped processes   " << result["dropped"].size()
             << (result["rejoined"].empty() ? "" : ", rejoined " + std::to_string(result["rejoined"].size())) << "\n";
   if (realtime) std::cout << "late steps          " << late_total << late_list << "\n";
+  const supervisor::RunCpuWindow cpu = cpu_meter.Window();
+  if (cpu.valid()) {
+    std::cout << "cpu                 " << std::fixed << std::setprecision(1) << cpu.cpu_ms_per_step()
+              << " ms per step (all processes), host " << std::setprecision(0) << 100.0 * cpu.host_busy_fraction
+              << " % busy on " << cpu.cores << " cores: at most " << std::setprecision(2)
+              << cpu.cpu_bound_speed_max(sc.dt_s) << "x real time with this CPU per step\n"
+              << std::defaultfloat << std::setprecision(6);
+  }
   std::cout << "run directory       " << run_dir << " (exact command lines in commands.sh)\n";
   // Delay columns only when the run emulated a delay (every link then has `delayed` > 0).
   bool delayed = false;
@@ -1286,6 +1306,15 @@ int RunLaunch(int argc, char** argv) {
     j["interrupted"] = interrupted;
     j["late_steps"] = result["late_steps"];
     j["commands"] = run_dir + "/commands.sh";
+    if (cpu.valid()) {
+      j["cpu"] = {{"window_steps", cpu.steps},
+                  {"window_wall_s", cpu.wall_s},
+                  {"processes_cpu_s", cpu.processes_cpu_s},
+                  {"cpu_ms_per_step", cpu.cpu_ms_per_step()},
+                  {"host_busy_fraction", cpu.host_busy_fraction},
+                  {"cores", cpu.cores},
+                  {"cpu_bound_speed_max", cpu.cpu_bound_speed_max(sc.dt_s)}};
+    }
     if (const core::Status written = report::WriteJsonFile(json_path, j); !written.ok()) {
       std::cerr << "swarmtrack launch: " << written.error().message << "\n";
       return 1;
