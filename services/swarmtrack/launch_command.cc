@@ -1198,6 +1198,11 @@ int RunLaunch(int argc, char** argv) {
   r.wall_s = num(result["wall_s"]);
   r.speed_x_realtime = r.wall_s > 0 ? m.simulated_s / r.wall_s : 0.0;
   nlohmann::json links = nlohmann::json::array();
+  // Real time: the readers hold packets on the wall clock and nothing is "late for its round" by
+  // schedule (the lockstep hop schedule's `late`); a round closes at its deadline instead, with
+  // whatever arrived. Those rounds are the real-time figure of a delay.
+  std::uint64_t round_timeouts = 0;
+  std::uint64_t estimator_steps = 0;
   for (int i = 0; i < sc.vehicles; ++i) {
     std::ifstream cf(run_dir + "/counters-v" + std::to_string(i) + ".json");
     nlohmann::json c;
@@ -1206,6 +1211,8 @@ int RunLaunch(int argc, char** argv) {
     } catch (const std::exception&) {
       continue;
     }
+    round_timeouts += c.value("round_timeouts", std::uint64_t{0});
+    estimator_steps += c.value("steps", std::uint64_t{0});
     for (auto& [sender, k] : c["consensus"].items()) {
       r.radio.delivered += k.value("accepted", std::uint64_t{0});
       r.radio.dropped_range += k.value("dropped_range", std::uint64_t{0});
@@ -1250,7 +1257,14 @@ int RunLaunch(int argc, char** argv) {
     }
     if (!(back && restart != "never")) ++unrecovered_drops;
   }
+  // The lockstep schedule's late counts are 0 by construction in real time: not shown there.
+  if (realtime) r.radio_delay = false;
   report::PrintTable(std::cout, r);
+  if (realtime) {
+    std::cout << "rounds timed out    " << round_timeouts
+              << " (consensus rounds closed at their deadline without every "
+              << "expected packet, over " << estimator_steps << " estimator steps)\n";
+  }
   std::cout << "dds                 " << dds << (realtime ? " (real time)" : " (lockstep)") << ", " << discovery
             << " discovery\n"
             << "steps               " << steps_done << " of " << total_steps << (early_stop ? " (stopped early)" : "")
@@ -1266,9 +1280,13 @@ int RunLaunch(int argc, char** argv) {
   if (cpu.valid()) {
     std::cout << "cpu                 " << std::fixed << std::setprecision(1) << cpu.cpu_ms_per_step()
               << " ms per step (all processes), host " << std::setprecision(0) << 100.0 * cpu.host_busy_fraction
-              << " % busy on " << cpu.cores << " cores: at most " << std::setprecision(2)
-              << cpu.cpu_bound_speed_max(sc.dt_s) << "x real time with this CPU per step\n"
-              << std::defaultfloat << std::setprecision(6);
+              << " % busy on " << cpu.cores << " cores";
+    // Lockstep: how fast this CPU per step lets the run go (real time is paced at 1x anyway).
+    if (!realtime) {
+      std::cout << ": at most " << std::setprecision(2) << cpu.cpu_bound_speed_max(sc.dt_s)
+                << "x real time with this CPU per step";
+    }
+    std::cout << "\n" << std::defaultfloat << std::setprecision(6);
   }
   std::cout << "run directory       " << run_dir << " (exact command lines in commands.sh)\n";
   // Delay columns only when the run emulated a delay (every link then has `delayed` > 0).
@@ -1305,6 +1323,7 @@ int RunLaunch(int argc, char** argv) {
     j["total_steps"] = result["total_steps"];
     j["interrupted"] = interrupted;
     j["late_steps"] = result["late_steps"];
+    if (realtime) j["round_timeouts"] = round_timeouts;
     j["commands"] = run_dir + "/commands.sh";
     if (cpu.valid()) {
       j["cpu"] = {{"window_steps", cpu.steps},
