@@ -178,20 +178,22 @@ bool Decode(const wire::Heartbeat& in, HeartbeatPacket* out, std::string* why) {
   return true;
 }
 
-template <typename Packet, typename Message>
-core::Result<Packet> Decoded(const Message& in) {
-  auto p = Packet();
-  std::string why;
-  if (!Decode(in, &p, &why)) return recording::MakeError(recording::ErrorCode::kUndecodable, why);
-  return p;
-}
-
 }  // namespace
 
-core::Result<GroundTruthPacket> FromProto(const wire::GroundTruth& in) { return Decoded<GroundTruthPacket>(in); }
-core::Result<SetpointPacket> FromProto(const wire::Setpoint& in) { return Decoded<SetpointPacket>(in); }
-core::Result<ClockTickPacket> FromProto(const wire::ClockTick& in) { return Decoded<ClockTickPacket>(in); }
-core::Result<StepDonePacket> FromProto(const wire::StepDone& in) { return Decoded<StepDonePacket>(in); }
-core::Result<HeartbeatPacket> FromProto(const wire::Heartbeat& in) { return Decoded<HeartbeatPacket>(in); }
+core::Result<GroundTruthPacket> FromProto(const wire::GroundTruth& in) {
+  return recording::Decoded<GroundTruthPacket>(in, Decode);
+}
+core::Result<SetpointPacket> FromProto(const wire::Setpoint& in) {
+  return recording::Decoded<SetpointPacket>(in, Decode);
+}
+core::Result<ClockTickPacket> FromProto(const wire::ClockTick& in) {
+  return recording::Decoded<ClockTickPacket>(in, Decode);
+}
+core::Result<StepDonePacket> FromProto(const wire::StepDone& in) {
+  return recording::Decoded<StepDonePacket>(in, Decode);
+}
+core::Result<HeartbeatPacket> FromProto(const wire::Heartbeat& in) {
+  return recording::Decoded<HeartbeatPacket>(in, Decode);
+}
 
 }  // namespace swarmtrack::cli

@@ -241,27 +241,19 @@ bool Decode(const wire::TargetPrediction& in, protocol::TargetPredictionPacket* 
   return true;
 }
 
-template <typename Packet, typename Message>
-core::Result<Packet> Decoded(const Message& in) {
-  auto p = Packet();
-  std::string why;
-  if (!Decode(in, &p, &why)) return MakeError(ErrorCode::kUndecodable, why);
-  return p;
-}
-
 }  // namespace
 
 core::Result<protocol::ShotAssignmentPacket> FromProto(const wire::ShotAssignment& in) {
-  return Decoded<protocol::ShotAssignmentPacket>(in);
+  return Decoded<protocol::ShotAssignmentPacket>(in, Decode);
 }
 core::Result<protocol::PredictedTrajectoryPacket> FromProto(const wire::PredictedTrajectory& in) {
-  return Decoded<protocol::PredictedTrajectoryPacket>(in);
+  return Decoded<protocol::PredictedTrajectoryPacket>(in, Decode);
 }
 core::Result<protocol::FilmedTargetPacket> FromProto(const wire::FilmedTarget& in) {
-  return Decoded<protocol::FilmedTargetPacket>(in);
+  return Decoded<protocol::FilmedTargetPacket>(in, Decode);
 }
 core::Result<protocol::TargetPredictionPacket> FromProto(const wire::TargetPrediction& in) {
-  return Decoded<protocol::TargetPredictionPacket>(in);
+  return Decoded<protocol::TargetPredictionPacket>(in, Decode);
 }
 
 }  // namespace swarmtrack::recording

@@ -176,27 +176,19 @@ bool Decode(const wire::TargetEstimate& in, protocol::TargetEstimatePacket* out,
   return true;
 }
 
-template <typename Packet, typename Message>
-core::Result<Packet> Decoded(const Message& in) {
-  auto p = Packet();
-  std::string why;
-  if (!Decode(in, &p, &why)) return MakeError(ErrorCode::kUndecodable, why);
-  return p;
-}
-
 }  // namespace
 
 core::Result<protocol::VehicleStatePacket> FromProto(const wire::VehicleState& in) {
-  return Decoded<protocol::VehicleStatePacket>(in);
+  return Decoded<protocol::VehicleStatePacket>(in, Decode);
 }
 core::Result<protocol::ConsensusPacket> FromProto(const wire::Consensus& in) {
-  return Decoded<protocol::ConsensusPacket>(in);
+  return Decoded<protocol::ConsensusPacket>(in, Decode);
 }
 core::Result<protocol::ObservationPacket> FromProto(const wire::Observation& in) {
-  return Decoded<protocol::ObservationPacket>(in);
+  return Decoded<protocol::ObservationPacket>(in, Decode);
 }
 core::Result<protocol::TargetEstimatePacket> FromProto(const wire::TargetEstimate& in) {
-  return Decoded<protocol::TargetEstimatePacket>(in);
+  return Decoded<protocol::TargetEstimatePacket>(in, Decode);
 }
 
 }  // namespace swarmtrack::recording

@@ -43,4 +43,15 @@ bool GetFixed(const Repeated& in, const char* field, Vec* out, std::string* why)
   return true;
 }
 
+/// `in` decoded into a Packet by `decode` (a file's field-for-field decoder, false with the reason
+/// in `why`), or that reason as ErrorCode::kUndecodable. The last step of every FromProto here, the
+/// videography messages' and the CLI's; Packet is named, `decode` may be an overload set.
+template <typename Packet, typename Message>
+core::Result<Packet> Decoded(const Message& in, bool (*decode)(const Message&, Packet*, std::string*)) {
+  auto p = Packet();
+  std::string why;
+  if (!decode(in, &p, &why)) return MakeError(ErrorCode::kUndecodable, why);
+  return p;
+}
+
 }  // namespace swarmtrack::recording
