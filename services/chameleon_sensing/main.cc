@@ -55,20 +55,18 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
   ch::VehicleConfig& cfg = sc.vehicle;
   const VehicleId id = cfg.vehicle;
   const std::size_t nt = sc.targets.size();
-  auto ew = t.CreateWriter<TargetEstimatePacket>(
+  service::Endpoints endpoints(t);
+  auto ew = endpoints.Writer<TargetEstimatePacket>(
       {.topic = std::string(ch::kSharedEstimateTopic), .qos = service::SharedEstimateQos()});
-  if (!ew) return (std::cerr << kName << ": " << ew.error().ToString() << "\n", 1);
-  auto& estimates_w = *ew.value();
   std::vector<std::unique_ptr<transport::Writer<ObservationPacket>>> cam_w;
-  for (std::size_t i = 0; i < cfg.tracking.size(); ++i) {
-    auto w = t.CreateWriter<ObservationPacket>({.topic = ch::CameraTopic(id, i), .qos = std::nullopt});
-    if (!w) return (std::cerr << kName << ": " << w.error().ToString() << "\n", 1);
-    cam_w.push_back(std::move(w).value());
-  }
-  auto state_w = t.CreateWriter<VehicleStatePacket>({.topic = std::string(ch::kVehicleStateTopic), .qos = std::nullopt});
-  auto sp_r = t.CreateReader<SetpointPacket>({.topic = ch::SetpointTopic(id), .qos = service::LockstepDataQos()});
-  if (!state_w || !sp_r) return (std::cerr << kName << ": endpoint creation failed\n", 1);
-  auto& setpoints = *sp_r.value();
+  for (std::size_t i = 0; i < cfg.tracking.size(); ++i)
+    cam_w.push_back(endpoints.Writer<ObservationPacket>({.topic = ch::CameraTopic(id, i), .qos = std::nullopt}));
+  auto state_w =
+      endpoints.Writer<VehicleStatePacket>({.topic = std::string(ch::kVehicleStateTopic), .qos = std::nullopt});
+  auto sp_r = endpoints.Reader<SetpointPacket>({.topic = ch::SetpointTopic(id), .qos = service::LockstepDataQos()});
+  if (!endpoints.ok()) return (std::cerr << kName << ": " << endpoints.error() << "\n", 1);
+  auto& estimates_w = *ew;
+  auto& setpoints = *sp_r;
   setpoints.SetValidator([id](const SetpointPacket& p, std::string* why) {
     if (p.vehicle != id) return (*why = "setpoint for another vehicle", false);
     if (!p.position.allFinite() || p.position.cwiseAbs().maxCoeff() > 1e6)
@@ -80,7 +78,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
   service::Heartbeat heartbeat(t, {id, transport::ProcessKind::kSensing});
   heartbeat.Count(estimates_w);
   for (const auto& w : cam_w) heartbeat.Count(*w);
-  heartbeat.Count(*state_w.value());
+  heartbeat.Count(*state_w);
   heartbeat.Count(setpoints);
   if (!heartbeat.ok()) std::cerr << kName << ": vehicle " << id << ": no heartbeats: " << heartbeat.error() << "\n";
   heartbeat.Start();
@@ -135,7 +133,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
     vs.velocity = s.velocity;
     vs.yaw_rad = 0.0;
     vs.mode = protocol::FlightMode::kTrack;
-    (void)state_w.value()->Write(vs);
+    (void)state_w->Write(vs);
     if (csv) {
       csv << k << "," << Fmt(position.x()) << "," << Fmt(position.y()) << "," << Fmt(position.z()) << ","
           << outcome.geolocated << "," << outcome.tracking << "," << Fmt(outcome.max_geolocation_error_m) << ","

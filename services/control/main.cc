@@ -39,17 +39,13 @@ class ControlService {
         heartbeat_(t, {id_, transport::ProcessKind::kControl}) {
     if (args.radio_in_network) network_range_.emplace(t, id_, sc.radio.range_m);
     transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
-    auto er = t.CreateReader<TargetEstimatePacket>(
+    Endpoints endpoints(t);
+    estimates_ = endpoints.Reader<TargetEstimatePacket>(
         {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, id_), .qos = std::nullopt});
-    auto sr = t.CreateReader<VehicleStatePacket>(data);
-    auto sw = t.CreateWriter<SetpointPacket>();
-    if (!er || !sr || !sw || !lockstep_.ok() || (network_range_ && !network_range_->ok())) {
-      error_ = "endpoint creation failed";
-      return;
-    }
-    estimates_ = std::move(er).value();
-    states_ = std::move(sr).value();
-    setpoints_ = std::move(sw).value();
+    states_ = endpoints.Reader<VehicleStatePacket>(data);
+    setpoints_ = endpoints.Writer<SetpointPacket>();
+    error_ = SetupError(endpoints, lockstep_, network_range_);
+    if (!error_.empty()) return;
     heartbeat_.Count(*estimates_);
     heartbeat_.Count(*states_);
     heartbeat_.Count(*setpoints_);

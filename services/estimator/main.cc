@@ -97,27 +97,21 @@ class EstimatorService {
     const auto placement = sim::InitialPlacement(sc, sim::RunSeed(sc.seed, 0));
     if (placement[id_].has_centre) estimator_.SetInitialCentre(placement[id_].centre);
     transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
-    auto orr = t.CreateReader<ObservationPacket>(
+    Endpoints endpoints(t);
+    obs_ = endpoints.Reader<ObservationPacket>(
         {.topic = VehicleTopic(transport::MessageTraits<ObservationPacket>::kTopic, id_), .qos = std::nullopt});
-    auto sr = t.CreateReader<VehicleStatePacket>(data);
+    states_ = endpoints.Reader<VehicleStatePacket>(data);
     // Own packets are dropped in the transport (same participant), before counting.
-    auto cr = t.CreateReader<ConsensusPacket>({.topic = std::nullopt, .qos = std::nullopt, .ignore_own_participant = true});
-    auto cw = t.CreateWriter<ConsensusPacket>();
-    auto ew = t.CreateWriter<TargetEstimatePacket>(
+    consensus_ =
+        endpoints.Reader<ConsensusPacket>({.topic = std::nullopt, .qos = std::nullopt, .ignore_own_participant = true});
+    out_ = endpoints.Writer<ConsensusPacket>();
+    est_ = endpoints.Writer<TargetEstimatePacket>(
         {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, id_), .qos = std::nullopt});
     // The same estimate on the shared topic, for vehicles of other kinds (chameleons) that track
     // this target too; DDS sends nothing while no reader matched.
-    auto shw = t.CreateWriter<TargetEstimatePacket>({.topic = std::nullopt, .qos = SharedEstimateQos()});
-    if (!orr || !sr || !cr || !cw || !ew || !shw || !lockstep_.ok() || (network_range_ && !network_range_->ok())) {
-      error_ = "endpoint creation failed";
-      return;
-    }
-    obs_ = std::move(orr).value();
-    states_ = std::move(sr).value();
-    consensus_ = std::move(cr).value();
-    out_ = std::move(cw).value();
-    est_ = std::move(ew).value();
-    shared_ = std::move(shw).value();
+    shared_ = endpoints.Writer<TargetEstimatePacket>({.topic = std::nullopt, .qos = SharedEstimateQos()});
+    error_ = SetupError(endpoints, lockstep_, network_range_);
+    if (!error_.empty()) return;
     heartbeat_.Count(*obs_);
     heartbeat_.Count(*states_);
     heartbeat_.Count(*consensus_);

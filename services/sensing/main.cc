@@ -29,20 +29,15 @@ class SensingService {
         lockstep_(t, {id_, transport::ProcessKind::kSensing}),
         heartbeat_(t, {id_, transport::ProcessKind::kSensing}) {
     transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
-    auto tr = t.CreateReader<GroundTruthPacket>();
-    auto er = t.CreateReader<TargetEstimatePacket>(
+    Endpoints endpoints(t);
+    truth_ = endpoints.Reader<GroundTruthPacket>();
+    estimates_ = endpoints.Reader<TargetEstimatePacket>(
         {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, id_), .qos = std::nullopt});
-    auto ow = t.CreateWriter<ObservationPacket>(
+    obs_ = endpoints.Writer<ObservationPacket>(
         {.topic = VehicleTopic(transport::MessageTraits<ObservationPacket>::kTopic, id_), .qos = std::nullopt});
-    auto sw = t.CreateWriter<VehicleStatePacket>(data);
-    if (!tr || !er || !ow || !sw || !lockstep_.ok()) {
-      error_ = "endpoint creation failed";
-      return;
-    }
-    truth_ = std::move(tr).value();
-    estimates_ = std::move(er).value();
-    obs_ = std::move(ow).value();
-    state_ = std::move(sw).value();
+    state_ = endpoints.Writer<VehicleStatePacket>(data);
+    error_ = SetupError(endpoints, lockstep_);
+    if (!error_.empty()) return;
     heartbeat_.Count(*truth_);
     heartbeat_.Count(*estimates_);
     heartbeat_.Count(*obs_);

@@ -44,14 +44,15 @@ int main(int argc, char** argv) {
   if (!t) return 1;
   const auto self = static_cast<VehicleId>(args.vehicle);
   const auto drones = static_cast<std::size_t>(sc.drones);
-  auto trr = t->CreateReader<protocol::TargetPredictionPacket>({.topic = std::nullopt, .qos = sv::PredictionQos()});
-  auto pw = t->CreateWriter<protocol::PredictedTrajectoryPacket>({.topic = std::nullopt, .qos = sv::TrajectoryQos()});
-  auto pr = t->CreateReader<protocol::PredictedTrajectoryPacket>(
+  service::Endpoints endpoints(*t);
+  auto trr = endpoints.Reader<protocol::TargetPredictionPacket>({.topic = std::nullopt, .qos = sv::PredictionQos()});
+  auto pw = endpoints.Writer<protocol::PredictedTrajectoryPacket>({.topic = std::nullopt, .qos = sv::TrajectoryQos()});
+  auto pr = endpoints.Reader<protocol::PredictedTrajectoryPacket>(
       {.topic = std::nullopt, .qos = sv::TrajectoryQos(), .ignore_own_participant = true});
-  if (!trr || !pw || !pr) return (std::cerr << kName << ": endpoint creation failed\n", 1);
-  auto& targets = *trr.value();
-  auto& mine = *pw.value();
-  auto& peers_r = *pr.value();
+  if (!endpoints.ok()) return (std::cerr << kName << ": " << endpoints.error() << "\n", 1);
+  auto& targets = *trr;
+  auto& mine = *pw;
+  auto& peers_r = *pr;
   // About 1 Hz from here on, as every process of the swarm (after the endpoints: it reads them).
   service::Heartbeat heartbeat(*t, {self, transport::ProcessKind::kControl});
   heartbeat.Count(targets);

@@ -36,11 +36,12 @@ int main(int argc, char** argv) {
   auto t = service::MakeTransport(kName, args);
   if (!t) return 1;
   const auto self = static_cast<VehicleId>(args.vehicle);
-  auto trr = t->CreateReader<protocol::FilmedTargetPacket>({.topic = std::nullopt, .qos = sv::TargetQos()});
-  auto pw = t->CreateWriter<protocol::TargetPredictionPacket>({.topic = std::nullopt, .qos = sv::PredictionQos()});
-  if (!trr || !pw) return (std::cerr << kName << ": endpoint creation failed\n", 1);
-  auto& targets = *trr.value();
-  auto& out = *pw.value();
+  service::Endpoints endpoints(*t);
+  auto trr = endpoints.Reader<protocol::FilmedTargetPacket>({.topic = std::nullopt, .qos = sv::TargetQos()});
+  auto pw = endpoints.Writer<protocol::TargetPredictionPacket>({.topic = std::nullopt, .qos = sv::PredictionQos()});
+  if (!endpoints.ok()) return (std::cerr << kName << ": " << endpoints.error() << "\n", 1);
+  auto& targets = *trr;
+  auto& out = *pw;
   // About 1 Hz from here on, as every process of the swarm (after the endpoints: it reads them).
   service::Heartbeat heartbeat(*t, {self, transport::ProcessKind::kSensing});
   heartbeat.Count(targets);

@@ -51,11 +51,12 @@ int main(int argc, char** argv) {
   service::InstallStopHandler();
   auto t = service::MakeTransport(kName, args);
   if (!t) return 1;
-  auto tw = t->CreateWriter<protocol::FilmedTargetPacket>({.topic = std::nullopt, .qos = sv::TargetQos()});
-  auto tr = t->CreateReader<protocol::PredictedTrajectoryPacket>({.topic = std::nullopt, .qos = sv::TrajectoryQos()});
-  if (!tw || !tr) return (std::cerr << kName << ": endpoint creation failed\n", 1);
-  auto& targets = *tw.value();
-  auto& trajectories = *tr.value();
+  service::Endpoints endpoints(*t);
+  auto tw = endpoints.Writer<protocol::FilmedTargetPacket>({.topic = std::nullopt, .qos = sv::TargetQos()});
+  auto tr = endpoints.Reader<protocol::PredictedTrajectoryPacket>({.topic = std::nullopt, .qos = sv::TrajectoryQos()});
+  if (!endpoints.ok()) return (std::cerr << kName << ": " << endpoints.error() << "\n", 1);
+  auto& targets = *tw;
+  auto& trajectories = *tr;
   // About 1 Hz from here on, as every process of the swarm (after the endpoints: it reads them).
   service::Heartbeat heartbeat(*t, {protocol::kWorldSender, transport::ProcessKind::kWorld});
   heartbeat.Count(targets);

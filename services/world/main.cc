@@ -115,46 +115,46 @@ class WorldService {
         run_seed_(sim::RunSeed(sc.seed, 0)),
         world_(sc, run_seed_),
         heartbeat_(t, {protocol::kWorldSender, ProcessKind::kWorld}) {
-    auto tw = t.CreateWriter<GroundTruthPacket>();
-    auto cw = t.CreateWriter<ClockTickPacket>();
-    auto sr = t.CreateReader<SetpointPacket>({.topic = std::nullopt, .qos = DeepReaderQos(transport::QosClass::kCommand)});
+    Endpoints endpoints(t);
+    truth_ = endpoints.Writer<GroundTruthPacket>();
+    clock_ = endpoints.Writer<ClockTickPacket>();
+    sp_ =
+        endpoints.Reader<SetpointPacket>({.topic = std::nullopt, .qos = DeepReaderQos(transport::QosClass::kCommand)});
     for (auto k : {ProcessKind::kSensing, ProcessKind::kEstimator, ProcessKind::kControl}) {
-      auto dr = t.CreateReader<StepDonePacket>({.topic = StepDoneTopic(k), .qos = DeepReaderQos(transport::QosClass::kClock)});
+      auto dr = endpoints.Reader<StepDonePacket>(
+          {.topic = StepDoneTopic(k), .qos = DeepReaderQos(transport::QosClass::kClock)});
       if (!dr) {
-        error_ = dr.error().ToString();
+        error_ = endpoints.error();
         return;
       }
-      done_readers_.push_back(std::move(dr).value());
+      done_readers_.push_back(std::move(dr));
       done_pins_.emplace_back(kRebindAfterSteps);
     }
     for (std::size_t i = 0; i < n_; ++i) {
       const auto v = static_cast<VehicleId>(i);
-      auto er = t.CreateReader<TargetEstimatePacket>(
+      auto er = endpoints.Reader<TargetEstimatePacket>(
           {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, v), .qos = std::nullopt});
       if (!er) {
-        error_ = er.error().ToString();
+        error_ = endpoints.error();
         return;
       }
-      er.value()->SetValidator([this, v](const TargetEstimatePacket& p, std::string* why) {
+      er->SetValidator([this, v](const TargetEstimatePacket& p, std::string* why) {
         if (!protocol::IsValid(p, why)) return false;
         if (p.header.sender != v) return (*why = "wrong sender for this vehicle's topic", false);
         if (p.step != current_step_) return (*why = "estimate for another step", false);
         return true;
       });
-      er.value()->SetWriterCheck([this](const TargetEstimatePacket& p, std::uint64_t writer, std::string* why) {
+      er->SetWriterCheck([this](const TargetEstimatePacket& p, std::uint64_t writer, std::string* why) {
         if (est_pin_.Check(p.header.sender, writer, current_step_) == protocol::WriterPin::Verdict::kForeign)
           return (*why = "not from the writer that speaks for this vehicle", false);
         return true;
       });
-      est_.push_back(std::move(er).value());
+      est_.push_back(std::move(er));
     }
-    if (!tw || !cw || !sr) {
-      error_ = "endpoint creation failed";
+    if (!endpoints.ok()) {
+      error_ = endpoints.error();
       return;
     }
-    truth_ = std::move(tw).value();
-    clock_ = std::move(cw).value();
-    sp_ = std::move(sr).value();
     sp_->SetValidator([this](const SetpointPacket& p, std::string* why) {
       control::Setpoint s;
       if (p.vehicle >= n_ || p.header.sender != p.vehicle) return (*why = "wrong vehicle or sender", false);
@@ -189,19 +189,19 @@ class WorldService {
     if (recorder) {
       // `swarmtrack record` as one more lockstep participant ("tool"): waited for at start-up and
       // acknowledging every step, so it never falls behind the writers' keep-last histories.
-      auto dr = t.CreateReader<StepDonePacket>(
+      auto dr = endpoints.Reader<StepDonePacket>(
           {.topic = StepDoneTopic(ProcessKind::kTool), .qos = DeepReaderQos(transport::QosClass::kClock)});
       if (!dr) {
-        error_ = dr.error().ToString();
+        error_ = endpoints.error();
         return;
       }
-      dr.value()->SetValidator([](const StepDonePacket& p, std::string* why) {
+      dr->SetValidator([](const StepDonePacket& p, std::string* why) {
         if (p.vehicle != protocol::kWorldSender || p.header.sender != protocol::kWorldSender ||
             p.process != ProcessKind::kTool)
           return (*why = "not the recorder", false);
         return true;
       });
-      done_readers_.push_back(std::move(dr).value());
+      done_readers_.push_back(std::move(dr));
       all_.insert({protocol::kWorldSender, ProcessKind::kTool});
     }
     heartbeat_.Count(*truth_);

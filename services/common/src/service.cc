@@ -452,11 +452,19 @@ void WriteRunFile(const ServiceArgs& args, const std::string& file, const std::s
   out << text;
 }
 
+std::string SetupError(const Endpoints& endpoints, const Participant& lockstep,
+                       const std::optional<NetworkRange>& network_range) {
+  if (!endpoints.ok()) return endpoints.error();
+  if (!lockstep.ok()) return lockstep.error();
+  if (network_range && !network_range->ok()) return network_range->error();
+  return {};
+}
 
 NetworkRange::NetworkRange(transport::Transport& t, VehicleId self, double range_m) : self_(self), range_m_(range_m) {
-  auto r = t.CreateReader<transport::GroundTruthPacket>();
-  if (!r) return;
-  reader_ = std::move(r).value();
+  Endpoints endpoints(t);
+  reader_ = endpoints.Reader<transport::GroundTruthPacket>();
+  error_ = endpoints.error();
+  if (!reader_) return;
   reader_->SetValidator([](const transport::GroundTruthPacket& p, std::string* why) {
     if (p.header.sender != protocol::kWorldSender) return (*why = "not from the world", false);
     if (p.vehicle_count > transport::kMaxTruthVehicles) return (*why = "bad vehicle count", false);

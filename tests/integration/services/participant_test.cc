@@ -109,5 +109,28 @@ TEST(Participant, LateJoinerGetsTheStandbyTickFromHistory) {
   EXPECT_TRUE(AwaitDone(*done, kStopAckStep, 5000ms).has_value());
 }
 
+TEST(Endpoints, NameTheEndpointAndTheTransportsErrorOfTheFirstFailure) {
+  transport::TransportOptions o;
+  o.domain_id = 42;
+  o.name = "endpoints";
+  o.topic_prefix = "run7/";
+  auto made = transport::MakeTransport(transport::Vendor::kInProcess, o);
+  ASSERT_TRUE(made.ok()) << made.error().ToString();
+  auto& t = *made.value();
+  Endpoints endpoints(t);
+  auto clock = endpoints.Writer<ClockTickPacket>({.topic = std::string("shared"), .qos = std::nullopt});
+  ASSERT_NE(clock, nullptr);
+  EXPECT_TRUE(endpoints.ok()) << endpoints.error();
+  // The in-process bus refuses a second type on a topic: the reader fails, then a writer too.
+  auto done = endpoints.Reader<StepDonePacket>({.topic = std::string("shared"), .qos = std::nullopt});
+  auto done_w = endpoints.Writer<StepDonePacket>({.topic = std::string("shared"), .qos = std::nullopt});
+  EXPECT_EQ(done, nullptr);
+  EXPECT_EQ(done_w, nullptr);
+  EXPECT_FALSE(endpoints.ok());
+  const std::string why = endpoints.error();
+  EXPECT_EQ(why.rfind("cannot create the reader of run7/shared: ", 0), 0U) << why;
+  EXPECT_NE(why.find("topic exists with another type"), std::string::npos) << why;
+}
+
 }  // namespace
 }  // namespace swarmtrack::service

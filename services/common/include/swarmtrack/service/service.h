@@ -222,6 +222,43 @@ MatchCheck Writers(const std::string& what, transport::Reader<T>& rd, std::size_
           }};
 }
 
+/// Creates a process's endpoints and keeps the first failure, naming the endpoint (reader or
+/// writer, full topic name) and the transport's error: a service creates them all, then checks
+/// ok() once and reports error(), so a failure says which endpoint and why.
+class Endpoints {
+ public:
+  explicit Endpoints(transport::Transport& t) : t_(t) {}
+  /// The reader, or nullptr (error() says why).
+  template <typename T>
+  std::unique_ptr<transport::Reader<T>> Reader(const transport::EndpointOptions& opts = {}) {
+    return Kept("reader", TopicOf<T>(opts), t_.CreateReader<T>(opts));
+  }
+  /// The writer, or nullptr (error() says why).
+  template <typename T>
+  std::unique_ptr<transport::Writer<T>> Writer(const transport::EndpointOptions& opts = {}) {
+    return Kept("writer", TopicOf<T>(opts), t_.CreateWriter<T>(opts));
+  }
+  bool ok() const { return error_.empty(); }
+  /// "cannot create the reader of TOPIC: <transport's error>" for the first failure; "" if none.
+  const std::string& error() const { return error_; }
+
+ private:
+  template <typename T>
+  std::string TopicOf(const transport::EndpointOptions& opts) const {
+    return t_.options().topic_prefix + (opts.topic ? *opts.topic : std::string(transport::MessageTraits<T>::kTopic));
+  }
+  template <typename E>
+  std::unique_ptr<E> Kept(const char* kind, const std::string& topic, transport::Result<std::unique_ptr<E>> r) {
+    if (r) return std::move(r).value();
+    if (error_.empty())
+      error_ = std::string("cannot create the ") + kind + " of " + topic + ": " + r.error().ToString();
+    return nullptr;
+  }
+
+  transport::Transport& t_;
+  std::string error_;
+};
+
 /// With --radio-range network: whom a vehicle's process waits for in lockstep. The network drops
 /// what comes from beyond C_r, so a lockstep step cannot wait for every live vehicle; it waits for
 /// those the world's ground truth of the step puts within C_r (the same positions and the same test,
@@ -232,6 +269,8 @@ class NetworkRange {
  public:
   NetworkRange(transport::Transport& t, VehicleId self, double range_m);
   bool ok() const { return reader_ != nullptr; }
+  /// Why the ground-truth reader could not be created ("" when ok()).
+  const std::string& error() const { return error_; }
   /// The world's ground-truth writer must be matched before the run.
   MatchCheck Check();
   /// Takes the truth of step `k` (waiting for it up to `deadline`). False if it did not come: then
@@ -242,6 +281,7 @@ class NetworkRange {
 
  private:
   std::unique_ptr<transport::Reader<transport::GroundTruthPacket>> reader_;
+  std::string error_;
   VehicleId self_;
   double range_m_;
   std::vector<char> reach_;
@@ -305,6 +345,11 @@ class Participant {
   bool ok_ = false;
   std::string error_;
 };
+
+/// The first set-up failure of a vehicle's process: of its endpoints, its lockstep participant,
+/// then its network range (--radio-range network, when it has one); "" when all were created.
+std::string SetupError(const Endpoints& endpoints, const Participant& lockstep,
+                       const std::optional<NetworkRange>& network_range = std::nullopt);
 
 /// Admission of per-step samples off the wire (observations, estimates, vehicle states): protocol::
 /// IsValid; a sender that is `own` (if not kInvalidVehicle) or one of the scenario's `vehicles`; a step
