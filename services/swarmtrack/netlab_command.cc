@@ -877,7 +877,7 @@ int RunNetlab(int argc, char** argv) {
     }
     for (int i : std::set<int>(restarting)) {
       const std::string name = "vehicle-" + std::to_string(i);
-      if (sup.PidOf(name) < 0) {
+      if (!sup.PidOf(name)) {
         if (const core::Status started = sup.StartAgain(name); !started.ok()) {
           std::cerr << "swarmtrack netlab: " << started.error().message << "\n";
           ++fault_errors;

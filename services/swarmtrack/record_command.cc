@@ -251,12 +251,13 @@ int RunRecord(int argc, char** argv) {
     std::cerr << "swarmtrack record: give OUT.mcap, --foxglove PORT or both\n";
     return 2;
   }
-  transport::Vendor vendor = transport::Vendor::kFastDds;
   transport::TransportOptions topts;
-  if (!transport::ParseVendor(dds, &vendor) || vendor == transport::Vendor::kInProcess) {
+  const std::optional<transport::Vendor> parsed_vendor = transport::ParseVendor(dds);
+  if (!parsed_vendor || *parsed_vendor == transport::Vendor::kInProcess) {
     std::cerr << "swarmtrack record: --dds: expected fastdds or cyclonedds, got '" << dds << "'\n";
     return 2;
   }
+  const transport::Vendor vendor = *parsed_vendor;
   if (!transport::ParseDiscovery(discovery, &topts.discovery)) {
     std::cerr << "swarmtrack record: --discovery: expected unicast, multicast or server, got '" << discovery << "'\n";
     return 2;

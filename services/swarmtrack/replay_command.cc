@@ -370,12 +370,13 @@ int RunReplay(int argc, char** argv) {
     std::cerr << me << "--lease / --discovery-timeout: expected seconds\n";
     return 2;
   }
-  transport::Vendor vendor = transport::Vendor::kFastDds;
   transport::TransportOptions topts;
-  if (!transport::ParseVendor(dds, &vendor) || vendor == transport::Vendor::kInProcess) {
+  const std::optional<transport::Vendor> parsed_vendor = transport::ParseVendor(dds);
+  if (!parsed_vendor || *parsed_vendor == transport::Vendor::kInProcess) {
     std::cerr << me << "--dds: expected fastdds or cyclonedds, got '" << dds << "'\n";
     return 2;
   }
+  const transport::Vendor vendor = *parsed_vendor;
   if (!transport::ParseDiscovery(discovery, &topts.discovery)) {
     std::cerr << me << "--discovery: expected unicast, multicast or server, got '" << discovery << "'\n";
     return 2;

@@ -24,17 +24,11 @@ const char* ToString(Vendor vendor) {
   return "unknown";
 }
 
-bool ParseVendor(const std::string& text, Vendor* vendor) {
-  if (text == "fastdds" || text == "fast-dds" || text == "fastrtps") {
-    *vendor = Vendor::kFastDds;
-  } else if (text == "cyclonedds" || text == "cyclone" || text == "cyclone-dds") {
-    *vendor = Vendor::kCycloneDds;
-  } else if (text == "inprocess" || text == "in-process") {
-    *vendor = Vendor::kInProcess;
-  } else {
-    return false;
-  }
-  return true;
+std::optional<Vendor> ParseVendor(const std::string& text) {
+  if (text == "fastdds" || text == "fast-dds" || text == "fastrtps") return Vendor::kFastDds;
+  if (text == "cyclonedds" || text == "cyclone" || text == "cyclone-dds") return Vendor::kCycloneDds;
+  if (text == "inprocess" || text == "in-process") return Vendor::kInProcess;
+  return std::nullopt;
 }
 
 const char* ToString(Discovery discovery) {

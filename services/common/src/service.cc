@@ -74,10 +74,12 @@ std::optional<int> ParseArgs(int argc, char** argv, const std::string& name, boo
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;  // CLI11's own codes (109, ...) for bad arguments: 2, as documented
   }
-  if (!transport::ParseVendor(dds, &out->vendor) || out->vendor == transport::Vendor::kInProcess) {
+  const std::optional<transport::Vendor> vendor = transport::ParseVendor(dds);
+  if (!vendor || *vendor == transport::Vendor::kInProcess) {
     std::cerr << name << ": --dds: expected fastdds or cyclonedds, got '" << dds << "'\n";
     return 2;
   }
+  out->vendor = *vendor;
   if (domain < 0 || domain > 232) {
     std::cerr << name << ": --domain: expected 0..232, got " << domain << "\n";
     return 2;

@@ -481,11 +481,11 @@ core::Status Supervisor::StartAgain(const std::string& name) {
   return Fail(ErrorCode::kNotStartable, "no child named " + name);
 }
 
-pid_t Supervisor::PidOf(const std::string& name) const {
+std::optional<pid_t> Supervisor::PidOf(const std::string& name) const {
   for (const auto& c : children_) {
     if (c.spec.name == name && c.state.running) return c.state.pid;
   }
-  return -1;
+  return std::nullopt;
 }
 
 std::vector<ChildState> Supervisor::States() const {

@@ -123,10 +123,12 @@ int main(int argc, char** argv) {
     const std::string v = argv[i + 1];
     double x = 0.0;
     if (k == "--dds") {
-      if (!st::ParseVendor(v, &vendor) || vendor == st::Vendor::kInProcess) {
+      const std::optional<st::Vendor> parsed = st::ParseVendor(v);
+      if (!parsed || *parsed == st::Vendor::kInProcess) {
         std::fprintf(stderr, "hostile: --dds: expected fastdds or cyclonedds, got '%s'\n", v.c_str());
         return 2;
       }
+      vendor = *parsed;
     } else if (k == "--domain") {
       if (!number(k, v, 0, 232, &x)) return 2;
       domain = static_cast<std::uint32_t>(x);

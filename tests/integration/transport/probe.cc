@@ -63,7 +63,9 @@ bool Parse(int argc, char** argv, Args* a) {
     const std::string k = argv[i];
     const std::string v = argv[i + 1];
     if (k == "--vendor") {
-      if (!st::ParseVendor(v, &a->vendor)) return false;
+      const std::optional<st::Vendor> parsed = st::ParseVendor(v);
+      if (!parsed) return false;
+      a->vendor = *parsed;
     } else if (k == "--domain") {
       a->domain = static_cast<std::uint32_t>(std::stoul(v));
     } else if (k == "--prefix") {

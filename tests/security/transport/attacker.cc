@@ -95,11 +95,12 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  Vendor vendor{};
-  if (!ParseVendor(vendor_name, &vendor)) {
+  const std::optional<Vendor> parsed_vendor = ParseVendor(vendor_name);
+  if (!parsed_vendor) {
     std::fprintf(stderr, "security_attacker: --vendor: unknown '%s'\n", vendor_name.c_str());
     return 2;
   }
+  const Vendor vendor = *parsed_vendor;
   std::signal(SIGTERM, OnTerm);
   TransportOptions o;
   o.domain_id = domain;

@@ -113,6 +113,8 @@ TEST(Supervisor, CleanExitIsNotRestartedAndIsLogged) {
   ASSERT_TRUE(test::Ok(s.Start()));
   const Outcome o = s.Run();
   EXPECT_EQ(o.ExitCode(), 0);
+  EXPECT_FALSE(s.PidOf("hello").has_value()) << "it ended";
+  EXPECT_FALSE(s.PidOf("nobody").has_value()) << "no such child";
   const auto st = s.States();
   ASSERT_EQ(st.size(), 1U);
   EXPECT_EQ(st[0].starts, 1);
@@ -304,7 +306,7 @@ TEST(Supervisor, ChildrenDieWithTheSupervisor) {
     }
     // The child is past its PR_SET_PDEATHSIG once it runs its command (it prints "armed").
     while (ReadFile(dir + "/orphan.log").find("armed") == std::string::npos) s.Step(20ms);
-    const pid_t child = s.PidOf("orphan");
+    const pid_t child = s.PidOf("orphan").value_or(-1);
     if (write(ready[1], &child, sizeof child) != sizeof child) _exit(4);
     s.Run();
     _exit(0);

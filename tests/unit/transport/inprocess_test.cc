@@ -293,12 +293,10 @@ TEST(ReaderPipeline, LossDrawsMatchTheCoreStream) {
 }
 
 TEST(Transport, VendorNamesAndErrors) {
-  Vendor v{};
-  EXPECT_TRUE(ParseVendor("fastdds", &v));
-  EXPECT_EQ(v, Vendor::kFastDds);
-  EXPECT_TRUE(ParseVendor("cyclonedds", &v));
-  EXPECT_EQ(v, Vendor::kCycloneDds);
-  EXPECT_FALSE(ParseVendor("opendds", &v));
+  EXPECT_EQ(ParseVendor("fastdds"), Vendor::kFastDds);
+  EXPECT_EQ(ParseVendor("cyclonedds"), Vendor::kCycloneDds);
+  EXPECT_EQ(ParseVendor("inprocess"), Vendor::kInProcess);
+  EXPECT_EQ(ParseVendor("opendds"), std::nullopt);
   TransportOptions o;
   o.domain_id = 500;
   auto t = MakeTransport(Vendor::kInProcess, o);

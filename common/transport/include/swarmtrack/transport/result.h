@@ -5,6 +5,7 @@
 /// code, message). transport::Result / Status are core::Result / Status.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -20,8 +21,8 @@ enum class Vendor : std::uint8_t {
 };
 
 const char* ToString(Vendor vendor);
-/// Parses "fastdds" | "cyclonedds" | "inprocess" (also "fast-dds", "cyclone"); false if unknown.
-bool ParseVendor(const std::string& text, Vendor* vendor);
+/// Parses "fastdds" | "cyclonedds" | "inprocess" (also "fast-dds", "cyclone"); nullopt if unknown.
+std::optional<Vendor> ParseVendor(const std::string& text);
 
 /// One error type for every vendor (and every library): source = ToString(vendor), operation =
 /// what was attempted (e.g. "create_participant", "take Consensus"), code = the vendor return code

@@ -180,8 +180,8 @@ class Supervisor {
   /// a fresh back-off count: an operator's "start it again". An error (kNotStartable) if it is
   /// running, unknown or a stop is in progress.
   core::Status StartAgain(const std::string& name);
-  /// Current pid of a running child, else -1.
-  pid_t PidOf(const std::string& name) const;
+  /// Current pid of a running child; nullopt if no child of that name is running.
+  std::optional<pid_t> PidOf(const std::string& name) const;
   std::vector<ChildState> States() const;
   const SupervisorOptions& options() const { return options_; }
 
