@@ -7,9 +7,15 @@
 if(NOT SWARMTRACK_WITH_DDS OR NOT TARGET swarmtrack::transport)
   return()
 endif()
+# What the four share (common.h: arguments, scenario, participant, QoS, the assignment wait),
+# compiled once.
+add_library(swarmtrack_videography_service STATIC common.cc)
+target_link_libraries(swarmtrack_videography_service
+  PUBLIC swarmtrack::service swarmtrack::videography_wire swarmtrack::videography_scenario
+  PRIVATE CLI11::CLI11)
+swarmtrack_target_defaults(swarmtrack_videography_service)
 foreach(role planner world sensing drone)
   swarmtrack_add_executable(NAME swarmtrack-videography-${role}
-    SOURCES ${role}.cc common.cc
-    DEPS swarmtrack::service swarmtrack::videography_wire swarmtrack::videography_scenario CLI11::CLI11
-      nlohmann_json::nlohmann_json)
+    SOURCES ${role}.cc
+    DEPS swarmtrack_videography_service nlohmann_json::nlohmann_json)
 endforeach()

@@ -46,6 +46,24 @@ std::optional<int> Parse(int argc, char** argv, const std::string& name, const s
   return std::nullopt;
 }
 
+int Main(int argc, char** argv, const std::string& name, const std::string& role, const Body& body) {
+  ServiceArgs args;
+  VideographyOptions opt;
+  vg::VideographyScenario sc;
+  if (const auto rc = Parse(argc, argv, name, role, &args, &opt, &sc)) return *rc;
+  InstallStopHandler();
+  return body(args, opt, sc);
+}
+
+int Main(int argc, char** argv, const std::string& name, const std::string& role, const ConnectedBody& body) {
+  return Main(argc, argv, name, role,
+              Body([&](const ServiceArgs& args, const VideographyOptions& opt, const vg::VideographyScenario& sc) {
+                auto t = MakeTransport(name, args);
+                if (!t) return 1;
+                return body(args, opt, sc, *t);
+              }));
+}
+
 transport::Qos AssignmentQos() { return transport::QosFor(transport::QosClass::kCommand); }
 transport::Qos TrajectoryQos() { return SharedEstimateQos(); }
 transport::Qos TargetQos() { return LockstepDataQos(); }

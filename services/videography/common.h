@@ -3,6 +3,7 @@
 // assignment wait. No algorithm code (that is common/videography).
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -33,6 +34,18 @@ struct VideographyOptions {
 /// --set overrides, --seed). None to go on, else the exit status (0 --help, 2 bad input).
 std::optional<int> Parse(int argc, char** argv, const std::string& name, const std::string& role, ServiceArgs* args,
                          VideographyOptions* opt, vg::VideographyScenario* sc);
+
+/// The body of a videography service, after its arguments, scenario and stop handler are set up.
+using Body =
+    std::function<int(const ServiceArgs& args, const VideographyOptions& opt, const vg::VideographyScenario& sc)>;
+/// A body that needs its participant from the start (every role but the planner, which plans first).
+using ConnectedBody = std::function<int(const ServiceArgs& args, const VideographyOptions& opt,
+                                        const vg::VideographyScenario& sc, transport::Transport& t)>;
+/// The main() of a videography service: Parse, InstallStopHandler, then `body`. The exit status:
+/// Parse's (0 --help, 2 bad input), else the body's.
+int Main(int argc, char** argv, const std::string& name, const std::string& role, const Body& body);
+/// The same with the participant (MakeTransport) before the body: exit 1 (printed) without one.
+int Main(int argc, char** argv, const std::string& name, const std::string& role, const ConnectedBody& body);
 
 /// Endpoints' QoS: the assignment is a command (reliable, transient-local: a late drone gets it);
 /// trajectories reliable and transient-local keep-last 32 (a peer that matches late still gets the

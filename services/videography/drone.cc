@@ -34,17 +34,12 @@ namespace {
 constexpr const char* kName = "swarmtrack-videography-drone";
 }
 
-int main(int argc, char** argv) {
-  service::ServiceArgs args;
-  sv::VideographyOptions opt;
-  vg::VideographyScenario sc;
-  if (const auto rc = sv::Parse(argc, argv, kName, "drone", &args, &opt, &sc)) return *rc;
-  service::InstallStopHandler();
-  auto t = service::MakeTransport(kName, args);
-  if (!t) return 1;
+namespace {
+int Run(const service::ServiceArgs& args, const sv::VideographyOptions& /*opt*/, const vg::VideographyScenario& sc,
+        transport::Transport& t) {
   const auto self = static_cast<VehicleId>(args.vehicle);
   const auto drones = static_cast<std::size_t>(sc.drones);
-  service::Endpoints endpoints(*t);
+  service::Endpoints endpoints(t);
   auto trr = endpoints.Reader<protocol::TargetPredictionPacket>({.topic = std::nullopt, .qos = sv::PredictionQos()});
   auto pw = endpoints.Writer<protocol::PredictedTrajectoryPacket>({.topic = std::nullopt, .qos = sv::TrajectoryQos()});
   auto pr = endpoints.Reader<protocol::PredictedTrajectoryPacket>(
@@ -54,7 +49,7 @@ int main(int argc, char** argv) {
   auto& mine = *pw;
   auto& peers_r = *pr;
   // About 1 Hz from here on, as every process of the swarm (after the endpoints: it reads them).
-  service::Heartbeat heartbeat(*t, {self, transport::ProcessKind::kControl});
+  service::Heartbeat heartbeat(t, {self, transport::ProcessKind::kControl});
   heartbeat.Count(targets);
   heartbeat.Count(mine);
   heartbeat.Count(peers_r);
@@ -88,7 +83,7 @@ int main(int argc, char** argv) {
     m.packet_id = [](const protocol::PredictedTrajectoryPacket& p) { return p.header.sequence; };
     peers_r.SetLoss(std::move(m));
   }
-  auto schedules = sv::AwaitAssignment(kName, *t, sc, sv::After(args.discovery_timeout_s));
+  auto schedules = sv::AwaitAssignment(kName, t, sc, sv::After(args.discovery_timeout_s));
   if (!schedules) return service::StopRequested() ? 0 : 1;
   {
     // The reference paths between its shots, on the scenario's roadmap: the same function of the
@@ -183,3 +178,6 @@ int main(int argc, char** argv) {
   std::cout << j.dump() << std::endl;
   return 0;
 }
+}  // namespace
+
+int main(int argc, char** argv) { return sv::Main(argc, argv, kName, "drone", sv::ConnectedBody(Run)); }

@@ -19,12 +19,8 @@ namespace {
 constexpr const char* kName = "swarmtrack-videography-planner";
 }
 
-int main(int argc, char** argv) {
-  service::ServiceArgs args;
-  sv::VideographyOptions opt;
-  vg::VideographyScenario sc;
-  if (const auto rc = sv::Parse(argc, argv, kName, "planner", &args, &opt, &sc)) return *rc;
-  service::InstallStopHandler();
+namespace {
+int Run(const service::ServiceArgs& args, const sv::VideographyOptions& /*opt*/, const vg::VideographyScenario& sc) {
   vg::IlpOptions io;
   io.time_limit_s = sc.planner.time_limit_s;
   auto planned = vg::PlanShots(sc, io);
@@ -57,3 +53,6 @@ int main(int argc, char** argv) {
   service::WaitForStop();
   return 0;
 }
+}  // namespace
+
+int main(int argc, char** argv) { return sv::Main(argc, argv, kName, "planner", sv::Body(Run)); }

@@ -27,23 +27,18 @@ namespace {
 constexpr const char* kName = "swarmtrack-videography-sensing";
 }
 
-int main(int argc, char** argv) {
-  service::ServiceArgs args;
-  sv::VideographyOptions opt;
-  vg::VideographyScenario sc;
-  if (const auto rc = sv::Parse(argc, argv, kName, "sensing", &args, &opt, &sc)) return *rc;
-  service::InstallStopHandler();
-  auto t = service::MakeTransport(kName, args);
-  if (!t) return 1;
+namespace {
+int Run(const service::ServiceArgs& args, const sv::VideographyOptions& /*opt*/, const vg::VideographyScenario& sc,
+        transport::Transport& t) {
   const auto self = static_cast<VehicleId>(args.vehicle);
-  service::Endpoints endpoints(*t);
+  service::Endpoints endpoints(t);
   auto trr = endpoints.Reader<protocol::FilmedTargetPacket>({.topic = std::nullopt, .qos = sv::TargetQos()});
   auto pw = endpoints.Writer<protocol::TargetPredictionPacket>({.topic = std::nullopt, .qos = sv::PredictionQos()});
   if (!endpoints.ok()) return (std::cerr << kName << ": " << endpoints.error() << "\n", 1);
   auto& targets = *trr;
   auto& out = *pw;
   // About 1 Hz from here on, as every process of the swarm (after the endpoints: it reads them).
-  service::Heartbeat heartbeat(*t, {self, transport::ProcessKind::kSensing});
+  service::Heartbeat heartbeat(t, {self, transport::ProcessKind::kSensing});
   heartbeat.Count(targets);
   heartbeat.Count(out);
   if (!heartbeat.ok()) std::cerr << kName << ": no heartbeats: " << heartbeat.error() << "\n";
@@ -106,3 +101,6 @@ int main(int argc, char** argv) {
   std::cout << j.dump() << std::endl;
   return 0;
 }
+}  // namespace
+
+int main(int argc, char** argv) { return sv::Main(argc, argv, kName, "sensing", sv::ConnectedBody(Run)); }

@@ -43,22 +43,17 @@ double Quantile(std::vector<double> v, double q) {
 }
 }  // namespace
 
-int main(int argc, char** argv) {
-  service::ServiceArgs args;
-  sv::VideographyOptions opt;
-  vg::VideographyScenario sc;
-  if (const auto rc = sv::Parse(argc, argv, kName, "world", &args, &opt, &sc)) return *rc;
-  service::InstallStopHandler();
-  auto t = service::MakeTransport(kName, args);
-  if (!t) return 1;
-  service::Endpoints endpoints(*t);
+namespace {
+int Run(const service::ServiceArgs& args, const sv::VideographyOptions& opt, const vg::VideographyScenario& sc,
+        transport::Transport& t) {
+  service::Endpoints endpoints(t);
   auto tw = endpoints.Writer<protocol::FilmedTargetPacket>({.topic = std::nullopt, .qos = sv::TargetQos()});
   auto tr = endpoints.Reader<protocol::PredictedTrajectoryPacket>({.topic = std::nullopt, .qos = sv::TrajectoryQos()});
   if (!endpoints.ok()) return (std::cerr << kName << ": " << endpoints.error() << "\n", 1);
   auto& targets = *tw;
   auto& trajectories = *tr;
   // About 1 Hz from here on, as every process of the swarm (after the endpoints: it reads them).
-  service::Heartbeat heartbeat(*t, {protocol::kWorldSender, transport::ProcessKind::kWorld});
+  service::Heartbeat heartbeat(t, {protocol::kWorldSender, transport::ProcessKind::kWorld});
   heartbeat.Count(targets);
   heartbeat.Count(trajectories);
   if (!heartbeat.ok()) std::cerr << kName << ": no heartbeats: " << heartbeat.error() << "\n";
@@ -69,7 +64,7 @@ int main(int argc, char** argv) {
     if (p.header.sender >= drones) return (*why = "not a drone of this scenario", false);
     return true;
   });
-  auto schedules = sv::AwaitAssignment(kName, *t, sc, sv::After(args.discovery_timeout_s));
+  auto schedules = sv::AwaitAssignment(kName, t, sc, sv::After(args.discovery_timeout_s));
   if (!schedules) return service::StopRequested() ? 0 : 1;
   std::vector<service::MatchCheck> checks = {service::Readers("target", targets, drones),
                                              service::Writers("trajectory", trajectories, drones)};
@@ -81,9 +76,8 @@ int main(int argc, char** argv) {
   std::uint64_t recorder_ack = ~std::uint64_t{0};  // newest step acknowledged; ~0 none yet
   bool recorder_ready = false;
   if (opt.recorder) {
-    auto dr = t->CreateReader<transport::StepDonePacket>(
-        {.topic = service::StepDoneTopic(transport::ProcessKind::kTool),
-         .qos = service::DeepReaderQos(transport::QosClass::kClock)});
+    auto dr = t.CreateReader<transport::StepDonePacket>({.topic = service::StepDoneTopic(transport::ProcessKind::kTool),
+                                                         .qos = service::DeepReaderQos(transport::QosClass::kClock)});
     if (!dr) return (std::cerr << kName << ": " << dr.error().ToString() << "\n", 1);
     recorder = std::move(dr).value();
     recorder->SetValidator([](const transport::StepDonePacket& p, std::string* why) {
@@ -273,3 +267,6 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+}  // namespace
+
+int main(int argc, char** argv) { return sv::Main(argc, argv, kName, "world", sv::ConnectedBody(Run)); }
