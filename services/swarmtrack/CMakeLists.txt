@@ -2,7 +2,7 @@ set(swarmtrack_cli_deps swarmtrack::sim swarmtrack::report swarmtrack::scenario 
 if(TARGET swarmtrack_chameleon)
   list(APPEND swarmtrack_cli_deps swarmtrack::chameleon)
 endif()
-set(swarmtrack_cli_sources main.cc simulate_command.cc position_command.cc report_command.cc plan_shots_command.cc simulate_videography_command.cc videography_report.cc live_view.cc)
+set(swarmtrack_cli_sources main.cc simulate_command.cc position_command.cc report_command.cc plan_shots_command.cc simulate_videography_command.cc videography_report.cc live_view.cc run_sinks.cc)
 list(APPEND swarmtrack_cli_deps swarmtrack::videography_scenario swarmtrack::videography_recording)
 if(SWARMTRACK_WITH_DDS)
   list(APPEND swarmtrack_cli_sources launch_command.cc host_plan.cc vehicle_command.cc world_command.cc

@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "live_view.h"
+#include "run_sinks.h"
 #include "swarmtrack/recording/run_recorder.h"
 #include "swarmtrack/report/plots.h"
 #include "swarmtrack/report/progress.h"
@@ -111,20 +112,12 @@ int RunSimulate(int argc, char** argv) {
   app.add_option("--first-run", first_run, "index of the first run (replays run K of a batch alone)")
       ->check(CLI::Range(0, 1000000));
   app.add_flag("--quiet", quiet, "no progress bar");
-  std::string record_path;
-  std::string record_compression = "zstd";
-  app.add_option("--record", record_path,
-                 "write the first run as an MCAP file (Protobuf; Foxglove opens it): wire messages, 3D scene, "
-                 "plots, log lines");
-  app.add_option("--record-compression", record_compression, "chunk compression of --record: zstd, lz4 or none")
-      ->check(CLI::IsMember({"zstd", "lz4", "none"}));
-  LiveViewOptions live_view;
-  AddLiveViewOptions(app, &live_view, /*with_wait=*/true);
-  double pace = -1.0;
-  app.add_option("--pace", pace,
-                 "run the first run at X times real time (1: real time; 0: as fast as it computes); default 1 "
-                 "with --foxglove, else 0")
-      ->check(CLI::Range(0.0, 1e6));
+  RunSinkOptions sink_options;
+  AddRunSinkOptions(app, &sink_options,
+                    "write the first run as an MCAP file (Protobuf; Foxglove opens it): wire messages, 3D scene, "
+                    "plots, log lines",
+                    "run the first run at X times real time (1: real time; 0: as fast as it computes); default 1 "
+                    "with --foxglove, else 0");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -145,12 +138,11 @@ int RunSimulate(int argc, char** argv) {
   report::ProgressBar bar("simulate " + sc.name, options.runs, !quiet);
   options.progress = [&bar](int done, int) { bar.Update(done); };
   recording::RunRecorder recorder;
-  std::unique_ptr<live::FoxgloveServer> server;
-  std::unique_ptr<recording::McapWriter> file;
-  std::unique_ptr<recording::TeeSink> tee;
+  RunSinks sinks;
   std::unique_ptr<PacedObserver> paced;
-  if (pace < 0.0) pace = live_view.enabled() ? 1.0 : 0.0;
-  if (!record_path.empty() || live_view.enabled()) {
+  const double pace = sink_options.Pace();
+  const std::string& record_path = sink_options.record_path;
+  if (sink_options.any()) {
     std::ifstream in(scenario_path);
     std::ostringstream text;
     text << in.rdbuf();
@@ -161,35 +153,13 @@ int RunSimulate(int argc, char** argv) {
     info.seed = options.seed;
     info.run_index = options.first_run;
     info.command = "simulate";
-    std::string why;
-    std::vector<recording::MessageSink*> sinks;
-    if (!record_path.empty()) {
-      recording::WriterOptions wo;
-      recording::ParseCompression(record_compression, &wo.compression);
-      file = std::make_unique<recording::McapWriter>();
-      if (const core::Status opened = file->Open(record_path, wo); !opened.ok()) {
-        std::cerr << "swarmtrack simulate: --record: " << opened.error().message << "\n";
-        return 1;
-      }
-      sinks.push_back(file.get());
-    }
-    if (live_view.enabled()) {
-      server = StartLiveView("simulate", live_view);
-      if (!server) return 1;
-      sinks.push_back(server.get());
-    }
-    // One sink or both: the live view advertises exactly the channels and schemas of the file.
-    recording::MessageSink* sink = sinks.front();
-    if (sinks.size() > 1) {
-      tee = std::make_unique<recording::TeeSink>(sinks);
-      sink = tee.get();
-    }
-    if (const core::Status opened = recorder.Open(sink, sc, info); !opened.ok()) {
+    if (!OpenRunSinks("simulate", sink_options, &sinks)) return 1;
+    if (const core::Status opened = recorder.Open(sinks.sink, sc, info); !opened.ok()) {
       std::cerr << "swarmtrack simulate: --record: " << opened.error().message << "\n";
       return 1;
     }
     options.first_run_observer = &recorder;
-    if (server) WaitForLiveViewer("simulate", live_view, *server);
+    if (sinks.server) WaitForLiveViewer("simulate", sink_options.live_view, *sinks.server);
   }
   if (pace > 0.0) {
     // Pacing needs an observer even without a recording; it forwards to the recorder if there is one.
@@ -202,20 +172,16 @@ int RunSimulate(int argc, char** argv) {
   const sim::BatchReport r = sim::RunBatch(sc, options, want_plots ? &trace : nullptr, want_plots ? &series : nullptr);
   bar.Finish();
   report::PrintTable(std::cout, r);
-  if (!record_path.empty() || server) {
+  if (!record_path.empty() || sinks.server) {
     std::string why;
     if (const core::Status closed = recorder.Close(); !closed.ok()) {
       std::cerr << "swarmtrack simulate: --record: " << closed.error().message << "\n";
       return 1;
     }
   }
-  if (server) {
-    const live::ServerStats st = server->stats();
-    std::cout << "live view           " << st.messages_sent << " messages to " << st.clients_connected << " clients ("
-              << st.messages_dropped << " dropped to slow clients) of " << st.messages_in << " produced\n";
-  }
+  if (sinks.server) PrintLiveViewStats(std::cout, *sinks.server);
   if (!record_path.empty()) {
-    const recording::Statistics& st = file->statistics();
+    const recording::Statistics& st = sinks.file->statistics();
     std::cout << "recording           " << record_path << " (run " << options.first_run << ", " << st.message_count
               << " messages on " << st.channel_count << " channels, " << st.chunk_count << " chunks)\n";
   }

@@ -18,6 +18,7 @@
 
 #include "commands.h"
 #include "live_view.h"
+#include "run_sinks.h"
 #include "swarmtrack/recording/mcap.h"
 #include "swarmtrack/recording/videography_recorder.h"
 #include "swarmtrack/report/plots.h"
@@ -139,19 +140,12 @@ int RunSimulateVideography(int argc, char** argv) {
                  "compared with) to FILE");
   app.add_option("--plot", plot_dir, "draw Fig. 5 (viewpoint against reference) and Fig. 6 (flown paths) into DIR");
   app.add_flag("--quiet", quiet, "no progress bar");
-  std::string record_path, record_compression = "zstd";
-  app.add_option("--record", record_path,
-                 "record run 1 as an MCAP file (the videography wire messages, 3D scene, plots, log; Foxglove opens "
-                 "it; swarmtrack report recomputes the report from it)");
-  app.add_option("--record-compression", record_compression, "chunk compression of --record: zstd, lz4 or none")
-      ->check(CLI::IsMember({"zstd", "lz4", "none"}));
-  LiveViewOptions live_view;
-  AddLiveViewOptions(app, &live_view, /*with_wait=*/true);
-  double pace = -1.0;
-  app.add_option("--pace", pace,
-                 "run 1 at this multiple of real time (1: real time; 0: as fast as it computes); default 1 with "
-                 "--foxglove, else 0")
-      ->check(CLI::Range(0.0, 1e6));
+  RunSinkOptions sink_options;
+  AddRunSinkOptions(app, &sink_options,
+                    "record run 1 as an MCAP file (the videography wire messages, 3D scene, plots, log; Foxglove "
+                    "opens it; swarmtrack report recomputes the report from it)",
+                    "run 1 at this multiple of real time (1: real time; 0: as fast as it computes); default 1 with "
+                    "--foxglove, else 0");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -186,11 +180,10 @@ int RunSimulateVideography(int argc, char** argv) {
   // --record / --foxglove: run 1 as the messages the distributed services would exchange (the
   // same encoders), into a file, a live view or both (the same channels).
   recording::VideographyRecorder recorder;
-  std::unique_ptr<recording::McapWriter> file;
-  std::unique_ptr<live::FoxgloveServer> server;
-  std::unique_ptr<recording::TeeSink> tee;
-  const bool recording = !record_path.empty() || live_view.enabled();
-  if (pace < 0.0) pace = live_view.enabled() ? 1.0 : 0.0;
+  RunSinks sinks;
+  const bool recording = sink_options.any();
+  const double pace = sink_options.Pace();
+  const std::string& record_path = sink_options.record_path;
   if (recording) {
     recording::VideographyRunInfo info;
     info.command = "simulate";
@@ -202,28 +195,8 @@ int RunSimulateVideography(int argc, char** argv) {
     info.sets = sets;
     info.trial = 0;
     info.duration_s = duration_s;
-    std::vector<recording::MessageSink*> sinks;
-    if (!record_path.empty()) {
-      recording::WriterOptions wo;
-      recording::ParseCompression(record_compression, &wo.compression);
-      file = std::make_unique<recording::McapWriter>();
-      if (const core::Status opened = file->Open(record_path, wo); !opened.ok()) {
-        std::cerr << "swarmtrack simulate: --record: " << opened.error().message << "\n";
-        return 1;
-      }
-      sinks.push_back(file.get());
-    }
-    if (live_view.enabled()) {
-      server = StartLiveView("simulate", live_view);
-      if (!server) return 1;
-      sinks.push_back(server.get());
-    }
-    recording::MessageSink* sink = sinks.front();
-    if (sinks.size() > 1) {
-      tee = std::make_unique<recording::TeeSink>(sinks);
-      sink = tee.get();
-    }
-    if (const core::Status opened = recorder.Open(sink, sc, info); !opened.ok()) {
+    if (!OpenRunSinks("simulate", sink_options, &sinks)) return 1;
+    if (const core::Status opened = recorder.Open(sinks.sink, sc, info); !opened.ok()) {
       std::cerr << "swarmtrack simulate: --record: " << opened.error().message << "\n";
       return 1;
     }
@@ -233,7 +206,7 @@ int RunSimulateVideography(int argc, char** argv) {
       return 1;
     }
     recorder.PutAssignment(*assignment, 0, {});
-    if (server) WaitForLiveViewer("simulate", live_view, *server);
+    if (sinks.server) WaitForLiveViewer("simulate", sink_options.live_view, *sinks.server);
   }
   std::vector<vg::TrialResult> results;
   report::ProgressBar bar("simulate " + sc.name, runs, !quiet);
@@ -269,14 +242,9 @@ int RunSimulateVideography(int argc, char** argv) {
       std::cerr << "swarmtrack simulate: --record: " << closed.error().message << "\n";
       return 1;
     }
-    if (server) {
-      const live::ServerStats st = server->stats();
-      std::cout << "live view           " << st.messages_sent << " messages to " << st.clients_connected
-                << " clients (" << st.messages_dropped << " dropped to slow clients) of " << st.messages_in
-                << " produced\n";
-    }
-    if (file) {
-      const recording::Statistics& st = file->statistics();
+    if (sinks.server) PrintLiveViewStats(std::cout, *sinks.server);
+    if (sinks.file) {
+      const recording::Statistics& st = sinks.file->statistics();
       std::cout << "recording           " << record_path << " (run 1, " << recorder.steps_written() << " steps, "
                 << st.message_count << " messages on " << st.channel_count << " channels, " << st.chunk_count
                 << " chunks)\n";
