@@ -110,7 +110,9 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
       if (!estimates_w.Write(ch::EncodeEstimate(id, static_cast<std::uint32_t>(j), step, cfg.dt_s, est[j], ++seq)).ok())
         return (std::cerr << kName << ": write failed at step " << k << "\n", 1);
     }
-    const ch::SensingOutcome outcome = ch::EvaluateSensing(cfg, truth, position, est);
+    // The metrics on the true targets only go to --out: without it the error is all that is used.
+    const ch::SensingOutcome outcome =
+        csv.is_open() ? ch::EvaluateSensing(cfg, truth, position, est) : ch::ScoreEstimates(truth, est);
     worst_err = std::max(worst_err, outcome.max_geolocation_error_m);
     for (std::size_t i = 0; i < cam_w.size(); ++i) {
       ObservationPacket o;
@@ -134,7 +136,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
     vs.yaw_rad = 0.0;
     vs.mode = protocol::FlightMode::kTrack;
     (void)state_w->Write(vs);
-    if (csv) {
+    if (csv.is_open()) {
       csv << k << "," << Fmt(position.x()) << "," << Fmt(position.y()) << "," << Fmt(position.z()) << ","
           << outcome.geolocated << "," << outcome.tracking << "," << Fmt(outcome.max_geolocation_error_m) << ","
           << Fmt(outcome.truth_metrics.mean_j) << "," << Fmt(outcome.truth_metrics.max_j) << "\n";

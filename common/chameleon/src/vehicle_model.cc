@@ -494,10 +494,8 @@ ControlOutput ControlStep(const VehicleConfig& config, std::size_t target_count,
   return out;
 }
 
-SensingOutcome EvaluateSensing(const VehicleConfig& config, const std::vector<Vec3>& truth, const Vec3& position,
-                               const std::vector<TargetEstimate>& estimates) {
+SensingOutcome ScoreEstimates(const std::vector<Vec3>& truth, const std::vector<TargetEstimate>& estimates) {
   SWARMTRACK_CHECK(estimates.size() == truth.size(), "one estimate per true target");
-  SWARMTRACK_CHECK(config.base.focal_m.size() >= truth.size(), "one focal length per true target in config.base");
   SensingOutcome out;
   for (std::size_t j = 0; j < estimates.size(); ++j) {
     if (!estimates[j].valid()) continue;
@@ -505,6 +503,13 @@ SensingOutcome EvaluateSensing(const VehicleConfig& config, const std::vector<Ve
     out.tracking += estimates[j].source == EstimateSource::kTracking ? 1 : 0;
     out.max_geolocation_error_m = std::max(out.max_geolocation_error_m, (estimates[j].position - truth[j]).norm());
   }
+  return out;
+}
+
+SensingOutcome EvaluateSensing(const VehicleConfig& config, const std::vector<Vec3>& truth, const Vec3& position,
+                               const std::vector<TargetEstimate>& estimates) {
+  SWARMTRACK_CHECK(config.base.focal_m.size() >= truth.size(), "one focal length per true target in config.base");
+  SensingOutcome out = ScoreEstimates(truth, estimates);
   PositioningProblem truth_problem = config.base;
   truth_problem.targets = truth;
   out.truth_metrics = Summarise(EvaluateTargets(truth_problem, position));

@@ -231,6 +231,12 @@ TEST(ChameleonVehicle, SensingOutcomeCountsAndScoresTheValidEstimates) {
   const SensingOutcome moved_vehicle = EvaluateSensing(c, truth, Vec3(80.0, 2.0, 60.0), est);
   EXPECT_NE(moved_vehicle.truth_metrics.max_j, o.truth_metrics.max_j);
   EXPECT_TRUE(std::isfinite(o.truth_metrics.mean_j) && o.truth_metrics.mean_j > 0.0);
+  // The cheap part alone: the same counts and error, no metrics.
+  const SensingOutcome scored = ScoreEstimates(truth, est);
+  EXPECT_EQ(scored.geolocated, moved_estimate.geolocated);
+  EXPECT_EQ(scored.tracking, moved_estimate.tracking);
+  EXPECT_EQ(scored.max_geolocation_error_m, moved_estimate.max_geolocation_error_m);
+  EXPECT_NEAR(scored.max_geolocation_error_m, 20.0, 1e-12);
 }
 
 TargetReport Report(VehicleId source, Vec2 p, Mat2 cov, std::int64_t stamp_ns = 0) {

@@ -150,6 +150,10 @@ struct SensingOutcome {
 /// `truth`, and the vehicle's position on the true targets (EvaluateTargets over config.base).
 SensingOutcome EvaluateSensing(const VehicleConfig& config, const std::vector<Vec3>& truth, const Vec3& position,
                                const std::vector<TargetEstimate>& estimates);
+/// EvaluateSensing's cheap part: the estimates' counts and error against `truth`, without the
+/// metrics (truth_metrics left default), for a caller that needs no more (the sensing service
+/// without --out): the metrics' target evaluation is most of a step's scoring.
+SensingOutcome ScoreEstimates(const std::vector<Vec3>& truth, const std::vector<TargetEstimate>& estimates);
 
 /// Step 3: moves the body towards the setpoint (speed limit), re-aims every gimbal at its
 /// target's predicted position from the new pose and moves its joints towards that command by at
