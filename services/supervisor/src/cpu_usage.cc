@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -83,7 +84,9 @@ RunCpuWindow RunCpuMeter::Window() const {
   w.wall_s = std::chrono::duration<double>(last_->at - first_->at).count();
   w.processes_cpu_s = last_->cpu_s - first_->cpu_s;
   const double total = last_->host.total_s - first_->host.total_s;
-  w.host_busy_fraction = total > 0 ? (last_->host.busy_s - first_->host.busy_s) / total : 0.0;
+  // Clamped: the kernel's idle time (NO_HZ accounting) is not quite monotonic, so over a short
+  // window of a busy host busy can exceed the total by a tick.
+  w.host_busy_fraction = total > 0 ? std::clamp((last_->host.busy_s - first_->host.busy_s) / total, 0.0, 1.0) : 0.0;
   w.cores = static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN));
   return w;
 }
