@@ -31,6 +31,14 @@ include(SwarmtrackHelpers)
 include(GNUInstallDirs)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# Under ASan (__SANITIZE_ADDRESS__) Eigen 3.4 stops trusting glibc's 16-byte malloc alignment and
+# allocates with an offset of its own. The Debian libraries that share Eigen's templates with us
+# (OMPL, Ceres) were built without ASan and free such memory with free(): our executables export
+# their copies of those templates, OMPL uses them, and ASan stops at a bad-free in its projection's
+# destructor (videography roadmap). ASan's malloc aligns to 16 too; Eigen asserts it in Debug builds.
+if(SWARMTRACK_SANITIZE AND NOT SWARMTRACK_SANITIZE STREQUAL "thread")
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
 find_package(Threads REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <ompl/util/RandomNumbers.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 
 #include "swarmtrack/core/random.h"
@@ -235,6 +236,20 @@ TEST(Roadmap, PointAlongIsUniformInLength) {
   EXPECT_TRUE(PointAlong(p, 0.5).isApprox(Vec3(1, 1, 0)));
   EXPECT_EQ(PointAlong(p, 2.0), p.back());
   EXPECT_EQ(PointAlong({Vec3(2, 2, 2)}, 0.3), Vec3(2, 2, 2));
+}
+
+// OMPL's 3-D state space makes a random linear projection (an Eigen::MatrixXd) whose storage
+// OMPL frees itself. This binary copies a MatrixXd too, so it exports its own copy of Eigen's
+// assignment, which OMPL's projection then calls: under ASan without EIGEN_MALLOC_ALREADY_ALIGNED
+// (CMakeLists.txt) that copy allocated with Eigen's offset and OMPL's free() stopped the process.
+TEST(Roadmap, BuildsBesideThisBinarysOwnEigenAllocations) {
+  const Eigen::MatrixXd a = Eigen::MatrixXd::Identity(3, 2);
+  Eigen::MatrixXd b;
+  b = a;
+  EXPECT_EQ(b, a);
+  const auto map = Built(Roadmap::Build(PaperObstacles(), Volume()));
+  ASSERT_NE(map, nullptr);
+  EXPECT_GT(map->milestones(), 0u);
 }
 
 }  // namespace
