@@ -146,7 +146,11 @@ async function main() {
       closed = { code: event.code, reason: String(event.reason) };
       if (onClosed) onClosed();
     });
-    client.on("error", (e) => problems.push(`client error: ${e && e.message ? e.message : e}`));
+    // Before the first open an error is a refused attempt, which connectWithRetry retries until its
+    // deadline (a recorder started by launch listens after launch printed the URL; late under ASan).
+    client.on("error", (e) => {
+      if (wasOpen) problems.push(`client error: ${e && e.message ? e.message : e}`);
+    });
     client.on("serverInfo", (info) => {
       serverInfo = info;
     });
