@@ -16,12 +16,13 @@ add_test(NAME chameleon_launcher_script
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_chameleon.sh $<TARGET_FILE_DIR:swarmtrack-chameleon-sensing>
           ${PROJECT_SOURCE_DIR}/scenarios/chameleon/experiment1.toml cyclonedds 160 opt-minmax
           ${CMAKE_CURRENT_BINARY_DIR}/launcher-run)
-set_tests_properties(chameleon_launcher_script PROPERTIES LABELS integration TIMEOUT 60)
+set_tests_properties(chameleon_launcher_script PROPERTIES LABELS "integration;sanitize_dds" TIMEOUT 60)
 
-# `swarmtrack launch` on a chameleon scenario (domain 164), against the in-process model.
+# `swarmtrack launch` on a chameleon scenario (domain 164), against the in-process model. Also under
+# ASan (sanitize_dds: the chameleon services, ~8 s; the launcher script ~3 s).
 swarmtrack_add_test(NAME chameleon_launch_test
   SOURCES launch_test.cc
   DEPS swarmtrack::chameleon_vehicle nlohmann_json::nlohmann_json
-  LABELS integration
+  LABELS integration sanitize_dds
   TIMEOUT 60)
 add_dependencies(chameleon_launch_test swarmtrack swarmtrack-chameleon-sensing swarmtrack-chameleon-control)

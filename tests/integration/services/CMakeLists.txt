@@ -13,11 +13,12 @@ swarmtrack_add_test(NAME services_participant_test
   SOURCES participant_test.cc
   DEPS swarmtrack::service
   LABELS integration sanitize_thread)
-# In process, and the chameleon and videography services over Cyclone DDS (domain 201).
+# In process, and the chameleon and videography services over Cyclone DDS (domain 201); also under
+# ASan (sanitize_dds: the beat thread and those six services, ~25 s).
 swarmtrack_add_test(NAME services_heartbeat_test
   SOURCES heartbeat_test.cc
   DEPS swarmtrack::service
-  LABELS integration
+  LABELS integration sanitize_dds
   TIMEOUT 120)
 add_dependencies(services_heartbeat_test swarmtrack-chameleon-sensing swarmtrack-chameleon-control
   swarmtrack-videography-world swarmtrack-videography-planner swarmtrack-videography-sensing

@@ -21,7 +21,7 @@ swarmtrack_target_defaults(wire_capture)
 swarmtrack_add_test(NAME security_wire_test
   SOURCES wire_test.cc
   DEPS swarmtrack::transport
-  LABELS security network TIMEOUT 600)
+  LABELS security network sanitize_dds TIMEOUT 600)
 target_compile_definitions(security_wire_test PRIVATE SWARMTRACK_ATTACKER_PATH="$<TARGET_FILE:security_attacker>"
   SWARMTRACK_WIRE_CAPTURE_PATH="$<TARGET_FILE:wire_capture>")
 add_dependencies(security_wire_test swarmtrack security_attacker wire_capture)
