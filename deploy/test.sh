@@ -4,7 +4,8 @@
 #   werror   warnings-as-errors build, every test (unit, integration, fault; not the scale label)
 #   tidy     clang-tidy (.clang-tidy) over common/ and services/ with the werror build's flags
 #   asan     AddressSanitizer + UndefinedBehaviorSanitizer build with DDS: the unit tests, then the
-#            DDS tests labelled sanitize_dds (transport on both vendors, swarms under hostile input)
+#            DDS tests labelled sanitize_dds (transport on both vendors, swarms under hostile input, the
+#            live view, the chameleon and heartbeat services, the secured wire)
 #   tsan     ThreadSanitizer build of the transport and the bearing-only services: the tests
 #            labelled sanitize_thread (transport on every vendor) and two mixed-vendor launches
 #   bench    a short smoke run of the benchmarks
