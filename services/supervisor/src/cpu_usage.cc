@@ -1,9 +1,9 @@
 #include "swarmtrack/supervisor/cpu_usage.h"
 
+#include <dirent.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -12,7 +12,7 @@ namespace swarmtrack::supervisor {
 namespace {
 
 /// utime + stime (clock ticks) of /proc/PID/stat if its parent is `parent`.
-std::optional<double> CpuTicksIfChildOf(const std::filesystem::path& stat_path, pid_t parent) {
+std::optional<double> CpuTicksIfChildOf(const std::string& stat_path, pid_t parent) {
   std::ifstream in(stat_path);
   std::string line;
   if (!std::getline(in, line)) return std::nullopt;
@@ -36,18 +36,31 @@ std::optional<double> CpuTicksIfChildOf(const std::filesystem::path& stat_path, 
 
 }  // namespace
 
-double ChildrenCpuSeconds(pid_t parent) {
+ChildrenCpu ReadChildrenCpu(pid_t parent) {
   const double ticks_per_s = static_cast<double>(sysconf(_SC_CLK_TCK));
+  ChildrenCpu c;
   double ticks = 0.0;
-  std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator("/proc", ec)) {
-    const std::string name = entry.path().filename().string();
+  // readdir, not std::filesystem: processes come and go while /proc is listed, and an entry that
+  // vanished must only be skipped, never end the listing early (a partial sum).
+  DIR* proc = opendir("/proc");
+  if (proc == nullptr) return c;
+  std::string path;
+  while (const dirent* entry = readdir(proc)) {
+    const std::string name = entry->d_name;
     if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    path = "/proc/" + name + "/stat";
     // A process may end between the listing and the read: it is then simply not counted.
-    if (const auto t = CpuTicksIfChildOf(entry.path() / "stat", parent)) ticks += *t;
+    if (const auto t = CpuTicksIfChildOf(path, parent)) {
+      ticks += *t;
+      ++c.processes;
+    }
   }
-  return ticks_per_s > 0 ? ticks / ticks_per_s : 0.0;
+  closedir(proc);
+  c.cpu_s = ticks_per_s > 0 ? ticks / ticks_per_s : 0.0;
+  return c;
 }
+
+double ChildrenCpuSeconds(pid_t parent) { return ReadChildrenCpu(parent).cpu_s; }
 
 std::optional<HostCpuTime> ReadHostCpuTime() {
   std::ifstream in("/proc/stat");
@@ -69,7 +82,8 @@ void RunCpuMeter::Sample(std::uint64_t steps_done) {
   if (steps_done == 0) return;
   const auto host = ReadHostCpuTime();
   if (!host) return;
-  Point p{steps_done, clock_->Now(), ChildrenCpuSeconds(parent_), *host};
+  const ChildrenCpu children = ReadChildrenCpu(parent_);
+  Point p{steps_done, clock_->Now(), children.cpu_s, children.processes, *host};
   if (!first_) {
     first_ = p;
   } else {
@@ -79,7 +93,12 @@ void RunCpuMeter::Sample(std::uint64_t steps_done) {
 
 RunCpuWindow RunCpuMeter::Window() const {
   RunCpuWindow w;
-  if (!first_ || !last_ || last_->steps <= first_->steps) return w;
+  // A child that ended (or restarted) inside the window took its CPU time out of the sum: the
+  // window then says nothing rather than a CPU per step too low.
+  if (!first_ || !last_ || last_->steps <= first_->steps || last_->processes != first_->processes ||
+      last_->cpu_s < first_->cpu_s) {
+    return w;
+  }
   w.steps = last_->steps - first_->steps;
   w.wall_s = std::chrono::duration<double>(last_->at - first_->at).count();
   w.processes_cpu_s = last_->cpu_s - first_->cpu_s;

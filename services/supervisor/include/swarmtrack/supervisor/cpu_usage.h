@@ -18,6 +18,13 @@ namespace swarmtrack::supervisor {
 /// while the children run.
 double ChildrenCpuSeconds(pid_t parent);
 
+/// ChildrenCpuSeconds() and how many children it summed.
+struct ChildrenCpu {
+  double cpu_s = 0.0;
+  int processes = 0;
+};
+ChildrenCpu ReadChildrenCpu(pid_t parent);
+
 /// The host's CPU time since boot, summed over all cores (/proc/stat, line "cpu"), s.
 struct HostCpuTime {
   double busy_s = 0.0;   ///< user, nice, system, irq, softirq, steal
@@ -46,7 +53,8 @@ struct RunCpuWindow {
 
 /// Samples the children of `parent` and the host while a run goes on: the first Sample() with at
 /// least one step done opens the window, every later one moves its end. Sampling scans /proc (one
-/// read per process), so call it about once a second, not per step.
+/// read per process), so call it about once a second, not per step. A window in which the number
+/// of children changed (one ended or restarted: its CPU left the sum) is not valid.
 class RunCpuMeter {
  public:
   explicit RunCpuMeter(pid_t parent, const core::Clock& clock = core::SteadyClock::Instance());
@@ -58,6 +66,7 @@ class RunCpuMeter {
     std::uint64_t steps = 0;
     core::TimePoint at{};
     double cpu_s = 0.0;
+    int processes = 0;
     HostCpuTime host;
   };
   pid_t parent_;
