@@ -1134,7 +1134,9 @@ int RunLaunch(int argc, char** argv) {
     std::ifstream p(run_dir + "/progress");
     int done = 0;
     if (p >> done) bar.Update(done);
-    if (done > steps_shown && !world_done && (steps_shown == 0 || since_cpu_sample.ElapsedSeconds() >= 1.0)) {
+    // Not at the last step: the other processes may already have ended when the world reports it.
+    if (done > steps_shown && done < static_cast<int>(sc.steps()) && !world_done &&
+        (steps_shown == 0 || since_cpu_sample.ElapsedSeconds() >= 1.0)) {
       cpu_meter.Sample(static_cast<std::uint64_t>(done));
       since_cpu_sample.Restart();
       steps_shown = done;

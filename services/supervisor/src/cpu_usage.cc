@@ -86,7 +86,9 @@ void RunCpuMeter::Sample(std::uint64_t steps_done) {
   Point p{steps_done, clock_->Now(), children.cpu_s, children.processes, *host};
   if (!first_) {
     first_ = p;
-  } else {
+  } else if (p.processes == first_->processes && p.cpu_s >= first_->cpu_s) {
+    // A sample taken as the run ends (children already gone, their CPU out of the sum) or after a
+    // restart would make the window wrong: the window keeps the last sample of the same children.
     last_ = p;
   }
 }

@@ -76,5 +76,30 @@ TEST(RunCpuMeter, WindowOpensAtTheFirstStepAndCountsStepsBetweenSamples) {
   EXPECT_GT(w.cores, 0);
 }
 
+// As a launch ends, the world reports its last step after the other processes are gone: that
+// sample must not end the window (their CPU left the sum).
+TEST(RunCpuMeter, ASampleAfterAChildEndedDoesNotEndTheWindow) {
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    for (;;) {
+    }
+  }
+  RunCpuMeter meter(getpid());
+  meter.Sample(1);
+  const double start = ChildrenCpuSeconds(getpid());
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (ChildrenCpuSeconds(getpid()) < start + 0.05 && std::chrono::steady_clock::now() < deadline) {
+  }
+  meter.Sample(10);
+  kill(child, SIGKILL);
+  waitpid(child, nullptr, 0);
+  meter.Sample(20);
+  const RunCpuWindow w = meter.Window();
+  ASSERT_TRUE(w.valid()) << "the window closed on the sample without the child";
+  EXPECT_EQ(w.steps, 9U);
+  EXPECT_GT(w.processes_cpu_s, 0.0);
+}
+
 }  // namespace
 }  // namespace swarmtrack::supervisor

@@ -53,8 +53,9 @@ struct RunCpuWindow {
 
 /// Samples the children of `parent` and the host while a run goes on: the first Sample() with at
 /// least one step done opens the window, every later one moves its end. Sampling scans /proc (one
-/// read per process), so call it about once a second, not per step. A window in which the number
-/// of children changed (one ended or restarted: its CPU left the sum) is not valid.
+/// read per process), so call it about once a second, not per step. A sample whose number of
+/// children differs from the first one's (one ended or restarted: its CPU left the sum) does not
+/// move the end.
 class RunCpuMeter {
  public:
   explicit RunCpuMeter(pid_t parent, const core::Clock& clock = core::SteadyClock::Instance());
