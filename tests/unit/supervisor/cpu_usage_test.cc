@@ -10,6 +10,12 @@
 namespace swarmtrack::supervisor {
 namespace {
 
+/// Burns CPU until killed (a volatile store per turn: a loop without side effects may be assumed to end).
+[[noreturn]] void SpinForever() {
+  volatile unsigned long long turns = 0;
+  for (;;) turns = turns + 1;
+}
+
 TEST(RunCpuWindow, SpeedBoundIsSimulatedTimeOverCpuSpreadOnEveryCore) {
   RunCpuWindow w;
   w.steps = 600;
@@ -46,10 +52,7 @@ TEST(ChildrenCpuSeconds, CountsARunningChildOnly) {
   const double before = ChildrenCpuSeconds(getpid());
   const pid_t child = fork();
   ASSERT_GE(child, 0);
-  if (child == 0) {
-    for (;;) {
-    }
-  }
+  if (child == 0) SpinForever();
   // Waits for the child's CPU to show (ticks of 10 ms), at most 20 s of wall time.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   double seen = before;
@@ -81,10 +84,7 @@ TEST(RunCpuMeter, WindowOpensAtTheFirstStepAndCountsStepsBetweenSamples) {
 TEST(RunCpuMeter, ASampleAfterAChildEndedDoesNotEndTheWindow) {
   const pid_t child = fork();
   ASSERT_GE(child, 0);
-  if (child == 0) {
-    for (;;) {
-    }
-  }
+  if (child == 0) SpinForever();
   RunCpuMeter meter(getpid());
   meter.Sample(1);
   const double start = ChildrenCpuSeconds(getpid());
