@@ -1113,13 +1113,13 @@ int RunLaunch(int argc, char** argv) {
   bool world_done = false;
   int world_status = 0;
   CrashReporter crashes(run_dir);
-  // Wakes on every child event (the supervisor's SIGCHLD pipe) and on a signal; at most every
-  // 100 ms for the progress display.
   // The processes' CPU per step over the run (start-up and shutdown left out), sampled about once
   // a second: a scan of /proc, too costly per poll.
   supervisor::RunCpuMeter cpu_meter(getpid());
   core::Stopwatch since_cpu_sample;
-  int steps_shown = 0;
+  int steps_at_cpu_sample = 0;
+  // Wakes on every child event (the supervisor's SIGCHLD pipe) and on a signal; at most every
+  // 100 ms for the progress display.
   while (sup.Step(std::chrono::milliseconds(100))) {
     crashes.Report(sup);
     for (const auto& c : sup.States()) {
@@ -1134,12 +1134,12 @@ int RunLaunch(int argc, char** argv) {
     std::ifstream p(run_dir + "/progress");
     int done = 0;
     if (p >> done) bar.Update(done);
-    // Not at the last step: the other processes may already have ended when the world reports it.
-    if (done > steps_shown && done < static_cast<int>(sc.steps()) && !world_done &&
-        (steps_shown == 0 || since_cpu_sample.ElapsedSeconds() >= 1.0)) {
+    // (A sample as the run ends, the other processes already gone, does not end the meter's window.)
+    if (done > steps_at_cpu_sample && !world_done &&
+        (steps_at_cpu_sample == 0 || since_cpu_sample.ElapsedSeconds() >= 1.0)) {
       cpu_meter.Sample(static_cast<std::uint64_t>(done));
       since_cpu_sample.Restart();
-      steps_shown = done;
+      steps_at_cpu_sample = done;
     }
   }
   crashes.Report(sup);

@@ -60,8 +60,6 @@ ChildrenCpu ReadChildrenCpu(pid_t parent) {
   return c;
 }
 
-double ChildrenCpuSeconds(pid_t parent) { return ReadChildrenCpu(parent).cpu_s; }
-
 std::optional<HostCpuTime> ReadHostCpuTime() {
   std::ifstream in("/proc/stat");
   std::string label;
@@ -95,12 +93,8 @@ void RunCpuMeter::Sample(std::uint64_t steps_done) {
 
 RunCpuWindow RunCpuMeter::Window() const {
   RunCpuWindow w;
-  // A child that ended (or restarted) inside the window took its CPU time out of the sum: the
-  // window then says nothing rather than a CPU per step too low.
-  if (!first_ || !last_ || last_->steps <= first_->steps || last_->processes != first_->processes ||
-      last_->cpu_s < first_->cpu_s) {
-    return w;
-  }
+  // Sample() only moves the end to a sample of the same children (see there).
+  if (!first_ || !last_ || last_->steps <= first_->steps) return w;
   w.steps = last_->steps - first_->steps;
   w.wall_s = std::chrono::duration<double>(last_->at - first_->at).count();
   w.processes_cpu_s = last_->cpu_s - first_->cpu_s;

@@ -48,19 +48,19 @@ TEST(HostCpuTime, BusyIsPartOfTotalAndGrows) {
 }
 
 // A child that spins is counted while it runs; after it ended it is not (its time left /proc).
-TEST(ChildrenCpuSeconds, CountsARunningChildOnly) {
-  const double before = ChildrenCpuSeconds(getpid());
+TEST(ReadChildrenCpu, CountsARunningChildOnly) {
+  const double before = ReadChildrenCpu(getpid()).cpu_s;
   const pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) SpinForever();
   // Waits for the child's CPU to show (ticks of 10 ms), at most 20 s of wall time.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   double seen = before;
-  while (seen < before + 0.1 && std::chrono::steady_clock::now() < deadline) seen = ChildrenCpuSeconds(getpid());
+  while (seen < before + 0.1 && std::chrono::steady_clock::now() < deadline) seen = ReadChildrenCpu(getpid()).cpu_s;
   kill(child, SIGKILL);
   waitpid(child, nullptr, 0);
   EXPECT_GE(seen, before + 0.1) << "a spinning child's CPU never showed";
-  EXPECT_LT(ChildrenCpuSeconds(getpid()), seen) << "an ended child is still counted";
+  EXPECT_LT(ReadChildrenCpu(getpid()).cpu_s, seen) << "an ended child is still counted";
 }
 
 TEST(RunCpuMeter, WindowOpensAtTheFirstStepAndCountsStepsBetweenSamples) {
@@ -87,9 +87,9 @@ TEST(RunCpuMeter, ASampleAfterAChildEndedDoesNotEndTheWindow) {
   if (child == 0) SpinForever();
   RunCpuMeter meter(getpid());
   meter.Sample(1);
-  const double start = ChildrenCpuSeconds(getpid());
+  const double start = ReadChildrenCpu(getpid()).cpu_s;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (ChildrenCpuSeconds(getpid()) < start + 0.05 && std::chrono::steady_clock::now() < deadline) {
+  while (ReadChildrenCpu(getpid()).cpu_s < start + 0.05 && std::chrono::steady_clock::now() < deadline) {
   }
   meter.Sample(10);
   kill(child, SIGKILL);

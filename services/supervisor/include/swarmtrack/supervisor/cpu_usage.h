@@ -13,14 +13,11 @@
 
 namespace swarmtrack::supervisor {
 
-/// CPU time (user + system) used so far by the live children of process `parent`, s: every
-/// /proc/PID/stat whose parent is `parent`. A child that ended is no longer counted, so sample
-/// while the children run.
-double ChildrenCpuSeconds(pid_t parent);
-
-/// ChildrenCpuSeconds() and how many children it summed.
+/// CPU time (user + system) used so far by the live children of process `parent` and how many
+/// they are: every /proc/PID/stat whose parent is `parent`. A child that ended is no longer
+/// counted, so sample while the children run.
 struct ChildrenCpu {
-  double cpu_s = 0.0;
+  double cpu_s = 0.0;  ///< s
   int processes = 0;
 };
 ChildrenCpu ReadChildrenCpu(pid_t parent);
