@@ -419,9 +419,9 @@ int main(int argc, char** argv) {
       const bool cpu_bound =
           r.host_busy_fraction >= 0.9 && r.cpu_bound_speed_max > 0.0 && r.cpu_bound_speed_max < target;
       const bool stated_cpu_bound = r.dds == "fastdds" && r.vehicles == 12;
-      std::printf("  [%s] %s, %d vehicles: host %.0f %% busy, %.1f ms of CPU per step: at most %.2fx on %s (%s)\n",
+      std::printf("  [%s] %s, %d vehicles: host %.0f %% busy, %.1f ms of CPU per step: at most %.2fx on this host (%s)\n",
                   !stated_cpu_bound || cpu_bound ? "ok" : "FAILED", r.dds.c_str(), r.vehicles,
-                  100.0 * r.host_busy_fraction, r.cpu_ms_per_step, r.cpu_bound_speed_max, "this host",
+                  100.0 * r.host_busy_fraction, r.cpu_ms_per_step, r.cpu_bound_speed_max,
                   cpu_bound ? "CPU-bound: the target is out of reach at this CPU per step" : "not CPU-bound");
       met = met && (!stated_cpu_bound || cpu_bound);
     }
