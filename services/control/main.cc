@@ -38,11 +38,11 @@ class ControlService {
         lockstep_(t, {id_, transport::ProcessKind::kControl}),
         heartbeat_(t, {id_, transport::ProcessKind::kControl}) {
     if (args.radio_in_network) network_range_.emplace(t, id_, sc.radio.range_m);
-    transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
     Endpoints endpoints(t);
     estimates_ = endpoints.Reader<TargetEstimatePacket>(
-        {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, id_), .qos = std::nullopt});
-    states_ = endpoints.Reader<VehicleStatePacket>(data);
+        {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, id_),
+         .qos = StepDataReaderQos()});
+    states_ = endpoints.Reader<VehicleStatePacket>({.topic = std::nullopt, .qos = StepDataReaderQos()});
     setpoints_ = endpoints.Writer<SetpointPacket>();
     error_ = SetupError(endpoints, lockstep_, network_range_);
     if (!error_.empty()) return;
@@ -180,7 +180,8 @@ class ControlService {
     }
     auto own = states.find(id_);
     if (own == states.end()) {
-      std::cerr << "swarmtrack-control: no own state for step " << k << "\n";
+      std::cerr << "swarmtrack-control: no own state for step " << k << (all ? "" : " before the step's deadline")
+                << " (last vehicle_state rejected: " << states_->LastRejection() << ")\n";
       return;
     }
     const Vec3 gps = own->second.position;

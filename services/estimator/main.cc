@@ -96,14 +96,13 @@ class EstimatorService {
     if (args.radio_in_network) network_range_.emplace(t, id_, sc.radio.range_m);
     const auto placement = sim::InitialPlacement(sc, sim::RunSeed(sc.seed, 0));
     if (placement[id_].has_centre) estimator_.SetInitialCentre(placement[id_].centre);
-    transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
     Endpoints endpoints(t);
     obs_ = endpoints.Reader<ObservationPacket>(
-        {.topic = VehicleTopic(transport::MessageTraits<ObservationPacket>::kTopic, id_), .qos = std::nullopt});
-    states_ = endpoints.Reader<VehicleStatePacket>(data);
+        {.topic = VehicleTopic(transport::MessageTraits<ObservationPacket>::kTopic, id_), .qos = StepDataReaderQos()});
+    states_ = endpoints.Reader<VehicleStatePacket>({.topic = std::nullopt, .qos = StepDataReaderQos()});
     // Own packets are dropped in the transport (same participant), before counting.
-    consensus_ =
-        endpoints.Reader<ConsensusPacket>({.topic = std::nullopt, .qos = std::nullopt, .ignore_own_participant = true});
+    consensus_ = endpoints.Reader<ConsensusPacket>(
+        {.topic = std::nullopt, .qos = StepDataReaderQos(), .ignore_own_participant = true});
     out_ = endpoints.Writer<ConsensusPacket>();
     est_ = endpoints.Writer<TargetEstimatePacket>(
         {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, id_), .qos = std::nullopt});

@@ -30,9 +30,10 @@ class SensingService {
         heartbeat_(t, {id_, transport::ProcessKind::kSensing}) {
     transport::EndpointOptions data{.topic = std::nullopt, .qos = LockstepDataQos()};
     Endpoints endpoints(t);
-    truth_ = endpoints.Reader<GroundTruthPacket>();
+    truth_ = endpoints.Reader<GroundTruthPacket>({.topic = std::nullopt, .qos = StepDataReaderQos()});
     estimates_ = endpoints.Reader<TargetEstimatePacket>(
-        {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, id_), .qos = std::nullopt});
+        {.topic = VehicleTopic(transport::MessageTraits<TargetEstimatePacket>::kTopic, id_),
+         .qos = StepDataReaderQos()});
     obs_ = endpoints.Writer<ObservationPacket>(
         {.topic = VehicleTopic(transport::MessageTraits<ObservationPacket>::kTopic, id_), .qos = std::nullopt});
     state_ = endpoints.Writer<VehicleStatePacket>(data);

@@ -262,6 +262,12 @@ void WaitForStop() {
 
 transport::Qos LockstepDataQos() { return transport::QosFor(transport::QosClass::kExchange); }
 
+transport::Qos StepDataReaderQos() {
+  transport::Qos q = LockstepDataQos();
+  q.depth = kStepDataReaderDepth;
+  return q;
+}
+
 transport::Qos DeepReaderQos(transport::QosClass qos_class) {
   transport::Qos q = transport::QosFor(qos_class);
   q.depth = 32;

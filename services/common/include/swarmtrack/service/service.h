@@ -143,6 +143,15 @@ inline transport::Qos SharedEstimateQos() {
 /// depth is local to the reader; with the class depth, any other writer of the same key (a stale or
 /// hostile one) could push the legitimate sample of this step out of the reader before it is taken.
 transport::Qos DeepReaderQos(transport::QosClass qos_class);
+/// Keep-last depth per key of the services' readers of per-step data (vehicle_state, consensus,
+/// observation, target_estimate, ground_truth), 8x any writer's (32). A writer that matches a reader
+/// late delivers its whole transient-local history at once, up to its own depth per key; with a
+/// reader depth of 32 that burst (a hostile participant joining mid-run) pushed the genuine sample of
+/// the step out of the reader before it was taken, and the step went without it.
+constexpr std::int32_t kStepDataReaderDepth = 256;
+/// Reader-side QoS of per-step data: LockstepDataQos (the same writers match) with depth
+/// kStepDataReaderDepth.
+transport::Qos StepDataReaderQos();
 
 /// Deadline of one step of a process, from when it got the tick: `fraction` of the world's lease
 /// (lockstep) or of dt (real time). The fractions grow along the data flow (sensing 0.2, estimator
