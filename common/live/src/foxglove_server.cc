@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <cstring>
 #include <deque>
+#include <future>
 #include <iostream>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -179,6 +180,18 @@ struct FoxgloveServer::Impl {
         std::to_string(c.dropped) + " dropped (slow reader)");
     clients.erase(it);
     stats.clients_now = clients.size();
+  }
+
+  // I/O thread only: whether every client's queue and websocketpp's send buffer are empty.
+  bool Drained() {
+    std::lock_guard<std::mutex> lock(mu);
+    for (auto& [hdl, c] : clients) {
+      if (!c.queue.empty()) return false;
+      std::error_code ec;
+      auto con = ws.get_con_from_hdl(hdl, ec);
+      if (!ec && con && con->get_buffered_amount() > 0) return false;
+    }
+    return true;
   }
 
   void Reject(const Hdl& hdl, Client& c, const std::string& why) {
@@ -442,16 +455,14 @@ core::Status FoxgloveServer::Close() {
   core::Clock& clock = core::SteadyClock::Instance();
   const core::TimePoint deadline = clock.Now() + core::Seconds(m.options.flush_timeout_s);
   for (;;) {
-    bool empty = true;
-    {
-      std::lock_guard<std::mutex> lock(m.mu);
-      for (auto& [hdl, c] : m.clients) {
-        std::error_code ec;
-        auto con = m.ws.get_con_from_hdl(hdl, ec);
-        if (!c.queue.empty() || (!ec && con && con->get_buffered_amount() > 0)) empty = false;
-      }
-    }
-    if (empty || clock.Now() >= deadline) break;
+    // Asked on the I/O thread: websocketpp changes a connection's buffered amount there (when a
+    // write starts) without a lock we could take, so it cannot be read from this thread.
+    auto answer = std::make_shared<std::promise<bool>>();
+    std::future<bool> drained = answer->get_future();
+    asio::post(m.ws.get_io_service(), [&m, answer] { answer->set_value(m.Drained()); });
+    // A stopped I/O loop never answers: then the deadline ends the wait.
+    const bool answered = drained.wait_until(deadline) == std::future_status::ready;
+    if (!answered || drained.get() || clock.Now() >= deadline) break;
     clock.SleepFor(std::chrono::milliseconds(10));  // polling the I/O thread's progress
   }
   asio::post(m.ws.get_io_service(), [&m] {
