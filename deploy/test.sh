@@ -5,7 +5,7 @@
 #   tidy     clang-tidy (.clang-tidy) over common/ and services/ with the werror build's flags
 #   asan     AddressSanitizer + UndefinedBehaviorSanitizer build with DDS: the unit tests, then the
 #            DDS tests labelled sanitize_dds (transport on both vendors, swarms under hostile input, the
-#            live view, the chameleon and heartbeat services, the secured wire)
+#            live view, the chameleon and heartbeat services, the secured wire, DDS Security)
 #   tsan     ThreadSanitizer build of the transport and the bearing-only services: the tests
 #            labelled sanitize_thread (transport on every vendor) and two mixed-vendor launches
 #   bench    a short smoke run of the benchmarks
@@ -112,6 +112,9 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$asan_reports/
 # Not the `heavy` label (the MPC and the in-process videography flight: Ceres solves by the
 # thousand, minutes each under ASan on 2 cores): ctest --test-dir build-ci/asan -L heavy by hand.
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:log_path=$asan_reports/asan"
+# deploy/lsan.supp: leaks inside Fast DDS only, each with its reason (a refused secured participant's
+# identity handle); print_suppressions=0, else the list of used ones is a report file of its own.
+export LSAN_OPTIONS="suppressions=$PWD/deploy/lsan.supp:print_suppressions=0"
 san_rc=0
 run_ctest "$root/asan" -L unit -LE heavy --timeout 900 || san_rc=$?
 check_sanitizer_reports "$asan_reports" || san_rc=1
@@ -124,7 +127,7 @@ export ASAN_OPTIONS="$ASAN_OPTIONS:new_delete_type_mismatch=0"
 run_ctest "$root/asan" -L sanitize_dds --timeout 900 || san_rc=$?
 check_sanitizer_reports "$asan_reports" || san_rc=1
 ((san_rc == 0)) || exit "$san_rc"
-unset ASAN_OPTIONS UBSAN_OPTIONS
+unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
 end asan
 
 # TSan: the transport tests on every vendor (the readers' pump threads, the vendors' listener

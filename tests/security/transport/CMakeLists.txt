@@ -2,7 +2,8 @@ if(NOT (SWARMTRACK_WITH_DDS AND EXISTS ${PROJECT_SOURCE_DIR}/idl/CMakeLists.txt)
   return()
 endif()
 
-# DDS Security: identities, permissions and attackers on every vendor pair (label security).
+# DDS Security: identities, permissions and attackers on every vendor pair (label security; and
+# sanitize_dds: ~25-40 s under ASan, with deploy/lsan.supp for Fast DDS's leak on a refused participant).
 find_package(OpenSSL REQUIRED)
 add_executable(security_attacker attacker.cc)
 target_link_libraries(security_attacker PRIVATE swarmtrack::transport)
@@ -10,7 +11,7 @@ swarmtrack_target_defaults(security_attacker)
 swarmtrack_add_test(NAME security_test
   SOURCES security_test.cc
   DEPS swarmtrack::transport OpenSSL::Crypto
-  LABELS security integration TIMEOUT 900)
+  LABELS security integration sanitize_dds TIMEOUT 900)
 target_compile_definitions(security_test PRIVATE SWARMTRACK_ATTACKER_PATH="$<TARGET_FILE:security_attacker>")
 add_dependencies(security_test swarmtrack security_attacker)  # bin/swarmtrack-security-init is copied with swarmtrack
 
