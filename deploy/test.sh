@@ -6,8 +6,9 @@
 #   asan     AddressSanitizer + UndefinedBehaviorSanitizer build with DDS: the unit tests, then the
 #            DDS tests labelled sanitize_dds (transport on both vendors, swarms under hostile input, the
 #            live view, the chameleon and heartbeat services, the secured wire, DDS Security)
-#   tsan     ThreadSanitizer build of the transport and the bearing-only services: the tests
-#            labelled sanitize_thread (transport on every vendor) and two mixed-vendor launches
+#   tsan     ThreadSanitizer build of the transport, the services and the CLI: the tests labelled
+#            sanitize_thread (transport on every vendor, the live view) and short launches of the
+#            bearing-only, chameleon and videography services
 #   bench    a short smoke run of the benchmarks
 # A test that skipped (GTEST_SKIP) shows as skipped in CTest; every stage says how many did, and why.
 # Assumes deploy/install-deps.sh has run. Usage: deploy/test.sh [BUILD_ROOT]
@@ -131,14 +132,19 @@ unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
 end asan
 
 # TSan: the transport tests on every vendor (the readers' pump threads, the vendors' listener
-# threads calling ours) and the bearing-only services in two launches (mixed vendors: lockstep,
-# and real time with an emulated radio delay, where every reader runs a pump thread). Only those
-# targets are built; the launcher is the werror build's (it only supervises the services).
+# threads calling ours), the live view tests (the Foxglove server's I/O thread in simulate, replay
+# and a launch's recorder, watched by the reference client), and short launches: the bearing-only
+# services (mixed vendors: lockstep, and real time with an emulated radio delay, where every reader
+# runs a pump thread), the chameleon pair (each vendor, and beside a bearing-only swarm) and a
+# videography flight (mixed, real time, radio loss). Only those targets are built; the launcher is
+# the werror build's (it only supervises), the recorder the TSan CLI (launch runs bin-dir's).
 begin tsan
 cmake -S . -B "$root/tsan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DSWARMTRACK_WERROR=ON -DSWARMTRACK_SANITIZE=thread -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
-tsan_services=(swarmtrack-world swarmtrack-sensing swarmtrack-estimator swarmtrack-control)
+tsan_services=(swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator swarmtrack-control
+  swarmtrack-chameleon-sensing swarmtrack-chameleon-control swarmtrack-videography-planner
+  swarmtrack-videography-world swarmtrack-videography-sensing swarmtrack-videography-drone)
 mapfile -t tsan_targets < <(python3 deploy/ci-targets.py "$root/tsan" --tests-only -L sanitize_thread)
 cmake --build "$root/tsan" -j "$jobs" --target "${tsan_targets[@]}" "${tsan_services[@]}"
 tsan_reports="$(cd "$root/tsan" && pwd)/sanitizer-reports"
@@ -151,18 +157,38 @@ export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 ignore_noninstrumen
 san_rc=0
 run_ctest "$root/tsan" -L sanitize_thread --timeout 900 || san_rc=$?
 tsan_dir="$(cd "$root/tsan" && pwd)"
+# tsan_launch NAME SCENARIO ARGS...: one `swarmtrack launch` of the TSan services (NAME, or
+# TSAN_PREFIX, goes into the topic prefix: letters, digits and _ only, as Cyclone DDS wants).
 tsan_launch() {
-  local name="$1"
-  shift
-  echo "-- tsan launch $name: $*"
-  "$root/werror/bin/swarmtrack" launch scenarios/paper/tracking-eight.toml --quiet --dds mixed \
-    --bin-dir "$tsan_dir/bin" --run-dir "$tsan_dir/launch-$name" --prefix "tsan$$$name/" "$@" \
-    >"$tsan_dir/launch-$name.out" 2>&1 ||
+  local name="$1" scenario="$2" prefix="${TSAN_PREFIX:-$1}"
+  shift 2
+  echo "-- tsan launch $name: $scenario $*"
+  local t0=$SECONDS
+  "$root/werror/bin/swarmtrack" launch "$scenario" --bin-dir "$tsan_dir/bin" --run-dir "$tsan_dir/launch-$name" \
+    --prefix "tsan$$$prefix/" "$@" >"$tsan_dir/launch-$name.out" 2>&1 ||
     { cat "$tsan_dir/launch-$name.out"; echo "tsan launch $name failed (logs: $tsan_dir/launch-$name)"; return 1; }
+  echo "   $name: $((SECONDS - t0)) s"
 }
-tsan_launch lockstep --domain 230 --set vehicles=3 --set duration_s=5 --set metrics.steady_after_s=2 || san_rc=1
-tsan_launch realtime --domain 231 --realtime --set vehicles=3 --set duration_s=5 --set metrics.steady_after_s=2 \
-  --set dt_s=0.25 --set radio.delay_s=0.02 --set radio.delay_jitter_s=0.005 --set radio.delay_per_m_s=1e-5 || san_rc=1
+eight=scenarios/paper/tracking-eight.toml
+tsan_launch lockstep "$eight" --quiet --dds mixed --domain 230 --set vehicles=3 --set duration_s=5 \
+  --set metrics.steady_after_s=2 || san_rc=1
+tsan_launch realtime "$eight" --quiet --dds mixed --domain 231 --realtime --set vehicles=3 --set duration_s=5 \
+  --set metrics.steady_after_s=2 --set dt_s=0.25 --set radio.delay_s=0.02 --set radio.delay_jitter_s=0.005 \
+  --set radio.delay_per_m_s=1e-5 || san_rc=1
+# The chameleon pair on each vendor (200 steps, paced by their messages: ~1 s each).
+tsan_launch chameleon_fastdds scenarios/chameleon/experiment1.toml --quiet --dds fastdds --domain 220 || san_rc=1
+tsan_launch chameleon_cyclonedds scenarios/chameleon/experiment1.toml --quiet --dds cyclonedds --domain 222 || san_rc=1
+# A chameleon (Cyclone) taking a bearing-only swarm's estimate (Fast DDS) on one domain: its control's
+# peer reader (--peers); the chameleon first, its lease is how long it waits for the swarm.
+TSAN_PREFIX=shared tsan_launch shared_chameleon scenarios/chameleon/shared-eight.toml --quiet --dds cyclonedds \
+  --domain 221 --vehicle 9 --peers 0:0 --lease 30 &
+shared_pid=$!
+TSAN_PREFIX=shared tsan_launch shared_swarm "$eight" --quiet --dds fastdds --domain 221 --set vehicles=3 \
+  --set duration_s=30 --set metrics.steady_after_s=2 || san_rc=1
+wait "$shared_pid" || san_rc=1
+# A videography flight in real time, mixed vendors, 40 % radio loss (4 s of flight, ~20 s in all).
+tsan_launch videography tests/integration/videography/converging-shots.toml --dds mixed --domain 223 --realtime \
+  --loss 0.4 --duration 4 --set mpc.max_wall_s=0.04 || san_rc=1
 check_sanitizer_reports "$tsan_reports" || san_rc=1
 ((san_rc == 0)) || exit "$san_rc"
 unset TSAN_OPTIONS
