@@ -14,6 +14,10 @@ swarmtrack_add_test(NAME security_test
   LABELS security integration sanitize_dds TIMEOUT 900)
 target_compile_definitions(security_test PRIVATE SWARMTRACK_ATTACKER_PATH="$<TARGET_FILE:security_attacker>")
 add_dependencies(security_test swarmtrack security_attacker)  # bin/swarmtrack-security-init is copied with swarmtrack
+# Under ASan: full malloc stacks (the slow unwinder), else a leak inside Fast DDS's handshake stops at
+# libcrypto (no frame pointers) and deploy/lsan.supp's Fast DDS frame cannot match it. Appended to
+# the stage's LSAN_OPTIONS as ":fast_unwind_on_malloc=0"; no effect without LeakSanitizer.
+set_tests_properties(security_test PROPERTIES ENVIRONMENT_MODIFICATION "LSAN_OPTIONS=string_append::fast_unwind_on_malloc=0")
 
 # What the wire shows across two network namespaces (labels security, network; root, else skipped):
 # the marker written in the clear is in a capture, never when secured.
