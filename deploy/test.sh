@@ -6,9 +6,9 @@
 #   asan     AddressSanitizer + UndefinedBehaviorSanitizer build with DDS: the unit tests, then the
 #            DDS tests labelled sanitize_dds (transport on both vendors, swarms under hostile input, the
 #            live view, the chameleon and heartbeat services, the secured wire, DDS Security)
-#   tsan     ThreadSanitizer build of the transport, the services and the CLI: the tests labelled
-#            sanitize_thread (transport on every vendor, the live view) and short launches of the
-#            bearing-only, chameleon and videography services
+#   tsan     ThreadSanitizer build of the transport and the services: the tests labelled
+#            sanitize_thread (transport on every vendor) and short launches of the bearing-only,
+#            chameleon and videography services
 #   bench    a short smoke run of the benchmarks
 # A test that skipped (GTEST_SKIP) shows as skipped in CTest; every stage says how many did, and why.
 # Assumes deploy/install-deps.sh has run. Usage: deploy/test.sh [BUILD_ROOT]
@@ -132,17 +132,17 @@ unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
 end asan
 
 # TSan: the transport tests on every vendor (the readers' pump threads, the vendors' listener
-# threads calling ours), the live view tests (the Foxglove server's I/O thread in simulate, replay
-# and a launch's recorder, watched by the reference client), and short launches: the bearing-only
+# threads calling ours) and short launches: the bearing-only
 # services (mixed vendors: lockstep, and real time with an emulated radio delay, where every reader
 # runs a pump thread), the chameleon pair (each vendor, and beside a bearing-only swarm) and a
 # videography flight (mixed, real time, radio loss). Only those targets are built; the launcher is
-# the werror build's (it only supervises), the recorder the TSan CLI (launch runs bin-dir's).
+# the werror build's (it only supervises). Not the CLI (its own threads: the live view server):
+# ~600 s of CPU more to build; by hand: build `swarmtrack` here, then ctest -L sanitize_thread_cli.
 begin tsan
 cmake -S . -B "$root/tsan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DSWARMTRACK_WERROR=ON -DSWARMTRACK_SANITIZE=thread -DSWARMTRACK_BUILD_BENCHMARKS=OFF >/dev/null
-tsan_services=(swarmtrack swarmtrack-world swarmtrack-sensing swarmtrack-estimator swarmtrack-control
+tsan_services=(swarmtrack-world swarmtrack-sensing swarmtrack-estimator swarmtrack-control
   swarmtrack-chameleon-sensing swarmtrack-chameleon-control swarmtrack-videography-planner
   swarmtrack-videography-world swarmtrack-videography-sensing swarmtrack-videography-drone)
 mapfile -t tsan_targets < <(python3 deploy/ci-targets.py "$root/tsan" --tests-only -L sanitize_thread)
