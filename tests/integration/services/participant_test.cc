@@ -1,9 +1,11 @@
 // The lockstep start-up handshake of service::Participant, in process: a process announces
 // "ready" only after it heard the world's standby tick, never because some other writer of the
-// clock topic (a tool, a hostile participant) made its matched-writer count look complete.
+// clock topic (a tool, a hostile participant) made its matched-writer count look complete. And the
+// services' reader QoS of per-step data: another writer's burst of one key keeps the genuine sample.
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <optional>
 #include <thread>
@@ -130,6 +132,44 @@ TEST(Endpoints, NameTheEndpointAndTheTransportsErrorOfTheFirstFailure) {
   const std::string why = endpoints.error();
   EXPECT_EQ(why.rfind("cannot create the reader of run7/shared: ", 0), 0U) << why;
   EXPECT_NE(why.find("topic exists with another type"), std::string::npos) << why;
+}
+
+/// Takes what `r` holds and says whether the sample of `sender` at `step` with `sequence` is among it.
+bool Holds(transport::Reader<protocol::VehicleStatePacket>& r, VehicleId sender, std::uint64_t step,
+           std::uint64_t sequence) {
+  auto got = r.Take();
+  if (!got.ok()) return false;
+  return std::any_of(got.value().begin(), got.value().end(), [&](const protocol::VehicleStatePacket& p) {
+    return p.header.sender == sender && p.step == step && p.header.sequence == sequence;
+  });
+}
+
+// A writer that matches a reader late delivers its whole transient-local history of a key at once
+// (up to its depth, LockstepDataQos's 32): with a reader of that depth the burst pushed the step's
+// genuine sample out before it was taken (services_fault_HostileWriter, ~1 run in 15 on a loaded host).
+TEST(StepDataReaderQos, AnotherWritersWholeHistoryOfAKeyKeepsTheGenuineSample) {
+  auto sensing = Make("sensing-1");
+  auto hostile = Make("hostile");
+  auto control = Make("control-1");
+  const transport::EndpointOptions class_depth{.topic = "step_data_qos_test", .qos = LockstepDataQos()};
+  const transport::EndpointOptions deep{.topic = "step_data_qos_test", .qos = StepDataReaderQos()};
+  auto reader = control->CreateReader<protocol::VehicleStatePacket>(deep).value();
+  auto shallow = control->CreateReader<protocol::VehicleStatePacket>(class_depth).value();
+  auto genuine = sensing->CreateWriter<protocol::VehicleStatePacket>(class_depth).value();
+  auto burst = hostile->CreateWriter<protocol::VehicleStatePacket>(class_depth).value();
+  protocol::VehicleStatePacket p;
+  p.header.sender = 1;
+  p.header.sequence = 8;
+  p.step = 7;
+  ASSERT_TRUE(genuine->Write(p).ok());
+  for (std::int32_t i = 0; i < LockstepDataQos().depth; ++i) {  // copies of older steps, as replayed
+    p.header.sequence = 1000 + static_cast<std::uint64_t>(i);
+    p.step = static_cast<std::uint64_t>(i % 7);
+    ASSERT_TRUE(burst->Write(p).ok());
+  }
+  EXPECT_TRUE(Holds(*reader, 1, 7, 8));
+  EXPECT_FALSE(Holds(*shallow, 1, 7, 8)) << "the class depth kept it: the burst no longer tests the depth";
+  EXPECT_GT(StepDataReaderQos().depth, 2 * LockstepDataQos().depth);
 }
 
 }  // namespace
