@@ -273,6 +273,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
                                {"solver_failures", failures}};
   std::cout << summary.dump() << "\n";
   if (tot.rejected > 0) std::cerr << kName << ": last rejection: " << reader.LastRejection() << "\n";
+  service::BoundTeardown(kName, 0);
   return 0;
 }
 

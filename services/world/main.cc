@@ -663,5 +663,7 @@ int main(int argc, char** argv) {
     std::cerr << "swarmtrack-world: " << w.error() << "\n";
     return 1;
   }
-  return w.Run();
+  const int rc = w.Run();
+  BoundTeardown("swarmtrack-world", rc);
+  return rc;
 }

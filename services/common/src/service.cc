@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <thread>
 
 #include "swarmtrack/core/check.h"
 #include "swarmtrack/core/clock.h"
@@ -452,6 +453,19 @@ void Trace(const std::string& who, const char* what, std::uint64_t step) {
   const auto us = std::chrono::duration_cast<std::chrono::microseconds>(service::Now().time_since_epoch()).count();
   std::fprintf(stderr, "TRACE %lld %s %s %llu\n", static_cast<long long>(us), who.c_str(), what,
                static_cast<unsigned long long>(step));
+}
+
+void BoundTeardown(const std::string& name, int exit_code, std::chrono::seconds limit) {
+  std::cout.flush();
+  std::cerr.flush();
+  std::thread([name, exit_code, limit] {
+    core::SteadyClock::Instance().SleepFor(limit);
+    std::fprintf(stderr,
+                 "%s: teardown (endpoints, DDS participant) did not end within %lld s: exiting with status %d\n",
+                 name.c_str(), static_cast<long long>(limit.count()), exit_code);
+    std::fflush(stderr);
+    std::_Exit(exit_code);
+  }).detach();
 }
 
 void WriteRunFile(const ServiceArgs& args, const std::string& file, const std::string& text) {

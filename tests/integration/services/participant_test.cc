@@ -4,6 +4,7 @@
 // services' reader QoS of per-step data: another writer's burst of one key keeps the genuine sample.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -132,6 +133,17 @@ TEST(Endpoints, NameTheEndpointAndTheTransportsErrorOfTheFirstFailure) {
   const std::string why = endpoints.error();
   EXPECT_EQ(why.rfind("cannot create the reader of run7/shared: ", 0), 0U) << why;
   EXPECT_NE(why.find("topic exists with another type"), std::string::npos) << why;
+}
+
+// A service whose teardown hangs (a vendor's participant deletion) still ends, with its status and a
+// line that says so, once its work is done.
+TEST(BoundTeardown, AHangingTeardownEndsWithTheRunsStatus) {
+  EXPECT_EXIT(
+      {
+        BoundTeardown("swarmtrack-test", 3, std::chrono::seconds(1));
+        for (;;) ::pause();  // a teardown that never returns
+      },
+      ::testing::ExitedWithCode(3), "swarmtrack-test: teardown .* did not end within 1 s: exiting with status 3");
 }
 
 /// Takes what `r` holds and says whether the sample of `sender` at `step` with `sequence` is among it.

@@ -428,6 +428,16 @@ void Trace(const std::string& who, const char* what, std::uint64_t step);
 /// Writes `j` to run_dir/file (no-op without a run dir).
 void WriteRunFile(const ServiceArgs& args, const std::string& file, const std::string& text);
 
+/// How long a service's teardown (its endpoints, then the DDS participant) may take after its work
+/// is done and reported.
+inline constexpr std::chrono::seconds kTeardownLimit{10};
+/// Called when a service's work is done, before its endpoints and transport are destroyed: flushes
+/// stdout and stderr (the summary line is written before anything can hang), and if the process is
+/// still alive `limit` later, says so on stderr and ends it with `exit_code`. A Fast DDS 2.9.1
+/// participant's deletion was seen to hang for good (once in ~1000 chameleon runs, after the run's
+/// last step and summary): that must not hang whoever waits for the process.
+void BoundTeardown(const std::string& name, int exit_code, std::chrono::seconds limit = kTeardownLimit);
+
 /// The whole main() of a vehicle service: parse the arguments, load the scenario, set up the
 /// transport, construct `Service(args, scenario, transport)` and run it. Exit status: 2 for bad
 /// arguments or configuration, 1 for a transport or start-up failure, else what Run() returns.
@@ -445,7 +455,9 @@ int RunVehicleService(int argc, char** argv, const std::string& name) {
     std::cerr << name << ": " << s.error() << "\n";
     return 1;
   }
-  return s.Run();
+  const int rc = s.Run();
+  BoundTeardown(name, rc);
+  return rc;
 }
 
 }  // namespace swarmtrack::service
