@@ -138,6 +138,7 @@ TEST(Endpoints, NameTheEndpointAndTheTransportsErrorOfTheFirstFailure) {
 // A service whose teardown hangs (a vendor's participant deletion) still ends, with its status and a
 // line that says so, once its work is done.
 TEST(BoundTeardown, AHangingTeardownEndsWithTheRunsStatus) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // a fresh child: the watchdog starts a thread after fork
   EXPECT_EXIT(
       {
         BoundTeardown("swarmtrack-test", 3, std::chrono::seconds(1));
