@@ -528,7 +528,12 @@ TEST(ServicesFault, EstimatorCrashAndRejoin) {
   bool dropped = false;
   bool rejoined = false;
   for (const auto& d : res["dropped"]) dropped = dropped || d.value("process", "") == "estimator-2";
-  for (const auto& d : res["rejoined"]) rejoined = rejoined || d.value("process", "") == "estimator-2";
+  std::uint64_t rejoined_at = 0;
+  for (const auto& d : res["rejoined"]) {
+    if (d.value("process", "") != "estimator-2") continue;
+    rejoined = true;
+    rejoined_at = std::max<std::uint64_t>(rejoined_at, d.value("step", 0U));
+  }
   EXPECT_TRUE(dropped) << res["dropped"];
   EXPECT_TRUE(rejoined) << res["rejoined"];
   // The others kept tracking while it was gone: team error (RMS over the vehicles with an
@@ -539,15 +544,32 @@ TEST(ServicesFault, EstimatorCrashAndRejoin) {
     ASSERT_TRUE(team[k].is_number()) << "step " << k;
     EXPECT_LT(team[k].get<double>(), 2.0) << "step " << k;
   }
-  // Re-convergence after the rejoin, asserted (it was opt-in, documented as failing): every vehicle,
-  // the restarted one too, tracks in the last quarter of the run as the team of a clean run does
-  // (0.21-0.23 m measured; the static stage alone gives ~0.43 m).
+  // Not dropped again after its last return.
+  for (const auto& d : res["dropped"]) {
+    if (d.value("process", "") == "estimator-2") {
+      EXPECT_LE(d.value("step", 0U), rejoined_at) << res["dropped"];
+    }
+  }
+  // Re-convergence after the rejoin, asserted (it was opt-in, documented as failing): over the last
+  // 100 steps every vehicle, the restarted one too, has an estimate and the team tracks as a clean
+  // run's does (RMS 0.18-0.19 m measured; one vehicle off by 1.9 m gives 1.3 m). The last 100 steps,
+  // not the last quarter: the world finds the restarted participant 0.1-2.5 s after it started (back
+  // at step 207-453 of 600 on a loaded host), and a return at step 453 leaves the quarter's first
+  // steps to the re-convergence.
   const json err = res["vehicle_error_end_m"];
   ASSERT_EQ(err.size(), 5U);
   for (std::size_t v = 0; v < 5; ++v) {
     ASSERT_TRUE(err[v].is_number()) << "vehicle " << v << " has no estimate at the end";
-    EXPECT_LT(err[v].get<double>(), 0.35) << "vehicle " << v << "; " << run.Where();
   }
+  const json team_end = res["team_error_m"];
+  ASSERT_GE(team_end.size(), 500U);
+  double sq = 0.0;
+  for (std::size_t k = team_end.size() - 100; k < team_end.size(); ++k) {
+    ASSERT_TRUE(team_end[k].is_number()) << "step " << k;
+    sq += team_end[k].get<double>() * team_end[k].get<double>() / 100.0;
+  }
+  EXPECT_LT(std::sqrt(sq), 0.3) << "team error over the last 100 steps (estimator-2 back at step " << rejoined_at
+                                << "); " << run.Where();
   const json c = run.Counters("", 2);  // written by the restarted estimator
   EXPECT_GT(c.value("steps", 0), 50);
 }
