@@ -498,7 +498,12 @@ TEST(ServicesFault, LossyEquivalenceCycloneDds) { CheckLossyEquivalence("cyclone
 TEST(ServicesFault, LossyEquivalenceMixed) { CheckLossyEquivalence("mixed", 52); }
 
 TEST(ServicesFault, EstimatorCrashAndRejoin) {
-  const std::vector<std::string> sets{"vehicles=5", "duration_s=30", "metrics.steady_after_s=10"};
+  // 45 s (900 steps): the restart is spawned at step >= 200 and the world finds the restarted
+  // participant 0.1-3.9 s later (back at step 207-486 measured, CI included: ~100 lockstep steps per
+  // second), so the last 100 steps come well after its return. Radio range 1 km: after its outage
+  // vehicle 2 flies another orbit phase, and with the paper's 60 m it ends out of range of everyone
+  // (then it holds its estimate: correct, but not what this test is about).
+  const std::vector<std::string> sets{"vehicles=5", "duration_s=45", "metrics.steady_after_s=10", "radio.range_m=1000"};
   LaunchRun run("crash", "cyclonedds", 175, "paper/tracking-eight.toml", sets, {"--lease", "1.0"});
   ClockWatch clock(st::Vendor::kCycloneDds, 175, run.prefix);
   ASSERT_TRUE(clock.WaitStep(100, 40s)) << run.Where();
@@ -552,10 +557,8 @@ TEST(ServicesFault, EstimatorCrashAndRejoin) {
   }
   // Re-convergence after the rejoin, asserted (it was opt-in, documented as failing): over the last
   // 100 steps every vehicle, the restarted one too, has an estimate and the team tracks as a clean
-  // run's does (RMS 0.18-0.19 m measured; one vehicle off by 1.9 m gives 1.3 m). The last 100 steps,
-  // not the last quarter: the world finds the restarted participant 0.1-2.5 s after it started (back
-  // at step 207-453 of 600 on a loaded host), and a return at step 453 leaves the quarter's first
-  // steps to the re-convergence.
+  // run's does (RMS 0.243 m measured in 3 runs; one vehicle off by 1.9 m gives 1.3 m). The last 100 steps, not the last
+  // quarter: a return at step 486 of 600 (a CI run) left the quarter's first steps to the re-convergence.
   const json err = res["vehicle_error_end_m"];
   ASSERT_EQ(err.size(), 5U);
   for (std::size_t v = 0; v < 5; ++v) {
