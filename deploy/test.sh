@@ -137,7 +137,7 @@ end asan
 # runs a pump thread), the chameleon pair (each vendor, and beside a bearing-only swarm) and a
 # videography flight (mixed, real time, radio loss). Only those targets are built; the launcher is
 # the werror build's (it only supervises). Not the CLI (its own threads: the live view server):
-# ~600 s of CPU more to build; by hand: build `swarmtrack` here, then ctest -L sanitize_thread_cli.
+# ~600 s of CPU more to build; by hand: build `swarmtrack` here, then ctest -L tsan_cli.
 begin tsan
 cmake -S . -B "$root/tsan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
