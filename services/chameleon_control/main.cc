@@ -273,8 +273,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, const ch::Chameleo
                                {"solver_failures", failures}};
   std::cout << summary.dump() << "\n";
   if (tot.rejected > 0) std::cerr << kName << ": last rejection: " << reader.LastRejection() << "\n";
-  service::BoundTeardown(kName, 0);
-  return 0;
+  return service::BoundTeardown(kName, 0);
 }
 
 }  // namespace

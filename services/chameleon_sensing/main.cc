@@ -180,8 +180,7 @@ int Run(const service::ServiceArgs& args, const Options& opt, ch::ChameleonScena
                                {"setpoints_stale", stale}};
   std::cout << summary.dump() << "\n";
   if (tot.rejected > 0) std::cerr << kName << ": last rejection: " << setpoints.LastRejection() << "\n";
-  service::BoundTeardown(kName, 0);
-  return 0;
+  return service::BoundTeardown(kName, 0);
 }
 
 }  // namespace

@@ -60,9 +60,8 @@ int Main(int argc, char** argv, const std::string& name, const std::string& role
               Body([&](const ServiceArgs& args, const VideographyOptions& opt, const vg::VideographyScenario& sc) {
                 auto t = MakeTransport(name, args);
                 if (!t) return 1;
-                const int rc = body(args, opt, sc, *t);
-                BoundTeardown(name, rc);  // the transport's teardown (the body's endpoints are gone)
-                return rc;
+                // The transport's teardown (the body's endpoints are gone by then).
+                return BoundTeardown(name, body(args, opt, sc, *t));
               }));
 }
 

@@ -663,7 +663,5 @@ int main(int argc, char** argv) {
     std::cerr << "swarmtrack-world: " << w.error() << "\n";
     return 1;
   }
-  const int rc = w.Run();
-  BoundTeardown("swarmtrack-world", rc);
-  return rc;
+  return BoundTeardown("swarmtrack-world", w.Run());
 }

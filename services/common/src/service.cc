@@ -263,15 +263,9 @@ void WaitForStop() {
 
 transport::Qos LockstepDataQos() { return transport::QosFor(transport::QosClass::kExchange); }
 
-transport::Qos StepDataReaderQos() {
-  transport::Qos q = LockstepDataQos();
-  q.depth = kStepDataReaderDepth;
-  return q;
-}
-
-transport::Qos DeepReaderQos(transport::QosClass qos_class) {
+transport::Qos DeepReaderQos(transport::QosClass qos_class, std::int32_t depth) {
   transport::Qos q = transport::QosFor(qos_class);
-  q.depth = 32;
+  q.depth = depth;
   return q;
 }
 
@@ -455,7 +449,7 @@ void Trace(const std::string& who, const char* what, std::uint64_t step) {
                static_cast<unsigned long long>(step));
 }
 
-void BoundTeardown(const std::string& name, int exit_code, std::chrono::seconds limit) {
+int BoundTeardown(const std::string& name, int exit_code, std::chrono::seconds limit) {
   std::cout.flush();
   std::cerr.flush();
   std::thread([name, exit_code, limit] {
@@ -466,6 +460,7 @@ void BoundTeardown(const std::string& name, int exit_code, std::chrono::seconds 
     std::fflush(stderr);
     std::_Exit(exit_code);
   }).detach();
+  return exit_code;
 }
 
 void WriteRunFile(const ServiceArgs& args, const std::string& file, const std::string& text) {

@@ -37,6 +37,7 @@
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -530,17 +531,18 @@ TEST(ServicesFault, EstimatorCrashAndRejoin) {
   const json res = run.Result();
   EXPECT_EQ(res.value("steps", 0), res.value("total_steps", 1));
   EXPECT_EQ(res.value("nan_estimates", 1), 0);
-  bool dropped = false;
-  bool rejoined = false;
-  for (const auto& d : res["dropped"]) dropped = dropped || d.value("process", "") == "estimator-2";
-  std::uint64_t rejoined_at = 0;
-  for (const auto& d : res["rejoined"]) {
-    if (d.value("process", "") != "estimator-2") continue;
-    rejoined = true;
-    rejoined_at = std::max<std::uint64_t>(rejoined_at, d.value("step", 0U));
-  }
-  EXPECT_TRUE(dropped) << res["dropped"];
-  EXPECT_TRUE(rejoined) << res["rejoined"];
+  // The step of estimator-2's last drop and last return, if any.
+  auto last_of = [](const json& events) {
+    std::optional<std::uint64_t> last;
+    for (const auto& d : events) {
+      if (d.value("process", "") == "estimator-2") last = std::max(last.value_or(0), d.value("step", std::uint64_t{0}));
+    }
+    return last;
+  };
+  const std::optional<std::uint64_t> dropped_at = last_of(res["dropped"]);
+  const std::optional<std::uint64_t> rejoined_at = last_of(res["rejoined"]);
+  EXPECT_TRUE(dropped_at) << res["dropped"];
+  EXPECT_TRUE(rejoined_at) << res["rejoined"];
   // The others kept tracking while it was gone: team error (RMS over the vehicles with an
   // estimate) between the drop (step 100 + 1 s lease) and the restart (step >= 200).
   const json team = res["team_error_m"];
@@ -550,10 +552,8 @@ TEST(ServicesFault, EstimatorCrashAndRejoin) {
     EXPECT_LT(team[k].get<double>(), 2.0) << "step " << k;
   }
   // Not dropped again after its last return.
-  for (const auto& d : res["dropped"]) {
-    if (d.value("process", "") == "estimator-2") {
-      EXPECT_LE(d.value("step", 0U), rejoined_at) << res["dropped"];
-    }
+  if (dropped_at && rejoined_at) {
+    EXPECT_LE(*dropped_at, *rejoined_at) << res["dropped"];
   }
   // Re-convergence after the rejoin, asserted (it was opt-in, documented as failing): over the last
   // 100 steps every vehicle, the restarted one too, has an estimate and the team tracks as a clean
@@ -571,8 +571,8 @@ TEST(ServicesFault, EstimatorCrashAndRejoin) {
     ASSERT_TRUE(team_end[k].is_number()) << "step " << k;
     sq += team_end[k].get<double>() * team_end[k].get<double>() / 100.0;
   }
-  EXPECT_LT(std::sqrt(sq), 0.3) << "team error over the last 100 steps (estimator-2 back at step " << rejoined_at
-                                << "); " << run.Where();
+  EXPECT_LT(std::sqrt(sq), 0.3) << "team error over the last 100 steps (estimator-2 back at step "
+                                << rejoined_at.value_or(0) << "); " << run.Where();
   const json c = run.Counters("", 2);  // written by the restarted estimator
   EXPECT_GT(c.value("steps", 0), 50);
 }

@@ -138,20 +138,22 @@ inline transport::Qos SharedEstimateQos() {
   q.durability = transport::Durability::kTransientLocal;
   return q;
 }
-/// Reader-side QoS of a topic whose class keeps few samples per key (commands: 1, clock: 4): the
-/// same reliability and durability (so it matches exactly the same writers) but keep-last 32. History
-/// depth is local to the reader; with the class depth, any other writer of the same key (a stale or
-/// hostile one) could push the legitimate sample of this step out of the reader before it is taken.
-transport::Qos DeepReaderQos(transport::QosClass qos_class);
+/// Reader-side QoS of a topic class with a deeper history: the same reliability and durability (so it
+/// matches exactly the same writers) but keep-last `depth` per key. History depth is local to the
+/// reader; with the class depth, any other writer of the same key (a stale or hostile one) could push
+/// the legitimate sample of this step out of the reader before it is taken. 32 for the classes that
+/// keep few samples per key (commands: 1, clock: 4).
+transport::Qos DeepReaderQos(transport::QosClass qos_class, std::int32_t depth = 32);
 /// Keep-last depth per key of the services' readers of per-step data (vehicle_state, consensus,
 /// observation, target_estimate, ground_truth), 8x any writer's (32). A writer that matches a reader
 /// late delivers its whole transient-local history at once, up to its own depth per key; with a
 /// reader depth of 32 that burst (a hostile participant joining mid-run) pushed the genuine sample of
 /// the step out of the reader before it was taken, and the step went without it.
 constexpr std::int32_t kStepDataReaderDepth = 256;
-/// Reader-side QoS of per-step data: LockstepDataQos (the same writers match) with depth
-/// kStepDataReaderDepth.
-transport::Qos StepDataReaderQos();
+/// Reader-side QoS of per-step data: DeepReaderQos of LockstepDataQos's class, kStepDataReaderDepth.
+inline transport::Qos StepDataReaderQos() {
+  return DeepReaderQos(transport::QosClass::kExchange, kStepDataReaderDepth);
+}
 
 /// Deadline of one step of a process, from when it got the tick: `fraction` of the world's lease
 /// (lockstep) or of dt (real time). The fractions grow along the data flow (sensing 0.2, estimator
@@ -435,8 +437,9 @@ inline constexpr std::chrono::seconds kTeardownLimit{10};
 /// stdout and stderr (the summary line is written before anything can hang), and if the process is
 /// still alive `limit` later, says so on stderr and ends it with `exit_code`. A Fast DDS 2.9.1
 /// participant's deletion was seen to hang for good (once in ~1000 chameleon runs, after the run's
-/// last step and summary): that must not hang whoever waits for the process.
-void BoundTeardown(const std::string& name, int exit_code, std::chrono::seconds limit = kTeardownLimit);
+/// last step and summary): that must not hang whoever waits for the process. Returns `exit_code`
+/// (`return BoundTeardown(name, Run());`).
+int BoundTeardown(const std::string& name, int exit_code, std::chrono::seconds limit = kTeardownLimit);
 
 /// The whole main() of a vehicle service: parse the arguments, load the scenario, set up the
 /// transport, construct `Service(args, scenario, transport)` and run it. Exit status: 2 for bad
@@ -455,9 +458,7 @@ int RunVehicleService(int argc, char** argv, const std::string& name) {
     std::cerr << name << ": " << s.error() << "\n";
     return 1;
   }
-  const int rc = s.Run();
-  BoundTeardown(name, rc);
-  return rc;
+  return BoundTeardown(name, s.Run());
 }
 
 }  // namespace swarmtrack::service
