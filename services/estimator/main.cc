@@ -235,16 +235,15 @@ class EstimatorService {
 
   /// Vehicle states are reliable: a sender this estimator stopped waiting for (out of the live set
   /// after a timeout) may still have states in repair when the stop tick comes. They are taken here
-  /// (at most kDrainS of wall time, until every sender's count reaches the best-served sender's), so
+  /// (at most kExitRepairLimit of wall time, until every sender's count reaches the best-served sender's), so
   /// the per-link "received" counts what DDS delivered, not how far the reader had drained at exit.
   /// Returns {"sender": samples that arrived here} (late steps, rejected by admission, count too).
   /// Not with --radio-range network: there a link carries only the steps it was in range.
   nlohmann::json DrainStates() {
-    constexpr double kDrainS = 2.0;
     nlohmann::json drained = nlohmann::json::object();
     if (network_range_) return drained;
     const auto before = states_->Counters();
-    const auto until = service::Now() + core::Seconds(kDrainS);
+    const auto until = service::Now() + kExitRepairLimit;
     auto behind = [&] {
       const auto c = states_->Counters();
       if (c.size() + 1 < n_) return true;  // a sender never heard at all

@@ -81,6 +81,9 @@ class SensingService {
     }
     heartbeat_.SetState(transport::ProcessState::kRunning);
     lockstep_.Run([this](const transport::ClockTickPacket& tick) { StepOnce(tick); });
+    // States lost on the wire and not yet resent die with this writer; the readers get them if it
+    // waits (the estimators drain late states as long).
+    if (!StopRequested()) AwaitAcknowledged("swarmtrack-sensing", "vehicle_state", *state_);
     heartbeat_.Stop();
     nlohmann::json j;
     j["vehicle"] = id_;

@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
+#include <set>
 
 #include "../../unit/transport/samples.h"
 #include "swarmtrack/test_support/support.h"
@@ -70,6 +72,57 @@ void RunInterop(Vendor local, Vendor remote, std::uint32_t domain) {
   ExpectEcho(**t, testing::MakeStepDone());
   EXPECT_EQ(probe.Terminate(), 0);
 }
+
+// A writer's wait for acknowledgments (the sensing's at exit, service::AwaitAcknowledged: states
+// still in repair die with their writer) holds while a matched reader has not acknowledged: the
+// reader's process (the echo) is stopped (SIGSTOP), so the wait times out (false); once it runs
+// again the wait returns true and every sample comes back. A wait that does not wait fails the
+// first check.
+void ExpectAcknowledgmentWait(Vendor vendor, std::uint32_t domain) {
+  const std::string prefix = "ack" + std::to_string(getpid()) + "/";
+  Child probe({SWARMTRACK_PROBE_PATH, "echo", "--vendor", ToString(vendor), "--domain", std::to_string(domain),
+               "--prefix", prefix, "--timeout-s", "120"});
+  ASSERT_TRUE(probe.started());
+  ASSERT_EQ(probe.ReadLine(30s), "READY");
+  TransportOptions o;
+  o.domain_id = domain;
+  o.topic_prefix = prefix;
+  o.shared_memory = false;
+  auto t = MakeTransport(vendor, o);
+  ASSERT_TRUE(t.ok()) << t.error().ToString();
+  const std::string topic(MessageTraits<ConsensusPacket>::kTopic);
+  auto w = (*t)->CreateWriter<ConsensusPacket>({.topic = "req/" + topic, .qos = std::nullopt});
+  auto r = (*t)->CreateReader<ConsensusPacket>({.topic = "rep/" + topic, .qos = std::nullopt});
+  ASSERT_TRUE(w.ok() && r.ok());
+  ASSERT_TRUE((*w)->WaitForReaders(1, 20s).value()) << "the echo's reader not discovered";
+  ASSERT_TRUE((*r)->WaitForWriters(1, 20s).value()) << "the echo's writer not discovered";
+  ASSERT_TRUE(probe.Signal(SIGSTOP));
+  constexpr VehicleId kSamples = 20;  // one per instance (the class keeps 32 per instance)
+  for (VehicleId v = 0; v < kSamples; ++v) {
+    ConsensusPacket p = testing::MakeConsensus();
+    p.header.sender = v;
+    ASSERT_TRUE((*w)->Write(p).ok());
+  }
+  const auto while_stopped = (*w)->WaitForAcknowledgments(1s);
+  ASSERT_TRUE(probe.Signal(SIGCONT));
+  const auto after = (*w)->WaitForAcknowledgments(10s);
+  ASSERT_TRUE(while_stopped.ok()) << while_stopped.error().ToString();
+  EXPECT_FALSE(while_stopped.value()) << "acknowledged by a reader whose process was stopped";
+  ASSERT_TRUE(after.ok()) << after.error().ToString();
+  EXPECT_TRUE(after.value()) << "not acknowledged within 10 s of the reader running again";
+  std::set<VehicleId> echoed;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (echoed.size() < kSamples && std::chrono::steady_clock::now() < deadline) {
+    auto got = (*r)->WaitTake(100ms);
+    ASSERT_TRUE(got.ok()) << got.error().ToString();
+    for (const auto& p : got.value()) echoed.insert(p.header.sender);
+  }
+  EXPECT_EQ(echoed.size(), kSamples) << "not every acknowledged sample reached the reader";
+  EXPECT_EQ(probe.Terminate(), 0);
+}
+
+TEST(TransportAcknowledgments, FastDdsWaitHoldsForAStoppedReader) { ExpectAcknowledgmentWait(Vendor::kFastDds, 93); }
+TEST(TransportAcknowledgments, CycloneWaitHoldsForAStoppedReader) { ExpectAcknowledgmentWait(Vendor::kCycloneDds, 94); }
 
 TEST(TransportInterop, FastDdsWritesCycloneEchoes) { RunInterop(Vendor::kFastDds, Vendor::kCycloneDds, 71); }
 TEST(TransportInterop, CycloneWritesFastDdsEchoes) { RunInterop(Vendor::kCycloneDds, Vendor::kFastDds, 72); }

@@ -183,6 +183,8 @@ Child::Child(Child&& o) noexcept : pid_(o.pid_), fd_(o.fd_), buf_(std::move(o.bu
   o.fd_ = -1;
 }
 
+bool Child::Signal(int signal) { return pid_ > 0 && kill(pid_, signal) == 0; }
+
 Child::~Child() {
   if (pid_ > 0) {
     kill(pid_, SIGKILL);

@@ -173,6 +173,12 @@ class CddsWriter final : public WriterBackend<T> {
   Result<bool> WaitForMatched(std::size_t count, std::chrono::nanoseconds timeout) override {
     return WaitStatus(waitset_, count, timeout, [&] { return Matched(); }, "wait matched " + topic_);
   }
+  Result<bool> WaitForAcknowledgments(std::chrono::nanoseconds timeout) override {
+    const dds_return_t rc = dds_wait_for_acks(writer_, static_cast<dds_duration_t>(ClampTimeout(timeout).count()));
+    if (rc == DDS_RETCODE_OK) return true;
+    if (rc == DDS_RETCODE_TIMEOUT) return false;
+    return CddsError("wait_for_acks " + topic_, rc);
+  }
 
  private:
   std::shared_ptr<Core> core_;

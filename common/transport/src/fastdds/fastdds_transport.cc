@@ -288,6 +288,17 @@ class FdsWriter final : public WriterBackend<T> {
   Result<bool> WaitForMatched(std::size_t count, std::chrono::nanoseconds timeout) override {
     return signals_.WaitMatched(count, timeout);
   }
+  Result<bool> WaitForAcknowledgments(std::chrono::nanoseconds timeout) override {
+    const std::int64_t ns = ClampTimeout(timeout).count();
+    const eprosima::fastrtps::Duration_t max_wait(static_cast<std::int32_t>(ns / 1'000'000'000),
+                                                  static_cast<std::uint32_t>(ns % 1'000'000'000));
+    const ReturnCode_t rc = writer_->wait_for_acknowledgments(max_wait);
+    if (rc == ReturnCode_t::RETCODE_OK) return true;
+    // Fast DDS 2.9.1 answers a timeout with RETCODE_ERROR (DataWriterImpl::wait_for_acknowledgments),
+    // not RETCODE_TIMEOUT; it has no other error there for an enabled writer.
+    if (rc == ReturnCode_t::RETCODE_TIMEOUT || rc == ReturnCode_t::RETCODE_ERROR) return false;
+    return FdsError("wait_for_acknowledgments " + topic_, Code(rc), "DataWriter::wait_for_acknowledgments");
+  }
 
  private:
   std::shared_ptr<Core> core_;

@@ -52,6 +52,9 @@ template <typename T>
 class WriterBackend : public EndpointBackend {
  public:
   virtual Status Write(const T& sample) = 0;
+  /// Blocks until every matched reliable reader acknowledged every sample written, or the timeout;
+  /// true if they all did. This default is for a transport that delivers as it writes.
+  virtual Result<bool> WaitForAcknowledgments(std::chrono::nanoseconds /*timeout*/) { return true; }
 };
 
 template <typename T>

@@ -229,6 +229,12 @@ class Writer {
   Result<bool> WaitForReaders(std::size_t count, std::chrono::nanoseconds timeout) {
     return backend_->WaitForMatched(count, timeout);
   }
+  /// Waits until every matched reliable reader acknowledged everything written (true), or the
+  /// timeout (false). A process calls it before it exits: samples still in repair (lost on the
+  /// wire, not yet resent) die with the writer, and the readers would never get them.
+  Result<bool> WaitForAcknowledgments(std::chrono::nanoseconds timeout) {
+    return backend_->WaitForAcknowledgments(timeout);
+  }
 
  private:
   std::unique_ptr<detail::WriterBackend<T>> backend_;

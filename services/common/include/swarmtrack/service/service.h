@@ -430,6 +430,27 @@ void Trace(const std::string& who, const char* what, std::uint64_t step);
 /// Writes `j` to run_dir/file (no-op without a run dir).
 void WriteRunFile(const ServiceArgs& args, const std::string& file, const std::string& text);
 
+/// How long, at the end of a run, a writer of reliable per-step data waits for its readers'
+/// acknowledgments (AwaitAcknowledged) and the estimator for vehicle states behind (its drain).
+/// Under heavy loss a sample may still be in repair when the stop tick comes; it dies with its
+/// writer (measured: 5 of 10 000 vehicle states never arrived at 50 % loss without the wait).
+inline constexpr std::chrono::seconds kExitRepairLimit{3};
+
+/// Waits up to `limit` until every matched reader acknowledged all `writer` wrote; says on stderr
+/// (with `name` and `topic`) when they did not, or the transport failed. Returns true if they did.
+template <typename T>
+bool AwaitAcknowledged(const std::string& name, const char* topic, transport::Writer<T>& writer,
+                       std::chrono::nanoseconds limit = kExitRepairLimit) {
+  const auto acked = writer.WaitForAcknowledgments(limit);
+  if (acked.ok() && acked.value()) return true;
+  std::cerr << name << ": " << topic << ": "
+            << (acked.ok() ? "not acknowledged by every reader within " +
+                                 std::to_string(std::chrono::duration<double>(limit).count()) + " s at exit"
+                           : "waiting for acknowledgments: " + acked.error().ToString())
+            << "\n";
+  return false;
+}
+
 /// How long a service's teardown (its endpoints, then the DDS participant) may take after its work
 /// is done and reported.
 inline constexpr std::chrono::seconds kTeardownLimit{10};

@@ -64,6 +64,8 @@ class Child {
   std::string ReadLine(std::chrono::milliseconds timeout);
   /// SIGTERM, then the exit status (-1 if it did not exit normally).
   int Terminate();
+  /// Sends `signal` (e.g. SIGSTOP, SIGCONT) to the child; false if it is not running.
+  bool Signal(int signal);
 
  private:
   pid_t pid_ = -1;
