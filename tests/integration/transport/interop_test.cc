@@ -1,6 +1,7 @@
 // Cross-vendor interop in two processes: this process (one vendor) writes every message type,
 // a swarmtrack_transport_probe (the other vendor) echoes each sample back, and the echo must
-// equal the original in every field. Loopback, shared memory off, own domain id per test.
+// equal the original in every field. Loopback, shared memory off, own domain id per test. And,
+// with the same echo as the reader, a writer's wait for acknowledgments on each vendor.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -8,6 +9,8 @@
 #include <chrono>
 #include <csignal>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "../../unit/transport/samples.h"
 #include "swarmtrack/test_support/support.h"
@@ -48,18 +51,27 @@ void ExpectEcho(Transport& t, const T& sample) {
   EXPECT_EQ((*r)->Total().rejected, 0U);
 }
 
-void RunInterop(Vendor local, Vendor remote, std::uint32_t domain) {
-  const std::string prefix = "it" + std::to_string(getpid()) + "/";
-  Child probe({SWARMTRACK_PROBE_PATH, "echo", "--vendor", ToString(remote), "--domain",
-               std::to_string(domain), "--prefix", prefix, "--timeout-s", "120"});
-  ASSERT_TRUE(probe.started());
-  ASSERT_EQ(probe.ReadLine(30s), "READY");
+/// The probe echoing every type under `prefix` ("<prefix>req/<topic>" back on "<prefix>rep/<topic>").
+std::vector<std::string> EchoCommand(Vendor remote, std::uint32_t domain, const std::string& prefix) {
+  return {SWARMTRACK_PROBE_PATH,  "echo",     "--vendor", ToString(remote), "--domain",
+          std::to_string(domain), "--prefix", prefix,     "--timeout-s",    "120"};
+}
 
+/// This process's side: loopback, shared memory off, the probe's domain and prefix.
+Result<std::unique_ptr<Transport>> LocalTransport(Vendor local, std::uint32_t domain, const std::string& prefix) {
   TransportOptions o;
   o.domain_id = domain;
   o.topic_prefix = prefix;
   o.shared_memory = false;
-  auto t = MakeTransport(local, o);
+  return MakeTransport(local, o);
+}
+
+void RunInterop(Vendor local, Vendor remote, std::uint32_t domain) {
+  const std::string prefix = "it" + std::to_string(getpid()) + "/";
+  Child probe(EchoCommand(remote, domain, prefix));
+  ASSERT_TRUE(probe.started());
+  ASSERT_EQ(probe.ReadLine(30s), "READY");
+  auto t = LocalTransport(local, domain, prefix);
   ASSERT_TRUE(t.ok()) << t.error().ToString();
   ExpectEcho(**t, testing::MakeVehicleState());
   ExpectEcho(**t, testing::MakeGroundTruth());
@@ -80,15 +92,10 @@ void RunInterop(Vendor local, Vendor remote, std::uint32_t domain) {
 // first check.
 void ExpectAcknowledgmentWait(Vendor vendor, std::uint32_t domain) {
   const std::string prefix = "ack" + std::to_string(getpid()) + "/";
-  Child probe({SWARMTRACK_PROBE_PATH, "echo", "--vendor", ToString(vendor), "--domain", std::to_string(domain),
-               "--prefix", prefix, "--timeout-s", "120"});
+  Child probe(EchoCommand(vendor, domain, prefix));
   ASSERT_TRUE(probe.started());
   ASSERT_EQ(probe.ReadLine(30s), "READY");
-  TransportOptions o;
-  o.domain_id = domain;
-  o.topic_prefix = prefix;
-  o.shared_memory = false;
-  auto t = MakeTransport(vendor, o);
+  auto t = LocalTransport(vendor, domain, prefix);
   ASSERT_TRUE(t.ok()) << t.error().ToString();
   const std::string topic(MessageTraits<ConsensusPacket>::kTopic);
   auto w = (*t)->CreateWriter<ConsensusPacket>({.topic = "req/" + topic, .qos = std::nullopt});
