@@ -443,11 +443,13 @@ bool AwaitAcknowledged(const std::string& name, const char* topic, transport::Wr
                        std::chrono::nanoseconds limit = kExitRepairLimit) {
   const auto acked = writer.WaitForAcknowledgments(limit);
   if (acked.ok() && acked.value()) return true;
-  std::cerr << name << ": " << topic << ": "
-            << (acked.ok() ? "not acknowledged by every reader within " +
-                                 std::to_string(std::chrono::duration<double>(limit).count()) + " s at exit"
-                           : "waiting for acknowledgments: " + acked.error().ToString())
-            << "\n";
+  std::cerr << name << ": " << topic << ": ";
+  if (acked.ok()) {
+    std::cerr << "not acknowledged by every matched reader within " << std::chrono::duration<double>(limit).count()
+              << " s at exit (a reader whose process ended unannounced counts until its lease ends)\n";
+  } else {
+    std::cerr << "waiting for acknowledgments: " << acked.error().ToString() << "\n";
+  }
   return false;
 }
 
