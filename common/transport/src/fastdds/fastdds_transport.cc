@@ -289,10 +289,8 @@ class FdsWriter final : public WriterBackend<T> {
     return signals_.WaitMatched(count, timeout);
   }
   Result<bool> WaitForAcknowledgments(std::chrono::nanoseconds timeout) override {
-    const std::int64_t ns = ClampTimeout(timeout).count();
-    const eprosima::fastrtps::Duration_t max_wait(static_cast<std::int32_t>(ns / 1'000'000'000),
-                                                  static_cast<std::uint32_t>(ns % 1'000'000'000));
-    const ReturnCode_t rc = writer_->wait_for_acknowledgments(max_wait);
+    const ReturnCode_t rc = writer_->wait_for_acknowledgments(
+        eprosima::fastrtps::Duration_t(std::chrono::duration<long double>(ClampTimeout(timeout)).count()));
     if (rc == ReturnCode_t::RETCODE_OK) return true;
     // Fast DDS 2.9.1 answers a timeout with RETCODE_ERROR (DataWriterImpl::wait_for_acknowledgments),
     // not RETCODE_TIMEOUT; it has no other error there for an enabled writer.
