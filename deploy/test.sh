@@ -179,12 +179,13 @@ tsan_launch realtime "$eight" --quiet --dds mixed --domain 231 --realtime --set 
 tsan_launch chameleon_fastdds scenarios/chameleon/experiment1.toml --quiet --dds fastdds --domain 220 || san_rc=1
 tsan_launch chameleon_cyclonedds scenarios/chameleon/experiment1.toml --quiet --dds cyclonedds --domain 222 || san_rc=1
 # A chameleon (Cyclone) taking a bearing-only swarm's estimate (Fast DDS) on one domain: its control's
-# peer reader (--peers); the chameleon first, its lease is how long it waits for the swarm.
+# peer reader (--peers); the chameleon first, its lease is how long it waits for the swarm, and the
+# swarm's estimators wait for its reader (--estimate-readers).
 TSAN_PREFIX=shared tsan_launch shared_chameleon scenarios/chameleon/shared-eight.toml --quiet --dds cyclonedds \
   --domain 221 --vehicle 9 --peers 0:0 --lease 30 &
 shared_pid=$!
 TSAN_PREFIX=shared tsan_launch shared_swarm "$eight" --quiet --dds fastdds --domain 221 --set vehicles=3 \
-  --set duration_s=30 --set metrics.steady_after_s=2 || san_rc=1
+  --set duration_s=30 --set metrics.steady_after_s=2 --estimate-readers 1 || san_rc=1
 wait "$shared_pid" || san_rc=1
 # A videography flight in real time, mixed vendors, 40 % radio loss (4 s of flight, ~20 s in all).
 tsan_launch videography tests/integration/videography/converging-shots.toml --dds mixed --domain 223 --realtime \

@@ -6,6 +6,7 @@
 // each wait waits for, when it gives up, who is alive and which packets a round uses is
 // estimation::ConsensusRounds (unit tested with a fake clock): this file only feeds it.
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <fstream>
 #include <iostream>
@@ -185,6 +186,11 @@ class EstimatorService {
     const auto deadline = service::Now() + core::Seconds(args_.discovery_timeout_s);
     std::vector<MatchCheck> extra;
     if (network_range_) extra.push_back(network_range_->Check());
+    // Chameleons reading the shared topic (plus the recorder, which reads it too), when asked for:
+    // by default a swarm runs alone.
+    if (args_.estimate_readers > 0) {
+      extra.push_back(Readers("shared target_estimate", *shared_, args_.ExpectedReaders(args_.estimate_readers)));
+    }
     if (!WaitMatched("swarmtrack-estimator",
                      Concat(Concat(lockstep_.Checks(), std::move(extra)), {Writers("observation", *obs_, 1), Writers("vehicle_state", *states_, n_),
                       Readers("consensus", *out_, args_.ExpectedReaders(n_)), Writers("consensus", *consensus_, n_),
@@ -433,5 +439,12 @@ class EstimatorService {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return swarmtrack::service::RunVehicleService<EstimatorService>(argc, argv, "swarmtrack-estimator");
+  return swarmtrack::service::RunVehicleService<EstimatorService>(
+      argc, argv, "swarmtrack-estimator", [](CLI::App& app, swarmtrack::service::ServiceArgs* args) {
+        app.add_option("--estimate-readers", args->estimate_readers,
+                       "readers of the target estimates outside this run to wait for before the first step (a "
+                       "chameleon fusing this swarm's estimates, started first: estimates written before its "
+                       "reader matched never reach it)")
+            ->check(CLI::Range(0, 1024));  // = swarmtrack launch's kMaxEstimateReaders
+      });
 }

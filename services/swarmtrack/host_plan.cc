@@ -116,6 +116,10 @@ std::vector<std::string> HostCommon(const HostOptions& o, const std::string& dds
     a.push_back("--security");
     a.push_back(o.security_dir);
   }
+  if (o.estimate_readers > 0) {
+    a.push_back("--estimate-readers");
+    a.push_back(std::to_string(o.estimate_readers));
+  }
   return a;
 }
 
@@ -159,6 +163,8 @@ bool HostOptions::IsValid(std::string* why) const {
   }
   if (radio_range != "app" && radio_range != "network")
     return (*why = "--radio-range: expected app or network, got '" + radio_range + "'", false);
+  if (estimate_readers < 0 || estimate_readers > kMaxEstimateReaders)
+    return (*why = "--estimate-readers: expected 0.." + std::to_string(kMaxEstimateReaders), false);
   if (!radio_control.empty() && radio_range != "network")
     return (*why = "--radio-control needs --radio-range network", false);
   supervisor::Restart r;
@@ -204,6 +210,7 @@ void AddHostOptions(CLI::App* app, HostOptions* o) {
   app->add_option("--radio-range", o->radio_range,
                   "app (default: each vehicle's readers drop what comes from beyond C_r) | network (the network "
                   "does, e.g. swarmtrack netlab's range controller; the same on every host)");
+  app->add_option("--estimate-readers", o->estimate_readers, kEstimateReadersHelp);
 }
 
 /// Fills in the defaults that depend on the host (run dir, bin dir); false with a message.
@@ -290,6 +297,10 @@ std::vector<supervisor::ChildSpec> VehicleProcesses(const HostOptions& o, int id
     c.name = std::string(kind) + "-" + std::to_string(id);
     c.argv = {o.bin_dir + "/swarmtrack-" + kind, "--vehicle", std::to_string(id)};
     for (auto& a : ServiceCommon(o)) c.argv.push_back(a);
+    if (std::string_view(kind) == "estimator" && o.estimate_readers > 0) {
+      c.argv.push_back("--estimate-readers");
+      c.argv.push_back(std::to_string(o.estimate_readers));
+    }
     c.restart = PolicyOf(o);
     out.push_back(std::move(c));
   }

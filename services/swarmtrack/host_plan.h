@@ -41,10 +41,20 @@ struct HostOptions {
   std::string security_dir;
   std::string radio_range = "app";     ///< app | network: who applies C_r (the same on every host)
   std::string radio_control;           ///< world host: Unix socket of the range controller (network)
+  /// Readers of the swarm's target estimates outside it (chameleons fusing them, `--peers`) that
+  /// every estimator waits for before the first step (swarmtrack-estimator --estimate-readers).
+  int estimate_readers = 0;
   /// Checks values and cross-field rules (server discovery is Fast DDS only, peers are unicast
   /// only, addresses parse). False with *why naming the option.
   bool IsValid(std::string* why) const;
 };
+
+/// The help of --estimate-readers (launch and vehicle; one text).
+inline constexpr const char* kEstimateReadersHelp =
+    "readers of this run's target estimates outside it (a chameleon fusing them, launch CHAMELEON --peers V, "
+    "started first, counts 1) that each estimate writer (estimator, chameleon sensing) waits for before the first "
+    "step, within the discovery timeout: an estimate written before a reader matched never reaches it (default 0)";
+inline constexpr int kMaxEstimateReaders = 1024;
 
 /// Registers the shared options on `app` (the scenario positional included).
 void AddHostOptions(CLI::App* app, HostOptions* o);

@@ -184,6 +184,7 @@ int PrepareRun(std::initializer_list<const char*> binaries, const std::string& b
 struct ChameleonRole {
   int vehicle = 0;
   std::string peers;  ///< swarmtrack-chameleon-control --peers syntax; empty: none
+  int estimate_readers = 0;  ///< readers of its estimates outside this launch (chameleons with it in --peers)
 };
 
 /// Flies the chameleon vehicle of a §5 experiment: its sensing and control processes on one
@@ -220,6 +221,10 @@ int LaunchChameleon(const std::string& scenario_path, const std::string& dds, in
               run_dir,
               "--lease",
               std::to_string(lease_s)};
+    if (kind == "sensing" && role.estimate_readers > 0) {
+      c.argv.push_back("--consumers");  // its own control process plus the others
+      c.argv.push_back(std::to_string(1 + role.estimate_readers));
+    }
     if (kind == "control" && !role.peers.empty()) {
       for (const auto& x : {std::string("--peers"), role.peers, std::string("--peer-lease"), std::to_string(lease_s)}) {
         c.argv.push_back(x);
@@ -832,6 +837,9 @@ int RunLaunch(int argc, char** argv) {
                                    "chameleon scenarios: vehicles whose estimates to fuse (\"V\" or \"V:j+j\", "
                                    "comma-separated), on the same --domain and --prefix, e.g. \"0:0\" for a "
                                    "bearing-only swarm's target 0");
+  int estimate_readers = 0;
+  app.add_option("--estimate-readers", estimate_readers, kEstimateReadersHelp)
+      ->check(CLI::Range(0, kMaxEstimateReaders));
   std::string record_path;
   app.add_option("--record", record_path,
                  "record the run as an MCAP file (every topic, plus the channels of `simulate --record`): "
@@ -931,6 +939,7 @@ int RunLaunch(int argc, char** argv) {
       std::cerr << "swarmtrack launch: a chameleon scenario takes no --set, --realtime, --dds mixed or --restart\n";
       return 2;
     }
+    role.estimate_readers = estimate_readers;
     return LaunchChameleon(scenario_path, dds, domain, prefix, run_dir, lease_s, bin_dir, json_path, role);
   }
   if (vehicle_opt->count() > 0 || peers_opt->count() > 0) {
@@ -1010,6 +1019,7 @@ int RunLaunch(int argc, char** argv) {
   host.backoff_s = backoff_s;
   host.max_backoff_s = max_backoff_s;
   host.security_dir = security_dir;
+  host.estimate_readers = estimate_readers;
   std::vector<supervisor::ChildSpec> specs;
   if (discovery == "server") {
     const std::uint16_t port = transport::FreeLoopbackUdpPort();

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -139,7 +140,7 @@ TEST(ChameleonServices, Experiment1MixedVendorsMatchesInProcess) {
 // A chameleon and a bearing-only swarm, two `swarmtrack launch`es (Cyclone DDS, Fast DDS) on one domain
 // and prefix share world target 0 (scenarios/chameleon/shared-eight.toml): the chameleon cannot
 // see it at first (an in-process run alone never does, see the unit test), uses vehicle 0's
-// estimate of it from the first steps on, and flies until its own cameras geolocate it.
+// estimate of it from the first step on, and flies until its own cameras geolocate it.
 TEST(ChameleonServices, SharesATargetWithABearingOnlySwarm) {
   const std::string bin = Env("SWARMTRACK_BIN_DIR");
   const std::string src = Env("SWARMTRACK_SOURCE_DIR");
@@ -155,12 +156,14 @@ TEST(ChameleonServices, SharesATargetWithABearingOnlySwarm) {
                             dir + "/chameleon", "--json", dir + "/chameleon.json", "--quiet"},
                            dir + "/chameleon.log");
   ASSERT_GT(cham, 0);
-  // The swarm after the chameleon: the chameleon's reader then matches vehicle 0's writer during
-  // the swarm's own discovery, before its first estimate (a late joiner would start from the
-  // swarm's recent estimates instead: correct, but not the same numbers from run to run).
+  // The swarm after the chameleon, its estimators waiting for the chameleon's reader before the
+  // first step (--estimate-readers 1). Without that wait the swarm started once its own processes
+  // had matched; in lockstep it ran 6 s of simulated time on before the chameleon's reader matched
+  // vehicle 0's writer (CI, stop 21: 38 and 44 of 50 steps shared), and the estimates before never
+  // reach it.
   const pid_t swarm = Spawn({bin + "/swarmtrack", "launch", src + "/scenarios/paper/tracking-eight.toml", "--dds",
                              "fastdds", "--domain", domain, "--prefix", prefix, "--set", "duration_s=30", "--run-dir",
-                             dir + "/swarm", "--json", dir + "/swarm.json", "--quiet"},
+                             dir + "/swarm", "--json", dir + "/swarm.json", "--estimate-readers", "1", "--quiet"},
                             dir + "/swarm.log");
   ASSERT_GT(swarm, 0);
   EXPECT_EQ(WaitExit(cham), 0) << ReadFile(dir + "/chameleon.log");
@@ -182,7 +185,7 @@ TEST(ChameleonServices, SharesATargetWithABearingOnlySwarm) {
     if (first_seen < 0 && std::stoi(sens[k][4]) == 3) first_seen = static_cast<int>(k);
   }
   EXPECT_EQ(std::stoi(sens[0][4]), 2) << "target 0 is out of sight at the start";
-  EXPECT_GE(shared_steps, 45) << "the swarm's estimate of target 0 reached the chameleon";
+  EXPECT_EQ(shared_steps, 50) << "the swarm's estimate of target 0 reached the chameleon at every step";
   EXPECT_GT(first_seen, 0) << "the chameleon's own cameras never found target 0";
   // The control's summary line: no peer dropped, no estimate rejected.
   const nlohmann::json summary = SummaryLine(log);
@@ -190,6 +193,24 @@ TEST(ChameleonServices, SharesATargetWithABearingOnlySwarm) {
   EXPECT_EQ(summary.value("peer_drops", -1), 0) << log;
   EXPECT_EQ(summary.value("estimates_rejected", -1), 0) << log;
   std::cout << "shared steps " << shared_steps << " of 50; target 0 first geolocated at step " << first_seen << "\n";
+}
+
+// The wait the test above relies on: a swarm told of an estimate reader outside it does not start
+// without it (here none comes); each estimator says which readers it missed.
+TEST(ChameleonServices, SwarmWaitsForTheEstimateReadersItIsTold) {
+  const std::string bin = Env("SWARMTRACK_BIN_DIR");
+  ASSERT_FALSE(bin.empty());
+  const std::string dir = test::MakeTempDir("chameleon-await");
+  ASSERT_FALSE(dir.empty());
+  const pid_t swarm = Spawn(
+      {bin + "/swarmtrack", "launch", Env("SWARMTRACK_SOURCE_DIR") + "/scenarios/paper/tracking-eight.toml", "--domain",
+       "168", "--estimate-readers", "1", "--discovery-timeout", "3", "--run-dir", dir + "/swarm", "--quiet"},
+      dir + "/swarm.log");
+  ASSERT_GT(swarm, 0);
+  EXPECT_NE(WaitExit(swarm), 0) << ReadFile(dir + "/swarm.log");
+  const std::string log = ReadFile(dir + "/swarm/estimator-0.log");
+  EXPECT_NE(log.find("discovery timeout: shared target_estimate readers matched 0 of 1"), std::string::npos) << log;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/swarm/estimates-v0.csv")) << "estimator 0 ran a step";
 }
 
 // Two chameleons fly Experiment 1 (vehicle 0 on Fast DDS, vehicle 1 on Cyclone DDS, other pixel
@@ -334,14 +355,21 @@ TEST(ChameleonServices, BadArgumentsExitTwo) {
     EXPECT_EQ(WaitExit(p), 2) << c.binary << " " << c.message;
     EXPECT_NE(ReadFile(log).find(c.message), std::string::npos) << ReadFile(log);
   }
-  // The launcher: --peers / --vehicle belong to chameleon scenarios.
-  const std::string log = dir + "/launch.log";
-  const pid_t p = Spawn({bin + "/swarmtrack", "launch", Env("SWARMTRACK_SOURCE_DIR") + "/scenarios/paper/tracking-eight.toml",
-                         "--peers", "0:0"},
-                        log);
-  ASSERT_GT(p, 0);
-  EXPECT_EQ(WaitExit(p), 2);
-  EXPECT_NE(ReadFile(log).find("chameleon scenarios"), std::string::npos) << ReadFile(log);
+  // The launcher: --peers / --vehicle belong to chameleon scenarios; --estimate-readers counts.
+  const std::string eight = Env("SWARMTRACK_SOURCE_DIR") + "/scenarios/paper/tracking-eight.toml";
+  const std::vector<std::pair<std::vector<std::string>, std::string>> launches{
+      {{bin + "/swarmtrack", "launch", eight, "--peers", "0:0"}, "chameleon scenarios"},
+      {{bin + "/swarmtrack", "launch", eight, "--estimate-readers", "-1"}, "--estimate-readers"},
+      {{bin + "/swarmtrack-estimator", "--vehicle", "0", "--scenario", eight, "--estimate-readers", "2000"},
+       "--estimate-readers"},
+  };
+  for (const auto& [argv, message] : launches) {
+    const std::string log = dir + "/launch.log";
+    const pid_t p = Spawn(argv, log);
+    ASSERT_GT(p, 0);
+    EXPECT_EQ(WaitExit(p), 2) << argv[1];
+    EXPECT_NE(ReadFile(log).find(message), std::string::npos) << ReadFile(log);
+  }
 }
 
 }  // namespace

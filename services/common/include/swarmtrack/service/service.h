@@ -73,6 +73,12 @@ struct ServiceArgs {
   bool recorded = false;
   /// Readers a writer of this process waits for: `swarm` (the swarm's own) plus the recorder's.
   std::size_t ExpectedReaders(std::size_t swarm) const { return swarm + (recorded ? 1 : 0); }
+  /// --estimate-readers N (swarmtrack-estimator only): readers of this run's target estimates
+  /// outside it, e.g. a chameleon fusing the swarm's estimates (`swarmtrack-chameleon-control
+  /// --peers`). The estimate writer waits for them too before the run starts, for the reason
+  /// `recorded` gives: in lockstep the swarm may be seconds of simulated time on before a reader
+  /// that matched late gets anything, and the estimates before that never reach it.
+  std::size_t estimate_readers = 0;
 };
 
 /// The DDS Security identity of a process: "v<vehicle>-<role>" for a vehicle's process, "<role>"
@@ -467,10 +473,15 @@ int BoundTeardown(const std::string& name, int exit_code, std::chrono::seconds l
 /// The whole main() of a vehicle service: parse the arguments, load the scenario, set up the
 /// transport, construct `Service(args, scenario, transport)` and run it. Exit status: 2 for bad
 /// arguments or configuration, 1 for a transport or start-up failure, else what Run() returns.
+/// `options` registers the service's own options (into the args) beside the common ones.
 template <typename Service>
-int RunVehicleService(int argc, char** argv, const std::string& name) {
+int RunVehicleService(int argc, char** argv, const std::string& name,
+                      const std::function<void(CLI::App&, ServiceArgs*)>& options = {}) {
   ServiceArgs args;
-  if (const auto rc = ParseArgs(argc, argv, name, true, &args)) return *rc;
+  const std::function<void(CLI::App&)> extra = [&](CLI::App& app) {
+    if (options) options(app, &args);
+  };
+  if (const auto rc = ParseArgs(argc, argv, name, true, &args, extra)) return *rc;
   scenario::Scenario sc;
   if (!LoadScenario(name, args, &sc)) return 2;
   InstallStopHandler();
