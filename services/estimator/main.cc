@@ -445,6 +445,6 @@ int main(int argc, char** argv) {
                        "readers of the target estimates outside this run to wait for before the first step (a "
                        "chameleon fusing this swarm's estimates, started first: estimates written before its "
                        "reader matched never reach it)")
-            ->check(CLI::Range(0, 1024));  // = swarmtrack launch's kMaxEstimateReaders
+            ->check(CLI::Range(0, swarmtrack::service::kMaxEstimateReaders));
       });
 }

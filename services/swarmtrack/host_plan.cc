@@ -163,8 +163,8 @@ bool HostOptions::IsValid(std::string* why) const {
   }
   if (radio_range != "app" && radio_range != "network")
     return (*why = "--radio-range: expected app or network, got '" + radio_range + "'", false);
-  if (estimate_readers < 0 || estimate_readers > kMaxEstimateReaders)
-    return (*why = "--estimate-readers: expected 0.." + std::to_string(kMaxEstimateReaders), false);
+  if (estimate_readers < 0 || estimate_readers > service::kMaxEstimateReaders)
+    return (*why = "--estimate-readers: expected 0.." + std::to_string(service::kMaxEstimateReaders), false);
   if (!radio_control.empty() && radio_range != "network")
     return (*why = "--radio-control needs --radio-range network", false);
   supervisor::Restart r;

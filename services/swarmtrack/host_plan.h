@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "swarmtrack/service/service.h"
 #include "swarmtrack/supervisor/supervisor.h"
 
 namespace CLI {
@@ -54,7 +55,6 @@ inline constexpr const char* kEstimateReadersHelp =
     "readers of this run's target estimates outside it (a chameleon fusing them, launch CHAMELEON --peers V, "
     "started first, counts 1) that each estimate writer (estimator, chameleon sensing) waits for before the first "
     "step, within the discovery timeout: an estimate written before a reader matched never reaches it (default 0)";
-inline constexpr int kMaxEstimateReaders = 1024;
 
 /// Registers the shared options on `app` (the scenario positional included).
 void AddHostOptions(CLI::App* app, HostOptions* o);

@@ -839,7 +839,7 @@ int RunLaunch(int argc, char** argv) {
                                    "bearing-only swarm's target 0");
   int estimate_readers = 0;
   app.add_option("--estimate-readers", estimate_readers, kEstimateReadersHelp)
-      ->check(CLI::Range(0, kMaxEstimateReaders));
+      ->check(CLI::Range(0, service::kMaxEstimateReaders));
   std::string record_path;
   app.add_option("--record", record_path,
                  "record the run as an MCAP file (every topic, plus the channels of `simulate --record`): "

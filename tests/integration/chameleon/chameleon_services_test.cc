@@ -367,7 +367,7 @@ TEST(ChameleonServices, BadArgumentsExitTwo) {
     const std::string log = dir + "/launch.log";
     const pid_t p = Spawn(argv, log);
     ASSERT_GT(p, 0);
-    EXPECT_EQ(WaitExit(p), 2) << argv[1];
+    EXPECT_EQ(WaitExit(p), 2) << argv[0] << ": " << message;
     EXPECT_NE(ReadFile(log).find(message), std::string::npos) << ReadFile(log);
   }
 }

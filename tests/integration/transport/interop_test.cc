@@ -8,6 +8,8 @@
 
 #include <chrono>
 #include <csignal>
+#include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -51,37 +53,40 @@ void ExpectEcho(Transport& t, const T& sample) {
   EXPECT_EQ((*r)->Total().rejected, 0U);
 }
 
-/// The probe echoing every type under `prefix` ("<prefix>req/<topic>" back on "<prefix>rep/<topic>").
-std::vector<std::string> EchoCommand(Vendor remote, std::uint32_t domain, const std::string& prefix) {
-  return {SWARMTRACK_PROBE_PATH,  "echo",     "--vendor", ToString(remote), "--domain",
-          std::to_string(domain), "--prefix", prefix,     "--timeout-s",    "120"};
-}
-
-/// This process's side: loopback, shared memory off, the probe's domain and prefix.
-Result<std::unique_ptr<Transport>> LocalTransport(Vendor local, std::uint32_t domain, const std::string& prefix) {
+/// The probe (vendor `remote`) echoing every type under `prefix` ("<prefix>req/<topic>" back on
+/// "<prefix>rep/<topic>"), and this process's side (`local`: loopback, shared memory off).
+struct Echo {
+  std::optional<Child> probe;
+  std::unique_ptr<Transport> transport;
+};
+void StartEcho(Vendor local, Vendor remote, std::uint32_t domain, const std::string& prefix, Echo* out) {
+  out->probe.emplace(std::vector<std::string>{SWARMTRACK_PROBE_PATH, "echo", "--vendor", ToString(remote), "--domain",
+                                              std::to_string(domain), "--prefix", prefix, "--timeout-s", "120"});
+  ASSERT_TRUE(out->probe->started());
+  ASSERT_EQ(out->probe->ReadLine(30s), "READY");
   TransportOptions o;
   o.domain_id = domain;
   o.topic_prefix = prefix;
   o.shared_memory = false;
-  return MakeTransport(local, o);
+  auto t = MakeTransport(local, o);
+  ASSERT_TRUE(t.ok()) << t.error().ToString();
+  out->transport = std::move(t).value();
 }
 
 void RunInterop(Vendor local, Vendor remote, std::uint32_t domain) {
-  const std::string prefix = "it" + std::to_string(getpid()) + "/";
-  Child probe(EchoCommand(remote, domain, prefix));
-  ASSERT_TRUE(probe.started());
-  ASSERT_EQ(probe.ReadLine(30s), "READY");
-  auto t = LocalTransport(local, domain, prefix);
-  ASSERT_TRUE(t.ok()) << t.error().ToString();
-  ExpectEcho(**t, testing::MakeVehicleState());
-  ExpectEcho(**t, testing::MakeGroundTruth());
-  ExpectEcho(**t, testing::MakeObservation());
-  ExpectEcho(**t, testing::MakeConsensus());
-  ExpectEcho(**t, testing::MakeTargetEstimate());
-  ExpectEcho(**t, testing::MakeSetpoint());
-  ExpectEcho(**t, testing::MakeHeartbeat());
-  ExpectEcho(**t, testing::MakeClockTick());
-  ExpectEcho(**t, testing::MakeStepDone());
+  Echo e;
+  ASSERT_NO_FATAL_FAILURE(StartEcho(local, remote, domain, "it" + std::to_string(getpid()) + "/", &e));
+  Child& probe = *e.probe;
+  Transport& t = *e.transport;
+  ExpectEcho(t, testing::MakeVehicleState());
+  ExpectEcho(t, testing::MakeGroundTruth());
+  ExpectEcho(t, testing::MakeObservation());
+  ExpectEcho(t, testing::MakeConsensus());
+  ExpectEcho(t, testing::MakeTargetEstimate());
+  ExpectEcho(t, testing::MakeSetpoint());
+  ExpectEcho(t, testing::MakeHeartbeat());
+  ExpectEcho(t, testing::MakeClockTick());
+  ExpectEcho(t, testing::MakeStepDone());
   EXPECT_EQ(probe.Terminate(), 0);
 }
 
@@ -91,15 +96,13 @@ void RunInterop(Vendor local, Vendor remote, std::uint32_t domain) {
 // again the wait returns true and every sample comes back. A wait that does not wait fails the
 // first check.
 void ExpectAcknowledgmentWait(Vendor vendor, std::uint32_t domain) {
-  const std::string prefix = "ack" + std::to_string(getpid()) + "/";
-  Child probe(EchoCommand(vendor, domain, prefix));
-  ASSERT_TRUE(probe.started());
-  ASSERT_EQ(probe.ReadLine(30s), "READY");
-  auto t = LocalTransport(vendor, domain, prefix);
-  ASSERT_TRUE(t.ok()) << t.error().ToString();
+  Echo e;
+  ASSERT_NO_FATAL_FAILURE(StartEcho(vendor, vendor, domain, "ack" + std::to_string(getpid()) + "/", &e));
+  Child& probe = *e.probe;
+  Transport& t = *e.transport;
   const std::string topic(MessageTraits<ConsensusPacket>::kTopic);
-  auto w = (*t)->CreateWriter<ConsensusPacket>({.topic = "req/" + topic, .qos = std::nullopt});
-  auto r = (*t)->CreateReader<ConsensusPacket>({.topic = "rep/" + topic, .qos = std::nullopt});
+  auto w = t.CreateWriter<ConsensusPacket>({.topic = "req/" + topic, .qos = std::nullopt});
+  auto r = t.CreateReader<ConsensusPacket>({.topic = "rep/" + topic, .qos = std::nullopt});
   ASSERT_TRUE(w.ok() && r.ok());
   ASSERT_TRUE((*w)->WaitForReaders(1, 20s).value()) << "the echo's reader not discovered";
   ASSERT_TRUE((*r)->WaitForWriters(1, 20s).value()) << "the echo's writer not discovered";

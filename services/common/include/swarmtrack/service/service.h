@@ -80,6 +80,8 @@ struct ServiceArgs {
   /// that matched late gets anything, and the estimates before that never reach it.
   std::size_t estimate_readers = 0;
 };
+/// Upper bound of --estimate-readers (estimator, swarmtrack launch / vehicle / compose / netlab).
+inline constexpr int kMaxEstimateReaders = 1024;
 
 /// The DDS Security identity of a process: "v<vehicle>-<role>" for a vehicle's process, "<role>"
 /// otherwise, where role is the service name without "swarmtrack-" ("world", "estimator", ...).
